@@ -1,0 +1,44 @@
+//! The command line: one file per subcommand, each turning raw arguments
+//! into a checked configuration before any work starts.
+
+pub mod field;
+
+use clap::{Parser, Subcommand};
+
+/// A mistake in what the user asked for: printed as one line, exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
+/// Wraps any validation error as a [`UsageError`].
+pub fn usage(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::Error::new(UsageError(e.to_string()))
+}
+
+/// Geometric-phase fields, simulations and figures for wheeled snake robots
+/// with passive joints (Dear et al., IJRR 2020).
+#[derive(Debug, Parser)]
+#[command(name = "snakephase", version, about, max_term_width = 100)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Evaluate a shape-space field (connection, height function, Jacobian
+    /// exterior derivative) over a grid, on the GPU or the CPU.
+    Field(field::Args),
+}
+
+/// Runs the parsed command.
+///
+/// # Errors
+/// [`UsageError`] for bad input, anything else for failures while working.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Field(a) => field::run(a),
+    }
+}

@@ -1,0 +1,229 @@
+//! The headless GPU context: instance, adapter, device and queue, with no
+//! window. Nothing else in snakephase creates devices.
+
+use std::sync::mpsc;
+
+use thiserror::Error;
+
+/// Which wgpu backend to ask for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// Vulkan (lavapipe on a machine without a GPU).
+    Vulkan,
+    /// OpenGL through EGL (llvmpipe on a machine without a GPU).
+    Gl,
+    /// Whatever `WGPU_BACKEND` says, else any backend wgpu finds.
+    #[default]
+    Auto,
+}
+
+impl Backend {
+    /// Parses `vulkan`, `gl` or `auto`.
+    ///
+    /// # Errors
+    /// A message naming the accepted values.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "vulkan" | "vk" => Ok(Self::Vulkan),
+            "gl" | "gles" | "opengl" => Ok(Self::Gl),
+            "auto" => Ok(Self::Auto),
+            other => Err(format!(
+                "unknown backend '{other}' (expected vulkan, gl or auto)"
+            )),
+        }
+    }
+
+    fn backends(self) -> wgpu::Backends {
+        match self {
+            Self::Vulkan => wgpu::Backends::VULKAN,
+            Self::Gl => wgpu::Backends::GL,
+            Self::Auto => {
+                wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL)
+            }
+        }
+    }
+}
+
+/// Errors of the GPU layer.
+#[derive(Debug, Error)]
+pub enum GpuError {
+    /// No adapter for the requested backend.
+    #[error(
+        "no GPU adapter found for backend {backend:?}: install a Vulkan driver (on Debian: \
+         apt-get install mesa-vulkan-drivers) or try --backend gl ({detail})"
+    )]
+    NoAdapter {
+        /// The backend asked for.
+        backend: Backend,
+        /// wgpu's reason.
+        detail: String,
+    },
+    /// The device could not be created.
+    #[error("could not create a GPU device on {adapter}: {detail}")]
+    Device {
+        /// Adapter name.
+        adapter: String,
+        /// wgpu's reason.
+        detail: String,
+    },
+    /// f64 was asked for but the adapter lacks SHADER_F64.
+    #[error(
+        "--precision f64 needs an adapter with SHADER_F64, and {adapter} has none \
+         (lavapipe through --backend vulkan has it; llvmpipe/GL does not)"
+    )]
+    NoF64 {
+        /// Adapter name.
+        adapter: String,
+    },
+    /// A GPU operation failed (validation, out of memory, lost device).
+    #[error("GPU error: {0}")]
+    Operation(String),
+}
+
+/// Headless instance, adapter, device and queue.
+#[derive(Debug)]
+pub struct Context {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// The adapter's description.
+    pub info: wgpu::AdapterInfo,
+    /// Limits the device was created with.
+    pub limits: wgpu::Limits,
+    has_f64: bool,
+}
+
+impl Context {
+    /// Creates a context on `backend`. SHADER_F64 is enabled whenever the
+    /// adapter offers it.
+    ///
+    /// # Errors
+    /// [`GpuError::NoAdapter`] or [`GpuError::Device`].
+    pub fn new(backend: Backend) -> Result<Self, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = backend.backends();
+        let instance = wgpu::Instance::new(desc);
+        let adapter =
+            pollster::block_on(
+                instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::from_env()
+                        .unwrap_or(wgpu::PowerPreference::HighPerformance),
+                    force_fallback_adapter: false,
+                    compatible_surface: None,
+                    apply_limit_buckets: false,
+                }),
+            )
+            .map_err(|e| GpuError::NoAdapter {
+                backend,
+                detail: e.to_string(),
+            })?;
+        let info = adapter.get_info();
+        let has_f64 = adapter.features().contains(wgpu::Features::SHADER_F64);
+        let mut required_features = wgpu::Features::empty();
+        if has_f64 {
+            required_features |= wgpu::Features::SHADER_F64;
+        }
+        // Ask for what the adapter has: software adapters allow large
+        // storage buffers, and the tiling below sizes itself to these.
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("snakephase"),
+            required_features,
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| GpuError::Device {
+            adapter: info.name.clone(),
+            detail: e.to_string(),
+        })?;
+        Ok(Self {
+            device,
+            queue,
+            info,
+            limits,
+            has_f64,
+        })
+    }
+
+    /// Whether f64 shaders can run here.
+    #[must_use]
+    pub fn has_f64(&self) -> bool {
+        self.has_f64
+    }
+
+    /// One line naming the adapter, backend and driver, for `--verbose`.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        format!(
+            "adapter: {} ({:?}, {:?}, driver {} {}), SHADER_F64: {}",
+            self.info.name,
+            self.info.backend,
+            self.info.device_type,
+            self.info.driver,
+            self.info.driver_info,
+            if self.has_f64 { "yes" } else { "no" }
+        )
+    }
+
+    /// Reads back `size` bytes of `buffer` (which must have COPY_SRC) through
+    /// a staging buffer, blocking until the GPU is done.
+    ///
+    /// # Errors
+    /// [`GpuError::Operation`] if mapping fails or the device is lost.
+    pub fn read_buffer(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
+        enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        self.queue.submit([enc.finish()]);
+        self.map_and_read(&staging)
+    }
+
+    /// Maps a MAP_READ buffer and copies its whole contents out.
+    ///
+    /// # Errors
+    /// [`GpuError::Operation`] if mapping fails or the device is lost.
+    pub fn map_and_read(&self, staging: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+        self.map_and_read_range(staging, staging.size())
+    }
+
+    /// Maps the first `len` bytes of a MAP_READ buffer and copies them out.
+    ///
+    /// # Errors
+    /// [`GpuError::Operation`] if mapping fails or the device is lost.
+    pub fn map_and_read_range(
+        &self,
+        staging: &wgpu::Buffer,
+        len: u64,
+    ) -> Result<Vec<u8>, GpuError> {
+        let slice = staging.slice(..len);
+        let (tx, rx) = mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            // The receiver lives until recv() below returns.
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Operation(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| GpuError::Operation(e.to_string()))?
+            .map_err(|e| GpuError::Operation(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Operation(e.to_string()))?
+            .to_vec();
+        staging.unmap();
+        Ok(data)
+    }
+}

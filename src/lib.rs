@@ -1,0 +1,13 @@
+//! snakephase: geometric-phase fields, simulation and figures for multi-link
+//! wheeled (non-holonomic) snake robots with passive joints, after Dear et al.,
+//! "Locomotion of a multi-link non-holonomic snake robot with passive joints"
+//! (IJRR 2020). See `ARCHITECTURE.md` for the data flow and conventions.
+
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod expr;
+pub mod field;
+pub mod gpu;
+pub mod model;
+pub mod output;

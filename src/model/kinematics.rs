@@ -1,0 +1,375 @@
+//! The kinematic constraint system of the m-link wheeled snake and its general
+//! solve for the local connection (eqs 1–4).
+//!
+//! Geometry is written in the body frame of link 1 (g = e by the symmetry of
+//! the constraints): link k has orientation φ_k = α_1 + … + α_{k−1}, unit
+//! direction u_k = (cos φ_k, sin φ_k) and centre p_k from the recursion of
+//! eq 2; joint l sits at q_l = p_l + (R/2) u_l, so p_{l+1} = q_l + (R/2) u_{l+1}.
+//!
+//! Row k of the Pfaffian form ω_ξ ξ + ω_b ḃ = 0 (eq 3) is the no-slip condition
+//! of the wheel at p_k:
+//! - ω_ξ[k] = (−sin φ_k, cos φ_k, u_k · p_k),
+//! - ω_b[k, l] = u_k · (p_k − q_l) for l < k, 0 otherwise
+//!   (turning joint l moves p_k by ⊥(p_k − q_l)).
+//!
+//! For two commanded joints b_c = (α_i, α_j) the unknowns (ξ, ḃ_p) solve the
+//! m×m system M X = −ω_b[:, c], M = [ω_ξ | ω_b[:, p]]. The first three rows of
+//! X are −A (eq 4, ξ = −A ḃ_c), the rest J (ḃ_p = J ḃ_c). The derivatives
+//! needed by the height functions reuse the factorisation:
+//! ∂X = M⁻¹(∂rhs − ∂M · X).
+//!
+//! This file is the CPU source of truth; `shaders/field.wgsl` is its GPU twin,
+//! and the closed forms of eqs 9, 12, 13 (`closed_forms.rs`) are tests of it.
+
+use super::dual::Dual2;
+use super::{Commanded, ModelError, Snake};
+
+/// Largest number of links the engine supports (the GPU pass sizes its
+/// private arrays for it).
+pub const MAX_LINKS: usize = 32;
+
+/// Below this row-normalised |det M| (the Hadamard ratio, in [0, 1]) the f64
+/// solve treats the configuration as singular.
+pub const SINGULAR_TOL_F64: f64 = 1e-12;
+
+/// Below this Hadamard ratio an f32 evaluation is treated as singular: f32
+/// rounding of the matrix entries alone is about 1e-7 relative.
+pub const SINGULAR_TOL_F32: f64 = 1e-5;
+
+/// Geometry of every link in the body frame of link 1, carried as duals in
+/// the two commanded angles.
+#[derive(Clone, Debug)]
+pub struct DualGeometry {
+    /// u_k = (cos φ_k, sin φ_k) per link.
+    pub dir: Vec<[Dual2; 2]>,
+    /// Link centre p_k per link.
+    pub centre: Vec<[Dual2; 2]>,
+    /// Joint position q_l per joint (m − 1 entries).
+    pub joint: Vec<[Dual2; 2]>,
+}
+
+fn dot(a: [Dual2; 2], b: [Dual2; 2]) -> Dual2 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+impl DualGeometry {
+    /// Builds the geometry for joint angles `b_rad` (length m − 1). Joint
+    /// `cmd.first` carries ∂/∂α_i, `cmd.second` carries ∂/∂α_j; every other
+    /// joint is held fixed.
+    #[must_use]
+    pub fn new(link_length: f64, cmd: Option<Commanded>, b_rad: &[f64]) -> Self {
+        let m = b_rad.len() + 1;
+        let half = 0.5 * link_length;
+        let mut dir = Vec::with_capacity(m);
+        let mut centre = Vec::with_capacity(m);
+        let mut joint = Vec::with_capacity(m - 1);
+        let mut phi = Dual2::constant(0.0);
+        let mut p = [Dual2::constant(0.0); 2];
+        let (s, c) = phi.sin_cos();
+        let mut u = [c, s];
+        dir.push(u);
+        centre.push(p);
+        for (l, &a) in b_rad.iter().enumerate() {
+            let q = [p[0] + u[0].scale(half), p[1] + u[1].scale(half)];
+            joint.push(q);
+            let da = match cmd {
+                Some(c) if c.first.index() == l => Dual2::new(a, 1.0, 0.0),
+                Some(c) if c.second.index() == l => Dual2::new(a, 0.0, 1.0),
+                _ => Dual2::constant(a),
+            };
+            phi = phi + da;
+            let (s, c) = phi.sin_cos();
+            u = [c, s];
+            p = [q[0] + u[0].scale(half), q[1] + u[1].scale(half)];
+            dir.push(u);
+            centre.push(p);
+        }
+        Self { dir, centre, joint }
+    }
+
+    /// Number of links.
+    #[must_use]
+    pub fn links(&self) -> usize {
+        self.dir.len()
+    }
+
+    /// ω_ξ[k, col] for col in 0..3 (eq 3).
+    #[must_use]
+    pub fn omega_xi(&self, k: usize, col: usize) -> Dual2 {
+        let u = self.dir[k];
+        match col {
+            0 => -u[1],
+            1 => u[0],
+            _ => dot(u, self.centre[k]),
+        }
+    }
+
+    /// ω_b[k, l] (eq 3): the effect of joint l's rate on link k's wheel.
+    #[must_use]
+    pub fn omega_b(&self, k: usize, l: usize) -> Dual2 {
+        if l >= k {
+            return Dual2::constant(0.0);
+        }
+        let d = [
+            self.centre[k][0] - self.joint[l][0],
+            self.centre[k][1] - self.joint[l][1],
+        ];
+        dot(self.dir[k], d)
+    }
+}
+
+/// The Pfaffian matrices of eq 3 at `b_rad`: ω_ξ (m×3) and ω_b (m×(m−1)),
+/// row-major.
+#[must_use]
+pub fn pfaffian(link_length: f64, b_rad: &[f64]) -> (Vec<[f64; 3]>, Vec<Vec<f64>>) {
+    let geo = DualGeometry::new(link_length, None, b_rad);
+    let m = geo.links();
+    let w_xi = (0..m)
+        .map(|k| [0, 1, 2].map(|c| geo.omega_xi(k, c).v))
+        .collect();
+    let w_b = (0..m)
+        .map(|k| (0..m - 1).map(|l| geo.omega_b(k, l).v).collect())
+        .collect();
+    (w_xi, w_b)
+}
+
+/// Partial-pivot LU of a dense n×n matrix stored row-major, in place.
+///
+/// Hand-written rather than nalgebra's so that the CPU twin performs the same
+/// operations, in the same order, as the WGSL solve in `shaders/field.wgsl`.
+#[derive(Clone, Debug)]
+pub struct Lu {
+    n: usize,
+    lu: Vec<f64>,
+    perm: Vec<usize>,
+    det: f64,
+}
+
+impl Lu {
+    /// Factorises `a` (row-major, n×n). Never fails: a zero pivot gives
+    /// det = 0, which the caller checks before solving.
+    #[must_use]
+    pub fn new(n: usize, mut a: Vec<f64>) -> Self {
+        let mut perm: Vec<usize> = (0..n).collect();
+        let mut det = 1.0;
+        for col in 0..n {
+            let mut piv = col;
+            let mut best = a[col * n + col].abs();
+            for r in col + 1..n {
+                let v = a[r * n + col].abs();
+                if v > best {
+                    best = v;
+                    piv = r;
+                }
+            }
+            if piv != col {
+                for c in 0..n {
+                    a.swap(col * n + c, piv * n + c);
+                }
+                perm.swap(col, piv);
+                det = -det;
+            }
+            let d = a[col * n + col];
+            det *= d;
+            if d == 0.0 {
+                continue;
+            }
+            for r in col + 1..n {
+                let f = a[r * n + col] / d;
+                a[r * n + col] = f;
+                for c in col + 1..n {
+                    a[r * n + c] -= f * a[col * n + c];
+                }
+            }
+        }
+        Self {
+            n,
+            lu: a,
+            perm,
+            det,
+        }
+    }
+
+    /// Determinant of the factorised matrix.
+    #[must_use]
+    pub fn det(&self) -> f64 {
+        self.det
+    }
+
+    /// Solves A x = b for one right-hand side.
+    #[must_use]
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let n = self.n;
+        let mut x: Vec<f64> = self.perm.iter().map(|&p| b[p]).collect();
+        for r in 0..n {
+            let mut s = x[r];
+            for c in 0..r {
+                s -= self.lu[r * n + c] * x[c];
+            }
+            x[r] = s;
+        }
+        for r in (0..n).rev() {
+            let mut s = x[r];
+            for c in r + 1..n {
+                s -= self.lu[r * n + c] * x[c];
+            }
+            x[r] = s / self.lu[r * n + r];
+        }
+        x
+    }
+}
+
+/// The local connection at one configuration (eq 4).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connection {
+    /// Rows (x, y, θ) of −A, columns (α_i, α_j): ξ = −A ḃ_c.
+    pub neg_a: [[f64; 2]; 3],
+    /// 0-based indices of the passive joints, ascending.
+    pub passive: Vec<usize>,
+    /// One row per passive joint: ḃ_p = J ḃ_c.
+    pub jac: Vec<[f64; 2]>,
+    /// Signed determinant of the row-normalised constraint matrix M: the
+    /// Hadamard ratio, 0 at singular configurations, |·| ≤ 1.
+    pub det_normalized: f64,
+}
+
+/// The connection together with its exterior derivatives in the commanded
+/// plane (the height functions).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConnectionCurl {
+    /// The connection itself.
+    pub connection: Connection,
+    /// Per row r of −A: ∂(−A)_{r,2}/∂α_i − ∂(−A)_{r,1}/∂α_j.
+    pub d_neg_a: [f64; 3],
+    /// Per passive joint: ∂J_{k,2}/∂α_i − ∂J_{k,1}/∂α_j.
+    pub d_jac: Vec<f64>,
+}
+
+/// Solves the constraint system; `with_curl` also solves for the curls.
+fn solve(
+    snake: &Snake,
+    cmd: Commanded,
+    b_rad: &[f64],
+    with_curl: bool,
+) -> Result<ConnectionCurl, ModelError> {
+    let m = snake.links();
+    if b_rad.len() != m - 1 {
+        return Err(ModelError::WrongJointCount {
+            expected: m - 1,
+            got: b_rad.len(),
+        });
+    }
+    let geo = DualGeometry::new(snake.link_length(), Some(cmd), b_rad);
+    let passive: Vec<usize> = (0..m - 1)
+        .filter(|&l| l != cmd.first.index() && l != cmd.second.index())
+        .collect();
+    let entry = |k: usize, col: usize| -> Dual2 {
+        if col < 3 {
+            geo.omega_xi(k, col)
+        } else {
+            geo.omega_b(k, passive[col - 3])
+        }
+    };
+    // Row-normalised system: scaling an equation changes no solution, and
+    // the determinant of the normalised matrix is the Hadamard ratio.
+    let mut a = vec![0.0; m * m];
+    let mut rhs = [vec![0.0; m], vec![0.0; m]];
+    let mut scale = vec![0.0; m];
+    for k in 0..m {
+        let norm = (0..m).map(|c| entry(k, c).v.powi(2)).sum::<f64>().sqrt();
+        let s = if norm > 0.0 { 1.0 / norm } else { 0.0 };
+        scale[k] = s;
+        for c in 0..m {
+            a[k * m + c] = entry(k, c).v * s;
+        }
+        rhs[0][k] = -geo.omega_b(k, cmd.first.index()).v * s;
+        rhs[1][k] = -geo.omega_b(k, cmd.second.index()).v * s;
+    }
+    let lu = Lu::new(m, a);
+    let det = lu.det();
+    if !(det.abs() >= SINGULAR_TOL_F64) {
+        return Err(ModelError::Singular {
+            det_normalized: det,
+        });
+    }
+    let x0 = lu.solve(&rhs[0]);
+    let x1 = lu.solve(&rhs[1]);
+    let connection = Connection {
+        neg_a: [0, 1, 2].map(|r| [x0[r], x1[r]]),
+        passive: passive.clone(),
+        jac: (0..m - 3).map(|p| [x0[3 + p], x1[3 + p]]).collect(),
+        det_normalized: det,
+    };
+    if !with_curl {
+        return Ok(ConnectionCurl {
+            connection,
+            d_neg_a: [0.0; 3],
+            d_jac: Vec::new(),
+        });
+    }
+    // ∂_i of column 2 and ∂_j of column 1: w = S(∂rhs − ∂M · X).
+    let mut w1 = vec![0.0; m];
+    let mut w0 = vec![0.0; m];
+    for k in 0..m {
+        let mut s1 = -geo.omega_b(k, cmd.second.index()).di;
+        let mut s0 = -geo.omega_b(k, cmd.first.index()).dj;
+        for c in 0..m {
+            let e = entry(k, c);
+            s1 -= e.di * x1[c];
+            s0 -= e.dj * x0[c];
+        }
+        w1[k] = s1 * scale[k];
+        w0[k] = s0 * scale[k];
+    }
+    let y1 = lu.solve(&w1);
+    let y0 = lu.solve(&w0);
+    let curl: Vec<f64> = (0..m).map(|r| y1[r] - y0[r]).collect();
+    Ok(ConnectionCurl {
+        connection,
+        d_neg_a: [curl[0], curl[1], curl[2]],
+        d_jac: curl[3..].to_vec(),
+    })
+}
+
+impl Snake {
+    /// The local connection −A and passive Jacobian J at `b_rad` (eq 4),
+    /// from the general m×m solve.
+    ///
+    /// # Errors
+    /// [`ModelError::Singular`] when the constraint system loses rank, and
+    /// [`ModelError::WrongJointCount`] when `b_rad` has the wrong length.
+    pub fn connection(&self, cmd: Commanded, b_rad: &[f64]) -> Result<Connection, ModelError> {
+        solve(self, cmd, b_rad, false).map(|c| c.connection)
+    }
+
+    /// The connection and its curls in the commanded plane, exact to
+    /// floating point (forward-mode duals through the solve).
+    ///
+    /// # Errors
+    /// As [`Snake::connection`].
+    pub fn connection_curl(
+        &self,
+        cmd: Commanded,
+        b_rad: &[f64],
+    ) -> Result<ConnectionCurl, ModelError> {
+        solve(self, cmd, b_rad, true)
+    }
+
+    /// Poses (x, y, θ) of every link centre in the body frame of link 1.
+    #[must_use]
+    pub fn link_poses_body(&self, b_rad: &[f64]) -> Vec<[f64; 3]> {
+        let mut out = Vec::with_capacity(b_rad.len() + 1);
+        let half = 0.5 * self.link_length();
+        let (mut x, mut y, mut th) = (0.0, 0.0, 0.0);
+        out.push([x, y, th]);
+        for &a in b_rad {
+            let (s0, c0) = f64::sin_cos(th);
+            th += a;
+            let (s1, c1) = f64::sin_cos(th);
+            x += half * (c0 + c1);
+            y += half * (s0 + s1);
+            out.push([x, y, th]);
+        }
+        out
+    }
+}

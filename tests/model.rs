@@ -1,0 +1,304 @@
+//! The general constraint solve against the paper's closed forms (eqs 9, 12,
+//! 13), the chained form of eq 5, and the exactness of the dual derivatives.
+
+use snakephase::model::closed_forms::{passive_after_adjacent, passive_between, three_link_neg_a};
+use snakephase::model::{Commanded, Snake};
+
+/// Small deterministic generator so the random configurations are the same
+/// on every run.
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+    fn angles(&mut self, n: usize) -> Vec<f64> {
+        (0..n).map(|_| self.uniform(-2.5, 2.5)).collect()
+    }
+}
+
+/// Every sampling loop must reach its quota (a loop that silently tests
+/// nothing would pass).
+fn _attempt_done(tested: usize) -> bool {
+    [50, 300, 500].contains(&tested)
+}
+
+fn rel_err(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-3)
+}
+
+#[test]
+fn three_link_matches_eq9() {
+    let mut rng = Rng(0x9e3779b97f4a7c15);
+    for &r in &[1.0, 0.15, 2.5] {
+        let snake = Snake::new(3, r).unwrap();
+        let cmd = Commanded::new(&snake, 1, 2).unwrap();
+        let mut tested = 0;
+        for _attempt in 0..100_000 {
+            if tested == 500 {
+                break;
+            }
+            let b = rng.angles(2);
+            let Some(closed) = three_link_neg_a(r, b[0], b[1]) else {
+                continue;
+            };
+            let Ok(c) = snake.connection(cmd, &b) else {
+                continue;
+            };
+            if c.det_normalized.abs() < 1e-3 {
+                continue;
+            }
+            for row in 0..3 {
+                for col in 0..2 {
+                    let (g, e) = (c.neg_a[row][col], closed[row][col]);
+                    assert!(
+                        rel_err(g, e) < 1e-10,
+                        "row {row} col {col} at {b:?}: {g} vs {e}"
+                    );
+                }
+            }
+            tested += 1;
+        }
+        assert!(
+            tested > 0 && _attempt_done(tested),
+            "too few non-singular samples: {tested}"
+        );
+    }
+}
+
+#[test]
+fn adjacent_passive_matches_eq12() {
+    let mut rng = Rng(12345);
+    // (links, i): commanded (i, i+1), passive i+2; the rest of the chain is
+    // random too, which eq 5 says must not matter.
+    for &(m, i) in &[(4usize, 1usize), (6, 2), (8, 5)] {
+        let snake = Snake::new(m, 1.0).unwrap();
+        let cmd = Commanded::new(&snake, i, i + 1).unwrap();
+        let mut tested = 0;
+        for _attempt in 0..100_000 {
+            if tested == 300 {
+                break;
+            }
+            let b = rng.angles(m - 1);
+            let Ok(c) = snake.connection(cmd, &b) else {
+                continue;
+            };
+            if c.det_normalized.abs() < 1e-3 {
+                continue;
+            }
+            let k = c.passive.iter().position(|&p| p == i + 1).unwrap();
+            let e = passive_after_adjacent(b[i - 1], b[i], b[i + 1]);
+            for col in 0..2 {
+                assert!(
+                    rel_err(c.jac[k][col], e[col]) < 1e-10,
+                    "m={m} i={i} col {col}: {} vs {}",
+                    c.jac[k][col],
+                    e[col]
+                );
+            }
+            tested += 1;
+        }
+        assert!(
+            tested > 0 && _attempt_done(tested),
+            "too few non-singular samples: {tested}"
+        );
+    }
+}
+
+#[test]
+fn between_passive_matches_eq13() {
+    let mut rng = Rng(777);
+    for &(m, i) in &[(4usize, 2usize), (7, 4)] {
+        let snake = Snake::new(m, 1.0).unwrap();
+        let cmd = Commanded::new(&snake, i - 1, i + 1).unwrap();
+        let mut tested = 0;
+        for _attempt in 0..100_000 {
+            if tested == 300 {
+                break;
+            }
+            let b = rng.angles(m - 1);
+            let Ok(c) = snake.connection(cmd, &b) else {
+                continue;
+            };
+            if c.det_normalized.abs() < 1e-3 {
+                continue;
+            }
+            let k = c.passive.iter().position(|&p| p == i - 1).unwrap();
+            let e = passive_between(b[i - 2], b[i - 1], b[i]);
+            for col in 0..2 {
+                assert!(
+                    rel_err(c.jac[k][col], e[col]) < 1e-10,
+                    "m={m} i={i} col {col}: {} vs {}",
+                    c.jac[k][col],
+                    e[col]
+                );
+            }
+            tested += 1;
+        }
+        assert!(
+            tested > 0 && _attempt_done(tested),
+            "too few non-singular samples: {tested}"
+        );
+    }
+}
+
+/// Eq 5: the row of passive joint k depends only on the joints between k and
+/// the farther commanded joint (k < i: α_k..α_j; k > j: α_i..α_k;
+/// i < k < j: α_i..α_j). Changing any joint outside that span leaves it.
+#[test]
+fn chained_form_of_eq5() {
+    let mut rng = Rng(4242);
+    let m = 9;
+    let snake = Snake::new(m, 1.0).unwrap();
+    for &(i, j) in &[(1usize, 2usize), (3, 4), (3, 6), (7, 8), (2, 7)] {
+        let cmd = Commanded::new(&snake, i, j).unwrap();
+        for _ in 0..40 {
+            let b = rng.angles(m - 1);
+            let Ok(base) = snake.connection(cmd, &b) else {
+                continue;
+            };
+            if base.det_normalized.abs() < 1e-3 {
+                continue;
+            }
+            for (row, &p) in base.passive.iter().enumerate() {
+                let k = p + 1; // 1-based
+                let span = if k < i {
+                    k..=j
+                } else if k > j {
+                    i..=k
+                } else {
+                    i..=j
+                };
+                for l in 1..m {
+                    if span.contains(&l) {
+                        continue;
+                    }
+                    let mut b2 = b.clone();
+                    b2[l - 1] += rng.uniform(-0.5, 0.5);
+                    let Ok(moved) = snake.connection(cmd, &b2) else {
+                        continue;
+                    };
+                    if moved.det_normalized.abs() < 1e-3 {
+                        continue;
+                    }
+                    for col in 0..2 {
+                        let (x, y) = (base.jac[row][col], moved.jac[row][col]);
+                        assert!(
+                            rel_err(y, x) < 1e-9,
+                            "({i},{j}) joint a{k} changed with a{l}: {x} vs {y}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The curls from the dual numbers agree with a central difference of the
+/// solved connection (here in a test only; the engine never differences).
+#[test]
+fn curls_match_central_differences() {
+    let mut rng = Rng(99);
+    for &(m, i, j) in &[(3usize, 1usize, 2usize), (5, 1, 2), (6, 2, 4)] {
+        let snake = Snake::new(m, 1.0).unwrap();
+        let cmd = Commanded::new(&snake, i, j).unwrap();
+        let mut tested = 0;
+        for _attempt in 0..100_000 {
+            if tested == 50 {
+                break;
+            }
+            let b = rng.angles(m - 1);
+            let Ok(c) = snake.connection_curl(cmd, &b) else {
+                continue;
+            };
+            if c.connection.det_normalized.abs() < 1e-2 {
+                continue;
+            }
+            let h = 1e-5;
+            let at = |di: f64, dj: f64| {
+                let mut b2 = b.clone();
+                b2[i - 1] += di;
+                b2[j - 1] += dj;
+                snake.connection(cmd, &b2).unwrap()
+            };
+            let (ip, im, jp, jm) = (at(h, 0.0), at(-h, 0.0), at(0.0, h), at(0.0, -h));
+            for r in 0..3 {
+                let fd = (ip.neg_a[r][1] - im.neg_a[r][1]) / (2.0 * h)
+                    - (jp.neg_a[r][0] - jm.neg_a[r][0]) / (2.0 * h);
+                assert!(
+                    (fd - c.d_neg_a[r]).abs() < 1e-5 * (1.0 + fd.abs()),
+                    "row {r}: {fd} vs {}",
+                    c.d_neg_a[r]
+                );
+            }
+            for p in 0..c.d_jac.len() {
+                let fd = (ip.jac[p][1] - im.jac[p][1]) / (2.0 * h)
+                    - (jp.jac[p][0] - jm.jac[p][0]) / (2.0 * h);
+                assert!(
+                    (fd - c.d_jac[p]).abs() < 1e-5 * (1.0 + fd.abs()),
+                    "passive {p}: {fd} vs {}",
+                    c.d_jac[p]
+                );
+            }
+            tested += 1;
+        }
+        assert!(
+            tested > 0 && _attempt_done(tested),
+            "too few non-singular samples: {tested}"
+        );
+    }
+}
+
+/// Fig 4's claim: dA_x > 0 everywhere for the 3-link robot; dA_θ is
+/// anti-symmetric about α_1 = −α_2; dA_y = 0.
+#[test]
+fn three_link_height_function_signs() {
+    let snake = Snake::new(3, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    let n = 41;
+    for ix in 0..n {
+        for iy in 0..n {
+            let a1 = -2.5 + 5.0 * ix as f64 / (n - 1) as f64 + 1e-3;
+            let a2 = -2.5 + 5.0 * iy as f64 / (n - 1) as f64;
+            let Ok(c) = snake.connection_curl(cmd, &[a1, a2]) else {
+                continue;
+            };
+            if c.connection.det_normalized.abs() < 1e-6 {
+                continue;
+            }
+            assert!(
+                c.d_neg_a[0] > 0.0,
+                "dA_x = {} at ({a1}, {a2})",
+                c.d_neg_a[0]
+            );
+            assert!(c.d_neg_a[1].abs() < 1e-9);
+            let mirror = snake.connection_curl(cmd, &[-a2, -a1]).unwrap();
+            assert!((c.d_neg_a[2] + mirror.d_neg_a[2]).abs() < 1e-8 * (1.0 + c.d_neg_a[2].abs()));
+        }
+    }
+}
+
+/// Fig 5's claim: the Jacobian exterior derivative of α_{i+2} at
+/// α_{i+2} = π − ε is positive everywhere.
+#[test]
+fn fig5_jacobian_curl_is_positive() {
+    let snake = Snake::new(4, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    let n = 31;
+    let a3 = std::f64::consts::PI - 0.01;
+    for ix in 0..n {
+        for iy in 0..n {
+            let a1 = -2.5 + 5.0 * ix as f64 / (n - 1) as f64 + 1e-3;
+            let a2 = -2.5 + 5.0 * iy as f64 / (n - 1) as f64;
+            let Ok(c) = snake.connection_curl(cmd, &[a1, a2, a3]) else {
+                continue;
+            };
+            if c.connection.det_normalized.abs() < 1e-6 {
+                continue;
+            }
+            assert!(c.d_jac[0] > 0.0, "dJ_3 = {} at ({a1}, {a2})", c.d_jac[0]);
+        }
+    }
+}
