@@ -53,7 +53,6 @@ var<private> scale: array<real, M>;
 var<private> x0: array<real, M>;
 var<private> x1: array<real, M>;
 var<private> w0: array<real, M>;
-var<private> w1: array<real, M>;
 
 fn omega_xi(k: u32, col: u32) -> dual {
     if (col == 0u) { return -dir_y[k]; }
@@ -121,7 +120,10 @@ fn build_geometry(ai: real, aj: real) {
     }
 }
 
-// Row-normalised system and its LU; returns the determinant.
+var<private> min_pivot: real;
+
+// Row-normalised system and its LU; returns the determinant and leaves the
+// smallest |pivot| in `min_pivot` (the singularity test, as on the CPU).
 fn factorise() -> real {
     let m = M;
     for (var k = 0u; k < m; k = k + 1u) {
@@ -140,27 +142,28 @@ fn factorise() -> real {
         x1[k] = -omega_b(k, u.cj).x * s;
         perm[k] = k;
     }
+    // Partial pivoting as a compare-and-swap sweep: after the sweep over
+    // rows r > col, row col holds the largest |entry| of the column (the
+    // pivot partial pivoting picks). Every index is a loop counter, so the
+    // compiler can unroll and keep the matrix in registers.
     var det: real = 1.0;
     for (var col = 0u; col < m; col = col + 1u) {
-        var piv = col;
-        var best = abs(mat[col * m + col]);
         for (var r = col + 1u; r < m; r = r + 1u) {
-            let v = abs(mat[r * m + col]);
-            if (v > best) { best = v; piv = r; }
-        }
-        if (piv != col) {
-            for (var c = 0u; c < m; c = c + 1u) {
-                let t = mat[col * m + c];
-                mat[col * m + c] = mat[piv * m + c];
-                mat[piv * m + c] = t;
+            if (abs(mat[r * m + col]) > abs(mat[col * m + col])) {
+                for (var c = 0u; c < m; c = c + 1u) {
+                    let t = mat[col * m + c];
+                    mat[col * m + c] = mat[r * m + c];
+                    mat[r * m + c] = t;
+                }
+                let tp = perm[col];
+                perm[col] = perm[r];
+                perm[r] = tp;
+                det = -det;
             }
-            let tp = perm[col];
-            perm[col] = perm[piv];
-            perm[piv] = tp;
-            det = -det;
         }
         let d = mat[col * m + col];
         det = det * d;
+        if (col == 0u || abs(d) < min_pivot) { min_pivot = abs(d); }
         if (d == 0.0) { continue; }
         for (var r = col + 1u; r < m; r = r + 1u) {
             let f = mat[r * m + col] / d;
@@ -173,7 +176,7 @@ fn factorise() -> real {
     return det;
 }
 
-// Solves in place: `which` selects x0, x1, w0 or w1 as the right-hand side.
+// Solves in place: `which` selects x0, x1 or w0 as the right-hand side.
 fn lu_solve(which: u32) {
     let m = M;
     var b: array<real, M>;
@@ -181,8 +184,7 @@ fn lu_solve(which: u32) {
         let p = perm[k];
         if (which == 0u) { b[k] = x0[p]; }
         else if (which == 1u) { b[k] = x1[p]; }
-        else if (which == 2u) { b[k] = w0[p]; }
-        else { b[k] = w1[p]; }
+        else { b[k] = w0[p]; }
     }
     for (var r = 0u; r < m; r = r + 1u) {
         var s = b[r];
@@ -198,8 +200,7 @@ fn lu_solve(which: u32) {
     for (var k = 0u; k < m; k = k + 1u) {
         if (which == 0u) { x0[k] = b[k]; }
         else if (which == 1u) { x1[k] = b[k]; }
-        else if (which == 2u) { w0[k] = b[k]; }
-        else { w1[k] = b[k]; }
+        else { w0[k] = b[k]; }
     }
 }
 
@@ -235,7 +236,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let two = u.code == C_A;
-    if (!(abs(det) >= prm[6])) {
+    if (!(min_pivot >= prm[6])) {
         out_vals[local * select(1u, 2u, two)] = 0.0;
         if (two) { out_vals[local * 2u + 1u] = 0.0; }
         out_valid[local] = 0u;
@@ -252,7 +253,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         out_valid[local] = select(0u, 1u, ok);
         return;
     }
-    // ∂_i of column 2 and ∂_j of column 1: w = S(∂rhs − ∂M · X).
+    // ∂_i of column 2 minus ∂_j of column 1 in one solve (as the CPU twin):
+    // w = S[(∂_i rhs₂ − ∂_i M · X₂) − (∂_j rhs₁ − ∂_j M · X₁)].
     for (var k = 0u; k < m; k = k + 1u) {
         var s1 = -omega_b(k, u.cj).y;
         var s0 = -omega_b(k, u.ci).z;
@@ -261,12 +263,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             s1 = s1 - e.y * x1[c];
             s0 = s0 - e.z * x0[c];
         }
-        w1[k] = s1 * scale[k];
-        w0[k] = s0 * scale[k];
+        w0[k] = (s1 - s0) * scale[k];
     }
     lu_solve(2u);
-    lu_solve(3u);
-    let v = display(w1[u.row] - w0[u.row]);
+    let v = display(w0[u.row]);
     let ok = is_finite(v);
     out_vals[local] = select(0.0, v, ok);
     out_valid[local] = select(0u, 1u, ok);

@@ -4,6 +4,9 @@
 //! (IJRR 2020). See `ARCHITECTURE.md` for the data flow and conventions.
 
 #![warn(missing_docs)]
+// Numeric kernels index several arrays with one counter, mirroring the WGSL
+// twins line by line; iterator rewrites would obscure that correspondence.
+#![allow(clippy::needless_range_loop)]
 
 pub mod cli;
 pub mod expr;

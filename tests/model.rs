@@ -1,6 +1,8 @@
 //! The general constraint solve against the paper's closed forms (eqs 9, 12,
 //! 13), the chained form of eq 5, and the exactness of the dual derivatives.
 
+#![allow(clippy::needless_range_loop)]
+
 use snakephase::model::closed_forms::{passive_after_adjacent, passive_between, three_link_neg_a};
 use snakephase::model::{Commanded, Snake};
 

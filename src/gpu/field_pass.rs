@@ -174,8 +174,10 @@ impl FieldPass {
         let per = bytes_per_point(c, self.precision);
         let value_bytes = c.channels() as u64 * real_size(self.precision);
         let by_budget = (budget_bytes / per).max(1);
-        let max_binding =
-            u64::from(ctx.limits.max_storage_buffer_binding_size).min(ctx.limits.max_buffer_size);
+        let max_binding = ctx
+            .limits
+            .max_storage_buffer_binding_size
+            .min(ctx.limits.max_buffer_size);
         let by_binding = max_binding / value_bytes;
         let max_wg = u64::from(ctx.limits.max_compute_workgroups_per_dimension);
         let by_dispatch = max_wg * max_wg * u64::from(WORKGROUP);

@@ -28,12 +28,13 @@ use super::{Commanded, ModelError, Snake};
 /// private arrays for it).
 pub const MAX_LINKS: usize = 32;
 
-/// Below this row-normalised |det M| (the Hadamard ratio, in [0, 1]) the f64
-/// solve treats the configuration as singular.
+/// Below this smallest |pivot| of the row-normalised LU (entries are at most
+/// 1 in magnitude; the last pivot vanishes linearly at a singular
+/// configuration) the f64 solve treats the configuration as singular.
 pub const SINGULAR_TOL_F64: f64 = 1e-12;
 
-/// Below this Hadamard ratio an f32 evaluation is treated as singular: f32
-/// rounding of the matrix entries alone is about 1e-7 relative.
+/// The same threshold for f32 evaluations: f32 rounding of the matrix
+/// entries alone is about 1e-7 relative.
 pub const SINGULAR_TOL_F32: f64 = 1e-5;
 
 /// Geometry of every link in the body frame of link 1, carried as duals in
@@ -143,6 +144,7 @@ pub struct Lu {
     lu: Vec<f64>,
     perm: Vec<usize>,
     det: f64,
+    min_pivot: f64,
 }
 
 impl Lu {
@@ -152,6 +154,7 @@ impl Lu {
     pub fn new(n: usize, mut a: Vec<f64>) -> Self {
         let mut perm: Vec<usize> = (0..n).collect();
         let mut det = 1.0;
+        let mut min_pivot = f64::INFINITY;
         for col in 0..n {
             let mut piv = col;
             let mut best = a[col * n + col].abs();
@@ -171,6 +174,7 @@ impl Lu {
             }
             let d = a[col * n + col];
             det *= d;
+            min_pivot = min_pivot.min(d.abs());
             if d == 0.0 {
                 continue;
             }
@@ -187,7 +191,14 @@ impl Lu {
             lu: a,
             perm,
             det,
+            min_pivot,
         }
+    }
+
+    /// Smallest |pivot|: the singularity test (see [`SINGULAR_TOL_F64`]).
+    #[must_use]
+    pub fn min_pivot(&self) -> f64 {
+        self.min_pivot
     }
 
     /// Determinant of the factorised matrix.
@@ -287,7 +298,8 @@ fn solve(
     }
     let lu = Lu::new(m, a);
     let det = lu.det();
-    if !(det.abs() >= SINGULAR_TOL_F64) {
+    // NaN pivots count as singular too.
+    if lu.min_pivot().is_nan() || lu.min_pivot() < SINGULAR_TOL_F64 {
         return Err(ModelError::Singular {
             det_normalized: det,
         });
@@ -307,10 +319,12 @@ fn solve(
             d_jac: Vec::new(),
         });
     }
-    // ∂_i of column 2 and ∂_j of column 1: w = S(∂rhs − ∂M · X).
-    let mut w1 = vec![0.0; m];
-    let mut w0 = vec![0.0; m];
-    for k in 0..m {
+    // ∂_i of column 2 minus ∂_j of column 1, in one solve (linearity):
+    // curl = M⁻¹ S[(∂_i rhs₂ − ∂_i M · X₂) − (∂_j rhs₁ − ∂_j M · X₁)].
+    // Differencing before the solve avoids cancelling two large solved
+    // columns, which matters in f32.
+    let mut w = vec![0.0; m];
+    for (k, wk) in w.iter_mut().enumerate() {
         let mut s1 = -geo.omega_b(k, cmd.second.index()).di;
         let mut s0 = -geo.omega_b(k, cmd.first.index()).dj;
         for c in 0..m {
@@ -318,12 +332,9 @@ fn solve(
             s1 -= e.di * x1[c];
             s0 -= e.dj * x0[c];
         }
-        w1[k] = s1 * scale[k];
-        w0[k] = s0 * scale[k];
+        *wk = (s1 - s0) * scale[k];
     }
-    let y1 = lu.solve(&w1);
-    let y0 = lu.solve(&w0);
-    let curl: Vec<f64> = (0..m).map(|r| y1[r] - y0[r]).collect();
+    let curl = lu.solve(&w);
     Ok(ConnectionCurl {
         connection,
         d_neg_a: [curl[0], curl[1], curl[2]],

@@ -1,0 +1,231 @@
+//! The GPU field pass against its CPU twin, on every test backend
+//! (lavapipe and llvmpipe by default; `SNAKEPHASE_TEST_BACKENDS` narrows it).
+//!
+//! f32 must match the f64 CPU reference to 1e-4 relative outside a band
+//! around singular configurations, f64 (lavapipe) to 1e-9.
+
+#![allow(clippy::needless_range_loop)]
+
+use snakephase::field::{cpu, Arctan, Axis, Component, Field, Precision, ShapeGrid, Slice};
+use snakephase::gpu::{field_pass::FieldPass, test_backends, Context};
+use snakephase::model::{Commanded, Joint, Snake};
+
+struct Case {
+    name: &'static str,
+    grid: ShapeGrid,
+    component: Component,
+    arctan: Option<Arctan>,
+    /// f32 tolerance factor over the default 1e-4 (1 for every case away
+    /// from singular surfaces).
+    f32_slack: f64,
+}
+
+fn grid(m: usize, i: usize, j: usize, n: usize) -> ShapeGrid {
+    let snake = Snake::new(m, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, i, j).unwrap();
+    // An even n keeps grid points off the singular diagonal of a symmetric range.
+    ShapeGrid::new(
+        snake,
+        cmd,
+        Axis::new(-2.5, 2.5, n).unwrap(),
+        Axis::new(-2.4, 2.6, n + 3).unwrap(),
+    )
+}
+
+fn cases() -> Vec<Case> {
+    let j = |k| Joint::new(k).unwrap();
+    let fig9 = |eps: f64| {
+        let g = grid(4, 1, 3, 48);
+        let s = Slice::parse(&format!("0.5*a1+0.5*a3-{eps}"), g.commanded).unwrap();
+        g.with_slice(j(2), s).unwrap()
+    };
+    let m8 = {
+        let mut g = grid(8, 1, 2, 40);
+        for (k, v) in [(3, 0.4), (4, -0.7), (5, 1.1), (6, 0.2), (7, -0.3)] {
+            g = g.with_slice(j(k), Slice::constant(v)).unwrap();
+        }
+        g
+    };
+    vec![
+        Case {
+            name: "m3 dA_x",
+            grid: grid(3, 1, 2, 64),
+            component: Component::parse("dA_x").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m3 dA_theta arctan",
+            grid: grid(3, 1, 2, 64),
+            component: Component::parse("dA_theta").unwrap(),
+            arctan: Some(Arctan(10.0)),
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m3 A_x",
+            grid: grid(3, 1, 2, 64),
+            component: Component::parse("A_x").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m3 det",
+            grid: grid(3, 1, 2, 64),
+            component: Component::Det,
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m4 dJ_3 at a3=pi-0.01 (Fig 5)",
+            grid: grid(4, 1, 2, 48)
+                .with_slice(j(3), Slice::constant(std::f64::consts::PI - 0.01))
+                .unwrap(),
+            component: Component::parse("dJ_3").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        // Fig 9's slice lies everywhere within ε = 0.01 rad of the singular
+        // surface of eq 13: the condition number ~1/ε costs f32 two digits.
+        Case {
+            name: "m4 dJ_2 Fig 9 slice eps=0.01",
+            grid: fig9(0.01),
+            component: Component::parse("dJ_2").unwrap(),
+            arctan: None,
+            f32_slack: 10.0,
+        },
+        Case {
+            name: "m4 dJ_2 slice eps=0.2",
+            grid: fig9(0.2),
+            component: Component::parse("dJ_2").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m4 J_2 slice eps=0.2",
+            grid: fig9(0.2),
+            component: Component::parse("J_2").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m8 dA_x",
+            grid: m8.clone(),
+            component: Component::parse("dA_x").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m8 dJ_5",
+            grid: m8,
+            component: Component::parse("dJ_5").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+    ]
+}
+
+/// Compares `gpu` with `cpu` where the constraint system is well
+/// conditioned: |normalised det| above `band` times its largest value on the
+/// grid (the Hadamard ratio shrinks with m). Returns the largest error
+/// |gpu − cpu| / max(|cpu|, 0.05·max|cpu|): pointwise relative where the
+/// value is at least 5 % of the field's largest magnitude in the compared
+/// region, norm-wise relative below that. Near zero crossings (dA_θ changes
+/// sign on α_1 = −α_2) f32 rounding of the O(max) terms that cancel there
+/// makes a pointwise relative error meaningless.
+fn compare(gpu: &Field, cpu: &Field, det: &Field, band: f64) -> (f64, usize) {
+    let mut worst = 0.0f64;
+    let band = band * det.range(0).map_or(1.0, |(lo, hi)| lo.abs().max(hi.abs()));
+    let in_band = |ix: usize, iy: usize| det.get(ix, iy, 0).unwrap_or(0.0).abs() >= band;
+    let mut vmax = 0.0f64;
+    for iy in 0..cpu.ny() {
+        for ix in 0..cpu.nx() {
+            for c in 0..cpu.channels() {
+                if in_band(ix, iy) {
+                    vmax = vmax.max(cpu.get(ix, iy, c).unwrap_or(0.0).abs());
+                }
+            }
+        }
+    }
+    let floor = 0.05 * vmax;
+    let mut compared = 0;
+    for iy in 0..cpu.ny() {
+        for ix in 0..cpu.nx() {
+            let d = det.get(ix, iy, 0).unwrap_or(0.0);
+            if !in_band(ix, iy) {
+                continue;
+            }
+            for c in 0..cpu.channels() {
+                let (Some(want), Some(got)) = (cpu.get(ix, iy, c), gpu.get(ix, iy, c)) else {
+                    panic!(
+                        "point ({ix},{iy}) valid on one side only: cpu {:?} gpu {:?}",
+                        cpu.get(ix, iy, c),
+                        gpu.get(ix, iy, c)
+                    );
+                };
+                let rel = (got - want).abs() / want.abs().max(floor);
+                if rel > worst && std::env::var("SNAKEPHASE_DEBUG_TWIN").is_ok() {
+                    eprintln!("  worst so far at ({ix},{iy}) c{c}: cpu {want:.6e} gpu {got:.6e} det {d:.3e} rel {rel:.2e}");
+                }
+                worst = worst.max(rel);
+                compared += 1;
+            }
+        }
+    }
+    (worst, compared)
+}
+
+fn run(precision: Precision, tol: f64, band: f64) {
+    for backend in test_backends() {
+        let ctx = Context::new(backend).unwrap_or_else(|e| panic!("{backend:?}: {e}"));
+        if precision == Precision::F64 && !ctx.has_f64() {
+            // llvmpipe/GL has no f64: the CLI reports that as an error (tested in cli_field.rs).
+            continue;
+        }
+        let mut passes: Vec<(usize, FieldPass)> = Vec::new();
+        for case in cases() {
+            let m = case.grid.snake.links();
+            if !passes.iter().any(|(l, _)| *l == m) {
+                passes.push((m, FieldPass::new(&ctx, precision, m).unwrap()));
+            }
+            let pass = &passes.iter().find(|(l, _)| *l == m).unwrap().1;
+            // A small budget forces several tiles, so tiling is tested too.
+            let gpu = pass
+                .evaluate(&ctx, &case.grid, case.component, case.arctan, 8 << 10)
+                .unwrap();
+            let cpu = cpu::evaluate(&case.grid, case.component, case.arctan).unwrap();
+            let det = cpu::evaluate(&case.grid, Component::Det, None).unwrap();
+            let (worst, n) = compare(&gpu, &cpu, &det, band);
+            let tol = if precision == Precision::F32 {
+                tol * case.f32_slack
+            } else {
+                tol
+            };
+            assert!(
+                n > case.grid.points() / 3,
+                "{}: only {n} points compared",
+                case.name
+            );
+            assert!(
+                worst < tol,
+                "{backend:?} {precision:?} {}: max rel err {worst:.3e} > {tol:.0e}",
+                case.name
+            );
+            eprintln!(
+                "{backend:?} {precision:?} {:32} max rel err {worst:.2e} over {n} values",
+                case.name
+            );
+        }
+    }
+}
+
+#[test]
+fn gpu_f32_matches_cpu() {
+    // Band: f32 rounding of the matrix entries (~1e-7) is amplified by the
+    // condition number, which grows like 1/det near singular lines.
+    run(Precision::F32, 1e-4, 2e-2);
+}
+
+#[test]
+fn gpu_f64_matches_cpu() {
+    run(Precision::F64, 1e-9, 1e-4);
+}

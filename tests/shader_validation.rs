@@ -1,0 +1,53 @@
+//! naga parses and validates every shader snakephase builds, with no GPU.
+
+use naga::valid::{Capabilities, ValidationFlags, Validator};
+
+#[test]
+fn every_shader_validates() {
+    let sources = snakephase::gpu::shader_sources();
+    assert!(!sources.is_empty());
+    for (name, src, f64) in sources {
+        let module = naga::front::wgsl::parse_str(&src)
+            .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&src)));
+        let caps = if f64 {
+            Capabilities::FLOAT64
+        } else {
+            Capabilities::empty()
+        };
+        Validator::new(ValidationFlags::all(), caps)
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&src)));
+        // The GL backend translates to GLSL ES: f32 shaders must get through it too.
+        if !f64 {
+            let info = Validator::new(ValidationFlags::all(), caps)
+                .validate(&module)
+                .unwrap();
+            let mut out = String::new();
+            let opts = naga::back::glsl::Options {
+                version: naga::back::glsl::Version::Embedded {
+                    version: 310,
+                    is_webgl: false,
+                },
+                ..Default::default()
+            };
+            for ep in &module.entry_points {
+                let pipeline = naga::back::glsl::PipelineOptions {
+                    shader_stage: ep.stage,
+                    entry_point: ep.name.clone(),
+                    multiview: None,
+                };
+                out.clear();
+                naga::back::glsl::Writer::new(
+                    &mut out,
+                    &module,
+                    &info,
+                    &opts,
+                    &pipeline,
+                    naga::proc::BoundsCheckPolicies::default(),
+                )
+                .and_then(|mut w| w.write().map(|_| ()))
+                .unwrap_or_else(|e| panic!("{name} -> GLSL: {e}"));
+            }
+        }
+    }
+}
