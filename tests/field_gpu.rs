@@ -46,7 +46,31 @@ fn cases() -> Vec<Case> {
         }
         g
     };
+    let long = |m: usize| {
+        let mut g = grid(m, 2, 5, 24);
+        for k in (1..m).filter(|&k| k != 2 && k != 5) {
+            g = g
+                .with_slice(j(k), Slice::constant(0.35 * (k as f64 * 1.7).sin()))
+                .unwrap();
+        }
+        g
+    };
     vec![
+        // Larger robots: the generated solve grows like m³ (compile ~4 s at m = 16).
+        Case {
+            name: "m12 dJ_7",
+            grid: long(12),
+            component: Component::parse("dJ_7").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m16 dA_theta",
+            grid: long(16),
+            component: Component::parse("dA_theta").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
         Case {
             name: "m3 dA_x",
             grid: grid(3, 1, 2, 64),

@@ -5,6 +5,7 @@
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
+use super::field_codegen::{self, Output};
 use super::{Context, GpuError};
 use crate::field::{Arctan, Component, Field, FieldError, Precision, ShapeGrid, Slice, Values};
 use crate::model::kinematics::{SINGULAR_TOL_F32, SINGULAR_TOL_F64};
@@ -16,15 +17,30 @@ const TRIG_F64: &str = include_str!("../../shaders/shared/trig_f64.wgsl");
 /// Invocations per workgroup (matches `@workgroup_size` in the shader).
 const WORKGROUP: u32 = 64;
 
-/// The WGSL source for `precision` and an m-link robot: the `real` alias,
-/// `const M`, and the trigonometry prelude joined in front of `field.wgsl`.
-#[must_use]
-pub fn shader_source(precision: Precision, links: usize) -> String {
+fn prelude(precision: Precision, links: usize) -> String {
     let (alias, trig) = match precision {
         Precision::F32 => ("alias real = f32;\n", TRIG_F32),
         Precision::F64 => ("alias real = f64;\n", TRIG_F64),
     };
-    format!("{alias}const M: u32 = {links}u;\n{trig}\n{FIELD_WGSL}")
+    format!("{alias}const M: u32 = {links}u;\n{trig}\n")
+}
+
+/// The WGSL program for one robot, commanded pair (0-based) and output: the
+/// prelude (`real`, `const M`, trigonometry), the generated `eval_point`,
+/// and `field.wgsl`.
+#[must_use]
+pub fn shader_source(
+    precision: Precision,
+    links: usize,
+    ci: usize,
+    cj: usize,
+    out: Output,
+) -> String {
+    format!(
+        "{}{}\n{FIELD_WGSL}",
+        prelude(precision, links),
+        field_codegen::eval_point(links, ci, cj, out)
+    )
 }
 
 /// Mirrors `struct Params` in `shaders/field.wgsl`.
@@ -82,11 +98,13 @@ pub fn bytes_needed(points: usize, c: Component, p: Precision) -> u64 {
     points as u64 * bytes_per_point(c, p)
 }
 
-/// The compiled pipeline for one precision and number of links. Build once,
-/// evaluate many grids of that robot.
+/// The field pass for one precision and number of links. Build once,
+/// evaluate many grids of that robot: one pipeline per commanded pair and
+/// output, compiled on first use and cached.
 #[derive(Debug)]
 pub struct FieldPass {
-    pipeline: wgpu::ComputePipeline,
+    pipelines:
+        std::sync::Mutex<std::collections::HashMap<(usize, usize, Output), wgpu::ComputePipeline>>,
     layout: wgpu::BindGroupLayout,
     precision: Precision,
     links: usize,
@@ -105,11 +123,6 @@ impl FieldPass {
             });
         }
         let device = &ctx.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("field.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(shader_source(precision, links).into()),
-        });
         let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
@@ -138,9 +151,24 @@ impl FieldPass {
                 storage(3, false),
             ],
         });
+        Ok(Self {
+            pipelines: Default::default(),
+            layout,
+            precision,
+            links,
+        })
+    }
+
+    fn compile(&self, ctx: &Context, source: &str) -> Result<wgpu::ComputePipeline, GpuError> {
+        let device = &ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("field"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("field"),
-            bind_group_layouts: &[Some(&layout)],
+            bind_group_layouts: &[Some(&self.layout)],
             immediate_size: 0,
         });
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -154,12 +182,34 @@ impl FieldPass {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Operation(format!("field shader: {e}")));
         }
-        Ok(Self {
-            pipeline,
-            layout,
-            precision,
-            links,
-        })
+        Ok(pipeline)
+    }
+
+    /// The pipeline for this grid and component.
+    fn pipeline(
+        &self,
+        ctx: &Context,
+        grid: &ShapeGrid,
+        code: u32,
+        row: u32,
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        let (ci, cj) = (grid.commanded.first.index(), grid.commanded.second.index());
+        let out = match code {
+            0 => Output::Row(row as usize),
+            1 => Output::Curl(row as usize),
+            _ => Output::Det,
+        };
+        let key = (ci, cj, out);
+        let mut cache = self
+            .pipelines
+            .lock()
+            .map_err(|_| GpuError::Operation("field pipeline cache poisoned".into()))?;
+        if let Some(p) = cache.get(&key) {
+            return Ok(p.clone());
+        }
+        let p = self.compile(ctx, &shader_source(self.precision, self.links, ci, cj, out))?;
+        cache.insert(key, p.clone());
+        Ok(p)
     }
 
     /// The precision this pass computes in.
@@ -210,6 +260,7 @@ impl FieldPass {
         }
         let (code, row) =
             component_code(grid, c).map_err(|e| GpuError::Operation(e.to_string()))?;
+        let pipeline = self.pipeline(ctx, grid, code, row)?;
         let device = &ctx.device;
         let points = grid.points() as u64;
         let ch = c.channels() as u64;
@@ -335,7 +386,7 @@ impl FieldPass {
                     label: Some("field"),
                     timestamp_writes: None,
                 });
-                pass.set_pipeline(&self.pipeline);
+                pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &bind, &[]);
                 pass.dispatch_workgroups(gx, gy, 1);
             }

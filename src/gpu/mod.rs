@@ -4,6 +4,7 @@
 pub mod context;
 
 pub use context::{Backend, Context, GpuError};
+pub mod field_codegen;
 pub mod field_pass;
 
 /// Every WGSL program snakephase builds, by name, with whether it needs
@@ -12,20 +13,28 @@ pub mod field_pass;
 #[must_use]
 pub fn shader_sources() -> Vec<(String, String, bool)> {
     use crate::field::Precision;
-    let mut out = Vec::new();
-    for links in [3, 4, 8, 32] {
-        out.push((
-            format!("field.wgsl f32 m={links}"),
-            field_pass::shader_source(Precision::F32, links),
-            false,
-        ));
-        out.push((
-            format!("field.wgsl f64 m={links}"),
-            field_pass::shader_source(Precision::F64, links),
-            true,
-        ));
+    use field_codegen::Output;
+    let mut sources = Vec::new();
+    let precisions = [
+        (Precision::F32, "f32", false),
+        (Precision::F64, "f64", true),
+    ];
+    for (links, ci, cj, output) in [
+        (3, 0, 1, Output::Curl(0)),
+        (4, 0, 2, Output::Row(3)),
+        (8, 0, 1, Output::Det),
+        (12, 2, 5, Output::Curl(5)),
+        (32, 0, 1, Output::Row(0)),
+    ] {
+        for (p, name, f64) in precisions {
+            sources.push((
+                format!("field.wgsl {name} m={links} ({ci},{cj}) {output:?}"),
+                field_pass::shader_source(p, links, ci, cj, output),
+                f64,
+            ));
+        }
     }
-    out
+    sources
 }
 
 /// The backends the GPU tests run on: `SNAKEPHASE_TEST_BACKENDS`

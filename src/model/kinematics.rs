@@ -156,21 +156,16 @@ impl Lu {
         let mut det = 1.0;
         let mut min_pivot = f64::INFINITY;
         for col in 0..n {
-            let mut piv = col;
-            let mut best = a[col * n + col].abs();
+            // Partial pivoting as a compare-and-swap sweep, as the GPU twins
+            // do it: row col ends with the largest |entry| of the column.
             for r in col + 1..n {
-                let v = a[r * n + col].abs();
-                if v > best {
-                    best = v;
-                    piv = r;
+                if a[r * n + col].abs() > a[col * n + col].abs() {
+                    for c in 0..n {
+                        a.swap(col * n + c, r * n + c);
+                    }
+                    perm.swap(col, r);
+                    det = -det;
                 }
-            }
-            if piv != col {
-                for c in 0..n {
-                    a.swap(col * n + c, piv * n + c);
-                }
-                perm.swap(col, piv);
-                det = -det;
             }
             let d = a[col * n + col];
             det *= d;

@@ -1,0 +1,230 @@
+//! Straight-line WGSL for the per-point solve of `shaders/field.wgsl`.
+//!
+//! The field pass emits the whole solve for one (m, commanded pair,
+//! component) with every matrix entry a named scalar:
+//! geometry of eq 2 as duals, the entries of eq 3 that are not structurally
+//! zero, the row-normalised partial-pivot LU as a compare-and-swap sweep
+//! (the pivot partial pivoting picks), and the substitutions, in exactly the
+//! order of operations of the CPU twin (`model::kinematics::Lu`). Software
+//! adapters (lavapipe, llvmpipe) keep private arrays in memory and index them
+//! per lane; named scalars stay in registers: against a loop version with
+//! private arrays this ran 3.3× (m = 3) and 11.6× (m = 8) faster on lavapipe,
+//! and the loop version compiled slower (shader compilers unroll the
+//! constant-bound loops; llvmpipe/GL took 400 s at m = 16). Cold compile of
+//! the generated code on lavapipe: 0.6 s at m = 8, 4.5 s at m = 16, 73 s at
+//! m = 32 (Mesa caches compiled shaders on disk after the first run).
+//! Hand-written because no crate generates WGSL of this shape.
+
+use std::fmt::Write as _;
+
+/// What the generated `eval_point` returns in `.x` (and `.y`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Output {
+    /// Row `row` of X in both columns.
+    Row(usize),
+    /// The curl of row `row` of X.
+    Curl(usize),
+    /// The normalised determinant.
+    Det,
+}
+
+/// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
+/// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
+/// 0-based commanded joints `ci`, `cj`.
+#[must_use]
+pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
+    let mut s = String::with_capacity(64 * m * m * m);
+    let passive: Vec<usize> = (0..m - 1).filter(|&l| l != ci && l != cj).collect();
+    let w = |s: &mut String, line: String| {
+        s.push_str("    ");
+        s.push_str(&line);
+        s.push('\n');
+    };
+    s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
+    w(&mut s, "let half = prm[0] * 0.5;".into());
+    w(&mut s, "let ux0 = dual(1.0, 0.0, 0.0);".into());
+    w(&mut s, "let uy0 = dual(0.0, 0.0, 0.0);".into());
+    w(&mut s, "let px0 = dual(0.0, 0.0, 0.0);".into());
+    w(&mut s, "let py0 = dual(0.0, 0.0, 0.0);".into());
+    w(&mut s, "let phi0 = dual(0.0, 0.0, 0.0);".into());
+    for l in 0..m - 1 {
+        let n = l + 1;
+        w(&mut s, format!("let qx{l} = px{l} + ux{l} * half;"));
+        w(&mut s, format!("let qy{l} = py{l} + uy{l} * half;"));
+        let a = if l == ci {
+            "dual(ai, 1.0, 0.0)".to_string()
+        } else if l == cj {
+            "dual(aj, 0.0, 1.0)".to_string()
+        } else {
+            let b = 8 + 3 * l;
+            format!(
+                "dual(prm[{b}u] + prm[{}u] * ai + prm[{}u] * aj, 0.0, 0.0)",
+                b + 1,
+                b + 2
+            )
+        };
+        w(&mut s, format!("let phi{n} = phi{l} + {a};"));
+        w(&mut s, format!("let sn{n} = r_sin(phi{n}.x);"));
+        w(&mut s, format!("let cs{n} = r_cos(phi{n}.x);"));
+        w(
+            &mut s,
+            format!("let ux{n} = dual(cs{n}, -sn{n} * phi{n}.y, -sn{n} * phi{n}.z);"),
+        );
+        w(
+            &mut s,
+            format!("let uy{n} = dual(sn{n}, cs{n} * phi{n}.y, cs{n} * phi{n}.z);"),
+        );
+        w(&mut s, format!("let px{n} = qx{l} + ux{n} * half;"));
+        w(&mut s, format!("let py{n} = qy{l} + uy{n} * half;"));
+    }
+    // ω_b[k, l] as an expression, None where structurally zero (l ≥ k).
+    let omega_b = |k: usize, l: usize| -> Option<String> {
+        (l < k).then(|| format!("(dmul(ux{k}, px{k} - qx{l}) + dmul(uy{k}, py{k} - qy{l}))"))
+    };
+    let mut nonzero = vec![vec![false; m]; m];
+    for k in 0..m {
+        w(&mut s, format!("let e{k}_0 = -uy{k};"));
+        w(&mut s, format!("let e{k}_1 = ux{k};"));
+        w(
+            &mut s,
+            format!("let e{k}_2 = dmul(ux{k}, px{k}) + dmul(uy{k}, py{k});"),
+        );
+        nonzero[k][0] = true;
+        nonzero[k][1] = true;
+        nonzero[k][2] = true;
+        for (q, &l) in passive.iter().enumerate() {
+            if let Some(e) = omega_b(k, l) {
+                w(&mut s, format!("let e{k}_{} = {e};", q + 3));
+                nonzero[k][q + 3] = true;
+            }
+        }
+        for (r, l) in [(0, ci), (1, cj)] {
+            match omega_b(k, l) {
+                Some(e) => w(&mut s, format!("let r{r}_{k} = -{e};")),
+                None => w(&mut s, format!("let r{r}_{k} = dual(0.0, 0.0, 0.0);")),
+            }
+        }
+        let sum = (0..m)
+            .filter(|&c| nonzero[k][c])
+            .map(|c| format!("e{k}_{c}.x * e{k}_{c}.x"))
+            .collect::<Vec<_>>()
+            .join(" + ");
+        w(&mut s, format!("let s{k} = 1.0 / sqrt({sum});"));
+        for c in 0..m {
+            if nonzero[k][c] {
+                w(&mut s, format!("var a{k}_{c}: real = e{k}_{c}.x * s{k};"));
+            } else {
+                w(&mut s, format!("var a{k}_{c}: real = 0.0;"));
+            }
+        }
+        w(&mut s, format!("var b0_{k}: real = r0_{k}.x * s{k};"));
+        w(&mut s, format!("var b1_{k}: real = r1_{k}.x * s{k};"));
+    }
+    let curl = matches!(out, Output::Curl(_));
+    w(&mut s, "var det: real = 1.0;".into());
+    w(&mut s, "var minp: real = 0.0;".into());
+    for col in 0..m {
+        for r in col + 1..m {
+            if curl {
+                w(&mut s, format!("var sw{col}_{r} = false;"));
+            }
+            let mut body = String::new();
+            for c in 0..m {
+                let _ = write!(
+                    body,
+                    "let t{c} = a{col}_{c}; a{col}_{c} = a{r}_{c}; a{r}_{c} = t{c}; "
+                );
+            }
+            let _ = write!(
+                body,
+                "let u0 = b0_{col}; b0_{col} = b0_{r}; b0_{r} = u0; let u1 = b1_{col}; b1_{col} = b1_{r}; b1_{r} = u1; det = -det;"
+            );
+            if curl {
+                let _ = write!(body, " sw{col}_{r} = true;");
+            }
+            w(
+                &mut s,
+                format!("if (abs(a{r}_{col}) > abs(a{col}_{col})) {{ {body} }}"),
+            );
+        }
+        w(&mut s, format!("let d{col} = a{col}_{col};"));
+        w(&mut s, format!("det = det * d{col};"));
+        if col == 0 {
+            w(&mut s, "minp = abs(d0);".into());
+        } else {
+            w(&mut s, format!("minp = min(minp, abs(d{col}));"));
+        }
+        for r in col + 1..m {
+            // The multiplier lives where the eliminated entry was (as in the
+            // CPU's in-place LU), so later row swaps carry it along.
+            w(&mut s, format!("a{r}_{col} = a{r}_{col} / d{col};"));
+            for c in col + 1..m {
+                w(
+                    &mut s,
+                    format!("a{r}_{c} = a{r}_{c} - a{r}_{col} * a{col}_{c};"),
+                );
+            }
+        }
+    }
+    // Forward then back substitution on a right-hand side named `{v}{k}`,
+    // the same order of operations as `Lu::solve`.
+    let substitute = |s: &mut String, v: &str| {
+        for r in 0..m {
+            for c in 0..r {
+                w(s, format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
+            }
+        }
+        for r in (0..m).rev() {
+            for c in r + 1..m {
+                w(s, format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
+            }
+            w(s, format!("{v}{r} = {v}{r} / a{r}_{r};"));
+        }
+    };
+    match out {
+        Output::Det => {
+            w(&mut s, "return vec4<real>(det, 0.0, det, minp);".into());
+        }
+        Output::Row(row) => {
+            substitute(&mut s, "b0_");
+            substitute(&mut s, "b1_");
+            w(
+                &mut s,
+                format!("return vec4<real>(b0_{row}, b1_{row}, det, minp);"),
+            );
+        }
+        Output::Curl(row) => {
+            substitute(&mut s, "b0_");
+            substitute(&mut s, "b1_");
+            for k in 0..m {
+                let mut s1 = format!("r1_{k}.y");
+                let mut s0 = format!("r0_{k}.z");
+                for c in 0..m {
+                    if nonzero[k][c] {
+                        let _ = write!(s1, " - e{k}_{c}.y * b1_{c}");
+                        let _ = write!(s0, " - e{k}_{c}.z * b0_{c}");
+                    }
+                }
+                w(
+                    &mut s,
+                    format!("var w{k}: real = (({s1}) - ({s0})) * s{k};"),
+                );
+            }
+            for col in 0..m {
+                for r in col + 1..m {
+                    w(
+                        &mut s,
+                        format!("if (sw{col}_{r}) {{ let t = w{col}; w{col} = w{r}; w{r} = t; }}"),
+                    );
+                }
+            }
+            substitute(&mut s, "w");
+            w(
+                &mut s,
+                format!("return vec4<real>(w{row}, 0.0, det, minp);"),
+            );
+        }
+    }
+    s.push_str("}\n");
+    s
+}
