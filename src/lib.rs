@@ -11,3 +11,4 @@ pub mod field;
 pub mod gpu;
 pub mod model;
 pub mod output;
+pub mod serpentine;

@@ -2,6 +2,7 @@
 //! into a checked configuration before any work starts.
 
 pub mod field;
+pub mod serpentine;
 
 use clap::{Parser, Subcommand};
 
@@ -31,6 +32,9 @@ pub enum Command {
     /// Evaluate a shape-space field (connection, height function, Jacobian
     /// exterior derivative) over a grid, on the GPU or the CPU.
     Field(field::Args),
+    /// The serpentine supplement: δ_opt(N), PD joint response, linkage fit,
+    /// friction-snake sweep.
+    Serpentine(serpentine::Args),
 }
 
 /// Runs the parsed command.
@@ -40,5 +44,6 @@ pub enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Field(a) => field::run(a),
+        Command::Serpentine(a) => serpentine::run(a),
     }
 }

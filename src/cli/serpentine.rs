@@ -1,0 +1,589 @@
+//! `snakephase serpentine delta|pd|linkage|friction-sweep`: the serpentine
+//! supplement's computations, printed as summaries and written as CSV.
+
+use std::io::IsTerminal as _;
+use std::path::PathBuf;
+
+use anyhow::{Context as _, Result};
+use rayon::prelude::*;
+
+use super::usage;
+use crate::output;
+use crate::serpentine::delta_opt::{self, DeltaRow};
+use crate::serpentine::friction::{self, FrictionSnake, SweepSettings, Undulation};
+use crate::serpentine::linkage::{self, Fit, Sinusoid};
+use crate::serpentine::pd::{self, PdJoint};
+
+/// Arguments of `snakephase serpentine`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Which computation.
+    #[command(subcommand)]
+    pub what: What,
+}
+
+/// The serpentine subcommands.
+#[derive(Debug, clap::Subcommand)]
+pub enum What {
+    /// δ_opt(N) (maximiser of k_δ, eq 2) against its three approximations.
+    Delta(DeltaArgs),
+    /// Steady state and transient of the PD-driven joint (Sec. II).
+    Pd(PdArgs),
+    /// Area error of an N-link linkage fitted to a half-period sinusoid (Sec. III).
+    Linkage(LinkageArgs),
+    /// Speed-maximising δ of a snake on anisotropic viscous friction vs δ_opt(N).
+    FrictionSweep(FrictionArgs),
+}
+
+/// Arguments of `serpentine delta`.
+#[derive(Debug, clap::Args)]
+pub struct DeltaArgs {
+    /// Link counts LO:HI (inclusive) or one N; N ≥ 3.
+    #[arg(long, default_value = "3:100")]
+    pub links: String,
+    /// Write N,delta_exact,delta_taylor2,delta_taylor4,delta_asym,err_taylor2,err_taylor4,err_asym.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+}
+
+/// Arguments of `serpentine pd`.
+#[derive(Debug, clap::Args)]
+pub struct PdArgs {
+    /// Link mass m, kg.
+    #[arg(long, default_value_t = 0.2)]
+    pub mass: f64,
+    /// Link length L, m (I = mL²/12).
+    #[arg(long, default_value_t = 0.1)]
+    pub length: f64,
+    /// Proportional gain k_p, N·m/rad.
+    #[arg(long, default_value_t = 1.0)]
+    pub kp: f64,
+    /// Derivative gain k_d, N·m·s/rad.
+    #[arg(long, default_value_t = 0.005)]
+    pub kd: f64,
+    /// Commanded amplitude α, rad.
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    pub alpha: f64,
+    /// Commanded frequency ω, rad/s.
+    #[arg(long, default_value_t = 10.0)]
+    pub omega: f64,
+    /// Phase offset ε, rad.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub epsilon: f64,
+    /// Simulated time, s (default: 14 time constants of the transient).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// RK4 step, s (default: resolves the drive and the fastest mode).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Write t,phi,phi_steady,phi_ref.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+}
+
+/// Arguments of `serpentine linkage`.
+#[derive(Debug, clap::Args)]
+pub struct LinkageArgs {
+    /// Sinusoid amplitude A.
+    #[arg(long, default_value_t = 1.0)]
+    pub amplitude: f64,
+    /// Sinusoid wavelength λ.
+    #[arg(long, default_value_t = 4.0)]
+    pub wavelength: f64,
+    /// Link counts LO:HI (inclusive) or one N; N ≥ 2.
+    #[arg(long, default_value = "2:256")]
+    pub links: String,
+    /// inscribed (joints on the curve) or tangent (total length = arc length).
+    #[arg(long, default_value = "inscribed", value_parser = ["inscribed", "tangent"])]
+    pub fit: String,
+    /// Write N,link_length,total_length,area_error,relative_error,lower_bound.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+}
+
+/// Arguments of `serpentine friction-sweep`.
+#[derive(Debug, clap::Args)]
+pub struct FrictionArgs {
+    /// Link counts LO:HI (inclusive) or one N; 3 ≤ N ≤ 64.
+    #[arg(long, default_value = "3:20")]
+    pub links: String,
+    /// Interior δ grid points in (0, π).
+    #[arg(long, default_value_t = 60)]
+    pub grid: usize,
+    /// Joint amplitude α, rad.
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    pub alpha: f64,
+    /// Frequency ω, rad/s.
+    #[arg(long, default_value_t = 1.0)]
+    pub omega: f64,
+    /// Link length L, m.
+    #[arg(long, default_value_t = 0.14)]
+    pub length: f64,
+    /// Link mass m, kg (0 = quasi-static model).
+    #[arg(long, default_value_t = 1.0)]
+    pub mass: f64,
+    /// Tangential viscous coefficient c_t, N·s/m.
+    #[arg(long, default_value_t = 1.0)]
+    pub ct: f64,
+    /// Normal viscous coefficient c_n, N·s/m.
+    #[arg(long, default_value_t = 10.0)]
+    pub cn: f64,
+    /// Periods simulated before measuring.
+    #[arg(long, default_value_t = 2)]
+    pub settle: usize,
+    /// Periods measured.
+    #[arg(long, default_value_t = 3)]
+    pub periods: usize,
+    /// Minimum RK4 steps per period.
+    #[arg(long, default_value_t = 200)]
+    pub steps: usize,
+    /// Golden-section refinement tolerance on δ, rad (0: grid only).
+    #[arg(long, default_value_t = 1e-3)]
+    pub refine_tol: f64,
+    /// Write N,delta_sim,delta_opt,diff,rel_diff,speed_max,speed_at_delta_opt.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Write every grid point: N,delta,speed.
+    #[arg(long, value_name = "FILE")]
+    pub sweep_csv: Option<PathBuf>,
+}
+
+/// Parses `LO:HI` (inclusive) or `N`, requiring LO ≥ `min` and LO ≤ HI ≤ `max`.
+///
+/// # Errors
+/// A [`super::UsageError`] naming the problem.
+pub fn parse_links(s: &str, min: usize, max: usize) -> Result<(usize, usize)> {
+    let p = |t: &str| -> Result<usize> {
+        t.trim()
+            .parse()
+            .map_err(|_| usage(format!("--links '{s}': '{t}' is not a whole number")))
+    };
+    let (lo, hi) = match s.split_once(':') {
+        Some((a, b)) => (p(a)?, p(b)?),
+        None => {
+            let n = p(s)?;
+            (n, n)
+        }
+    };
+    if lo > hi {
+        return Err(usage(format!(
+            "--links '{s}' is an empty range ({lo} > {hi})"
+        )));
+    }
+    if lo < min {
+        return Err(usage(format!(
+            "--links '{s}': N must be at least {min}, got {lo}"
+        )));
+    }
+    if hi > max {
+        return Err(usage(format!(
+            "--links '{s}': N must be at most {max}, got {hi}"
+        )));
+    }
+    Ok((lo, hi))
+}
+
+fn write(path: &std::path::Path, text: &str) -> Result<()> {
+    output::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// Runs `snakephase serpentine`.
+///
+/// # Errors
+/// Bad input as [`super::UsageError`]; I/O failures otherwise.
+pub fn run(args: Args) -> Result<()> {
+    match args.what {
+        What::Delta(a) => run_delta(&a),
+        What::Pd(a) => run_pd(&a),
+        What::Linkage(a) => run_linkage(&a),
+        What::FrictionSweep(a) => run_friction(&a),
+    }
+}
+
+/// The delta table as CSV text.
+#[must_use]
+pub fn delta_csv(rows: &[DeltaRow]) -> String {
+    let mut s = String::from(
+        "N,delta_exact,delta_taylor2,delta_taylor4,delta_asym,err_taylor2,err_taylor4,err_asym\n",
+    );
+    for r in rows {
+        let e = r.errors();
+        s += &format!(
+            "{},{},{},{},{},{},{},{}\n",
+            r.links,
+            r.delta_exact,
+            r.delta_taylor2,
+            r.delta_taylor4,
+            r.delta_asym,
+            e[0],
+            e[1],
+            e[2]
+        );
+    }
+    s
+}
+
+fn run_delta(a: &DeltaArgs) -> Result<()> {
+    let (lo, hi) = parse_links(&a.links, 3, delta_opt::MAX_LINKS)?;
+    let rows = delta_opt::delta_table(lo, hi).map_err(usage)?;
+    if let Some(p) = &a.csv {
+        write(p, &delta_csv(&rows))?;
+    }
+    let m = delta_opt::max_errors(&rows);
+    println!("delta_opt(N) for N = {lo}..{hi}: largest relative errors");
+    for (name, (e, n)) in [
+        "taylor2 sqrt(30/(3N^2-3N+2))",
+        "taylor4",
+        "asym 4.10/N+2.15/N^2",
+    ]
+    .iter()
+    .zip(m)
+    {
+        println!("  {name:<30} {:8.4} % at N = {n}", 100.0 * e);
+    }
+    if lo <= 3 && hi >= 100 {
+        let (e, n) = m[2];
+        let inside: Vec<DeltaRow> = rows.iter().copied().filter(|r| r.links <= 100).collect();
+        let (e100, n100) = delta_opt::max_errors(&inside)[2];
+        println!(
+            "  supplement: eq 4 within 2.75 % for 3 <= N <= 100: {} (true max {:.4} % at N = {n100}; over the range asked {:.4} % at N = {n})",
+            if e100 < 0.0275 { "holds" } else { "FALSE" },
+            100.0 * e100,
+            100.0 * e
+        );
+    }
+    Ok(())
+}
+
+fn run_pd(a: &PdArgs) -> Result<()> {
+    let joint =
+        PdJoint::new(a.mass, a.length, a.kp, a.kd, a.alpha, a.omega, a.epsilon).map_err(usage)?;
+    let check = |name: &str, v: Option<f64>| -> Result<()> {
+        match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => Err(usage(format!(
+                "--{name} must be positive and finite, got {x}"
+            ))),
+            _ => Ok(()),
+        }
+    };
+    check("duration", a.duration)?;
+    check("dt", a.dt)?;
+    let duration = a.duration.unwrap_or(14.0 / joint.decay_rate());
+    let dt = a.dt.unwrap_or(joint.default_dt_secs());
+    if duration / dt > 5.0e7 {
+        return Err(usage(format!(
+            "--duration {duration} s over --dt {dt} s is {:.0} steps, over the limit of 5e7",
+            duration / dt
+        )));
+    }
+    let samples = joint.simulate(duration, dt);
+    let ss = joint.steady_state();
+    let period = std::f64::consts::TAU / joint.omega_rad_s;
+    let t_from = (duration - 3.0 * period).max(0.8 * duration);
+    let (fs, fc) = pd::fit_sinusoid(&samples, joint.omega_rad_s, t_from);
+    let fit_amp = fs.hypot(fc);
+    // Phase of the fit relative to φ_ref = α sin(ωt + ε).
+    let fit_phase = fc.atan2(fs) - joint.epsilon_rad;
+    let wrap = |x: f64| {
+        (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+    };
+    if let Some(p) = &a.csv {
+        let mut s = String::from("t,phi,phi_steady,phi_ref\n");
+        for x in &samples {
+            let r = joint.alpha_rad * (joint.omega_rad_s * x[0] + joint.epsilon_rad).sin();
+            s += &format!("{},{},{},{}\n", x[0], x[1], joint.steady_phi(x[0]), r);
+        }
+        write(p, &s)?;
+    }
+    let measured = pd::measured_decay_rate(&joint, &samples, 1e-9 * joint.alpha_rad.abs());
+    let sup = joint.supplement_decay_rates();
+    println!(
+        "PD joint: I = mL^2/12 = {:.6e} kg m^2, {:?}damped",
+        joint.inertia(),
+        joint.damping()
+    );
+    println!(
+        "  steady state, closed form: amplitude {:.9} rad, phase {:+.9} rad",
+        ss.amplitude_rad, ss.phase_rad
+    );
+    println!(
+        "  steady state, RK4 fit:     amplitude {:.9} rad, phase {:+.9} rad (dt {dt:.3e} s, {duration:.4} s)",
+        fit_amp,
+        wrap(fit_phase)
+    );
+    println!(
+        "  cos(wt) coefficient: closed form {:+.9}, supplement (eps = 0) {:+.9}; sin(wt) coefficient {:+.9} (absent from the supplement)",
+        ss.cos_coeff,
+        joint.supplement_cos_coefficient(),
+        ss.sin_coeff
+    );
+    println!(
+        "  transient decay rate: true {:.6} 1/s, supplement's exponents {:.6} and {:.6} 1/s, measured {}",
+        joint.decay_rate(),
+        sup[0],
+        sup[1],
+        measured.map_or("n/a".to_string(), |m| format!("{m:.6} 1/s"))
+    );
+    Ok(())
+}
+
+fn run_linkage(a: &LinkageArgs) -> Result<()> {
+    let s = Sinusoid::new(a.amplitude, a.wavelength).map_err(usage)?;
+    let (lo, hi) = parse_links(&a.links, 2, 4096)?;
+    let how = Fit::parse(&a.fit).ok_or_else(|| usage(format!("unknown --fit '{}'", a.fit)))?;
+    let fits: Vec<linkage::LinkageFit> = (lo..=hi)
+        .into_par_iter()
+        .map(|n| linkage::fit(&s, n, how))
+        .collect::<std::result::Result<_, _>>()?;
+    if let Some(p) = &a.csv {
+        let mut t =
+            String::from("N,link_length,total_length,area_error,relative_error,lower_bound\n");
+        for f in &fits {
+            t += &format!(
+                "{},{},{},{},{},{}\n",
+                f.links,
+                f.link_length,
+                f.link_length * f.links as f64,
+                f.area_error,
+                f.relative_error,
+                linkage::supplement_lower_bound(&s, f.links)
+            );
+        }
+        write(p, &t)?;
+    }
+    let series: Vec<(f64, f64)> = fits
+        .iter()
+        .map(|f| (f.links as f64, f.area_error))
+        .collect();
+    println!(
+        "linkage ({}) on A = {}, lambda = {}: area Alambda/pi = {:.6}, arc length {:.6}",
+        a.fit,
+        s.amplitude,
+        s.wavelength,
+        s.area(),
+        s.arc_length(0.5 * s.wavelength)
+    );
+    if let (Some(first), Some(last)) = (fits.first(), fits.last()) {
+        println!(
+            "  N = {}: error {:.6e} ({:.4} %); N = {}: error {:.6e} ({:.6} %)",
+            first.links,
+            first.area_error,
+            100.0 * first.relative_error,
+            last.links,
+            last.area_error,
+            100.0 * last.relative_error
+        );
+    }
+    match linkage::loglog_slope(&series) {
+        Some((slope, _)) => println!(
+            "  log-log slope {slope:.4} (the supplement's bounds: O(1/N) is -1, Omega(1/N^2) is -2)"
+        ),
+        None => println!("  log-log slope: needs at least two link counts"),
+    }
+    Ok(())
+}
+
+/// Every simulated grid point of a friction sweep: (N, δ rad, speed m/s).
+pub type SweepGrid = Vec<(usize, f64, f64)>;
+
+/// One optimum of the friction sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionOptimum {
+    /// N.
+    pub links: usize,
+    /// Speed-maximising δ in the simulation, rad.
+    pub delta_sim: f64,
+    /// δ_opt(N) of eq 2, rad.
+    pub delta_opt: f64,
+    /// Largest speed, m/s.
+    pub speed_max: f64,
+    /// Speed at δ_opt, m/s.
+    pub speed_at_delta_opt: f64,
+}
+
+/// Sweeps δ for every N in `lo..=hi` in parallel; returns the grid
+/// (N, δ, speed) and the refined optimum per N. `tick` is called once per
+/// finished simulation batch.
+///
+/// # Errors
+/// Bad robot or gait parameters.
+#[allow(clippy::too_many_arguments)]
+pub fn friction_sweep(
+    lo: usize,
+    hi: usize,
+    length_m: f64,
+    mass_kg: f64,
+    c_t: f64,
+    c_n: f64,
+    alpha_rad: f64,
+    omega_rad_s: f64,
+    st: SweepSettings,
+    tick: &(dyn Fn() + Sync),
+) -> Result<(SweepGrid, Vec<FrictionOptimum>)> {
+    friction::check_gait(alpha_rad, omega_rad_s).map_err(usage)?;
+    let snakes: Vec<FrictionSnake> = (lo..=hi)
+        .map(|n| FrictionSnake::new(n, length_m, mass_kg, c_t, c_n).map_err(usage))
+        .collect::<Result<_>>()?;
+    let speed = |snake: &FrictionSnake, delta: f64| {
+        let gait = Undulation {
+            alpha_rad,
+            omega_rad_s,
+            delta_rad: delta,
+        };
+        snake.average_speed(
+            &gait,
+            st.settle_periods,
+            st.measure_periods,
+            st.steps_per_period,
+        )
+    };
+    let jobs: Vec<(usize, usize)> = (0..snakes.len())
+        .flat_map(|i| (1..=st.grid).map(move |k| (i, k)))
+        .collect();
+    let grid: Vec<(usize, f64, f64)> = jobs
+        .par_iter()
+        .map(|&(i, k)| {
+            let d = friction::grid_delta(k, st.grid);
+            let v = speed(&snakes[i], d);
+            tick();
+            (snakes[i].links(), d, v)
+        })
+        .collect();
+    let optima: Vec<FrictionOptimum> = snakes
+        .par_iter()
+        .enumerate()
+        .map(|(i, snake)| {
+            let row = &grid[i * st.grid..(i + 1) * st.grid];
+            let (kbest, _) = row
+                .iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |acc, (k, r)| {
+                    if r.2 > acc.1 {
+                        (k, r.2)
+                    } else {
+                        acc
+                    }
+                });
+            let (delta_sim, speed_max) = if st.refine_tol_rad > 0.0 {
+                friction::refine_maximum(|d| speed(snake, d), kbest + 1, st.grid, st.refine_tol_rad)
+            } else {
+                (row[kbest].1, row[kbest].2)
+            };
+            let d_opt = delta_opt::delta_opt(snake.links()).unwrap_or(f64::NAN);
+            let at_opt = speed(snake, d_opt);
+            tick();
+            FrictionOptimum {
+                links: snake.links(),
+                delta_sim,
+                delta_opt: d_opt,
+                speed_max,
+                speed_at_delta_opt: at_opt,
+            }
+        })
+        .collect();
+    Ok((grid, optima))
+}
+
+fn run_friction(a: &FrictionArgs) -> Result<()> {
+    let (lo, hi) = parse_links(&a.links, 3, friction::MAX_LINKS)?;
+    // Validate everything before any work.
+    FrictionSnake::new(lo, a.length, a.mass, a.ct, a.cn).map_err(usage)?;
+    friction::check_gait(a.alpha, a.omega).map_err(usage)?;
+    if a.grid < 3 || a.grid > 100_000 {
+        return Err(usage(format!("--grid must be 3..=100000, got {}", a.grid)));
+    }
+    if a.periods == 0 {
+        return Err(usage("--periods must be at least 1"));
+    }
+    if a.steps < 8 || a.steps > 1_000_000 {
+        return Err(usage(format!(
+            "--steps must be 8..=1000000, got {}",
+            a.steps
+        )));
+    }
+    if !(a.refine_tol.is_finite() && a.refine_tol >= 0.0) {
+        return Err(usage(format!(
+            "--refine-tol must be zero or positive, got {}",
+            a.refine_tol
+        )));
+    }
+    let st = SweepSettings {
+        grid: a.grid,
+        settle_periods: a.settle,
+        measure_periods: a.periods,
+        steps_per_period: a.steps,
+        refine_tol_rad: a.refine_tol,
+    };
+    let count = (hi - lo + 1) * (a.grid + 1);
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(count as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let (grid, optima) = friction_sweep(
+        lo,
+        hi,
+        a.length,
+        a.mass,
+        a.ct,
+        a.cn,
+        a.alpha,
+        a.omega,
+        st,
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    if let Some(p) = &a.sweep_csv {
+        let mut s = String::from("N,delta,speed\n");
+        for (n, d, v) in &grid {
+            s += &format!("{n},{d},{v}\n");
+        }
+        write(p, &s)?;
+    }
+    if let Some(p) = &a.csv {
+        let mut s =
+            String::from("N,delta_sim,delta_opt,diff,rel_diff,speed_max,speed_at_delta_opt\n");
+        for o in &optima {
+            s += &format!(
+                "{},{},{},{},{},{},{}\n",
+                o.links,
+                o.delta_sim,
+                o.delta_opt,
+                o.delta_sim - o.delta_opt,
+                (o.delta_sim - o.delta_opt) / o.delta_opt,
+                o.speed_max,
+                o.speed_at_delta_opt
+            );
+        }
+        write(p, &s)?;
+    }
+    println!(
+        "friction snake: alpha {} rad, omega {} rad/s, L {} m, m {} kg, c_t {}, c_n {} ({})",
+        a.alpha,
+        a.omega,
+        a.length,
+        a.mass,
+        a.ct,
+        a.cn,
+        if a.mass == 0.0 {
+            "quasi-static"
+        } else {
+            "with inertia"
+        }
+    );
+    println!("   N  delta_sim  delta_opt   diff(rad)  rel_diff  speed_max(m/s)  speed@opt/max");
+    for o in &optima {
+        println!(
+            "{:4}  {:9.5}  {:9.5}  {:+10.5}  {:+8.3}  {:14.6e}  {:13.5}",
+            o.links,
+            o.delta_sim,
+            o.delta_opt,
+            o.delta_sim - o.delta_opt,
+            (o.delta_sim - o.delta_opt) / o.delta_opt,
+            o.speed_max,
+            o.speed_at_delta_opt / o.speed_max
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,491 @@
+//! A planar N-link snake on anisotropic viscous ground friction under
+//! lateral undulation, after Liljebäck et al. (ref [5] of the supplement),
+//! used to test δ_opt(N) in a physical simulation.
+//!
+//! Links 1..N of length L and mass m (inertia mL²/12 about the centre);
+//! joint angles are prescribed, φ_i(t) = α sin(ωt + (i−1)δ), i = 1..N−1
+//! (the joint torques are whatever realises them). Each link touches the
+//! ground at its centre — where the wheeled snake has its wheel — and feels
+//! the viscous force f_k = −(c_t (t̂_k·v_k) t̂_k + c_n (n̂_k·v_k) n̂_k), t̂_k
+//! along the link, n̂_k normal to it. The unknowns are the pose
+//! g = (x, y, θ) of link 1's centre in the world (the project's body frame).
+//!
+//! With G_k = [I₂ | J d_k] (d_k = link k's centre minus link 1's, J the
+//! quarter turn), the link velocities are v_k = G_k ġ + R ṙ_k and Newton–Euler
+//! for the whole chain (joint forces and torques are internal) is
+//!   (Σ G_kᵀ m G_k + diag(0, 0, N·mL²/12)) g̈
+//!       = Σ G_kᵀ (f_k − m a_k⁰) − (0, 0, Σ mL²/12 · β̈_k),
+//! a_k⁰ the part of link k's acceleration not linear in g̈. With m = 0 this
+//! becomes the quasi-static (resistive-force) balance Σ G_kᵀ f_k = 0, linear
+//! in ġ; as c_n/c_t → ∞ its solution tends to the no-slip solution, the
+//! wheeled snake's connection ξ = −A ḃ of eq 4.
+
+// Small fixed-size matrix algebra reads best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::ode;
+use super::{finite, positive, SerpentineError};
+
+/// Most links simulated.
+pub const MAX_LINKS: usize = 64;
+
+/// The robot and its ground.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionSnake {
+    links: usize,
+    /// Link length L, m.
+    pub link_length_m: f64,
+    /// Link mass m, kg; 0 selects the quasi-static model.
+    pub mass_kg: f64,
+    /// Tangential viscous coefficient c_t, N·s/m per link.
+    pub c_t: f64,
+    /// Normal viscous coefficient c_n, N·s/m per link.
+    pub c_n: f64,
+}
+
+/// Lateral undulation φ_i(t) = α sin(ωt + (i−1)δ).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Undulation {
+    /// Amplitude α, rad.
+    pub alpha_rad: f64,
+    /// Frequency ω, rad/s.
+    pub omega_rad_s: f64,
+    /// Phase offset between neighbouring joints δ, rad.
+    pub delta_rad: f64,
+}
+
+impl Undulation {
+    /// Joint angles, rates and accelerations at t (each N − 1 long).
+    pub fn joints(&self, t_secs: f64, b: &mut [f64], bd: &mut [f64], bdd: &mut [f64]) {
+        let (a, w) = (self.alpha_rad, self.omega_rad_s);
+        for i in 0..b.len() {
+            let (s, c) = (w * t_secs + i as f64 * self.delta_rad).sin_cos();
+            b[i] = a * s;
+            bd[i] = a * w * c;
+            bdd[i] = -a * w * w * s;
+        }
+    }
+
+    /// The period 2π/ω, s.
+    #[must_use]
+    pub fn period_secs(&self) -> f64 {
+        std::f64::consts::TAU / self.omega_rad_s
+    }
+}
+
+/// Position, velocity and acceleration of a link centre in the body frame
+/// of link 1, and the link's body-frame angle with its derivatives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LinkMotion {
+    /// Centre r_k, m.
+    pub r: [f64; 2],
+    /// ṙ_k, m/s.
+    pub rd: [f64; 2],
+    /// r̈_k, m/s².
+    pub rdd: [f64; 2],
+    /// β_k = α_1 + … + α_{k−1}, rad.
+    pub beta: f64,
+    /// β̇_k, rad/s.
+    pub betad: f64,
+    /// β̈_k, rad/s².
+    pub betadd: f64,
+}
+
+/// The chain of eq 2 in the body frame of link 1 with first and second time
+/// derivatives: r_{k+1} = r_k + (L/2)(u(β_k) + u(β_{k+1})).
+#[must_use]
+pub fn body_chain(link_length_m: f64, b: &[f64], bd: &[f64], bdd: &[f64]) -> Vec<LinkMotion> {
+    let h = 0.5 * link_length_m;
+    let mut out = Vec::with_capacity(b.len() + 1);
+    let mut cur = LinkMotion::default();
+    out.push(cur);
+    // u, u̇ = β̇ J u, ü = β̈ J u − β̇² u, with u = (cos β, sin β).
+    let du = |m: &LinkMotion| {
+        let (s, c) = m.beta.sin_cos();
+        let u = [c, s];
+        let ju = [-s, c];
+        let ud = [m.betad * ju[0], m.betad * ju[1]];
+        let udd = [
+            m.betadd * ju[0] - m.betad * m.betad * u[0],
+            m.betadd * ju[1] - m.betad * m.betad * u[1],
+        ];
+        (u, ud, udd)
+    };
+    for l in 0..b.len() {
+        let (u0, ud0, udd0) = du(&cur);
+        let mut next = LinkMotion {
+            beta: cur.beta + b[l],
+            betad: cur.betad + bd[l],
+            betadd: cur.betadd + bdd[l],
+            ..LinkMotion::default()
+        };
+        let (u1, ud1, udd1) = du(&next);
+        for c in 0..2 {
+            next.r[c] = cur.r[c] + h * (u0[c] + u1[c]);
+            next.rd[c] = cur.rd[c] + h * (ud0[c] + ud1[c]);
+            next.rdd[c] = cur.rdd[c] + h * (udd0[c] + udd1[c]);
+        }
+        out.push(next);
+        cur = next;
+    }
+    out
+}
+
+/// Per-link world quantities at one instant.
+struct Contact {
+    /// d_k = R r_k.
+    d: [f64; 2],
+    /// The part of v_k not from ġ: R ṙ_k.
+    v_shape: [f64; 2],
+    /// Tangent t̂_k.
+    t: [f64; 2],
+}
+
+fn rot(th: f64, v: [f64; 2]) -> [f64; 2] {
+    let (s, c) = th.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+impl FrictionSnake {
+    /// A checked robot: 3..=64 links, positive length and coefficients, mass
+    /// zero (quasi-static) or positive.
+    ///
+    /// # Errors
+    /// [`SerpentineError`] naming the first bad value.
+    pub fn new(
+        links: usize,
+        link_length_m: f64,
+        mass_kg: f64,
+        c_t: f64,
+        c_n: f64,
+    ) -> Result<Self, SerpentineError> {
+        if links < 3 {
+            return Err(SerpentineError::TooFewLinks {
+                what: "the friction snake",
+                min: 3,
+                got: links,
+            });
+        }
+        if links > MAX_LINKS {
+            return Err(SerpentineError::TooManyLinks {
+                what: "the friction snake",
+                max: MAX_LINKS,
+                got: links,
+            });
+        }
+        if !(mass_kg.is_finite() && mass_kg >= 0.0) {
+            return Err(SerpentineError::OutOfRange {
+                name: "mass",
+                need: "zero or positive and finite",
+                value: mass_kg,
+            });
+        }
+        Ok(Self {
+            links,
+            link_length_m: positive("link length", link_length_m)?,
+            mass_kg,
+            c_t: positive("c_t", c_t)?,
+            c_n: positive("c_n", c_n)?,
+        })
+    }
+
+    /// Number of links N.
+    #[must_use]
+    pub fn links(&self) -> usize {
+        self.links
+    }
+
+    /// Whether the quasi-static (massless) model is used.
+    #[must_use]
+    pub fn quasi_static(&self) -> bool {
+        self.mass_kg == 0.0
+    }
+
+    /// State dimension: 3 (g) quasi-static, 6 (g, ġ) with inertia.
+    #[must_use]
+    pub fn state_dim(&self) -> usize {
+        if self.quasi_static() {
+            3
+        } else {
+            6
+        }
+    }
+
+    fn contacts(&self, theta: f64, chain: &[LinkMotion]) -> Vec<Contact> {
+        chain
+            .iter()
+            .map(|m| {
+                let (s, c) = (theta + m.beta).sin_cos();
+                Contact {
+                    d: rot(theta, m.r),
+                    v_shape: rot(theta, m.rd),
+                    t: [c, s],
+                }
+            })
+            .collect()
+    }
+
+    /// K_k = c_t t̂t̂ᵀ + c_n n̂n̂ᵀ.
+    fn k_matrix(&self, t: [f64; 2]) -> [[f64; 2]; 2] {
+        let n = [-t[1], t[0]];
+        let mut k = [[0.0; 2]; 2];
+        for (i, row) in k.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = self.c_t * t[i] * t[j] + self.c_n * n[i] * n[j];
+            }
+        }
+        k
+    }
+
+    /// Σ G_kᵀ K_k G_k and Σ G_kᵀ K_k R ṙ_k: the friction wrench is
+    /// −(first · ġ + second).
+    fn friction_terms(&self, contacts: &[Contact]) -> (Matrix3<f64>, Vector3<f64>) {
+        let mut kk = Matrix3::zeros();
+        let mut kv = Vector3::zeros();
+        for c in contacts {
+            let k = self.k_matrix(c.t);
+            let g = [[1.0, 0.0, -c.d[1]], [0.0, 1.0, c.d[0]]];
+            for i in 0..3 {
+                for j in 0..3 {
+                    let mut s = 0.0;
+                    for a in 0..2 {
+                        for b in 0..2 {
+                            s += g[a][i] * k[a][b] * g[b][j];
+                        }
+                    }
+                    kk[(i, j)] += s;
+                }
+                let mut s = 0.0;
+                for a in 0..2 {
+                    for b in 0..2 {
+                        s += g[a][i] * k[a][b] * c.v_shape[b];
+                    }
+                }
+                kv[i] += s;
+            }
+        }
+        (kk, kv)
+    }
+
+    /// Quasi-static world velocity ġ = (ẋ, ẏ, θ̇) of link 1 at heading θ.
+    #[must_use]
+    pub fn quasi_static_velocity(&self, theta: f64, chain: &[LinkMotion]) -> [f64; 3] {
+        let contacts = self.contacts(theta, chain);
+        let (kk, kv) = self.friction_terms(&contacts);
+        // Σ GᵀKG is positive definite for c_t, c_n > 0 and N ≥ 2.
+        let w = kk.lu().solve(&(-kv)).unwrap_or_else(Vector3::zeros);
+        [w[0], w[1], w[2]]
+    }
+
+    /// Body velocity ξ = (ξ_x, ξ_y, ξ_θ) of link 1 in its own frame for the
+    /// quasi-static model at joint angles `b` and rates `bd`.
+    #[must_use]
+    pub fn quasi_static_xi(&self, b: &[f64], bd: &[f64]) -> [f64; 3] {
+        let zeros = vec![0.0; b.len()];
+        let chain = body_chain(self.link_length_m, b, bd, &zeros);
+        self.quasi_static_velocity(0.0, &chain)
+    }
+
+    /// Right side of the ODE in the integrator's shape: y = g (quasi-static)
+    /// or y = (g, ġ).
+    pub fn rhs(&self, gait: &Undulation, t_secs: f64, y: &[f64], dy: &mut [f64]) {
+        let nj = self.links - 1;
+        let (mut b, mut bd, mut bdd) = (vec![0.0; nj], vec![0.0; nj], vec![0.0; nj]);
+        gait.joints(t_secs, &mut b, &mut bd, &mut bdd);
+        let chain = body_chain(self.link_length_m, &b, &bd, &bdd);
+        let theta = y[2];
+        if self.quasi_static() {
+            let w = self.quasi_static_velocity(theta, &chain);
+            dy[..3].copy_from_slice(&w);
+            return;
+        }
+        let (m, l) = (self.mass_kg, self.link_length_m);
+        let j_rot = m * l * l / 12.0;
+        let gd = Vector3::new(y[3], y[4], y[5]);
+        let contacts = self.contacts(theta, &chain);
+        let (kk, kv) = self.friction_terms(&contacts);
+        let mut rhs = -(kk * gd + kv);
+        let mut mass = Matrix3::zeros();
+        let th_d = gd[2];
+        for (c, mo) in contacts.iter().zip(&chain) {
+            let g = [[1.0, 0.0, -c.d[1]], [0.0, 1.0, c.d[0]]];
+            // a⁰ = −θ̇² d + 2θ̇ J R ṙ + R r̈.
+            let rrd = c.v_shape;
+            let rrdd = rot(theta, mo.rdd);
+            let a0 = [
+                -th_d * th_d * c.d[0] - 2.0 * th_d * rrd[1] + rrdd[0],
+                -th_d * th_d * c.d[1] + 2.0 * th_d * rrd[0] + rrdd[1],
+            ];
+            for i in 0..3 {
+                rhs[i] -= m * (g[0][i] * a0[0] + g[1][i] * a0[1]);
+                for j in 0..3 {
+                    mass[(i, j)] += m * (g[0][i] * g[0][j] + g[1][i] * g[1][j]);
+                }
+            }
+            rhs[2] -= j_rot * mo.betadd;
+            mass[(2, 2)] += j_rot;
+        }
+        let acc = mass.lu().solve(&rhs).unwrap_or_else(Vector3::zeros);
+        dy[..3].copy_from_slice(&[y[3], y[4], y[5]]);
+        dy[3..6].copy_from_slice(&[acc[0], acc[1], acc[2]]);
+    }
+
+    /// RK4 steps per period: at least `min_steps`, and with inertia enough
+    /// to keep dt below m/c_max (RK4 is stable to dt·rate ≈ 2.8; the
+    /// friction rate of a link is c/m).
+    #[must_use]
+    pub fn steps_per_period(&self, gait: &Undulation, min_steps: usize) -> usize {
+        if self.quasi_static() {
+            return min_steps.max(8);
+        }
+        let rate = self.c_t.max(self.c_n) / self.mass_kg;
+        let need = (gait.period_secs() * rate).ceil() as usize;
+        min_steps.max(need).max(8)
+    }
+
+    /// Centre of mass of the links (equal masses) in the world, m.
+    #[must_use]
+    pub fn centre_of_mass(&self, gait: &Undulation, t_secs: f64, g: &[f64]) -> [f64; 2] {
+        let nj = self.links - 1;
+        let (mut b, mut bd, mut bdd) = (vec![0.0; nj], vec![0.0; nj], vec![0.0; nj]);
+        gait.joints(t_secs, &mut b, &mut bd, &mut bdd);
+        let chain = body_chain(self.link_length_m, &b, &bd, &bdd);
+        let n = chain.len() as f64;
+        let mut c = [0.0; 2];
+        for mo in &chain {
+            let d = rot(g[2], mo.r);
+            c[0] += (g[0] + d[0]) / n;
+            c[1] += (g[1] + d[1]) / n;
+        }
+        c
+    }
+
+    /// Average speed of the centre of mass, m/s: its displacement over
+    /// `measure_periods` whole periods after `settle_periods` periods from
+    /// rest at g = 0, divided by the time.
+    #[must_use]
+    pub fn average_speed(
+        &self,
+        gait: &Undulation,
+        settle_periods: usize,
+        measure_periods: usize,
+        min_steps_per_period: usize,
+    ) -> f64 {
+        let spp = self.steps_per_period(gait, min_steps_per_period);
+        let period = gait.period_secs();
+        let dt = period / spp as f64;
+        let mut y = vec![0.0; self.state_dim()];
+        let mut w = ode::Rk4Work::new(y.len());
+        let mut f = |t: f64, y: &[f64], dy: &mut [f64]| self.rhs(gait, t, y, dy);
+        let mut t = 0.0;
+        let mut start = [0.0; 2];
+        let total = settle_periods + measure_periods;
+        for p in 0..total {
+            if p == settle_periods {
+                start = self.centre_of_mass(gait, t, &y);
+            }
+            for s in 0..spp {
+                ode::rk4_step(&mut f, t, &mut y, dt, &mut w);
+                t = (p * spp + s + 1) as f64 * dt;
+            }
+        }
+        let end = self.centre_of_mass(gait, t, &y);
+        (end[0] - start[0]).hypot(end[1] - start[1]) / (measure_periods as f64 * period)
+    }
+
+    /// Lateral slip of the wheels (contacts): RMS of n̂_k·v_k over RMS of
+    /// |v_k|, over the links, for the quasi-static body velocity at `b`,
+    /// `bd`. Zero for the wheeled snake.
+    #[must_use]
+    pub fn lateral_slip_ratio(&self, b: &[f64], bd: &[f64]) -> f64 {
+        let zeros = vec![0.0; b.len()];
+        let chain = body_chain(self.link_length_m, b, bd, &zeros);
+        let w = self.quasi_static_velocity(0.0, &chain);
+        let (mut lat, mut all) = (0.0, 0.0);
+        for c in self.contacts(0.0, &chain) {
+            let v = [
+                w[0] - w[2] * c.d[1] + c.v_shape[0],
+                w[1] + w[2] * c.d[0] + c.v_shape[1],
+            ];
+            let vn = -c.t[1] * v[0] + c.t[0] * v[1];
+            lat += vn * vn;
+            all += v[0] * v[0] + v[1] * v[1];
+        }
+        if all > 0.0 {
+            (lat / all).sqrt()
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Settings of a δ sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepSettings {
+    /// Grid points in (0, π), excluding the ends.
+    pub grid: usize,
+    /// Periods simulated before measuring.
+    pub settle_periods: usize,
+    /// Periods measured.
+    pub measure_periods: usize,
+    /// Minimum RK4 steps per period.
+    pub steps_per_period: usize,
+    /// Golden-section refinement tolerance on δ, rad (0 = grid only).
+    pub refine_tol_rad: f64,
+}
+
+/// The δ of the grid point k (1-based) of `grid` interior points of (0, π).
+#[must_use]
+pub fn grid_delta(k: usize, grid: usize) -> f64 {
+    std::f64::consts::PI * k as f64 / (grid + 1) as f64
+}
+
+/// Checks α finite and non-zero, ω positive.
+///
+/// # Errors
+/// [`SerpentineError`].
+pub fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineError> {
+    let a = finite("alpha", alpha_rad)?;
+    if a == 0.0 {
+        return Err(SerpentineError::OutOfRange {
+            name: "alpha",
+            need: "non-zero",
+            value: a,
+        });
+    }
+    positive("omega", omega_rad_s)?;
+    Ok(())
+}
+
+/// Golden-section refinement of the speed maximum around grid point `k`
+/// (the bracket is the two neighbours), to `tol` in δ. Returns (δ, speed).
+pub fn refine_maximum(speed: impl Fn(f64) -> f64, k: usize, grid: usize, tol: f64) -> (f64, f64) {
+    let mut a = grid_delta(k.saturating_sub(1), grid).max(1e-6);
+    let mut b = grid_delta(k + 1, grid).min(std::f64::consts::PI - 1e-6);
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let (mut fc, mut fd) = (speed(c), speed(d));
+    while b - a > tol {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = speed(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = speed(d);
+        }
+    }
+    if fc > fd {
+        (c, fc)
+    } else {
+        (d, fd)
+    }
+}

@@ -1,0 +1,100 @@
+//! Brent's bracketed root finder (Brent 1973, "Algorithms for Minimization
+//! without Derivatives", ch. 4), shared by the δ_opt maximiser (a root of
+//! dk_δ/dδ) and the linkage fit.
+
+use super::SerpentineError;
+
+/// A root of `f` in `[a, b]` to absolute tolerance `tol` in x, where
+/// `f(a)` and `f(b)` have opposite signs (or one is zero).
+///
+/// # Errors
+/// [`SerpentineError::NoBracket`] (with `what`) when the signs agree.
+pub fn brent_root(
+    mut f: impl FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    tol: f64,
+    what: &'static str,
+) -> Result<f64, SerpentineError> {
+    let (mut a, mut b) = (a, b);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if fa == 0.0 {
+        return Ok(a);
+    }
+    if fb == 0.0 {
+        return Ok(b);
+    }
+    if !(fa.is_finite() && fb.is_finite()) || fa.signum() == fb.signum() {
+        return Err(SerpentineError::NoBracket(what));
+    }
+    let (mut c, mut fc) = (a, fa);
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if fb.signum() == fc.signum() {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol;
+        let xm = 0.5 * (c - b);
+        if xm.abs() <= tol1 || fb == 0.0 {
+            return Ok(b);
+        }
+        if e.abs() >= tol1 && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * xm * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            }
+            p = p.abs();
+            let min1 = 3.0 * xm * q - (tol1 * q).abs();
+            let min2 = (e * q).abs();
+            if 2.0 * p < min1.min(min2) {
+                e = d;
+                d = p / q;
+            } else {
+                d = xm;
+                e = d;
+            }
+        } else {
+            d = xm;
+            e = d;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
+        fb = f(b);
+    }
+    Ok(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_cos_root_and_rejects_no_bracket() {
+        let r = brent_root(f64::cos, 1.0, 2.0, 1e-14, "cos").unwrap();
+        assert!((r - std::f64::consts::FRAC_PI_2).abs() < 1e-13);
+        assert!(brent_root(|x| x * x + 1.0, -1.0, 1.0, 1e-12, "none").is_err());
+    }
+}
