@@ -70,7 +70,8 @@ pub struct PdArgs {
     /// Phase offset ε, rad.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub epsilon: f64,
-    /// Simulated time, s (default: 14 time constants of the transient).
+    /// Simulated time, s (default: 14 time constants of the transient plus
+    /// three drive periods, over which the steady state is fitted).
     #[arg(long)]
     pub duration: Option<f64>,
     /// RK4 step, s (default: resolves the drive and the fastest mode).
@@ -269,7 +270,11 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     };
     check("duration", a.duration)?;
     check("dt", a.dt)?;
-    let duration = a.duration.unwrap_or(14.0 / joint.decay_rate());
+    let period = std::f64::consts::TAU / joint.omega_rad_s;
+    // Default: the transient down to e^-14, then three drive periods to fit.
+    let duration = a
+        .duration
+        .unwrap_or(14.0 / joint.decay_rate() + 3.0 * period);
     let dt = a.dt.unwrap_or(joint.default_dt_secs());
     if duration / dt > 5.0e7 {
         return Err(usage(format!(
@@ -279,7 +284,6 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     }
     let samples = joint.simulate(duration, dt);
     let ss = joint.steady_state();
-    let period = std::f64::consts::TAU / joint.omega_rad_s;
     let t_from = (duration - 3.0 * period).max(0.8 * duration);
     let (fs, fc) = pd::fit_sinusoid(&samples, joint.omega_rad_s, t_from);
     let fit_amp = fs.hypot(fc);
