@@ -1,11 +1,10 @@
 //! The N-link snake on anisotropic viscous friction (Liljebäck-style), the
-
-// Tests index several arrays in step.
-#![allow(clippy::needless_range_loop)]
-
 //! wheeled-snake limit c_n/c_t → ∞, δ_opt in simulation, and the
 //! `serpentine friction-sweep` command. Simulations here are short (N ≤ 6,
 //! coarse δ grids); the CLI does the full sweep.
+
+// Tests index several arrays in step.
+#![allow(clippy::needless_range_loop)]
 
 use std::process::Command;
 

@@ -1,9 +1,8 @@
 //! k_δ three ways, Props 1–3 and the B₄ example of the serpentine supplement
+//! (Sec. I).
 
 // Tests index several arrays in step.
 #![allow(clippy::needless_range_loop)]
-
-//! (Sec. I).
 
 use snakephase::serpentine::kdelta::*;
 
