@@ -15,15 +15,20 @@ fn three_links_gives_half_pi() {
 }
 
 /// δ_opt is a stationary point to rounding, satisfies eq 3 (the supplement's
-/// condition), and is the global maximum on (0, π) against a fine grid.
+/// condition), and is the global maximum on (0, π) against a fine grid;
+/// N = 300 and 2000 exercise the csc³ bracketing used above N = 200.
 #[test]
 fn delta_opt_is_the_maximum() {
-    for n in [4, 5, 7, 10, 17, 30, 64, 100] {
+    for n in [4, 5, 7, 10, 17, 30, 64, 100, 300, 2000] {
         let d = delta_opt(n).unwrap();
-        let scale = (n * n * n) as f64;
-        assert!(k_delta_derivative(n, d).abs() < 1e-11 * scale, "N={n}");
-        // Eq 3 is a sum of O(N²) terms; its residual at the root is rounding.
-        assert!(eq3_residual(n, d).abs() < 1e-9 * (n * n) as f64, "N={n}");
+        if n <= 100 {
+            // Magnitudes: k' sums O(N³) terms, eq 3 O(N²) ones; at the root
+            // both are rounding plus slope × 1e-10 (which grows like N⁴,
+            // so larger N rely on the sign test below).
+            let scale = (n * n * n) as f64;
+            assert!(k_delta_derivative(n, d).abs() < 1e-11 * scale, "N={n}");
+            assert!(eq3_residual(n, d).abs() < 1e-9 * (n * n) as f64, "N={n}");
+        }
         let best = k_delta_sum(n, d);
         for i in 1..4000 {
             let x = std::f64::consts::PI * i as f64 / 4000.0;

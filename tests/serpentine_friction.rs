@@ -232,3 +232,35 @@ fn cli_bad_input_is_exit_2_and_writes_nothing() {
         assert!(!csv.exists(), "{args:?}");
     }
 }
+
+/// The library sweep (the friction-sweep figure's data): one grid row per
+/// (N, δ) in order, one optimum per N, and one tick per simulation batch.
+#[test]
+fn sweep_returns_plain_data() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let ground = FrictionSnake::new(3, 0.14, 0.0, 1.0, 10.0).unwrap();
+    let st = SweepSettings {
+        grid: 8,
+        settle_periods: 1,
+        measure_periods: 1,
+        steps_per_period: 60,
+        refine_tol_rad: 1e-2,
+    };
+    let ticks = AtomicUsize::new(0);
+    let (grid, optima) = sweep(3, 4, &ground, 0.3, 1.0, st, &|| {
+        ticks.fetch_add(1, Ordering::Relaxed);
+    })
+    .unwrap();
+    assert_eq!(grid.len(), 16);
+    assert_eq!(grid[0].0, 3);
+    assert_eq!(grid[15].0, 4);
+    assert!(grid.windows(2).take(7).all(|w| w[1].1 > w[0].1));
+    assert_eq!(optima.len(), 2);
+    assert_eq!(ticks.load(Ordering::Relaxed), 2 * 9);
+    for o in &optima {
+        assert!(o.speed_max >= o.speed_at_delta_opt * (1.0 - 1e-9));
+        assert!(o.delta_sim > 0.0 && o.delta_sim < std::f64::consts::PI);
+    }
+    assert!(sweep(2, 4, &ground, 0.3, 1.0, st, &|| {}).is_err());
+    assert!(sweep(3, 4, &ground, 0.0, 1.0, st, &|| {}).is_err());
+}

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::usage;
 use crate::output;
 use crate::serpentine::delta_opt::{self, DeltaRow};
-use crate::serpentine::friction::{self, FrictionSnake, SweepSettings, Undulation};
+use crate::serpentine::friction::{self, FrictionSnake, SweepSettings};
 use crate::serpentine::linkage::{self, Fit, Sinusoid};
 use crate::serpentine::pd::{self, PdJoint};
 
@@ -111,8 +111,9 @@ pub struct FrictionArgs {
     /// Interior δ grid points in (0, π).
     #[arg(long, default_value_t = 60)]
     pub grid: usize,
-    /// Joint amplitude α, rad.
-    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    /// Joint amplitude α, rad (0.2 keeps N·α below 2π up to N = 31; at 0.5
+    /// the body of N ≥ 18 coils through itself, which nothing here forbids).
+    #[arg(long, default_value_t = 0.2, allow_hyphen_values = true)]
     pub alpha: f64,
     /// Frequency ω, rad/s.
     #[arg(long, default_value_t = 1.0)]
@@ -388,107 +389,6 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
     Ok(())
 }
 
-/// Every simulated grid point of a friction sweep: (N, δ rad, speed m/s).
-pub type SweepGrid = Vec<(usize, f64, f64)>;
-
-/// One optimum of the friction sweep.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FrictionOptimum {
-    /// N.
-    pub links: usize,
-    /// Speed-maximising δ in the simulation, rad.
-    pub delta_sim: f64,
-    /// δ_opt(N) of eq 2, rad.
-    pub delta_opt: f64,
-    /// Largest speed, m/s.
-    pub speed_max: f64,
-    /// Speed at δ_opt, m/s.
-    pub speed_at_delta_opt: f64,
-}
-
-/// Sweeps δ for every N in `lo..=hi` in parallel; returns the grid
-/// (N, δ, speed) and the refined optimum per N. `tick` is called once per
-/// finished simulation batch.
-///
-/// # Errors
-/// Bad robot or gait parameters.
-#[allow(clippy::too_many_arguments)]
-pub fn friction_sweep(
-    lo: usize,
-    hi: usize,
-    length_m: f64,
-    mass_kg: f64,
-    c_t: f64,
-    c_n: f64,
-    alpha_rad: f64,
-    omega_rad_s: f64,
-    st: SweepSettings,
-    tick: &(dyn Fn() + Sync),
-) -> Result<(SweepGrid, Vec<FrictionOptimum>)> {
-    friction::check_gait(alpha_rad, omega_rad_s).map_err(usage)?;
-    let snakes: Vec<FrictionSnake> = (lo..=hi)
-        .map(|n| FrictionSnake::new(n, length_m, mass_kg, c_t, c_n).map_err(usage))
-        .collect::<Result<_>>()?;
-    let speed = |snake: &FrictionSnake, delta: f64| {
-        let gait = Undulation {
-            alpha_rad,
-            omega_rad_s,
-            delta_rad: delta,
-        };
-        snake.average_speed(
-            &gait,
-            st.settle_periods,
-            st.measure_periods,
-            st.steps_per_period,
-        )
-    };
-    let jobs: Vec<(usize, usize)> = (0..snakes.len())
-        .flat_map(|i| (1..=st.grid).map(move |k| (i, k)))
-        .collect();
-    let grid: Vec<(usize, f64, f64)> = jobs
-        .par_iter()
-        .map(|&(i, k)| {
-            let d = friction::grid_delta(k, st.grid);
-            let v = speed(&snakes[i], d);
-            tick();
-            (snakes[i].links(), d, v)
-        })
-        .collect();
-    let optima: Vec<FrictionOptimum> = snakes
-        .par_iter()
-        .enumerate()
-        .map(|(i, snake)| {
-            let row = &grid[i * st.grid..(i + 1) * st.grid];
-            let (kbest, _) = row
-                .iter()
-                .enumerate()
-                .fold((0, f64::NEG_INFINITY), |acc, (k, r)| {
-                    if r.2 > acc.1 {
-                        (k, r.2)
-                    } else {
-                        acc
-                    }
-                });
-            let (delta_sim, speed_max) = if st.refine_tol_rad > 0.0 {
-                friction::refine_maximum(|d| speed(snake, d), kbest + 1, st.grid, st.refine_tol_rad)
-            } else {
-                (row[kbest].1, row[kbest].2)
-            };
-            let d_opt = delta_opt::delta_opt(snake.links()).unwrap_or(f64::NAN);
-            let at_opt = speed(snake, d_opt);
-            tick();
-            FrictionOptimum {
-                links: snake.links(),
-                delta_sim,
-                delta_opt: d_opt,
-                speed_max,
-                speed_at_delta_opt: at_opt,
-            }
-        })
-        .collect();
-    Ok((grid, optima))
-}
-
 fn run_friction(a: &FrictionArgs) -> Result<()> {
     let (lo, hi) = parse_links(&a.links, 3, friction::MAX_LINKS)?;
     // Validate everything before any work.
@@ -525,18 +425,9 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let (grid, optima) = friction_sweep(
-        lo,
-        hi,
-        a.length,
-        a.mass,
-        a.ct,
-        a.cn,
-        a.alpha,
-        a.omega,
-        st,
-        &|| bar.inc(1),
-    )?;
+    let ground = FrictionSnake::new(lo, a.length, a.mass, a.ct, a.cn).map_err(usage)?;
+    let (grid, optima) =
+        friction::sweep(lo, hi, &ground, a.alpha, a.omega, st, &|| bar.inc(1)).map_err(usage)?;
     bar.finish_and_clear();
     if let Some(p) = &a.sweep_csv {
         let mut s = String::from("N,delta,speed\n");

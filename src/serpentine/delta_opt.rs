@@ -6,7 +6,7 @@
 //! locating a maximum from function values alone is limited to about
 //! √ε ≈ 1e-8, a root of the derivative is not.
 
-use super::kdelta::{k_delta_derivative, k_delta_sum};
+use super::kdelta::{k_delta_csc, k_delta_derivative, k_delta_sum};
 use super::roots::brent_root;
 use super::SerpentineError;
 
@@ -41,20 +41,39 @@ pub fn delta_opt(links: usize) -> Result<f64, SerpentineError> {
     let pi = std::f64::consts::PI;
     let grid = 200 + 20 * links;
     let x = |i: usize| pi * i as f64 / grid as f64;
+    // The grid only brackets: the O(1) csc³ form is accurate to ~1e-6
+    // relative even at δ ~ 4/N for the largest N, the O(N) sum is used for
+    // small N where it is cheap.
+    let k = |d: f64| {
+        if links <= 200 {
+            k_delta_sum(links, d)
+        } else {
+            k_delta_csc(links, d)
+        }
+    };
     let (mut best, mut best_v) = (1, f64::NEG_INFINITY);
     for i in 1..grid {
-        let v = k_delta_sum(links, x(i));
+        let v = k(x(i));
         if v > best_v {
             best_v = v;
             best = i;
         }
     }
-    // The grid maximum is interior, so k' > 0 at x(best−1) and < 0 at
-    // x(best+1) (the grid spacing is far below the width of the peak).
+    // k' > 0 left of the maximum and < 0 right of it; widen the bracket
+    // until the exact derivative says so (one grid step is far below the
+    // width of the peak, so this rarely moves).
+    let dk = |d: f64| k_delta_derivative(links, d);
+    let (mut lo, mut hi) = (best - 1, best + 1);
+    while lo > 1 && dk(x(lo)) <= 0.0 {
+        lo -= 1;
+    }
+    while hi < grid - 1 && dk(x(hi)) >= 0.0 {
+        hi += 1;
+    }
     brent_root(
-        |d| k_delta_derivative(links, d),
-        x(best - 1),
-        x(best + 1),
+        dk,
+        x(lo),
+        x(hi),
         0.1 * DELTA_TOL_RAD,
         "the maximum of k_delta",
     )

@@ -24,7 +24,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
 
+use super::delta_opt;
 use super::ode;
 use super::{finite, positive, SerpentineError};
 
@@ -488,4 +490,113 @@ pub fn refine_maximum(speed: impl Fn(f64) -> f64, k: usize, grid: usize, tol: f6
     } else {
         (d, fd)
     }
+}
+
+/// Every simulated grid point of a friction sweep: (N, δ rad, speed m/s).
+pub type SweepGrid = Vec<(usize, f64, f64)>;
+
+/// One optimum of the friction sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionOptimum {
+    /// N.
+    pub links: usize,
+    /// Speed-maximising δ in the simulation, rad.
+    pub delta_sim: f64,
+    /// δ_opt(N) of eq 2, rad.
+    pub delta_opt: f64,
+    /// Largest speed, m/s.
+    pub speed_max: f64,
+    /// Speed at δ_opt, m/s.
+    pub speed_at_delta_opt: f64,
+}
+
+/// Sweeps δ over the grid for every N in `lo..=hi` (length, mass and
+/// friction taken from `ground`), in parallel over (N, δ) with rayon, then
+/// refines each N's best grid point by golden section. `tick` is called
+/// once per finished grid simulation and once per finished refinement
+/// ((hi − lo + 1)(grid + 1) calls in all). Returns the grid and the optima.
+/// Plain data for the friction-sweep figure (δ_sim and δ_opt against N,
+/// speed against δ per N).
+///
+/// # Errors
+/// Bad N (as [`FrictionSnake::new`]) or gait ([`check_gait`]).
+pub fn sweep(
+    lo: usize,
+    hi: usize,
+    ground: &FrictionSnake,
+    alpha_rad: f64,
+    omega_rad_s: f64,
+    st: SweepSettings,
+    tick: &(dyn Fn() + Sync),
+) -> Result<(SweepGrid, Vec<FrictionOptimum>), SerpentineError> {
+    check_gait(alpha_rad, omega_rad_s)?;
+    let snakes: Vec<FrictionSnake> = (lo..=hi)
+        .map(|n| {
+            FrictionSnake::new(
+                n,
+                ground.link_length_m,
+                ground.mass_kg,
+                ground.c_t,
+                ground.c_n,
+            )
+        })
+        .collect::<Result<_, _>>()?;
+    let speed = |snake: &FrictionSnake, delta: f64| {
+        let gait = Undulation {
+            alpha_rad,
+            omega_rad_s,
+            delta_rad: delta,
+        };
+        snake.average_speed(
+            &gait,
+            st.settle_periods,
+            st.measure_periods,
+            st.steps_per_period,
+        )
+    };
+    let jobs: Vec<(usize, usize)> = (0..snakes.len())
+        .flat_map(|i| (1..=st.grid).map(move |k| (i, k)))
+        .collect();
+    let grid: SweepGrid = jobs
+        .par_iter()
+        .map(|&(i, k)| {
+            let d = grid_delta(k, st.grid);
+            let v = speed(&snakes[i], d);
+            tick();
+            (snakes[i].links(), d, v)
+        })
+        .collect();
+    let optima = snakes
+        .par_iter()
+        .enumerate()
+        .map(|(i, snake)| {
+            let row = &grid[i * st.grid..(i + 1) * st.grid];
+            let (kbest, _) = row
+                .iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |acc, (k, r)| {
+                    if r.2 > acc.1 {
+                        (k, r.2)
+                    } else {
+                        acc
+                    }
+                });
+            let (delta_sim, speed_max) = if st.refine_tol_rad > 0.0 {
+                refine_maximum(|d| speed(snake, d), kbest + 1, st.grid, st.refine_tol_rad)
+            } else {
+                (row[kbest].1, row[kbest].2)
+            };
+            let d_opt = delta_opt::delta_opt(snake.links())?;
+            let at_opt = speed(snake, d_opt);
+            tick();
+            Ok(FrictionOptimum {
+                links: snake.links(),
+                delta_sim,
+                delta_opt: d_opt,
+                speed_max,
+                speed_at_delta_opt: at_opt,
+            })
+        })
+        .collect::<Result<Vec<_>, SerpentineError>>()?;
+    Ok((grid, optima))
 }

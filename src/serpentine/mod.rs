@@ -16,8 +16,11 @@
 //!   c_n/c_t → ∞;
 //! - [`ode`] and [`roots`]: the small numerical tools they share.
 //!
-//! Figures are not drawn here: the `*_series` functions return plain data for
-//! the figure renderer.
+//! Figures are not drawn here; plain data for the figure renderer comes from
+//! [`delta_opt::fig1_series`] (the supplement's Fig 1),
+//! [`linkage::linkage_series`] with [`linkage::loglog_slope`] (the log-log
+//! plot), [`friction::sweep`] (speed against δ, δ_sim and δ_opt against N)
+//! and [`pd::response_series`] (the joint response).
 
 pub mod delta_opt;
 pub mod friction;
