@@ -1,5 +1,6 @@
 //! `snakephase field`: evaluate shape-space fields over a grid and write them
-//! as `.npy` arrays and PNG heat maps.
+//! as `.npy` arrays and as one figure (PNG and/or SVG) with a panel per
+//! component: heat map, colorbar, contours, vector arrows and a gait loop.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -7,7 +8,10 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::usage;
+use crate::expr::Expr;
 use crate::field::{self, Arctan, Axis, Component, Field, Precision, ShapeGrid, Slice, Values};
+use crate::figure::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
+use crate::figure::Colormap;
 use crate::gpu::{self, Backend};
 use crate::model::{Commanded, Snake};
 use crate::output;
@@ -58,9 +62,34 @@ pub struct Args {
     /// Write the values as a NumPy .npy array (shape (ny, nx) or (ny, nx, 2)).
     #[arg(long, value_name = "FILE")]
     pub npy: Option<PathBuf>,
-    /// Write a colour-mapped heat map PNG.
+    /// Write the figure as a PNG: one panel per component, side by side.
     #[arg(long, value_name = "FILE")]
     pub png: Option<PathBuf>,
+    /// Write the same figure as SVG (vector lines, real text).
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Number of contour levels drawn over each heat map.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub contours: usize,
+    /// Draw the A_* / J_* vector components as arrows.
+    #[arg(long)]
+    pub quiver: bool,
+    /// A sinusoidal gait loop offset1,amp1,offset2,amp2,phase (radians;
+    /// expressions such as pi/2 allowed): α_i = o1 + a1 sin t, α_j = o2 + a2 sin(t + phase).
+    #[arg(
+        long = "loop",
+        value_name = "O1,A1,O2,A2,PHASE",
+        allow_hyphen_values = true
+    )]
+    pub gait_loop: Option<String>,
+    /// Colormap of the heat maps (rdbu, rdylbu, spectral, piyg, prgn, puor,
+    /// brbg, viridis, plasma, inferno, magma, cividis); default: rdbu for
+    /// signed fields, viridis otherwise.
+    #[arg(long, value_name = "NAME")]
+    pub colormap: Option<String>,
+    /// Device pixels per figure pixel (2 for high-DPI output).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f32,
     /// Print the adapter.
     #[arg(long, short)]
     pub verbose: bool,
@@ -88,6 +117,44 @@ pub struct Config {
     pub npy: Option<PathBuf>,
     /// PNG target, if any.
     pub png: Option<PathBuf>,
+    /// SVG target, if any.
+    pub svg: Option<PathBuf>,
+    /// What the figure draws.
+    pub figure: FieldPanelOptions,
+    /// Figure scale.
+    pub scale: f32,
+    /// Backend for rendering (also used by the GPU engine).
+    pub backend: Backend,
+}
+
+/// Largest figure side in device pixels that `--scale` may ask for.
+const MAX_FIGURE_PX: f32 = 8192.0;
+
+/// Parses `--loop o1,a1,o2,a2,phase` (each an expression, radians).
+///
+/// # Errors
+/// A [`super::UsageError`] naming the bad part.
+pub fn parse_loop(s: &str) -> Result<Vec<[f64; 2]>> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 5 {
+        return Err(usage(format!(
+            "--loop '{s}' must be offset1,amp1,offset2,amp2,phase (5 numbers), got {} parts",
+            parts.len()
+        )));
+    }
+    let mut v = [0.0; 5];
+    for (k, p) in parts.iter().enumerate() {
+        let e = Expr::parse(p.trim(), &[]).map_err(|e| usage(format!("--loop '{s}': {e}")))?;
+        let x = e.eval(|_| f64::NAN);
+        if !x.is_finite() {
+            return Err(usage(format!(
+                "--loop '{s}': '{}' is not a finite number",
+                p.trim()
+            )));
+        }
+        v[k] = x;
+    }
+    Ok(sinusoid_loop(v[0], v[1], v[2], v[3], v[4], 240))
 }
 
 /// Where the field is evaluated.
@@ -233,14 +300,38 @@ impl Args {
         } else {
             Precision::F32
         };
+        let backend = Backend::parse(&self.backend).map_err(usage)?;
         let engine = if self.cpu {
             Engine::Cpu
         } else {
-            Engine::Gpu {
-                backend: Backend::parse(&self.backend).map_err(usage)?,
-                precision,
-            }
+            Engine::Gpu { backend, precision }
         };
+        let colormap = self
+            .colormap
+            .as_deref()
+            .map(Colormap::parse)
+            .transpose()
+            .map_err(usage)?;
+        let gait_loop = self.gait_loop.as_deref().map(parse_loop).transpose()?;
+        if self.quiver && !components.iter().any(|c| c.channels() == 2) {
+            return Err(usage(
+                "--quiver draws vector components (A_x, A_y, A_theta, J_k); none was asked for",
+            ));
+        }
+        if !(self.scale.is_finite() && self.scale > 0.0) {
+            return Err(usage(format!(
+                "--scale must be a positive number, got {}",
+                self.scale
+            )));
+        }
+        let widest = 550.0 * components.len() as f32 * self.scale;
+        if widest > MAX_FIGURE_PX || 470.0 * self.scale > MAX_FIGURE_PX {
+            return Err(usage(format!(
+                "--scale {} with {} panels makes a figure over {MAX_FIGURE_PX} px wide",
+                self.scale,
+                components.len()
+            )));
+        }
         if self.memory_budget_mib == 0 {
             return Err(usage("--memory-budget-mib must be at least 1"));
         }
@@ -254,6 +345,15 @@ impl Args {
             tiling: !self.no_tiling,
             npy: self.npy.clone(),
             png: self.png.clone(),
+            svg: self.svg.clone(),
+            figure: FieldPanelOptions {
+                contours: self.contours,
+                quiver: self.quiver,
+                gait_loop,
+                colormap,
+            },
+            scale: self.scale,
+            backend,
         };
         if let Engine::Gpu { precision, .. } = engine {
             for &c in &config.components {
@@ -311,43 +411,27 @@ pub fn npy_bytes(f: &Field) -> Result<Vec<u8>> {
     }
 }
 
-/// A plain heat map of channel 0: diverging ColorBrewer RdBu, centred at 0,
-/// symmetric about the largest |value|, row 0 at the bottom (α_j grows
-/// upward), masked points grey.
+/// The figure of `fields` (one panel each) with the run's provenance.
 #[must_use]
-pub fn heatmap_rgba(f: &Field) -> Vec<u8> {
-    let (nx, ny) = (f.nx(), f.ny());
-    let vmax = f
-        .range(0)
-        .map(|(lo, hi)| lo.abs().max(hi.abs()))
-        .filter(|v| *v > 0.0)
-        .unwrap_or(1.0);
-    let mut rgba = vec![0u8; nx * ny * 4];
-    for iy in 0..ny {
-        let row = ny - 1 - iy;
-        for ix in 0..nx {
-            let px = &mut rgba[(row * nx + ix) * 4..][..4];
-            match f.get(ix, iy, 0) {
-                Some(v) => {
-                    let t = 0.5 - 0.5 * (v / vmax).clamp(-1.0, 1.0);
-                    let c = colorous::RED_BLUE.eval_continuous(t);
-                    px.copy_from_slice(&[c.r, c.g, c.b, 255]);
-                }
-                None => px.copy_from_slice(&[160, 160, 160, 255]),
-            }
-        }
-    }
-    rgba
+pub fn figure_of(fields: &[Field], cfg: &Config) -> crate::figure::Figure {
+    let mut fig = field_figure(fields, &cfg.figure).scale(cfg.scale);
+    fig = fig.meta("Comment", output::command_line());
+    let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
+    fig.meta("Component", names.join(","))
 }
 
 /// Runs `snakephase field`.
 ///
 /// # Errors
 /// Bad input as [`super::UsageError`]; GPU and I/O failures otherwise.
+#[allow(clippy::too_many_lines)]
 pub fn run(args: Args) -> Result<()> {
     let t0 = Instant::now();
     let cfg = args.to_config()?;
     let mut timing = Vec::new();
+    let no_output = cfg.npy.is_none() && cfg.png.is_none() && cfg.svg.is_none();
+    let want_png = cfg.png.is_some() || no_output;
+    let mut ctx: Option<gpu::Context> = None;
     let fields = match cfg.engine {
         Engine::Cpu => {
             let t = Instant::now();
@@ -361,58 +445,80 @@ pub fn run(args: Args) -> Result<()> {
         }
         Engine::Gpu { backend, precision } => {
             let t = Instant::now();
-            let ctx = gpu::Context::new(backend)?;
+            let c = gpu::Context::new(backend)?;
             timing.push(("adapter init", t.elapsed()));
             if args.verbose {
-                eprintln!("{}", ctx.describe());
+                eprintln!("{}", c.describe());
             }
-            if precision == Precision::F64 && !ctx.has_f64() {
+            if precision == Precision::F64 && !c.has_f64() {
                 return Err(usage(gpu::GpuError::NoF64 {
-                    adapter: ctx.info.name.clone(),
+                    adapter: c.info.name.clone(),
                 }));
             }
             let t = Instant::now();
-            let pass = gpu::field_pass::FieldPass::new(&ctx, precision, cfg.grid.snake.links())?;
+            let pass = gpu::field_pass::FieldPass::new(&c, precision, cfg.grid.snake.links())?;
             timing.push(("pipeline", t.elapsed()));
+            let t = Instant::now();
             let mut out = Vec::new();
-            for &c in &cfg.components {
-                let f = pass.evaluate(&ctx, &cfg.grid, c, cfg.arctan, cfg.budget_bytes)?;
+            for &comp in &cfg.components {
+                let f = pass.evaluate(&c, &cfg.grid, comp, cfg.arctan, cfg.budget_bytes)?;
                 out.push(f);
             }
-            timing.push(("compute + readback", t.elapsed()));
+            timing.push(("compute", t.elapsed()));
+            ctx = Some(c);
             out
         }
     };
-    let t = Instant::now();
     let many = fields.len() > 1;
-    let no_output = cfg.npy.is_none() && cfg.png.is_none();
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    let t = Instant::now();
     for f in &fields {
         if let Some(p) = &cfg.npy {
             files.push((per_component(p, f.component, many), npy_bytes(f)?));
         }
-        let png_path = match (&cfg.png, no_output) {
-            (Some(p), _) => Some(per_component(p, f.component, many)),
-            (None, true) => Some(default_path(f.component, "png")),
-            _ => None,
-        };
         if no_output {
             files.push((default_path(f.component, "npy"), npy_bytes(f)?));
         }
-        if let Some(p) = png_path {
-            let bytes = output::encode_png(
-                f.nx() as u32,
-                f.ny() as u32,
-                &heatmap_rgba(f),
-                &[
-                    ("Comment", output::command_line()),
-                    ("Component", f.component.name()),
-                ],
-            )?;
-            files.push((p, bytes));
-        }
     }
-    timing.push(("encode", t.elapsed()));
+    let npy_time = t.elapsed();
+    let figure = figure_of(&fields, &cfg);
+    if want_png {
+        // One adapter/context per process: reuse the compute one.
+        let c = match ctx.take() {
+            Some(c) => c,
+            None => {
+                let t = Instant::now();
+                let c = gpu::Context::new(cfg.backend)?;
+                timing.push(("adapter init", t.elapsed()));
+                c
+            }
+        };
+        let (img, times) = crate::render::render_rgba_timed(&c, &figure)?;
+        timing.push((
+            "render",
+            std::time::Duration::from_secs_f64(times.layout_secs + times.render_secs),
+        ));
+        timing.push((
+            "readback",
+            std::time::Duration::from_secs_f64(times.readback_secs),
+        ));
+        let t = Instant::now();
+        let bytes = crate::render::encode(&figure, &img)?;
+        let path = match &cfg.png {
+            Some(p) => p.clone(),
+            None => {
+                let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
+                PathBuf::from("out").join(format!("field_{}.png", names.join("_")))
+            }
+        };
+        files.push((path, bytes));
+        timing.push(("encode", t.elapsed() + npy_time));
+    }
+    if let Some(p) = &cfg.svg {
+        let t = Instant::now();
+        files.push((p.clone(), crate::render::svg::to_svg(&figure).into_bytes()));
+        timing.push(("svg", t.elapsed()));
+    }
     let t = Instant::now();
     for (p, bytes) in &files {
         output::write_atomic(p, bytes).with_context(|| format!("writing {}", p.display()))?;

@@ -1,0 +1,147 @@
+//! Tick positions and labels: "nice" numbers (1, 2, 2.5, 5 × 10^k) and
+//! multiples of π/2 or π/4 for angle axes.
+
+/// A tick: position (data units) and its label (markup).
+pub type Tick = (f64, String);
+
+/// About `target` nice ticks inside [lo, hi] (ends included when they fall
+/// on a tick), labelled with just enough decimals, minus sign U+2212.
+#[must_use]
+pub fn nice(lo: f64, hi: f64, target: usize) -> Vec<Tick> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Vec::new();
+    }
+    let step = nice_step(hi - lo, target.max(2));
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    let decimals = decimals_of(step);
+    (first..=last)
+        .map(|k| {
+            let v = k as f64 * step;
+            (v, format_number(v, decimals))
+        })
+        .collect()
+}
+
+/// The nice step giving about `target` intervals over `span`.
+#[must_use]
+pub fn nice_step(span: f64, target: usize) -> f64 {
+    let raw = span / target as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let f = raw / mag;
+    let m = if f < 1.5 {
+        1.0
+    } else if f < 2.25 {
+        2.0
+    } else if f < 3.5 {
+        2.5
+    } else if f < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    m * mag
+}
+
+fn decimals_of(step: f64) -> usize {
+    (0..8)
+        .find(|&d| {
+            let s = step * 10f64.powi(d as i32);
+            (s - s.round()).abs() < 1e-6 * s.abs().max(1.0)
+        })
+        .unwrap_or(8)
+}
+
+/// `v` with `decimals` decimals, "−" for negatives and no "−0".
+#[must_use]
+pub fn format_number(v: f64, decimals: usize) -> String {
+    let s = format!("{:.*}", decimals, v.abs());
+    let zero = s.chars().all(|c| c == '0' || c == '.');
+    if v < 0.0 && !zero {
+        format!("−{s}")
+    } else {
+        s
+    }
+}
+
+/// Multiples of π/2 inside [lo, hi] (π/4 when fewer than three would show,
+/// π when more than nine would), labelled 0, π/2, π, 3π/2, −π/4 ….
+#[must_use]
+pub fn pi_multiples(lo: f64, hi: f64) -> Vec<Tick> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Vec::new();
+    }
+    let pi = std::f64::consts::PI;
+    let mut denom = 2i64;
+    let count = |d: i64| {
+        ((hi * d as f64 / pi + 1e-9).floor() - (lo * d as f64 / pi - 1e-9).ceil()) as i64 + 1
+    };
+    if count(2) < 3 {
+        denom = 4;
+    } else if count(2) > 9 {
+        denom = 1;
+    }
+    let first = (lo * denom as f64 / pi - 1e-9).ceil() as i64;
+    let last = (hi * denom as f64 / pi + 1e-9).floor() as i64;
+    (first..=last)
+        .map(|k| (k as f64 * pi / denom as f64, pi_label(k, denom)))
+        .collect()
+}
+
+fn gcd(a: i64, b: i64) -> i64 {
+    if b == 0 {
+        a.abs()
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// The label of k·π/d in lowest terms: "0", "π", "−π/2", "3π/4".
+#[must_use]
+pub fn pi_label(k: i64, d: i64) -> String {
+    if k == 0 {
+        return "0".into();
+    }
+    let g = gcd(k, d);
+    let (n, d) = (k / g, d / g);
+    let sign = if n < 0 { "−" } else { "" };
+    let n = n.abs();
+    let num = if n == 1 {
+        "π".to_string()
+    } else {
+        format!("{n}π")
+    };
+    if d == 1 {
+        format!("{sign}{num}")
+    } else {
+        format!("{sign}{num}/{d}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_ticks_are_round() {
+        let t = nice(-2.5, 2.5, 6);
+        let v: Vec<f64> = t.iter().map(|x| x.0).collect();
+        assert_eq!(v, vec![-2.0, -1.0, 0.0, 1.0, 2.0]);
+        let t = nice(0.0, 0.157, 5);
+        assert_eq!(t[1].1, "0.05");
+        assert_eq!(nice(-0.1, 0.1, 4)[0].1, "−0.10");
+        assert_eq!(format_number(-0.0001, 2), "0.00");
+    }
+
+    #[test]
+    fn pi_ticks() {
+        let t = pi_multiples(-2.5, 2.5);
+        let l: Vec<&str> = t.iter().map(|x| x.1.as_str()).collect();
+        assert_eq!(l, vec!["−π/2", "0", "π/2"]);
+        let t = pi_multiples(-3.2, 3.2);
+        let l: Vec<&str> = t.iter().map(|x| x.1.as_str()).collect();
+        assert_eq!(l, vec!["−π", "−π/2", "0", "π/2", "π"]);
+        assert_eq!(pi_label(3, 4), "3π/4");
+        assert_eq!(pi_multiples(0.0, 1.0).len(), 2);
+    }
+}

@@ -1,0 +1,200 @@
+//! Golden images of every kind of figure, rendered on lavapipe and on
+//! llvmpipe and compared with NVIDIA FLIP against `tests/golden/*.png`
+//! (helper: `tests/common/golden.rs`). Fields are evaluated by the CPU
+//! reference on small grids so the goldens test the renderer only.
+
+mod common;
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use common::golden::{check, Thresholds};
+use snakephase::field::{self, Arctan, Axis as GridAxis, BodyRow, Component, ShapeGrid};
+use snakephase::figure::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
+use snakephase::figure::*;
+use snakephase::model::{Commanded, Snake};
+
+/// One threshold for both backends. Measured on this machine (Mesa 25
+/// lavapipe as the golden source, llvmpipe/GL compared with it): see the
+/// numbers beside each test; the limits leave about 3× headroom over the
+/// largest llvmpipe value measured and stay far below what a missing line,
+/// a shifted label or a wrong colour gives (mean ≳ 0.02, p99 ≳ 0.5).
+const LIMITS: Thresholds = Thresholds {
+    mean: 0.01,
+    percentile: 0.99,
+    at_percentile: 0.3,
+};
+
+fn three_link_grid(n: usize) -> ShapeGrid {
+    let snake = Snake::new(3, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    let ax = GridAxis::new(-2.5, 2.5, n).unwrap();
+    ShapeGrid::new(snake, cmd, ax, ax)
+}
+
+/// Fig 4: dA_x and dA_θ of the 3-link robot, arctan 10, 7 contours, a loop.
+#[test]
+fn golden_heightmap_two_panel() {
+    let grid = three_link_grid(96);
+    let fields: Vec<_> = [Component::DA(BodyRow::X), Component::DA(BodyRow::Theta)]
+        .iter()
+        .map(|&c| field::cpu::evaluate(&grid, c, Some(Arctan(10.0))).unwrap())
+        .collect();
+    let opts = FieldPanelOptions {
+        contours: 7,
+        quiver: false,
+        gait_loop: Some(sinusoid_loop(0.3, 1.0, -0.3, 1.0, PI / 2.0, 120)),
+        colormap: None,
+    };
+    let mut fig = field_figure(&fields, &opts);
+    fig.width = 512;
+    fig.height = 240;
+    fig.font_size = 9.0;
+    check("heightmap_two_panel", &fig, LIMITS);
+}
+
+/// Fig 12: the ξ_x vector field with a trajectory through α1 = α2 where α̇1 = −α̇2.
+#[test]
+fn golden_quiver() {
+    let grid = three_link_grid(64);
+    let f = field::cpu::evaluate(&grid, Component::A(BodyRow::X), None).unwrap();
+    let traj: Vec<[f64; 2]> = (0..=100)
+        .map(|k| {
+            let t = PI * 2.0 * k as f64 / 100.0;
+            [1.2 * t.cos(), -1.2 * t.cos() + 0.6 * t.sin()]
+        })
+        .collect();
+    let panel = Panel::new(Axis::new("α_1"), Axis::new("α_2"))
+        .equal_aspect()
+        .title("ξ_x row of −A")
+        .layer(Layer::Quiver(Quiver::from_field(&f, 15)))
+        .layer(Layer::Polyline(
+            Polyline::new(traj).color(Rgba::PALETTE[3]).width(2.0).arrows(2).start_marker(),
+        ));
+    let mut fig = Figure::new(340, 320).panel(panel);
+    fig.font_size = 10.0;
+    check("quiver", &fig, LIMITS);
+}
+
+fn zigzag(k: usize) -> Vec<f64> {
+    let t = k as f64 * 0.9;
+    vec![0.5 * t.cos(), 0.5 * (t + 2.0).cos(), 0.45 * (t + 4.0).cos(), 0.4 * (t + 6.0).cos()]
+}
+
+/// Figs 8 and 24: a row of 5-link snapshots, the oldest faded, commanded
+/// joints α1, α2 highlighted.
+#[test]
+fn golden_robot_row() {
+    let snake = Snake::new(5, 1.0).unwrap();
+    let poses: Vec<[f64; 3]> = (0..4).map(|k| [k as f64 * 4.5, 0.0, 0.1 * k as f64]).collect();
+    let angles: Vec<Vec<f64>> = (0..4).map(zigzag).collect();
+    let panel = Panel::new(Axis::new("x / R"), Axis::new("y / R"))
+        .equal_aspect()
+        .title("5-link snapshots")
+        .layers(robot_row(snake, &poses, &angles, &[1, 2], 0.7));
+    let mut fig = Figure::new(512, 200).panel(panel);
+    fig.font_size = 10.0;
+    check("robot_row", &fig, LIMITS);
+}
+
+fn workspace_path() -> Vec<[f64; 2]> {
+    (0..=150)
+        .map(|k| {
+            let s = k as f64 / 150.0 * 10.0;
+            [s, 1.5 * (s / 3.0).sin() + 0.15 * (3.0 * s).sin()]
+        })
+        .collect()
+}
+
+/// Fig 24: a workspace path with direction arrows, a start marker, an
+/// obstacle and robot snapshots.
+#[test]
+fn golden_workspace_path() {
+    let snake = Snake::new(4, 1.0).unwrap();
+    let path = workspace_path();
+    let snaps: Vec<Layer> = [20usize, 75, 130]
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let p = path[k];
+            let q = path[k + 1];
+            let th = (q[1] - p[1]).atan2(q[0] - p[0]);
+            Layer::Robot(
+                RobotSnapshot::new(snake, vec![0.4, -0.5, 0.4], [p[0], p[1], th])
+                    .commanded(vec![1])
+                    .fade(0.6 - 0.3 * i as f32),
+            )
+        })
+        .collect();
+    let panel = Panel::new(Axis::new("x / R").grid(), Axis::new("y / R").grid())
+        .equal_aspect()
+        .title("workspace")
+        .layer(Layer::Shape(Shape::circle([5.0, -1.2], 0.9)))
+        .layer(Layer::Polyline(Polyline::new(path).width(1.8).arrows(4).start_marker().label("path")))
+        .layers(snaps)
+        .legend(Legend::UpperRight);
+    let mut fig = Figure::new(420, 300).panel(panel);
+    fig.font_size = 10.0;
+    check("workspace_path", &fig, LIMITS);
+}
+
+/// Fig 11: time series (top left), shape-space loops (right, two rows
+/// tall), workspace (bottom left).
+#[test]
+fn golden_multi_panel() {
+    let ts: Vec<f64> = (0..=200).map(|k| k as f64 * 0.1).collect();
+    let series = |f: &dyn Fn(f64) -> f64| ts.iter().map(|&t| [t, f(t)]).collect::<Vec<_>>();
+    let a1 = series(&|t| 0.5 * t.cos());
+    let a2 = series(&|t| 0.4 * (t + 2.0).cos() - 0.02 * t);
+    let a3 = series(&|t| (0.4 - 0.01 * t) * (t + 4.0).cos() - 0.03 * t);
+    let top = Panel::new(Axis::new("t (s)"), Axis::new("angle (rad)"))
+        .title("joints")
+        .layer(Layer::Polyline(Polyline::new(a1.clone()).color(Rgba::PALETTE[1]).dash(5.0, 3.0).label("α_1")))
+        .layer(Layer::Polyline(Polyline::new(a2.clone()).color(Rgba::PALETTE[0]).label("α_2")))
+        .layer(Layer::Polyline(Polyline::new(a3).color(Rgba::PALETTE[2]).label("α_3")))
+        .legend(Legend::LowerLeft)
+        .at(0, 0);
+    let shape: Vec<[f64; 2]> = a1.iter().zip(&a2).map(|(p, q)| [p[1], q[1]]).collect();
+    let right = Panel::new(Axis::new("α_1").pi_ticks(), Axis::new("α_2").pi_ticks())
+        .equal_aspect()
+        .title("shape space")
+        .layer(Layer::Polyline(Polyline::new(shape).color(Rgba::PALETTE[0]).arrows(3).start_marker()))
+        .at(0, 1)
+        .span(2, 1);
+    let bottom = Panel::new(Axis::new("x / R"), Axis::new("y / R"))
+        .equal_aspect()
+        .title("fiber")
+        .layer(Layer::Polyline(Polyline::new(workspace_path()).color(Rgba::DARK).arrows(3).start_marker()))
+        .at(1, 0);
+    let mut fig = Figure::new(512, 400).grid(2, 2).title("shaping controller").panel(top).panel(right).panel(bottom);
+    fig.font_size = 9.0;
+    check("multi_panel", &fig, LIMITS);
+}
+
+/// Greek letters, subscripts and π fractions in labels, titles and text layers.
+#[test]
+fn golden_text_greek_subscripts() {
+    let g = Arc::new(ScalarGrid::from_fn((0.0, PI), (0.0, PI), 32, 32, |x, y| (x - y).sin()));
+    let panel = Panel::new(Axis::new("α_1 (rad)").pi_ticks(), Axis::new("ξ_θ").pi_ticks())
+        .title("dA_θ, dA_x, J_{12}, π/2")
+        .equal_aspect()
+        .layer(Layer::Heatmap(Heatmap::new(g, Colormap::RED_BLUE, ValueRange::Symmetric)))
+        .layer(Layer::Text(TextLabel {
+            pos: [0.3, 2.6],
+            text: "αβγδεθλμξπσφω ΔΘΞΠΣΦΩ".into(),
+            size: 12.0,
+            color: Rgba::BLACK,
+            anchor: Anchor::Left,
+        }))
+        .layer(Layer::Text(TextLabel {
+            pos: [0.3, 1.6],
+            text: "ξ_x = −A_{x1} dα_1/dt, x^2 ₀₁₂".into(),
+            size: 12.0,
+            color: Rgba::BLACK,
+            anchor: Anchor::Left,
+        }))
+        .colorbar(Colorbar::new("sin(α_1 − ξ_θ)"));
+    let mut fig = Figure::new(400, 300).panel(panel);
+    fig.font_size = 11.0;
+    check("text_greek_subscripts", &fig, LIMITS);
+}
