@@ -69,7 +69,11 @@ fn golden_quiver() {
         .title("ξ_x row of −A")
         .layer(Layer::Quiver(Quiver::from_field(&f, 15)))
         .layer(Layer::Polyline(
-            Polyline::new(traj).color(Rgba::PALETTE[3]).width(2.0).arrows(2).start_marker(),
+            Polyline::new(traj)
+                .color(Rgba::PALETTE[3])
+                .width(2.0)
+                .arrows(2)
+                .start_marker(),
         ));
     let mut fig = Figure::new(340, 320).panel(panel);
     fig.font_size = 10.0;
@@ -78,7 +82,12 @@ fn golden_quiver() {
 
 fn zigzag(k: usize) -> Vec<f64> {
     let t = k as f64 * 0.9;
-    vec![0.5 * t.cos(), 0.5 * (t + 2.0).cos(), 0.45 * (t + 4.0).cos(), 0.4 * (t + 6.0).cos()]
+    vec![
+        0.5 * t.cos(),
+        0.5 * (t + 2.0).cos(),
+        0.45 * (t + 4.0).cos(),
+        0.4 * (t + 6.0).cos(),
+    ]
 }
 
 /// Figs 8 and 24: a row of 5-link snapshots, the oldest faded, commanded
@@ -86,7 +95,9 @@ fn zigzag(k: usize) -> Vec<f64> {
 #[test]
 fn golden_robot_row() {
     let snake = Snake::new(5, 1.0).unwrap();
-    let poses: Vec<[f64; 3]> = (0..4).map(|k| [k as f64 * 4.5, 0.0, 0.1 * k as f64]).collect();
+    let poses: Vec<[f64; 3]> = (0..4)
+        .map(|k| [k as f64 * 4.5, 0.0, 0.1 * k as f64])
+        .collect();
     let angles: Vec<Vec<f64>> = (0..4).map(zigzag).collect();
     let panel = Panel::new(Axis::new("x / R"), Axis::new("y / R"))
         .equal_aspect()
@@ -130,7 +141,13 @@ fn golden_workspace_path() {
         .equal_aspect()
         .title("workspace")
         .layer(Layer::Shape(Shape::circle([5.0, -1.2], 0.9)))
-        .layer(Layer::Polyline(Polyline::new(path).width(1.8).arrows(4).start_marker().label("path")))
+        .layer(Layer::Polyline(
+            Polyline::new(path)
+                .width(1.8)
+                .arrows(4)
+                .start_marker()
+                .label("path"),
+        ))
         .layers(snaps)
         .legend(Legend::UpperRight);
     let mut fig = Figure::new(420, 300).panel(panel);
@@ -149,24 +166,50 @@ fn golden_multi_panel() {
     let a3 = series(&|t| (0.4 - 0.01 * t) * (t + 4.0).cos() - 0.03 * t);
     let top = Panel::new(Axis::new("t (s)"), Axis::new("angle (rad)"))
         .title("joints")
-        .layer(Layer::Polyline(Polyline::new(a1.clone()).color(Rgba::PALETTE[1]).dash(5.0, 3.0).label("α_1")))
-        .layer(Layer::Polyline(Polyline::new(a2.clone()).color(Rgba::PALETTE[0]).label("α_2")))
-        .layer(Layer::Polyline(Polyline::new(a3).color(Rgba::PALETTE[2]).label("α_3")))
+        .layer(Layer::Polyline(
+            Polyline::new(a1.clone())
+                .color(Rgba::PALETTE[1])
+                .dash(5.0, 3.0)
+                .label("α_1"),
+        ))
+        .layer(Layer::Polyline(
+            Polyline::new(a2.clone())
+                .color(Rgba::PALETTE[0])
+                .label("α_2"),
+        ))
+        .layer(Layer::Polyline(
+            Polyline::new(a3).color(Rgba::PALETTE[2]).label("α_3"),
+        ))
         .legend(Legend::LowerLeft)
         .at(0, 0);
     let shape: Vec<[f64; 2]> = a1.iter().zip(&a2).map(|(p, q)| [p[1], q[1]]).collect();
     let right = Panel::new(Axis::new("α_1").pi_ticks(), Axis::new("α_2").pi_ticks())
         .equal_aspect()
         .title("shape space")
-        .layer(Layer::Polyline(Polyline::new(shape).color(Rgba::PALETTE[0]).arrows(3).start_marker()))
+        .layer(Layer::Polyline(
+            Polyline::new(shape)
+                .color(Rgba::PALETTE[0])
+                .arrows(3)
+                .start_marker(),
+        ))
         .at(0, 1)
         .span(2, 1);
     let bottom = Panel::new(Axis::new("x / R"), Axis::new("y / R"))
         .equal_aspect()
         .title("fiber")
-        .layer(Layer::Polyline(Polyline::new(workspace_path()).color(Rgba::DARK).arrows(3).start_marker()))
+        .layer(Layer::Polyline(
+            Polyline::new(workspace_path())
+                .color(Rgba::DARK)
+                .arrows(3)
+                .start_marker(),
+        ))
         .at(1, 0);
-    let mut fig = Figure::new(512, 400).grid(2, 2).title("shaping controller").panel(top).panel(right).panel(bottom);
+    let mut fig = Figure::new(512, 400)
+        .grid(2, 2)
+        .title("shaping controller")
+        .panel(top)
+        .panel(right)
+        .panel(bottom);
     fig.font_size = 9.0;
     check("multi_panel", &fig, LIMITS);
 }
@@ -174,26 +217,35 @@ fn golden_multi_panel() {
 /// Greek letters, subscripts and π fractions in labels, titles and text layers.
 #[test]
 fn golden_text_greek_subscripts() {
-    let g = Arc::new(ScalarGrid::from_fn((0.0, PI), (0.0, PI), 32, 32, |x, y| (x - y).sin()));
-    let panel = Panel::new(Axis::new("α_1 (rad)").pi_ticks(), Axis::new("ξ_θ").pi_ticks())
-        .title("dA_θ, dA_x, J_{12}, π/2")
-        .equal_aspect()
-        .layer(Layer::Heatmap(Heatmap::new(g, Colormap::RED_BLUE, ValueRange::Symmetric)))
-        .layer(Layer::Text(TextLabel {
-            pos: [0.3, 2.6],
-            text: "αβγδεθλμξπσφω ΔΘΞΠΣΦΩ".into(),
-            size: 12.0,
-            color: Rgba::BLACK,
-            anchor: Anchor::Left,
-        }))
-        .layer(Layer::Text(TextLabel {
-            pos: [0.3, 1.6],
-            text: "ξ_x = −A_{x1} dα_1/dt, x^2 ₀₁₂".into(),
-            size: 12.0,
-            color: Rgba::BLACK,
-            anchor: Anchor::Left,
-        }))
-        .colorbar(Colorbar::new("sin(α_1 − ξ_θ)"));
+    let g = Arc::new(ScalarGrid::from_fn((0.0, PI), (0.0, PI), 32, 32, |x, y| {
+        (x - y).sin()
+    }));
+    let panel = Panel::new(
+        Axis::new("α_1 (rad)").pi_ticks(),
+        Axis::new("ξ_θ").pi_ticks(),
+    )
+    .title("dA_θ, dA_x, J_{12}, π/2")
+    .equal_aspect()
+    .layer(Layer::Heatmap(Heatmap::new(
+        g,
+        Colormap::RED_BLUE,
+        ValueRange::Symmetric,
+    )))
+    .layer(Layer::Text(TextLabel {
+        pos: [0.3, 2.6],
+        text: "αβγδεθλμξπσφω ΔΘΞΠΣΦΩ".into(),
+        size: 12.0,
+        color: Rgba::BLACK,
+        anchor: Anchor::Left,
+    }))
+    .layer(Layer::Text(TextLabel {
+        pos: [0.3, 1.6],
+        text: "ξ_x = −A_{x1} dα_1/dt, x^2 ₀₁₂".into(),
+        size: 12.0,
+        color: Rgba::BLACK,
+        anchor: Anchor::Left,
+    }))
+    .colorbar(Colorbar::new("sin(α_1 − ξ_θ)"));
     let mut fig = Figure::new(400, 300).panel(panel);
     fig.font_size = 11.0;
     check("text_greek_subscripts", &fig, LIMITS);

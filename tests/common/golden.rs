@@ -56,7 +56,11 @@ fn decode(bytes: &[u8]) -> Image {
     let mut reader = dec.read_info().expect("golden is a PNG");
     let mut buf = vec![0; reader.output_buffer_size().expect("size")];
     let info = reader.next_frame(&mut buf).expect("golden decodes");
-    assert_eq!(info.color_type, png::ColorType::Rgba, "golden must be RGBA8");
+    assert_eq!(
+        info.color_type,
+        png::ColorType::Rgba,
+        "golden must be RGBA8"
+    );
     buf.truncate(info.buffer_size());
     Image {
         width: info.width,
@@ -79,7 +83,10 @@ pub fn context(backend: Backend) -> Context {
 /// golden `name`. Returns the (mean, percentile) FLIP values per backend.
 pub fn check(name: &str, figure: &Figure, limits: Thresholds) -> Vec<(Backend, f32, f32)> {
     let (w, h) = figure.pixel_size();
-    assert!(w <= 512 && h <= 512, "goldens are at most 512 px per side, {name} is {w}x{h}");
+    assert!(
+        w <= 512 && h <= 512,
+        "goldens are at most 512 px per side, {name} is {w}x{h}"
+    );
     let golden_path = root().join("tests/golden").join(format!("{name}.png"));
     let update = std::env::var("SNAKEPHASE_UPDATE_GOLDEN").is_ok_and(|v| v == "1");
     let mut results = Vec::new();
@@ -93,7 +100,9 @@ pub fn check(name: &str, figure: &Figure, limits: Thresholds) -> Vec<(Backend, f
             snakephase::output::write_atomic(&golden_path, &bytes).expect("write golden");
         }
         let Ok(bytes) = std::fs::read(&golden_path) else {
-            let out = root().join("out").join(format!("{name}-{backend:?}-actual.png"));
+            let out = root()
+                .join("out")
+                .join(format!("{name}-{backend:?}-actual.png"));
             write_png(&out, w, h, &img.rgba);
             panic!(
                 "missing golden {} (actual written to {}; run with SNAKEPHASE_UPDATE_GOLDEN=1 to create it)",
@@ -118,9 +127,22 @@ pub fn check(name: &str, figure: &Figure, limits: Thresholds) -> Vec<(Backend, f
         results.push((backend, mean, pct));
         if mean > limits.mean || pct > limits.at_percentile {
             let dir = root().join("out");
-            write_png(&dir.join(format!("{name}-{backend:?}-actual.png")), w, h, &img.rgba);
-            let rgba: Vec<u8> = map.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
-            write_png(&dir.join(format!("{name}-{backend:?}-difference.png")), w, h, &rgba);
+            write_png(
+                &dir.join(format!("{name}-{backend:?}-actual.png")),
+                w,
+                h,
+                &img.rgba,
+            );
+            let rgba: Vec<u8> = map
+                .chunks_exact(3)
+                .flat_map(|p| [p[0], p[1], p[2], 255])
+                .collect();
+            write_png(
+                &dir.join(format!("{name}-{backend:?}-difference.png")),
+                w,
+                h,
+                &rgba,
+            );
             failures.push(format!(
                 "{backend:?}: FLIP mean {mean:.5} (limit {}), p{} {pct:.5} (limit {}); see out/{name}-{backend:?}-*.png",
                 limits.mean,
@@ -129,6 +151,10 @@ pub fn check(name: &str, figure: &Figure, limits: Thresholds) -> Vec<(Backend, f
             ));
         }
     }
-    assert!(failures.is_empty(), "golden {name}: {}", failures.join("; "));
+    assert!(
+        failures.is_empty(),
+        "golden {name}: {}",
+        failures.join("; ")
+    );
     results
 }
