@@ -14,15 +14,19 @@ use snakephase::figure::fields::{field_figure, sinusoid_loop, FieldPanelOptions}
 use snakephase::figure::*;
 use snakephase::model::{Commanded, Snake};
 
-/// One threshold for both backends. Measured on this machine (Mesa 25
-/// lavapipe as the golden source, llvmpipe/GL compared with it): see the
-/// numbers beside each test; the limits leave about 3× headroom over the
-/// largest llvmpipe value measured and stay far below what a missing line,
-/// a shifted label or a wrong colour gives (mean ≳ 0.02, p99 ≳ 0.5).
+/// One threshold for both backends. Measured on the 2-core build machine
+/// (Mesa llvmpipe LLVM 15.0.6, 256 bits, through Vulkan = lavapipe, which
+/// renders the goldens, and through GL): lavapipe reproduces its goldens
+/// exactly (mean 0, p99.9 0); llvmpipe/GL differs only in the heat-map
+/// fragment arithmetic: worst case heightmap_two_panel, mean 1e-5 and
+/// p99.9 2.2e-3; text_greek_subscripts p99.9 1e-4; all others 0. The limits leave ≥ 10× headroom over
+/// that and are well below what a real change gives: removing the gait loop
+/// from heightmap_two_panel gives mean 0.0156 and p99.9 0.98
+/// (`golden_detects_a_missing_loop`).
 const LIMITS: Thresholds = Thresholds {
-    mean: 0.01,
-    percentile: 0.99,
-    at_percentile: 0.3,
+    mean: 0.001,
+    percentile: 0.999,
+    at_percentile: 0.05,
 };
 
 fn three_link_grid(n: usize) -> ShapeGrid {
@@ -32,9 +36,7 @@ fn three_link_grid(n: usize) -> ShapeGrid {
     ShapeGrid::new(snake, cmd, ax, ax)
 }
 
-/// Fig 4: dA_x and dA_θ of the 3-link robot, arctan 10, 7 contours, a loop.
-#[test]
-fn golden_heightmap_two_panel() {
+fn heightmap_figure(with_loop: bool) -> Figure {
     let grid = three_link_grid(96);
     let fields: Vec<_> = [Component::DA(BodyRow::X), Component::DA(BodyRow::Theta)]
         .iter()
@@ -43,14 +45,35 @@ fn golden_heightmap_two_panel() {
     let opts = FieldPanelOptions {
         contours: 7,
         quiver: false,
-        gait_loop: Some(sinusoid_loop(0.3, 1.0, -0.3, 1.0, PI / 2.0, 120)),
+        gait_loop: with_loop.then(|| sinusoid_loop(0.3, 1.0, -0.3, 1.0, PI / 2.0, 120)),
         colormap: None,
     };
     let mut fig = field_figure(&fields, &opts);
     fig.width = 512;
     fig.height = 240;
     fig.font_size = 9.0;
-    check("heightmap_two_panel", &fig, LIMITS);
+    fig
+}
+
+/// Fig 4: dA_x and dA_θ of the 3-link robot, arctan 10, 7 contours, a loop.
+#[test]
+fn golden_heightmap_two_panel() {
+    check("heightmap_two_panel", &heightmap_figure(true), LIMITS);
+}
+
+/// The comparison can fail: the same figure without its gait loop is far
+/// outside the limits.
+#[test]
+fn golden_detects_a_missing_loop() {
+    let ctx = common::golden::context(snakephase::gpu::Backend::Vulkan);
+    let with = snakephase::render::render_rgba(&ctx, &heightmap_figure(true)).unwrap();
+    let without = snakephase::render::render_rgba(&ctx, &heightmap_figure(false)).unwrap();
+    let (mean, pct, _) = common::golden::flip_stats(&with, &without, LIMITS.percentile);
+    eprintln!("missing loop: FLIP mean {mean:.5}, p99.9 {pct:.5}");
+    assert!(
+        mean > 3.0 * LIMITS.mean && pct > 3.0 * LIMITS.at_percentile,
+        "mean {mean}, p {pct}"
+    );
 }
 
 /// Fig 12: the ξ_x vector field with a trajectory through α1 = α2 where α̇1 = −α̇2.
@@ -96,14 +119,14 @@ fn zigzag(k: usize) -> Vec<f64> {
 fn golden_robot_row() {
     let snake = Snake::new(5, 1.0).unwrap();
     let poses: Vec<[f64; 3]> = (0..4)
-        .map(|k| [k as f64 * 4.5, 0.0, 0.1 * k as f64])
+        .map(|k| [k as f64 * 6.0, 0.0, 0.1 * k as f64])
         .collect();
     let angles: Vec<Vec<f64>> = (0..4).map(zigzag).collect();
     let panel = Panel::new(Axis::new("x / R"), Axis::new("y / R"))
         .equal_aspect()
         .title("5-link snapshots")
         .layers(robot_row(snake, &poses, &angles, &[1, 2], 0.7));
-    let mut fig = Figure::new(512, 200).panel(panel);
+    let mut fig = Figure::new(512, 170).panel(panel);
     fig.font_size = 10.0;
     check("robot_row", &fig, LIMITS);
 }

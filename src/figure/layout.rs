@@ -251,7 +251,15 @@ fn resolve_ticks(t: &Ticks, r: (f64, f64), target: usize) -> Vec<ticks::Tick> {
     let inside = |v: f64| v >= r.0 - 1e-9 * (r.1 - r.0) && v <= r.1 + 1e-9 * (r.1 - r.0);
     match t {
         Ticks::Auto => ticks::nice(r.0, r.1, target),
-        Ticks::Pi => ticks::pi_multiples(r.0, r.1),
+        Ticks::Pi => {
+            // Too short a range for π/4 steps to show three ticks: nice numbers.
+            let t = ticks::pi_multiples(r.0, r.1);
+            if t.len() >= 3 {
+                t
+            } else {
+                ticks::nice(r.0, r.1, target)
+            }
+        }
         Ticks::Given(v) => v.iter().filter(|(x, _)| inside(*x)).cloned().collect(),
         Ticks::None => Vec::new(),
     }
@@ -564,7 +572,8 @@ fn layout_panel(p: &Panel, cell: Rect, m: Metrics, items: &mut Vec<Item>) {
         // Rotated: the baseline is a vertical line at this x.
         items.push(Item::Text {
             pos: [
-                plot.x0 - f - m.tick_len - 4.0 * s - ytick_w - m.label_font * 0.35,
+                // Subscripts hang below the (vertical) baseline by about 0.45 em.
+                plot.x0 - f - m.tick_len - 4.0 * s - ytick_w - m.label_font * 0.55,
                 0.5 * (plot.y0 + plot.y1),
             ],
             text: p.y.label.clone(),
