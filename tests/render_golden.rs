@@ -122,11 +122,11 @@ fn golden_robot_row() {
         .map(|k| [k as f64 * 6.0, 0.0, 0.1 * k as f64])
         .collect();
     let angles: Vec<Vec<f64>> = (0..4).map(zigzag).collect();
-    let panel = Panel::new(Axis::new("x / R"), Axis::new("y / R"))
+    let panel = Panel::new(Axis::new("x / R"), Axis::new("y / R").range(-1.0, 1.6))
         .equal_aspect()
         .title("5-link snapshots")
         .layers(robot_row(snake, &poses, &angles, &[1, 2], 0.7));
-    let mut fig = Figure::new(512, 170).panel(panel);
+    let mut fig = Figure::new(512, 180).panel(panel);
     fig.font_size = 10.0;
     check("robot_row", &fig, LIMITS);
 }
