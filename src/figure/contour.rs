@@ -29,7 +29,7 @@ pub fn contour(grid: &ScalarGrid, level: f64) -> Vec<Vec<[f64; 2]>> {
         let p = e / 2;
         let (ix, iy) = (p % nx, p / nx);
         let a = f64::from(v(ix, iy));
-        let (jx, jy) = if e % 2 == 0 {
+        let (jx, jy) = if e.is_multiple_of(2) {
             (ix + 1, iy)
         } else {
             (ix, iy + 1)

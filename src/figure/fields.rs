@@ -121,6 +121,8 @@ fn trim(v: f64) -> String {
 pub fn field_figure(fields: &[Field], opts: &FieldPanelOptions) -> Figure {
     let n = fields.len().max(1);
     let mut fig = Figure::new(550 * n as u32, 470).grid(1, n);
+    // matplotlib's default 10 pt at 100 dpi is 13.9 px; 13 px matches it.
+    fig.font_size = 13.0;
     for (k, f) in fields.iter().enumerate() {
         fig = fig.panel(field_panel(f, opts).at(0, k));
     }

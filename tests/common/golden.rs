@@ -69,7 +69,7 @@ fn decode(bytes: &[u8]) -> Image {
     }
 }
 
-fn write_png(path: &PathBuf, w: u32, h: u32, rgba: &[u8]) {
+fn write_png(path: &std::path::Path, w: u32, h: u32, rgba: &[u8]) {
     let bytes = snakephase::output::encode_png(w, h, rgba, &[]).expect("encode");
     snakephase::output::write_atomic(path, &bytes).expect("write");
 }
