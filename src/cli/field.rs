@@ -481,7 +481,9 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let npy_time = t.elapsed();
+    let t = Instant::now();
     let figure = figure_of(&fields, &cfg);
+    timing.push(("figure", t.elapsed()));
     if want_png {
         // One adapter/context per process: reuse the compute one.
         let c = match ctx.take() {
@@ -495,8 +497,12 @@ pub fn run(args: Args) -> Result<()> {
         };
         let (img, times) = crate::render::render_rgba_timed(&c, &figure)?;
         timing.push((
+            "layout",
+            std::time::Duration::from_secs_f64(times.layout_secs),
+        ));
+        timing.push((
             "render",
-            std::time::Duration::from_secs_f64(times.layout_secs + times.render_secs),
+            std::time::Duration::from_secs_f64(times.render_secs),
         ));
         timing.push((
             "readback",

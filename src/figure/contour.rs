@@ -21,7 +21,6 @@ pub fn contour(grid: &ScalarGrid, level: f64) -> Vec<Vec<[f64; 2]>> {
     }
     let lv = level as f32;
     let v = |ix: usize, iy: usize| grid.values[iy * nx + ix];
-    let ok = |ix: usize, iy: usize| grid.valid[iy * nx + ix];
     let hx = (grid.x.1 - grid.x.0) / (nx - 1) as f64;
     let hy = (grid.y.1 - grid.y.0) / (ny - 1) as f64;
     // Point where an edge crosses the level.
@@ -45,17 +44,20 @@ pub fn contour(grid: &ScalarGrid, level: f64) -> Vec<Vec<[f64; 2]>> {
         [x, y]
     };
     let mut segs: Vec<(EdgeId, EdgeId)> = Vec::new();
+    let (vals, valid) = (&grid.values[..], &grid.valid[..]);
     for iy in 0..ny - 1 {
+        let (r0, r1) = (iy * nx, (iy + 1) * nx);
         for ix in 0..nx - 1 {
-            if !(ok(ix, iy) && ok(ix + 1, iy) && ok(ix + 1, iy + 1) && ok(ix, iy + 1)) {
-                continue;
-            }
-            let (a, b, c, d) = (v(ix, iy), v(ix + 1, iy), v(ix + 1, iy + 1), v(ix, iy + 1));
+            let (i00, i10, i01, i11) = (r0 + ix, r0 + ix + 1, r1 + ix, r1 + ix + 1);
+            let (a, b, c, d) = (vals[i00], vals[i10], vals[i11], vals[i01]);
             let case = usize::from(a >= lv)
                 | usize::from(b >= lv) << 1
                 | usize::from(c >= lv) << 2
                 | usize::from(d >= lv) << 3;
             if case == 0 || case == 15 {
+                continue;
+            }
+            if !(valid[i00] && valid[i10] && valid[i01] && valid[i11]) {
                 continue;
             }
             let bottom = 2 * (iy * nx + ix);

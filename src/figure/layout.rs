@@ -342,7 +342,8 @@ fn layout_panel(p: &Panel, cell: Rect, m: Metrics, items: &mut Vec<Item>) {
     } else {
         padded(yr.0, yr.0, false)
     };
-    let target = |len: f32| ((len / (75.0 * s)) as usize).clamp(3, 8);
+    // About one tick per 100 logical px (matplotlib shows 5 on a 4-inch axis).
+    let target = |len: f32| ((len / (100.0 * s)) as usize).clamp(3, 8);
     let xt = resolve_ticks(&p.x.ticks, xr, target(cell.w()));
     let yt = resolve_ticks(&p.y.ticks, yr, target(cell.h()));
 
@@ -366,7 +367,7 @@ fn layout_panel(p: &Panel, cell: Rect, m: Metrics, items: &mut Vec<Item>) {
         pad + if p.y.label.is_empty() {
             0.0
         } else {
-            m.label_font * 1.45
+            m.label_font * 1.95
         } + ytick_w
             + m.tick_len
             + 4.0 * s;
@@ -573,7 +574,7 @@ fn layout_panel(p: &Panel, cell: Rect, m: Metrics, items: &mut Vec<Item>) {
         items.push(Item::Text {
             pos: [
                 // Subscripts hang below the (vertical) baseline by about 0.45 em.
-                plot.x0 - f - m.tick_len - 4.0 * s - ytick_w - m.label_font * 0.55,
+                plot.x0 - f - m.tick_len - 4.0 * s - ytick_w - m.label_font * 0.8,
                 0.5 * (plot.y0 + plot.y1),
             ],
             text: p.y.label.clone(),
@@ -800,23 +801,31 @@ fn layer_items(l: &Layer, xf: &Xf, m: Metrics, clip: Option<Rect>, items: &mut V
             });
         }
         Layer::Contours(c) => {
+            use rayon::prelude::*;
             let width = c.width * s;
-            for lv in c.resolved_levels() {
-                let dash = (c.negative_dashed && lv < -1e-12).then_some((4.0 * s, 2.5 * s));
-                for line in contour::contour(&c.grid, lv) {
-                    let pts = simplify(line.iter().map(|&q| xf.p(q)).collect(), 0.75 * s);
-                    if pts.len() >= 2 {
-                        items.push(Item::Line {
-                            points: pts,
-                            width,
-                            color: c.color,
-                            dash,
-                            cap: Cap::Round,
-                            clip,
-                        });
-                    }
-                }
-            }
+            // Levels are independent: extract them in parallel, emit in order.
+            let per_level: Vec<Vec<Item>> = c
+                .resolved_levels()
+                .par_iter()
+                .map(|&lv| {
+                    let dash = (c.negative_dashed && lv < -1e-12).then_some((4.0 * s, 2.5 * s));
+                    contour::contour(&c.grid, lv)
+                        .into_iter()
+                        .filter_map(|line| {
+                            let pts = simplify(line.iter().map(|&q| xf.p(q)).collect(), 0.75 * s);
+                            (pts.len() >= 2).then_some(Item::Line {
+                                points: pts,
+                                width,
+                                color: c.color,
+                                dash,
+                                cap: Cap::Round,
+                                clip,
+                            })
+                        })
+                        .collect()
+                })
+                .collect();
+            items.extend(per_level.into_iter().flatten());
         }
         Layer::Polyline(pl) => {
             let pts: Vec<[f32; 2]> = pl.points.iter().map(|&q| xf.p(q)).collect();
@@ -831,7 +840,7 @@ fn layer_items(l: &Layer, xf: &Xf, m: Metrics, clip: Option<Rect>, items: &mut V
             });
             if pl.arrows > 0 {
                 let len = path_length(&pts);
-                let head = (4.5 * width).max(10.0 * s);
+                let head = (6.0 * width).max(12.0 * s);
                 for k in 0..pl.arrows {
                     let at = (k as f32 + 0.5) / pl.arrows as f32 * len;
                     if let Some((p, d)) = along(&pts, at) {
@@ -842,7 +851,7 @@ fn layer_items(l: &Layer, xf: &Xf, m: Metrics, clip: Option<Rect>, items: &mut V
             }
             if pl.start_marker {
                 if let Some(&p0) = pts.first() {
-                    let r = (1.9 * width).max(4.5 * s);
+                    let r = (2.4 * width).max(5.0 * s);
                     items.push(Item::Disc {
                         center: p0,
                         radius: r,
