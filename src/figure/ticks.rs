@@ -128,7 +128,8 @@ mod tests {
         let v: Vec<f64> = t.iter().map(|x| x.0).collect();
         assert_eq!(v, vec![-2.0, -1.0, 0.0, 1.0, 2.0]);
         let t = nice(0.0, 0.157, 5);
-        assert_eq!(t[1].1, "0.05");
+        assert_eq!(t[1].1, "0.025");
+        assert_eq!(t[2].1, "0.050");
         assert_eq!(nice(-0.1, 0.1, 4)[0].1, "−0.10");
         assert_eq!(format_number(-0.0001, 2), "0.00");
     }
