@@ -378,7 +378,8 @@ pub struct Image {
 pub struct RenderTimes {
     /// Layout and draw-data building on the CPU (contours included).
     pub layout_secs: f64,
-    /// Uploads, the render pass, and waiting for it.
+    /// Pipeline creation (when timed by `render_rgba_timed`), uploads, the
+    /// render pass, and waiting for it.
     pub render_secs: f64,
     /// Copying the texture out and mapping it.
     pub readback_secs: f64,

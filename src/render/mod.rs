@@ -49,9 +49,13 @@ pub fn render_rgba_timed(
     let t = std::time::Instant::now();
     let scene = layout::layout(figure);
     let layout_secs = t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
     let pass = FigurePass::new(ctx);
+    let pipeline_secs = t.elapsed().as_secs_f64();
     let (img, mut times) = pass.render(ctx, &scene)?;
     times.layout_secs += layout_secs;
+    // Building the pipeline (shader compilation) is part of rendering.
+    times.render_secs += pipeline_secs;
     Ok((img, times))
 }
 
