@@ -11,7 +11,9 @@
 pub mod cli;
 pub mod expr;
 pub mod field;
+pub mod figure;
 pub mod gpu;
 pub mod model;
 pub mod output;
+pub mod render;
 pub mod serpentine;
