@@ -4,6 +4,7 @@
 
 pub mod closed_forms;
 pub mod dual;
+pub mod dynamics;
 pub mod kinematics;
 
 pub use kinematics::{Connection, ConnectionCurl, MAX_LINKS};

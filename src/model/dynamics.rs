@@ -1,0 +1,819 @@
+//! The dynamic model of §4 for an m-link snake with ONE commanded joint:
+//! the mass matrix of the Lagrangian (eq 15), the constraint forces by
+//! Lagrange multipliers (eqs 17–18) and the prescribed commanded joint,
+//! formulated numerically for general m (no symbolic expansion).
+//!
+//! # Formulation
+//! Generalised coordinates q = (x, y, θ, α_1 … α_{m−1}) ∈ ℝ^{m+2}, with
+//! (x, y, θ) the world pose of link 1 (its centre and heading). Every link
+//! centre P_k, joint point Q_l and link heading ψ_k = θ + α_1 + … + α_{k−1}
+//! has a Jacobian in q (∂P_k/∂α_l = ⊥(P_k − Q_l) for l < k, ∂P/∂θ = ⊥(P − r₀),
+//! ⊥(v) = (−v_y, v_x)), so the kinetic energy of eq 15 is ½ q̇ᵀ M(q) q̇ with
+//!
+//!   M = Σ_k M^l J_{P_k}ᵀ J_{P_k} + J J_{ψ_k}ᵀ J_{ψ_k} + Σ_l M^j J_{Q_l}ᵀ J_{Q_l}.
+//!
+//! The Euler–Lagrange equations with the constraint forces (eqs 17–18, here
+//! in world coordinates rather than through the reduced Lagrangian of eq 16,
+//! which is the same system after the change of variables ġ → ξ) read
+//!
+//!   M q̈ + c(q, q̇) = f(q, q̇) + Wᵀ λ + e_c τ,
+//!
+//! with c = Σ m J_Pᵀ (J̇_P q̇) the velocity-product terms, f the springs and
+//! dampers on every joint (−k_i α_i − d_i α̇_i), λ ∈ ℝ^m the multipliers of
+//! the m wheel constraints, and τ the torque of the commanded joint c, whose
+//! angle, rate and acceleration are prescribed. The constraint matrix W is
+//! the Pfaffian form of eq 3 from [`super::kinematics::pfaffian`] (the single
+//! source of truth), rotated from body to world velocities:
+//! W = [ω_ξ T(θ) | ω_b], ξ = T(θ) ġ.
+//!
+//! # The solve, and why it stays well-posed at singular configurations
+//! The commanded coordinate is removed (its acceleration is known), leaving
+//! the free coordinates f (x, y, θ and the passive joints, m + 1 of them):
+//!
+//!   M_ff q̈_f − W_fᵀ λ = h := f_f − c_f − M_fc α̈_c,
+//!   W_f q̈_f = r := −(Ẇ q̇) − W_c α̈_c − β (W q̇),
+//!
+//! the last term being Baumgarte stabilisation of the velocity constraint
+//! (W q̇ obeys d/dt (W q̇) = −β W q̇, so drift decays at rate β instead of
+//! growing). M_ff is positive definite (Cholesky). The multipliers solve the
+//! Schur complement G λ = r − W_f M_ff⁻¹ h with G = W_f M_ff⁻¹ W_fᵀ (m×m).
+//!
+//! The singular configurations of §4.1 (α_1 = α_2 for three links, eq 9's
+//! denominator) are where the *kinematic* matrix [ω_ξ | ω_b,passive] with two
+//! commanded joints loses rank: the wheel axles meet in one point and ω_ξ
+//! has rank 2. The full matrix W_f used here does not lose rank there: the
+//! left null vector c of ω_ξ gives cᵀ W_f = (0, 0, 0, cᵀ ω_b,passive) ≠ 0.
+//! So G stays positive definite and the accelerations stay bounded; the
+//! velocity condition α̇_1 = −α̇_2 at the crossing is then a *consequence*
+//! of W q̇ = 0, exactly as the paper states. Configurations where W_f itself
+//! loses rank (possible for larger m) are handled by a rank-revealing
+//! fallback: when the Cholesky of G fails or its smallest pivot falls below
+//! [`RANK_TOL`] times its largest, λ is the minimum-norm least-squares
+//! solution from the symmetric eigen-decomposition of G with eigenvalues
+//! below the same relative tolerance dropped (a truncated pseudo-inverse),
+//! so a redundant constraint contributes no force instead of an infinite
+//! one.
+
+use nalgebra::{DMatrix, DVector};
+use thiserror::Error;
+
+use super::kinematics::pfaffian;
+use super::{Joint, ModelError, Snake};
+
+/// Relative pivot / eigenvalue threshold below which the Schur complement
+/// G is treated as rank deficient (see the module docs).
+pub const RANK_TOL: f64 = 1e-12;
+
+/// Errors of the dynamic model.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DynamicsError {
+    /// A mass, inertia, spring or damping constant is negative or not finite.
+    #[error("{name} must be finite and non-negative, got {value}")]
+    Negative {
+        /// Which parameter ("link mass", "joint mass", "link inertia", "spring k2", …).
+        name: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A per-joint list has the wrong length.
+    #[error("{name} needs one value per joint ({expected}), got {got}")]
+    PerJointCount {
+        /// "spring" or "damping".
+        name: &'static str,
+        /// m − 1.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// The mass matrix of the free coordinates is not positive definite
+    /// (e.g. every mass and inertia is zero).
+    #[error("the mass matrix is not positive definite (are all masses and inertias zero?)")]
+    MassMatrix,
+    /// A state vector has the wrong length.
+    #[error("expected a state of {expected} values, got {got}")]
+    StateLength {
+        /// m + 2.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// A model error (joint numbering, link count).
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+/// Physical parameters of the dynamic model (§4, eq 15). Every default is 1,
+/// as in Fig 13.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DynamicParams {
+    /// Link mass M^l (kg), identical links. Default 1.
+    pub mass_link_kg: f64,
+    /// Point mass M^j at every joint (kg). Default 1.
+    pub mass_joint_kg: f64,
+    /// Moment of inertia J of a link about its centre (kg·m²). Default 1.
+    pub inertia_kg_m2: f64,
+    /// Torsional spring k_i on joint i (N·m/rad), one per joint, rest angle 0.
+    /// Default 1 on every joint.
+    pub spring_nm_per_rad: Vec<f64>,
+    /// Viscous damping d_i on joint i (N·m·s/rad), one per joint (eq 18).
+    /// Default 1 on every joint.
+    pub damping_nms_per_rad: Vec<f64>,
+}
+
+impl DynamicParams {
+    /// All parameters 1 (Fig 13) for a robot with `joints` joints.
+    #[must_use]
+    pub fn unit(joints: usize) -> Self {
+        Self {
+            mass_link_kg: 1.0,
+            mass_joint_kg: 1.0,
+            inertia_kg_m2: 1.0,
+            spring_nm_per_rad: vec![1.0; joints],
+            damping_nms_per_rad: vec![1.0; joints],
+        }
+    }
+
+    /// Checks signs, finiteness and list lengths for a robot with `joints` joints.
+    ///
+    /// # Errors
+    /// [`DynamicsError::Negative`] or [`DynamicsError::PerJointCount`].
+    pub fn validate(&self, joints: usize) -> Result<(), DynamicsError> {
+        let check = |name: String, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(DynamicsError::Negative { name, value: v })
+            }
+        };
+        check("link mass".into(), self.mass_link_kg)?;
+        check("joint mass".into(), self.mass_joint_kg)?;
+        check("link inertia".into(), self.inertia_kg_m2)?;
+        for (name, list) in [
+            ("spring", &self.spring_nm_per_rad),
+            ("damping", &self.damping_nms_per_rad),
+        ] {
+            if list.len() != joints {
+                return Err(DynamicsError::PerJointCount {
+                    name,
+                    expected: joints,
+                    got: list.len(),
+                });
+            }
+            for (i, &v) in list.iter().enumerate() {
+                check(format!("{name} on a{}", i + 1), v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The commanded joint's prescribed motion at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Prescribed {
+    /// α_c (rad).
+    pub angle_rad: f64,
+    /// α̇_c (rad/s).
+    pub rate: f64,
+    /// α̈_c (rad/s²).
+    pub accel: f64,
+}
+
+/// Result of one evaluation of the equations of motion.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Accelerations {
+    /// q̈ of all m + 2 coordinates (x, y, θ, α_1 …), world frame.
+    pub qdd: Vec<f64>,
+    /// Lagrange multipliers λ, one per wheel (N, lateral force on wheel k).
+    pub lambda: Vec<f64>,
+    /// Largest |(W q̇)_k| (m/s): the velocity constraint residual.
+    pub constraint_residual: f64,
+    /// Whether the rank-revealing fallback was used (a redundant constraint).
+    pub rank_deficient: bool,
+}
+
+/// The dynamic model: a [`Snake`], its parameters and the commanded joint.
+#[derive(Clone, Debug)]
+pub struct DynamicModel {
+    snake: Snake,
+    params: DynamicParams,
+    commanded: Joint,
+    ws: Workspace,
+}
+
+/// Scratch buffers reused between evaluations (no allocation per step).
+#[derive(Clone, Debug, Default)]
+struct Workspace {
+    mass: Vec<f64>,
+    w: Vec<f64>,
+    coriolis: Vec<f64>,
+    wdot_qd: Vec<f64>,
+    chol: Vec<f64>,
+    g: Vec<f64>,
+    tmp: Vec<f64>,
+    minv_wt: Vec<f64>,
+}
+
+/// ⊥(v) = (−v_y, v_x).
+fn perp(v: [f64; 2]) -> [f64; 2] {
+    [-v[1], v[0]]
+}
+
+/// In-place Cholesky of an n×n SPD matrix (row-major, lower triangle used).
+/// Returns the smallest/largest pivot ratio, or None if not positive definite.
+fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return None;
+        }
+        lo = lo.min(d);
+        hi = hi.max(d);
+        let l = d.sqrt();
+        a[j * n + j] = l;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / l;
+        }
+    }
+    Some(if hi > 0.0 { lo / hi } else { 0.0 })
+}
+
+/// Solves L Lᵀ x = b in place with the factor from [`cholesky`].
+fn chol_solve(n: usize, l: &[f64], x: &mut [f64]) {
+    for i in 0..n {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[i * n + k] * x[k];
+        }
+        x[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = x[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * x[k];
+        }
+        x[i] = s / l[i * n + i];
+    }
+}
+
+impl DynamicModel {
+    /// The model of `snake` with `params`, joint `commanded` prescribed.
+    ///
+    /// # Errors
+    /// Invalid parameters ([`DynamicParams::validate`]), a joint the robot
+    /// lacks, or a mass matrix that is not positive definite.
+    pub fn new(
+        snake: Snake,
+        params: DynamicParams,
+        commanded: Joint,
+    ) -> Result<Self, DynamicsError> {
+        params.validate(snake.joints())?;
+        let commanded = snake.joint(commanded.number())?;
+        let mut model = Self {
+            snake,
+            params,
+            commanded,
+            ws: Workspace::default(),
+        };
+        // Positive definiteness does not depend on the configuration's
+        // passive angles in any way that matters here; check it at rest.
+        let n = model.coords();
+        let q = vec![0.0; n];
+        model.build_mass(&q);
+        let nf = n - 1;
+        let mut mff = model.free_mass();
+        if cholesky(nf, &mut mff).is_none() {
+            return Err(DynamicsError::MassMatrix);
+        }
+        Ok(model)
+    }
+
+    /// The robot.
+    #[must_use]
+    pub fn snake(&self) -> &Snake {
+        &self.snake
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &DynamicParams {
+        &self.params
+    }
+
+    /// The commanded joint.
+    #[must_use]
+    pub fn commanded(&self) -> Joint {
+        self.commanded
+    }
+
+    /// Number of generalised coordinates, m + 2.
+    #[must_use]
+    pub fn coords(&self) -> usize {
+        self.snake.links() + 2
+    }
+
+    /// Index in q of the commanded joint.
+    #[must_use]
+    pub fn commanded_coord(&self) -> usize {
+        3 + self.commanded.index()
+    }
+
+    /// Indices in q of the free coordinates (all but the commanded joint).
+    #[must_use]
+    pub fn free_coords(&self) -> Vec<usize> {
+        let c = self.commanded_coord();
+        (0..self.coords()).filter(|&i| i != c).collect()
+    }
+
+    fn check_len(&self, v: &[f64]) -> Result<(), DynamicsError> {
+        if v.len() != self.coords() {
+            return Err(DynamicsError::StateLength {
+                expected: self.coords(),
+                got: v.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Mass matrix M(q) of eq 15 in the coordinates (x, y, θ, α), row-major
+    /// (m+2)×(m+2).
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`].
+    pub fn mass_matrix(&mut self, q: &[f64]) -> Result<Vec<f64>, DynamicsError> {
+        self.check_len(q)?;
+        self.build_mass(q);
+        Ok(self.ws.mass.clone())
+    }
+
+    /// Total energy ½ q̇ᵀ M q̇ + ½ Σ k_i α_i² (J).
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`].
+    pub fn energy(&mut self, q: &[f64], qd: &[f64]) -> Result<f64, DynamicsError> {
+        self.check_len(q)?;
+        self.check_len(qd)?;
+        self.build_mass(q);
+        let n = self.coords();
+        let mut t = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                t += qd[i] * self.ws.mass[i * n + j] * qd[j];
+            }
+        }
+        let v: f64 = (0..n - 3)
+            .map(|l| self.params.spring_nm_per_rad[l] * q[3 + l] * q[3 + l])
+            .sum();
+        Ok(0.5 * (t + v))
+    }
+
+    /// The constraint matrix W(q) (m × (m+2), row-major) in world velocities:
+    /// W q̇ = 0 is eq 3 with ξ = T(θ) ġ.
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`].
+    pub fn constraint_matrix(&mut self, q: &[f64]) -> Result<Vec<f64>, DynamicsError> {
+        self.check_len(q)?;
+        self.build_constraints(q);
+        Ok(self.ws.w.clone())
+    }
+
+    /// Largest |(W q̇)_k| (m/s).
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`].
+    pub fn constraint_residual(&mut self, q: &[f64], qd: &[f64]) -> Result<f64, DynamicsError> {
+        self.check_len(q)?;
+        self.check_len(qd)?;
+        self.build_constraints(q);
+        let n = self.coords();
+        Ok((0..self.snake.links())
+            .map(|k| {
+                (0..n)
+                    .map(|j| self.ws.w[k * n + j] * qd[j])
+                    .sum::<f64>()
+                    .abs()
+            })
+            .fold(0.0, f64::max))
+    }
+
+    fn build_constraints(&mut self, q: &[f64]) {
+        let m = self.snake.links();
+        let n = m + 2;
+        let (w_xi, w_b) = pfaffian(self.snake.link_length(), &q[3..]);
+        let (s, c) = q[2].sin_cos();
+        self.ws.w.clear();
+        self.ws.w.resize(m * n, 0.0);
+        for k in 0..m {
+            let row = &mut self.ws.w[k * n..(k + 1) * n];
+            let [a, b, th] = w_xi[k];
+            row[0] = a * c - b * s;
+            row[1] = a * s + b * c;
+            row[2] = th;
+            row[3..].copy_from_slice(&w_b[k]);
+        }
+    }
+
+    /// Geometry pass: mass matrix, velocity-product terms c = Σ m J_Pᵀ J̇_P q̇
+    /// and the constraint drift term Ẇ q̇, all in world coordinates.
+    fn build_dynamics(&mut self, q: &[f64], qd: &[f64]) {
+        let m = self.snake.links();
+        let n = m + 2;
+        let half = 0.5 * self.snake.link_length();
+        let (ml, mj, inertia) = (
+            self.params.mass_link_kg,
+            self.params.mass_joint_kg,
+            self.params.inertia_kg_m2,
+        );
+        let ws = &mut self.ws;
+        ws.mass.clear();
+        ws.mass.resize(n * n, 0.0);
+        ws.coriolis.clear();
+        ws.coriolis.resize(n, 0.0);
+        ws.wdot_qd.clear();
+        ws.wdot_qd.resize(m, 0.0);
+        let r0 = [q[0], q[1]];
+        // Walk the chain: heading ψ, its rate, the current point and its
+        // velocity-product acceleration a0 (J̇ q̇), and the joint points so far.
+        let mut psi = q[2];
+        let mut psi_rate = qd[2];
+        let mut p = r0;
+        let mut a0 = [0.0, 0.0];
+        let mut joints: Vec<[f64; 2]> = Vec::with_capacity(m);
+        let mut jac = vec![0.0; 2 * n];
+        // Adds point mass `mass` at `pt` (with a0) whose Jacobian columns for
+        // α_l are ⊥(pt − Q_l) for l < n_joints.
+        let add_point = |mass: f64,
+                         pt: [f64; 2],
+                         acc0: [f64; 2],
+                         joints: &[[f64; 2]],
+                         jac: &mut [f64],
+                         mm: &mut [f64],
+                         cor: &mut [f64]| {
+            if mass == 0.0 {
+                return;
+            }
+            jac.fill(0.0);
+            jac[0] = 1.0;
+            jac[n + 1] = 1.0;
+            let d = perp([pt[0] - r0[0], pt[1] - r0[1]]);
+            jac[2] = d[0];
+            jac[n + 2] = d[1];
+            for (l, qj) in joints.iter().enumerate() {
+                let d = perp([pt[0] - qj[0], pt[1] - qj[1]]);
+                jac[3 + l] = d[0];
+                jac[n + 3 + l] = d[1];
+            }
+            let used = 3 + joints.len();
+            for i in 0..used {
+                let (ui, vi) = (jac[i], jac[n + i]);
+                cor[i] += mass * (ui * acc0[0] + vi * acc0[1]);
+                for j in 0..used {
+                    mm[i * n + j] += mass * (ui * jac[j] + vi * jac[n + j]);
+                }
+            }
+        };
+        for k in 0..m {
+            let (s, c) = psi.sin_cos();
+            let u = [c, s];
+            if k > 0 {
+                // Second half of link k: from Q_{k−1} to P_k.
+                p = [p[0] + half * u[0], p[1] + half * u[1]];
+                a0 = [
+                    a0[0] - half * psi_rate * psi_rate * u[0],
+                    a0[1] - half * psi_rate * psi_rate * u[1],
+                ];
+            }
+            // Link k centre: translational mass and rotational inertia.
+            add_point(ml, p, a0, &joints, &mut jac, &mut ws.mass, &mut ws.coriolis);
+            if inertia != 0.0 {
+                // J_ψ = (0, 0, 1, 1 … 1 (k entries), 0 …), no J̇ term.
+                let used = 3 + k;
+                for i in 2..used {
+                    for j in 2..used {
+                        ws.mass[i * n + j] += inertia;
+                    }
+                }
+            }
+            // Wheel constraint k: n_k · Ṗ_k = 0; its derivative gives
+            // (Ẇ q̇)_k = −ψ̇_k u_k·Ṗ_k + n_k · a0_k.
+            let nk = perp(u);
+            let mut vel = [qd[0], qd[1]];
+            let d = perp([p[0] - r0[0], p[1] - r0[1]]);
+            vel[0] += d[0] * qd[2];
+            vel[1] += d[1] * qd[2];
+            for (l, qj) in joints.iter().enumerate() {
+                let d = perp([p[0] - qj[0], p[1] - qj[1]]);
+                vel[0] += d[0] * qd[3 + l];
+                vel[1] += d[1] * qd[3 + l];
+            }
+            ws.wdot_qd[k] =
+                -psi_rate * (u[0] * vel[0] + u[1] * vel[1]) + nk[0] * a0[0] + nk[1] * a0[1];
+            if k + 1 < m {
+                // First half of link k: P_k to Q_k, the joint point mass.
+                p = [p[0] + half * u[0], p[1] + half * u[1]];
+                a0 = [
+                    a0[0] - half * psi_rate * psi_rate * u[0],
+                    a0[1] - half * psi_rate * psi_rate * u[1],
+                ];
+                add_point(mj, p, a0, &joints, &mut jac, &mut ws.mass, &mut ws.coriolis);
+                joints.push(p);
+                psi += q[3 + k];
+                psi_rate += qd[3 + k];
+            }
+        }
+    }
+
+    fn build_mass(&mut self, q: &[f64]) {
+        let zeros = vec![0.0; q.len()];
+        self.build_dynamics(q, &zeros);
+    }
+
+    fn free_mass(&self) -> Vec<f64> {
+        let n = self.coords();
+        let c = self.commanded_coord();
+        let free: Vec<usize> = (0..n).filter(|&i| i != c).collect();
+        let mut out = Vec::with_capacity((n - 1) * (n - 1));
+        for &i in &free {
+            for &j in &free {
+                out.push(self.ws.mass[i * n + j]);
+            }
+        }
+        out
+    }
+
+    /// The velocity-product term Ẇ q̇ (m/s², one per wheel) — exposed so the
+    /// tests can compare it with finite differences of eq 3.
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`].
+    pub fn constraint_drift_term(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<Vec<f64>, DynamicsError> {
+        self.check_len(q)?;
+        self.check_len(qd)?;
+        self.build_dynamics(q, qd);
+        Ok(self.ws.wdot_qd.clone())
+    }
+
+    /// Solves the equations of motion at (q, q̇) with the commanded joint's
+    /// acceleration `cmd_accel` (its angle and rate are those in q, q̇), with
+    /// Baumgarte rate `baumgarte_per_sec` (β ≥ 0; 0 for the exact
+    /// index-reduced system). See the module docs for the solve.
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`], or [`DynamicsError::MassMatrix`] if
+    /// the mass matrix is not positive definite here.
+    pub fn accelerations(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        cmd_accel: f64,
+        baumgarte_per_sec: f64,
+    ) -> Result<Accelerations, DynamicsError> {
+        self.check_len(q)?;
+        self.check_len(qd)?;
+        let m = self.snake.links();
+        let n = m + 2;
+        let nf = n - 1;
+        let cc = self.commanded_coord();
+        self.build_dynamics(q, qd);
+        self.build_constraints(q);
+        let free = |i: usize| if i < cc { i } else { i + 1 };
+        // h = f_f − c_f − M_fc α̈_c.
+        let mut h = vec![0.0; nf];
+        for (fi, hv) in h.iter_mut().enumerate() {
+            let i = free(fi);
+            let mut v = -self.ws.coriolis[i] - self.ws.mass[i * n + cc] * cmd_accel;
+            if i >= 3 {
+                let l = i - 3;
+                v -= self.params.spring_nm_per_rad[l] * q[i]
+                    + self.params.damping_nms_per_rad[l] * qd[i];
+            }
+            *hv = v;
+        }
+        // r = −Ẇq̇ − W_c α̈_c − β W q̇.
+        let mut r = vec![0.0; m];
+        let mut resid = 0.0f64;
+        for (k, rv) in r.iter_mut().enumerate() {
+            let row = &self.ws.w[k * n..(k + 1) * n];
+            let wq: f64 = row.iter().zip(qd).map(|(a, b)| a * b).sum();
+            resid = resid.max(wq.abs());
+            *rv = -self.ws.wdot_qd[k] - row[cc] * cmd_accel - baumgarte_per_sec * wq;
+        }
+        // Cholesky of M_ff.
+        let ws = &mut self.ws;
+        ws.chol.clear();
+        for fi in 0..nf {
+            for fj in 0..nf {
+                ws.chol.push(ws.mass[free(fi) * n + free(fj)]);
+            }
+        }
+        if cholesky(nf, &mut ws.chol).is_none() {
+            return Err(DynamicsError::MassMatrix);
+        }
+        // M_ff⁻¹ W_fᵀ (nf × m, column k = M⁻¹ row k of W_f) and M_ff⁻¹ h.
+        ws.minv_wt.clear();
+        ws.minv_wt.resize(nf * m, 0.0);
+        ws.tmp.clear();
+        ws.tmp.resize(nf, 0.0);
+        for k in 0..m {
+            for fi in 0..nf {
+                ws.tmp[fi] = ws.w[k * n + free(fi)];
+            }
+            chol_solve(nf, &ws.chol, &mut ws.tmp);
+            for fi in 0..nf {
+                ws.minv_wt[fi * m + k] = ws.tmp[fi];
+            }
+        }
+        let mut minv_h = h.clone();
+        chol_solve(nf, &ws.chol, &mut minv_h);
+        // G = W_f M⁻¹ W_fᵀ, s = r − W_f M⁻¹ h.
+        ws.g.clear();
+        ws.g.resize(m * m, 0.0);
+        let mut s = r;
+        for a in 0..m {
+            for fi in 0..nf {
+                let wa = ws.w[a * n + free(fi)];
+                if wa == 0.0 {
+                    continue;
+                }
+                s[a] -= wa * minv_h[fi];
+                for b in 0..m {
+                    ws.g[a * m + b] += wa * ws.minv_wt[fi * m + b];
+                }
+            }
+        }
+        let mut lambda = s.clone();
+        let mut gf = ws.g.clone();
+        let rank_deficient = match cholesky(m, &mut gf) {
+            Some(ratio) if ratio > RANK_TOL => {
+                chol_solve(m, &gf, &mut lambda);
+                false
+            }
+            _ => {
+                lambda = pseudo_solve(m, &ws.g, &s);
+                true
+            }
+        };
+        // q̈_f = M⁻¹ h + M⁻¹ W_fᵀ λ.
+        let mut qdd = vec![0.0; n];
+        qdd[cc] = cmd_accel;
+        for fi in 0..nf {
+            let mut v = minv_h[fi];
+            for (k, lk) in lambda.iter().enumerate() {
+                v += ws.minv_wt[fi * m + k] * lk;
+            }
+            qdd[free(fi)] = v;
+        }
+        Ok(Accelerations {
+            qdd,
+            lambda,
+            constraint_residual: resid,
+            rank_deficient,
+        })
+    }
+
+    /// Velocities consistent with the constraints for a given commanded
+    /// rate: the q̇ that minimises kinetic energy subject to W q̇ = 0 and
+    /// q̇_c = `cmd_rate` (Gauss's principle; the state reached from `qd`'s
+    /// configuration by an impulsive start). Used for initial conditions.
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`] or [`DynamicsError::MassMatrix`].
+    pub fn consistent_velocity(
+        &mut self,
+        q: &[f64],
+        cmd_rate: f64,
+    ) -> Result<Vec<f64>, DynamicsError> {
+        self.check_len(q)?;
+        // The same Schur solve with M_ff q̇_f − W_fᵀ μ = −M_fc α̇_c,
+        // W_f q̇_f = −W_c α̇_c: reuse `accelerations` with zero velocity
+        // (no Coriolis, no Ẇ term), no springs/dampers, and α̈_c ↦ α̇_c.
+        let saved = self.params.clone();
+        let joints = self.snake.joints();
+        self.params.spring_nm_per_rad = vec![0.0; joints];
+        self.params.damping_nms_per_rad = vec![0.0; joints];
+        let zeros = vec![0.0; q.len()];
+        let res = self.accelerations(q, &zeros, cmd_rate, 0.0);
+        self.params = saved;
+        Ok(res?.qdd)
+    }
+}
+
+/// Minimum-norm least-squares solution of the symmetric system G x = s via
+/// a truncated eigen-decomposition (eigenvalues below [`RANK_TOL`] times the
+/// largest are dropped).
+fn pseudo_solve(m: usize, g: &[f64], s: &[f64]) -> Vec<f64> {
+    let gm = DMatrix::from_row_slice(m, m, g);
+    let eig = gm.symmetric_eigen();
+    let top = eig.eigenvalues.iter().fold(0.0f64, |a, &v| a.max(v.abs()));
+    let sv = DVector::from_column_slice(s);
+    let mut x = DVector::zeros(m);
+    for (i, &ev) in eig.eigenvalues.iter().enumerate() {
+        if ev.abs() > RANK_TOL * top && top > 0.0 {
+            let v = eig.eigenvectors.column(i);
+            x += v * (v.dot(&sv) / ev);
+        }
+    }
+    x.iter().copied().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(m: usize) -> DynamicModel {
+        let snake = Snake::new(m, 1.0).unwrap();
+        DynamicModel::new(snake, DynamicParams::unit(m - 1), Joint::new(1).unwrap()).unwrap()
+    }
+
+    /// W q̇ from the Pfaffian equals the lateral velocity of each wheel
+    /// computed from the chain geometry (same sign convention, eq 3).
+    #[test]
+    fn drift_term_matches_finite_difference_of_pfaffian() {
+        let mut md = model(5);
+        let q = [0.3, -0.2, 0.7, 0.4, -0.9, 0.2, 1.1];
+        let qd = [0.5, -0.3, 0.2, 0.8, -0.4, 0.6, -0.7];
+        let wdq = md.constraint_drift_term(&q, &qd).unwrap();
+        let h = 1e-6;
+        let qp: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + h * b).collect();
+        let qm: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a - h * b).collect();
+        let wp = md.constraint_matrix(&qp).unwrap();
+        let wm = md.constraint_matrix(&qm).unwrap();
+        let n = q.len();
+        for k in 0..5 {
+            let fd: f64 = (0..n)
+                .map(|j| (wp[k * n + j] - wm[k * n + j]) / (2.0 * h) * qd[j])
+                .sum();
+            assert!((fd - wdq[k]).abs() < 1e-7, "row {k}: fd {fd} vs {}", wdq[k]);
+        }
+    }
+
+    /// c(q, q̇) equals Ṁ q̇ − ½ ∂(q̇ᵀ M q̇)/∂q, checked by finite differences.
+    #[test]
+    fn coriolis_matches_lagrangian() {
+        let mut md = model(4);
+        let q = [0.1, 0.2, -0.4, 0.5, -0.3, 0.9];
+        let qd = [0.3, -0.1, 0.4, -0.6, 0.2, 0.5];
+        let n = q.len();
+        md.build_dynamics(&q, &qd);
+        let cor = md.ws.coriolis.clone();
+        let h = 1e-6;
+        let mass_at = |md: &mut DynamicModel, x: &[f64]| md.mass_matrix(x).unwrap();
+        let qp: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + h * b).collect();
+        let qm: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a - h * b).collect();
+        let (mp, mm) = (mass_at(&mut md, &qp), mass_at(&mut md, &qm));
+        for i in 0..n {
+            let mut v: f64 = (0..n)
+                .map(|j| (mp[i * n + j] - mm[i * n + j]) / (2.0 * h) * qd[j])
+                .sum();
+            let mut e = q.to_vec();
+            e[i] += h;
+            let me = mass_at(&mut md, &e);
+            e[i] -= 2.0 * h;
+            let mf = mass_at(&mut md, &e);
+            let mut dk = 0.0;
+            for a in 0..n {
+                for b in 0..n {
+                    dk += qd[a] * (me[a * n + b] - mf[a * n + b]) / (2.0 * h) * qd[b];
+                }
+            }
+            v -= 0.5 * dk;
+            assert!((v - cor[i]).abs() < 1e-6, "coord {i}: {v} vs {}", cor[i]);
+        }
+    }
+
+    #[test]
+    fn negative_parameters_are_rejected() {
+        let snake = Snake::new(4, 1.0).unwrap();
+        let mut p = DynamicParams::unit(3);
+        p.inertia_kg_m2 = -1.0;
+        assert!(matches!(
+            DynamicModel::new(snake, p, Joint::new(1).unwrap()),
+            Err(DynamicsError::Negative { .. })
+        ));
+        let mut p = DynamicParams::unit(3);
+        p.spring_nm_per_rad = vec![1.0, 1.0];
+        assert!(DynamicModel::new(snake, p, Joint::new(1).unwrap()).is_err());
+        let p = DynamicParams {
+            mass_link_kg: 0.0,
+            mass_joint_kg: 0.0,
+            inertia_kg_m2: 0.0,
+            ..DynamicParams::unit(3)
+        };
+        assert_eq!(
+            DynamicModel::new(snake, p, Joint::new(1).unwrap()).unwrap_err(),
+            DynamicsError::MassMatrix
+        );
+    }
+}
