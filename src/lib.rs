@@ -8,6 +8,8 @@
 pub mod cli;
 pub mod expr;
 pub mod field;
+pub mod gait;
 pub mod gpu;
 pub mod model;
 pub mod output;
+pub mod sim;

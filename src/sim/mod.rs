@@ -1,0 +1,164 @@
+//! CPU simulation of the snake: the adaptive Dormand–Prince integrator with
+//! dense output and events ([`integrator`]), the kinematic model of §3
+//! ([`kinematic`]) and the dynamic model of §4 (`dynamic`). Owns the shared
+//! error type [`SimError`], how a run ended ([`Ending`]) and the sampled
+//! output ([`Trajectory`]).
+
+pub mod dynamic;
+pub mod integrator;
+
+use thiserror::Error;
+
+use crate::model::{Joint, ModelError, Snake};
+
+/// Errors of a simulation run.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimError {
+    /// The robot model rejected a configuration or a parameter.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The constraint system became singular inside a step and no smaller
+    /// step avoided it (the kinematic model has no solution there).
+    #[error("singular configuration at t = {t_secs:.6} s (normalised det {det:.3e})")]
+    Singular {
+        /// Time (s).
+        t_secs: f64,
+        /// Row-normalised determinant.
+        det: f64,
+    },
+    /// A right-hand side, input or state value was NaN or infinite.
+    #[error("non-finite value at t = {t_secs:.6} s: {what}")]
+    NonFinite {
+        /// Time (s).
+        t_secs: f64,
+        /// What was not finite.
+        what: String,
+    },
+    /// The adaptive step fell below the smallest allowed step.
+    #[error("step size {h:.3e} s fell below the minimum at t = {t_secs:.6} s")]
+    StepTooSmall {
+        /// Time (s).
+        t_secs: f64,
+        /// The step (s).
+        h: f64,
+    },
+    /// The run needed more steps than allowed.
+    #[error("more than {max_steps} steps needed (stopped at t = {t_secs:.6} s)")]
+    MaxSteps {
+        /// Time reached (s).
+        t_secs: f64,
+        /// The limit.
+        max_steps: usize,
+    },
+    /// Integrator options or a simulation setup are invalid.
+    #[error("invalid simulation setup: {0}")]
+    Setup(String),
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Ending {
+    /// It reached t_end.
+    Completed,
+    /// The constraint system approached a singular configuration: the
+    /// normalised determinant fell to the event threshold at `t_secs`.
+    Singular {
+        /// Event time (s).
+        t_secs: f64,
+        /// Normalised determinant at the event.
+        det: f64,
+    },
+    /// A passive joint came within the lock tolerance of ±π at `t_secs`.
+    Locked {
+        /// Event time (s).
+        t_secs: f64,
+        /// The joint.
+        joint: Joint,
+    },
+}
+
+impl Ending {
+    /// `completed`, `singular` or `locked`.
+    #[must_use]
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Completed => "completed",
+            Self::Singular { .. } => "singular",
+            Self::Locked { .. } => "locked",
+        }
+    }
+
+    /// The event time, if an event stopped the run.
+    #[must_use]
+    pub fn time_secs(&self) -> Option<f64> {
+        match *self {
+            Self::Completed => None,
+            Self::Singular { t_secs, .. } | Self::Locked { t_secs, .. } => Some(t_secs),
+        }
+    }
+}
+
+/// The sampled output of a run: one row per output time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// Sample times (s): evenly spaced by `dt_out` from t0, the last at t_end
+    /// exactly, or at the event time if an event stopped the run.
+    pub t_secs: Vec<f64>,
+    /// World pose g = (x, y, θ) of link 1 per sample (length units of R, rad).
+    pub g_world: Vec<[f64; 3]>,
+    /// Every joint angle α_1 … α_{m−1} per sample (rad).
+    pub b_rad: Vec<Vec<f64>>,
+    /// Every joint rate per sample (rad/s).
+    pub b_rate: Vec<Vec<f64>>,
+    /// How the run ended.
+    pub ending: Ending,
+    /// Largest constraint residual |ω_ξ ξ + ω_b ḃ|_∞ (eq 3) over the samples.
+    pub constraint_residual: f64,
+    /// Integrator statistics.
+    pub stats: integrator::Stats,
+}
+
+impl Trajectory {
+    /// World poses (x, y, θ) of every link centre at sample `k`: the
+    /// body-frame poses of [`Snake::link_poses_body`] composed with g.
+    #[must_use]
+    pub fn link_poses_world(&self, snake: &Snake, k: usize) -> Vec<[f64; 3]> {
+        let g = self.g_world[k];
+        snake
+            .link_poses_body(&self.b_rad[k])
+            .into_iter()
+            .map(|p| compose(g, p))
+            .collect()
+    }
+
+    /// Number of samples.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.t_secs.len()
+    }
+
+    /// Whether there are no samples.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.t_secs.is_empty()
+    }
+}
+
+/// SE(2) product g·h of poses (x, y, θ).
+#[must_use]
+pub fn compose(g: [f64; 3], h: [f64; 3]) -> [f64; 3] {
+    let (s, c) = g[2].sin_cos();
+    [
+        g[0] + c * h[0] - s * h[1],
+        g[1] + s * h[0] + c * h[1],
+        g[2] + h[2],
+    ]
+}
+
+/// SE(2) relative pose g⁻¹·h: h expressed in the frame of g.
+#[must_use]
+pub fn relative(g: [f64; 3], h: [f64; 3]) -> [f64; 3] {
+    let (s, c) = g[2].sin_cos();
+    let (dx, dy) = (h[0] - g[0], h[1] - g[1]);
+    [c * dx + s * dy, -s * dx + c * dy, h[2] - g[2]]
+}
