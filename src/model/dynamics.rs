@@ -54,6 +54,8 @@
 //! so a redundant constraint contributes no force instead of an infinite
 //! one.
 
+#![allow(clippy::needless_range_loop)] // dense linear algebra reads best indexed
+
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
@@ -227,7 +229,7 @@ fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d <= 0.0 || !d.is_finite() {
             return None;
         }
         lo = lo.min(d);
@@ -610,6 +612,28 @@ impl DynamicModel {
             resid = resid.max(wq.abs());
             *rv = -self.ws.wdot_qd[k] - row[cc] * cmd_accel - baumgarte_per_sec * wq;
         }
+        let (qdd, lambda, rank_deficient) = self.solve_kkt(&h, r, cmd_accel)?;
+        Ok(Accelerations {
+            qdd,
+            lambda,
+            constraint_residual: resid,
+            rank_deficient,
+        })
+    }
+
+    /// Solves M_ff x_f − W_fᵀ λ = h, W_f x_f = r (with the geometry already
+    /// built) and returns (x with x_c = `cmd_value`, λ, rank-deficient?).
+    fn solve_kkt(
+        &mut self,
+        h: &[f64],
+        r: Vec<f64>,
+        cmd_value: f64,
+    ) -> Result<(Vec<f64>, Vec<f64>, bool), DynamicsError> {
+        let m = self.snake.links();
+        let n = m + 2;
+        let nf = n - 1;
+        let cc = self.commanded_coord();
+        let free = |i: usize| if i < cc { i } else { i + 1 };
         // Cholesky of M_ff.
         let ws = &mut self.ws;
         ws.chol.clear();
@@ -635,7 +659,7 @@ impl DynamicModel {
                 ws.minv_wt[fi * m + k] = ws.tmp[fi];
             }
         }
-        let mut minv_h = h.clone();
+        let mut minv_h = h.to_vec();
         chol_solve(nf, &ws.chol, &mut minv_h);
         // G = W_f M⁻¹ W_fᵀ, s = r − W_f M⁻¹ h.
         ws.g.clear();
@@ -667,7 +691,7 @@ impl DynamicModel {
         };
         // q̈_f = M⁻¹ h + M⁻¹ W_fᵀ λ.
         let mut qdd = vec![0.0; n];
-        qdd[cc] = cmd_accel;
+        qdd[cc] = cmd_value;
         for fi in 0..nf {
             let mut v = minv_h[fi];
             for (k, lk) in lambda.iter().enumerate() {
@@ -675,38 +699,43 @@ impl DynamicModel {
             }
             qdd[free(fi)] = v;
         }
-        Ok(Accelerations {
-            qdd,
-            lambda,
-            constraint_residual: resid,
-            rank_deficient,
-        })
+        Ok((qdd, lambda, rank_deficient))
     }
 
-    /// Velocities consistent with the constraints for a given commanded
-    /// rate: the q̇ that minimises kinetic energy subject to W q̇ = 0 and
-    /// q̇_c = `cmd_rate` (Gauss's principle; the state reached from `qd`'s
-    /// configuration by an impulsive start). Used for initial conditions.
+    /// Projects a velocity guess `v` onto the constraints: the q̇ closest to
+    /// `v` in the kinetic-energy metric (min ½ (q̇ − v)ᵀ M (q̇ − v)) with
+    /// W q̇ = 0 and q̇_c = `cmd_rate`. With v = 0 this is the state an
+    /// impulsive start from rest reaches (Gauss's principle). Used for
+    /// initial conditions; the commanded entry of `v` is ignored.
     ///
     /// # Errors
     /// [`DynamicsError::StateLength`] or [`DynamicsError::MassMatrix`].
-    pub fn consistent_velocity(
+    pub fn project_velocity(
         &mut self,
         q: &[f64],
+        v: &[f64],
         cmd_rate: f64,
     ) -> Result<Vec<f64>, DynamicsError> {
         self.check_len(q)?;
-        // The same Schur solve with M_ff q̇_f − W_fᵀ μ = −M_fc α̇_c,
-        // W_f q̇_f = −W_c α̇_c: reuse `accelerations` with zero velocity
-        // (no Coriolis, no Ẇ term), no springs/dampers, and α̈_c ↦ α̇_c.
-        let saved = self.params.clone();
-        let joints = self.snake.joints();
-        self.params.spring_nm_per_rad = vec![0.0; joints];
-        self.params.damping_nms_per_rad = vec![0.0; joints];
-        let zeros = vec![0.0; q.len()];
-        let res = self.accelerations(q, &zeros, cmd_rate, 0.0);
-        self.params = saved;
-        Ok(res?.qdd)
+        self.check_len(v)?;
+        let m = self.snake.links();
+        let n = m + 2;
+        let cc = self.commanded_coord();
+        self.build_mass(q);
+        self.build_constraints(q);
+        // M_ff x_f − W_fᵀ μ = M_ff v_f − M_fc α̇_c,  W_f x_f = −W_c α̇_c.
+        let free: Vec<usize> = (0..n).filter(|&i| i != cc).collect();
+        let h: Vec<f64> = free
+            .iter()
+            .map(|&i| {
+                free.iter()
+                    .map(|&j| self.ws.mass[i * n + j] * v[j])
+                    .sum::<f64>()
+                    - self.ws.mass[i * n + cc] * cmd_rate
+            })
+            .collect();
+        let r: Vec<f64> = (0..m).map(|k| -self.ws.w[k * n + cc] * cmd_rate).collect();
+        Ok(self.solve_kkt(&h, r, cmd_rate)?.0)
     }
 }
 
