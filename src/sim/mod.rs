@@ -6,6 +6,7 @@
 
 pub mod dynamic;
 pub mod integrator;
+pub mod kinematic;
 
 use thiserror::Error;
 
