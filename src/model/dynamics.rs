@@ -376,6 +376,56 @@ impl DynamicModel {
         Ok(0.5 * (t + v))
     }
 
+    /// Kinetic-energy metric vᵀ M(q) v of a velocity v (kg·m²/s² units of
+    /// twice the kinetic energy).
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`].
+    pub fn metric(&mut self, q: &[f64], v: &[f64]) -> Result<f64, DynamicsError> {
+        self.check_len(q)?;
+        self.check_len(v)?;
+        self.build_mass(q);
+        let n = self.coords();
+        let mut t = 0.0;
+        for i in 0..n {
+            let row: f64 = (0..n).map(|j| self.ws.mass[i * n + j] * v[j]).sum();
+            t += v[i] * row;
+        }
+        Ok(t)
+    }
+
+    /// Left side of the equations of motion without the constraint and
+    /// actuator forces, M q̈ + c(q, q̇) − f(q, q̇) (m + 2 entries): zero up to
+    /// Wᵀλ + e_c τ on a true motion (eqs 17–18).
+    ///
+    /// # Errors
+    /// [`DynamicsError::StateLength`].
+    pub fn eom_lhs(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> Result<Vec<f64>, DynamicsError> {
+        self.check_len(q)?;
+        self.check_len(qd)?;
+        self.check_len(qdd)?;
+        self.build_dynamics(q, qd);
+        let n = self.coords();
+        Ok((0..n)
+            .map(|i| {
+                let mut v: f64 = (0..n)
+                    .map(|j| self.ws.mass[i * n + j] * qdd[j])
+                    .sum::<f64>()
+                    + self.ws.coriolis[i];
+                if i >= 3 {
+                    v += self.params.spring_nm_per_rad[i - 3] * q[i]
+                        + self.params.damping_nms_per_rad[i - 3] * qd[i];
+                }
+                v
+            })
+            .collect())
+    }
+
     /// The constraint matrix W(q) (m × (m+2), row-major) in world velocities:
     /// W q̇ = 0 is eq 3 with ξ = T(θ) ġ.
     ///
