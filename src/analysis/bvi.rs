@@ -40,8 +40,8 @@ pub fn loop_integral(
         let mid: Vec<f64> = a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect();
         let c = snake.connection(cmd, &mid)?;
         let (di, dj) = (b[i] - a[i], b[j] - a[j]);
-        for r in 0..3 {
-            zeta[r] += c.neg_a[r][0] * di + c.neg_a[r][1] * dj;
+        for (z, row) in zeta.iter_mut().zip(&c.neg_a) {
+            *z += row[0] * di + row[1] * dj;
         }
     }
     Ok(zeta)

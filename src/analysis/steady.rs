@@ -98,7 +98,7 @@ pub fn cycles(
 pub fn steady_from(cycles: &[Cycle], tol_rad: f64) -> Option<usize> {
     let last_bad = cycles
         .iter()
-        .rposition(|c| !(c.joint_mismatch_rad < tol_rad));
+        .rposition(|c| c.joint_mismatch_rad.is_nan() || c.joint_mismatch_rad >= tol_rad);
     match last_bad {
         None if !cycles.is_empty() => Some(0),
         Some(k) if k + 1 < cycles.len() => Some(k + 1),

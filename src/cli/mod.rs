@@ -2,6 +2,8 @@
 //! into a checked configuration before any work starts.
 
 pub mod field;
+pub mod simulate;
+pub mod simulate_dynamic;
 
 use clap::{Parser, Subcommand};
 
@@ -31,6 +33,8 @@ pub enum Command {
     /// Evaluate a shape-space field (connection, height function, Jacobian
     /// exterior derivative) over a grid, on the GPU or the CPU.
     Field(field::Args),
+    /// Simulate the robot (kinematic model of §3) and write its trajectory.
+    Simulate(simulate::Args),
 }
 
 /// Runs the parsed command.
@@ -40,5 +44,6 @@ pub enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Field(a) => field::run(a),
+        Command::Simulate(a) => simulate::run(a),
     }
 }

@@ -290,12 +290,12 @@ impl KinematicSystem {
                 CommandInput::Feedback(law) => {
                     let (_, dldt) = law.eval(t, &self.b, &mut self.grad);
                     rhs[s] = dldt;
-                    for s2 in 0..2 {
+                    for (s2, m) in mat[s].iter_mut().enumerate() {
                         let mut coef = self.grad[self.slot_joint(s2)];
                         for (k, &p) in self.passive.iter().enumerate() {
                             coef += self.grad[p] * conn.jac[k][s2];
                         }
-                        mat[s][s2] -= coef;
+                        *m -= coef;
                     }
                 }
             }

@@ -1,0 +1,285 @@
+//! `snakephase simulate kinematic`: files, summary, config files, and bad
+//! input (one line, exit 2, nothing written).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_snakephase"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("snakephase-simkin-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(p).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+const FIG6: [&str; 10] = [
+    "simulate",
+    "kinematic",
+    "--links",
+    "4",
+    "--commanded",
+    "1,2",
+    "--gait",
+    "a1=0.3*cos(t)+0.4",
+    "--gait",
+    "a2=0.3*cos(t+pi/6)-0.4",
+];
+
+#[test]
+fn writes_csv_npy_and_summary() {
+    let d = tmp("ok");
+    let (csv, js, npy) = (d.join("r.csv"), d.join("r.json"), d.join("r.npy"));
+    let out = bin()
+        .args(FIG6)
+        .args(["--init", "a3=2.8", "--t-end", "12.345", "--dt-out", "0.1"])
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--summary")
+        .arg(&js)
+        .arg("--npy")
+        .arg(&npy)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (h, rows) = read_csv(&csv);
+    assert_eq!(&h[..7], &["t", "x", "y", "theta", "a1", "a2", "a3"]);
+    assert_eq!(h.len(), 4 + 3 + 3);
+    // Evenly spaced, the last row at t_end exactly.
+    assert_eq!(rows.len(), 125);
+    for (k, r) in rows[..124].iter().enumerate() {
+        assert!((r[0] - 0.1 * k as f64).abs() < 1e-12);
+    }
+    assert_eq!(rows[124][0], 12.345);
+    // The commanded columns are the gaits.
+    let t = rows[50][0];
+    assert!((rows[50][4] - (0.3 * t.cos() + 0.4)).abs() < 1e-12);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+    assert_eq!(s["ending"]["kind"], "completed");
+    assert!(s["constraint_residual"].as_f64().unwrap() < 1e-12);
+    assert_eq!(s["cycles"].as_array().unwrap().len(), 1);
+    assert!(s["cycles"][0]["displacement_body"][0].as_f64().unwrap() < 0.0);
+    let bytes = std::fs::read(&npy).unwrap();
+    assert!(bytes.starts_with(b"\x93NUMPY"));
+    let text = String::from_utf8_lossy(&bytes[..128]);
+    assert!(text.contains("(125, 19"), "{text}");
+}
+
+#[test]
+fn summary_reports_a_lock_and_the_csv_stops_there() {
+    let d = tmp("lock");
+    let (csv, js) = (d.join("r.csv"), d.join("r.json"));
+    let out = bin()
+        .args([
+            "simulate",
+            "kinematic",
+            "--links",
+            "4",
+            "--gait",
+            "a1=0.3*cos(t)+0.4",
+        ])
+        .args([
+            "--gait",
+            "a2=0.3*cos(t+4*pi/3)-0.4",
+            "--init",
+            "a3=2.8",
+            "--t-end",
+            "40",
+        ])
+        .args(["--lock-tol", "0.01"])
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--summary")
+        .arg(&js)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+    assert_eq!(s["ending"]["kind"], "locked");
+    assert_eq!(s["ending"]["joint"], "a3");
+    let t_lock = s["ending"]["t"].as_f64().unwrap();
+    let (_, rows) = read_csv(&csv);
+    // serde_json parses floats to within an ulp.
+    assert!((rows.last().unwrap()[0] - t_lock).abs() < 1e-12);
+    assert!((std::f64::consts::PI - rows.last().unwrap()[6]).abs() < 0.0100001);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("locked"));
+}
+
+#[test]
+fn example_configs_run_and_flags_override() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (name, kind) in [("fig06_lag", "locked"), ("fig10_stable", "completed")] {
+        let d = tmp(name);
+        let (csv, js) = (d.join("r.csv"), d.join("r.json"));
+        let out = bin()
+            .args(["simulate", "kinematic", "--config"])
+            .arg(root.join(format!("examples/{name}.toml")))
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--summary")
+            .arg(&js)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+        assert_eq!(s["ending"]["kind"], kind, "{name}");
+        assert!(csv.exists());
+    }
+    // A flag overrides the file: a shorter run.
+    let d = tmp("override");
+    let js = d.join("r.json");
+    let out = bin()
+        .args(["simulate", "kinematic", "--config"])
+        .arg(root.join("examples/fig10_stable.toml"))
+        .args(["--t-end", "3", "--csv"])
+        .arg(d.join("r.csv"))
+        .arg("--summary")
+        .arg(&js)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
+    assert_eq!(s["t_last"], 3.0);
+}
+
+fn bad(args: &[&str], expect: &str) {
+    let d = tmp("bad");
+    let csv = d.join("never.csv");
+    let out = bin().args(args).arg("--csv").arg(&csv).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(expect), "{args:?}: {err}");
+    assert!(!csv.exists(), "{args:?} wrote a file");
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2_and_writes_nothing() {
+    let g1 = "a1=0.3*cos(t)+0.4";
+    let g2 = "a2=0.3*cos(t)-0.4";
+    let base = ["simulate", "kinematic", "--t-end", "5"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        base.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    bad(
+        &with(&["--links", "2", "--gait", g1, "--gait", g2]),
+        "3 to 32 links",
+    );
+    bad(
+        &with(&["--links", "4", "--gait", g1, "--gait", g2, "--gait", "a3=t"]),
+        "passive",
+    );
+    bad(&with(&["--links", "4", "--gait", g1]), "needs a gait");
+    bad(
+        &with(&["--gait", g1, "--gait", "a2=0.3*cos(t"]),
+        "cannot parse",
+    );
+    bad(
+        &with(&["--gait", g1, "--gait", "a2=log(t-1)"]),
+        "not finite",
+    );
+    bad(
+        &with(&["--gait", g1, "--gait", "a2=cos(x)"]),
+        "unknown variable",
+    );
+    bad(
+        &with(&["--gait", g1, "--gait", g2, "--commanded", "1,1"]),
+        "must differ",
+    );
+    bad(
+        &with(&[
+            "--links", "4", "--gait", g1, "--gait", g2, "--init", "a1=0.2",
+        ]),
+        "commanded",
+    );
+    bad(
+        &with(&[
+            "--links", "4", "--gait", g1, "--gait", g2, "--init", "a3=oops",
+        ]),
+        "unknown variable",
+    );
+    bad(
+        &with(&["--gait", g1, "--gait", g2, "--dt-out", "0"]),
+        "dt-out",
+    );
+    bad(
+        &[
+            "simulate",
+            "kinematic",
+            "--t-end",
+            "0",
+            "--gait",
+            g1,
+            "--gait",
+            g2,
+        ],
+        "t-end",
+    );
+    bad(
+        &[
+            "simulate",
+            "kinematic",
+            "--t-end",
+            "-1",
+            "--gait",
+            g1,
+            "--gait",
+            g2,
+        ],
+        "t-end",
+    );
+    bad(
+        &["simulate", "kinematic", "--gait", g1, "--gait", g2],
+        "t-end is required",
+    );
+    // A singular start (commanded α1 = α2 at t = 0 on the 3-link robot).
+    bad(
+        &with(&["--gait", "a1=0.2+0.1*sin(t)", "--gait", "a2=0.2"]),
+        "singular",
+    );
+    // Config files: unknown keys, bad values.
+    let d = tmp("cfg");
+    let p = d.join("bad.toml");
+    std::fs::write(&p, "links = 4\nt_end = 3\nwobble = 1\n").unwrap();
+    bad(
+        &["simulate", "kinematic", "--config", p.to_str().unwrap()],
+        "wobble",
+    );
+    std::fs::write(&p, "links = \"four\"\n").unwrap();
+    bad(
+        &["simulate", "kinematic", "--config", p.to_str().unwrap()],
+        "config",
+    );
+    bad(
+        &["simulate", "kinematic", "--config", "/nonexistent/x.toml"],
+        "cannot read config",
+    );
+}
