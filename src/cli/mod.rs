@@ -3,7 +3,6 @@
 
 pub mod field;
 pub mod simulate;
-pub mod simulate_dynamic;
 
 use clap::{Parser, Subcommand};
 
