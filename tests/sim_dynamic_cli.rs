@@ -1,0 +1,134 @@
+//! `snakephase simulate dynamic` as a user sees it: files, exit codes.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_snakephase"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("snakephase-dyn-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn fig13_run_writes_csv_and_summary() {
+    let (csv, json) = (tmp("fig13.csv"), tmp("fig13.json"));
+    let out = bin()
+        .args([
+            "simulate",
+            "dynamic",
+            "--links",
+            "4",
+            "--gait",
+            "a1=0.3*cos(0.5*t)",
+        ])
+        .args([
+            "--spring",
+            "1,1,1",
+            "--damping",
+            "1,1,1",
+            "--t-end",
+            "20",
+            "--dt-out",
+            "0.1",
+        ])
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--summary")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "t,x,y,theta,a1,a2,a3,da1,da2,da3");
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 201);
+    assert!(rows.last().unwrap().starts_with("20,"));
+    assert!(!text.contains("NaN"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(s["model"], "dynamic");
+    assert_eq!(s["ending"]["kind"], "completed");
+    assert!(s["constraint_residual"].as_f64().unwrap() < 1e-7);
+}
+
+#[test]
+fn config_file_gives_every_option_and_rejects_unknown_keys() {
+    let cfg = tmp("run.toml");
+    let csv = tmp("cfg.csv");
+    std::fs::write(
+        &cfg,
+        format!(
+            "links = 3\ngait = [\"a1=0.3*cos(0.5*t)\"]\nspring = [1.0, 1.0]\nt_end = 5.0\ndt_out = 0.5\ncsv = {:?}\n",
+            csv.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = bin()
+        .args(["simulate", "dynamic", "--config"])
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 12);
+    std::fs::write(&cfg, "links = 3\nbogus = 1\n").unwrap();
+    let out = bin()
+        .args(["simulate", "dynamic", "--config"])
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2_nothing_written() {
+    let cases: &[&[&str]] = &[
+        &["--gait", "a1=cos(t)", "--gait", "a2=sin(t)", "--t-end", "5"],
+        &["--gait", "a1=cos(t)", "--t-end", "0"],
+        &["--gait", "a1=cos(t)", "--t-end", "-3"],
+        &["--gait", "a1=cos(t)", "--t-end", "5", "--mass-link", "-1"],
+        &[
+            "--gait",
+            "a1=cos(t)",
+            "--t-end",
+            "5",
+            "--mass-joint",
+            "-0.5",
+        ],
+        &["--gait", "a1=cos(t)", "--t-end", "5", "--inertia", "-2"],
+        &["--gait", "a1=cos(t)+", "--t-end", "5"],
+        &["--gait", "a1=log(t-10)", "--t-end", "5"],
+        &["--gait", "a9=cos(t)", "--t-end", "5"],
+        &["--links", "2", "--gait", "a1=cos(t)", "--t-end", "5"],
+        &["--gait", "a1=cos(t)", "--t-end", "5", "--spring", "1,2"],
+        &["--gait", "a1=cos(t)", "--t-end", "5", "--init", "a1=0.2"],
+        &["--t-end", "5"],
+    ];
+    for (i, c) in cases.iter().enumerate() {
+        let csv = tmp(&format!("bad{i}.csv"));
+        let out = bin()
+            .args(["simulate", "dynamic"])
+            .args(*c)
+            .arg("--csv")
+            .arg(&csv)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{c:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{c:?}: {err}");
+        assert!(err.starts_with("error:"), "{c:?}: {err}");
+        assert!(!csv.exists(), "{c:?} wrote a file");
+    }
+}
