@@ -1,0 +1,228 @@
+//! `snakephase sweep amplitude|frequency`: parameter sweeps of the dynamic
+//! model (Table 1, Figs 20–22), in parallel, to CSV. Arguments become a
+//! checked [`crate::analysis::sweep::Sweep`] before any work.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+
+use super::usage;
+use crate::analysis::sweep::{self, Sweep, SweepPoint};
+use crate::model::dynamics::{DynamicModel, DynamicParams};
+use crate::model::{Joint, Snake};
+use crate::output;
+use crate::sim::integrator::Options;
+
+/// Arguments of `snakephase sweep`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Which parameter to sweep.
+    #[command(subcommand)]
+    pub kind: Kind,
+}
+
+/// The sweeps.
+#[derive(Debug, clap::Subcommand)]
+pub enum Kind {
+    /// Sweep the input amplitude at a fixed frequency (Fig 20, Table 1 top).
+    Amplitude {
+        /// Amplitudes in degrees: `a,b,c` or `FROM:TO:COUNT` (inclusive).
+        #[arg(long, allow_hyphen_values = true)]
+        amplitudes_deg: String,
+        /// Input frequency, Hz [default: 0.3].
+        #[arg(long)]
+        frequency_hz: Option<f64>,
+        /// Common options.
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Sweep the input frequency at a fixed amplitude (Fig 21, Table 1 bottom).
+    Frequency {
+        /// Frequencies in Hz: `a,b,c` or `FROM:TO:COUNT` (inclusive).
+        #[arg(long)]
+        frequencies_hz: String,
+        /// Input amplitude, degrees [default: 55].
+        #[arg(long, allow_hyphen_values = true)]
+        amplitude_deg: Option<f64>,
+        /// Common options.
+        #[command(flatten)]
+        common: Common,
+    },
+}
+
+/// Options shared by both sweeps.
+#[derive(Debug, clap::Args)]
+pub struct Common {
+    /// Number of links m [default: 3].
+    #[arg(long, default_value_t = 3)]
+    pub links: usize,
+    /// Input offset, degrees [default: 0].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub offset_deg: f64,
+    /// Input periods per run [default: 10].
+    #[arg(long, default_value_t = 10.0)]
+    pub cycles: f64,
+    /// Spring on every joint, N·m/rad [default: 1].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub spring: f64,
+    /// Damping on every joint, N·m·s/rad [default: 1].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub damping: f64,
+    /// Link mass, kg [default: 1].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub mass_link: f64,
+    /// Joint mass, kg [default: 1].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub mass_joint: f64,
+    /// Link inertia, kg·m² [default: 1].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub inertia: f64,
+    /// Link length R [default: 1].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub link_length: f64,
+    /// Relative tolerance [default: 1e-8].
+    #[arg(long, default_value_t = 1e-8)]
+    pub rtol: f64,
+    /// CSV output (required).
+    #[arg(long, value_name = "FILE")]
+    pub csv: PathBuf,
+    /// Print the wall time.
+    #[arg(long)]
+    pub timing: bool,
+}
+
+/// Parses `a,b,c` or `FROM:TO:COUNT`.
+fn parse_list(name: &str, text: &str) -> Result<Vec<f64>> {
+    let bad = || usage(format!("--{name} '{text}' must be a,b,c or FROM:TO:COUNT"));
+    let vals: Vec<f64> = if text.contains(':') {
+        let p: Vec<&str> = text.split(':').map(str::trim).collect();
+        let [a, b, n] = p.as_slice() else {
+            return Err(bad());
+        };
+        let (a, b): (f64, f64) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
+        let n: usize = n.parse().map_err(|_| bad())?;
+        if n == 0 || n > 100_000 {
+            return Err(bad());
+        }
+        if n == 1 {
+            vec![a]
+        } else {
+            (0..n)
+                .map(|k| a + (b - a) * k as f64 / (n - 1) as f64)
+                .collect()
+        }
+    } else {
+        text.split(',')
+            .map(|v| v.trim().parse::<f64>().map_err(|_| bad()))
+            .collect::<Result<_>>()?
+    };
+    if vals.is_empty() || vals.iter().any(|v| !v.is_finite()) {
+        return Err(bad());
+    }
+    Ok(vals)
+}
+
+fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
+    let snake = Snake::new(common.links, common.link_length).map_err(usage)?;
+    let joints = snake.joints();
+    let params = DynamicParams {
+        mass_link_kg: common.mass_link,
+        mass_joint_kg: common.mass_joint,
+        inertia_kg_m2: common.inertia,
+        spring_nm_per_rad: vec![common.spring; joints],
+        damping_nms_per_rad: vec![common.damping; joints],
+    };
+    let one = Joint::new(1).map_err(usage)?;
+    let model = DynamicModel::new(snake, params, one).map_err(usage)?;
+    if !(common.cycles.is_finite() && common.cycles >= 2.0 && common.cycles <= 1e5) {
+        return Err(usage(format!(
+            "--cycles must be in 2..=1e5, got {}",
+            common.cycles
+        )));
+    }
+    if !common.offset_deg.is_finite() {
+        return Err(usage("--offset-deg must be finite"));
+    }
+    let options = Options {
+        rtol: common.rtol,
+        ..Options::default()
+    };
+    options.validate().map_err(usage)?;
+    Ok(Sweep {
+        model,
+        offset_rad: common.offset_deg.to_radians(),
+        cycles: common.cycles,
+        samples_per_cycle: 200,
+        options,
+        points,
+    })
+}
+
+/// Runs `snakephase sweep`.
+///
+/// # Errors
+/// [`super::UsageError`] for bad input; I/O failures.
+pub fn run(args: Args) -> Result<()> {
+    let (sweep, common) = match &args.kind {
+        Kind::Amplitude {
+            amplitudes_deg,
+            frequency_hz,
+            common,
+        } => {
+            let f = frequency_hz.unwrap_or(0.3);
+            if !(f.is_finite() && f > 0.0) {
+                return Err(usage(format!("--frequency-hz must be positive, got {f}")));
+            }
+            let amps = parse_list("amplitudes-deg", amplitudes_deg)?;
+            let pts = amps
+                .iter()
+                .map(|a| SweepPoint {
+                    amplitude_rad: a.to_radians(),
+                    frequency_hz: f,
+                })
+                .collect();
+            (build(common, pts)?, common)
+        }
+        Kind::Frequency {
+            frequencies_hz,
+            amplitude_deg,
+            common,
+        } => {
+            let a = amplitude_deg.unwrap_or(55.0);
+            if !a.is_finite() {
+                return Err(usage("--amplitude-deg must be finite"));
+            }
+            let fs = parse_list("frequencies-hz", frequencies_hz)?;
+            if let Some(bad) = fs.iter().find(|f| **f <= 0.0) {
+                return Err(usage(format!("frequencies must be positive, got {bad}")));
+            }
+            let pts = fs
+                .iter()
+                .map(|&f| SweepPoint {
+                    amplitude_rad: a.to_radians(),
+                    frequency_hz: f,
+                })
+                .collect();
+            (build(common, pts)?, common)
+        }
+    };
+    let t0 = std::time::Instant::now();
+    let results = sweep::run(&sweep, true);
+    let text = sweep::csv_text(&sweep.points, &results);
+    output::write_atomic(&common.csv, text.as_bytes())?;
+    let failed = results.iter().filter(|r| r.is_err()).count();
+    if failed > 0 {
+        eprintln!(
+            "note: {failed} of {} runs failed (see the status column)",
+            results.len()
+        );
+    }
+    if common.timing {
+        eprintln!(
+            "timing: {} runs in {:.3} s",
+            results.len(),
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}

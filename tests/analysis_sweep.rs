@@ -1,0 +1,98 @@
+//! Sweeps of the dynamic model (Table 1, Figs 20–22).
+
+use snakephase::analysis::sweep::{self, Sweep, SweepPoint};
+use snakephase::model::dynamics::{DynamicModel, DynamicParams};
+use snakephase::model::{Joint, Snake};
+use snakephase::sim::integrator::Options;
+
+fn sweep(points: Vec<SweepPoint>) -> Sweep {
+    let snake = Snake::new(3, 1.0).unwrap();
+    let model = DynamicModel::new(snake, DynamicParams::unit(2), Joint::new(1).unwrap()).unwrap();
+    Sweep {
+        model,
+        offset_rad: 0.0,
+        cycles: 8.0,
+        samples_per_cycle: 100,
+        options: Options::default(),
+        points,
+    }
+}
+
+/// Frequency sweep at 30°: like Table 1's frequency rows (0.2 Hz: 1.10 s =
+/// 1.38 rad; 0.4 Hz: 0.666 s = 1.67 rad) the lag in radians grows with
+/// frequency, and the slower gait moves faster here (0.38 vs 0.12 R/s
+/// measured at 0.05 and 0.2 Hz). Results keep the input order, and the lag
+/// in seconds is the lag in radians over ω.
+#[test]
+fn frequency_sweep_trends_and_units() {
+    let pts: Vec<SweepPoint> = [0.05, 0.1, 0.2]
+        .iter()
+        .map(|&f| SweepPoint {
+            amplitude_rad: 30f64.to_radians(),
+            frequency_hz: f,
+        })
+        .collect();
+    let sw = sweep(pts.clone());
+    let res: Vec<_> = sweep::run(&sw, false)
+        .into_iter()
+        .map(Result::unwrap)
+        .collect();
+    for (p, r) in pts.iter().zip(&res) {
+        assert_eq!(r.point, *p);
+        let w = 2.0 * std::f64::consts::PI * p.frequency_hz;
+        assert!((r.phase_shift_secs * w - r.phase_shift_rad).abs() < 1e-12);
+        assert!(r.constraint_residual < 1e-7);
+        assert!(r.net_displacement > 0.0 && r.mean_forward_speed > 0.0);
+    }
+    assert!(
+        res[0].phase_shift_rad < res[1].phase_shift_rad
+            && res[1].phase_shift_rad < res[2].phase_shift_rad
+    );
+    assert!(res[0].mean_forward_speed > 2.0 * res[2].mean_forward_speed);
+    let csv = sweep::csv_text(&sw.points, &sweep::run(&sw, false));
+    assert_eq!(csv.lines().count(), 4);
+    assert!(csv.starts_with("amplitude_deg,amplitude_rad,frequency_hz,mean_forward_speed,net_displacement,phase_shift_s,phase_shift_rad"));
+}
+
+#[test]
+fn sweep_cli_writes_csv_and_rejects_bad_lists() {
+    let dir = std::env::temp_dir().join(format!("snakephase-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("amp.csv");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_snakephase"))
+        .args([
+            "sweep",
+            "amplitude",
+            "--amplitudes-deg",
+            "20:40:3",
+            "--frequency-hz",
+            "0.1",
+            "--cycles",
+            "3",
+            "--csv",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 4);
+    for bad in [
+        ["--amplitudes-deg", "20:x:3"],
+        ["--amplitudes-deg", "1,,2"],
+        ["--frequency-hz", "-1"],
+    ] {
+        let csv = dir.join("bad.csv");
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_snakephase"));
+        c.args(["sweep", "amplitude"]).args(bad);
+        if bad[0] != "--amplitudes-deg" {
+            c.args(["--amplitudes-deg", "20"]);
+        }
+        let out = c.arg("--csv").arg(&csv).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        assert!(!csv.exists());
+    }
+}
