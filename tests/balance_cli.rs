@@ -1,0 +1,62 @@
+//! `snakephase balance` as a user sees it.
+
+use std::process::Command;
+
+#[test]
+fn balance_prints_lag_convention_and_writes_map() {
+    let dir = std::env::temp_dir().join(format!("snakephase-balance-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (json, map) = (dir.join("b.json"), dir.join("map.csv"));
+    let out = Command::new(env!("CARGO_BIN_EXE_snakephase"))
+        .args(["balance", "--amplitude", "0.3", "--omega", "0.3", "--json"])
+        .arg(&json)
+        .args([
+            "--map-amplitudes",
+            "0.2:0.4:2",
+            "--map-omegas",
+            "0.3:0.6:2",
+            "--map-csv",
+        ])
+        .arg(&map)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("lag"), "{text}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let lag = v["joints"][0]["phase_lag_rad"].as_f64().unwrap();
+    // N = 1 at Fig 14's B1 = 0.3, ω = 0.3: 0.56 rad (N = 3: 0.575).
+    assert!((lag - 0.56).abs() < 0.02, "{lag}");
+    let csv = std::fs::read_to_string(&map).unwrap();
+    assert_eq!(csv.lines().count(), 5);
+    assert!(csv.lines().skip(1).all(|l| l.ends_with(",ok")), "{csv}");
+}
+
+#[test]
+fn balance_bad_input_exits_2_without_files() {
+    let dir = std::env::temp_dir().join(format!("snakephase-balance-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let map = dir.join("map.csv");
+    for bad in [
+        vec!["--omega", "0"],
+        vec!["--harmonics", "0"],
+        vec!["--mass-link", "-1"],
+        vec!["--links", "2"],
+        vec!["--map-amplitudes", "0.1:0.2:2"],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_snakephase"))
+            .arg("balance")
+            .args(&bad)
+            .arg("--map-csv")
+            .arg(&map)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        assert!(!map.exists());
+    }
+}
