@@ -44,7 +44,9 @@ fn writes_csv_npy_and_summary() {
     let (csv, js, npy) = (d.join("r.csv"), d.join("r.json"), d.join("r.npy"));
     let out = bin()
         .args(FIG6)
-        .args(["--init", "a3=2.8", "--t-end", "12.345", "--dt-out", "0.1"])
+        .args([
+            "--init", "a3=2.8", "--t-end", "12.345", "--dt-out", "0.1", "--rates",
+        ])
         .arg("--csv")
         .arg(&csv)
         .arg("--summary")

@@ -92,9 +92,13 @@ pub struct KinematicArgs {
     /// Locking event: distance from ±pi, rad [default: 1e-3].
     #[arg(long)]
     pub lock_tol: Option<f64>,
-    /// CSV output: `t,x,y,theta,a1..a{m-1},da1..da{m-1}`.
+    /// CSV output: `t,x,y,theta,a1..a{m-1}` (and `da1..da{m-1}` with
+    /// `--rates`).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
+    /// Add the joint rates (rad/s) to the CSV.
+    #[arg(long)]
+    pub rates: bool,
     /// JSON summary: ending, displacement per cycle, constraint residual.
     #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
@@ -124,6 +128,7 @@ struct FileConfig {
     det_tol: Option<f64>,
     lock_tol: Option<f64>,
     csv: Option<PathBuf>,
+    rates: Option<bool>,
     summary: Option<PathBuf>,
     npy: Option<PathBuf>,
 }
@@ -141,6 +146,8 @@ pub struct KinematicConfig {
     pub period_secs: f64,
     /// Outputs.
     pub csv: Option<PathBuf>,
+    /// Whether the CSV carries the joint rates.
+    pub rates: bool,
     /// JSON summary path.
     pub summary: Option<PathBuf>,
     /// `.npy` path.
@@ -246,7 +253,7 @@ impl KinematicConfig {
             if inputs[slot].is_some() {
                 return Err(usage(format!("two gaits for {joint}")));
             }
-            spec.input.check_finite(0.0, t_end, 4097).map_err(usage)?;
+            spec.input.check_finite(0.0, t_end, 1025).map_err(usage)?;
             inputs[slot] = Some(Arc::new(spec.input));
         }
         let [Some(i0), Some(i1)] = inputs else {
@@ -320,6 +327,7 @@ impl KinematicConfig {
             options,
             period_secs,
             csv: a.csv.or(file.csv),
+            rates: a.rates || file.rates.unwrap_or(false),
             summary: a.summary.or(file.summary),
             npy: a.npy.or(file.npy),
         })
@@ -339,7 +347,7 @@ fn run_kinematic(a: KinematicArgs) -> Result<()> {
     };
     let t_sim = t0.elapsed();
     if let Some(p) = &cfg.csv {
-        output::write_atomic(p, csv_text(&run).as_bytes())?;
+        output::write_atomic(p, csv_text(&run, cfg.rates).as_bytes())?;
     }
     if let Some(p) = &cfg.npy {
         write_npy(p, &snake, &run)?;
@@ -373,9 +381,10 @@ fn run_kinematic(a: KinematicArgs) -> Result<()> {
     Ok(())
 }
 
-/// The CSV text: header `t,x,y,theta,a1..,da1..`, one row per sample.
+/// The CSV text: header `t,x,y,theta,a1..` (then `da1..` if `rates`), one
+/// row per sample.
 #[must_use]
-pub fn csv_text(run: &KinematicRun) -> String {
+pub fn csv_text(run: &KinematicRun, rates: bool) -> String {
     use std::fmt::Write as _;
     let tr = &run.trajectory;
     let nj = tr.b_rad.first().map_or(0, Vec::len);
@@ -384,14 +393,17 @@ pub fn csv_text(run: &KinematicRun) -> String {
     for k in 1..=nj {
         let _ = write!(s, ",a{k}");
     }
-    for k in 1..=nj {
-        let _ = write!(s, ",da{k}");
+    if rates {
+        for k in 1..=nj {
+            let _ = write!(s, ",da{k}");
+        }
     }
     s.push('\n');
     for i in 0..tr.len() {
         let g = tr.g_world[i];
         let _ = write!(s, "{},{},{},{}", tr.t_secs[i], g[0], g[1], g[2]);
-        for v in tr.b_rad[i].iter().chain(&tr.b_rate[i]) {
+        let rate_cols: &[f64] = if rates { &tr.b_rate[i] } else { &[] };
+        for v in tr.b_rad[i].iter().chain(rate_cols) {
             let _ = write!(s, ",{v}");
         }
         s.push('\n');

@@ -57,6 +57,13 @@ pub struct JointSample {
 pub trait JointInput: Send + Sync + std::fmt::Debug {
     /// The angle, rate and acceleration at time `t_secs`.
     fn at(&self, t_secs: f64) -> JointSample;
+
+    /// The angle (rad) and rate (rad/s) only, for first-order models; an
+    /// input may skip computing the acceleration.
+    fn angle_rate(&self, t_secs: f64) -> (f64, f64) {
+        let s = self.at(t_secs);
+        (s.angle_rad, s.rate)
+    }
 }
 
 /// A commanded joint's angle given by a law of time and the current joint
@@ -169,6 +176,10 @@ impl JointInput for ExprInput {
             rate: self.rate.eval(|_| t_secs),
             accel: self.accel.eval(|_| t_secs),
         }
+    }
+
+    fn angle_rate(&self, t_secs: f64) -> (f64, f64) {
+        (self.value.eval(|_| t_secs), self.rate.eval(|_| t_secs))
     }
 }
 

@@ -107,6 +107,8 @@ pub struct KinematicSystem {
     grad: Vec<f64>,
     /// |det_normalized| at the initial configuration.
     det0: f64,
+    /// Rates of the open-loop commanded joints at the last `fill_angles`.
+    open_rates: [f64; 2],
 }
 
 /// Everything the model says at one (t, y).
@@ -171,6 +173,7 @@ impl KinematicSystem {
             b: vec![0.0; m1],
             grad: vec![0.0; m1],
             det0: 1.0,
+            open_rates: [0.0; 2],
         };
         let mut y0 = Vec::with_capacity(sys.dim());
         y0.extend_from_slice(&sys.setup.g0_world);
@@ -221,7 +224,8 @@ impl KinematicSystem {
         }
     }
 
-    /// Writes every joint angle at (t, y) into `self.b`.
+    /// Writes every joint angle at (t, y) into `self.b` (and the open-loop
+    /// commanded rates into `self.open_rates`).
     fn fill_angles(&mut self, t: f64, y: &[f64]) {
         for (k, &p) in self.passive.iter().enumerate() {
             self.b[p] = y[JOINTS_AT + k];
@@ -230,7 +234,11 @@ impl KinematicSystem {
         for s in 0..2 {
             let j = self.slot_joint(s);
             self.b[j] = match &self.setup.inputs[s] {
-                CommandInput::Open(inp) => inp.at(t).angle_rad,
+                CommandInput::Open(inp) => {
+                    let (a, r) = inp.angle_rate(t);
+                    self.open_rates[s] = r;
+                    a
+                }
                 CommandInput::Feedback(_) => {
                     fb += 1;
                     y[JOINTS_AT + self.passive.len() + fb - 1]
@@ -278,7 +286,7 @@ impl KinematicSystem {
         })
     }
 
-    /// ḃ_c: open inputs give their rate; a feedback law gives
+    /// ḃ_c (after `fill_angles` at the same t): open inputs give their rate; a feedback law gives
     /// u_s = ∂L/∂t + Σ_{s'} (∂L/∂α_{c_s'} + Σ_p ∂L/∂α_p J_{p,s'}) u_{s'},
     /// a 2×2 linear system.
     fn commanded_rates(&mut self, t: f64, conn: &Connection) -> Result<[f64; 2], SimError> {
@@ -286,7 +294,7 @@ impl KinematicSystem {
         let mut rhs = [0.0; 2];
         for s in 0..2 {
             match &self.setup.inputs[s] {
-                CommandInput::Open(inp) => rhs[s] = inp.at(t).rate,
+                CommandInput::Open(_) => rhs[s] = self.open_rates[s],
                 CommandInput::Feedback(law) => {
                     let (_, dldt) = law.eval(t, &self.b, &mut self.grad);
                     rhs[s] = dldt;
