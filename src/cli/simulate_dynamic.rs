@@ -342,7 +342,7 @@ pub fn run(a: DynamicArgs) -> Result<()> {
             zeta: Vec::new(),
             xi_body: Vec::new(),
         };
-        output::write_atomic(p, super::simulate::csv_text(&as_run).as_bytes())?;
+        output::write_atomic(p, super::simulate::csv_text(&as_run, true).as_bytes())?;
     }
     if let Some(p) = &cfg.summary {
         let s = summary(&cfg, &run)?;
