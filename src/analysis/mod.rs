@@ -1,10 +1,13 @@
 //! Analysis of gaits and runs: steady-state detection and per-cycle
 //! displacement ([`steady`]), the body-velocity integral of eq 10 ([`bvi`]),
-//! and the Stokes area estimate of eq 11 ([`stokes`]).
+//! the Stokes area estimate of eq 11 ([`stokes`]), and the harmonic balance
+//! of §4.2 ([`harmonic_balance`]).
 
 pub mod bvi;
+pub mod harmonic_balance;
 pub mod steady;
 pub mod stokes;
+pub mod sweep;
 
 use thiserror::Error;
 

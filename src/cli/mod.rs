@@ -1,8 +1,11 @@
 //! The command line: one file per subcommand, each turning raw arguments
 //! into a checked configuration before any work starts.
 
+pub mod balance;
 pub mod field;
 pub mod simulate;
+pub mod simulate_dynamic;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -34,6 +37,10 @@ pub enum Command {
     Field(field::Args),
     /// Simulate the robot (kinematic model of §3) and write its trajectory.
     Simulate(simulate::Args),
+    /// Amplitude or frequency sweeps of the dynamic model (Table 1, Figs 20–22), to CSV.
+    Sweep(sweep::Args),
+    /// Harmonic balance of the passive joints (§4.2, eq 20) and Fig 14-style phase maps.
+    Balance(balance::Args),
 }
 
 /// Runs the parsed command.
@@ -44,5 +51,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Field(a) => field::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Balance(a) => balance::run(a),
     }
 }
