@@ -213,6 +213,9 @@ struct Workspace {
     g: Vec<f64>,
     tmp: Vec<f64>,
     minv_wt: Vec<f64>,
+    gf: Vec<f64>,
+    joints: Vec<[f64; 2]>,
+    jac: Vec<f64>,
 }
 
 /// ⊥(v) = (−v_y, v_x).
@@ -498,8 +501,11 @@ impl DynamicModel {
         let mut psi_rate = qd[2];
         let mut p = r0;
         let mut a0 = [0.0, 0.0];
-        let mut joints: Vec<[f64; 2]> = Vec::with_capacity(m);
-        let mut jac = vec![0.0; 2 * n];
+        let mut joints = std::mem::take(&mut ws.joints);
+        joints.clear();
+        let mut jac = std::mem::take(&mut ws.jac);
+        jac.clear();
+        jac.resize(2 * n, 0.0);
         // Adds point mass `mass` at `pt` (with a0) whose Jacobian columns for
         // α_l are ⊥(pt − Q_l) for l < n_joints.
         let add_point = |mass: f64,
@@ -581,6 +587,8 @@ impl DynamicModel {
                 psi_rate += qd[3 + k];
             }
         }
+        ws.joints = joints;
+        ws.jac = jac;
     }
 
     fn build_mass(&mut self, q: &[f64]) {
@@ -727,17 +735,14 @@ impl DynamicModel {
                 }
             }
         }
-        let mut lambda = s.clone();
-        let mut gf = ws.g.clone();
-        let rank_deficient = match cholesky(m, &mut gf) {
+        ws.gf.clear();
+        ws.gf.extend_from_slice(&ws.g);
+        let (lambda, rank_deficient) = match cholesky(m, &mut ws.gf) {
             Some(ratio) if ratio > RANK_TOL => {
-                chol_solve(m, &gf, &mut lambda);
-                false
+                chol_solve(m, &ws.gf, &mut s);
+                (s, false)
             }
-            _ => {
-                lambda = pseudo_solve(m, &ws.g, &s);
-                true
-            }
+            _ => (pseudo_solve(m, &ws.g, &s), true),
         };
         // q̈_f = M⁻¹ h + M⁻¹ W_fᵀ λ.
         let mut qdd = vec![0.0; n];
