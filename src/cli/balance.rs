@@ -105,8 +105,7 @@ pub fn run(a: Args) -> Result<()> {
             a.harmonics
         )));
     }
-    if !(a.omega.is_finite() && a.omega > 0.0) || !a.offset.is_finite() || !a.amplitude.is_finite()
-    {
+    if !(a.omega.is_finite() && a.omega > 0.0 && a.offset.is_finite() && a.amplitude.is_finite()) {
         return Err(usage(
             "--omega must be positive and --offset/--amplitude finite",
         ));
