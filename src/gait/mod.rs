@@ -8,6 +8,7 @@
 //! parsing of `a1=0.3*cos(t)+0.4` gait specifications.
 
 pub mod shaping;
+pub mod stabilizing;
 
 use std::sync::Arc;
 
