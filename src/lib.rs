@@ -8,12 +8,15 @@
 // twins line by line; iterator rewrites would obscure that correspondence.
 #![allow(clippy::needless_range_loop)]
 
+pub mod analysis;
 pub mod cli;
 pub mod expr;
 pub mod field;
 pub mod figure;
+pub mod gait;
 pub mod gpu;
 pub mod model;
 pub mod output;
 pub mod render;
 pub mod serpentine;
+pub mod sim;
