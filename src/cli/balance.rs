@@ -8,8 +8,6 @@ use anyhow::{Context as _, Result};
 
 use super::usage;
 use crate::analysis::harmonic_balance::{self, BalanceInput, BalanceOptions};
-use crate::model::dynamics::{DynamicModel, DynamicParams};
-use crate::model::{Joint, Snake};
 use crate::output;
 
 /// Arguments of `snakephase balance`.
@@ -30,24 +28,9 @@ pub struct Args {
     /// Harmonics N per passive joint [default: 1].
     #[arg(long, default_value_t = 1)]
     pub harmonics: usize,
-    /// Spring on every joint, N·m/rad [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub spring: f64,
-    /// Damping on every joint, N·m·s/rad [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub damping: f64,
-    /// Link mass, kg [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub mass_link: f64,
-    /// Joint mass, kg [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub mass_joint: f64,
-    /// Link inertia, kg·m² [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub inertia: f64,
-    /// Link length R [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub link_length: f64,
+    /// Robot parameters.
+    #[command(flatten)]
+    pub robot: super::robot_args::UniformDynamicArgs,
     /// JSON output of the single solve.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -88,17 +71,7 @@ fn range(name: &str, text: &str) -> Result<Vec<f64>> {
 /// [`super::UsageError`] for bad input or no convergence of the single
 /// solve; I/O failures.
 pub fn run(a: Args) -> Result<()> {
-    let snake = Snake::new(a.links, a.link_length).map_err(usage)?;
-    let joints = snake.joints();
-    let params = DynamicParams {
-        mass_link_kg: a.mass_link,
-        mass_joint_kg: a.mass_joint,
-        inertia_kg_m2: a.inertia,
-        spring_nm_per_rad: vec![a.spring; joints],
-        damping_nms_per_rad: vec![a.damping; joints],
-    };
-    let mut model =
-        DynamicModel::new(snake, params, Joint::new(1).map_err(usage)?).map_err(usage)?;
+    let mut model = a.robot.model(a.links)?;
     if a.harmonics == 0 || a.harmonics > 32 {
         return Err(usage(format!(
             "--harmonics must be 1..=32, got {}",

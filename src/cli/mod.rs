@@ -3,6 +3,7 @@
 
 pub mod balance;
 pub mod field;
+pub mod robot_args;
 pub mod serpentine;
 pub mod simulate;
 pub mod simulate_dynamic;
@@ -18,6 +19,38 @@ pub struct UsageError(pub String);
 /// Wraps any validation error as a [`UsageError`].
 pub fn usage(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::Error::new(UsageError(e.to_string()))
+}
+
+/// Parses `aK=VALUE` (a constant expression, `pi` allowed) as given to
+/// `--init`; `example` shows the form in the error message.
+pub(crate) fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
+    let bad = || {
+        usage(format!(
+            "--init '{text}' is not of the form aK=VALUE (e.g. {example})"
+        ))
+    };
+    let (lhs, rhs) = text.split_once('=').ok_or_else(bad)?;
+    let k: usize = lhs
+        .trim()
+        .strip_prefix('a')
+        .and_then(|n| n.parse().ok())
+        .ok_or_else(bad)?;
+    let e = crate::expr::Expr::parse(rhs.trim(), &[]).map_err(usage)?;
+    let v = e.eval(|_| f64::NAN);
+    if !v.is_finite() {
+        return Err(usage(format!("--init '{text}' is not a finite number")));
+    }
+    Ok((k, v))
+}
+
+/// Reads a `--config` TOML file into `T` (whose serde derive denies unknown
+/// keys); unreadable or invalid files are usage errors.
+pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+) -> anyhow::Result<T> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| usage(format!("cannot read config {}: {e}", path.display())))?;
+    toml::from_str(&text).map_err(|e| usage(format!("config {}: {}", path.display(), e.message())))
 }
 
 /// Geometric-phase fields, simulations and figures for wheeled snake robots

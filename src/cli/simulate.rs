@@ -179,27 +179,6 @@ fn parse_pair(text: &str) -> Result<[usize; 2]> {
     }
 }
 
-/// Parses `aK=VALUE` with a constant expression value.
-fn parse_init(text: &str) -> Result<(usize, f64)> {
-    let bad = || {
-        usage(format!(
-            "--init '{text}' is not of the form aK=VALUE (e.g. a3=2.8)"
-        ))
-    };
-    let (lhs, rhs) = text.split_once('=').ok_or_else(bad)?;
-    let k: usize = lhs
-        .trim()
-        .strip_prefix('a')
-        .and_then(|n| n.parse().ok())
-        .ok_or_else(bad)?;
-    let e = crate::expr::Expr::parse(rhs.trim(), &[]).map_err(usage)?;
-    let v = e.eval(|_| f64::NAN);
-    if !v.is_finite() {
-        return Err(usage(format!("--init '{text}' is not a finite number")));
-    }
-    Ok((k, v))
-}
-
 impl KinematicConfig {
     /// Validates the arguments (merged over the `--config` file) into a
     /// configuration; no work is done and nothing is written.
@@ -209,14 +188,7 @@ impl KinematicConfig {
     pub fn from_args(a: KinematicArgs) -> Result<Self> {
         let file: FileConfig = match &a.config {
             None => FileConfig::default(),
-            Some(p) => {
-                let text = std::fs::read_to_string(p)
-                    .map_err(|e| usage(format!("cannot read config {}: {e}", p.display())))?;
-                toml::from_str(&text).map_err(|e| {
-                    let msg = e.message().to_string();
-                    usage(format!("config {}: {msg}", p.display()))
-                })?
-            }
+            Some(p) => super::read_toml(p)?,
         };
         let links = a.links.or(file.links).unwrap_or(3);
         let link_length = a.link_length.or(file.link_length).unwrap_or(1.0);
@@ -280,7 +252,7 @@ impl KinematicConfig {
         let passive = setup.passive();
         let mut init_vals = vec![0.0; passive.len()];
         for t in &inits {
-            let (k, v) = parse_init(t)?;
+            let (k, v) = super::parse_init(t, "a3=2.8")?;
             let joint = snake.joint(k).map_err(usage)?;
             let Some(pos) = passive.iter().position(|&p| p == joint.index()) else {
                 return Err(usage(format!(

@@ -171,27 +171,6 @@ fn per_joint(
     }
 }
 
-/// Parses `aK=VALUE` with a constant value.
-fn parse_init(text: &str) -> Result<(usize, f64)> {
-    let bad = || {
-        usage(format!(
-            "--init '{text}' is not of the form aK=VALUE (e.g. a2=0.1)"
-        ))
-    };
-    let (lhs, rhs) = text.split_once('=').ok_or_else(bad)?;
-    let k: usize = lhs
-        .trim()
-        .strip_prefix('a')
-        .and_then(|n| n.parse().ok())
-        .ok_or_else(bad)?;
-    let e = crate::expr::Expr::parse(rhs.trim(), &[]).map_err(usage)?;
-    let v = e.eval(|_| f64::NAN);
-    if !v.is_finite() {
-        return Err(usage(format!("--init '{text}' is not a finite number")));
-    }
-    Ok((k, v))
-}
-
 impl DynamicConfig {
     /// Validates the arguments (merged over `--config`) into a configuration;
     /// no work is done and nothing is written.
@@ -201,12 +180,7 @@ impl DynamicConfig {
     pub fn from_args(a: DynamicArgs) -> Result<Self> {
         let file: FileConfig = match &a.config {
             None => FileConfig::default(),
-            Some(p) => {
-                let text = std::fs::read_to_string(p)
-                    .map_err(|e| usage(format!("cannot read config {}: {e}", p.display())))?;
-                toml::from_str(&text)
-                    .map_err(|e| usage(format!("config {}: {}", p.display(), e.message())))?
-            }
+            Some(p) => super::read_toml(p)?,
         };
         let links = a.links.or(file.links).unwrap_or(4);
         let link_length = a.link_length.or(file.link_length).unwrap_or(1.0);
@@ -257,7 +231,7 @@ impl DynamicConfig {
         };
         let mut b0 = vec![0.0; joints];
         for t in &inits {
-            let (k, v) = parse_init(t)?;
+            let (k, v) = super::parse_init(t, "a2=0.1")?;
             let j = snake.joint(k).map_err(usage)?;
             if j == joint {
                 return Err(usage(format!(

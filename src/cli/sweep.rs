@@ -8,8 +8,6 @@ use anyhow::Result;
 
 use super::usage;
 use crate::analysis::sweep::{self, Sweep, SweepPoint};
-use crate::model::dynamics::{DynamicModel, DynamicParams};
-use crate::model::{Joint, Snake};
 use crate::output;
 use crate::sim::integrator::Options;
 
@@ -62,24 +60,9 @@ pub struct Common {
     /// Input periods per run [default: 10].
     #[arg(long, default_value_t = 10.0)]
     pub cycles: f64,
-    /// Spring on every joint, N·m/rad [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub spring: f64,
-    /// Damping on every joint, N·m·s/rad [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub damping: f64,
-    /// Link mass, kg [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub mass_link: f64,
-    /// Joint mass, kg [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub mass_joint: f64,
-    /// Link inertia, kg·m² [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub inertia: f64,
-    /// Link length R [default: 1].
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub link_length: f64,
+    /// Robot parameters.
+    #[command(flatten)]
+    pub robot: super::robot_args::UniformDynamicArgs,
     /// Relative tolerance [default: 1e-8].
     #[arg(long, default_value_t = 1e-8)]
     pub rtol: f64,
@@ -123,17 +106,7 @@ fn parse_list(name: &str, text: &str) -> Result<Vec<f64>> {
 }
 
 fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
-    let snake = Snake::new(common.links, common.link_length).map_err(usage)?;
-    let joints = snake.joints();
-    let params = DynamicParams {
-        mass_link_kg: common.mass_link,
-        mass_joint_kg: common.mass_joint,
-        inertia_kg_m2: common.inertia,
-        spring_nm_per_rad: vec![common.spring; joints],
-        damping_nms_per_rad: vec![common.damping; joints],
-    };
-    let one = Joint::new(1).map_err(usage)?;
-    let model = DynamicModel::new(snake, params, one).map_err(usage)?;
+    let model = common.robot.model(common.links)?;
     if !(common.cycles.is_finite() && common.cycles >= 2.0 && common.cycles <= 1e5) {
         return Err(usage(format!(
             "--cycles must be in 2..=1e5, got {}",
