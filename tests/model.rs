@@ -304,3 +304,20 @@ fn fig5_jacobian_curl_is_positive() {
         }
     }
 }
+
+/// The plain-value solve (`connection`) and the dual one (`connection_curl`)
+/// run the same generic code: their values agree bitwise.
+#[test]
+fn plain_and_dual_paths_agree_bitwise() {
+    let mut rng = Rng(31337);
+    let snake = Snake::new(7, 0.8).unwrap();
+    let cmd = Commanded::new(&snake, 2, 4).unwrap();
+    for _ in 0..200 {
+        let b = rng.angles(6);
+        match (snake.connection(cmd, &b), snake.connection_curl(cmd, &b)) {
+            (Ok(a), Ok(c)) => assert_eq!(a, c.connection),
+            (Err(a), Err(c)) => assert_eq!(a, c),
+            (a, c) => panic!("paths disagree at {b:?}: {a:?} vs {:?}", c.map(|c| c.connection)),
+        }
+    }
+}

@@ -54,6 +54,61 @@ impl Dual2 {
     }
 }
 
+/// The arithmetic the constraint geometry needs, for plain values (`f64`)
+/// and for values with derivatives ([`Dual2`]): the same code builds both,
+/// and the values it computes are bitwise the same.
+pub trait Scalar:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    /// A constant.
+    fn constant(v: f64) -> Self;
+    /// A value with derivatives `di`, `dj` (ignored by `f64`).
+    fn seeded(v: f64, di: f64, dj: f64) -> Self;
+    /// Sine and cosine together.
+    fn sin_cos(self) -> (Self, Self);
+    /// Multiplication by a plain number.
+    #[must_use]
+    fn scale(self, k: f64) -> Self;
+    /// The value.
+    fn value(self) -> f64;
+}
+
+impl Scalar for f64 {
+    fn constant(v: f64) -> Self {
+        v
+    }
+    fn seeded(v: f64, _di: f64, _dj: f64) -> Self {
+        v
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        f64::sin_cos(self)
+    }
+    fn scale(self, k: f64) -> Self {
+        self * k
+    }
+    fn value(self) -> f64 {
+        self
+    }
+}
+
+impl Scalar for Dual2 {
+    fn constant(v: f64) -> Self {
+        Dual2::constant(v)
+    }
+    fn seeded(v: f64, di: f64, dj: f64) -> Self {
+        Dual2::new(v, di, dj)
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        Dual2::sin_cos(self)
+    }
+    fn scale(self, k: f64) -> Self {
+        Dual2::scale(self, k)
+    }
+    fn value(self) -> f64 {
+        self.v
+    }
+}
+
 impl Add for Dual2 {
     type Output = Self;
     fn add(self, o: Self) -> Self {

@@ -21,7 +21,7 @@
 //! This file is the CPU source of truth; `shaders/field.wgsl` is its GPU twin,
 //! and the closed forms of eqs 9, 12, 13 (`closed_forms.rs`) are tests of it.
 
-use super::dual::Dual2;
+use super::dual::{Dual2, Scalar};
 use super::{Commanded, ModelError, Snake};
 
 /// Largest number of links the engine supports (the GPU pass sizes its
@@ -37,23 +37,26 @@ pub const SINGULAR_TOL_F64: f64 = 1e-12;
 /// entries alone is about 1e-7 relative.
 pub const SINGULAR_TOL_F32: f64 = 1e-5;
 
-/// Geometry of every link in the body frame of link 1, carried as duals in
-/// the two commanded angles.
+/// Geometry of every link in the body frame of link 1: plain values
+/// (`Geometry<f64>`) or duals in the two commanded angles ([`DualGeometry`]).
 #[derive(Clone, Debug)]
-pub struct DualGeometry {
+pub struct Geometry<T> {
     /// u_k = (cos φ_k, sin φ_k) per link.
-    pub dir: Vec<[Dual2; 2]>,
+    pub dir: Vec<[T; 2]>,
     /// Link centre p_k per link.
-    pub centre: Vec<[Dual2; 2]>,
+    pub centre: Vec<[T; 2]>,
     /// Joint position q_l per joint (m − 1 entries).
-    pub joint: Vec<[Dual2; 2]>,
+    pub joint: Vec<[T; 2]>,
 }
 
-fn dot(a: [Dual2; 2], b: [Dual2; 2]) -> Dual2 {
+/// The geometry with derivatives in (α_i, α_j), for the curls.
+pub type DualGeometry = Geometry<Dual2>;
+
+fn dot<T: Scalar>(a: [T; 2], b: [T; 2]) -> T {
     a[0] * b[0] + a[1] * b[1]
 }
 
-impl DualGeometry {
+impl<T: Scalar> Geometry<T> {
     /// Builds the geometry for joint angles `b_rad` (length m − 1). Joint
     /// `cmd.first` carries ∂/∂α_i, `cmd.second` carries ∂/∂α_j; every other
     /// joint is held fixed.
@@ -64,8 +67,8 @@ impl DualGeometry {
         let mut dir = Vec::with_capacity(m);
         let mut centre = Vec::with_capacity(m);
         let mut joint = Vec::with_capacity(m - 1);
-        let mut phi = Dual2::constant(0.0);
-        let mut p = [Dual2::constant(0.0); 2];
+        let mut phi = T::constant(0.0);
+        let mut p = [T::constant(0.0); 2];
         let (s, c) = phi.sin_cos();
         let mut u = [c, s];
         dir.push(u);
@@ -74,9 +77,9 @@ impl DualGeometry {
             let q = [p[0] + u[0].scale(half), p[1] + u[1].scale(half)];
             joint.push(q);
             let da = match cmd {
-                Some(c) if c.first.index() == l => Dual2::new(a, 1.0, 0.0),
-                Some(c) if c.second.index() == l => Dual2::new(a, 0.0, 1.0),
-                _ => Dual2::constant(a),
+                Some(c) if c.first.index() == l => T::seeded(a, 1.0, 0.0),
+                Some(c) if c.second.index() == l => T::seeded(a, 0.0, 1.0),
+                _ => T::constant(a),
             };
             phi = phi + da;
             let (s, c) = phi.sin_cos();
@@ -96,7 +99,7 @@ impl DualGeometry {
 
     /// ω_ξ[k, col] for col in 0..3 (eq 3).
     #[must_use]
-    pub fn omega_xi(&self, k: usize, col: usize) -> Dual2 {
+    pub fn omega_xi(&self, k: usize, col: usize) -> T {
         let u = self.dir[k];
         match col {
             0 => -u[1],
@@ -107,9 +110,9 @@ impl DualGeometry {
 
     /// ω_b[k, l] (eq 3): the effect of joint l's rate on link k's wheel.
     #[must_use]
-    pub fn omega_b(&self, k: usize, l: usize) -> Dual2 {
+    pub fn omega_b(&self, k: usize, l: usize) -> T {
         if l >= k {
-            return Dual2::constant(0.0);
+            return T::constant(0.0);
         }
         let d = [
             self.centre[k][0] - self.joint[l][0],
@@ -123,13 +126,13 @@ impl DualGeometry {
 /// row-major.
 #[must_use]
 pub fn pfaffian(link_length: f64, b_rad: &[f64]) -> (Vec<[f64; 3]>, Vec<Vec<f64>>) {
-    let geo = DualGeometry::new(link_length, None, b_rad);
+    let geo = Geometry::<f64>::new(link_length, None, b_rad);
     let m = geo.links();
     let w_xi = (0..m)
-        .map(|k| [0, 1, 2].map(|c| geo.omega_xi(k, c).v))
+        .map(|k| [0, 1, 2].map(|c| geo.omega_xi(k, c)))
         .collect();
     let w_b = (0..m)
-        .map(|k| (0..m - 1).map(|l| geo.omega_b(k, l).v).collect())
+        .map(|k| (0..m - 1).map(|l| geo.omega_b(k, l)).collect())
         .collect();
     (w_xi, w_b)
 }
@@ -251,90 +254,111 @@ pub struct ConnectionCurl {
     pub d_jac: Vec<f64>,
 }
 
-/// Solves the constraint system; `with_curl` also solves for the curls.
-fn solve(
-    snake: &Snake,
-    cmd: Commanded,
-    b_rad: &[f64],
-    with_curl: bool,
-) -> Result<ConnectionCurl, ModelError> {
-    let m = snake.links();
-    if b_rad.len() != m - 1 {
-        return Err(ModelError::WrongJointCount {
-            expected: m - 1,
-            got: b_rad.len(),
-        });
-    }
-    let geo = DualGeometry::new(snake.link_length(), Some(cmd), b_rad);
-    let passive: Vec<usize> = (0..m - 1)
-        .filter(|&l| l != cmd.first.index() && l != cmd.second.index())
-        .collect();
-    let entry = |k: usize, col: usize| -> Dual2 {
+/// The factorised, solved constraint system at one configuration, built
+/// from plain values or duals (`T`).
+struct Solved<T> {
+    geo: Geometry<T>,
+    passive: Vec<usize>,
+    scale: Vec<f64>,
+    lu: Lu,
+    x0: Vec<f64>,
+    x1: Vec<f64>,
+}
+
+impl<T: Scalar> Solved<T> {
+    /// Entry (k, col) of M = [ω_ξ | ω_b[:, passive]].
+    fn entry(&self, k: usize, col: usize) -> T {
         if col < 3 {
-            geo.omega_xi(k, col)
+            self.geo.omega_xi(k, col)
         } else {
-            geo.omega_b(k, passive[col - 3])
+            self.geo.omega_b(k, self.passive[col - 3])
         }
-    };
-    // Row-normalised system: scaling an equation changes no solution, and
-    // the determinant of the normalised matrix is the Hadamard ratio.
-    let mut a = vec![0.0; m * m];
-    let mut rhs = [vec![0.0; m], vec![0.0; m]];
-    let mut scale = vec![0.0; m];
-    for k in 0..m {
-        let norm = (0..m).map(|c| entry(k, c).v.powi(2)).sum::<f64>().sqrt();
-        let s = if norm > 0.0 { 1.0 / norm } else { 0.0 };
-        scale[k] = s;
-        for c in 0..m {
-            a[k * m + c] = entry(k, c).v * s;
+    }
+
+    /// Builds, row-normalises, factorises and solves M X = −ω_b[:, c].
+    fn new(snake: &Snake, cmd: Commanded, b_rad: &[f64]) -> Result<Self, ModelError> {
+        let m = snake.links();
+        if b_rad.len() != m - 1 {
+            return Err(ModelError::WrongJointCount {
+                expected: m - 1,
+                got: b_rad.len(),
+            });
         }
-        rhs[0][k] = -geo.omega_b(k, cmd.first.index()).v * s;
-        rhs[1][k] = -geo.omega_b(k, cmd.second.index()).v * s;
-    }
-    let lu = Lu::new(m, a);
-    let det = lu.det();
-    // NaN pivots count as singular too.
-    if lu.min_pivot().is_nan() || lu.min_pivot() < SINGULAR_TOL_F64 {
-        return Err(ModelError::Singular {
-            det_normalized: det,
-        });
-    }
-    let x0 = lu.solve(&rhs[0]);
-    let x1 = lu.solve(&rhs[1]);
-    let connection = Connection {
-        neg_a: [0, 1, 2].map(|r| [x0[r], x1[r]]),
-        passive: passive.clone(),
-        jac: (0..m - 3).map(|p| [x0[3 + p], x1[3 + p]]).collect(),
-        det_normalized: det,
-    };
-    if !with_curl {
-        return Ok(ConnectionCurl {
-            connection,
-            d_neg_a: [0.0; 3],
-            d_jac: Vec::new(),
-        });
-    }
-    // ∂_i of column 2 minus ∂_j of column 1, in one solve (linearity):
-    // curl = M⁻¹ S[(∂_i rhs₂ − ∂_i M · X₂) − (∂_j rhs₁ − ∂_j M · X₁)].
-    // Differencing before the solve avoids cancelling two large solved
-    // columns, which matters in f32.
-    let mut w = vec![0.0; m];
-    for (k, wk) in w.iter_mut().enumerate() {
-        let mut s1 = -geo.omega_b(k, cmd.second.index()).di;
-        let mut s0 = -geo.omega_b(k, cmd.first.index()).dj;
-        for c in 0..m {
-            let e = entry(k, c);
-            s1 -= e.di * x1[c];
-            s0 -= e.dj * x0[c];
+        let geo = Geometry::<T>::new(snake.link_length(), Some(cmd), b_rad);
+        let passive: Vec<usize> = (0..m - 1)
+            .filter(|&l| l != cmd.first.index() && l != cmd.second.index())
+            .collect();
+        let mut solved = Self {
+            geo,
+            passive,
+            scale: vec![0.0; m],
+            lu: Lu::new(0, Vec::new()),
+            x0: Vec::new(),
+            x1: Vec::new(),
+        };
+        // Row-normalised system: scaling an equation changes no solution,
+        // and the determinant of the normalised matrix is the Hadamard ratio.
+        let mut a = vec![0.0; m * m];
+        let mut rhs = [vec![0.0; m], vec![0.0; m]];
+        for k in 0..m {
+            let norm = (0..m)
+                .map(|c| solved.entry(k, c).value().powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let s = if norm > 0.0 { 1.0 / norm } else { 0.0 };
+            solved.scale[k] = s;
+            for c in 0..m {
+                a[k * m + c] = solved.entry(k, c).value() * s;
+            }
+            rhs[0][k] = -solved.geo.omega_b(k, cmd.first.index()).value() * s;
+            rhs[1][k] = -solved.geo.omega_b(k, cmd.second.index()).value() * s;
         }
-        *wk = (s1 - s0) * scale[k];
+        solved.lu = Lu::new(m, a);
+        // NaN pivots count as singular too.
+        let p = solved.lu.min_pivot();
+        if p.is_nan() || p < SINGULAR_TOL_F64 {
+            return Err(ModelError::Singular {
+                det_normalized: solved.lu.det(),
+            });
+        }
+        solved.x0 = solved.lu.solve(&rhs[0]);
+        solved.x1 = solved.lu.solve(&rhs[1]);
+        Ok(solved)
     }
-    let curl = lu.solve(&w);
-    Ok(ConnectionCurl {
-        connection,
-        d_neg_a: [curl[0], curl[1], curl[2]],
-        d_jac: curl[3..].to_vec(),
-    })
+
+    fn connection(&self) -> Connection {
+        let (x0, x1) = (&self.x0, &self.x1);
+        Connection {
+            neg_a: [0, 1, 2].map(|r| [x0[r], x1[r]]),
+            passive: self.passive.clone(),
+            jac: (0..self.passive.len())
+                .map(|p| [x0[3 + p], x1[3 + p]])
+                .collect(),
+            det_normalized: self.lu.det(),
+        }
+    }
+}
+
+impl Solved<Dual2> {
+    /// ∂_i of column 2 minus ∂_j of column 1, in one solve (linearity):
+    /// curl = M⁻¹ S[(∂_i rhs₂ − ∂_i M · X₂) − (∂_j rhs₁ − ∂_j M · X₁)].
+    /// Differencing before the solve avoids cancelling two large solved
+    /// columns, which matters in f32.
+    fn curl(&self, cmd: Commanded) -> Vec<f64> {
+        let m = self.scale.len();
+        let mut w = vec![0.0; m];
+        for (k, wk) in w.iter_mut().enumerate() {
+            let mut s1 = -self.geo.omega_b(k, cmd.second.index()).di;
+            let mut s0 = -self.geo.omega_b(k, cmd.first.index()).dj;
+            for c in 0..m {
+                let e = self.entry(k, c);
+                s1 -= e.di * self.x1[c];
+                s0 -= e.dj * self.x0[c];
+            }
+            *wk = (s1 - s0) * self.scale[k];
+        }
+        self.lu.solve(&w)
+    }
 }
 
 impl Snake {
@@ -345,7 +369,7 @@ impl Snake {
     /// [`ModelError::Singular`] when the constraint system loses rank, and
     /// [`ModelError::WrongJointCount`] when `b_rad` has the wrong length.
     pub fn connection(&self, cmd: Commanded, b_rad: &[f64]) -> Result<Connection, ModelError> {
-        solve(self, cmd, b_rad, false).map(|c| c.connection)
+        Solved::<f64>::new(self, cmd, b_rad).map(|s| s.connection())
     }
 
     /// The connection and its curls in the commanded plane, exact to
@@ -358,7 +382,13 @@ impl Snake {
         cmd: Commanded,
         b_rad: &[f64],
     ) -> Result<ConnectionCurl, ModelError> {
-        solve(self, cmd, b_rad, true)
+        let solved = Solved::<Dual2>::new(self, cmd, b_rad)?;
+        let curl = solved.curl(cmd);
+        Ok(ConnectionCurl {
+            connection: solved.connection(),
+            d_neg_a: [curl[0], curl[1], curl[2]],
+            d_jac: curl[3..].to_vec(),
+        })
     }
 
     /// Poses (x, y, θ) of every link centre in the body frame of link 1.
