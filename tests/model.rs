@@ -317,7 +317,10 @@ fn plain_and_dual_paths_agree_bitwise() {
         match (snake.connection(cmd, &b), snake.connection_curl(cmd, &b)) {
             (Ok(a), Ok(c)) => assert_eq!(a, c.connection),
             (Err(a), Err(c)) => assert_eq!(a, c),
-            (a, c) => panic!("paths disagree at {b:?}: {a:?} vs {:?}", c.map(|c| c.connection)),
+            (a, c) => panic!(
+                "paths disagree at {b:?}: {a:?} vs {:?}",
+                c.map(|c| c.connection)
+            ),
         }
     }
 }

@@ -481,10 +481,16 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let npy_time = t.elapsed();
-    let t = Instant::now();
-    let figure = figure_of(&fields, &cfg);
-    timing.push(("figure", t.elapsed()));
-    if want_png {
+    // The figure (contours, quiver, colour ranges) only when one is written.
+    let figure = if want_png || cfg.svg.is_some() {
+        let t = Instant::now();
+        let f = figure_of(&fields, &cfg);
+        timing.push(("figure", t.elapsed()));
+        Some(f)
+    } else {
+        None
+    };
+    if let (true, Some(figure)) = (want_png, &figure) {
         // One adapter/context per process: reuse the compute one.
         let c = match ctx.take() {
             Some(c) => c,
@@ -495,7 +501,7 @@ pub fn run(args: Args) -> Result<()> {
                 c
             }
         };
-        let (img, times) = crate::render::render_rgba_timed(&c, &figure)?;
+        let (img, times) = crate::render::render_rgba_timed(&c, figure)?;
         timing.push((
             "layout",
             std::time::Duration::from_secs_f64(times.layout_secs),
@@ -509,7 +515,7 @@ pub fn run(args: Args) -> Result<()> {
             std::time::Duration::from_secs_f64(times.readback_secs),
         ));
         let t = Instant::now();
-        let bytes = crate::render::encode(&figure, &img)?;
+        let bytes = crate::render::encode(figure, &img)?;
         let path = match &cfg.png {
             Some(p) => p.clone(),
             None => {
@@ -520,9 +526,9 @@ pub fn run(args: Args) -> Result<()> {
         files.push((path, bytes));
         timing.push(("encode", t.elapsed() + npy_time));
     }
-    if let Some(p) = &cfg.svg {
+    if let (Some(p), Some(figure)) = (&cfg.svg, &figure) {
         let t = Instant::now();
-        files.push((p.clone(), crate::render::svg::to_svg(&figure).into_bytes()));
+        files.push((p.clone(), crate::render::svg::to_svg(figure).into_bytes()));
         timing.push(("svg", t.elapsed()));
     }
     let t = Instant::now();
