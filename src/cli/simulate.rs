@@ -16,7 +16,7 @@ use crate::model::{Commanded, Snake};
 use crate::output;
 use crate::sim::integrator::Options;
 use crate::sim::kinematic::{self, CommandInput, KinematicRun, KinematicSetup};
-use crate::sim::{Ending, SimError};
+use crate::sim::{Ending, SimError, Trajectory};
 
 /// Arguments of `snakephase simulate`.
 #[derive(Debug, clap::Args)]
@@ -319,7 +319,7 @@ fn run_kinematic(a: KinematicArgs) -> Result<()> {
     };
     let t_sim = t0.elapsed();
     if let Some(p) = &cfg.csv {
-        output::write_atomic(p, csv_text(&run, cfg.rates).as_bytes())?;
+        output::write_atomic(p, csv_text(&run.trajectory, cfg.rates).as_bytes())?;
     }
     if let Some(p) = &cfg.npy {
         write_npy(p, &snake, &run)?;
@@ -356,9 +356,8 @@ fn run_kinematic(a: KinematicArgs) -> Result<()> {
 /// The CSV text: header `t,x,y,theta,a1..` (then `da1..` if `rates`), one
 /// row per sample.
 #[must_use]
-pub fn csv_text(run: &KinematicRun, rates: bool) -> String {
+pub fn csv_text(tr: &Trajectory, rates: bool) -> String {
     use std::fmt::Write as _;
-    let tr = &run.trajectory;
     let nj = tr.b_rad.first().map_or(0, Vec::len);
     let mut s = String::with_capacity(tr.len() * (4 + 2 * nj) * 20);
     s.push_str("t,x,y,theta");

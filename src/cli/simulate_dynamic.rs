@@ -18,7 +18,6 @@ use crate::model::Snake;
 use crate::output;
 use crate::sim::dynamic::{DynamicRun, DynamicSim, DEFAULT_BAUMGARTE_PER_SEC};
 use crate::sim::integrator::Options;
-use crate::sim::kinematic::KinematicRun;
 use crate::sim::SimError;
 
 /// Arguments of `snakephase simulate dynamic`. Every option can also come
@@ -310,13 +309,8 @@ pub fn run(a: DynamicArgs) -> Result<()> {
     };
     let t_sim = t0.elapsed();
     if let Some(p) = &cfg.csv {
-        // The kinematic writer reads only the trajectory.
-        let as_run = KinematicRun {
-            trajectory: run.trajectory.clone(),
-            zeta: Vec::new(),
-            xi_body: Vec::new(),
-        };
-        output::write_atomic(p, super::simulate::csv_text(&as_run, true).as_bytes())?;
+        let csv = super::simulate::csv_text(&run.trajectory, true);
+        output::write_atomic(p, csv.as_bytes())?;
     }
     if let Some(p) = &cfg.summary {
         let s = summary(&cfg, &run)?;
