@@ -30,7 +30,8 @@ fn grid(m: usize, n: usize) -> ShapeGrid {
 
 fn bench(c: &mut Criterion) {
     let component = Component::parse("dA_x").unwrap();
-    let budget = 256u64 << 20;
+    // The CLI default (`--memory-budget-mib 8`).
+    let budget = 8u64 << 20;
     let mut group = c.benchmark_group("field_dA_x");
     group.sample_size(10);
     let engines: Vec<(&str, Option<(Backend, Precision)>)> = vec![
