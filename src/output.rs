@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result};
 
 /// Writes `bytes` to `path` atomically (temporary file + rename), creating
-/// the parent folder.
+/// the parent folder. Readers never see a half-written file and a failed
+/// run leaves none behind. The data is not fsynced: durability across a
+/// power loss is not what figure and data outputs need, and an fsync per
+/// file cost ~100 ms here, a quarter of a whole `field` run.
 ///
 /// # Errors
 /// Any I/O failure, with the path in the message.
@@ -21,7 +24,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let res = (|| -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
     if res.is_err() {
