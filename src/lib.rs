@@ -13,6 +13,7 @@ pub mod cli;
 pub mod expr;
 pub mod field;
 pub mod figure;
+pub mod figures;
 pub mod gait;
 pub mod gpu;
 pub mod model;
