@@ -3,6 +3,7 @@
 
 pub mod balance;
 pub mod field;
+pub mod figures;
 pub mod serpentine;
 pub mod simulate;
 pub mod simulate_dynamic;
@@ -45,6 +46,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Harmonic balance of the passive joints (§4.2, eq 20) and Fig 14-style phase maps.
     Balance(balance::Args),
+    /// Every simulated figure of the paper and supplement, each checked against its claim.
+    Figures(figures::Args),
 }
 
 /// Runs the parsed command.
@@ -58,5 +61,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Balance(a) => balance::run(a),
+        Command::Figures(a) => figures::run(a),
     }
 }

@@ -11,8 +11,11 @@
 
 use crate::figure::Figure;
 
-pub mod fig06;
-pub mod simkit;
+pub mod fig04;
+pub mod fig05;
+pub mod fig09;
+pub mod supp_fig1;
+
 
 /// Size and quality knobs shared by every figure.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,13 +93,25 @@ pub struct Entry {
     pub build: BuildFn,
 }
 
-/// Every figure, in paper order (supplement last); one line per figure.
+/// Every figure, in paper order (supplement last). Registration is one line
+/// per figure, `e("fig04", "title", fig04::build),`, in any order: the list
+/// is sorted by [`order_key`].
 #[must_use]
+#[rustfmt::skip]
 pub fn catalogue() -> Vec<Entry> {
-    let mut v: Vec<Entry> = Vec::new();
-    v.push(Entry { id: "fig06", title: "Lag locks, lead oscillates", build: fig06::build });
-    v.sort_by_key(|e| order_key(e.id));
+    let mut v: Vec<Entry> = vec![
+        e("fig04", "dA_x and dA_θ of the 3-link robot", fig04::build),
+        e("fig05", "dJ of α_{i+2} at α_{i+2} = π − ε", fig05::build),
+        e("fig09", "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε", fig09::build),
+        e("supp-fig1", "δ_opt exact vs 4.10/N + 2.15/N²", supp_fig1::build),
+    ];
+    v.sort_by_key(|x| order_key(x.id));
     v
+}
+
+/// Shorthand for a catalogue line.
+const fn e(id: &'static str, title: &'static str, build: BuildFn) -> Entry {
+    Entry { id, title, build }
 }
 
 /// Sort key for paper order: `figNN` by number, `supp-figN` after them.
@@ -125,4 +140,103 @@ pub fn fmt_num(v: f64) -> String {
     } else {
         format!("{v:.3e}")
     }
+}
+
+/// The field precision to use on `ctx`: f64 where the adapter has it
+/// (lavapipe), f32 otherwise (llvmpipe).
+#[must_use]
+pub fn precision_for(ctx: &crate::gpu::Context) -> crate::field::Precision {
+    if ctx.has_f64() {
+        crate::field::Precision::F64
+    } else {
+        crate::field::Precision::F32
+    }
+}
+
+/// GPU memory budget of one field-pass tile (bytes).
+pub const FIELD_BUDGET_BYTES: u64 = 64 << 20;
+
+/// Evaluates each component over `grid` with one field pass (one pass per
+/// number of links, reused for every component).
+///
+/// # Errors
+/// GPU failures, or a component the grid cannot give.
+pub fn eval_fields(
+    env: &Env,
+    grid: &crate::field::ShapeGrid,
+    comps: &[crate::field::Component],
+) -> anyhow::Result<Vec<crate::field::Field>> {
+    let pass = crate::gpu::field_pass::FieldPass::new(
+        env.ctx,
+        precision_for(env.ctx),
+        grid.snake.links(),
+    )?;
+    comps
+        .iter()
+        .map(|&c| Ok(pass.evaluate(env.ctx, grid, c, None, FIELD_BUDGET_BYTES)?))
+        .collect()
+}
+
+/// Valid values of channel `c` of a field, with their grid indices.
+#[must_use]
+pub fn valid_values(f: &crate::field::Field, c: usize) -> Vec<(usize, usize, f64)> {
+    let mut v = Vec::new();
+    for iy in 0..f.ny() {
+        for ix in 0..f.nx() {
+            if let Some(x) = f.get(ix, iy, c) {
+                if x.is_finite() {
+                    v.push((ix, iy, x));
+                }
+            }
+        }
+    }
+    v
+}
+
+/// A CSV of a scalar field channel: `a_i,a_j,value` per valid point.
+#[must_use]
+pub fn field_csv(f: &crate::field::Field, c: usize) -> Vec<u8> {
+    let g = &f.grid;
+    let mut s = format!(
+        "a{},a{},{}\n",
+        g.commanded.first.number(),
+        g.commanded.second.number(),
+        f.component.name()
+    );
+    for (ix, iy, v) in valid_values(f, c) {
+        s.push_str(&format!("{},{},{}\n", g.x.at(ix), g.y.at(iy), v));
+    }
+    s.into_bytes()
+}
+
+/// A display copy of `f` with values squashed to atan(k·v)/k, k = 1/median|v|
+/// (rounded to two digits), so a field that blows up near a singular line
+/// still shows its structure. atan is odd and increasing, so signs and
+/// symmetries are kept; claims are checked on the raw field.
+#[must_use]
+pub fn squashed(f: &crate::field::Field) -> crate::field::Field {
+    use crate::field::{Arctan, Values};
+    let mut mags: Vec<f64> = (0..f.channels())
+        .flat_map(|c| valid_values(f, c).into_iter().map(|v| v.2.abs()))
+        .collect();
+    if mags.is_empty() {
+        return f.clone();
+    }
+    mags.sort_by(f64::total_cmp);
+    let med = mags[mags.len() / 2].max(1e-12);
+    let k = {
+        let raw = 1.0 / med;
+        let p = 10f64.powf(raw.log10().floor() - 1.0);
+        (raw / p).round() * p
+    };
+    let a = Arctan(k);
+    let mut out = f.clone();
+    match &mut out.values {
+        Values::F32(v) => v
+            .iter_mut()
+            .for_each(|x| *x = a.apply(f64::from(*x)) as f32),
+        Values::F64(v) => v.iter_mut().for_each(|x| *x = a.apply(*x)),
+    }
+    out.arctan = Some(a);
+    out
 }

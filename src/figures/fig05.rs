@@ -1,0 +1,73 @@
+//! Fig 5: the curl of the Jacobian row of α_{i+2} (eq 12) over (α_i, α_{i+1})
+//! with α_{i+2} = π − ε: whether the pair pushes α_{i+2} away from π.
+
+use std::f64::consts::PI;
+
+use anyhow::Result;
+
+use super::{
+    eval_fields, field_csv, fmt_num, squashed, valid_values, Claim, DataFile, Env, FigureOutput,
+    Options,
+};
+use crate::field::{Axis, Component, ShapeGrid, Slice};
+use crate::figure::fields::{field_figure, FieldPanelOptions};
+use crate::model::{Commanded, Snake};
+
+/// ε of the slice α3 = π − ε (chosen; the paper says "a small positive number").
+pub const EPS_RAD: f64 = 0.05;
+
+/// Builds Fig 5.
+///
+/// # Errors
+/// GPU failures.
+pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+    // i = 1 on a 4-link robot: grid axes α1, α2; α3 = π − ε is the slice.
+    let snake = Snake::new(4, 1.0)?;
+    let cmd = Commanded::new(&snake, 1, 2)?;
+    let n = opts.res;
+    let ax = Axis::new(-PI, PI, n)?;
+    let grid = ShapeGrid::new(snake, cmd, ax, ax)
+        .with_slice(snake.joint(3)?, Slice::constant(PI - EPS_RAD))?;
+    let comp = Component::DJ(snake.joint(3)?);
+    let fields = eval_fields(env, &grid, &[comp])?;
+    let fopts = FieldPanelOptions {
+        contours: 9,
+        ..FieldPanelOptions::default()
+    };
+    let figure = field_figure(&fields.iter().map(squashed).collect::<Vec<_>>(), &fopts)
+        .title("Fig 5: dJ_3 at α_3 = π − ε");
+    let vals = valid_values(&fields[0], 0);
+    let min = vals.iter().map(|v| v.2).fold(f64::INFINITY, f64::min);
+    let max = vals.iter().map(|v| v.2).fold(f64::NEG_INFINITY, f64::max);
+    let claim = Claim {
+        statement: "dJ of α_{i+2} at α_{i+2} = π − ε is positive everywhere".into(),
+        measured: format!(
+            "min = {}, max = {} over {} valid points ({:.1} % of the grid valid)",
+            fmt_num(min),
+            fmt_num(max),
+            vals.len(),
+            100.0 * fields[0].valid_fraction()
+        ),
+        passed: !vals.is_empty() && min > 0.0,
+    };
+    Ok(FigureOutput {
+        figure,
+        caption: format!(
+            "Exterior derivative dJ_3 of the Jacobian row of α3 (eq 12, i = 1) over α1, α2 in \
+             [−π, π] for a 4-link robot with unit links and α3 = π − ε, ε = {EPS_RAD} (chosen; \
+             the robot size is chosen as the smallest with an α_{{i+2}}); {n}×{n} grid, singular \
+             points masked grey; shown as atan(k·v)/k (the paper's arctan scaling). Claim: the surface is positive everywhere, so the gait phasing \
+             alone decides whether α3 is pushed away from π."
+        ),
+        params: vec![
+            ("links".into(), "4, R = 1".into()),
+            ("slice".into(), format!("α3 = π − {EPS_RAD}")),
+            ("grid".into(), format!("{n}×{n} over [−π, π]²")),
+        ],
+        claims: vec![claim],
+        data: vec![DataFile {
+            name: "fig05_dJ_3.csv".into(),
+            bytes: field_csv(&fields[0], 0),
+        }],
+    })
+}

@@ -1,0 +1,80 @@
+//! Fig 9: the curl of the Jacobian row of α_i (eq 13) over (α_{i−1}, α_{i+1})
+//! with α_i = ½(α_{i−1} + α_{i+1}) − ε.
+
+use std::f64::consts::PI;
+
+use anyhow::Result;
+
+use super::{
+    eval_fields, field_csv, fmt_num, squashed, valid_values, Claim, DataFile, Env, FigureOutput,
+    Options,
+};
+use crate::field::{Axis, Component, ShapeGrid, Slice};
+use crate::figure::fields::{field_figure, FieldPanelOptions};
+use crate::model::{Commanded, Snake};
+
+/// ε of the slice (chosen; "a small positive number").
+pub const EPS_RAD: f64 = 0.05;
+
+/// Builds Fig 9.
+///
+/// # Errors
+/// GPU failures.
+pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+    // i = 2 on a 4-link robot: axes α1, α3; α2 = ½(α1 + α3) − ε.
+    let snake = Snake::new(4, 1.0)?;
+    let cmd = Commanded::new(&snake, 1, 3)?;
+    let n = opts.res;
+    let ax = Axis::new(-PI, PI, n)?;
+    let grid = ShapeGrid::new(snake, cmd, ax, ax).with_slice(
+        snake.joint(2)?,
+        Slice::Affine {
+            c0: -EPS_RAD,
+            ci: 0.5,
+            cj: 0.5,
+        },
+    )?;
+    let fields = eval_fields(env, &grid, &[Component::DJ(snake.joint(2)?)])?;
+    let fopts = FieldPanelOptions {
+        contours: 9,
+        ..FieldPanelOptions::default()
+    };
+    let figure = field_figure(&fields.iter().map(squashed).collect::<Vec<_>>(), &fopts)
+        .title("Fig 9: dJ_2 at α_2 = ½(α_1 + α_3) − ε");
+    let vals = valid_values(&fields[0], 0);
+    let peak = vals.iter().map(|v| v.2.abs()).fold(0.0, f64::max);
+    let pos = vals.iter().filter(|v| v.2 > 1e-3 * peak).count();
+    let neg = vals.iter().filter(|v| v.2 < -1e-3 * peak).count();
+    let frac = |k: usize| 100.0 * k as f64 / vals.len().max(1) as f64;
+    // Both signs must be present well above rounding (0.1 % of the peak) on
+    // at least 1 % of the valid points each.
+    let claim = Claim {
+        statement: "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε is not sign-definite".into(),
+        measured: format!(
+            "{:.1} % of valid points > +1e-3·peak, {:.1} % < −1e-3·peak (peak |dJ| = {})",
+            frac(pos),
+            frac(neg),
+            fmt_num(peak)
+        ),
+        passed: frac(pos) >= 1.0 && frac(neg) >= 1.0,
+    };
+    Ok(FigureOutput {
+        figure,
+        caption: format!(
+            "Exterior derivative dJ_2 of the Jacobian row of α2 (eq 13, i = 2) over α1, α3 in \
+             [−π, π] for a 4-link robot with unit links (chosen) and α2 = ½(α1 + α3) − ε, \
+             ε = {EPS_RAD} (chosen); {n}×{n} grid, singular points masked grey; shown as atan(k·v)/k (the paper's arctan scaling). Claim: unlike \
+             Fig 5 the surface is not sign-definite."
+        ),
+        params: vec![
+            ("links".into(), "4, R = 1".into()),
+            ("slice".into(), format!("α2 = ½(α1 + α3) − {EPS_RAD}")),
+            ("grid".into(), format!("{n}×{n} over [−π, π]²")),
+        ],
+        claims: vec![claim],
+        data: vec![DataFile {
+            name: "fig09_dJ_2.csv".into(),
+            bytes: field_csv(&fields[0], 0),
+        }],
+    })
+}

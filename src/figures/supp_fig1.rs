@@ -1,0 +1,70 @@
+//! Supplement Fig 1: the optimal serpentine phase step δ_opt(N) (exact root,
+//! `serpentine::delta_opt`) against the large-N form 4.10/N + 2.15/N² (eq 4).
+
+use anyhow::Result;
+
+use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
+use crate::figure::{Axis, Figure, Layer, Legend, Markers, Panel, Polyline, Rgba};
+use crate::serpentine::delta_opt::{delta_table, max_errors};
+
+/// The supplement's stated bound on the relative error of eq 4 for N = 3..30.
+pub const BOUND: f64 = 0.0275;
+
+/// Builds supplement Fig 1.
+///
+/// # Errors
+/// A δ_opt root that cannot be bracketed.
+pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
+    let rows = delta_table(3, 30)?;
+    let exact: Vec<[f64; 2]> = rows
+        .iter()
+        .map(|r| [r.links as f64, r.delta_exact])
+        .collect();
+    let approx: Vec<[f64; 2]> = rows
+        .iter()
+        .map(|r| [r.links as f64, r.delta_asym])
+        .collect();
+    let mut marks = Markers::new(exact.clone());
+    marks.label = Some("δ_opt exact".into());
+    marks.color = Rgba::PALETTE[0];
+    let panel = Panel::new(Axis::new("N (links)"), Axis::new("δ (rad)"))
+        .title("δ_opt(N)")
+        .layer(Layer::Markers(marks))
+        .layer(Layer::Polyline(
+            Polyline::new(approx)
+                .color(Rgba::PALETTE[3])
+                .width(2.0)
+                .label("4.10/N + 2.15/N²"),
+        ))
+        .legend(Legend::UpperRight);
+    let figure = Figure::new(640, 440).panel(panel).title("Supplement Fig 1");
+    let [_, _, (err, at)] = max_errors(&rows);
+    let claim = Claim {
+        statement: "4.10/N + 2.15/N² is within 2.75 % of δ_opt for N = 3..30".into(),
+        measured: format!("max relative error {} % at N = {at}", fmt_num(100.0 * err)),
+        passed: err <= BOUND,
+    };
+    let mut csv = String::from("N,delta_exact_rad,delta_asym_rad,rel_error\n");
+    for r in &rows {
+        csv.push_str(&format!(
+            "{},{},{},{}\n",
+            r.links,
+            r.delta_exact,
+            r.delta_asym,
+            r.errors()[2]
+        ));
+    }
+    Ok(FigureOutput {
+        figure,
+        caption: "Optimal phase step δ_opt between neighbouring joints of the serpentine \
+                  (supplement), exact root (dots) against the large-N form 4.10/N + 2.15/N² \
+                  (line), N = 3..30. Claim: the approximation is within 2.75 % over that range."
+            .into(),
+        params: vec![("N".into(), "3..30".into())],
+        claims: vec![claim],
+        data: vec![DataFile {
+            name: "supp-fig1_delta.csv".into(),
+            bytes: csv.into_bytes(),
+        }],
+    })
+}
