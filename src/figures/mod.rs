@@ -14,6 +14,8 @@ use crate::figure::Figure;
 pub mod fig04;
 pub mod fig05;
 pub mod fig09;
+pub mod fig12;
+pub mod fig15;
 pub mod supp_fig1;
 
 
@@ -102,6 +104,8 @@ pub fn catalogue() -> Vec<Entry> {
     let mut v: Vec<Entry> = vec![
         e("fig04", "dA_x and dA_θ of the 3-link robot", fig04::build),
         e("fig05", "dJ of α_{i+2} at α_{i+2} = π − ε", fig05::build),
+        e("fig12", "the ξ_x vector field with a crossing of α1 = α2", fig12::build),
+        e("fig15", "gaits of phase 150° and 80° over dA_x", fig15::build),
         e("fig09", "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε", fig09::build),
         e("supp-fig1", "δ_opt exact vs 4.10/N + 2.15/N²", supp_fig1::build),
     ];

@@ -1,0 +1,120 @@
+//! Fig 12: the ξ_x row of the 3-link connection (eq 4) as a vector field
+//! over (α1, α2), with a trajectory crossing the singular line α1 = α2 with
+//! α̇1 = −α̇2.
+
+use std::f64::consts::PI;
+
+use anyhow::Result;
+
+use super::{eval_fields, fmt_num, Claim, DataFile, Env, FigureOutput, Options};
+use crate::field::{Axis, BodyRow, Component, ShapeGrid};
+use crate::figure::fields::{field_figure, FieldPanelOptions};
+use crate::figure::{Layer, Markers, Polyline, Rgba};
+use crate::model::{Commanded, Snake};
+
+/// Where the trajectory crosses α1 = α2 (rad), chosen.
+pub const CROSSING_RAD: f64 = 0.6;
+
+/// Builds Fig 12.
+///
+/// # Errors
+/// GPU failures, or the model failing off the singular line.
+pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+    let snake = Snake::new(3, 1.0)?;
+    let cmd = Commanded::new(&snake, 1, 2)?;
+    // An even number of points keeps grid points off the singular line.
+    let n = (opts.res / 4).max(22) & !1;
+    let ax = Axis::new(-PI / 2.0, PI / 2.0, n)?;
+    let grid = ShapeGrid::new(snake, cmd, ax, ax);
+    let fields = eval_fields(env, &grid, &[Component::A(BodyRow::X)])?;
+    // Trajectory (chosen): α1 = c + s, α2 = c − s + 0.4 s², s in [−0.6, 0.6]:
+    // at s = 0 it is on α1 = α2 with α̇1 = −α̇2.
+    let traj: Vec<[f64; 2]> = (0..=60)
+        .map(|k| {
+            let s = -0.6 + 1.2 * f64::from(k) / 60.0;
+            [CROSSING_RAD + s, CROSSING_RAD - s + 0.4 * s * s]
+        })
+        .collect();
+    let fopts = FieldPanelOptions {
+        quiver: true,
+        ..FieldPanelOptions::default()
+    };
+    let mut figure =
+        field_figure(&fields, &fopts).title("Fig 12: the ξ_x field of the 3-link robot");
+    let singular = vec![[-PI / 2.0, -PI / 2.0], [PI / 2.0, PI / 2.0]];
+    let mut cross = Markers::new(vec![[CROSSING_RAD, CROSSING_RAD]]);
+    cross.color = Rgba::PALETTE[3];
+    cross.size = 9.0;
+    if let Some(p) = figure.panels.first_mut() {
+        p.layers.push(Layer::Polyline(
+            Polyline::new(singular)
+                .color(Rgba::PALETTE[0])
+                .width(1.5)
+                .dash(6.0, 4.0),
+        ));
+        p.layers.push(Layer::Polyline(
+            Polyline::new(traj.clone())
+                .color(Rgba::PALETTE[3])
+                .width(2.2)
+                .arrows(2),
+        ));
+        p.layers.push(Layer::Markers(cross));
+    }
+    // Claim: along the crossing direction d = (1, −1)/√2 the integrand
+    // −A_x · d stays bounded while |A_x| blows up, i.e. the field becomes
+    // perpendicular to d at α1 = α2. Measured at distances δ from the line.
+    let mut rows = String::from("delta_rad,norm_A_x,A_x_dot_d,ratio\n");
+    let mut ratios = Vec::new();
+    for delta in [1e-2, 1e-3, 1e-4] {
+        let b = [CROSSING_RAD + delta, CROSSING_RAD - delta];
+        let c = snake.connection(cmd, &b)?;
+        let a = c.neg_a[0];
+        let norm = a[0].hypot(a[1]);
+        let along = (a[0] - a[1]) / std::f64::consts::SQRT_2;
+        let ratio = along.abs() / norm;
+        rows.push_str(&format!("{delta},{norm},{along},{ratio}\n"));
+        ratios.push((delta, norm, along, ratio));
+    }
+    let last = ratios[ratios.len() - 1];
+    // Perpendicular within 1e-2 rad of angle at δ = 1e-4, and |A_x| at least
+    // 100× its value at δ = 1e-2 would make a non-perpendicular field blow up.
+    let passed = last.3 < 1e-2 && ratios.iter().all(|r| r.2.is_finite());
+    let claim = Claim {
+        statement: "at the α1 = α2 crossing with α̇1 = −α̇2 the ξ_x field is perpendicular to the \
+                    path, so the line integral stays finite there"
+            .into(),
+        measured: ratios
+            .iter()
+            .map(|r| {
+                format!(
+                    "δ = {}: |A_x| = {}, |A_x·d|/|A_x| = {}",
+                    fmt_num(r.0),
+                    fmt_num(r.1),
+                    fmt_num(r.3)
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; "),
+        passed,
+    };
+    Ok(FigureOutput {
+        figure,
+        caption: format!(
+            "The x row of the local connection (ξ_x = −A_x · α̇, eq 4) of the 3-link robot with \
+             unit links as arrows over α1, α2 in [−π/2, π/2] ({n}×{n} samples; arrows clipped \
+             near the singular line α1 = α2, dashed blue), with a trajectory (red, chosen: \
+             α1 = {CROSSING_RAD} + s, α2 = {CROSSING_RAD} − s + 0.4 s²) crossing the line with \
+             α̇1 = −α̇2. Claim: there the field is perpendicular to the path, so the crossing adds \
+             nothing unbounded to the line integral."
+        ),
+        params: vec![
+            ("links".into(), "3, R = 1".into()),
+            ("crossing".into(), format!("α1 = α2 = {CROSSING_RAD}")),
+        ],
+        claims: vec![claim],
+        data: vec![DataFile {
+            name: "fig12_crossing.csv".into(),
+            bytes: rows.into_bytes(),
+        }],
+    })
+}
