@@ -1,0 +1,83 @@
+//! `snakephase figures` as a user runs it: a bad id is one error line, exit
+//! code 2 and nothing written; a good id writes its PNG, its data and the
+//! gallery, and the summary table names the claim status.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_snakephase"));
+    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    c
+}
+
+fn workdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "snakephase-cli-figures-{name}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2_and_writes_nothing() {
+    let d = workdir("bad");
+    let out_dir = d.join("figs");
+    let cases: [&[&str]; 6] = [
+        &["figures", "fig99"],
+        &["figures", "fig04", "nope"],
+        &["figures"],
+        &["figures", "fig04", "--res", "3"],
+        &["figures", "fig04", "--scale", "nan"],
+        &["figures", "fig04", "--backend", "metal"],
+    ];
+    for args in cases {
+        let o = bin()
+            .args(args)
+            .arg("--out-dir")
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("error:"), "{args:?}: {err}");
+        assert!(!out_dir.exists(), "{args:?} wrote {}", out_dir.display());
+    }
+}
+
+#[test]
+fn one_figure_writes_png_data_and_gallery() {
+    let d = workdir("fig04");
+    let o = bin()
+        .args([
+            "figures", "fig04", "--res", "48", "--scale", "0.5", "--quick",
+        ])
+        .args(["--backend", "vulkan", "--out-dir"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = std::fs::read(d.join("fig04.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let csv = std::fs::read_to_string(d.join("fig04_dA_x.csv")).unwrap();
+    assert!(csv.starts_with("a1,a2,dA_x\n"), "{csv:.40}");
+    assert!(csv.lines().count() > 48 * 40, "too few rows");
+    assert!(d.join("fig04_dA_theta.csv").exists());
+    let html = std::fs::read_to_string(d.join("index.html")).unwrap();
+    assert!(html.contains("<img src=\"fig04.png\""), "{html:.300}");
+    assert!(html.contains("dA_x &gt; 0 everywhere"));
+    assert!(html.contains("PASS"));
+    assert!(
+        stdout.contains("fig04") && stdout.contains("ok"),
+        "{stdout}"
+    );
+    // No temporary files are left behind by the atomic writes.
+    for e in std::fs::read_dir(&d).unwrap() {
+        let n = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!n.ends_with(".tmp"), "left {n}");
+    }
+}
