@@ -18,6 +18,17 @@ pub mod fig12;
 pub mod fig15;
 pub mod supp_fig1;
 
+pub mod fig06;
+pub mod fig07;
+pub mod fig08;
+pub mod fig10;
+pub mod fig11;
+pub mod fig13;
+pub mod fig16;
+pub mod fig20;
+pub mod simkit;
+pub mod sweepfig;
+
 
 /// Size and quality knobs shared by every figure.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -108,6 +119,14 @@ pub fn catalogue() -> Vec<Entry> {
         e("fig15", "gaits of phase 150° and 80° over dA_x", fig15::build),
         e("fig09", "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε", fig09::build),
         e("supp-fig1", "δ_opt exact vs 4.10/N + 2.15/N²", supp_fig1::build),
+        e("fig06", "Lag locks, lead oscillates", fig06::build),
+        e("fig07", "Passive joints of a 6-link robot", fig07::build),
+        e("fig08", "5-link zig-zag snapshot", fig08::build),
+        e("fig10", "Non-adjacent inputs: stable and singular", fig10::build),
+        e("fig11", "Shaping controller (eq 14)", fig11::build),
+        e("fig13", "Dynamic: springs off and on", fig13::build),
+        e("fig16", "Stabilising controller", fig16::build),
+        e("fig20", "Amplitude sweep, 3 links (simulation)", fig20::build),
     ];
     v.sort_by_key(|x| order_key(x.id));
     v

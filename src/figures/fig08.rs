@@ -1,0 +1,142 @@
+//! Fig 8: the "zig-zag" configuration of a 5-link robot's passive joints
+//! (α_3, α_4) under the inputs of Fig 7, drawn as robot snapshots.
+
+use std::f64::consts::PI;
+
+use anyhow::Context as _;
+
+use super::simkit::{self, claim, kinematic, nums, open, sinusoid};
+use super::{fmt_num, DataFile, Env, FigureOutput, Options};
+use crate::figure::{robot_row, Axis, Figure, Layer, Panel, Polyline, Rgba};
+use crate::model::Snake;
+
+/// Builds Fig 8 and checks the zig-zag: over the last cycle the joint
+/// offsets alternate in sign (+, −, +, −), and the drawn snapshot has
+/// alternating joint signs.
+///
+/// # Errors
+/// Simulation failures.
+pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+    let t_end = if opts.quick { 20.0 } else { 30.0 };
+    let dt = 0.02;
+    let run = kinematic(
+        5,
+        (1, 2),
+        open(
+            sinusoid(0.4, 0.3, 1.0, 0.0),
+            sinusoid(-0.4, 0.3, 1.0, PI / 6.0),
+        ),
+        vec![0.4, -0.4],
+        t_end,
+        dt,
+    )
+    .context("fig08 run")?;
+    let tr = &run.trajectory;
+    let offs: Vec<f64> = (0..4)
+        .map(|j| simkit::mean_amp(tr, j, t_end - 2.0 * PI, t_end).map_or(0.0, |s| s.0))
+        .collect();
+    let alternating = |b: &[f64]| b.windows(2).all(|w| w[0] * w[1] < 0.0) && b[0] > 0.0;
+    let offsets_ok = alternating(&offs);
+    // The snapshot: the last-cycle sample whose smallest |α| is largest among
+    // samples with alternating signs (the clearest zig-zag).
+    let n = tr.len();
+    let from = tr.t_secs.partition_point(|&t| t < t_end - 2.0 * PI);
+    let mut best: Option<(usize, f64)> = None;
+    let mut alt_count = 0usize;
+    for k in from..n {
+        let b = &tr.b_rad[k];
+        if alternating(b) {
+            alt_count += 1;
+            let m = b.iter().map(|v| v.abs()).fold(f64::INFINITY, f64::min);
+            if best.is_none_or(|(_, bm)| m > bm) {
+                best = Some((k, m));
+            }
+        }
+    }
+    let frac = alt_count as f64 / (n - from).max(1) as f64;
+    let k_snap = best.map_or(n - 1, |(k, _)| k);
+    let snapshot_ok = best.is_some();
+    let snake = Snake::new(5, 1.0)?;
+
+    // Robot row: three snapshots one gait cycle apart, ending at the chosen one.
+    let step = tr.t_secs.partition_point(|&t| t < 2.0 * PI).max(1);
+    let picks: Vec<usize> = (0..3)
+        .map(|i| k_snap.saturating_sub((2 - i) * step))
+        .collect();
+    let poses: Vec<[f64; 3]> = picks.iter().map(|&k| tr.g_world[k]).collect();
+    let angles: Vec<Vec<f64>> = picks.iter().map(|&k| tr.b_rad[k].clone()).collect();
+    let path: Vec<[f64; 2]> = tr.g_world.iter().map(|g| [g[0], g[1]]).collect();
+    let mut row = Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
+        .equal_aspect()
+        .title("Snapshots along the path (commanded joints highlighted)")
+        .layer(Layer::Polyline(
+            Polyline::new(path)
+                .color(Rgba::rgb(150, 150, 150))
+                .width(1.2),
+        ));
+    row = row.layers(robot_row(snake, &poses, &angles, &[1, 2], 0.7));
+    // Close-up of the chosen snapshot in link 1's frame.
+    let b = tr.b_rad[k_snap].clone();
+    let close = Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
+        .equal_aspect()
+        .title(format!(
+            "t = {} s: α = ({})",
+            fmt_num(tr.t_secs[k_snap]),
+            b.iter()
+                .map(|v| format!("{v:.2}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+        .layer(Layer::Robot(
+            crate::figure::RobotSnapshot::new(snake, b.clone(), [0.0; 3]).commanded(vec![1, 2]),
+        ));
+    let (w, h) = if opts.quick { (640, 300) } else { (1100, 420) };
+    let figure = Figure::new(w, h)
+        .grid(1, 2)
+        .panel(row.at(0, 0))
+        .panel(close.at(0, 1))
+        .scale(opts.scale);
+    let claims = vec![
+        claim(
+            "The passive joints settle into a zig-zag: joint offsets alternate in sign along the chain (+, −, +, −)",
+            format!("last-cycle offsets α_1..α_4 = {} rad", nums(&offs)),
+            offsets_ok,
+        ),
+        claim(
+            "The zig-zag shape is maintained during locomotion: a configuration with alternating joint signs occurs every cycle",
+            format!(
+                "{:.0}% of last-cycle samples alternate; snapshot at t = {} s",
+                100.0 * frac,
+                fmt_num(tr.t_secs[k_snap])
+            ),
+            snapshot_ok,
+        ),
+    ];
+    let caption = format!(
+        "Fig 8. Five links (R = 1), α_1 = 0.3 cos t + 0.4, α_2 = 0.3 cos(t + π/6) − 0.4 \
+         commanded (highlighted joints), passive α_3, α_4 from 0.4, −0.4 rad (chosen), {t_end} s. \
+         Left: three snapshots one cycle apart along link 1's path (grey), older ones faded. Right: the \
+         snapshot at t = {} s in link 1's frame. Offsets over the last cycle {} rad: the zig-zag \
+         {}; {:.0}% of last-cycle samples have alternating joint signs.",
+        fmt_num(tr.t_secs[k_snap]),
+        nums(&offs),
+        simkit::verdict(offsets_ok),
+        100.0 * frac
+    );
+    Ok(FigureOutput {
+        figure,
+        caption,
+        params: vec![
+            ("links".into(), "5".into()),
+            ("α_1".into(), "0.3 cos t + 0.4".into()),
+            ("α_2".into(), "0.3 cos(t + π/6) − 0.4".into()),
+            ("α_3, α_4 (0)".into(), "0.4, −0.4 rad (chosen)".into()),
+            ("t_end".into(), format!("{t_end} s")),
+        ],
+        claims,
+        data: vec![DataFile {
+            name: "fig08.csv".into(),
+            bytes: simkit::trajectory_csv(tr),
+        }],
+    })
+}

@@ -1,0 +1,280 @@
+//! Shared pieces of the simulated figures (Figs 6–8, 10, 11, 13, 16, 20–24):
+//! running the kinematic model, per-window statistics of joint signals, the
+//! standard panels (joint time series, α_1–α_2 loops, workspace paths), CSV
+//! text and claim records. Only figure modules use it.
+
+use std::fmt::Write as _;
+use std::sync::Arc;
+
+use crate::figure::{Axis, Layer, Legend, Panel, Polyline, Rgba};
+use crate::gait::{JointInput, Sinusoid};
+use crate::model::{Commanded, Snake};
+use crate::sim::integrator::Options as SimOptions;
+use crate::sim::kinematic::{simulate, CommandInput, KinematicRun, KinematicSetup};
+use crate::sim::Trajectory;
+
+use super::{fmt_num, Claim};
+
+/// Colour of joint α_k (1-based) in every time series: the tab10 palette.
+#[must_use]
+pub fn joint_color(k: usize) -> Rgba {
+    Rgba::PALETTE[(k + Rgba::PALETTE.len() - 1) % Rgba::PALETTE.len()]
+}
+
+/// α(t) = offset + amplitude·cos(ω t + φ) as a shared input.
+#[must_use]
+pub fn sinusoid(offset: f64, amplitude: f64, omega: f64, phase: f64) -> Arc<dyn JointInput> {
+    Arc::new(Sinusoid {
+        offset,
+        amplitude,
+        omega,
+        phase,
+    })
+}
+
+/// Runs the kinematic model of §3 (eq 7) on an `links`-link robot (R = 1)
+/// with joints `cmd` (1-based) driven open loop by `inputs`.
+///
+/// # Errors
+/// Model or simulation failures (wrapped with context by the caller).
+pub fn kinematic(
+    links: usize,
+    cmd: (usize, usize),
+    inputs: [CommandInput; 2],
+    passive_init_rad: Vec<f64>,
+    t_end_secs: f64,
+    dt_out_secs: f64,
+) -> anyhow::Result<KinematicRun> {
+    let snake = Snake::new(links, 1.0)?;
+    let c = Commanded::new(&snake, cmd.0, cmd.1)?;
+    let opts = SimOptions {
+        dt_out: dt_out_secs,
+        ..SimOptions::default()
+    };
+    Ok(simulate(
+        KinematicSetup::new(snake, c, inputs, passive_init_rad),
+        t_end_secs,
+        &opts,
+    )?)
+}
+
+/// Two open-loop inputs.
+#[must_use]
+pub fn open(a: Arc<dyn JointInput>, b: Arc<dyn JointInput>) -> [CommandInput; 2] {
+    [CommandInput::Open(a), CommandInput::Open(b)]
+}
+
+/// Mean and half peak-to-peak (rad) of joint `j` (0-based) over samples
+/// with `t_from ≤ t ≤ t_to`; `None` when the window is empty.
+#[must_use]
+pub fn mean_amp(tr: &Trajectory, j: usize, t_from: f64, t_to: f64) -> Option<(f64, f64)> {
+    let v: Vec<f64> = tr
+        .t_secs
+        .iter()
+        .zip(&tr.b_rad)
+        .filter(|(t, _)| **t >= t_from - 1e-9 && **t <= t_to + 1e-9)
+        .map(|(_, b)| b[j])
+        .collect();
+    if v.is_empty() {
+        return None;
+    }
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    Some((v.iter().sum::<f64>() / v.len() as f64, 0.5 * (hi - lo)))
+}
+
+/// A joint time-series panel: one polyline per joint in `joints` (1-based),
+/// commanded joints (`commanded`) dashed, as in Figs 6, 7, 10, 13.
+#[must_use]
+pub fn joint_series(tr: &Trajectory, joints: &[usize], commanded: &[usize]) -> Panel {
+    let mut p = Panel::new(Axis::new("t (s)"), Axis::new("joint angle (rad)").grid());
+    for &k in joints {
+        let pts: Vec<[f64; 2]> = tr
+            .t_secs
+            .iter()
+            .zip(&tr.b_rad)
+            .map(|(t, b)| [*t, b[k - 1]])
+            .collect();
+        let mut line = Polyline::new(pts)
+            .color(joint_color(k))
+            .width(1.8)
+            .label(format!("α_{k}"));
+        if commanded.contains(&k) {
+            line = line.dash(6.0, 4.0);
+        }
+        p = p.layer(Layer::Polyline(line));
+    }
+    // Head room above the data for the legend.
+    let (lo, hi) = tr
+        .b_rad
+        .iter()
+        .flat_map(|b| joints.iter().map(move |&k| b[k - 1]))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo.is_finite() && hi > lo {
+        let pad = 0.06 * (hi - lo);
+        p.y.range = Some((lo - pad, hi + 0.12 * (hi - lo) * joints.len() as f64 + pad));
+    }
+    p.legend(Legend::UpperRight)
+}
+
+/// An α_i–α_j panel (1-based joints) with the trajectory split into
+/// `pieces` consecutive loops coloured from orange (early) to blue (late),
+/// as in Figs 11, 16, 23.
+#[must_use]
+pub fn loops_panel(tr: &Trajectory, i: usize, j: usize, pieces: usize) -> Panel {
+    let n = tr.len();
+    let pieces = pieces.max(1);
+    let mut p = Panel::new(
+        Axis::new(format!("α_{i} (rad)")),
+        Axis::new(format!("α_{j} (rad)")),
+    )
+    .equal_aspect();
+    for k in 0..pieces {
+        let a = k * n / pieces;
+        let b = ((k + 1) * n / pieces + 1).min(n);
+        if b <= a + 1 {
+            continue;
+        }
+        let f = if pieces > 1 {
+            k as f32 / (pieces - 1) as f32
+        } else {
+            0.0
+        };
+        let c = Rgba::PALETTE[1].mix(Rgba::PALETTE[0], f);
+        let pts: Vec<[f64; 2]> = tr.b_rad[a..b]
+            .iter()
+            .map(|q| [q[i - 1], q[j - 1]])
+            .collect();
+        let mut line = Polyline::new(pts).color(c).width(1.5);
+        if k == 0 {
+            line = line.start_marker();
+        }
+        p = p.layer(Layer::Polyline(line));
+    }
+    p
+}
+
+/// The workspace path (x, y) of link 1 (units of R), equal aspect.
+#[must_use]
+pub fn workspace_panel(tr: &Trajectory, color: Rgba) -> Panel {
+    let pts: Vec<[f64; 2]> = tr.g_world.iter().map(|g| [g[0], g[1]]).collect();
+    Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
+        .equal_aspect()
+        .layer(Layer::Polyline(
+            Polyline::new(pts)
+                .color(color)
+                .width(1.8)
+                .arrows(3)
+                .start_marker(),
+        ))
+}
+
+/// CSV of a trajectory: t, x, y, θ, then every joint angle a1..a(m−1).
+#[must_use]
+pub fn trajectory_csv(tr: &Trajectory) -> Vec<u8> {
+    let joints = tr.b_rad.first().map_or(0, Vec::len);
+    let mut s = String::from("t_s,x,y,theta_rad");
+    for k in 1..=joints {
+        let _ = write!(s, ",a{k}_rad");
+    }
+    s.push('\n');
+    for ((t, g), b) in tr.t_secs.iter().zip(&tr.g_world).zip(&tr.b_rad) {
+        let _ = write!(s, "{t:.6},{:.9},{:.9},{:.9}", g[0], g[1], g[2]);
+        for v in b {
+            let _ = write!(s, ",{v:.9}");
+        }
+        s.push('\n');
+    }
+    s.into_bytes()
+}
+
+/// A claim record.
+#[must_use]
+pub fn claim(statement: impl Into<String>, measured: impl Into<String>, passed: bool) -> Claim {
+    Claim {
+        statement: statement.into(),
+        measured: measured.into(),
+        passed,
+    }
+}
+
+/// `fmt_num` for several values, comma separated.
+#[must_use]
+pub fn nums(v: &[f64]) -> String {
+    v.iter().map(|x| fmt_num(*x)).collect::<Vec<_>>().join(", ")
+}
+
+/// `PASS`/`FAIL` word for captions.
+#[must_use]
+pub fn verdict(passed: bool) -> &'static str {
+    if passed {
+        "holds"
+    } else {
+        "FAILS"
+    }
+}
+
+/// Runs the dynamic model of §4 (eq 15) from rest at joint angles `b0_rad`
+/// with the commanded joint a1 driven by `input`.
+///
+/// # Errors
+/// Model or simulation failures.
+pub fn dynamic(
+    model: crate::model::dynamics::DynamicModel,
+    input: Arc<dyn JointInput>,
+    b0_rad: &[f64],
+    t_end_secs: f64,
+    dt_out_secs: f64,
+) -> anyhow::Result<crate::sim::dynamic::DynamicRun> {
+    let mut sim = crate::sim::dynamic::DynamicSim::new(model, input);
+    let y0 = sim.initial_state(0.0, [0.0; 3], b0_rad)?;
+    let opts = SimOptions {
+        dt_out: dt_out_secs,
+        ..SimOptions::default()
+    };
+    Ok(sim.run(0.0, &y0, t_end_secs, &opts)?)
+}
+
+/// A `links`-link dynamic model with every parameter 1 (Fig 13's values)
+/// and a1 commanded; `springs` overrides the spring constants when given.
+///
+/// # Errors
+/// Model construction failures.
+pub fn unit_model(
+    links: usize,
+    springs: Option<Vec<f64>>,
+) -> anyhow::Result<crate::model::dynamics::DynamicModel> {
+    let snake = Snake::new(links, 1.0)?;
+    let mut p = crate::model::dynamics::DynamicParams::unit(links - 1);
+    if let Some(k) = springs {
+        p.spring_nm_per_rad = k;
+    }
+    Ok(crate::model::dynamics::DynamicModel::new(
+        snake,
+        p,
+        crate::model::Joint::new(1)?,
+    )?)
+}
+
+/// Appends `next` to `acc`, dropping `next`'s first sample when it repeats
+/// `acc`'s last time (runs chained cycle by cycle).
+pub fn append(acc: &mut Trajectory, next: Trajectory) {
+    let skip = usize::from(
+        matches!((acc.t_secs.last(), next.t_secs.first()), (Some(a), Some(b)) if (a - b).abs() < 1e-12),
+    );
+    acc.t_secs
+        .extend_from_slice(&next.t_secs[skip.min(next.len())..]);
+    acc.g_world
+        .extend_from_slice(&next.g_world[skip.min(next.len())..]);
+    acc.b_rad
+        .extend_from_slice(&next.b_rad[skip.min(next.len())..]);
+    acc.b_rate
+        .extend_from_slice(&next.b_rate[skip.min(next.len())..]);
+    acc.ending = next.ending;
+    acc.constraint_residual = acc.constraint_residual.max(next.constraint_residual);
+}
