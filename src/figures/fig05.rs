@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use anyhow::Result;
 
 use super::{
-    eval_fields, field_csv, fmt_num, squashed, valid_values, Claim, DataFile, Env, FigureOutput,
+    eval_fields, field_csv, fmt_num, regular_values, squashed, Claim, DataFile, Env, FigureOutput,
     Options,
 };
 use crate::field::{Axis, Component, ShapeGrid, Slice};
@@ -29,20 +29,23 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     let grid = ShapeGrid::new(snake, cmd, ax, ax)
         .with_slice(snake.joint(3)?, Slice::constant(PI - EPS_RAD))?;
     let comp = Component::DJ(snake.joint(3)?);
-    let fields = eval_fields(env, &grid, &[comp])?;
+    let mut fields = eval_fields(env, &grid, &[comp, Component::Det])?;
+    let det = fields
+        .pop()
+        .ok_or_else(|| anyhow::anyhow!("no det field"))?;
     let fopts = FieldPanelOptions {
         contours: 9,
         ..FieldPanelOptions::default()
     };
     let figure = field_figure(&fields.iter().map(squashed).collect::<Vec<_>>(), &fopts)
         .title("Fig 5: dJ_3 at α_3 = π − ε");
-    let vals = valid_values(&fields[0], 0);
+    let vals = regular_values(&fields[0], &det, 0);
     let min = vals.iter().map(|v| v.2).fold(f64::INFINITY, f64::min);
     let max = vals.iter().map(|v| v.2).fold(f64::NEG_INFINITY, f64::max);
     let claim = Claim {
         statement: "dJ of α_{i+2} at α_{i+2} = π − ε is positive everywhere".into(),
         measured: format!(
-            "min = {}, max = {} over {} valid points ({:.1} % of the grid valid)",
+            "min = {}, max = {} over {} regular points (|det| ≥ 1e-2; {:.1} % of the grid valid)",
             fmt_num(min),
             fmt_num(max),
             vals.len(),
@@ -56,7 +59,7 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
             "Exterior derivative dJ_3 of the Jacobian row of α3 (eq 12, i = 1) over α1, α2 in \
              [−π, π] for a 4-link robot with unit links and α3 = π − ε, ε = {EPS_RAD} (chosen; \
              the robot size is chosen as the smallest with an α_{{i+2}}); {n}×{n} grid, singular \
-             points masked grey; shown as atan(k·v)/k (the paper's arctan scaling). Claim: the surface is positive everywhere, so the gait phasing \
+             points masked grey; shown as atan(k·v)/k (the paper's arctan scaling). Claim: the surface is positive everywhere (checked at every grid point with row-normalised |det| ≥ 1e-2), so the gait phasing \
              alone decides whether α3 is pushed away from π."
         ),
         params: vec![

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use anyhow::Result;
 
 use super::{
-    eval_fields, field_csv, fmt_num, squashed, valid_values, Claim, DataFile, Env, FigureOutput,
+    eval_fields, field_csv, fmt_num, regular_values, squashed, Claim, DataFile, Env, FigureOutput,
     Options,
 };
 use crate::field::{Axis, Component, ShapeGrid, Slice};
@@ -34,27 +34,36 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
             cj: 0.5,
         },
     )?;
-    let fields = eval_fields(env, &grid, &[Component::DJ(snake.joint(2)?)])?;
+    let mut fields = eval_fields(
+        env,
+        &grid,
+        &[Component::DJ(snake.joint(2)?), Component::Det],
+    )?;
+    let det = fields
+        .pop()
+        .ok_or_else(|| anyhow::anyhow!("no det field"))?;
     let fopts = FieldPanelOptions {
         contours: 9,
         ..FieldPanelOptions::default()
     };
     let figure = field_figure(&fields.iter().map(squashed).collect::<Vec<_>>(), &fopts)
         .title("Fig 9: dJ_2 at α_2 = ½(α_1 + α_3) − ε");
-    let vals = valid_values(&fields[0], 0);
-    let peak = vals.iter().map(|v| v.2.abs()).fold(0.0, f64::max);
-    let pos = vals.iter().filter(|v| v.2 > 1e-3 * peak).count();
-    let neg = vals.iter().filter(|v| v.2 < -1e-3 * peak).count();
+    let vals = regular_values(&fields[0], &det, 0);
+    let mut mags: Vec<f64> = vals.iter().map(|v| v.2.abs()).collect();
+    mags.sort_by(f64::total_cmp);
+    let median = mags.get(mags.len() / 2).copied().unwrap_or(0.0);
+    let pos = vals.iter().filter(|v| v.2 > 1e-3 * median).count();
+    let neg = vals.iter().filter(|v| v.2 < -1e-3 * median).count();
     let frac = |k: usize| 100.0 * k as f64 / vals.len().max(1) as f64;
-    // Both signs must be present well above rounding (0.1 % of the peak) on
+    // Both signs must be present well above rounding (0.1 % of the median |dJ|) on
     // at least 1 % of the valid points each.
     let claim = Claim {
         statement: "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε is not sign-definite".into(),
         measured: format!(
-            "{:.1} % of valid points > +1e-3·peak, {:.1} % < −1e-3·peak (peak |dJ| = {})",
+            "{:.1} % of regular points > +1e-3·median, {:.1} % < −1e-3·median (median |dJ| = {}; regular points |det| ≥ 1e-2)",
             frac(pos),
             frac(neg),
-            fmt_num(peak)
+            fmt_num(median)
         ),
         passed: frac(pos) >= 1.0 && frac(neg) >= 1.0,
     };

@@ -25,10 +25,10 @@ pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
         .map(|r| [r.links as f64, r.delta_asym])
         .collect();
     let mut marks = Markers::new(exact.clone());
-    marks.label = Some("δ_opt exact".into());
+    marks.label = Some("δ_{opt} exact".into());
     marks.color = Rgba::PALETTE[0];
     let panel = Panel::new(Axis::new("N (links)"), Axis::new("δ (rad)"))
-        .title("δ_opt(N)")
+        .title("δ_{opt}(N)")
         .layer(Layer::Markers(marks))
         .layer(Layer::Polyline(
             Polyline::new(approx)
