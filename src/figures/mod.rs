@@ -18,6 +18,21 @@ pub mod fig12;
 pub mod fig15;
 pub mod supp_fig1;
 
+pub mod fig06;
+pub mod fig07;
+pub mod fig08;
+pub mod fig10;
+pub mod fig11;
+pub mod fig13;
+pub mod fig16;
+pub mod fig20;
+pub mod fig21;
+pub mod fig22;
+pub mod fig23;
+pub mod fig24;
+pub mod simkit;
+pub mod sweepfig;
+
 
 /// Size and quality knobs shared by every figure.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -108,6 +123,18 @@ pub fn catalogue() -> Vec<Entry> {
         e("fig15", "gaits of phase 150° and 80° over dA_x", fig15::build),
         e("fig09", "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε", fig09::build),
         e("supp-fig1", "δ_opt exact vs 4.10/N + 2.15/N²", supp_fig1::build),
+        e("fig06", "Lag locks, lead oscillates", fig06::build),
+        e("fig07", "Passive joints of a 6-link robot", fig07::build),
+        e("fig08", "5-link zig-zag snapshot", fig08::build),
+        e("fig10", "Non-adjacent inputs: stable and singular", fig10::build),
+        e("fig11", "Shaping controller (eq 14)", fig11::build),
+        e("fig13", "Dynamic: springs off and on", fig13::build),
+        e("fig16", "Stabilising controller", fig16::build),
+        e("fig20", "Amplitude sweep, 3 links (simulation)", fig20::build),
+        e("fig21", "Frequency sweep, 3 links (simulation)", fig21::build),
+        e("fig22", "Simulated sweeps at tuned values", fig22::build),
+        e("fig23", "Offset ramp, 4 links", fig23::build),
+        e("fig24", "Navigation around an obstacle", fig24::build),
     ];
     v.sort_by_key(|x| order_key(x.id));
     v
@@ -243,24 +270,4 @@ pub fn squashed(f: &crate::field::Field) -> crate::field::Field {
     }
     out.arctan = Some(a);
     out
-}
-
-/// Smallest row-normalised determinant (the `det` component) at which a
-/// point counts as regular for a claim: the height functions are unbounded
-/// at singular configurations, and within this distance of one an f32
-/// evaluation has lost every digit.
-pub const REGULAR_DET: f64 = 1e-2;
-
-/// Values of channel `c` of `f` at the points where `det` (the `det`
-/// component over the same grid) is at least [`REGULAR_DET`] in magnitude.
-#[must_use]
-pub fn regular_values(
-    f: &crate::field::Field,
-    det: &crate::field::Field,
-    c: usize,
-) -> Vec<(usize, usize, f64)> {
-    valid_values(f, c)
-        .into_iter()
-        .filter(|&(ix, iy, _)| det.get(ix, iy, 0).is_some_and(|d| d.abs() >= REGULAR_DET))
-        .collect()
 }

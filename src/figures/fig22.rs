@@ -1,0 +1,103 @@
+//! Fig 22: simulated amplitude and frequency sweeps of the 3-link robot at
+//! tuned values (the paper: "the values of the frequencies and amplitudes
+//! are different owing to parameter tuning"), shape-space loops only.
+
+use super::simkit::{self, claim, nums};
+use super::sweepfig;
+use super::{DataFile, Env, FigureOutput, Options};
+use crate::analysis::sweep::SweepPoint;
+use crate::figure::Figure;
+
+/// Amplitude sweep frequency (Hz) and frequency sweep amplitude (deg),
+/// chosen where the unit-parameter model's lag is near a quarter period.
+const AMP_SWEEP_HZ: f64 = 0.1;
+const FREQ_SWEEP_DEG: f64 = 30.0;
+
+/// Builds Fig 22 and checks the same trends as Figs 20 and 21 at the tuned
+/// values: ρ increases with amplitude, decreases with frequency.
+///
+/// # Errors
+/// Simulation failures.
+pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+    let (cycles, spc) = if opts.quick { (6.0, 60) } else { (10.0, 200) };
+    let amp_pts: Vec<SweepPoint> = [20.0f64, 30.0, 40.0, 50.0, 60.0, 70.0]
+        .iter()
+        .map(|a| SweepPoint {
+            amplitude_rad: a.to_radians(),
+            frequency_hz: AMP_SWEEP_HZ,
+        })
+        .collect();
+    let freq_pts: Vec<SweepPoint> = [0.05, 0.1, 0.15, 0.2, 0.3]
+        .iter()
+        .map(|&f| SweepPoint {
+            amplitude_rad: FREQ_SWEEP_DEG.to_radians(),
+            frequency_hz: f,
+        })
+        .collect();
+    let (ra, csv_a) = sweepfig::run(&amp_pts, cycles, spc)?;
+    let (rf, csv_f) = sweepfig::run(&freq_pts, cycles, spc)?;
+    let rho_a: Vec<f64> = ra.iter().map(|r| r.rho).collect();
+    let rho_f: Vec<f64> = rf.iter().map(|r| r.rho).collect();
+    let amp_ok = rho_a.windows(2).all(|w| w[1] > w[0]);
+    let freq_ok = rho_f.windows(2).all(|w| w[1] < w[0]);
+    let top = sweepfig::loops_panel(&ra, |p| format!("{:.0}°", p.amplitude_rad.to_degrees()))
+        .title(format!("Amplitude sweep at {AMP_SWEEP_HZ} Hz"))
+        .at(0, 0);
+    let bottom = sweepfig::loops_panel(&rf, |p| format!("{} Hz", p.frequency_hz))
+        .title(format!("Frequency sweep at {FREQ_SWEEP_DEG}°"))
+        .at(1, 0);
+    let (w, h) = if opts.quick { (420, 512) } else { (620, 1000) };
+    let figure = Figure::new(w, h)
+        .grid(2, 1)
+        .panel(top)
+        .panel(bottom)
+        .scale(opts.scale);
+    let claims = vec![
+        claim(
+            "Simulated amplitude sweep: the loops turn toward the α_1–α_2 diagonal as amplitude grows (as in Fig 20)",
+            format!("ρ at 20°..70° = {} (increasing required)", nums(&rho_a)),
+            amp_ok,
+        ),
+        claim(
+            "Simulated frequency sweep: the loops turn away from the α_1–α_2 diagonal as frequency grows (as in Fig 21)",
+            format!("ρ at 0.05..0.3 Hz = {} (decreasing required)", nums(&rho_f)),
+            freq_ok,
+        ),
+    ];
+    let caption = format!(
+        "Fig 22. Simulated sweeps, three links, dynamic model with all parameters 1, from rest, \
+         {cycles} periods per run, last period drawn. Top: A = 20°..70° at {AMP_SWEEP_HZ} Hz; \
+         bottom: f = 0.05..0.3 Hz at {FREQ_SWEEP_DEG}° (values chosen: the paper's are not given). \
+         Amplitude trend {}; frequency trend {}. Amplitude runs: {}. Frequency runs: {}.",
+        simkit::verdict(amp_ok),
+        simkit::verdict(freq_ok),
+        sweepfig::summary(&ra),
+        sweepfig::summary(&rf)
+    );
+    Ok(FigureOutput {
+        figure,
+        caption,
+        params: vec![
+            ("links".into(), "3 (dynamic, all parameters 1)".into()),
+            (
+                "amplitude sweep".into(),
+                format!("20..70° at {AMP_SWEEP_HZ} Hz (chosen)"),
+            ),
+            (
+                "frequency sweep".into(),
+                format!("0.05..0.3 Hz at {FREQ_SWEEP_DEG}° (chosen)"),
+            ),
+        ],
+        claims,
+        data: vec![
+            DataFile {
+                name: "fig22_amplitude.csv".into(),
+                bytes: csv_a.into_bytes(),
+            },
+            DataFile {
+                name: "fig22_frequency.csv".into(),
+                bytes: csv_f.into_bytes(),
+            },
+        ],
+    })
+}
