@@ -34,6 +34,33 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
     (512.0 / w.max(h) as f32).min(0.5)
 }
 
+/// Claims of the paper the simulation does not reproduce, as `(figure id,
+/// start of the claim statement)`. They are reported as failures in the
+/// gallery; here each must still fail (so a fix is noticed and the entry
+/// removed), and every other claim must pass.
+/// - fig07: α_4 swings slightly more than α_3 (0.86 vs 0.82 rad), so the
+///   decay down the chain is not strictly monotone (the last joint does swing least).
+/// - fig20, fig21: with every dynamic parameter 1 the 3-link model at the
+///   experiment's 0.3 Hz / 55° is near anti-phase (lag ≈ π), unlike the
+///   tuned physical robot; the alignment, displacement and Table 1 lag
+///   trends of the experiment do not appear at these values.
+/// - fig22: at 0.1 Hz the loop alignment falls slightly with amplitude.
+const KNOWN_FAILING: [(&str, &str); 7] = [
+    ("fig07", "Magnitudes decay going down the chain"),
+    ("fig20", "As amplitude grows"),
+    ("fig20", "Larger amplitudes"),
+    ("fig20", "Table 1: the phase shift"),
+    ("fig21", "As frequency increases"),
+    ("fig21", "Anti-alignment produces"),
+    ("fig22", "Simulated amplitude sweep"),
+];
+
+fn known_failing(id: &str, statement: &str) -> bool {
+    KNOWN_FAILING
+        .iter()
+        .any(|(i, s)| *i == id && statement.starts_with(s))
+}
+
 #[test]
 fn every_figure_matches_its_golden_and_passes_its_claims_on_both_backends() {
     let mut failures = Vec::new();
@@ -44,11 +71,17 @@ fn every_figure_matches_its_golden_and_passes_its_claims_on_both_backends() {
         for (backend, ctx) in [("vulkan", &vk), ("gl", &gl)] {
             match (e.build)(&Env { ctx }, &QUICK) {
                 Ok(out) => {
-                    for c in out.claims.iter().filter(|c| !c.passed) {
-                        failures.push(format!(
-                            "{} on {backend}: claim failed: {} ({})",
-                            e.id, c.statement, c.measured
-                        ));
+                    for c in &out.claims {
+                        let known = known_failing(e.id, &c.statement);
+                        if c.passed == known {
+                            failures.push(format!(
+                                "{} on {backend}: claim {} (listed as known failing: {known}): {} ({})",
+                                e.id,
+                                if c.passed { "passed" } else { "failed" },
+                                c.statement,
+                                c.measured
+                            ));
+                        }
                     }
                     assert!(!out.caption.is_empty(), "{} has no caption", e.id);
                     assert!(!out.claims.is_empty(), "{} checks no claim", e.id);

@@ -68,7 +68,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let path: Vec<[f64; 2]> = tr.g_world.iter().map(|g| [g[0], g[1]]).collect();
     let mut row = Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
         .equal_aspect()
-        .title("Snapshots along the path (commanded joints highlighted)")
+        .title("Snapshots along the path")
         .layer(Layer::Polyline(
             Polyline::new(path)
                 .color(Rgba::rgb(150, 150, 150))
@@ -80,12 +80,8 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let close = Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
         .equal_aspect()
         .title(format!(
-            "t = {} s: α = ({})",
-            fmt_num(tr.t_secs[k_snap]),
-            b.iter()
-                .map(|v| format!("{v:.2}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            "Link-1 frame, t = {} s",
+            fmt_num(tr.t_secs[k_snap])
         ))
         .layer(Layer::Robot(
             crate::figure::RobotSnapshot::new(snake, b.clone(), [0.0; 3]).commanded(vec![1, 2]),
@@ -116,9 +112,10 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         "Fig 8. Five links (R = 1), α_1 = 0.3 cos t + 0.4, α_2 = 0.3 cos(t + π/6) − 0.4 \
          commanded (highlighted joints), passive α_3, α_4 from 0.4, −0.4 rad (chosen), {t_end} s. \
          Left: three snapshots one cycle apart along link 1's path (grey), older ones faded. Right: the \
-         snapshot at t = {} s in link 1's frame. Offsets over the last cycle {} rad: the zig-zag \
+         snapshot at t = {} s in link 1's frame, α = ({}) rad. Offsets over the last cycle {} rad: the zig-zag \
          {}; {:.0}% of last-cycle samples have alternating joint signs.",
         fmt_num(tr.t_secs[k_snap]),
+        nums(&b),
         nums(&offs),
         simkit::verdict(offsets_ok),
         100.0 * frac
