@@ -15,6 +15,7 @@ pub mod fig04;
 pub mod fig05;
 pub mod fig09;
 pub mod fig12;
+pub mod fig14;
 pub mod fig15;
 pub mod supp_fig1;
 
@@ -32,7 +33,6 @@ pub mod fig23;
 pub mod fig24;
 pub mod simkit;
 pub mod sweepfig;
-
 
 /// Size and quality knobs shared by every figure.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -120,6 +120,7 @@ pub fn catalogue() -> Vec<Entry> {
         e("fig04", "dA_x and dA_θ of the 3-link robot", fig04::build),
         e("fig05", "dJ of α_{i+2} at α_{i+2} = π − ε", fig05::build),
         e("fig12", "the ξ_x vector field with a crossing of α1 = α2", fig12::build),
+        e("fig14", "phase against B1 and ω: harmonic balance and simulation", fig14::build),
         e("fig15", "gaits of phase 150° and 80° over dA_x", fig15::build),
         e("fig09", "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε", fig09::build),
         e("supp-fig1", "δ_opt exact vs 4.10/N + 2.15/N²", supp_fig1::build),
@@ -270,4 +271,24 @@ pub fn squashed(f: &crate::field::Field) -> crate::field::Field {
     }
     out.arctan = Some(a);
     out
+}
+
+/// Smallest row-normalised determinant (the `det` component) at which a
+/// point counts as regular for a claim: the height functions are unbounded
+/// at singular configurations, and within this distance of one an f32
+/// evaluation has lost every digit.
+pub const REGULAR_DET: f64 = 1e-2;
+
+/// Values of channel `c` of `f` at the points where `det` (the `det`
+/// component over the same grid) is at least [`REGULAR_DET`] in magnitude.
+#[must_use]
+pub fn regular_values(
+    f: &crate::field::Field,
+    det: &crate::field::Field,
+    c: usize,
+) -> Vec<(usize, usize, f64)> {
+    valid_values(f, c)
+        .into_iter()
+        .filter(|&(ix, iy, _)| det.get(ix, iy, 0).is_some_and(|d| d.abs() >= REGULAR_DET))
+        .collect()
 }
