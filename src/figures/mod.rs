@@ -1,0 +1,294 @@
+//! The figure catalogue (issue 6): one function per simulated figure of the
+//! paper (Dear et al., IJRR 2020, Figs 4–24) and the serpentine supplement.
+//! Each [`Entry::build`] computes its data, lays out a [`crate::figure::Figure`],
+//! writes a caption (what is shown, the parameters, and the paper's claim) and
+//! checks the claim numerically into a [`Claim`]. A claim that fails is
+//! reported with `passed = false`, never hidden and never an `Err`; `Err` is for
+//! real failures (GPU errors, a solver that could not run).
+//!
+//! This module owns the framework ([`Options`], [`Env`], [`FigureOutput`],
+//! [`catalogue`]); `cli::figures` owns writing PNGs, data and the gallery.
+
+use crate::figure::Figure;
+
+pub mod fig04;
+pub mod fig05;
+pub mod fig09;
+pub mod fig12;
+pub mod fig14;
+pub mod fig15;
+pub mod supp_fig1;
+
+pub mod fig06;
+pub mod fig07;
+pub mod fig08;
+pub mod fig10;
+pub mod fig11;
+pub mod fig13;
+pub mod fig16;
+pub mod fig20;
+pub mod fig21;
+pub mod fig22;
+pub mod fig23;
+pub mod fig24;
+pub mod simkit;
+pub mod sweepfig;
+
+/// Size and quality knobs shared by every figure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// Field grid points per axis for shape-space height maps (default 256).
+    pub res: usize,
+    /// Output pixel scale: the PNG is `width × scale` by `height × scale` (default 1).
+    pub scale: f32,
+    /// Reduced sizes and durations, for golden tests.
+    pub quick: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            res: 256,
+            scale: 1.0,
+            quick: false,
+        }
+    }
+}
+
+/// What a figure builds with: one GPU context for both compute (field
+/// passes) and rendering.
+pub struct Env<'a> {
+    /// The headless device/queue.
+    pub ctx: &'a crate::gpu::Context,
+}
+
+/// One claim of the paper and what the figure measured for it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Claim {
+    /// The paper's claim, in words.
+    pub statement: String,
+    /// What was measured (numbers, with tolerances).
+    pub measured: String,
+    /// Whether the measurement supports the claim.
+    pub passed: bool,
+}
+
+/// A data file written beside the figure's PNG (CSV or .npy bytes).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DataFile {
+    /// File name, e.g. `"fig06_lag.csv"` (no directory).
+    pub name: String,
+    /// File contents.
+    pub bytes: Vec<u8>,
+}
+
+/// Everything one figure produces.
+pub struct FigureOutput {
+    /// The figure to render.
+    pub figure: Figure,
+    /// Caption: what is shown, parameters (which were chosen), the claim.
+    pub caption: String,
+    /// Parameters as (name, value) for the gallery.
+    pub params: Vec<(String, String)>,
+    /// The paper's claims, checked.
+    pub claims: Vec<Claim>,
+    /// Data files to write beside the PNG.
+    pub data: Vec<DataFile>,
+}
+
+/// A figure builder.
+pub type BuildFn = fn(&Env, &Options) -> anyhow::Result<FigureOutput>;
+
+/// One catalogue entry.
+#[derive(Clone, Copy)]
+pub struct Entry {
+    /// Id as the CLI takes it (`fig04`, `supp-fig1`).
+    pub id: &'static str,
+    /// Short title for the gallery and summary table.
+    pub title: &'static str,
+    /// The builder.
+    pub build: BuildFn,
+}
+
+/// Every figure, in paper order (supplement last). Registration is one line
+/// per figure, `e("fig04", "title", fig04::build),`, in any order: the list
+/// is sorted by [`order_key`].
+#[must_use]
+#[rustfmt::skip]
+pub fn catalogue() -> Vec<Entry> {
+    let mut v: Vec<Entry> = vec![
+        e("fig04", "dA_x and dA_θ of the 3-link robot", fig04::build),
+        e("fig05", "dJ of α_{i+2} at α_{i+2} = π − ε", fig05::build),
+        e("fig12", "the ξ_x vector field with a crossing of α1 = α2", fig12::build),
+        e("fig14", "phase against B1 and ω: harmonic balance and simulation", fig14::build),
+        e("fig15", "gaits of phase 150° and 80° over dA_x", fig15::build),
+        e("fig09", "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε", fig09::build),
+        e("supp-fig1", "δ_opt exact vs 4.10/N + 2.15/N²", supp_fig1::build),
+        e("fig06", "Lag locks, lead oscillates", fig06::build),
+        e("fig07", "Passive joints of a 6-link robot", fig07::build),
+        e("fig08", "5-link zig-zag snapshot", fig08::build),
+        e("fig10", "Non-adjacent inputs: stable and singular", fig10::build),
+        e("fig11", "Shaping controller (eq 14)", fig11::build),
+        e("fig13", "Dynamic: springs off and on", fig13::build),
+        e("fig16", "Stabilising controller", fig16::build),
+        e("fig20", "Amplitude sweep, 3 links (simulation)", fig20::build),
+        e("fig21", "Frequency sweep, 3 links (simulation)", fig21::build),
+        e("fig22", "Simulated sweeps at tuned values", fig22::build),
+        e("fig23", "Offset ramp, 4 links", fig23::build),
+        e("fig24", "Navigation around an obstacle", fig24::build),
+    ];
+    v.sort_by_key(|x| order_key(x.id));
+    v
+}
+
+/// Shorthand for a catalogue line.
+const fn e(id: &'static str, title: &'static str, build: BuildFn) -> Entry {
+    Entry { id, title, build }
+}
+
+/// Sort key for paper order: `figNN` by number, `supp-figN` after them.
+fn order_key(id: &str) -> (u32, u32) {
+    let num = |s: &str| s.parse::<u32>().unwrap_or(u32::MAX);
+    if let Some(n) = id.strip_prefix("supp-fig") {
+        (1, num(n))
+    } else if let Some(n) = id.strip_prefix("fig") {
+        (0, num(n))
+    } else {
+        (2, 0)
+    }
+}
+
+/// Looks an id up in the catalogue.
+#[must_use]
+pub fn find(id: &str) -> Option<Entry> {
+    catalogue().into_iter().find(|e| e.id == id)
+}
+
+/// Formats a claim check `value` against a bound for the `measured` text.
+#[must_use]
+pub fn fmt_num(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e4).contains(&v.abs()) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// The field precision to use on `ctx`: f64 where the adapter has it
+/// (lavapipe), f32 otherwise (llvmpipe).
+#[must_use]
+pub fn precision_for(ctx: &crate::gpu::Context) -> crate::field::Precision {
+    if ctx.has_f64() {
+        crate::field::Precision::F64
+    } else {
+        crate::field::Precision::F32
+    }
+}
+
+/// GPU memory budget of one field-pass tile (bytes).
+pub const FIELD_BUDGET_BYTES: u64 = 64 << 20;
+
+/// Evaluates each component over `grid` with one field pass (one pass per
+/// number of links, reused for every component).
+///
+/// # Errors
+/// GPU failures, or a component the grid cannot give.
+pub fn eval_fields(
+    env: &Env,
+    grid: &crate::field::ShapeGrid,
+    comps: &[crate::field::Component],
+) -> anyhow::Result<Vec<crate::field::Field>> {
+    let pass = crate::gpu::field_pass::FieldPass::new(
+        env.ctx,
+        precision_for(env.ctx),
+        grid.snake.links(),
+    )?;
+    comps
+        .iter()
+        .map(|&c| Ok(pass.evaluate(env.ctx, grid, c, None, FIELD_BUDGET_BYTES)?))
+        .collect()
+}
+
+/// Valid values of channel `c` of a field, with their grid indices.
+#[must_use]
+pub fn valid_values(f: &crate::field::Field, c: usize) -> Vec<(usize, usize, f64)> {
+    let mut v = Vec::new();
+    for iy in 0..f.ny() {
+        for ix in 0..f.nx() {
+            if let Some(x) = f.get(ix, iy, c) {
+                if x.is_finite() {
+                    v.push((ix, iy, x));
+                }
+            }
+        }
+    }
+    v
+}
+
+/// A CSV of a scalar field channel: `a_i,a_j,value` per valid point.
+#[must_use]
+pub fn field_csv(f: &crate::field::Field, c: usize) -> Vec<u8> {
+    let g = &f.grid;
+    let mut s = format!(
+        "a{},a{},{}\n",
+        g.commanded.first.number(),
+        g.commanded.second.number(),
+        f.component.name()
+    );
+    for (ix, iy, v) in valid_values(f, c) {
+        s.push_str(&format!("{},{},{}\n", g.x.at(ix), g.y.at(iy), v));
+    }
+    s.into_bytes()
+}
+
+/// A display copy of `f` with values squashed to atan(k·v)/k, k = 1/median|v|
+/// (rounded to two digits), so a field that blows up near a singular line
+/// still shows its structure. atan is odd and increasing, so signs and
+/// symmetries are kept; claims are checked on the raw field.
+#[must_use]
+pub fn squashed(f: &crate::field::Field) -> crate::field::Field {
+    use crate::field::{Arctan, Values};
+    let mut mags: Vec<f64> = (0..f.channels())
+        .flat_map(|c| valid_values(f, c).into_iter().map(|v| v.2.abs()))
+        .collect();
+    if mags.is_empty() {
+        return f.clone();
+    }
+    mags.sort_by(f64::total_cmp);
+    let med = mags[mags.len() / 2].max(1e-12);
+    let k = {
+        let raw = 1.0 / med;
+        let p = 10f64.powf(raw.log10().floor() - 1.0);
+        (raw / p).round() * p
+    };
+    let a = Arctan(k);
+    let mut out = f.clone();
+    match &mut out.values {
+        Values::F32(v) => v
+            .iter_mut()
+            .for_each(|x| *x = a.apply(f64::from(*x)) as f32),
+        Values::F64(v) => v.iter_mut().for_each(|x| *x = a.apply(*x)),
+    }
+    out.arctan = Some(a);
+    out
+}
+
+/// Smallest row-normalised determinant (the `det` component) at which a
+/// point counts as regular for a claim: the height functions are unbounded
+/// at singular configurations, and within this distance of one an f32
+/// evaluation has lost every digit.
+pub const REGULAR_DET: f64 = 1e-2;
+
+/// Values of channel `c` of `f` at the points where `det` (the `det`
+/// component over the same grid) is at least [`REGULAR_DET`] in magnitude.
+#[must_use]
+pub fn regular_values(
+    f: &crate::field::Field,
+    det: &crate::field::Field,
+    c: usize,
+) -> Vec<(usize, usize, f64)> {
+    valid_values(f, c)
+        .into_iter()
+        .filter(|&(ix, iy, _)| det.get(ix, iy, 0).is_some_and(|d| d.abs() >= REGULAR_DET))
+        .collect()
+}

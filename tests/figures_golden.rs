@@ -1,0 +1,118 @@
+//! Every figure of the catalogue (`snakephase::figures::catalogue`, so
+//! figures registered later are covered automatically) built in quick mode
+//! at reduced size: computed on lavapipe (Vulkan, f64 fields) and on
+//! llvmpipe (GL, f32 fields), every claim must pass on both, and the
+//! Vulkan-built figure is rendered on both backends and compared with its
+//! golden `tests/golden/figures_<id>.png` by NVIDIA FLIP
+//! (`tests/common/golden.rs`; `SNAKEPHASE_UPDATE_GOLDEN=1` rewrites).
+
+mod common;
+
+use common::golden::{check, context, Thresholds};
+use snakephase::figures::{catalogue, Env, Options};
+use snakephase::gpu::Backend;
+
+/// The render goldens' limits (`tests/render_golden.rs`: lavapipe
+/// reproduces its goldens exactly, llvmpipe differs by mean ≤ 1e-5 and
+/// p99.9 ≤ 2.2e-3 in heat-map arithmetic; ≥ 10× headroom, well below the
+/// mean 0.0156 / p99.9 0.98 of a missing gait loop).
+const LIMITS: Thresholds = Thresholds {
+    mean: 0.001,
+    percentile: 0.999,
+    at_percentile: 0.05,
+};
+
+const QUICK: Options = Options {
+    res: 64,
+    scale: 0.5,
+    quick: true,
+};
+
+/// The scale that keeps a figure within 512 px per side (at most 0.5).
+fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
+    let (w, h) = fig.clone().scale(1.0).pixel_size();
+    (512.0 / w.max(h) as f32).min(0.5)
+}
+
+/// Claims of the paper the simulation does not reproduce, as `(figure id,
+/// start of the claim statement)`. They are reported as failures in the
+/// gallery; here each must still fail (so a fix is noticed and the entry
+/// removed), and every other claim must pass.
+/// - fig07: α_4 swings slightly more than α_3 (0.86 vs 0.82 rad), so the
+///   decay down the chain is not strictly monotone (the last joint does swing least).
+/// - fig20, fig21: with every dynamic parameter 1 the 3-link model at the
+///   experiment's 0.3 Hz / 55° is near anti-phase (lag ≈ π), unlike the
+///   tuned physical robot; the alignment, displacement and Table 1 lag
+///   trends of the experiment do not appear at these values.
+/// - fig22: at 0.1 Hz the loop alignment falls slightly with amplitude.
+/// - fig14 ω: the continued balance branch's lag rises with ω (0.19 rad at
+///   ω = 0.1 to 3.83 rad at ω = 2), as the harmonic-balance work found,
+///   against the paper's text. fig14 agreement: 6 of 8 simulation points
+///   agree within 2e-3 rad; the B1 = 0.12 point (0.14 rad off) and the
+///   ω = 1.95 point (0.61 rad off) do not after 30 periods (12 in quick mode).
+const KNOWN_FAILING: [(&str, &str); 9] = [
+    ("fig14", "phase increases as input frequency ω decreases"),
+    ("fig14", "simulation points agree"),
+    ("fig07", "Magnitudes decay going down the chain"),
+    ("fig20", "As amplitude grows"),
+    ("fig20", "Larger amplitudes"),
+    ("fig20", "Table 1: the phase shift"),
+    ("fig21", "As frequency increases"),
+    ("fig21", "Anti-alignment produces"),
+    ("fig22", "Simulated amplitude sweep"),
+];
+
+fn known_failing(id: &str, statement: &str) -> bool {
+    KNOWN_FAILING
+        .iter()
+        .any(|(i, s)| *i == id && statement.starts_with(s))
+}
+
+#[test]
+fn every_figure_matches_its_golden_and_passes_its_claims_on_both_backends() {
+    let mut failures = Vec::new();
+    let vk = context(Backend::Vulkan);
+    let gl = context(Backend::Gl);
+    for e in catalogue() {
+        // Claims on both backends (the GL build computes fields in f32).
+        for (backend, ctx) in [("vulkan", &vk), ("gl", &gl)] {
+            match (e.build)(&Env { ctx }, &QUICK) {
+                Ok(out) => {
+                    for c in &out.claims {
+                        let known = known_failing(e.id, &c.statement);
+                        if c.passed == known {
+                            failures.push(format!(
+                                "{} on {backend}: claim {} (listed as known failing: {known}): {} ({})",
+                                e.id,
+                                if c.passed { "passed" } else { "failed" },
+                                c.statement,
+                                c.measured
+                            ));
+                        }
+                    }
+                    assert!(!out.caption.is_empty(), "{} has no caption", e.id);
+                    assert!(!out.claims.is_empty(), "{} checks no claim", e.id);
+                }
+                Err(err) => failures.push(format!("{} on {backend}: build failed: {err:#}", e.id)),
+            }
+        }
+        let out = match (e.build)(&Env { ctx: &vk }, &QUICK) {
+            Ok(o) => o,
+            Err(_) => continue,
+        };
+        let s = golden_scale(&out.figure);
+        let fig = out.figure.scale(s);
+        let name = format!("figures_{}", e.id.replace('-', "_"));
+        if let Err(p) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            check(&name, &fig, LIMITS);
+        })) {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| (*s).to_string()))
+                .unwrap_or_default();
+            failures.push(format!("{}: {msg}", e.id));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
