@@ -18,6 +18,8 @@ pub mod fig12;
 pub mod fig14;
 pub mod fig15;
 pub mod supp_fig1;
+pub mod supp_friction;
+pub mod supp_linkage;
 
 pub mod fig06;
 pub mod fig07;
@@ -124,6 +126,8 @@ pub fn catalogue() -> Vec<Entry> {
         e("fig15", "gaits of phase 150° and 80° over dA_x", fig15::build),
         e("fig09", "dJ_i at α_i = ½(α_{i−1}+α_{i+1}) − ε", fig09::build),
         e("supp-fig1", "δ_opt exact vs 4.10/N + 2.15/N²", supp_fig1::build),
+        e("supp-linkage", "N-link linkage area error, log-log", supp_linkage::build),
+        e("supp-friction", "friction snake: simulated optimum δ vs δ_opt(N)", supp_friction::build),
         e("fig06", "Lag locks, lead oscillates", fig06::build),
         e("fig07", "Passive joints of a 6-link robot", fig07::build),
         e("fig08", "5-link zig-zag snapshot", fig08::build),

@@ -1,0 +1,107 @@
+//! Beyond the supplement: the speed-maximising phase step δ of a planar
+//! N-link snake with anisotropic viscous friction (Liljebäck-style,
+//! `serpentine::friction`) against the closed-form δ_opt(N).
+
+use anyhow::Result;
+
+use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
+use crate::figure::{Axis, Figure, Layer, Legend, Markers, Panel, Polyline, Rgba};
+use crate::serpentine::friction::{self, FrictionSnake, SweepSettings};
+
+/// Builds the friction-sweep figure.
+///
+/// # Errors
+/// Invalid sweep parameters (none with the embedded defaults).
+pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
+    // Small amplitude, where Liljebäck's linearised model applies; c_n/c_t = 10.
+    let (alpha, omega, length, mass, ct, cn) = (0.05, 1.0, 0.14, 1.0, 1.0, 10.0);
+    let (lo, hi) = if opts.quick { (3, 6) } else { (3, 20) };
+    let st = SweepSettings {
+        grid: if opts.quick { 16 } else { 40 },
+        settle_periods: 2,
+        measure_periods: 3,
+        steps_per_period: if opts.quick { 100 } else { 200 },
+        refine_tol_rad: 1e-3,
+    };
+    let ground = FrictionSnake::new(lo, length, mass, ct, cn)?;
+    let (_, optima) = friction::sweep(lo, hi, &ground, alpha, omega, st, &|| {})?;
+    let sim: Vec<[f64; 2]> = optima
+        .iter()
+        .map(|o| [o.links as f64, o.delta_sim])
+        .collect();
+    let closed: Vec<[f64; 2]> = optima
+        .iter()
+        .map(|o| [o.links as f64, o.delta_opt])
+        .collect();
+    let worst = optima
+        .iter()
+        .map(|o| (o.delta_sim / o.delta_opt - 1.0).abs())
+        .fold(0.0f64, f64::max);
+    let min_ratio = optima
+        .iter()
+        .map(|o| o.speed_at_delta_opt / o.speed_max)
+        .fold(f64::INFINITY, f64::min);
+    let mut marks = Markers::new(sim);
+    marks.label = Some("simulated optimum".into());
+    marks.color = Rgba::PALETTE[0];
+    let panel = Panel::new(Axis::new("N (links)"), Axis::new("δ (rad)"))
+        .title("speed-maximising δ")
+        .layer(Layer::Markers(marks))
+        .layer(Layer::Polyline(
+            Polyline::new(closed)
+                .color(Rgba::PALETTE[3])
+                .width(2.0)
+                .label("δ_{opt}(N), closed form"),
+        ))
+        .legend(Legend::UpperRight);
+    let figure = Figure::new(640, 440)
+        .panel(panel)
+        .title("Friction snake vs δ_{opt}");
+    let claims = vec![
+        Claim {
+            statement:
+                "at small amplitude the simulated speed-maximising δ is δ_opt(N) (within 2 %)"
+                    .into(),
+            measured: format!(
+                "largest relative gap {} % over N = {lo}..{hi}",
+                fmt_num(100.0 * worst)
+            ),
+            passed: worst <= 0.02,
+        },
+        Claim {
+            statement: "δ_opt(N) gives nearly the best speed (≥ 94 % of the simulated maximum)"
+                .into(),
+            measured: format!("worst speed ratio {}", fmt_num(min_ratio)),
+            passed: min_ratio >= 0.94,
+        },
+    ];
+    let mut csv =
+        String::from("N,delta_sim_rad,delta_opt_rad,speed_max_m_s,speed_at_delta_opt_m_s\n");
+    for o in &optima {
+        csv.push_str(&format!(
+            "{},{},{},{},{}\n",
+            o.links, o.delta_sim, o.delta_opt, o.speed_max, o.speed_at_delta_opt
+        ));
+    }
+    Ok(FigureOutput {
+        figure,
+        caption: format!(
+            "Planar N-link snake with viscous anisotropic ground friction (c_t = {ct}, c_n = {cn}, links \
+             {length} m, {mass} kg) under lateral undulation φ_i = α sin(ωt + (i−1)δ), α = {alpha} rad, ω = \
+             {omega} rad/s (chosen). Dots: the δ of the fastest forward speed in simulation; line: the \
+             closed-form δ_opt(N). Claim: they agree at small amplitude; at larger α or c_n/c_t the simulated \
+             optimum falls below δ_opt, since the closed form comes from a model linearised in the amplitude."
+        ),
+        params: vec![
+            ("α (rad)".into(), fmt_num(alpha)),
+            ("ω (rad/s)".into(), fmt_num(omega)),
+            ("c_t, c_n".into(), format!("{ct}, {cn}")),
+            ("N".into(), format!("{lo}..{hi}")),
+        ],
+        claims,
+        data: vec![DataFile {
+            name: "supp-friction.csv".into(),
+            bytes: csv.into_bytes(),
+        }],
+    })
+}
