@@ -43,7 +43,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             Polyline::new(fit)
                 .color(Rgba::PALETTE[3])
                 .width(2.0)
-                .label(&format!("fit, slope {}", fmt_num(slope))),
+                .label(format!("fit, slope {}", fmt_num(slope))),
         ))
         .layer(Layer::Polyline(
             Polyline::new(bound)
