@@ -131,7 +131,9 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
 /// intervals" and reorients them).
 #[must_use]
 pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
-    let mut p = Panel::new(Axis::new("x (R)"), Axis::new("y (R), runs offset")).equal_aspect();
+    // Not equal-aspect: the offset runs span far more y than x, and an
+    // equal-aspect panel became a narrow strip with colliding x tick labels.
+    let mut p = Panel::new(Axis::new("x (R)"), Axis::new("y (R), runs offset"));
     let n = runs.len();
     for (k, r) in runs.iter().enumerate() {
         let tr = &r.trajectory;
