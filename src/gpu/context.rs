@@ -168,28 +168,6 @@ impl Context {
         )
     }
 
-    /// Reads back `size` bytes of `buffer` (which must have COPY_SRC) through
-    /// a staging buffer, blocking until the GPU is done.
-    ///
-    /// # Errors
-    /// [`GpuError::Operation`] if mapping fails or the device is lost.
-    pub fn read_buffer(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut enc = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("readback"),
-            });
-        enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
-        self.queue.submit([enc.finish()]);
-        self.map_and_read(&staging)
-    }
-
     /// Maps a MAP_READ buffer and copies its whole contents out.
     ///
     /// # Errors
