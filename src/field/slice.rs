@@ -67,10 +67,44 @@ impl Slice {
         // Affine iff it agrees with the plane at a few other points.
         for &(ai, aj) in &[(0.37, -1.91), (-2.3, 0.61), (1.7, 2.9)] {
             let want = c0 + ci * ai + cj * aj;
-            if (at(ai, aj) - want).abs() > 1e-9 * (1.0 + want.abs()) {
+            // A NaN (e.g. a sqrt of a negative away from the origin) is
+            // not affine either: the comparison must not let it through.
+            let got = at(ai, aj);
+            if !got.is_finite() || (got - want).abs() > 1e-9 * (1.0 + want.abs()) {
                 return Err(SliceError::NotAffine(text.to_string()));
             }
         }
         Ok(Self::Affine { c0, ci, cj })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Snake;
+
+    fn pair() -> Commanded {
+        let snake = Snake::new(4, 1.0).unwrap();
+        Commanded::new(&snake, 1, 2).unwrap()
+    }
+
+    #[test]
+    fn affine_slices_parse() {
+        let s = Slice::parse("0.5*a1-2e-1*a2+pi", pair()).unwrap();
+        let Slice::Affine { c0, ci, cj } = s else {
+            panic!("a slice expression is affine, got {s:?}");
+        };
+        assert!((c0 - std::f64::consts::PI).abs() < 1e-12);
+        assert!((ci - 0.5).abs() < 1e-12 && (cj + 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn non_affine_slices_are_refused() {
+        for text in ["a1*a2", "sin(a1)", "a1+sqrt(-(a1*(a1-1)+a2*(a2-1)))"] {
+            assert!(
+                matches!(Slice::parse(text, pair()), Err(SliceError::NotAffine(_))),
+                "{text}"
+            );
+        }
     }
 }

@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
-use crate::expr::{Expr, ExprError};
+use crate::expr::{ExprError, TimeExpr};
 
 /// Errors of gait specifications.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -106,13 +106,11 @@ impl JointInput for Sinusoid {
 }
 
 /// A joint trajectory typed by the user as an expression of `t` (seconds),
-/// with `pi`; first and second derivatives are exmex's exact symbolic
-/// derivatives.
+/// with `pi`; its rate and acceleration are exact, evaluated with the value
+/// in one pass (forward mode, [`crate::expr::Jet`]).
 #[derive(Clone, Debug)]
 pub struct ExprInput {
-    value: Expr,
-    rate: Expr,
-    accel: Expr,
+    expr: TimeExpr,
 }
 
 impl ExprInput {
@@ -120,18 +118,16 @@ impl ExprInput {
     ///
     /// # Errors
     /// [`GaitError::Expr`] when it does not parse, names another variable,
-    /// or cannot be differentiated twice.
+    /// or exceeds the expression bounds.
     pub fn parse(text: &str) -> Result<Self, GaitError> {
-        let value = Expr::parse(text, &["t"])?;
-        let rate = value.derivative("t")?;
-        let accel = rate.derivative("t")?;
-        Ok(Self { value, rate, accel })
+        let expr = TimeExpr::parse(text, "t")?;
+        Ok(Self { expr })
     }
 
     /// The text as typed.
     #[must_use]
     pub fn text(&self) -> &str {
-        self.value.text()
+        self.expr.text()
     }
 
     /// Checks that value, rate and acceleration are finite at `samples`
@@ -172,15 +168,12 @@ impl ExprInput {
 
 impl JointInput for ExprInput {
     fn at(&self, t_secs: f64) -> JointSample {
+        let j = self.expr.eval(t_secs);
         JointSample {
-            angle_rad: self.value.eval(|_| t_secs),
-            rate: self.rate.eval(|_| t_secs),
-            accel: self.accel.eval(|_| t_secs),
+            angle_rad: j.v,
+            rate: j.d1,
+            accel: j.d2,
         }
-    }
-
-    fn angle_rate(&self, t_secs: f64) -> (f64, f64) {
-        (self.value.eval(|_| t_secs), self.rate.eval(|_| t_secs))
     }
 }
 
@@ -301,6 +294,7 @@ pub fn parse_gait(text: &str) -> Result<GaitSpec, GaitError> {
     let lhs = lhs.trim();
     let joint: usize = lhs
         .strip_prefix('a')
+        .filter(|n| !n.is_empty() && n.bytes().all(|c| c.is_ascii_digit()))
         .and_then(|n| n.parse().ok())
         .filter(|&n| n >= 1)
         .ok_or_else(|| GaitError::Form(text.to_string()))?;
@@ -336,6 +330,7 @@ mod tests {
         assert!(matches!(parse_gait("0.3*cos(t)"), Err(GaitError::Form(_))));
         assert!(matches!(parse_gait("b1=t"), Err(GaitError::Form(_))));
         assert!(matches!(parse_gait("a0=t"), Err(GaitError::Form(_))));
+        assert!(matches!(parse_gait("a+1=t"), Err(GaitError::Form(_))));
         assert!(matches!(parse_gait("a1=cos(x)"), Err(GaitError::Expr(_))));
         let g = parse_gait("a2=1/(t-1)").unwrap();
         assert!(matches!(
