@@ -30,13 +30,21 @@ impl Jet {
     /// A constant (zero derivatives).
     #[must_use]
     pub const fn constant(v: f64) -> Self {
-        Self { v, d1: 0.0, d2: 0.0 }
+        Self {
+            v,
+            d1: 0.0,
+            d2: 0.0,
+        }
     }
 
     /// The variable itself at `v` (f′ = 1, f″ = 0).
     #[must_use]
     pub const fn variable(v: f64) -> Self {
-        Self { v, d1: 1.0, d2: 0.0 }
+        Self {
+            v,
+            d1: 1.0,
+            d2: 0.0,
+        }
     }
 
     /// The chain rule for a scalar function with value `f`, first
@@ -324,7 +332,10 @@ impl MakeOperators<Jet> for JetOps {
             Operator::make_unary("ceil", |a| a.step(f64::ceil)),
             Operator::make_unary("trunc", |a| a.step(f64::trunc)),
             Operator::make_unary("exp", Jet::exp),
-            Operator::make_unary("fract", |a| Jet { v: a.v.fract(), ..a }),
+            Operator::make_unary("fract", |a| Jet {
+                v: a.v.fract(),
+                ..a
+            }),
             Operator::make_unary("sqrt", Jet::sqrt),
             Operator::make_unary("cbrt", Jet::cbrt),
             Operator::make_unary("ln", Jet::ln),

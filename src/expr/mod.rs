@@ -317,8 +317,14 @@ mod tests {
                 let (a, b, c) = (e.eval(t - h), e.eval(t), e.eval(t + h));
                 let d1 = (c.v - a.v) / (2.0 * h);
                 let d2 = (c.v - 2.0 * b.v + a.v) / (h * h);
-                assert!((d1 - b.d1).abs() < 1e-6 * (1.0 + d1.abs()), "{text} d1 at {t}");
-                assert!((d2 - b.d2).abs() < 1e-4 * (1.0 + d2.abs()), "{text} d2 at {t}");
+                assert!(
+                    (d1 - b.d1).abs() < 1e-6 * (1.0 + d1.abs()),
+                    "{text} d1 at {t}"
+                );
+                assert!(
+                    (d2 - b.d2).abs() < 1e-4 * (1.0 + d2.abs()),
+                    "{text} d2 at {t}"
+                );
             }
         }
     }
@@ -337,7 +343,9 @@ mod tests {
         let e = TimeExpr::parse(&text, "t").unwrap();
         let t = 0.3;
         let j = e.eval(t);
-        let want: f64 = (1..=100).map(|k| -0.01 * f64::from(k) * (f64::from(k) * t).sin()).sum();
+        let want: f64 = (1..=100)
+            .map(|k| -0.01 * f64::from(k) * (f64::from(k) * t).sin())
+            .sum();
         assert!((j.d1 - want).abs() < 1e-12);
     }
 
@@ -353,14 +361,30 @@ mod tests {
 
     #[test]
     fn bounds() {
-        let deep = format!("{}t{}", "sin(".repeat(MAX_NESTING + 1), ")".repeat(MAX_NESTING + 1));
-        assert!(matches!(TimeExpr::parse(&deep, "t"), Err(ExprError::Nesting { .. })));
+        let deep = format!(
+            "{}t{}",
+            "sin(".repeat(MAX_NESTING + 1),
+            ")".repeat(MAX_NESTING + 1)
+        );
+        assert!(matches!(
+            TimeExpr::parse(&deep, "t"),
+            Err(ExprError::Nesting { .. })
+        ));
         let ok = format!("{}t{}", "sin(".repeat(MAX_NESTING), ")".repeat(MAX_NESTING));
         assert!(TimeExpr::parse(&ok, "t").is_ok());
         let long = "t+".repeat(MAX_EXPR_BYTES);
-        assert!(matches!(Expr::parse(&long, &["t"]), Err(ExprError::TooLong { .. })));
-        assert!(matches!(Expr::parse("(t", &["t"]), Err(ExprError::Nesting { .. })));
-        assert!(matches!(Expr::parse("t)", &["t"]), Err(ExprError::Nesting { .. })));
+        assert!(matches!(
+            Expr::parse(&long, &["t"]),
+            Err(ExprError::TooLong { .. })
+        ));
+        assert!(matches!(
+            Expr::parse("(t", &["t"]),
+            Err(ExprError::Nesting { .. })
+        ));
+        assert!(matches!(
+            Expr::parse("t)", &["t"]),
+            Err(ExprError::Nesting { .. })
+        ));
     }
 
     #[test]

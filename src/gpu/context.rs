@@ -33,15 +33,121 @@ impl Backend {
         }
     }
 
-    fn backends(self) -> wgpu::Backends {
+    /// The backends to try, in order. `Auto` honours `WGPU_BACKEND`; without
+    /// it, Vulkan first and GL only when no Vulkan adapter exists (opening
+    /// both at once costs start-up time and makes Mesa's EGL probe print
+    /// warnings on machines where Vulkan alone would do).
+    fn attempts(self) -> Vec<wgpu::Backends> {
         match self {
-            Self::Vulkan => wgpu::Backends::VULKAN,
-            Self::Gl => wgpu::Backends::GL,
-            Self::Auto => {
-                wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL)
-            }
+            Self::Vulkan => vec![wgpu::Backends::VULKAN],
+            Self::Gl => vec![wgpu::Backends::GL],
+            Self::Auto => match wgpu::Backends::from_env() {
+                Some(b) => vec![b],
+                None => vec![wgpu::Backends::VULKAN, wgpu::Backends::GL],
+            },
         }
     }
+}
+
+/// Points the window-system probes at a runtime folder when the environment
+/// names none: without `XDG_RUNTIME_DIR`, Mesa's drivers (the Vulkan WSI
+/// and EGL alike) print `error: XDG_RUNTIME_DIR is invalid` on every
+/// start-up of a headless instance, although computing and rendering work.
+fn prepare_environment() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // Set before the GL instance exists, from the thread creating it.
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+}
+
+/// A short human name of an adapter: `lavapipe (Vulkan)` and `llvmpipe (GL)`
+/// for Mesa's software drivers (lavapipe calls itself "llvmpipe" too), else
+/// the adapter's own name and its backend.
+#[must_use]
+pub fn adapter_label(info: &wgpu::AdapterInfo) -> String {
+    let backend = match info.backend {
+        wgpu::Backend::Vulkan => "Vulkan",
+        wgpu::Backend::Gl => "GL",
+        wgpu::Backend::Metal => "Metal",
+        wgpu::Backend::Dx12 => "DX12",
+        wgpu::Backend::BrowserWebGpu => "WebGPU",
+        wgpu::Backend::Noop => "no-op",
+    };
+    let software = info.name.to_ascii_lowercase().contains("llvmpipe");
+    match (software, info.backend) {
+        (true, wgpu::Backend::Vulkan) => "lavapipe (Vulkan)".to_string(),
+        (true, wgpu::Backend::Gl) => "llvmpipe (GL)".to_string(),
+        _ => format!("{} ({backend})", info.name),
+    }
+}
+
+/// What one adapter offers, as `snakephase info` reports it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AdapterReport {
+    /// [`adapter_label`].
+    pub label: String,
+    /// The adapter's own name.
+    pub name: String,
+    /// The wgpu backend.
+    pub backend: String,
+    /// Discrete, integrated, CPU, ….
+    pub device_type: String,
+    /// Driver name and version.
+    pub driver: String,
+    /// Whether f64 shaders run (SHADER_F64).
+    pub shader_f64: bool,
+    /// Largest 2-D texture side, px.
+    pub max_texture_dimension_2d: u32,
+    /// Largest storage-buffer binding, bytes.
+    pub max_storage_buffer_binding_size: u64,
+    /// Largest buffer, bytes.
+    pub max_buffer_size: u64,
+}
+
+/// Every adapter found on Vulkan and on GL (each asked separately, so a
+/// missing driver on one does not hide the other).
+#[must_use]
+pub fn enumerate_adapters() -> Vec<AdapterReport> {
+    let mut out = Vec::new();
+    for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+        for adapter in pollster::block_on(instance_for(backends).enumerate_adapters(backends)) {
+            let info = adapter.get_info();
+            let limits = adapter.limits();
+            out.push(AdapterReport {
+                label: adapter_label(&info),
+                name: info.name.clone(),
+                backend: format!("{:?}", info.backend),
+                device_type: format!("{:?}", info.device_type),
+                driver: format!("{} {}", info.driver, info.driver_info)
+                    .trim()
+                    .to_string(),
+                shader_f64: adapter.features().contains(wgpu::Features::SHADER_F64),
+                max_texture_dimension_2d: limits.max_texture_dimension_2d,
+                max_storage_buffer_binding_size: u64::from(limits.max_storage_buffer_binding_size),
+                max_buffer_size: limits.max_buffer_size,
+            });
+        }
+    }
+    out
+}
+
+fn instance_for(backends: wgpu::Backends) -> wgpu::Instance {
+    prepare_environment();
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    desc.backends = backends;
+    wgpu::Instance::new(desc)
+}
+
+fn request_adapter(backends: wgpu::Backends) -> Result<wgpu::Adapter, String> {
+    let instance = instance_for(backends);
+    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference:
+            wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance),
+        force_fallback_adapter: false,
+        compatible_surface: None,
+        apply_limit_buckets: false,
+    }))
+    .map_err(|e| e.to_string())
 }
 
 /// Errors of the GPU layer.
@@ -101,23 +207,21 @@ impl Context {
     /// # Errors
     /// [`GpuError::NoAdapter`] or [`GpuError::Device`].
     pub fn new(backend: Backend) -> Result<Self, GpuError> {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        desc.backends = backend.backends();
-        let instance = wgpu::Instance::new(desc);
-        let adapter =
-            pollster::block_on(
-                instance.request_adapter(&wgpu::RequestAdapterOptions {
-                    power_preference: wgpu::PowerPreference::from_env()
-                        .unwrap_or(wgpu::PowerPreference::HighPerformance),
-                    force_fallback_adapter: false,
-                    compatible_surface: None,
-                    apply_limit_buckets: false,
-                }),
-            )
-            .map_err(|e| GpuError::NoAdapter {
-                backend,
-                detail: e.to_string(),
-            })?;
+        let mut failures = Vec::new();
+        let mut found = None;
+        for backends in backend.attempts() {
+            match request_adapter(backends) {
+                Ok(a) => {
+                    found = Some(a);
+                    break;
+                }
+                Err(e) => failures.push(e),
+            }
+        }
+        let adapter = found.ok_or_else(|| GpuError::NoAdapter {
+            backend,
+            detail: failures.join("; "),
+        })?;
         let info = adapter.get_info();
         let has_f64 = adapter.features().contains(wgpu::Features::SHADER_F64);
         let mut required_features = wgpu::Features::empty();
@@ -154,13 +258,20 @@ impl Context {
         self.has_f64
     }
 
+    /// The adapter's short name ([`adapter_label`]): `lavapipe (Vulkan)`,
+    /// `llvmpipe (GL)` or the hardware name.
+    #[must_use]
+    pub fn label(&self) -> String {
+        adapter_label(&self.info)
+    }
+
     /// One line naming the adapter, backend and driver, for `--verbose`.
     #[must_use]
     pub fn describe(&self) -> String {
         format!(
-            "adapter: {} ({:?}, {:?}, driver {} {}), SHADER_F64: {}",
+            "adapter: {} [{}, {:?}, driver {} {}], SHADER_F64: {}",
+            self.label(),
             self.info.name,
-            self.info.backend,
             self.info.device_type,
             self.info.driver,
             self.info.driver_info,

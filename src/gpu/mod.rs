@@ -3,7 +3,7 @@
 
 pub mod context;
 
-pub use context::{Backend, Context, GpuError};
+pub use context::{adapter_label, enumerate_adapters, AdapterReport, Backend, Context, GpuError};
 pub mod field_codegen;
 pub mod field_pass;
 
