@@ -173,3 +173,44 @@ fn three_link_passes_singular_configurations_with_opposite_rates() {
     assert!(tr.constraint_residual < 1e-7);
     assert_eq!(r.rank_deficient_evals, 0);
 }
+
+/// Folding is a terminal event: `simulate dynamic --links 3 --gait
+/// 'a1=0.9599*cos(2*pi*0.8*t)' --t-end 30` (all parameters 1) drives α2 to
+/// ±π, where link 3 folds onto link 2; the run stops there, located to the
+/// fold margin. With `allow_fold` the run goes on to t_end.
+#[test]
+fn large_fast_input_folds_a_passive_joint() {
+    use snakephase::gait::parse_gait;
+    use snakephase::sim::dynamic::DEFAULT_FOLD_MARGIN_RAD;
+    use snakephase::sim::Ending;
+    let gait = parse_gait("a1=0.9599*cos(2*pi*0.8*t)").unwrap();
+    let input: Arc<dyn JointInput> = Arc::new(gait.input);
+    let mut s = sim(3, DynamicParams::unit(2), input.clone());
+    let r = run(&mut s, &[0.0; 2], 30.0, 0.01);
+    let tr = &r.trajectory;
+    match tr.ending {
+        Ending::Folded { t_secs, joint } => {
+            eprintln!("folded {joint} at t = {t_secs}");
+            assert_eq!(joint.number(), 2);
+            assert!(t_secs > 0.0 && t_secs < 30.0);
+            assert_eq!(tr.t_secs.last().copied(), Some(t_secs));
+            let a2 = tr.b_rad.last().unwrap()[1];
+            let gap = std::f64::consts::PI - a2.abs();
+            assert!(
+                (gap - DEFAULT_FOLD_MARGIN_RAD).abs() < 1e-9,
+                "|pi - |a2|| = {gap}"
+            );
+        }
+        e => panic!("expected a fold, got {e:?}"),
+    }
+    assert_eq!(tr.ending.kind(), "folded");
+    let mut free = sim(3, DynamicParams::unit(2), input);
+    free.allow_fold = true;
+    let y0 = free.initial_state(0.0, [0.0; 3], &[0.0; 2]).unwrap();
+    let opts = Options {
+        dt_out: 0.1,
+        ..Options::default()
+    };
+    let r = free.run(0.0, &y0, 30.0, &opts).unwrap();
+    assert_eq!(r.trajectory.ending, Ending::Completed);
+}

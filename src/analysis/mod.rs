@@ -1,10 +1,12 @@
 //! Analysis of gaits and runs: steady-state detection and per-cycle
 //! displacement ([`steady`]), the body-velocity integral of eq 10 ([`bvi`]),
-//! the Stokes area estimate of eq 11 ([`stokes`]), and the harmonic balance
-//! of §4.2 ([`harmonic_balance`]).
+//! the Stokes area estimate of eq 11 ([`stokes`]), the harmonic balance
+//! of §4.2 ([`harmonic_balance`]), and periodic orbits of the dynamic model
+//! by shooting with their Floquet stability ([`orbit`]).
 
 pub mod bvi;
 pub mod harmonic_balance;
+pub mod orbit;
 pub mod steady;
 pub mod stokes;
 pub mod sweep;

@@ -86,6 +86,9 @@ pub fn run_point(sweep: &Sweep, point: SweepPoint) -> Result<SweepResult, SimErr
         phase: 0.0,
     });
     let mut sim = DynamicSim::new(sweep.model.clone(), input);
+    // Large fast points fold a passive joint (55° at 0.8 Hz does at 3 s);
+    // the sweep runs through, as it always has.
+    sim.allow_fold = true;
     let joints = sweep.model.snake().joints();
     let y0 = sim.initial_state(0.0, [0.0; 3], &vec![0.0; joints])?;
     let t_end = sweep.cycles.max(2.0) * period;

@@ -338,6 +338,9 @@ fn run_kinematic(a: KinematicArgs) -> Result<()> {
         Ending::Locked { t_secs, joint } => {
             eprintln!("note: stopped at t = {t_secs:.4} s: passive joint {joint} locked at ±pi");
         }
+        Ending::Folded { t_secs, joint } => {
+            eprintln!("note: stopped at t = {t_secs:.4} s: passive joint {joint} folded at ±pi");
+        }
     }
     if timing {
         eprintln!(
@@ -409,6 +412,9 @@ fn summary(cfg: &KinematicConfig, run: &KinematicRun) -> Result<serde_json::Valu
         }
         Ending::Locked { t_secs, joint } => {
             json!({"kind": "locked", "t": t_secs, "joint": joint.to_string()})
+        }
+        Ending::Folded { t_secs, joint } => {
+            json!({"kind": "folded", "t": t_secs, "joint": joint.to_string()})
         }
     };
     let cycles = steady::cycles(tr, Some(&run.zeta), cfg.period_secs).map_err(usage)?;

@@ -232,6 +232,8 @@ pub fn dynamic(
     dt_out_secs: f64,
 ) -> anyhow::Result<crate::sim::dynamic::DynamicRun> {
     let mut sim = crate::sim::dynamic::DynamicSim::new(model, input);
+    // The sweep figures run through folds, like the sweep itself.
+    sim.allow_fold = true;
     let y0 = sim.initial_state(0.0, [0.0; 3], b0_rad)?;
     let opts = SimOptions {
         dt_out: dt_out_secs,

@@ -12,12 +12,21 @@
 //!
 //! The run passes through singular configurations (α̇_1 = −α̇_2 at
 //! α_1 = α_2, §4.1) because the full constraint matrix keeps its rank there
-//! (see the model's docs); no singular event is raised. It always ends
-//! [`Ending::Completed`] or with an error.
+//! (see the model's docs); no singular event is raised.
+//!
+//! Folding is a terminal event: a passive joint reaching
+//! |α_p| = π − [`DynamicSim::fold_margin_rad`] lays one link onto the next
+//! (the kinematic model's lock at ±π, Fig 6), which the wheel model cannot
+//! pass through physically. The event is located on the dense output and the
+//! run ends [`Ending::Folded`] there, unless [`DynamicSim::allow_fold`] is
+//! set (then there is no event and the angle may pass ±π). Otherwise a run
+//! ends [`Ending::Completed`] or with an error.
 
+use std::f64::consts::PI;
 use std::sync::Arc;
 
 use super::integrator::{integrate, Options, System};
+use super::kinematic::wrap_angle;
 use super::{Ending, SimError, Trajectory};
 use crate::gait::JointInput;
 use crate::model::dynamics::{DynamicModel, DynamicsError};
@@ -28,6 +37,11 @@ use crate::model::dynamics::{DynamicModel, DynamicsError};
 /// (its stability limit is h ≲ 3.3/β = 0.33 s, above the accuracy-limited
 /// steps at rtol 1e-8).
 pub const DEFAULT_BAUMGARTE_PER_SEC: f64 = 10.0;
+
+/// Default fold margin (rad): a passive joint with |α_p| ≥ π − margin has
+/// folded; the same value as the kinematic model's lock tolerance
+/// ([`super::kinematic::DEFAULT_LOCK_TOL`]).
+pub const DEFAULT_FOLD_MARGIN_RAD: f64 = 1e-3;
 
 impl From<DynamicsError> for SimError {
     fn from(e: DynamicsError) -> Self {
@@ -47,6 +61,12 @@ pub struct DynamicSim {
     pub input: Arc<dyn JointInput>,
     /// Baumgarte rate β (1/s), ≥ 0.
     pub baumgarte_per_sec: f64,
+    /// Fold margin (rad, in (0, π)): the run ends [`Ending::Folded`] when a
+    /// passive joint reaches |α_p| = π − margin. Default
+    /// [`DEFAULT_FOLD_MARGIN_RAD`].
+    pub fold_margin_rad: f64,
+    /// Let passive joints pass ±π without a fold event (default `false`).
+    pub allow_fold: bool,
     /// Stages at which the Schur complement was rank deficient.
     pub rank_deficient_evals: usize,
     q: Vec<f64>,
@@ -75,6 +95,8 @@ impl DynamicSim {
             model,
             input,
             baumgarte_per_sec: DEFAULT_BAUMGARTE_PER_SEC,
+            fold_margin_rad: DEFAULT_FOLD_MARGIN_RAD,
+            allow_fold: false,
             rank_deficient_evals: 0,
             q: vec![0.0; n],
             qd: vec![0.0; n],
@@ -155,10 +177,21 @@ impl DynamicSim {
         Ok(y)
     }
 
-    /// Integrates from (t0, y0) to `t_end`, sampling every `opts.dt_out`.
+    /// The 0-based joint index of free coordinate `fi` of the state, if it
+    /// is a passive joint (the first three free coordinates are the pose).
+    fn passive_joint_of(&self, fi: usize) -> Option<usize> {
+        let cc = self.model.commanded_coord();
+        let i = if fi < cc { fi } else { fi + 1 };
+        i.checked_sub(3)
+    }
+
+    /// Integrates from (t0, y0) to `t_end`, sampling every `opts.dt_out`;
+    /// stops early at a fold (see the module docs).
     ///
     /// # Errors
-    /// Integrator or model failures.
+    /// Integrator or model failures; [`SimError::Setup`] for a fold margin
+    /// outside (0, π) or a start already folded (unless
+    /// [`DynamicSim::allow_fold`]).
     pub fn run(
         &mut self,
         t0: f64,
@@ -167,13 +200,42 @@ impl DynamicSim {
         opts: &Options,
     ) -> Result<DynamicRun, SimError> {
         self.rank_deficient_evals = 0;
+        if !self.allow_fold {
+            let mg = self.fold_margin_rad;
+            if !(mg.is_finite() && mg > 0.0 && mg < PI) {
+                return Err(SimError::Setup(format!(
+                    "fold margin must be in (0, pi), got {mg}"
+                )));
+            }
+            let mut g = vec![0.0; self.n_events()];
+            if y0.len() == self.dim() {
+                self.events(t0, y0, &mut g)?;
+            }
+            if let Some(k) = g.iter().position(|&v| v <= 0.0) {
+                let j = self.passive_joint_of(3 + k).unwrap_or(0);
+                return Err(SimError::Setup(format!(
+                    "passive joint a{} starts within {mg} rad of ±pi (folded)",
+                    j + 1
+                )));
+            }
+        }
         let sol = integrate(self, t0, y0, t_end, opts)?;
+        let ending = match &sol.event {
+            None => Ending::Completed,
+            Some(ev) => Ending::Folded {
+                t_secs: ev.t_secs,
+                joint: self
+                    .model
+                    .snake()
+                    .joint(self.passive_joint_of(3 + ev.index).unwrap_or(0) + 1)?,
+            },
+        };
         let mut traj = Trajectory {
             t_secs: Vec::with_capacity(sol.t_secs.len()),
             g_world: Vec::with_capacity(sol.t_secs.len()),
             b_rad: Vec::with_capacity(sol.t_secs.len()),
             b_rate: Vec::with_capacity(sol.t_secs.len()),
-            ending: Ending::Completed,
+            ending,
             constraint_residual: 0.0,
             stats: sol.stats,
         };
@@ -223,6 +285,26 @@ impl System for DynamicSim {
                 });
             }
             dydt[nf + fi] = v;
+        }
+        Ok(())
+    }
+
+    /// One fold event per passive joint (none with
+    /// [`DynamicSim::allow_fold`]).
+    fn n_events(&self) -> usize {
+        if self.allow_fold {
+            0
+        } else {
+            self.model.coords() - 4
+        }
+    }
+
+    /// g_p = (π − margin) − |wrap(α_p)| per passive joint, in state order:
+    /// it falls through zero as α_p reaches ±(π − margin).
+    fn events(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SimError> {
+        // The passive angles are the free coordinates after the pose.
+        for (k, gk) in g.iter_mut().enumerate() {
+            *gk = (PI - self.fold_margin_rad) - wrap_angle(y[3 + k]).abs();
         }
         Ok(())
     }

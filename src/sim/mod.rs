@@ -76,16 +76,26 @@ pub enum Ending {
         /// The joint.
         joint: Joint,
     },
+    /// Dynamic model: a passive joint came within the fold margin of ±π at
+    /// `t_secs`, folding one link onto the next
+    /// ([`dynamic::DynamicSim::fold_margin_rad`]).
+    Folded {
+        /// Event time (s).
+        t_secs: f64,
+        /// The joint.
+        joint: Joint,
+    },
 }
 
 impl Ending {
-    /// `completed`, `singular` or `locked`.
+    /// `completed`, `singular`, `locked` or `folded`.
     #[must_use]
     pub fn kind(&self) -> &'static str {
         match self {
             Self::Completed => "completed",
             Self::Singular { .. } => "singular",
             Self::Locked { .. } => "locked",
+            Self::Folded { .. } => "folded",
         }
     }
 
@@ -94,7 +104,9 @@ impl Ending {
     pub fn time_secs(&self) -> Option<f64> {
         match *self {
             Self::Completed => None,
-            Self::Singular { t_secs, .. } | Self::Locked { t_secs, .. } => Some(t_secs),
+            Self::Singular { t_secs, .. }
+            | Self::Locked { t_secs, .. }
+            | Self::Folded { t_secs, .. } => Some(t_secs),
         }
     }
 }
