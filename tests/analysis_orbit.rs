@@ -141,7 +141,10 @@ fn symmetry_breaking_pair_and_unstable_symmetric_orbit() {
     let mu = sym[0].floquet[0].modulus;
     assert!(mu > 1.0 && (mu - 6.1).abs() < 0.3, "multiplier {mu}");
     // Every orbit besides the pair is unstable.
-    assert_eq!(found.orbits.iter().filter(|o| !o.stable).count(), found.orbits.len() - 2);
+    assert_eq!(
+        found.orbits.iter().filter(|o| !o.stable).count(),
+        found.orbits.len() - 2
+    );
 }
 
 /// The simulated steady state agrees with the shooting orbit: from rest at
@@ -165,7 +168,11 @@ fn steady_state_agrees_with_shooting() {
     assert!(st.converged && st.orbit.is_none());
     // The pair's multipliers are a complex pair (|μ| ≈ 0.870): the change
     // shrinks by about that per period, with a rotation.
-    assert!(st.contraction > 0.7 && st.contraction < 0.95, "{}", st.contraction);
+    assert!(
+        st.contraction > 0.7 && st.contraction < 0.95,
+        "{}",
+        st.contraction
+    );
     let o = shoot(&pb, &st.state, &ShootOptions::default()).unwrap();
     let gap = o
         .state
@@ -224,6 +231,10 @@ fn fig14_setting_settles_slowly() {
         st.change, st.contraction
     );
     assert!(left > 0.05, "{left}");
-    assert!(st.contraction > 0.9 && st.contraction < 0.99, "{}", st.contraction);
+    assert!(
+        st.contraction > 0.9 && st.contraction < 0.99,
+        "{}",
+        st.contraction
+    );
     assert!((o.lag_rad - 0.56971).abs() < 2e-3);
 }

@@ -194,9 +194,7 @@ impl OrbitProblem {
             .constraint_matrix(&q)
             .map_err(|e| OrbitError::Sim(e.into()))?;
         let a = DMatrix::from_fn(m, 3, |r, c| w[r * n + c]);
-        let rhs = DVector::from_fn(m, |r, _| {
-            -(3..n).map(|c| w[r * n + c] * qd[c]).sum::<f64>()
-        });
+        let rhs = DVector::from_fn(m, |r, _| -(3..n).map(|c| w[r * n + c] * qd[c]).sum::<f64>());
         if let Ok(v) = a.svd(true, true).solve(&rhs, 1e-12) {
             qd[..3].copy_from_slice(v.as_slice());
         }
@@ -422,7 +420,11 @@ fn newton(
         let mut lam = 1.0;
         let mut accepted = false;
         for _ in 0..10 {
-            let trial: Vec<f64> = s.iter().zip(step.iter()).map(|(a, d)| a + lam * d).collect();
+            let trial: Vec<f64> = s
+                .iter()
+                .zip(step.iter())
+                .map(|(a, d)| a + lam * d)
+                .collect();
             if let Ok(ft) = residual(&trial) {
                 let nt = norm_inf(&ft);
                 if nt < norm {

@@ -220,7 +220,8 @@ pub fn verdict(passed: bool) -> &'static str {
 }
 
 /// Runs the dynamic model of §4 (eq 15) from rest at joint angles `b0_rad`
-/// with the commanded joint a1 driven by `input`.
+/// with the commanded joint a1 driven by `input`; passive joints may pass
+/// ±π (no fold event).
 ///
 /// # Errors
 /// Model or simulation failures.
