@@ -220,7 +220,8 @@ pub fn verdict(passed: bool) -> &'static str {
 }
 
 /// Runs the dynamic model of §4 (eq 15) from rest at joint angles `b0_rad`
-/// with the commanded joint a1 driven by `input`.
+/// with the commanded joint a1 driven by `input`; passive joints may pass
+/// ±π (no fold event).
 ///
 /// # Errors
 /// Model or simulation failures.
@@ -232,6 +233,8 @@ pub fn dynamic(
     dt_out_secs: f64,
 ) -> anyhow::Result<crate::sim::dynamic::DynamicRun> {
     let mut sim = crate::sim::dynamic::DynamicSim::new(model, input);
+    // The sweep figures run through folds, like the sweep itself.
+    sim.allow_fold = true;
     let y0 = sim.initial_state(0.0, [0.0; 3], b0_rad)?;
     let opts = SimOptions {
         dt_out: dt_out_secs,
