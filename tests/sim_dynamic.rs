@@ -214,3 +214,21 @@ fn large_fast_input_folds_a_passive_joint() {
     let r = free.run(0.0, &y0, 30.0, &opts).unwrap();
     assert_eq!(r.trajectory.ending, Ending::Completed);
 }
+
+/// An input with a removable singularity at an output time (0/0 at
+/// t = 0.5 s, a sample of dt_out = 0.01) is an error, never a NaN row.
+#[test]
+fn non_finite_input_at_a_sample_is_an_error() {
+    let g = snakephase::gait::parse_gait("a1=0.3*sin(t-0.5)/(t-0.5)").unwrap();
+    let mut s = sim(3, DynamicParams::unit(2), Arc::new(g.input));
+    let y0 = s.initial_state(0.0, [0.0; 3], &[0.0, 0.0]).unwrap();
+    let opts = Options {
+        dt_out: 0.01,
+        ..Options::default()
+    };
+    let err = s.run(0.0, &y0, 2.0, &opts).unwrap_err();
+    assert!(
+        matches!(err, snakephase::sim::SimError::NonFinite { .. }),
+        "{err}"
+    );
+}

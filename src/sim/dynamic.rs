@@ -242,6 +242,16 @@ impl DynamicSim {
         let mut qd_world = Vec::with_capacity(sol.t_secs.len());
         for (&t, y) in sol.t_secs.iter().zip(&sol.y) {
             let (q, qd) = self.full_state(t, y);
+            // The commanded joint is sampled from its input at the output
+            // time itself, which the integrator may never have visited
+            // (e.g. a removable singularity such as sin(t−c)/(t−c)).
+            if q.iter().chain(&qd).any(|v| !v.is_finite()) {
+                return Err(SimError::NonFinite {
+                    t_secs: t,
+                    what: "state at an output sample (the commanded input is not finite there)"
+                        .into(),
+                });
+            }
             let res = self.model.constraint_residual(&q, &qd)?;
             traj.constraint_residual = traj.constraint_residual.max(res);
             traj.t_secs.push(t);
