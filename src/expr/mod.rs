@@ -54,7 +54,7 @@ pub enum ExprError {
         len: usize,
     },
     /// Parentheses nested deeper than [`MAX_NESTING`], or unbalanced.
-    #[error("expression '{text}': {what}")]
+    #[error("cannot parse expression '{text}': {what}")]
     Nesting {
         /// The text as typed (shortened).
         text: String,
