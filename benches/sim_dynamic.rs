@@ -72,6 +72,7 @@ fn dynamic_sweep(c: &mut Criterion) {
         samples_per_cycle: 50,
         options: Options::default(),
         points,
+        keep_trajectory: false,
     };
     g.throughput(Throughput::Elements(64));
     g.bench_function("runs64_m3_cycles4", |b| {

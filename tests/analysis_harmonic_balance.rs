@@ -2,12 +2,11 @@
 
 use std::sync::Arc;
 
-use snakephase::analysis::harmonic_balance::{
-    first_harmonic, solve, wrap_pi, BalanceInput, BalanceOptions,
-};
+use snakephase::analysis::harmonic_balance::{solve, BalanceInput, BalanceOptions};
 use snakephase::gait::Sinusoid;
 use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Joint, Snake};
+use snakephase::numerics::{first_harmonic, wrap_angle, FirstHarmonic};
 use snakephase::sim::dynamic::DynamicSim;
 use snakephase::sim::integrator::Options;
 
@@ -17,8 +16,8 @@ fn model(m: usize) -> DynamicModel {
 }
 
 /// Steady-state first harmonic of every passive joint from a simulation of
-/// `periods` input periods: (A, B1, C1, lag) over the last period.
-fn time_domain(m: usize, b1: f64, omega: f64, periods: f64) -> Vec<(f64, f64, f64, f64)> {
+/// `periods` input periods, over the last period.
+fn time_domain(m: usize, b1: f64, omega: f64, periods: f64) -> Vec<FirstHarmonic> {
     let input = Arc::new(Sinusoid {
         offset: 0.0,
         amplitude: b1,
@@ -63,12 +62,12 @@ fn n3_phase_matches_time_domain_steady_state() {
         };
         let sol = solve(&mut md, input, &opts, None).unwrap();
         let hb = &sol.joints[0];
-        let d = wrap_pi(hb.phase_lag_rad - td[0].3).abs();
+        let d = wrap_angle(hb.phase_lag_rad - td[0].phase).abs();
         assert!(
             d < 0.05,
             "m={m} B1={b1} ω={w}: balance {} vs simulation {}",
             hb.phase_lag_rad,
-            td[0].3
+            td[0].phase
         );
         assert!((hb.phase_lag_secs - hb.phase_lag_rad / w).abs() < 1e-12);
         if m == 3 {

@@ -15,6 +15,7 @@ fn sweep(points: Vec<SweepPoint>) -> Sweep {
         samples_per_cycle: 100,
         options: Options::default(),
         points,
+        keep_trajectory: false,
     }
 }
 
@@ -51,6 +52,19 @@ fn frequency_sweep_trends_and_units() {
     assert!(res[0].mean_forward_speed > 2.0 * res[2].mean_forward_speed);
     let csv = sweep::csv_text(&sw.points, &sweep::run(&sw, false));
     assert_eq!(csv.lines().count(), 4);
+    assert!(res.iter().all(|r| r.trajectory.is_none()));
+    // Kept trajectories: the same metrics, and the whole run at
+    // samples_per_cycle samples a period.
+    let kept = Sweep {
+        keep_trajectory: true,
+        points: pts[..1].to_vec(),
+        ..sw.clone()
+    };
+    let r = sweep::run_point(&kept, pts[0]).unwrap();
+    let tr = r.trajectory.as_ref().unwrap();
+    assert_eq!(tr.len(), 8 * 100 + 1);
+    assert_eq!(r.phase_shift_rad, res[0].phase_shift_rad);
+    assert_eq!(r.mean_forward_speed, res[0].mean_forward_speed);
     assert!(csv.starts_with("amplitude_deg,amplitude_rad,frequency_hz,mean_forward_speed,net_displacement,phase_shift_s,phase_shift_rad"));
 }
 

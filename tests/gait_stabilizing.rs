@@ -4,6 +4,7 @@ use snakephase::gait::stabilizing::{BlendedSinusoid, Stabilizing};
 use snakephase::gait::JointInput;
 use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Joint, Snake};
+use snakephase::sim::closed_loop;
 use snakephase::sim::integrator::Options;
 
 /// Fig 16: a four-link robot starts with α1 centred near 0.2 rad with about
@@ -22,15 +23,18 @@ fn controller_converges_to_target_offset_and_magnitude() {
         gain: 0.6,
         max_magnitude_rad: 1.0,
     };
-    let rec = ctrl
-        .run(&model, (0.2, 0.2), 80, &Options::default())
-        .unwrap();
+    let run = closed_loop::run(&ctrl, &model, (0.2, 0.2), 80, &Options::default()).unwrap();
+    let rec = &run.cycles;
     let first = rec[0];
     assert!(
         first.offset_a2_rad > 0.05,
         "starts in the first quadrant: {first:?}"
     );
     let last = rec.last().unwrap();
+    // The stitched trajectory covers every cycle, 200 samples a period.
+    let period = 2.0 * std::f64::consts::PI;
+    assert_eq!(run.trajectory.len(), 80 * 200 + 1);
+    assert!((run.trajectory.t_secs.last().unwrap() - 80.0 * period).abs() < 1e-9);
     assert!((last.offset_a2_rad + 0.2).abs() < 0.01, "{last:?}");
     assert!((last.magnitude_a2_rad - 0.4).abs() < 0.01, "{last:?}");
     assert!(last.offset_last_rad < -0.1, "α3 follows: {last:?}");

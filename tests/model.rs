@@ -3,7 +3,10 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use snakephase::model::closed_forms::{passive_after_adjacent, passive_between, three_link_neg_a};
+#[path = "common/closed_forms.rs"]
+mod closed_forms;
+
+use closed_forms::{passive_after_adjacent, passive_between, three_link_neg_a};
 use snakephase::model::{Commanded, Snake};
 
 /// Small deterministic generator so the random configurations are the same

@@ -25,8 +25,8 @@
 //! Unknowns: (m − 2 + 3)(2N + 1); equations: the same number.
 //!
 //! The Galerkin equations project each residual on 1, cos kωt, sin kωt;
-//! they are solved by Levenberg–Marquardt with a finite-difference
-//! Jacobian, from several phase guesses (ξ's series initialised by least
+//! they are solved by Levenberg–Marquardt ([`crate::numerics::lm`]) with a
+//! finite-difference Jacobian, from several phase guesses (ξ's series initialised by least
 //! squares from the constraints); the smallest residual wins.
 //!
 //! # Phase convention
@@ -42,6 +42,9 @@ use thiserror::Error;
 
 use crate::model::dynamics::{DynamicModel, DynamicsError};
 use crate::model::{Commanded, Joint, ModelError};
+use crate::numerics::fourier::series_at;
+use crate::numerics::lm::{levenberg_marquardt, LmError, LmSolution};
+use crate::numerics::wrap_angle;
 
 /// Errors of the harmonic balance.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -138,17 +141,6 @@ pub struct BalanceSolution {
     pub unknowns: Vec<f64>,
 }
 
-/// Wraps an angle to (−π, π].
-#[must_use]
-pub fn wrap_pi(a: f64) -> f64 {
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let mut x = a.rem_euclid(two_pi);
-    if x > std::f64::consts::PI {
-        x -= two_pi;
-    }
-    x
-}
-
 struct Problem<'a> {
     model: &'a mut DynamicModel,
     input: BalanceInput,
@@ -172,18 +164,7 @@ impl Problem<'_> {
 
     /// Value, rate and acceleration of series `c` (A, B_1..B_N, C_1..C_N) at t.
     fn eval(&self, c: &[f64], t: f64) -> (f64, f64, f64) {
-        let nh = self.n_harm;
-        let w = self.input.omega;
-        let (mut v, mut dv, mut ddv) = (c[0], 0.0, 0.0);
-        for k in 1..=nh {
-            let kw = k as f64 * w;
-            let (s, co) = (kw * t).sin_cos();
-            let (bk, ck) = (c[k], c[nh + k]);
-            v += bk * co + ck * s;
-            dv += kw * (-bk * s + ck * co);
-            ddv -= kw * kw * (bk * co + ck * s);
-        }
-        (v, dv, ddv)
+        series_at(c, self.input.omega, t)
     }
 
     /// Joint angles, rates and accelerations at t (input and passive series).
@@ -301,62 +282,18 @@ impl Problem<'_> {
         Ok(())
     }
 
-    /// Levenberg–Marquardt from `x0`; returns (x, residual norm, iterations).
+    /// Levenberg–Marquardt from `x0` ([`levenberg_marquardt`]); returns the
+    /// best point whether or not it met `tol` (the caller judges it).
     fn solve_from(
         &mut self,
         x0: Vec<f64>,
         max_iter: usize,
         tol: f64,
-    ) -> Result<(Vec<f64>, f64, usize), BalanceError> {
-        let n = x0.len();
-        let mut x = x0;
-        let mut f = self.residual(&x)?;
-        let mut norm = f.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let mut mu = 1e-3;
-        let mut it = 0;
-        while it < max_iter && norm > tol {
-            it += 1;
-            let mut jac = DMatrix::zeros(n, n);
-            for j in 0..n {
-                let h = 1e-7 * (1.0 + x[j].abs());
-                let mut xp = x.clone();
-                xp[j] += h;
-                let fp = self.residual(&xp)?;
-                for i in 0..n {
-                    jac[(i, j)] = (fp[i] - f[i]) / h;
-                }
-            }
-            let jt = jac.transpose();
-            let jtj = &jt * &jac;
-            let g = &jt * DVector::from_column_slice(&f);
-            let mut improved = false;
-            for _ in 0..12 {
-                let mut a = jtj.clone();
-                for i in 0..n {
-                    a[(i, i)] += mu * (jtj[(i, i)].max(1e-12));
-                }
-                let Some(step) = a.lu().solve(&(-&g)) else {
-                    mu *= 10.0;
-                    continue;
-                };
-                let xn: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-                let fnew = self.residual(&xn)?;
-                let nn = fnew.iter().map(|v| v * v).sum::<f64>().sqrt();
-                if nn.is_finite() && nn < norm {
-                    x = xn;
-                    f = fnew;
-                    norm = nn;
-                    mu = (mu * 0.3).max(1e-12);
-                    improved = true;
-                    break;
-                }
-                mu *= 10.0;
-            }
-            if !improved {
-                break;
-            }
+    ) -> Result<LmSolution, BalanceError> {
+        match levenberg_marquardt(|x| self.residual(x), x0, max_iter, tol) {
+            Ok(sol) | Err(LmError::NoConvergence(sol)) => Ok(sol),
+            Err(LmError::Residual(e)) => Err(e),
         }
-        Ok((x, norm, it))
     }
 }
 
@@ -425,17 +362,25 @@ pub fn solve(
     }
     let scale = 1.0 + input.amplitude_rad.abs() * input.omega * input.omega;
     let tol = opts.tol * scale;
-    let mut best: Option<(Vec<f64>, f64, usize)> = None;
+    let mut best: Option<LmSolution> = None;
     for x0 in starts {
-        let (x, norm, it) = pb.solve_from(x0, opts.max_iter, tol)?;
-        if best.as_ref().is_none_or(|b| norm < b.1) {
-            best = Some((x, norm, it));
+        let sol = pb.solve_from(x0, opts.max_iter, tol)?;
+        if best
+            .as_ref()
+            .is_none_or(|b| sol.residual_norm < b.residual_norm)
+        {
+            best = Some(sol);
         }
-        if best.as_ref().is_some_and(|b| b.1 <= tol) {
+        if best.as_ref().is_some_and(|b| b.residual_norm <= tol) {
             break;
         }
     }
-    let Some((x, norm, it)) = best else {
+    let Some(LmSolution {
+        x,
+        residual_norm: norm,
+        iterations: it,
+    }) = best
+    else {
         return Err(BalanceError::NoConvergence { residual: f64::NAN });
     };
     // Accept a residual within 1e3 of the tolerance (finite-difference
@@ -453,7 +398,7 @@ pub fn solve(
             // α_p's series (the ξ series follow them in `x`).
             let c = &x[p * per..(p + 1) * per];
             let (b1, c1) = (c[1], c[nh + 1]);
-            let lag = wrap_pi(c1.atan2(b1) - input_phase);
+            let lag = wrap_angle(c1.atan2(b1) - input_phase);
             JointHarmonics {
                 joint: Joint::new(p + 2).unwrap_or(cmd.second),
                 offset_rad: c[0],
@@ -520,38 +465,6 @@ pub fn phase_map(
                 .collect::<Vec<_>>()
         })
         .collect()
-}
-
-/// Fourier coefficients (A, B_1, C_1) of a sampled signal over one whole
-/// period [t_end − 2π/ω, t_end] (trapezoidal rule on `t`, `v`), and the
-/// phase lag atan2(C_1, B_1) relative to a cosine input — the same
-/// convention as [`JointHarmonics::phase_lag_rad`]. Used to compare the
-/// balance with a time-domain steady state.
-#[must_use]
-pub fn first_harmonic(t_secs: &[f64], v: &[f64], omega: f64) -> (f64, f64, f64, f64) {
-    let period = 2.0 * std::f64::consts::PI / omega;
-    let t_end = t_secs.last().copied().unwrap_or(0.0);
-    let t0 = t_end - period;
-    let (mut a, mut b, mut c, mut span) = (0.0, 0.0, 0.0, 0.0);
-    for k in 1..t_secs.len() {
-        let (ta, tb) = (t_secs[k - 1], t_secs[k]);
-        if ta < t0 - 1e-12 {
-            continue;
-        }
-        let h = tb - ta;
-        let f = |t: f64, x: f64| (x, x * (omega * t).cos(), x * (omega * t).sin());
-        let (a0, b0, c0) = f(ta, v[k - 1]);
-        let (a1, b1, c1) = f(tb, v[k]);
-        a += 0.5 * h * (a0 + a1);
-        b += 0.5 * h * (b0 + b1);
-        c += 0.5 * h * (c0 + c1);
-        span += h;
-    }
-    if span <= 0.0 {
-        return (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
-    }
-    let (a, b, c) = (a / span, 2.0 * b / span, 2.0 * c / span);
-    (a, b, c, wrap_pi(c.atan2(b)))
 }
 
 /// The Galerkin residual vector of the balance at unknowns `x` (per passive

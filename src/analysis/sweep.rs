@@ -12,6 +12,9 @@
 //! - phase shift: the lag of α_2's first harmonic behind α_1's over the last
 //!   period, in radians ((−π, π], positive = α_2 later) and in seconds
 //!   (lag/ω, the unit of Table 1).
+//!
+//! With [`Sweep::keep_trajectory`] each result also keeps its sampled run,
+//! so a figure can draw a sweep without running it again.
 
 use std::io::IsTerminal as _;
 use std::sync::Arc;
@@ -19,12 +22,12 @@ use std::sync::Arc;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::analysis::harmonic_balance::{first_harmonic, wrap_pi};
 use crate::gait::Sinusoid;
 use crate::model::dynamics::DynamicModel;
+use crate::numerics::{first_harmonic, wrap_angle};
 use crate::sim::dynamic::DynamicSim;
 use crate::sim::integrator::Options;
-use crate::sim::SimError;
+use crate::sim::{SimError, Trajectory};
 
 /// One point of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,7 +39,7 @@ pub struct SweepPoint {
 }
 
 /// What one run measured (see the module docs for the definitions).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SweepResult {
     /// The point.
     pub point: SweepPoint,
@@ -50,6 +53,9 @@ pub struct SweepResult {
     pub phase_shift_secs: f64,
     /// Largest constraint residual of the run (m/s).
     pub constraint_residual: f64,
+    /// The sampled run (every `1/(f·samples_per_cycle)` s over the whole
+    /// run), when [`Sweep::keep_trajectory`] is set.
+    pub trajectory: Option<Trajectory>,
 }
 
 /// A sweep: the model, the input offset, the run length and the points.
@@ -67,6 +73,9 @@ pub struct Sweep {
     pub options: Options,
     /// The points.
     pub points: Vec<SweepPoint>,
+    /// Whether each result keeps its sampled run
+    /// ([`SweepResult::trajectory`]).
+    pub keep_trajectory: bool,
 }
 
 /// Runs one point.
@@ -95,6 +104,11 @@ pub fn run_point(sweep: &Sweep, point: SweepPoint) -> Result<SweepResult, SimErr
     };
     let run = sim.run(0.0, &y0, t_end, &opts)?;
     let tr = &run.trajectory;
+    if tr.is_empty() {
+        return Err(SimError::Setup(format!(
+            "sweep point {point:?} gave no samples"
+        )));
+    }
     let g0 = tr.g_world[0];
     let g1 = *tr.g_world.last().unwrap_or(&g0);
     let mid = tr
@@ -111,9 +125,9 @@ pub fn run_point(sweep: &Sweep, point: SweepPoint) -> Result<SweepResult, SimErr
     };
     let a1: Vec<f64> = tr.b_rad.iter().map(|b| b[0]).collect();
     let a2: Vec<f64> = tr.b_rad.iter().map(|b| b[1]).collect();
-    let (_, _, _, p1) = first_harmonic(&tr.t_secs, &a1, omega);
-    let (_, _, _, p2) = first_harmonic(&tr.t_secs, &a2, omega);
-    let lag = wrap_pi(p2 - p1);
+    let p1 = first_harmonic(&tr.t_secs, &a1, omega).phase;
+    let p2 = first_harmonic(&tr.t_secs, &a2, omega).phase;
+    let lag = wrap_angle(p2 - p1);
     Ok(SweepResult {
         point,
         mean_forward_speed: speed,
@@ -121,6 +135,7 @@ pub fn run_point(sweep: &Sweep, point: SweepPoint) -> Result<SweepResult, SimErr
         phase_shift_rad: lag,
         phase_shift_secs: lag / omega,
         constraint_residual: tr.constraint_residual,
+        trajectory: sweep.keep_trajectory.then_some(run.trajectory),
     })
 }
 

@@ -227,7 +227,7 @@ pub fn delta_csv(rows: &[DeltaRow]) -> String {
 }
 
 fn run_delta(a: &DeltaArgs) -> Result<()> {
-    let (lo, hi) = parse_links(&a.links, 3, delta_opt::MAX_LINKS)?;
+    let (lo, hi) = parse_links(&a.links, 3, delta_opt::MAX_DELTA_OPT_LINKS)?;
     let rows = delta_opt::delta_table(lo, hi).map_err(usage)?;
     if let Some(p) = &a.csv {
         write(p, &delta_csv(&rows))?;
@@ -290,9 +290,6 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     let fit_amp = fs.hypot(fc);
     // Phase of the fit relative to φ_ref = α sin(ωt + ε).
     let fit_phase = fc.atan2(fs) - joint.epsilon_rad;
-    let wrap = |x: f64| {
-        (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-    };
     if let Some(p) = &a.csv {
         let mut s = String::from("t,phi,phi_steady,phi_ref\n");
         for x in &samples {
@@ -315,7 +312,7 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     println!(
         "  steady state, RK4 fit:     amplitude {:.9} rad, phase {:+.9} rad (dt {dt:.3e} s, {duration:.4} s)",
         fit_amp,
-        wrap(fit_phase)
+        crate::numerics::wrap_angle(fit_phase)
     );
     println!(
         "  cos(wt) coefficient: closed form {:+.9}, supplement (eps = 0) {:+.9}; sin(wt) coefficient {:+.9} (absent from the supplement)",
@@ -390,7 +387,7 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
 }
 
 fn run_friction(a: &FrictionArgs) -> Result<()> {
-    let (lo, hi) = parse_links(&a.links, 3, friction::MAX_LINKS)?;
+    let (lo, hi) = parse_links(&a.links, 3, friction::MAX_FRICTION_LINKS)?;
     // Validate everything before any work.
     FrictionSnake::new(lo, a.length, a.mass, a.ct, a.cn).map_err(usage)?;
     friction::check_gait(a.alpha, a.omega).map_err(usage)?;

@@ -128,6 +128,7 @@ fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
         samples_per_cycle: 200,
         options,
         points,
+        keep_trajectory: false,
     })
 }
 

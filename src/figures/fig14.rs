@@ -9,13 +9,12 @@ use std::sync::Arc;
 use anyhow::Result;
 
 use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
-use crate::analysis::harmonic_balance::{
-    first_harmonic, solve, wrap_pi, BalanceInput, BalanceOptions,
-};
+use crate::analysis::harmonic_balance::{solve, BalanceInput, BalanceOptions};
 use crate::figure::{Axis, Figure, Layer, Legend, Markers, Panel, Polyline, Rgba};
 use crate::gait::Sinusoid;
 use crate::model::dynamics::{DynamicModel, DynamicParams};
 use crate::model::{Joint, Snake};
+use crate::numerics::{first_harmonic, wrap_angle};
 use crate::sim::dynamic::DynamicSim;
 
 /// Agreement asked of balance and simulation (rad): the harmonic-balance
@@ -69,7 +68,7 @@ fn simulated_lag(b1: f64, omega: f64, periods: f64) -> Result<f64> {
     };
     let r = s.run(0.0, &y0, t_end, &opts)?;
     let v: Vec<f64> = r.trajectory.b_rad.iter().map(|b| b[1]).collect();
-    Ok(first_harmonic(&r.trajectory.t_secs, &v, omega).3)
+    Ok(first_harmonic(&r.trajectory.t_secs, &v, omega).phase)
 }
 
 /// Builds Fig 14.
@@ -114,7 +113,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
         // Unwrap the continued branch (the lag passes through π as ω grows).
         for q in 1..curve.len() {
             let prev = curve[q - 1][1];
-            curve[q][1] = prev + wrap_pi(curve[q][1] - prev);
+            curve[q][1] = prev + wrap_angle(curve[q][1] - prev);
         }
         trends.push((curve[0][1], curve[curve.len() - 1][1]));
         let interp = |x: f64| -> f64 {
@@ -133,7 +132,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             // Compared with the continued balance branch (a fresh solve can
             // land on another root), modulo 2π.
             let hb = interp(x);
-            let d = wrap_pi(sim - hb);
+            let d = wrap_angle(sim - hb);
             worst = worst.max(d.abs());
             pts.push([x, hb + d]);
             csv.push_str(&format!(

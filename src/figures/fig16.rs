@@ -11,6 +11,7 @@ use super::simkit::{self, claim, nums};
 use super::{fmt_num, DataFile, Env, FigureOutput, Options};
 use crate::figure::{Figure, Rgba};
 use crate::gait::stabilizing::{BlendedSinusoid, Stabilizing};
+use crate::sim::closed_loop;
 use crate::sim::dynamic::DynamicSim;
 use crate::sim::integrator::Options as SimOptions;
 
@@ -33,9 +34,9 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let start = (0.2, 0.2);
     let model = simkit::unit_model(4, None)?;
     let sim_opts = SimOptions::default();
-    let records = ctrl
-        .run(&model, start, cycles, &sim_opts)
-        .context("fig16 controller")?;
+    let records = closed_loop::run(&ctrl, &model, start, cycles, &sim_opts)
+        .context("fig16 controller")?
+        .cycles;
     // Replay the recorded commands cycle by cycle to get the trajectory
     // (the controller returns per-cycle summaries only; the replay is the
     // same deterministic computation).

@@ -47,6 +47,7 @@ pub fn run(
         samples_per_cycle,
         options: SimOptions::default(),
         points: points.to_vec(),
+        keep_trajectory: false,
     };
     let results = sweep::run(&sw, false);
     let csv = sweep::csv_text(&sw.points, &results);

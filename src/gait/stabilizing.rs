@@ -13,15 +13,11 @@
 //! tracks A1"). Within each cycle the input moves from (a_k, b_k) to
 //! (a_{k+1}, b_{k+1}) along the quintic smoothstep, so α_1 stays C² and its
 //! acceleration, which drives the dynamics, stays continuous.
-
-use std::sync::Arc;
+//!
+//! This module holds the input and the law; the closed-loop run itself is
+//! `sim::closed_loop`.
 
 use super::{JointInput, JointSample};
-use crate::analysis::harmonic_balance::first_harmonic;
-use crate::model::dynamics::DynamicModel;
-use crate::sim::dynamic::DynamicSim;
-use crate::sim::integrator::Options;
-use crate::sim::SimError;
 
 /// α(t) = a(t) + b(t) cos ωt with a, b blended from `from` to `to` over
 /// [t0, t0 + span] by the quintic smoothstep (exact derivatives).
@@ -81,34 +77,14 @@ pub struct Stabilizing {
     pub max_magnitude_rad: f64,
 }
 
-/// One controller cycle.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CycleRecord {
-    /// Start of the cycle (s).
-    pub t_start_secs: f64,
-    /// Commanded (offset, magnitude) at the end of the cycle (rad).
-    pub command: (f64, f64),
-    /// Measured offset of every passive joint is summarised by α_2's (rad).
-    pub offset_a2_rad: f64,
-    /// Measured magnitude of α_2 (rad).
-    pub magnitude_a2_rad: f64,
-    /// Measured offset of the last joint (rad), to see the chain follow.
-    pub offset_last_rad: f64,
-}
-
 impl Stabilizing {
-    /// Runs `cycles` controller cycles on `model` (commanded joint a1) from
-    /// rest with the input starting at (offset, magnitude) = `start`.
+    /// Checks ω > 0, gain in (0, 1], finite targets, a non-negative target
+    /// magnitude and a positive magnitude clamp; the error names the
+    /// controller.
     ///
     /// # Errors
-    /// [`SimError::Setup`] for bad gains or targets; simulation failures.
-    pub fn run(
-        &self,
-        model: &DynamicModel,
-        start: (f64, f64),
-        cycles: usize,
-        opts: &Options,
-    ) -> Result<Vec<CycleRecord>, SimError> {
+    /// A message describing the invalid controller.
+    pub fn validate(&self) -> Result<(), String> {
         let ok = self.omega.is_finite()
             && self.omega > 0.0
             && self.gain > 0.0
@@ -117,56 +93,29 @@ impl Stabilizing {
             && self.target_magnitude_rad.is_finite()
             && self.target_magnitude_rad >= 0.0
             && self.max_magnitude_rad > 0.0;
-        if !ok || model.commanded().number() != 1 {
-            return Err(SimError::Setup(format!(
-                "invalid stabilising controller {self:?}"
-            )));
+        if ok {
+            Ok(())
+        } else {
+            Err(format!("invalid stabilising controller {self:?}"))
         }
-        let period = 2.0 * std::f64::consts::PI / self.omega;
-        let joints = model.snake().joints();
-        let mut cmd = start;
-        let mut next = start;
-        let mut records = Vec::with_capacity(cycles);
-        let mut y: Option<Vec<f64>> = None;
-        let opts = Options {
-            dt_out: period / 200.0,
-            ..*opts
-        };
-        for k in 0..cycles {
-            let t0 = k as f64 * period;
-            let input = Arc::new(BlendedSinusoid {
-                omega: self.omega,
-                t0_secs: t0,
-                span_secs: period,
-                from: cmd,
-                to: next,
-            });
-            let mut sim = DynamicSim::new(model.clone(), input);
-            let y0 = match y.take() {
-                Some(v) => v,
-                None => sim.initial_state(t0, [0.0; 3], &vec![0.0; joints])?,
-            };
-            let run = sim.run(t0, &y0, t0 + period, &opts)?;
-            let tr = &run.trajectory;
-            let col = |j: usize| tr.b_rad.iter().map(|b| b[j]).collect::<Vec<f64>>();
-            let (a2, b2, c2, _) = first_harmonic(&tr.t_secs, &col(1), self.omega);
-            let (alast, _, _, _) = first_harmonic(&tr.t_secs, &col(joints - 1), self.omega);
-            cmd = next;
-            let mag = b2.hypot(c2);
-            next = (
-                cmd.0 + self.gain * (self.target_offset_rad - a2),
-                (cmd.1 + self.gain * (self.target_magnitude_rad - mag))
-                    .clamp(0.0, self.max_magnitude_rad),
-            );
-            records.push(CycleRecord {
-                t_start_secs: t0,
-                command: cmd,
-                offset_a2_rad: a2,
-                magnitude_a2_rad: mag,
-                offset_last_rad: alast,
-            });
-            y = Some(run.final_state);
-        }
-        Ok(records)
+    }
+
+    /// The input period T = 2π/ω (s): one controller update per period.
+    #[must_use]
+    pub fn period_secs(&self) -> f64 {
+        2.0 * std::f64::consts::PI / self.omega
+    }
+
+    /// The integral law: the next commanded (offset, magnitude) (rad) from
+    /// the current one and α_2's measured offset and first-harmonic
+    /// magnitude over the cycle just run (rad); the magnitude is clamped to
+    /// [0, `max_magnitude_rad`].
+    #[must_use]
+    pub fn update(&self, command: (f64, f64), offset_rad: f64, magnitude_rad: f64) -> (f64, f64) {
+        (
+            command.0 + self.gain * (self.target_offset_rad - offset_rad),
+            (command.1 + self.gain * (self.target_magnitude_rad - magnitude_rad))
+                .clamp(0.0, self.max_magnitude_rad),
+        )
     }
 }

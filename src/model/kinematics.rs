@@ -19,7 +19,8 @@
 //! ∂X = M⁻¹(∂rhs − ∂M · X).
 //!
 //! This file is the CPU source of truth; `shaders/field.wgsl` is its GPU twin,
-//! and the closed forms of eqs 9, 12, 13 (`closed_forms.rs`) are tests of it.
+//! and the closed forms of eqs 9, 12, 13 (in the integration tests) are
+//! tests of it.
 
 use super::dual::{Dual2, Scalar};
 use super::{Commanded, ModelError, Snake};

@@ -1,8 +1,8 @@
 //! The robot: links, joints, the non-holonomic constraints (eqs 1–3), the
-//! general solve for the local connection (eq 4), and the closed forms of the
-//! paper that test it (eqs 9, 12, 13). Knows nothing of grids or figures.
+//! general solve for the local connection (eq 4), and the dynamics (eqs
+//! 15–20). The paper's closed forms (eqs 9, 12, 13) test the general solve
+//! from `tests/common/closed_forms.rs`. Knows nothing of grids or figures.
 
-pub mod closed_forms;
 pub mod dual;
 pub mod dynamics;
 pub mod kinematics;

@@ -7,22 +7,22 @@
 //! √ε ≈ 1e-8, a root of the derivative is not.
 
 use super::kdelta::{k_delta_csc, k_delta_derivative, k_delta_sum};
-use super::roots::brent_root;
 use super::SerpentineError;
+use crate::numerics::roots::brent_root;
 
 /// Absolute tolerance on δ_opt, radians.
 pub const DELTA_TOL_RAD: f64 = 1e-10;
 
 /// Largest N accepted (the grid bracket resolves the first maximum, near
 /// 4/N, with at least 20 points per 1/N up to this size).
-pub const MAX_LINKS: usize = 10_000;
+pub const MAX_DELTA_OPT_LINKS: usize = 10_000;
 
 /// The maximiser of k_δ (eq 2) on (0, π) for N links, to [`DELTA_TOL_RAD`].
 /// For N = 3, k_δ = (4/3) sin δ and δ_opt = π/2.
 ///
 /// # Errors
 /// [`SerpentineError::TooFewLinks`] for N < 3 (k_δ ≡ 0 for N = 2),
-/// [`SerpentineError::TooManyLinks`] above [`MAX_LINKS`].
+/// [`SerpentineError::TooManyLinks`] above [`MAX_DELTA_OPT_LINKS`].
 pub fn delta_opt(links: usize) -> Result<f64, SerpentineError> {
     if links < 3 {
         return Err(SerpentineError::TooFewLinks {
@@ -31,10 +31,10 @@ pub fn delta_opt(links: usize) -> Result<f64, SerpentineError> {
             got: links,
         });
     }
-    if links > MAX_LINKS {
+    if links > MAX_DELTA_OPT_LINKS {
         return Err(SerpentineError::TooManyLinks {
             what: "delta_opt",
-            max: MAX_LINKS,
+            max: MAX_DELTA_OPT_LINKS,
             got: links,
         });
     }
@@ -70,13 +70,13 @@ pub fn delta_opt(links: usize) -> Result<f64, SerpentineError> {
     while hi < grid - 1 && dk(x(hi)) >= 0.0 {
         hi += 1;
     }
-    brent_root(
+    Ok(brent_root(
         dk,
         x(lo),
         x(hi),
         0.1 * DELTA_TOL_RAD,
         "the maximum of k_delta",
-    )
+    )?)
 }
 
 /// Second-order Taylor form of eq 3 at δ = 0: √(30/(3N² − 3N + 2)).

@@ -27,11 +27,11 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::delta_opt;
-use super::ode;
 use super::{finite, positive, SerpentineError};
+use crate::numerics::rk4;
 
 /// Most links simulated.
-pub const MAX_LINKS: usize = 64;
+pub const MAX_FRICTION_LINKS: usize = 64;
 
 /// The robot and its ground.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -170,10 +170,10 @@ impl FrictionSnake {
                 got: links,
             });
         }
-        if links > MAX_LINKS {
+        if links > MAX_FRICTION_LINKS {
             return Err(SerpentineError::TooManyLinks {
                 what: "the friction snake",
-                max: MAX_LINKS,
+                max: MAX_FRICTION_LINKS,
                 got: links,
             });
         }
@@ -379,7 +379,7 @@ impl FrictionSnake {
         let period = gait.period_secs();
         let dt = period / spp as f64;
         let mut y = vec![0.0; self.state_dim()];
-        let mut w = ode::Rk4Work::new(y.len());
+        let mut w = rk4::Rk4Work::new(y.len());
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| self.rhs(gait, t, y, dy);
         let mut t = 0.0;
         let mut start = [0.0; 2];
@@ -389,7 +389,7 @@ impl FrictionSnake {
                 start = self.centre_of_mass(gait, t, &y);
             }
             for s in 0..spp {
-                ode::rk4_step(&mut f, t, &mut y, dt, &mut w);
+                rk4::rk4_step(&mut f, t, &mut y, dt, &mut w);
                 t = (p * spp + s + 1) as f64 * dt;
             }
         }

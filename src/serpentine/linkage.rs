@@ -12,8 +12,8 @@
 //! - [`Fit::Tangent`] — fixed total length S: link k points along the
 //!   sinusoid's tangent at arc length (k − ½)S/N (the discrete serpenoid).
 
-use super::roots::brent_root;
 use super::{positive, SerpentineError};
+use crate::numerics::roots::{brent_root, newton_root};
 
 /// A half-period sinusoid y = A sin(2πx/λ), x ∈ [0, λ/2].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -122,20 +122,22 @@ impl Sinusoid {
         s
     }
 
-    /// The x with arc_length(x) = s (Newton from the chord guess).
-    #[must_use]
-    pub fn x_at_arc_length(&self, s: f64) -> f64 {
+    /// The x with arc_length(x) = s (Newton from the chord guess, at most
+    /// 50 steps, until a step is below 1e-15 λ).
+    ///
+    /// # Errors
+    /// [`SerpentineError::NoConvergence`] when Newton does not converge.
+    pub fn x_at_arc_length(&self, s: f64) -> Result<f64, SerpentineError> {
         let total = self.arc_length(0.5 * self.wavelength);
-        let mut x = s / total * 0.5 * self.wavelength;
-        for _ in 0..50 {
-            let f = self.arc_length(x) - s;
-            let step = f / (1.0 + self.slope(x).powi(2)).sqrt();
-            x -= step;
-            if step.abs() < 1e-15 * self.wavelength {
-                break;
-            }
-        }
-        x
+        let x0 = s / total * 0.5 * self.wavelength;
+        let f_and_slope = |x: f64| (self.arc_length(x) - s, (1.0 + self.slope(x).powi(2)).sqrt());
+        Ok(newton_root(
+            f_and_slope,
+            x0,
+            1e-15 * self.wavelength,
+            50,
+            "the x at an arc length",
+        )?)
     }
 }
 
@@ -215,7 +217,7 @@ pub fn fit(s: &Sinusoid, links: usize, how: Fit) -> Result<LinkageFit, Serpentin
             let mut joints = vec![[0.0, 0.0]];
             let mut p = [0.0, 0.0];
             for k in 0..links {
-                let x = s.x_at_arc_length((k as f64 + 0.5) * l);
+                let x = s.x_at_arc_length((k as f64 + 0.5) * l)?;
                 let ang = s.slope(x).atan();
                 p = [p[0] + l * ang.cos(), p[1] + l * ang.sin()];
                 joints.push(p);

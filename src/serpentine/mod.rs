@@ -14,7 +14,9 @@
 //!   friction under lateral undulation (Liljebäck et al., ref [5] of the
 //!   supplement), used to test δ_opt and to recover the wheeled snake as
 //!   c_n/c_t → ∞;
-//! - [`ode`] and [`roots`]: the small numerical tools they share.
+//!
+//! The numerical tools they share (RK4, Brent's root finder, Newton) live in
+//! [`crate::numerics`].
 //!
 //! Figures are not drawn here; plain data for the figure renderer comes from
 //! [`delta_opt::fig1_series`] (the supplement's Fig 1),
@@ -26,11 +28,11 @@ pub mod delta_opt;
 pub mod friction;
 pub mod kdelta;
 pub mod linkage;
-pub mod ode;
 pub mod pd;
-pub mod roots;
 
 use thiserror::Error;
+
+use crate::numerics::NumericsError;
 
 /// Errors of the serpentine computations (all are bad input).
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -76,6 +78,25 @@ pub enum SerpentineError {
     /// A numerical search could not bracket its target.
     #[error("could not bracket {0}")]
     NoBracket(&'static str),
+    /// A numerical iteration reached its cap without converging.
+    #[error("{what} did not converge in {iterations} iterations")]
+    NoConvergence {
+        /// What was being computed.
+        what: &'static str,
+        /// The iteration cap that was reached.
+        iterations: usize,
+    },
+}
+
+impl From<NumericsError> for SerpentineError {
+    fn from(e: NumericsError) -> Self {
+        match e {
+            NumericsError::NoBracket(what) => Self::NoBracket(what),
+            NumericsError::NoConvergence { what, iterations } => {
+                Self::NoConvergence { what, iterations }
+            }
+        }
+    }
 }
 
 /// Checks that `value` is positive and finite.

@@ -6,8 +6,8 @@
 //! with H(iω) = (k_p + i k_d ω)/(k_p − Iω² + i k_d ω); the transient solves
 //! the homogeneous equation, with eigenvalues λ = (−c ± √(c² − 4bI))/(2I).
 
-use super::ode;
 use super::{finite, positive, SerpentineError};
+use crate::numerics::rk4;
 
 /// One link's joint under PD control (Sec. II). SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,7 +197,7 @@ impl PdJoint {
         let dt = duration_secs / steps as f64;
         let mut out = Vec::with_capacity(steps + 1);
         let mut y = [0.0, 0.0];
-        ode::integrate(
+        rk4::integrate(
             |t, y, dy| self.rhs(t, y, dy),
             0.0,
             &mut y,

@@ -328,22 +328,10 @@ fn output_times(t0: f64, t_end: f64, dt_out: f64) -> Vec<f64> {
     out
 }
 
-/// Integrates `sys` from (t0, y0) to `t_end`, sampling every `dt_out`.
-///
-/// # Errors
-/// [`SimError::Setup`] for bad options or a wrong state length,
-/// [`SimError::MaxSteps`], [`SimError::StepTooSmall`], or the system's own
-/// error when a stage keeps failing.
-#[allow(clippy::too_many_lines)]
-pub fn integrate<S: System + ?Sized>(
-    sys: &mut S,
-    t0: f64,
-    y0: &[f64],
-    t_end: f64,
-    opts: &Options,
-) -> Result<Solution, SimError> {
+/// Checks the options, the state length, the time span and the initial
+/// state of a run.
+fn check_start(n: usize, t0: f64, y0: &[f64], t_end: f64, opts: &Options) -> Result<(), SimError> {
     opts.validate()?;
-    let n = sys.dim();
     if y0.len() != n {
         return Err(SimError::Setup(format!(
             "initial state has {} entries, the system {n}",
@@ -361,13 +349,109 @@ pub fn integrate<S: System + ?Sized>(
             what: "initial state".into(),
         });
     }
+    Ok(())
+}
+
+/// The output samples collected so far and the times still to come.
+struct Samples {
+    times: Vec<f64>,
+    next: usize,
+    t: Vec<f64>,
+    y: Vec<Vec<f64>>,
+}
+
+impl Samples {
+    /// Output times of [`output_times`] with the first sample, `y0`, taken.
+    fn new(t0: f64, t_end: f64, dt_out: f64, y0: &[f64]) -> Self {
+        let times = output_times(t0, t_end, dt_out);
+        let mut t = Vec::with_capacity(times.len());
+        let mut y: Vec<Vec<f64>> = Vec::with_capacity(times.len());
+        t.push(times[0]);
+        y.push(y0.to_vec());
+        Self {
+            times,
+            next: 1,
+            t,
+            y,
+        }
+    }
+
+    /// Takes every output time up to `t_stop` inside the accepted step that
+    /// ends at `t_new` with state `y1` (dense output elsewhere).
+    fn take_until(&mut self, t_stop: f64, t_new: f64, y1: &[f64], dense: &Dense, buf: &mut [f64]) {
+        while self.next < self.times.len() && self.times[self.next] <= t_stop {
+            let ts = self.times[self.next];
+            if ts == t_new {
+                self.y.push(y1.to_vec());
+            } else {
+                dense.eval(ts, buf);
+                self.y.push(buf.to_vec());
+            }
+            self.t.push(ts);
+            self.next += 1;
+        }
+    }
+}
+
+/// The earliest event whose function changed sign over the accepted step
+/// [t, t_new] (g_old at t, g_new at t_new, already evaluated), located on
+/// the dense output: (event index, time).
+fn first_event<S: System + ?Sized>(
+    sys: &mut S,
+    dense: &Dense,
+    t: f64,
+    t_new: f64,
+    g_old: &[f64],
+    g_new: &[f64],
+) -> Result<Option<(usize, f64)>, SimError> {
+    let n_ev = g_old.len();
+    let mut hit: Option<(usize, f64)> = None;
+    for i in 0..n_ev {
+        let crossed = (g_old[i] > 0.0 && g_new[i] <= 0.0) || (g_old[i] < 0.0 && g_new[i] >= 0.0);
+        if crossed {
+            let tr = locate(&mut *sys, dense, i, t, t_new, g_old[i], g_new[i], n_ev)?;
+            if hit.is_none_or(|(_, th)| tr < th) {
+                hit = Some((i, tr));
+            }
+        }
+    }
+    Ok(hit)
+}
+
+/// The first step: the fixed step, the given one, or Hairer's `HINIT`,
+/// limited by `h_max` and the span.
+fn first_step<S: System + ?Sized>(
+    st: &mut Stepper<'_, S>,
+    t: f64,
+    y: &[f64],
+    span: f64,
+    opts: &Options,
+) -> Result<f64, SimError> {
+    let h = match (opts.fixed_step, opts.h_init) {
+        (Some(hf), _) => hf,
+        (None, Some(h0)) => h0,
+        (None, None) => initial_step(st, t, y, opts)?,
+    };
+    Ok(h.min(opts.h_max).min(span))
+}
+
+/// Integrates `sys` from (t0, y0) to `t_end`, sampling every `dt_out`.
+///
+/// # Errors
+/// [`SimError::Setup`] for bad options or a wrong state length,
+/// [`SimError::MaxSteps`], [`SimError::StepTooSmall`], or the system's own
+/// error when a stage keeps failing.
+pub fn integrate<S: System + ?Sized>(
+    sys: &mut S,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &Options,
+) -> Result<Solution, SimError> {
+    let n = sys.dim();
+    check_start(n, t0, y0, t_end, opts)?;
     let (rtol, atol) = (opts.rtol, opts.atol);
     let n_ev = sys.n_events();
-    let times = output_times(t0, t_end, opts.dt_out);
-    let mut next_out = 0usize;
-    let mut out_t = Vec::with_capacity(times.len());
-    let mut out_y: Vec<Vec<f64>> = Vec::with_capacity(times.len());
-
     let mut st = Stepper {
         sys,
         n,
@@ -384,20 +468,11 @@ pub fn integrate<S: System + ?Sized>(
     if n_ev > 0 {
         st.sys.events(t, &y, &mut g_old)?;
     }
-    // First output sample.
-    out_t.push(times[0]);
-    out_y.push(y.clone());
-    next_out = next_out.max(1);
+    let mut out = Samples::new(t0, t_end, opts.dt_out, &y);
 
     let span = t_end - t0;
     let h_min = |t: f64| 1e-14 * t.abs().max(span).max(1.0);
-    let mut h = match (opts.fixed_step, opts.h_init) {
-        (Some(hf), _) => hf,
-        (None, Some(h0)) => h0,
-        (None, None) => initial_step(&mut st, t, &y, opts)?,
-    }
-    .min(opts.h_max)
-    .min(span);
+    let mut h = first_step(&mut st, t, &y, span, opts)?;
     let mut facold: f64 = 1e-4;
     let mut last_rejected = false;
     let mut dense = Dense::new(n);
@@ -436,44 +511,23 @@ pub fn integrate<S: System + ?Sized>(
             st.stats.steps += 1;
             let t_new = if last { t_end } else { t + h };
             st.fill_dense(&mut dense, t, h, &y, &y1);
-            // Events.
-            let mut hit: Option<(usize, f64)> = None;
-            if n_ev > 0 {
+            let hit = if n_ev > 0 {
                 st.sys.events(t_new, &y1, &mut g_new)?;
-                for i in 0..n_ev {
-                    let crossed =
-                        (g_old[i] > 0.0 && g_new[i] <= 0.0) || (g_old[i] < 0.0 && g_new[i] >= 0.0);
-                    if crossed {
-                        let tr =
-                            locate(&mut *st.sys, &dense, i, t, t_new, g_old[i], g_new[i], n_ev)?;
-                        if hit.is_none_or(|(_, th)| tr < th) {
-                            hit = Some((i, tr));
-                        }
-                    }
-                }
-            }
+                first_event(&mut *st.sys, &dense, t, t_new, &g_old, &g_new)?
+            } else {
+                None
+            };
             let t_stop = hit.map_or(t_new, |(_, th)| th);
-            // Output samples inside (t, t_stop].
-            while next_out < times.len() && times[next_out] <= t_stop {
-                let ts = times[next_out];
-                if ts == t_new {
-                    out_y.push(y1.clone());
-                } else {
-                    dense.eval(ts, &mut ybuf);
-                    out_y.push(ybuf.clone());
-                }
-                out_t.push(ts);
-                next_out += 1;
-            }
+            out.take_until(t_stop, t_new, &y1, &dense, &mut ybuf);
             if let Some((index, te)) = hit {
                 dense.eval(te, &mut ybuf);
-                if out_t.last() != Some(&te) {
-                    out_t.push(te);
-                    out_y.push(ybuf.clone());
+                if out.t.last() != Some(&te) {
+                    out.t.push(te);
+                    out.y.push(ybuf.clone());
                 }
                 return Ok(Solution {
-                    t_secs: out_t,
-                    y: out_y,
+                    t_secs: out.t,
+                    y: out.y,
                     event: Some(EventHit {
                         index,
                         t_secs: te,
@@ -521,8 +575,8 @@ pub fn integrate<S: System + ?Sized>(
         }
     }
     Ok(Solution {
-        t_secs: out_t,
-        y: out_y,
+        t_secs: out.t,
+        y: out.y,
         event: None,
         stats: st.stats,
     })

@@ -29,6 +29,7 @@ use super::integrator::{integrate, Options, Stats, System};
 use super::{Ending, SimError, Trajectory};
 use crate::gait::{FeedbackLaw, JointInput};
 use crate::model::{kinematics::pfaffian, Commanded, Connection, ModelError, Snake};
+use crate::numerics::wrap_angle;
 
 /// Default event threshold on |det / det_0| of the row-normalised constraint
 /// matrix (det_0 at the initial configuration).
@@ -362,17 +363,6 @@ impl System for KinematicSystem {
             g[1 + k] = (PI - wrap_angle(self.b[p]).abs()) - self.setup.lock_tol;
         }
         Ok(())
-    }
-}
-
-/// Wraps an angle to (−π, π].
-#[must_use]
-pub fn wrap_angle(a: f64) -> f64 {
-    let w = a.rem_euclid(2.0 * PI);
-    if w > PI {
-        w - 2.0 * PI
-    } else {
-        w
     }
 }
 

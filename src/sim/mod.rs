@@ -1,9 +1,11 @@
 //! CPU simulation of the snake: the adaptive Dormand–Prince integrator with
 //! dense output and events ([`integrator`]), the kinematic model of §3
-//! ([`kinematic`]) and the dynamic model of §4 (`dynamic`). Owns the shared
+//! ([`kinematic`]), the dynamic model of §4 (`dynamic`) and the closed-loop
+//! run of the stabilising controller of §4.3 ([`closed_loop`]). Owns the shared
 //! error type [`SimError`], how a run ended ([`Ending`]) and the sampled
 //! output ([`Trajectory`]).
 
+pub mod closed_loop;
 pub mod dynamic;
 pub mod integrator;
 pub mod kinematic;
@@ -142,6 +144,27 @@ impl Trajectory {
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.t_secs.is_empty()
+    }
+
+    /// Appends the run `next` that continues this one: its first sample is
+    /// dropped when it repeats this run's last time (within 1e-12 s); the
+    /// ending becomes `next`'s, the constraint residual the larger of the
+    /// two, and the statistics add up.
+    pub fn append(&mut self, next: Trajectory) {
+        let repeats = matches!(
+            (self.t_secs.last(), next.t_secs.first()),
+            (Some(a), Some(b)) if (a - b).abs() < 1e-12
+        );
+        let skip = usize::from(repeats).min(next.len());
+        self.t_secs.extend_from_slice(&next.t_secs[skip..]);
+        self.g_world.extend_from_slice(&next.g_world[skip..]);
+        self.b_rad.extend_from_slice(&next.b_rad[skip..]);
+        self.b_rate.extend_from_slice(&next.b_rate[skip..]);
+        self.ending = next.ending;
+        self.constraint_residual = self.constraint_residual.max(next.constraint_residual);
+        self.stats.steps += next.stats.steps;
+        self.stats.rejected += next.stats.rejected;
+        self.stats.rhs_evals += next.stats.rhs_evals;
     }
 }
 

@@ -1,10 +1,5 @@
-//! A fixed-step classical Runge–Kutta (RK4) integrator for y' = f(t, y).
-//!
-//! The right-hand side has the shape `FnMut(t, &y, &mut dy)` so that it can
-//! be handed unchanged to the project's shared adaptive integrator later.
-
-// Stage updates index several arrays in step; iterators would hide that.
-#![allow(clippy::needless_range_loop)]
+//! The fixed-step classical Runge–Kutta method (RK4) for y' = f(t, y),
+//! with the right-hand side shaped `FnMut(t, &y, &mut dy)` (t in s).
 
 /// Scratch space for [`rk4_step`], sized once per state dimension.
 #[derive(Clone, Debug)]

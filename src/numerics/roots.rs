@@ -1,21 +1,25 @@
-//! Brent's bracketed root finder (Brent 1973, "Algorithms for Minimization
-//! without Derivatives", ch. 4), shared by the δ_opt maximiser (a root of
-//! dk_δ/dδ) and the linkage fit.
+//! Scalar root finders: Brent's bracketed method (Brent 1973, "Algorithms
+//! for Minimization without Derivatives", ch. 4) and Newton's iteration.
 
-use super::SerpentineError;
+use super::NumericsError;
+
+/// Most iterations of [`brent_root`].
+const BRENT_MAX_ITER: usize = 200;
 
 /// A root of `f` in `[a, b]` to absolute tolerance `tol` in x, where
 /// `f(a)` and `f(b)` have opposite signs (or one is zero).
 ///
 /// # Errors
-/// [`SerpentineError::NoBracket`] (with `what`) when the signs agree.
+/// [`NumericsError::NoBracket`] (with `what`) when the signs agree or an
+/// end value is not finite; [`NumericsError::NoConvergence`] when the
+/// bracket has not shrunk to the tolerance after 200 iterations.
 pub fn brent_root(
     mut f: impl FnMut(f64) -> f64,
     a: f64,
     b: f64,
     tol: f64,
     what: &'static str,
-) -> Result<f64, SerpentineError> {
+) -> Result<f64, NumericsError> {
     let (mut a, mut b) = (a, b);
     let (mut fa, mut fb) = (f(a), f(b));
     if fa == 0.0 {
@@ -25,12 +29,12 @@ pub fn brent_root(
         return Ok(b);
     }
     if !(fa.is_finite() && fb.is_finite()) || fa.signum() == fb.signum() {
-        return Err(SerpentineError::NoBracket(what));
+        return Err(NumericsError::NoBracket(what));
     }
     let (mut c, mut fc) = (a, fa);
     let mut d = b - a;
     let mut e = d;
-    for _ in 0..200 {
+    for _ in 0..BRENT_MAX_ITER {
         if fb.signum() == fc.signum() {
             c = a;
             fc = fa;
@@ -84,7 +88,39 @@ pub fn brent_root(
         b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
         fb = f(b);
     }
-    Ok(b)
+    Err(NumericsError::NoConvergence {
+        what,
+        iterations: BRENT_MAX_ITER,
+    })
+}
+
+/// A root of `f` by Newton's iteration x ← x − f(x)/f′(x) from `x0`, where
+/// `f_and_slope(x)` returns (f(x), f′(x)); it stops once a step is smaller
+/// than `tol` in absolute value and returns the updated x.
+///
+/// # Errors
+/// [`NumericsError::NoConvergence`] (with `what`) when no step fell below
+/// `tol` within `max_iter` steps.
+pub fn newton_root(
+    mut f_and_slope: impl FnMut(f64) -> (f64, f64),
+    x0: f64,
+    tol: f64,
+    max_iter: usize,
+    what: &'static str,
+) -> Result<f64, NumericsError> {
+    let mut x = x0;
+    for _ in 0..max_iter {
+        let (f, slope) = f_and_slope(x);
+        let step = f / slope;
+        x -= step;
+        if step.abs() < tol {
+            return Ok(x);
+        }
+    }
+    Err(NumericsError::NoConvergence {
+        what,
+        iterations: max_iter,
+    })
 }
 
 #[cfg(test)]
@@ -96,5 +132,13 @@ mod tests {
         let r = brent_root(f64::cos, 1.0, 2.0, 1e-14, "cos").unwrap();
         assert!((r - std::f64::consts::FRAC_PI_2).abs() < 1e-13);
         assert!(brent_root(|x| x * x + 1.0, -1.0, 1.0, 1e-12, "none").is_err());
+    }
+
+    #[test]
+    fn newton_finds_sqrt2_and_reports_no_convergence() {
+        let r = newton_root(|x| (x * x - 2.0, 2.0 * x), 1.0, 1e-15, 50, "sqrt").unwrap();
+        assert!((r - std::f64::consts::SQRT_2).abs() < 1e-15);
+        let e = newton_root(|x| (x * x + 1.0, 2.0 * x), 0.5, 1e-15, 20, "none");
+        assert!(matches!(e, Err(NumericsError::NoConvergence { .. })));
     }
 }

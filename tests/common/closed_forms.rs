@@ -1,5 +1,6 @@
-//! Closed forms from the paper. They are tests of the general solve in
-//! `kinematics.rs`, which stays the source of truth.
+//! Closed forms of Dear et al., IJRR 2020 (eqs 9, 12, 13): test oracles for
+//! the general constraint solve in `model::kinematics`, which stays the
+//! source of truth.
 
 /// Body connection of the 3-link robot, eq 9: ξ = −A (α̇_1, α̇_2) with rows
 /// (x, y, θ) and columns (α_1, α_2). `None` on the singular line α_1 = α_2
