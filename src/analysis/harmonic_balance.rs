@@ -25,7 +25,7 @@
 //! Unknowns: (m − 2 + 3)(2N + 1); equations: the same number.
 //!
 //! The Galerkin equations project each residual on 1, cos kωt, sin kωt;
-//! they are solved by Levenberg–Marquardt ([`crate::numerics::lm`]) with a
+//! they are solved by Levenberg–Marquardt (`numerics::lm`) with a
 //! finite-difference Jacobian, from several phase guesses (ξ's series initialised by least
 //! squares from the constraints); the smallest residual wins.
 //!
@@ -432,7 +432,7 @@ pub struct PhaseCell {
 /// Phase map over (B_1, ω) like Fig 14: rows of amplitudes solved in
 /// parallel, each row swept in ω with warm starts.
 #[must_use]
-pub fn phase_map(
+pub(crate) fn phase_map(
     model: &DynamicModel,
     offset_rad: f64,
     amplitudes_rad: &[f64],
@@ -465,38 +465,6 @@ pub fn phase_map(
                 .collect::<Vec<_>>()
         })
         .collect()
-}
-
-/// The Galerkin residual vector of the balance at unknowns `x` (per passive
-/// joint: A, B_1..B_N, C_1..C_N) with `quadrature` points per period — the
-/// function [`solve`] drives to zero, exposed for diagnostics and tests.
-///
-/// # Errors
-/// As [`solve`].
-pub fn galerkin_residual(
-    model: &mut DynamicModel,
-    input: BalanceInput,
-    harmonics: usize,
-    quadrature: usize,
-    x: &[f64],
-) -> Result<Vec<f64>, BalanceError> {
-    if model.commanded().number() != 1 {
-        return Err(BalanceError::CommandedJoint(model.commanded()));
-    }
-    let mut pb = Problem {
-        model,
-        input,
-        n_harm: harmonics,
-        quad: quadrature.max(4 * harmonics + 2),
-    };
-    if x.len() != pb.unknowns() {
-        return Err(BalanceError::Setup(format!(
-            "expected {} unknowns, got {}",
-            pb.unknowns(),
-            x.len()
-        )));
-    }
-    pb.residual(x)
 }
 
 /// Null vector of the (rows × cols) matrix [W; e_cᵀ] with rows = cols − 1

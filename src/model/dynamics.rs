@@ -169,17 +169,6 @@ impl DynamicParams {
     }
 }
 
-/// The commanded joint's prescribed motion at one instant.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Prescribed {
-    /// α_c (rad).
-    pub angle_rad: f64,
-    /// α̇_c (rad/s).
-    pub rate: f64,
-    /// α̈_c (rad/s²).
-    pub accel: f64,
-}
-
 /// Result of one evaluation of the equations of motion.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Accelerations {
@@ -320,21 +309,14 @@ impl DynamicModel {
 
     /// Number of generalised coordinates, m + 2.
     #[must_use]
-    pub fn coords(&self) -> usize {
+    pub(crate) fn coords(&self) -> usize {
         self.snake.links() + 2
     }
 
     /// Index in q of the commanded joint.
     #[must_use]
-    pub fn commanded_coord(&self) -> usize {
+    pub(crate) fn commanded_coord(&self) -> usize {
         3 + self.commanded.index()
-    }
-
-    /// Indices in q of the free coordinates (all but the commanded joint).
-    #[must_use]
-    pub fn free_coords(&self) -> Vec<usize> {
-        let c = self.commanded_coord();
-        (0..self.coords()).filter(|&i| i != c).collect()
     }
 
     fn check_len(&self, v: &[f64]) -> Result<(), DynamicsError> {
@@ -379,31 +361,13 @@ impl DynamicModel {
         Ok(0.5 * (t + v))
     }
 
-    /// Kinetic-energy metric vᵀ M(q) v of a velocity v (kg·m²/s² units of
-    /// twice the kinetic energy).
-    ///
-    /// # Errors
-    /// [`DynamicsError::StateLength`].
-    pub fn metric(&mut self, q: &[f64], v: &[f64]) -> Result<f64, DynamicsError> {
-        self.check_len(q)?;
-        self.check_len(v)?;
-        self.build_mass(q);
-        let n = self.coords();
-        let mut t = 0.0;
-        for i in 0..n {
-            let row: f64 = (0..n).map(|j| self.ws.mass[i * n + j] * v[j]).sum();
-            t += v[i] * row;
-        }
-        Ok(t)
-    }
-
     /// Left side of the equations of motion without the constraint and
     /// actuator forces, M q̈ + c(q, q̇) − f(q, q̇) (m + 2 entries): zero up to
     /// Wᵀλ + e_c τ on a true motion (eqs 17–18).
     ///
     /// # Errors
     /// [`DynamicsError::StateLength`].
-    pub fn eom_lhs(
+    pub(crate) fn eom_lhs(
         &mut self,
         q: &[f64],
         qd: &[f64],
@@ -434,7 +398,7 @@ impl DynamicModel {
     ///
     /// # Errors
     /// [`DynamicsError::StateLength`].
-    pub fn constraint_matrix(&mut self, q: &[f64]) -> Result<Vec<f64>, DynamicsError> {
+    pub(crate) fn constraint_matrix(&mut self, q: &[f64]) -> Result<Vec<f64>, DynamicsError> {
         self.check_len(q)?;
         self.build_constraints(q);
         Ok(self.ws.w.clone())
@@ -765,7 +729,7 @@ impl DynamicModel {
     ///
     /// # Errors
     /// [`DynamicsError::StateLength`] or [`DynamicsError::MassMatrix`].
-    pub fn project_velocity(
+    pub(crate) fn project_velocity(
         &mut self,
         q: &[f64],
         v: &[f64],

@@ -36,10 +36,10 @@ pub const SINGULAR_TOL_F64: f64 = 1e-12;
 
 /// The same threshold for f32 evaluations: f32 rounding of the matrix
 /// entries alone is about 1e-7 relative.
-pub const SINGULAR_TOL_F32: f64 = 1e-5;
+pub(crate) const SINGULAR_TOL_F32: f64 = 1e-5;
 
 /// Geometry of every link in the body frame of link 1: plain values
-/// (`Geometry<f64>`) or duals in the two commanded angles ([`DualGeometry`]).
+/// (`Geometry<f64>`) or duals in the two commanded angles (`Geometry<Dual2>`).
 #[derive(Clone, Debug)]
 pub struct Geometry<T> {
     /// u_k = (cos φ_k, sin φ_k) per link.
@@ -49,9 +49,6 @@ pub struct Geometry<T> {
     /// Joint position q_l per joint (m − 1 entries).
     pub joint: Vec<[T; 2]>,
 }
-
-/// The geometry with derivatives in (α_i, α_j), for the curls.
-pub type DualGeometry = Geometry<Dual2>;
 
 fn dot<T: Scalar>(a: [T; 2], b: [T; 2]) -> T {
     a[0] * b[0] + a[1] * b[1]
@@ -196,7 +193,7 @@ impl Lu {
 
     /// Smallest |pivot|: the singularity test (see [`SINGULAR_TOL_F64`]).
     #[must_use]
-    pub fn min_pivot(&self) -> f64 {
+    pub(crate) fn min_pivot(&self) -> f64 {
         self.min_pivot
     }
 

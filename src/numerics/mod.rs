@@ -1,16 +1,16 @@
 //! Ground-floor numerical tools shared by the simulation, the analyses and
 //! the serpentine supplement: the classical fixed-step Runge–Kutta method
-//! ([`rk4`]), Brent's bracketed root finder and a scalar Newton iteration
-//! ([`roots`]), Fourier helpers and the one angle wrap ([`fourier`]), and
-//! the Levenberg–Marquardt least-squares loop ([`lm`]).
+//! (`rk4`), Brent's bracketed root finder and a scalar Newton iteration
+//! (`roots`), Fourier helpers and the one angle wrap ([`fourier`]), and
+//! the Levenberg–Marquardt least-squares loop (`lm`).
 //!
 //! Nothing here knows about the robot. Every iterative loop has an
 //! iteration cap and reports non-convergence as a [`NumericsError`].
 
 pub mod fourier;
-pub mod lm;
-pub mod rk4;
-pub mod roots;
+pub(crate) mod lm;
+pub(crate) mod rk4;
+pub(crate) mod roots;
 
 pub use fourier::{first_harmonic, wrap_angle, FirstHarmonic};
 

@@ -201,13 +201,13 @@ impl FrictionSnake {
 
     /// Whether the quasi-static (massless) model is used.
     #[must_use]
-    pub fn quasi_static(&self) -> bool {
+    pub(crate) fn quasi_static(&self) -> bool {
         self.mass_kg == 0.0
     }
 
     /// State dimension: 3 (g) quasi-static, 6 (g, ġ) with inertia.
     #[must_use]
-    pub fn state_dim(&self) -> usize {
+    pub(crate) fn state_dim(&self) -> usize {
         if self.quasi_static() {
             3
         } else {
@@ -273,7 +273,7 @@ impl FrictionSnake {
 
     /// Quasi-static world velocity ġ = (ẋ, ẏ, θ̇) of link 1 at heading θ.
     #[must_use]
-    pub fn quasi_static_velocity(&self, theta: f64, chain: &[LinkMotion]) -> [f64; 3] {
+    pub(crate) fn quasi_static_velocity(&self, theta: f64, chain: &[LinkMotion]) -> [f64; 3] {
         let contacts = self.contacts(theta, chain);
         let (kk, kv) = self.friction_terms(&contacts);
         // Σ GᵀKG is positive definite for c_t, c_n > 0 and N ≥ 2.
@@ -349,7 +349,7 @@ impl FrictionSnake {
 
     /// Centre of mass of the links (equal masses) in the world, m.
     #[must_use]
-    pub fn centre_of_mass(&self, gait: &Undulation, t_secs: f64, g: &[f64]) -> [f64; 2] {
+    pub(crate) fn centre_of_mass(&self, gait: &Undulation, t_secs: f64, g: &[f64]) -> [f64; 2] {
         let nj = self.links - 1;
         let (mut b, mut bd, mut bdd) = (vec![0.0; nj], vec![0.0; nj], vec![0.0; nj]);
         gait.joints(t_secs, &mut b, &mut bd, &mut bdd);
@@ -448,7 +448,7 @@ pub fn grid_delta(k: usize, grid: usize) -> f64 {
 ///
 /// # Errors
 /// [`SerpentineError`].
-pub fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineError> {
+pub(crate) fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineError> {
     let a = finite("alpha", alpha_rad)?;
     if a == 0.0 {
         return Err(SerpentineError::OutOfRange {

@@ -34,7 +34,7 @@ fn check_links(links: usize) -> Result<usize, SerpentineError> {
 ///
 /// # Errors
 /// [`SerpentineError::TooFewLinks`] for N < 2.
-pub fn addition_matrix(links: usize) -> Result<DMatrix<f64>, SerpentineError> {
+pub(crate) fn addition_matrix(links: usize) -> Result<DMatrix<f64>, SerpentineError> {
     let n = check_links(links)?;
     Ok(DMatrix::from_fn(n, links, |i, j| {
         if j == i || j == i + 1 {
@@ -50,7 +50,7 @@ pub fn addition_matrix(links: usize) -> Result<DMatrix<f64>, SerpentineError> {
 ///
 /// # Errors
 /// [`SerpentineError::TooFewLinks`] for N < 2.
-pub fn difference_matrix(links: usize) -> Result<DMatrix<f64>, SerpentineError> {
+pub(crate) fn difference_matrix(links: usize) -> Result<DMatrix<f64>, SerpentineError> {
     let n = check_links(links)?;
     Ok(DMatrix::from_fn(n, links, |i, j| {
         if j == i {

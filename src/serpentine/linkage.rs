@@ -127,7 +127,7 @@ impl Sinusoid {
     ///
     /// # Errors
     /// [`SerpentineError::NoConvergence`] when Newton does not converge.
-    pub fn x_at_arc_length(&self, s: f64) -> Result<f64, SerpentineError> {
+    pub(crate) fn x_at_arc_length(&self, s: f64) -> Result<f64, SerpentineError> {
         let total = self.arc_length(0.5 * self.wavelength);
         let x0 = s / total * 0.5 * self.wavelength;
         let f_and_slope = |x: f64| (self.arc_length(x) - s, (1.0 + self.slope(x).powi(2)).sqrt());
@@ -144,7 +144,7 @@ impl Sinusoid {
 /// Area enclosed by a polyline and the segment joining its ends (shoelace),
 /// positive for a curve above its chord traversed left to right.
 #[must_use]
-pub fn polygon_area_over_chord(points: &[[f64; 2]]) -> f64 {
+pub(crate) fn polygon_area_over_chord(points: &[[f64; 2]]) -> f64 {
     let n = points.len();
     let mut s = 0.0;
     for i in 0..n {

@@ -22,7 +22,7 @@
 //! [`delta_opt::fig1_series`] (the supplement's Fig 1),
 //! [`linkage::linkage_series`] with [`linkage::loglog_slope`] (the log-log
 //! plot), [`friction::sweep`] (speed against δ, δ_sim and δ_opt against N)
-//! and [`pd::response_series`] (the joint response).
+//! and [`pd::PdJoint::simulate`] (the joint response).
 
 pub mod delta_opt;
 pub mod friction;
@@ -131,7 +131,7 @@ pub fn finite(name: &'static str, value: f64) -> Result<f64, SerpentineError> {
 /// (used for log-log slopes and decay rates). `None` with fewer than two
 /// distinct x.
 #[must_use]
-pub fn fit_line(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+pub(crate) fn fit_line(points: &[(f64, f64)]) -> Option<(f64, f64)> {
     let n = points.len() as f64;
     if points.len() < 2 {
         return None;

@@ -108,7 +108,7 @@ impl PdJoint {
 
     /// φ_s(t), rad.
     #[must_use]
-    pub fn steady_phi(&self, t_secs: f64) -> f64 {
+    pub(crate) fn steady_phi(&self, t_secs: f64) -> f64 {
         let s = self.steady_state();
         let wt = self.omega_rad_s * t_secs;
         s.sin_coeff * wt.sin() + s.cos_coeff * wt.cos()
@@ -255,14 +255,4 @@ pub fn measured_decay_rate(joint: &PdJoint, samples: &[[f64; 3]], floor_rad: f64
             .collect()
     };
     super::fit_line(&points).map(|(slope, _)| -slope)
-}
-
-/// Plain data for a figure: (t, φ simulated, φ_s closed form), rad.
-#[must_use]
-pub fn response_series(joint: &PdJoint, duration_secs: f64) -> Vec<(f64, f64, f64)> {
-    joint
-        .simulate(duration_secs, joint.default_dt_secs())
-        .iter()
-        .map(|s| (s[0], s[1], joint.steady_phi(s[0])))
-        .collect()
 }

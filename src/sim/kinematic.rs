@@ -33,10 +33,10 @@ use crate::numerics::wrap_angle;
 
 /// Default event threshold on |det / det_0| of the row-normalised constraint
 /// matrix (det_0 at the initial configuration).
-pub const DEFAULT_DET_TOL: f64 = 1e-3;
+pub(crate) const DEFAULT_DET_TOL: f64 = 1e-3;
 
 /// Default distance from ±π (rad) at which a passive joint counts as locked.
-pub const DEFAULT_LOCK_TOL: f64 = 1e-3;
+pub(crate) const DEFAULT_LOCK_TOL: f64 = 1e-3;
 
 /// How a commanded joint is driven.
 #[derive(Clone, Debug)]

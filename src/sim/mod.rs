@@ -170,7 +170,7 @@ impl Trajectory {
 
 /// SE(2) product g·h of poses (x, y, θ).
 #[must_use]
-pub fn compose(g: [f64; 3], h: [f64; 3]) -> [f64; 3] {
+pub(crate) fn compose(g: [f64; 3], h: [f64; 3]) -> [f64; 3] {
     let (s, c) = g[2].sin_cos();
     [
         g[0] + c * h[0] - s * h[1],
