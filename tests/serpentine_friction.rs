@@ -142,7 +142,7 @@ fn sim_optimum(links: usize, alpha: f64) -> f64 {
     let (k, _) = (1..=grid)
         .map(|k| (k, speed(grid_delta(k, grid))))
         .fold((1, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
-    refine_maximum(speed, k, grid, 1e-3).0
+    refine_maximum(speed, k, grid, 1e-3).unwrap().0
 }
 
 /// Liljebäck's δ_opt is a small-amplitude result: at α = 0.05 rad the

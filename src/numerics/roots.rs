@@ -1,5 +1,6 @@
-//! Scalar root finders: Brent's bracketed method (Brent 1973, "Algorithms
-//! for Minimization without Derivatives", ch. 4) and Newton's iteration.
+//! Scalar root finders and a maximiser: Brent's bracketed method (Brent
+//! 1973, "Algorithms for Minimization without Derivatives", ch. 4),
+//! Newton's iteration, and golden-section search for a maximum.
 
 use super::NumericsError;
 
@@ -123,6 +124,52 @@ pub fn newton_root(
     })
 }
 
+/// The maximum of a unimodal `f` on [a, b] by golden-section search, to
+/// `tol` in x: returns (x, f(x)) at the better of the two interior points
+/// once the bracket is no wider than `tol`.
+///
+/// # Errors
+/// [`NumericsError::NoConvergence`] (with `what`) when the bracket is still
+/// wider than `tol` after `max_iter` iterations.
+pub fn golden_section_max(
+    f: impl Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    tol: f64,
+    max_iter: usize,
+    what: &'static str,
+) -> Result<(f64, f64), NumericsError> {
+    let (mut a, mut b) = (a, b);
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    let mut it = 0;
+    while b - a > tol {
+        if it == max_iter {
+            return Err(NumericsError::NoConvergence {
+                what,
+                iterations: max_iter,
+            });
+        }
+        it += 1;
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    Ok(if fc > fd { (c, fc) } else { (d, fd) })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,6 +179,14 @@ mod tests {
         let r = brent_root(f64::cos, 1.0, 2.0, 1e-14, "cos").unwrap();
         assert!((r - std::f64::consts::FRAC_PI_2).abs() < 1e-13);
         assert!(brent_root(|x| x * x + 1.0, -1.0, 1.0, 1e-12, "none").is_err());
+    }
+
+    #[test]
+    fn golden_section_finds_peak_and_caps() {
+        let peak = |x: f64| -(x - 0.3).abs();
+        let (x, v) = golden_section_max(peak, -1.0, 0.5, 1e-9, 200, "peak").unwrap();
+        assert!((x - 0.3).abs() < 1e-9 && v.abs() < 1e-9, "{x} {v}");
+        assert!(golden_section_max(f64::cos, -1.0, 0.5, 0.0, 200, "cos").is_err());
     }
 
     #[test]

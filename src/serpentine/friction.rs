@@ -29,6 +29,7 @@ use rayon::prelude::*;
 use super::delta_opt;
 use super::{finite, positive, SerpentineError};
 use crate::numerics::rk4;
+use crate::numerics::roots::golden_section_max;
 
 /// Most links simulated.
 pub const MAX_FRICTION_LINKS: usize = 64;
@@ -463,33 +464,26 @@ pub(crate) fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), Serpent
 
 /// Golden-section refinement of the speed maximum around grid point `k`
 /// (the bracket is the two neighbours), to `tol` in δ. Returns (δ, speed).
-pub fn refine_maximum(speed: impl Fn(f64) -> f64, k: usize, grid: usize, tol: f64) -> (f64, f64) {
-    let mut a = grid_delta(k.saturating_sub(1), grid).max(1e-6);
-    let mut b = grid_delta(k + 1, grid).min(std::f64::consts::PI - 1e-6);
-    let r = 0.5 * (5f64.sqrt() - 1.0);
-    let mut c = b - r * (b - a);
-    let mut d = a + r * (b - a);
-    let (mut fc, mut fd) = (speed(c), speed(d));
-    while b - a > tol {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - r * (b - a);
-            fc = speed(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + r * (b - a);
-            fd = speed(d);
-        }
-    }
-    if fc > fd {
-        (c, fc)
-    } else {
-        (d, fd)
-    }
+///
+/// # Errors
+/// [`SerpentineError::NoConvergence`] when the bracket does not shrink to
+/// `tol` within 200 iterations (a `tol` below rounding).
+pub fn refine_maximum(
+    speed: impl Fn(f64) -> f64,
+    k: usize,
+    grid: usize,
+    tol: f64,
+) -> Result<(f64, f64), SerpentineError> {
+    let a = grid_delta(k.saturating_sub(1), grid).max(1e-6);
+    let b = grid_delta(k + 1, grid).min(std::f64::consts::PI - 1e-6);
+    Ok(golden_section_max(
+        speed,
+        a,
+        b,
+        tol,
+        200,
+        "the speed maximum",
+    )?)
 }
 
 /// Every simulated grid point of a friction sweep: (N, δ rad, speed m/s).
@@ -582,7 +576,7 @@ pub fn sweep(
                     }
                 });
             let (delta_sim, speed_max) = if st.refine_tol_rad > 0.0 {
-                refine_maximum(|d| speed(snake, d), kbest + 1, st.grid, st.refine_tol_rad)
+                refine_maximum(|d| speed(snake, d), kbest + 1, st.grid, st.refine_tol_rad)?
             } else {
                 (row[kbest].1, row[kbest].2)
             };
