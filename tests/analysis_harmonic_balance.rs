@@ -43,7 +43,7 @@ fn time_domain(m: usize, b1: f64, omega: f64, periods: f64) -> Vec<FirstHarmonic
 /// §4.2 / Fig 14 parameters (all physical parameters 1, α1 = B1 cos ωt):
 /// the N = 3 balance's phase lag agrees with the time-domain steady state
 /// (60 input periods, first harmonic of the last one) within 0.05 rad, the
-/// issue's tolerance. Measured differences: 4e-4 (3 links, B1 = 0.3,
+/// required tolerance. Measured differences: 4e-4 (3 links, B1 = 0.3,
 /// ω = 0.3), 4e-4 (ω = 1), 2e-3 (4 links). The magnitude ≈ B1 (paper:
 /// "approximately equal to B1") within 0.01 rad for three links.
 #[test]

@@ -1,4 +1,4 @@
-//! Fourier helpers: the first harmonic of a sampled signal, the value and
+//! Fourier tools: the first harmonic of a sampled signal, the value and
 //! derivatives of a truncated series, and the angle wrap to (−π, π].
 
 use std::f64::consts::PI;

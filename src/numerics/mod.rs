@@ -1,7 +1,7 @@
 //! Ground-floor numerical tools shared by the simulation, the analyses and
 //! the serpentine supplement: the classical fixed-step Runge–Kutta method
 //! (`rk4`), Brent's bracketed root finder and a scalar Newton iteration
-//! (`roots`), Fourier helpers and the one angle wrap ([`fourier`]), and
+//! (`roots`), Fourier tools and the one angle wrap ([`fourier`]), and
 //! the Levenberg–Marquardt least-squares loop (`lm`).
 //!
 //! Nothing here knows about the robot. Every iterative loop has an

@@ -1,4 +1,4 @@
-//! The serpentine supplement (`003_f67e9976511d9135.txt`) as software, and a
+//! The serpentine supplement as software, and a
 //! physical test of it.
 //!
 //! This module owns:
