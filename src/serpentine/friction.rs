@@ -27,11 +27,12 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::delta_opt;
-use super::ode;
 use super::{finite, positive, SerpentineError};
+use crate::numerics::rk4;
+use crate::numerics::roots::golden_section_max;
 
 /// Most links simulated.
-pub const MAX_LINKS: usize = 64;
+pub const MAX_FRICTION_LINKS: usize = 64;
 
 /// The robot and its ground.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -170,10 +171,10 @@ impl FrictionSnake {
                 got: links,
             });
         }
-        if links > MAX_LINKS {
+        if links > MAX_FRICTION_LINKS {
             return Err(SerpentineError::TooManyLinks {
                 what: "the friction snake",
-                max: MAX_LINKS,
+                max: MAX_FRICTION_LINKS,
                 got: links,
             });
         }
@@ -201,13 +202,13 @@ impl FrictionSnake {
 
     /// Whether the quasi-static (massless) model is used.
     #[must_use]
-    pub fn quasi_static(&self) -> bool {
+    pub(crate) fn quasi_static(&self) -> bool {
         self.mass_kg == 0.0
     }
 
     /// State dimension: 3 (g) quasi-static, 6 (g, ġ) with inertia.
     #[must_use]
-    pub fn state_dim(&self) -> usize {
+    pub(crate) fn state_dim(&self) -> usize {
         if self.quasi_static() {
             3
         } else {
@@ -273,7 +274,7 @@ impl FrictionSnake {
 
     /// Quasi-static world velocity ġ = (ẋ, ẏ, θ̇) of link 1 at heading θ.
     #[must_use]
-    pub fn quasi_static_velocity(&self, theta: f64, chain: &[LinkMotion]) -> [f64; 3] {
+    pub(crate) fn quasi_static_velocity(&self, theta: f64, chain: &[LinkMotion]) -> [f64; 3] {
         let contacts = self.contacts(theta, chain);
         let (kk, kv) = self.friction_terms(&contacts);
         // Σ GᵀKG is positive definite for c_t, c_n > 0 and N ≥ 2.
@@ -349,7 +350,7 @@ impl FrictionSnake {
 
     /// Centre of mass of the links (equal masses) in the world, m.
     #[must_use]
-    pub fn centre_of_mass(&self, gait: &Undulation, t_secs: f64, g: &[f64]) -> [f64; 2] {
+    pub(crate) fn centre_of_mass(&self, gait: &Undulation, t_secs: f64, g: &[f64]) -> [f64; 2] {
         let nj = self.links - 1;
         let (mut b, mut bd, mut bdd) = (vec![0.0; nj], vec![0.0; nj], vec![0.0; nj]);
         gait.joints(t_secs, &mut b, &mut bd, &mut bdd);
@@ -379,7 +380,7 @@ impl FrictionSnake {
         let period = gait.period_secs();
         let dt = period / spp as f64;
         let mut y = vec![0.0; self.state_dim()];
-        let mut w = ode::Rk4Work::new(y.len());
+        let mut w = rk4::Rk4Work::new(y.len());
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| self.rhs(gait, t, y, dy);
         let mut t = 0.0;
         let mut start = [0.0; 2];
@@ -389,7 +390,7 @@ impl FrictionSnake {
                 start = self.centre_of_mass(gait, t, &y);
             }
             for s in 0..spp {
-                ode::rk4_step(&mut f, t, &mut y, dt, &mut w);
+                rk4::rk4_step(&mut f, t, &mut y, dt, &mut w);
                 t = (p * spp + s + 1) as f64 * dt;
             }
         }
@@ -448,7 +449,7 @@ pub fn grid_delta(k: usize, grid: usize) -> f64 {
 ///
 /// # Errors
 /// [`SerpentineError`].
-pub fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineError> {
+pub(crate) fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineError> {
     let a = finite("alpha", alpha_rad)?;
     if a == 0.0 {
         return Err(SerpentineError::OutOfRange {
@@ -463,33 +464,26 @@ pub fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineErro
 
 /// Golden-section refinement of the speed maximum around grid point `k`
 /// (the bracket is the two neighbours), to `tol` in δ. Returns (δ, speed).
-pub fn refine_maximum(speed: impl Fn(f64) -> f64, k: usize, grid: usize, tol: f64) -> (f64, f64) {
-    let mut a = grid_delta(k.saturating_sub(1), grid).max(1e-6);
-    let mut b = grid_delta(k + 1, grid).min(std::f64::consts::PI - 1e-6);
-    let r = 0.5 * (5f64.sqrt() - 1.0);
-    let mut c = b - r * (b - a);
-    let mut d = a + r * (b - a);
-    let (mut fc, mut fd) = (speed(c), speed(d));
-    while b - a > tol {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - r * (b - a);
-            fc = speed(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + r * (b - a);
-            fd = speed(d);
-        }
-    }
-    if fc > fd {
-        (c, fc)
-    } else {
-        (d, fd)
-    }
+///
+/// # Errors
+/// [`SerpentineError::NoConvergence`] when the bracket does not shrink to
+/// `tol` within 200 iterations (a `tol` below rounding).
+pub fn refine_maximum(
+    speed: impl Fn(f64) -> f64,
+    k: usize,
+    grid: usize,
+    tol: f64,
+) -> Result<(f64, f64), SerpentineError> {
+    let a = grid_delta(k.saturating_sub(1), grid).max(1e-6);
+    let b = grid_delta(k + 1, grid).min(std::f64::consts::PI - 1e-6);
+    Ok(golden_section_max(
+        speed,
+        a,
+        b,
+        tol,
+        200,
+        "the speed maximum",
+    )?)
 }
 
 /// Every simulated grid point of a friction sweep: (N, δ rad, speed m/s).
@@ -582,7 +576,7 @@ pub fn sweep(
                     }
                 });
             let (delta_sim, speed_max) = if st.refine_tol_rad > 0.0 {
-                refine_maximum(|d| speed(snake, d), kbest + 1, st.grid, st.refine_tol_rad)
+                refine_maximum(|d| speed(snake, d), kbest + 1, st.grid, st.refine_tol_rad)?
             } else {
                 (row[kbest].1, row[kbest].2)
             };

@@ -1,4 +1,4 @@
-//! The serpentine supplement (`003_f67e9976511d9135.txt`) as software, and a
+//! The serpentine supplement as software, and a
 //! physical test of it.
 //!
 //! This module owns:
@@ -14,23 +14,25 @@
 //!   friction under lateral undulation (Liljebäck et al., ref [5] of the
 //!   supplement), used to test δ_opt and to recover the wheeled snake as
 //!   c_n/c_t → ∞;
-//! - [`ode`] and [`roots`]: the small numerical tools they share.
+//!
+//! The numerical tools they share (RK4, Brent's root finder, Newton) live in
+//! [`crate::numerics`].
 //!
 //! Figures are not drawn here; plain data for the figure renderer comes from
 //! [`delta_opt::fig1_series`] (the supplement's Fig 1),
 //! [`linkage::linkage_series`] with [`linkage::loglog_slope`] (the log-log
 //! plot), [`friction::sweep`] (speed against δ, δ_sim and δ_opt against N)
-//! and [`pd::response_series`] (the joint response).
+//! and [`pd::PdJoint::simulate`] (the joint response).
 
 pub mod delta_opt;
 pub mod friction;
 pub mod kdelta;
 pub mod linkage;
-pub mod ode;
 pub mod pd;
-pub mod roots;
 
 use thiserror::Error;
+
+use crate::numerics::NumericsError;
 
 /// Errors of the serpentine computations (all are bad input).
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -76,6 +78,25 @@ pub enum SerpentineError {
     /// A numerical search could not bracket its target.
     #[error("could not bracket {0}")]
     NoBracket(&'static str),
+    /// A numerical iteration reached its cap without converging.
+    #[error("{what} did not converge in {iterations} iterations")]
+    NoConvergence {
+        /// What was being computed.
+        what: &'static str,
+        /// The iteration cap that was reached.
+        iterations: usize,
+    },
+}
+
+impl From<NumericsError> for SerpentineError {
+    fn from(e: NumericsError) -> Self {
+        match e {
+            NumericsError::NoBracket(what) => Self::NoBracket(what),
+            NumericsError::NoConvergence { what, iterations } => {
+                Self::NoConvergence { what, iterations }
+            }
+        }
+    }
 }
 
 /// Checks that `value` is positive and finite.
@@ -110,7 +131,7 @@ pub fn finite(name: &'static str, value: f64) -> Result<f64, SerpentineError> {
 /// (used for log-log slopes and decay rates). `None` with fewer than two
 /// distinct x.
 #[must_use]
-pub fn fit_line(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+pub(crate) fn fit_line(points: &[(f64, f64)]) -> Option<(f64, f64)> {
     let n = points.len() as f64;
     if points.len() < 2 {
         return None;

@@ -6,8 +6,8 @@
 //! with H(iω) = (k_p + i k_d ω)/(k_p − Iω² + i k_d ω); the transient solves
 //! the homogeneous equation, with eigenvalues λ = (−c ± √(c² − 4bI))/(2I).
 
-use super::ode;
 use super::{finite, positive, SerpentineError};
+use crate::numerics::rk4;
 
 /// One link's joint under PD control (Sec. II). SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -108,7 +108,7 @@ impl PdJoint {
 
     /// φ_s(t), rad.
     #[must_use]
-    pub fn steady_phi(&self, t_secs: f64) -> f64 {
+    pub(crate) fn steady_phi(&self, t_secs: f64) -> f64 {
         let s = self.steady_state();
         let wt = self.omega_rad_s * t_secs;
         s.sin_coeff * wt.sin() + s.cos_coeff * wt.cos()
@@ -197,7 +197,7 @@ impl PdJoint {
         let dt = duration_secs / steps as f64;
         let mut out = Vec::with_capacity(steps + 1);
         let mut y = [0.0, 0.0];
-        ode::integrate(
+        rk4::integrate(
             |t, y, dy| self.rhs(t, y, dy),
             0.0,
             &mut y,
@@ -255,14 +255,4 @@ pub fn measured_decay_rate(joint: &PdJoint, samples: &[[f64; 3]], floor_rad: f64
             .collect()
     };
     super::fit_line(&points).map(|(slope, _)| -slope)
-}
-
-/// Plain data for a figure: (t, φ simulated, φ_s closed form), rad.
-#[must_use]
-pub fn response_series(joint: &PdJoint, duration_secs: f64) -> Vec<(f64, f64, f64)> {
-    joint
-        .simulate(duration_secs, joint.default_dt_secs())
-        .iter()
-        .map(|s| (s[0], s[1], joint.steady_phi(s[0])))
-        .collect()
 }

@@ -29,13 +29,14 @@ use super::integrator::{integrate, Options, Stats, System};
 use super::{Ending, SimError, Trajectory};
 use crate::gait::{FeedbackLaw, JointInput};
 use crate::model::{kinematics::pfaffian, Commanded, Connection, ModelError, Snake};
+use crate::numerics::wrap_angle;
 
 /// Default event threshold on |det / det_0| of the row-normalised constraint
 /// matrix (det_0 at the initial configuration).
-pub const DEFAULT_DET_TOL: f64 = 1e-3;
+pub(crate) const DEFAULT_DET_TOL: f64 = 1e-3;
 
 /// Default distance from ±π (rad) at which a passive joint counts as locked.
-pub const DEFAULT_LOCK_TOL: f64 = 1e-3;
+pub(crate) const DEFAULT_LOCK_TOL: f64 = 1e-3;
 
 /// How a commanded joint is driven.
 #[derive(Clone, Debug)]
@@ -362,17 +363,6 @@ impl System for KinematicSystem {
             g[1 + k] = (PI - wrap_angle(self.b[p]).abs()) - self.setup.lock_tol;
         }
         Ok(())
-    }
-}
-
-/// Wraps an angle to (−π, π].
-#[must_use]
-pub fn wrap_angle(a: f64) -> f64 {
-    let w = a.rem_euclid(2.0 * PI);
-    if w > PI {
-        w - 2.0 * PI
-    } else {
-        w
     }
 }
 
