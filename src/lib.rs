@@ -9,7 +9,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
-pub mod cli;
+pub mod export;
 pub mod expr;
 pub mod field;
 pub mod figure;
@@ -17,7 +17,10 @@ pub mod figures;
 pub mod gait;
 pub mod gpu;
 pub mod model;
-pub mod output;
+pub mod jobs;
+/// Former name of [`export`], kept while other modules move over.
+#[doc(hidden)]
+pub use export as output;
 pub mod render;
 pub mod serpentine;
 pub mod sim;

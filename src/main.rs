@@ -3,8 +3,9 @@
 
 use std::process::ExitCode;
 
+mod cli;
+
 use clap::Parser;
-use snakephase::cli::{self, UsageError};
 
 fn main() -> ExitCode {
     let parsed = match cli::Cli::try_parse() {
@@ -32,7 +33,7 @@ fn main() -> ExitCode {
         Err(e) => {
             let msg = format!("{e:#}").replace('\n', " ");
             eprintln!("error: {msg}");
-            if e.downcast_ref::<UsageError>().is_some() {
+            if cli::is_usage(&e) {
                 ExitCode::from(2)
             } else {
                 ExitCode::FAILURE

@@ -157,35 +157,28 @@ pub fn run(sweep: &Sweep, progress: bool) -> Vec<Result<SweepResult, SimError>> 
 /// row with empty numbers and the error in `status`.
 #[must_use]
 pub fn csv_text(points: &[SweepPoint], results: &[Result<SweepResult, SimError>]) -> String {
-    use std::fmt::Write as _;
-    let mut s = String::from(
-        "amplitude_deg,amplitude_rad,frequency_hz,mean_forward_speed,net_displacement,phase_shift_s,phase_shift_rad,constraint_residual,status\n",
-    );
+    let mut t = crate::export::Table::new(&[
+        "amplitude_deg", "amplitude_rad", "frequency_hz", "mean_forward_speed", "net_displacement",
+        "phase_shift_s", "phase_shift_rad", "constraint_residual", "status",
+    ]);
     for (p, r) in points.iter().zip(results) {
-        let _ = write!(
-            s,
-            "{},{},{},",
-            p.amplitude_rad.to_degrees(),
-            p.amplitude_rad,
-            p.frequency_hz
-        );
+        let mut row = [p.amplitude_rad.to_degrees(), p.amplitude_rad, p.frequency_hz]
+            .map(|v| v.to_string())
+            .to_vec();
         match r {
             Ok(r) => {
-                let _ = writeln!(
-                    s,
-                    "{},{},{},{},{},ok",
-                    r.mean_forward_speed,
-                    r.net_displacement,
-                    r.phase_shift_secs,
-                    r.phase_shift_rad,
-                    r.constraint_residual
+                row.extend(
+                    [r.mean_forward_speed, r.net_displacement, r.phase_shift_secs, r.phase_shift_rad, r.constraint_residual]
+                        .map(|v| v.to_string()),
                 );
+                row.push("ok".into());
             }
             Err(e) => {
-                let msg = e.to_string().replace([',', '\n'], ";");
-                let _ = writeln!(s, ",,,,,{msg}");
+                row.extend(std::iter::repeat_n(String::new(), 5));
+                row.push(e.to_string().replace([',', '\n'], ";"));
             }
         }
+        t.row(row);
     }
-    s
+    t.into_string()
 }

@@ -4,33 +4,34 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
+use snakephase::analysis::harmonic_balance::{BalanceInput, BalanceOptions};
+use snakephase::jobs::balance::{solution_table, BalanceJob, PhaseMap};
 
+use super::robot_args::DynamicRobotArgs;
 use super::usage;
-use crate::analysis::harmonic_balance::{self, BalanceInput, BalanceOptions};
-use crate::output;
 
 /// Arguments of `snakephase balance`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Number of links m [default: 3].
+    /// Number of links m.
     #[arg(long, default_value_t = 3)]
     pub links: usize,
-    /// Input offset A1, rad [default: 0].
+    /// Input offset A1, rad.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub offset: f64,
-    /// Input amplitude B1, rad [default: 0.3].
+    /// Input amplitude B1, rad.
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub amplitude: f64,
-    /// Input angular frequency ω, rad/s [default: 0.3].
+    /// Input angular frequency ω, rad/s.
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub omega: f64,
-    /// Harmonics N per passive joint [default: 1].
+    /// Harmonics N per passive joint.
     #[arg(long, default_value_t = 1)]
     pub harmonics: usize,
     /// Robot parameters.
     #[command(flatten)]
-    pub robot: super::robot_args::UniformDynamicArgs,
+    pub robot: DynamicRobotArgs,
     /// JSON output of the single solve.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -65,13 +66,9 @@ fn range(name: &str, text: &str) -> Result<Vec<f64>> {
     })
 }
 
-/// Runs `snakephase balance`.
-///
-/// # Errors
-/// [`super::UsageError`] for bad input or no convergence of the single
-/// solve; I/O failures.
-pub fn run(a: Args) -> Result<()> {
-    let mut model = a.robot.model(a.links)?;
+/// Validates the arguments into a job.
+fn job(a: &Args) -> Result<BalanceJob> {
+    let model = a.robot.model_a1(a.links)?;
     if a.harmonics == 0 || a.harmonics > 32 {
         return Err(usage(format!(
             "--harmonics must be 1..=32, got {}",
@@ -83,17 +80,17 @@ pub fn run(a: Args) -> Result<()> {
             "--omega must be positive and --offset/--amplitude finite",
         ));
     }
-    let opts = BalanceOptions {
-        harmonics: a.harmonics,
-        ..BalanceOptions::default()
-    };
     let map = match (&a.map_amplitudes, &a.map_omegas, &a.map_csv) {
         (Some(b), Some(w), Some(p)) => {
             let omegas = range("map-omegas", w)?;
             if omegas.iter().any(|w| *w <= 0.0) {
                 return Err(usage("--map-omegas must be positive"));
             }
-            Some((range("map-amplitudes", b)?, omegas, p.clone()))
+            Some(PhaseMap {
+                amplitudes_rad: range("map-amplitudes", b)?,
+                omegas,
+                csv: p.clone(),
+            })
         }
         (None, None, None) => None,
         _ => {
@@ -102,84 +99,32 @@ pub fn run(a: Args) -> Result<()> {
             ))
         }
     };
-    let input = BalanceInput {
-        offset_rad: a.offset,
-        amplitude_rad: a.amplitude,
-        omega: a.omega,
-    };
-    let sol = harmonic_balance::solve(&mut model, input, &opts, None).map_err(usage)?;
+    Ok(BalanceJob {
+        model,
+        input: BalanceInput {
+            offset_rad: a.offset,
+            amplitude_rad: a.amplitude,
+            omega: a.omega,
+        },
+        options: BalanceOptions {
+            harmonics: a.harmonics,
+            ..BalanceOptions::default()
+        },
+        json: a.json.clone(),
+        map,
+    })
+}
+
+/// Runs `snakephase balance`: the solution table on stdout, the JSON and the
+/// phase map as asked.
+///
+/// # Errors
+/// [`super::UsageError`] for bad input or no convergence of the single
+/// solve; I/O failures.
+pub fn run(a: Args) -> Result<()> {
+    let job = job(&a)?;
+    let sol = job.run()?;
     println!("# phase = lag of the passive joint behind a1 (rad, (-pi, pi]; > 0: later); seconds = phase/omega");
-    println!("joint,offset_rad,magnitude_rad,phase_lag_rad,phase_lag_s,cos_coeffs,sin_coeffs");
-    for j in &sol.joints {
-        let list = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{x:.6e}"))
-                .collect::<Vec<_>>()
-                .join(";")
-        };
-        println!(
-            "{},{:.6},{:.6},{:.6},{:.6},{},{}",
-            j.joint,
-            j.offset_rad,
-            j.magnitude_rad,
-            j.phase_lag_rad,
-            j.phase_lag_secs,
-            list(&j.cos_rad),
-            list(&j.sin_rad)
-        );
-    }
-    if let Some(p) = &a.json {
-        let joints: Vec<_> = sol
-            .joints
-            .iter()
-            .map(|j| {
-                serde_json::json!({
-                    "joint": j.joint.to_string(), "A": j.offset_rad, "B": j.cos_rad, "C": j.sin_rad,
-                    "magnitude": j.magnitude_rad, "phase_lag_rad": j.phase_lag_rad, "phase_lag_s": j.phase_lag_secs,
-                })
-            })
-            .collect();
-        let v = serde_json::json!({
-            "phase_convention": "lag of the passive joint behind a1, rad in (-pi, pi]; positive = later",
-            "input": {"A1": a.offset, "B1": a.amplitude, "omega": a.omega},
-            "harmonics": a.harmonics, "residual": sol.residual, "iterations": sol.iterations,
-            "joints": joints, "command_line": output::command_line(),
-        });
-        let text = serde_json::to_string_pretty(&v).context("encoding the balance")?;
-        output::write_atomic(p, text.as_bytes())?;
-    }
-    if let Some((amps, omegas, path)) = map {
-        use std::fmt::Write as _;
-        let cells = harmonic_balance::phase_map(&model, a.offset, &amps, &omegas, &opts);
-        let mut s = String::from("amplitude_rad,omega,offset_a2,magnitude_a2,phase_lag_a2_rad,phase_lag_a2_s,residual,status\n");
-        for c in &cells {
-            match &c.solution {
-                Ok(sol) => {
-                    let j = &sol.joints[0];
-                    let _ = writeln!(
-                        s,
-                        "{},{},{},{},{},{},{},ok",
-                        c.amplitude_rad,
-                        c.omega,
-                        j.offset_rad,
-                        j.magnitude_rad,
-                        j.phase_lag_rad,
-                        j.phase_lag_secs,
-                        sol.residual
-                    );
-                }
-                Err(e) => {
-                    let _ = writeln!(
-                        s,
-                        "{},{},,,,,,{}",
-                        c.amplitude_rad,
-                        c.omega,
-                        e.to_string().replace([',', '\n'], ";")
-                    );
-                }
-            }
-        }
-        output::write_atomic(&path, s.as_bytes())?;
-    }
+    print!("{}", solution_table(&sol).into_string());
     Ok(())
 }

@@ -5,16 +5,18 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
+use snakephase::expr::Expr;
+use snakephase::field::{Arctan, Axis, Component, ShapeGrid, Slice};
+use snakephase::figure::fields::{sinusoid_loop, FieldPanelOptions};
+use snakephase::figure::Colormap;
+use snakephase::gpu::Backend;
+use snakephase::jobs::field::{self as job, Engine, FieldJob, FieldOutputs};
+use snakephase::model::{Commanded, Snake};
 
+use super::parse::{BackendArg, JointPair, PrecisionArg};
+use super::robot_args::LINK_LENGTH;
 use super::usage;
-use crate::expr::Expr;
-use crate::field::{self, Arctan, Axis, Component, Field, Precision, ShapeGrid, Slice, Values};
-use crate::figure::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
-use crate::figure::Colormap;
-use crate::gpu::{self, Backend};
-use crate::model::{Commanded, Snake};
-use crate::output;
 
 /// Arguments of `snakephase field`.
 #[derive(Debug, clap::Args)]
@@ -22,9 +24,10 @@ pub struct Args {
     /// Number of links m (3..=32).
     #[arg(long, default_value_t = 3)]
     pub links: usize,
-    /// The two commanded joints i,j (1-based): the grid's axes α_i (x) and α_j (y).
-    #[arg(long, default_value = "1,2")]
-    pub commanded: String,
+    /// The two commanded joints i,j (1-based, `1,2` or `a1,a2`): the grid's
+    /// axes α_i (x) and α_j (y).
+    #[arg(long, default_value = "1,2", value_name = "I,J")]
+    pub commanded: JointPair,
     /// Components, comma separated: A_x A_y A_theta dA_x dA_y dA_theta J_k dJ_k det.
     #[arg(long, default_value = "dA_x")]
     pub component: String,
@@ -42,17 +45,17 @@ pub struct Args {
     #[arg(long, value_name = "K")]
     pub arctan: Option<f64>,
     /// Link length R.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = LINK_LENGTH)]
     pub link_length: f64,
-    /// GPU precision: f32, or f64 where the adapter has SHADER_F64.
-    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
-    pub precision: String,
+    /// GPU precision (f64 needs an adapter with SHADER_F64).
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
     /// Evaluate on the CPU (f64 reference, all cores) instead of the GPU.
     #[arg(long)]
     pub cpu: bool,
-    /// GPU backend: vulkan, gl or auto (default: WGPU_BACKEND, else auto).
-    #[arg(long, env = "WGPU_BACKEND", default_value = "auto")]
-    pub backend: String,
+    /// GPU backend; WGPU_BACKEND when not given.
+    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
     /// GPU memory budget for one dispatch, MiB; larger grids run in tiles.
     /// Small tiles stay in cache on software adapters: on lavapipe a 2048²
     /// grid computed in 0.26–0.35 s with 4–8 MiB tiles and 0.67 s in one
@@ -104,29 +107,11 @@ pub struct Args {
 /// The checked configuration of one `field` run.
 #[derive(Debug, Clone)]
 pub struct Config {
-    /// The grid.
-    pub grid: ShapeGrid,
-    /// Components, in order.
-    pub components: Vec<Component>,
-    /// Display scaling.
-    pub arctan: Option<Arctan>,
-    /// CPU or GPU precision.
-    pub engine: Engine,
-    /// GPU memory budget per dispatch, bytes.
-    pub budget_bytes: u64,
-    /// Whether tiling is allowed.
-    pub tiling: bool,
-    /// `.npy` target, if any.
-    pub npy: Option<PathBuf>,
-    /// PNG target, if any.
-    pub png: Option<PathBuf>,
-    /// SVG target, if any.
-    pub svg: Option<PathBuf>,
-    /// What the figure draws.
-    pub figure: FieldPanelOptions,
-    /// Figure scale.
-    pub scale: f32,
-    /// Backend for rendering (also used by the GPU engine).
+    /// What to evaluate.
+    pub job: FieldJob,
+    /// What to write.
+    pub outputs: FieldOutputs,
+    /// Backend for computing and rendering.
     pub backend: Backend,
 }
 
@@ -158,20 +143,6 @@ pub fn parse_loop(s: &str) -> Result<Vec<[f64; 2]>> {
         v[k] = x;
     }
     Ok(sinusoid_loop(v[0], v[1], v[2], v[3], v[4], 240))
-}
-
-/// Where the field is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Engine {
-    /// CPU reference, f64.
-    Cpu,
-    /// GPU compute pass.
-    Gpu {
-        /// Backend.
-        backend: Backend,
-        /// Precision.
-        precision: Precision,
-    },
 }
 
 fn parse_pair(s: &str, what: &str) -> Result<(f64, f64)> {
@@ -222,21 +193,6 @@ pub fn parse_res(s: &str) -> Result<(usize, usize)> {
     }
 }
 
-/// Parses `i,j`.
-pub fn parse_commanded(snake: &Snake, s: &str) -> Result<Commanded> {
-    let (a, b) = s
-        .split_once(',')
-        .ok_or_else(|| usage(format!("--commanded '{s}' must be two joints i,j")))?;
-    let p = |t: &str| -> Result<usize> {
-        let t = t.trim();
-        t.strip_prefix('a')
-            .unwrap_or(t)
-            .parse()
-            .map_err(|_| usage(format!("--commanded '{s}': '{t}' is not a joint number")))
-    };
-    Commanded::new(snake, p(a)?, p(b)?).map_err(usage)
-}
-
 /// Largest grid, in points per axis, accepted at all (beyond it the host
 /// copy alone would not fit this kind of machine).
 const MAX_AXIS_POINTS: usize = 32_768;
@@ -248,7 +204,8 @@ impl Args {
     /// A [`super::UsageError`] naming the first problem.
     pub fn to_config(&self) -> Result<Config> {
         let snake = Snake::new(self.links, self.link_length).map_err(usage)?;
-        let commanded = parse_commanded(&snake, &self.commanded)?;
+        let (i, j) = self.commanded.numbers();
+        let commanded = Commanded::new(&snake, i, j).map_err(usage)?;
         let ((xlo, xhi), (ylo, yhi)) = parse_range(&self.range)?;
         let (nx, ny) = parse_res(&self.res)?;
         if nx > MAX_AXIS_POINTS || ny > MAX_AXIS_POINTS {
@@ -298,16 +255,10 @@ impl Args {
                 )))
             }
         };
-        let precision = if self.precision == "f64" {
-            Precision::F64
-        } else {
-            Precision::F32
-        };
-        let backend = Backend::parse(&self.backend).map_err(usage)?;
         let engine = if self.cpu {
             Engine::Cpu
         } else {
-            Engine::Gpu { backend, precision }
+            Engine::Gpu(self.precision.into())
         };
         let colormap = self
             .colormap
@@ -338,212 +289,51 @@ impl Args {
         if self.memory_budget_mib == 0 {
             return Err(usage("--memory-budget-mib must be at least 1"));
         }
-        let budget_bytes = self.memory_budget_mib << 20;
-        let config = Config {
+        let job = FieldJob {
             grid,
             components,
             arctan,
             engine,
-            budget_bytes,
-            tiling: !self.no_tiling,
-            npy: self.npy.clone(),
-            png: self.png.clone(),
-            svg: self.svg.clone(),
-            figure: FieldPanelOptions {
-                contours: self.contours,
-                quiver: self.quiver,
-                gait_loop,
-                colormap,
-            },
-            scale: self.scale,
-            backend,
+            budget_bytes: self.memory_budget_mib << 20,
         };
-        if let Engine::Gpu { precision, .. } = engine {
-            for &c in &config.components {
-                let need = gpu::field_pass::bytes_needed(config.grid.points(), c, precision);
-                if !config.tiling && need > budget_bytes {
-                    return Err(usage(field::FieldError::OverBudget {
-                        nx,
-                        ny,
-                        need_mib: need.div_ceil(1 << 20),
-                        budget_mib: self.memory_budget_mib,
-                    }));
-                }
-            }
+        if self.no_tiling {
+            job.check_untiled().map_err(usage)?;
         }
-        Ok(config)
+        Ok(Config {
+            job,
+            outputs: FieldOutputs {
+                npy: self.npy.clone(),
+                png: self.png.clone(),
+                svg: self.svg.clone(),
+                figure: FieldPanelOptions {
+                    contours: self.contours,
+                    quiver: self.quiver,
+                    gait_loop,
+                    colormap,
+                },
+                scale: self.scale,
+            },
+            backend: self.backend.into(),
+        })
     }
-}
-
-/// Default output path `out/field_<component>.<ext>` when no output flag is given.
-fn default_path(c: Component, ext: &str) -> PathBuf {
-    PathBuf::from("out").join(format!("field_{}.{ext}", c.name()))
-}
-
-/// The path for component `c` when several components share one flag:
-/// `name.npy` becomes `name_dA_x.npy`.
-fn per_component(path: &std::path::Path, c: Component, many: bool) -> PathBuf {
-    if !many {
-        return path.to_path_buf();
-    }
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!("{stem}_{}.{ext}", c.name()))
-}
-
-/// `.npy` bytes of a field: float32 or float64 as computed, shape (ny, nx)
-/// or (ny, nx, 2). Masked points are written as 0 (the mask is not NaN:
-/// write `det` beside it to see where the system is singular).
-///
-/// # Errors
-/// Encoder failures.
-pub fn npy_bytes(f: &Field) -> Result<Vec<u8>> {
-    let mut shape = vec![f.ny() as u64, f.nx() as u64];
-    if f.channels() == 2 {
-        shape.push(2);
-    }
-    match &f.values {
-        Values::F32(v) => output::encode_npy(&shape, v),
-        Values::F64(v) => output::encode_npy(&shape, v),
-    }
-}
-
-/// The figure of `fields` (one panel each) with the run's provenance.
-#[must_use]
-pub fn figure_of(fields: &[Field], cfg: &Config) -> crate::figure::Figure {
-    let mut fig = field_figure(fields, &cfg.figure).scale(cfg.scale);
-    fig = fig.meta("Comment", output::command_line());
-    let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
-    fig.meta("Component", names.join(","))
 }
 
 /// Runs `snakephase field`.
 ///
 /// # Errors
 /// Bad input as [`super::UsageError`]; GPU and I/O failures otherwise.
-#[allow(clippy::too_many_lines)]
 pub fn run(args: Args) -> Result<()> {
     let t0 = Instant::now();
     let cfg = args.to_config()?;
-    let mut timing = Vec::new();
-    let no_output = cfg.npy.is_none() && cfg.png.is_none() && cfg.svg.is_none();
-    let want_png = cfg.png.is_some() || no_output;
-    let mut ctx: Option<gpu::Context> = None;
-    let fields = match cfg.engine {
-        Engine::Cpu => {
-            let t = Instant::now();
-            let f = cfg
-                .components
-                .iter()
-                .map(|&c| field::cpu::evaluate(&cfg.grid, c, cfg.arctan).map_err(usage))
-                .collect::<Result<Vec<_>>>()?;
-            timing.push(("compute (cpu)", t.elapsed()));
-            f
+    let report = job::run(&cfg.job, &cfg.outputs, cfg.backend, None)?;
+    if args.verbose {
+        if let Some(a) = &report.adapter {
+            eprintln!("{a}");
         }
-        Engine::Gpu { backend, precision } => {
-            let t = Instant::now();
-            let c = gpu::Context::new(backend)?;
-            timing.push(("adapter init", t.elapsed()));
-            if args.verbose {
-                eprintln!("{}", c.describe());
-            }
-            if precision == Precision::F64 && !c.has_f64() {
-                return Err(usage(gpu::GpuError::NoF64 {
-                    adapter: c.info.name.clone(),
-                }));
-            }
-            let t = Instant::now();
-            let pass = gpu::field_pass::FieldPass::new(&c, precision, cfg.grid.snake.links())?;
-            timing.push(("pipeline", t.elapsed()));
-            let t = Instant::now();
-            let mut out = Vec::new();
-            for &comp in &cfg.components {
-                let f = pass.evaluate(&c, &cfg.grid, comp, cfg.arctan, cfg.budget_bytes)?;
-                out.push(f);
-            }
-            timing.push(("compute", t.elapsed()));
-            ctx = Some(c);
-            out
-        }
-    };
-    let many = fields.len() > 1;
-    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    let t = Instant::now();
-    for f in &fields {
-        if let Some(p) = &cfg.npy {
-            files.push((per_component(p, f.component, many), npy_bytes(f)?));
-        }
-        if no_output {
-            files.push((default_path(f.component, "npy"), npy_bytes(f)?));
-        }
-    }
-    let npy_time = t.elapsed();
-    // The figure (contours, quiver, colour ranges) only when one is written.
-    let figure = if want_png || cfg.svg.is_some() {
-        let t = Instant::now();
-        let f = figure_of(&fields, &cfg);
-        timing.push(("figure", t.elapsed()));
-        Some(f)
-    } else {
-        None
-    };
-    if let (true, Some(figure)) = (want_png, &figure) {
-        // One adapter/context per process: reuse the compute one.
-        let c = match ctx.take() {
-            Some(c) => c,
-            None => {
-                let t = Instant::now();
-                let c = gpu::Context::new(cfg.backend)?;
-                timing.push(("adapter init", t.elapsed()));
-                c
-            }
-        };
-        let (img, times) = crate::render::render_rgba_timed(&c, figure)?;
-        timing.push((
-            "layout",
-            std::time::Duration::from_secs_f64(times.layout_secs),
-        ));
-        timing.push((
-            "render",
-            std::time::Duration::from_secs_f64(times.render_secs),
-        ));
-        timing.push((
-            "readback",
-            std::time::Duration::from_secs_f64(times.readback_secs),
-        ));
-        let t = Instant::now();
-        let bytes = crate::render::encode(figure, &img)?;
-        let path = match &cfg.png {
-            Some(p) => p.clone(),
-            None => {
-                let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
-                PathBuf::from("out").join(format!("field_{}.png", names.join("_")))
-            }
-        };
-        files.push((path, bytes));
-        timing.push(("encode", t.elapsed() + npy_time));
-    }
-    if let (Some(p), Some(figure)) = (&cfg.svg, &figure) {
-        let t = Instant::now();
-        files.push((p.clone(), crate::render::svg::to_svg(figure).into_bytes()));
-        timing.push(("svg", t.elapsed()));
-    }
-    let t = Instant::now();
-    for (p, bytes) in &files {
-        output::write_atomic(p, bytes).with_context(|| format!("writing {}", p.display()))?;
-        if args.verbose {
+        for p in &report.written {
             eprintln!("wrote {}", p.display());
         }
-    }
-    timing.push(("write", t.elapsed()));
-    for f in &fields {
-        if f.valid_fraction() < 1.0 && args.verbose {
+        for f in report.fields.iter().filter(|f| f.valid_fraction() < 1.0) {
             eprintln!(
                 "{}: {:.2}% of points masked (singular or not finite)",
                 f.component.name(),
@@ -552,7 +342,7 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     if args.timing {
-        for (stage, d) in &timing {
+        for (stage, d) in &report.stages.0 {
             eprintln!("{stage:>20}: {:9.3} ms", d.as_secs_f64() * 1e3);
         }
         eprintln!(

@@ -2,7 +2,7 @@
 //! writes `<id>.png` and data files beside it, an `index.html` gallery
 //! (images, captions, parameters, claim status) and a summary table on stdout.
 //! Every id is checked before any work starts; every file goes through
-//! `output::write_atomic`.
+//! `export::write_atomic`.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -10,9 +10,10 @@ use std::time::Instant;
 
 use anyhow::{Context as _, Result};
 
+use super::parse::BackendArg;
 use super::usage;
-use crate::figures::{self, Entry, Env, FigureOutput, Options};
-use crate::gpu::{Backend, Context};
+use snakephase::figures::{self, Entry, Env, FigureOutput, Options};
+use snakephase::gpu::{Backend, Context};
 
 /// Arguments of `snakephase figures`.
 #[derive(Debug, clap::Args)]
@@ -37,13 +38,12 @@ pub struct Args {
     /// Reduced sizes and durations (as the golden tests use).
     #[arg(long)]
     pub quick: bool,
-    /// GPU backend: vulkan, gl or auto.
-    #[arg(long, default_value = "auto")]
-    pub backend: String,
+    /// GPU backend.
+    #[arg(long, value_enum, ignore_case = true, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
 }
 
 /// A validated request.
-#[derive(Debug)]
 pub struct Config {
     /// The figures, in catalogue order.
     pub entries: Vec<Entry>,
@@ -53,12 +53,6 @@ pub struct Config {
     pub options: Options,
     /// Backend.
     pub backend: Backend,
-}
-
-impl std::fmt::Debug for Entry {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.id)
-    }
 }
 
 impl Args {
@@ -100,7 +94,7 @@ impl Args {
         if !self.scale.is_finite() || !(0.25..=4.0).contains(&self.scale) {
             return Err(usage(format!("--scale {} is outside 0.25..=4", self.scale)));
         }
-        let backend = Backend::parse(&self.backend).map_err(usage)?;
+        let backend = self.backend.into();
         Ok(Config {
             entries,
             out_dir: self.out_dir.clone(),
@@ -150,12 +144,12 @@ pub fn run(args: Args) -> Result<()> {
         out.figure = out
             .figure
             .meta("Title", format!("{} — {}", e.id, e.title))
-            .meta("Comment", crate::output::command_line());
-        let png = crate::render::render_png(&ctx, &out.figure)
+            .meta("Comment", snakephase::export::command_line());
+        let png = snakephase::render::render_png(&ctx, &out.figure)
             .with_context(|| format!("rendering {}", e.id))?;
-        crate::output::write_atomic(&cfg.out_dir.join(format!("{}.png", e.id)), &png)?;
+        snakephase::export::write_atomic(&cfg.out_dir.join(format!("{}.png", e.id)), &png)?;
         for d in &out.data {
-            crate::output::write_atomic(&cfg.out_dir.join(&d.name), &d.bytes)?;
+            snakephase::export::write_atomic(&cfg.out_dir.join(&d.name), &d.bytes)?;
         }
         done.push(Done {
             entry: *e,
@@ -165,7 +159,7 @@ pub fn run(args: Args) -> Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    crate::output::write_atomic(
+    snakephase::export::write_atomic(
         &cfg.out_dir.join("index.html"),
         gallery_html(&done, &cfg).as_bytes(),
     )?;
@@ -248,7 +242,7 @@ fn gallery_html(done: &[Done], cfg: &Config) -> String {
         cfg.options.scale,
         if cfg.options.quick { ", quick" } else { "" },
         failed,
-        esc(&crate::output::command_line())
+        esc(&snakephase::export::command_line())
     );
     for d in done {
         let id = d.entry.id;

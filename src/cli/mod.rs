@@ -1,9 +1,14 @@
 //! The command line: one file per subcommand, each turning raw arguments
-//! into a checked configuration before any work starts.
+//! into a checked configuration before any work starts, then handing it to
+//! a job of [`snakephase::jobs`] and printing what the job reports.
+//! Options shared by several commands are declared once (`parse`,
+//! `robot_args`, `simulate::RunArgs`); `--config` files are read by `config`.
 
 pub mod balance;
+pub mod config;
 pub mod field;
 pub mod figures;
+pub mod parse;
 pub mod robot_args;
 pub mod serpentine;
 pub mod simulate;
@@ -22,36 +27,12 @@ pub fn usage(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::Error::new(UsageError(e.to_string()))
 }
 
-/// Parses `aK=VALUE` (a constant expression, `pi` allowed) as given to
-/// `--init`; `example` shows the form in the error message.
-pub(crate) fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
-    let bad = || {
-        usage(format!(
-            "--init '{text}' is not of the form aK=VALUE (e.g. {example})"
-        ))
-    };
-    let (lhs, rhs) = text.split_once('=').ok_or_else(bad)?;
-    let k: usize = lhs
-        .trim()
-        .strip_prefix('a')
-        .and_then(|n| n.parse().ok())
-        .ok_or_else(bad)?;
-    let e = crate::expr::Expr::parse(rhs.trim(), &[]).map_err(usage)?;
-    let v = e.eval(|_| f64::NAN);
-    if !v.is_finite() {
-        return Err(usage(format!("--init '{text}' is not a finite number")));
-    }
-    Ok((k, v))
-}
-
-/// Reads a `--config` TOML file into `T` (whose serde derive denies unknown
-/// keys); unreadable or invalid files are usage errors.
-pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(
-    path: &std::path::Path,
-) -> anyhow::Result<T> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| usage(format!("cannot read config {}: {e}", path.display())))?;
-    toml::from_str(&text).map_err(|e| usage(format!("config {}: {}", path.display(), e.message())))
+/// Whether `e` is about the user's input (exit code 2) rather than a
+/// failure while working: a [`UsageError`] or a job's
+/// [`snakephase::jobs::InputError`].
+pub fn is_usage(e: &anyhow::Error) -> bool {
+    e.downcast_ref::<UsageError>().is_some()
+        || e.downcast_ref::<snakephase::jobs::InputError>().is_some()
 }
 
 /// Geometric-phase fields, simulations and figures for wheeled snake robots

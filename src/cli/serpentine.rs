@@ -8,11 +8,11 @@ use anyhow::{Context as _, Result};
 use rayon::prelude::*;
 
 use super::usage;
-use crate::output;
-use crate::serpentine::delta_opt::{self, DeltaRow};
-use crate::serpentine::friction::{self, FrictionSnake, SweepSettings};
-use crate::serpentine::linkage::{self, Fit, Sinusoid};
-use crate::serpentine::pd::{self, PdJoint};
+use snakephase::export;
+use snakephase::serpentine::delta_opt::{self, DeltaRow};
+use snakephase::serpentine::friction::{self, FrictionSnake, SweepSettings};
+use snakephase::serpentine::linkage::{self, Fit, Sinusoid};
+use snakephase::serpentine::pd::{self, PdJoint};
 
 /// Arguments of `snakephase serpentine`.
 #[derive(Debug, clap::Args)]
@@ -186,7 +186,7 @@ pub fn parse_links(s: &str, min: usize, max: usize) -> Result<(usize, usize)> {
 }
 
 fn write(path: &std::path::Path, text: &str) -> Result<()> {
-    output::write_atomic(path, text.as_bytes())
+    export::write_atomic(path, text.as_bytes())
         .with_context(|| format!("writing {}", path.display()))
 }
 

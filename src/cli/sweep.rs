@@ -1,15 +1,22 @@
 //! `snakephase sweep amplitude|frequency`: parameter sweeps of the dynamic
 //! model (Table 1, Figs 20–22), in parallel, to CSV. Arguments become a
-//! checked [`crate::analysis::sweep::Sweep`] before any work.
+//! checked [`snakephase::analysis::sweep::Sweep`] before any work.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 
+use snakephase::analysis::sweep::{Sweep, SweepPoint};
+use snakephase::sim::integrator::Options;
+
+use super::parse::with_default;
+use super::robot_args::DynamicRobotArgs;
 use super::usage;
-use crate::analysis::sweep::{self, Sweep, SweepPoint};
-use crate::output;
-use crate::sim::integrator::Options;
+
+/// Default input frequency of an amplitude sweep, Hz.
+const FREQUENCY_HZ: f64 = 0.3;
+/// Default input amplitude of a frequency sweep, degrees.
+const AMPLITUDE_DEG: f64 = 55.0;
 
 /// Arguments of `snakephase sweep`.
 #[derive(Debug, clap::Args)]
@@ -27,8 +34,7 @@ pub enum Kind {
         /// Amplitudes in degrees: `a,b,c` or `FROM:TO:COUNT` (inclusive).
         #[arg(long, allow_hyphen_values = true)]
         amplitudes_deg: String,
-        /// Input frequency, Hz [default: 0.3].
-        #[arg(long)]
+        #[arg(long, help = with_default("Input frequency, Hz", FREQUENCY_HZ))]
         frequency_hz: Option<f64>,
         /// Common options.
         #[command(flatten)]
@@ -39,8 +45,7 @@ pub enum Kind {
         /// Frequencies in Hz: `a,b,c` or `FROM:TO:COUNT` (inclusive).
         #[arg(long)]
         frequencies_hz: String,
-        /// Input amplitude, degrees [default: 55].
-        #[arg(long, allow_hyphen_values = true)]
+        #[arg(long, allow_hyphen_values = true, help = with_default("Input amplitude, degrees", AMPLITUDE_DEG))]
         amplitude_deg: Option<f64>,
         /// Common options.
         #[command(flatten)]
@@ -51,19 +56,19 @@ pub enum Kind {
 /// Options shared by both sweeps.
 #[derive(Debug, clap::Args)]
 pub struct Common {
-    /// Number of links m [default: 3].
+    /// Number of links m.
     #[arg(long, default_value_t = 3)]
     pub links: usize,
-    /// Input offset, degrees [default: 0].
+    /// Input offset, degrees.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub offset_deg: f64,
-    /// Input periods per run [default: 10].
+    /// Input periods per run.
     #[arg(long, default_value_t = 10.0)]
     pub cycles: f64,
     /// Robot parameters.
     #[command(flatten)]
-    pub robot: super::robot_args::UniformDynamicArgs,
-    /// Relative tolerance [default: 1e-8].
+    pub robot: DynamicRobotArgs,
+    /// Relative tolerance of the integrator.
     #[arg(long, default_value_t = 1e-8)]
     pub rtol: f64,
     /// CSV output (required).
@@ -106,7 +111,7 @@ fn parse_list(name: &str, text: &str) -> Result<Vec<f64>> {
 }
 
 fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
-    let model = common.robot.model(common.links)?;
+    let model = common.robot.model_a1(common.links)?;
     if !(common.cycles.is_finite() && common.cycles >= 2.0 && common.cycles <= 1e5) {
         return Err(usage(format!(
             "--cycles must be in 2..=1e5, got {}",
@@ -142,7 +147,7 @@ pub fn run(args: Args) -> Result<()> {
             frequency_hz,
             common,
         } => {
-            let f = frequency_hz.unwrap_or(0.3);
+            let f = frequency_hz.unwrap_or(FREQUENCY_HZ);
             if !(f.is_finite() && f > 0.0) {
                 return Err(usage(format!("--frequency-hz must be positive, got {f}")));
             }
@@ -161,7 +166,7 @@ pub fn run(args: Args) -> Result<()> {
             amplitude_deg,
             common,
         } => {
-            let a = amplitude_deg.unwrap_or(55.0);
+            let a = amplitude_deg.unwrap_or(AMPLITUDE_DEG);
             if !a.is_finite() {
                 return Err(usage("--amplitude-deg must be finite"));
             }
@@ -180,9 +185,7 @@ pub fn run(args: Args) -> Result<()> {
         }
     };
     let t0 = std::time::Instant::now();
-    let results = sweep::run(&sweep, true);
-    let text = sweep::csv_text(&sweep.points, &results);
-    output::write_atomic(&common.csv, text.as_bytes())?;
+    let results = snakephase::jobs::sweep::run(&sweep, &common.csv, true)?;
     let failed = results.iter().filter(|r| r.is_err()).count();
     if failed > 0 {
         eprintln!(

@@ -7,7 +7,7 @@
 //! real failures (GPU errors, a solver that could not run).
 //!
 //! This module owns the framework ([`Options`], [`Env`], [`FigureOutput`],
-//! [`catalogue`]); `cli::figures` owns writing PNGs, data and the gallery.
+//! [`catalogue`]); the `figures` command owns writing PNGs, data and the gallery.
 
 use crate::figure::Figure;
 
@@ -202,15 +202,9 @@ pub fn eval_fields(
     grid: &crate::field::ShapeGrid,
     comps: &[crate::field::Component],
 ) -> anyhow::Result<Vec<crate::field::Field>> {
-    let pass = crate::gpu::field_pass::FieldPass::new(
-        env.ctx,
-        precision_for(env.ctx),
-        grid.snake.links(),
-    )?;
-    comps
-        .iter()
-        .map(|&c| Ok(pass.evaluate(env.ctx, grid, c, None, FIELD_BUDGET_BYTES)?))
-        .collect()
+    let precision = precision_for(env.ctx);
+    crate::jobs::field::FieldJob::gpu(grid.clone(), comps.to_vec(), precision, FIELD_BUDGET_BYTES)
+        .evaluate_gpu(env.ctx, precision)
 }
 
 /// Valid values of channel `c` of a field, with their grid indices.
@@ -233,16 +227,15 @@ pub fn valid_values(f: &crate::field::Field, c: usize) -> Vec<(usize, usize, f64
 #[must_use]
 pub fn field_csv(f: &crate::field::Field, c: usize) -> Vec<u8> {
     let g = &f.grid;
-    let mut s = format!(
-        "a{},a{},{}\n",
-        g.commanded.first.number(),
-        g.commanded.second.number(),
-        f.component.name()
-    );
+    let mut t = crate::export::Table::new(&[
+        format!("a{}", g.commanded.first.number()),
+        format!("a{}", g.commanded.second.number()),
+        f.component.name(),
+    ]);
     for (ix, iy, v) in valid_values(f, c) {
-        s.push_str(&format!("{},{},{}\n", g.x.at(ix), g.y.at(iy), v));
+        t.row([g.x.at(ix), g.y.at(iy), v]);
     }
-    s.into_bytes()
+    t.into_bytes()
 }
 
 /// A display copy of `f` with values squashed to atan(k·v)/k, k = 1/median|v|

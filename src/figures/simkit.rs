@@ -3,7 +3,6 @@
 //! standard panels (joint time series, α_1–α_2 loops, workspace paths), CSV
 //! text and claim records. Only figure modules use it.
 
-use std::fmt::Write as _;
 use std::sync::Arc;
 
 use crate::figure::{Axis, Layer, Legend, Panel, Polyline, Rgba};
@@ -174,23 +173,11 @@ pub fn workspace_panel(tr: &Trajectory, color: Rgba) -> Panel {
         ))
 }
 
-/// CSV of a trajectory: t, x, y, θ, then every joint angle a1..a(m−1).
+/// CSV of a trajectory in the one schema of [`crate::export`]: t, x, y, θ,
+/// then every joint angle a1..a(m−1).
 #[must_use]
 pub fn trajectory_csv(tr: &Trajectory) -> Vec<u8> {
-    let joints = tr.b_rad.first().map_or(0, Vec::len);
-    let mut s = String::from("t_s,x,y,theta_rad");
-    for k in 1..=joints {
-        let _ = write!(s, ",a{k}_rad");
-    }
-    s.push('\n');
-    for ((t, g), b) in tr.t_secs.iter().zip(&tr.g_world).zip(&tr.b_rad) {
-        let _ = write!(s, "{t:.6},{:.9},{:.9},{:.9}", g[0], g[1], g[2]);
-        for v in b {
-            let _ = write!(s, ",{v:.9}");
-        }
-        s.push('\n');
-    }
-    s.into_bytes()
+    crate::export::trajectory_csv(tr, false)
 }
 
 /// A claim record.

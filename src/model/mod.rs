@@ -31,6 +31,9 @@ pub enum ModelError {
         /// Number of links.
         links: usize,
     },
+    /// Text that is not a joint name (`a3` or `3`).
+    #[error("'{0}' is not a joint name like a3 or 3")]
+    JointName(String),
     /// The two commanded joints are the same.
     #[error("the two commanded joints must differ, got a{0} twice")]
     RepeatedJoint(usize),
@@ -80,6 +83,21 @@ impl Joint {
     #[must_use]
     pub fn index(self) -> usize {
         self.0 as usize - 1
+    }
+}
+
+/// Parses `a3` or `3` (surrounding spaces ignored) as joint α_3.
+impl std::str::FromStr for Joint {
+    type Err = ModelError;
+
+    fn from_str(text: &str) -> Result<Self, ModelError> {
+        let t = text.trim();
+        let number: usize = t
+            .strip_prefix('a')
+            .unwrap_or(t)
+            .parse()
+            .map_err(|_| ModelError::JointName(text.to_string()))?;
+        Self::new(number)
     }
 }
 

@@ -82,7 +82,7 @@ pub fn encode(figure: &Figure, img: &Image) -> Result<Vec<u8>, RenderError> {
             env!("CARGO_PKG_VERSION").to_string(),
         )))
         .collect();
-    crate::output::encode_png(img.width, img.height, &img.rgba, &text)
+    crate::export::encode_png(img.width, img.height, &img.rgba, &text)
         .map_err(|e| RenderError::Encode(format!("{e:#}")))
 }
 

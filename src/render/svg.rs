@@ -118,7 +118,7 @@ pub fn scene_to_svg(scene: &Scene, metadata: &[(String, String)]) -> String {
                 for i in (0..256).rev() {
                     rgba.extend_from_slice(&Colormap::eval(&lut, i as f32 / 255.0));
                 }
-                let png = crate::output::encode_png(1, 256, &rgba, &[]).unwrap_or_default();
+                let png = crate::export::encode_png(1, 256, &rgba, &[]).unwrap_or_default();
                 let _ = writeln!(
                     o,
                     "<image x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" preserveAspectRatio=\"none\" xlink:href=\"data:image/png;base64,{}\"/>",
@@ -278,7 +278,7 @@ fn heatmap_png(
             rgba.extend_from_slice(&c);
         }
     }
-    let png = crate::output::encode_png(w as u32, h as u32, &rgba, &[]).unwrap_or_default();
+    let png = crate::export::encode_png(w as u32, h as u32, &rgba, &[]).unwrap_or_default();
     (png, a, b, top, bottom)
 }
 

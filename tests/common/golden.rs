@@ -70,8 +70,8 @@ fn decode(bytes: &[u8]) -> Image {
 }
 
 fn write_png(path: &std::path::Path, w: u32, h: u32, rgba: &[u8]) {
-    let bytes = snakephase::output::encode_png(w, h, rgba, &[]).expect("encode");
-    snakephase::output::write_atomic(path, &bytes).expect("write");
+    let bytes = snakephase::export::encode_png(w, h, rgba, &[]).expect("encode");
+    snakephase::export::write_atomic(path, &bytes).expect("write");
 }
 
 /// A context on `backend`, or a panic naming what is missing.
@@ -97,7 +97,7 @@ pub fn check(name: &str, figure: &Figure, limits: Thresholds) -> Vec<(Backend, f
         assert_eq!((img.width, img.height), (w, h));
         if backend == Backend::Vulkan && update {
             let bytes = render::encode(figure, &img).expect("encode");
-            snakephase::output::write_atomic(&golden_path, &bytes).expect("write golden");
+            snakephase::export::write_atomic(&golden_path, &bytes).expect("write golden");
         }
         let Ok(bytes) = std::fs::read(&golden_path) else {
             let out = root()

@@ -1,0 +1,218 @@
+//! Writing results: every file goes to a temporary name beside its target
+//! and is renamed into place, so a failed run never leaves a half-written
+//! file. PNGs carry the command line and version in text chunks; arrays are
+//! NumPy `.npy`; tables are CSV (through the `csv` crate); summaries JSON.
+//!
+//! # The trajectory CSV
+//!
+//! Every [`crate::sim::Trajectory`] written as CSV, by any command or figure,
+//! has one schema ([`trajectory_csv`]): header `t,x,y,theta,a1,...,a{m-1}`,
+//! then `da1,...,da{m-1}` when the joint rates are asked for; one row per
+//! output sample. Units: `t` in s; `x`, `y` (the world position of the body
+//! frame, the middle link's centre) in the link-length unit; `theta` and the
+//! joint angles `aK` in rad; the rates `daK` in rad/s. Numbers are written
+//! with Rust's shortest round-trip formatting (no rounding).
+//!
+//! Other tables go through [`Table`]: a header row, then rows of cells.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, Result};
+
+use crate::field::{Field, Values};
+use crate::sim::Trajectory;
+
+/// Writes `bytes` to `path` atomically (temporary file + rename), creating
+/// the parent folder. Readers never see a half-written file and a failed
+/// run leaves none behind. The data is not fsynced: durability across a
+/// power loss is not what figure and data outputs need, and an fsync per
+/// file cost ~100 ms here, a quarter of a whole `field` run.
+///
+/// # Errors
+/// Any I/O failure, with the path in the message.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create folder {}", dir.display()))?;
+    }
+    let tmp = temp_path(path);
+    let res = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        std::fs::rename(&tmp, path)
+    })();
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res.with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// The command line that made this run, for provenance chunks.
+#[must_use]
+pub fn command_line() -> String {
+    std::env::args().collect::<Vec<_>>().join(" ")
+}
+
+/// Encodes RGBA8 pixels as a PNG with `Software`, `snakephase-version` and the
+/// given extra text chunks (`Comment` usually holds the command line).
+///
+/// # Errors
+/// Encoder failures.
+pub fn encode_png(
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+    text: &[(&str, String)],
+) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, width, height);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.add_text_chunk(
+            "Software".into(),
+            format!("snakephase {}", env!("CARGO_PKG_VERSION")),
+        )?;
+        for (k, v) in text {
+            enc.add_itxt_chunk((*k).to_string(), v.clone())?;
+        }
+        let mut w = enc.write_header()?;
+        w.write_image_data(rgba)?;
+        w.finish()?;
+    }
+    Ok(out)
+}
+
+/// A `.npy` file (NumPy format 1.0, little endian, C order) of `shape`.
+///
+/// # Errors
+/// Encoder failures.
+pub fn encode_npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
+    shape: &[u64],
+    data: &[T],
+) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    {
+        use npyz::WriterBuilder;
+        let mut w = npyz::WriteOptions::<T>::new()
+            .default_dtype()
+            .shape(shape)
+            .writer(&mut out)
+            .begin_nd()?;
+        w.extend(data.iter().copied())?;
+        w.finish()?;
+    }
+    Ok(out)
+}
+
+/// A CSV table: a header, then rows of cells, each written with `Display`
+/// (so `f64` keeps Rust's shortest round-trip form). Cells containing a
+/// comma, quote or newline are quoted as CSV requires.
+pub struct Table {
+    writer: csv::Writer<Vec<u8>>,
+}
+
+impl Table {
+    /// A table with the given column names.
+    #[must_use]
+    pub fn new<S: AsRef<str>>(header: &[S]) -> Self {
+        let mut t = Self {
+            writer: csv::WriterBuilder::new()
+                .flexible(false)
+                .from_writer(Vec::new()),
+        };
+        t.record(header.iter().map(|h| h.as_ref().to_string()));
+        t
+    }
+
+    /// Appends one row; its length must match the header.
+    pub fn row<D: std::fmt::Display>(&mut self, cells: impl IntoIterator<Item = D>) {
+        self.record(cells.into_iter().map(|c| c.to_string()));
+    }
+
+    fn record(&mut self, cells: impl Iterator<Item = String>) {
+        let cells: Vec<String> = cells.collect();
+        // Writing to a Vec cannot fail; a row of the wrong length is a bug
+        // of the caller, caught in debug builds.
+        let res = self.writer.write_record(&cells);
+        debug_assert!(res.is_ok(), "CSV row: {res:?}");
+    }
+
+    /// The CSV bytes.
+    #[must_use]
+    pub fn into_bytes(self) -> Vec<u8> {
+        self.writer.into_inner().unwrap_or_default()
+    }
+
+    /// The CSV text.
+    #[must_use]
+    pub fn into_string(self) -> String {
+        String::from_utf8(self.into_bytes()).unwrap_or_default()
+    }
+}
+
+/// The column names of a trajectory CSV with `joints` joints (see the module
+/// docs): `t,x,y,theta,a1..` and, with `rates`, `da1..`.
+#[must_use]
+pub fn trajectory_header(joints: usize, rates: bool) -> Vec<String> {
+    let mut h: Vec<String> = ["t", "x", "y", "theta"].map(String::from).to_vec();
+    h.extend((1..=joints).map(|k| format!("a{k}")));
+    if rates {
+        h.extend((1..=joints).map(|k| format!("da{k}")));
+    }
+    h
+}
+
+/// A trajectory as CSV, in the one schema of the module docs: `t` (s),
+/// `x`, `y` (link lengths), `theta` and `a1..` (rad), and with `rates` the
+/// joint rates `da1..` (rad/s).
+#[must_use]
+pub fn trajectory_csv(tr: &Trajectory, rates: bool) -> Vec<u8> {
+    let joints = tr.b_rad.first().map_or(0, Vec::len);
+    let mut t = Table::new(&trajectory_header(joints, rates));
+    for i in 0..tr.len() {
+        let g = tr.g_world[i];
+        let rate_cols: &[f64] = if rates { &tr.b_rate[i] } else { &[] };
+        let cells = [tr.t_secs[i], g[0], g[1], g[2]]
+            .into_iter()
+            .chain(tr.b_rad[i].iter().copied())
+            .chain(rate_cols.iter().copied());
+        t.row(cells);
+    }
+    t.into_bytes()
+}
+
+/// `.npy` bytes of a field: float32 or float64 as computed, shape (ny, nx)
+/// or (ny, nx, 2). Masked points are written as 0 (the mask is not NaN:
+/// write `det` beside it to see where the system is singular).
+///
+/// # Errors
+/// Encoder failures.
+pub fn field_npy(f: &Field) -> Result<Vec<u8>> {
+    let mut shape = vec![f.ny() as u64, f.nx() as u64];
+    if f.channels() == 2 {
+        shape.push(2);
+    }
+    match &f.values {
+        Values::F32(v) => encode_npy(&shape, v),
+        Values::F64(v) => encode_npy(&shape, v),
+    }
+}
+
+/// Pretty-printed JSON of `value`, written atomically to `path`.
+///
+/// # Errors
+/// Encoding or I/O failures.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).context("encoding JSON")?;
+    write_atomic(path, text.as_bytes())
+}

@@ -1,0 +1,309 @@
+//! Shape-space fields: evaluation on the CPU (f64 reference) or the GPU
+//! (one field pass reused for every component, tiled to a memory budget),
+//! then the `.npy` arrays and the figure (PNG and/or SVG) of a `field` run.
+//! The figure catalogue evaluates its maps through [`FieldJob::evaluate_gpu`]
+//! on its own context.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context as _, Result};
+
+use super::{InputError, Stages};
+use crate::export;
+use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeGrid};
+use crate::figure::fields::{field_figure, FieldPanelOptions};
+use crate::figure::Figure;
+use crate::gpu::{self, Backend, Context};
+
+/// Where a field is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Engine {
+    /// CPU reference, f64, all cores.
+    Cpu,
+    /// GPU compute pass at this precision.
+    Gpu(Precision),
+}
+
+/// What to evaluate: components over a grid.
+#[derive(Debug, Clone)]
+pub struct FieldJob {
+    /// The grid of commanded angles (rad) and the slice of the others.
+    pub grid: ShapeGrid,
+    /// Components, in order.
+    pub components: Vec<Component>,
+    /// Display scaling v -> atan(k v)/k, if any.
+    pub arctan: Option<Arctan>,
+    /// CPU or GPU.
+    pub engine: Engine,
+    /// GPU memory budget of one dispatch, bytes; larger grids run in tiles.
+    pub budget_bytes: u64,
+}
+
+impl FieldJob {
+    /// A GPU job with no display scaling.
+    #[must_use]
+    pub fn gpu(grid: ShapeGrid, components: Vec<Component>, precision: Precision, budget_bytes: u64) -> Self {
+        Self {
+            grid,
+            components,
+            arctan: None,
+            engine: Engine::Gpu(precision),
+            budget_bytes,
+        }
+    }
+
+    /// Checks that every component fits the budget in one dispatch, for runs
+    /// that refuse to tile. CPU jobs always fit.
+    ///
+    /// # Errors
+    /// [`FieldError::OverBudget`] for the first component that does not.
+    pub fn check_untiled(&self) -> Result<(), FieldError> {
+        let Engine::Gpu(precision) = self.engine else {
+            return Ok(());
+        };
+        for &c in &self.components {
+            let need = gpu::field_pass::bytes_needed(self.grid.points(), c, precision);
+            if need > self.budget_bytes {
+                return Err(FieldError::OverBudget {
+                    nx: self.grid.x.n,
+                    ny: self.grid.y.n,
+                    need_mib: need.div_ceil(1 << 20),
+                    budget_mib: self.budget_bytes >> 20,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Evaluates every component on the CPU in f64.
+    ///
+    /// # Errors
+    /// A component the grid cannot give.
+    pub fn evaluate_cpu(&self) -> Result<Vec<Field>, FieldError> {
+        self.components
+            .iter()
+            .map(|&c| field::cpu::evaluate(&self.grid, c, self.arctan))
+            .collect()
+    }
+
+    /// Evaluates every component on `ctx` with one field pass at `precision`
+    /// (whatever [`Self::engine`] says), in tiles of [`Self::budget_bytes`].
+    ///
+    /// # Errors
+    /// [`InputError`] when f64 is asked of an adapter without it; GPU failures.
+    pub fn evaluate_gpu(&self, ctx: &Context, precision: Precision) -> Result<Vec<Field>> {
+        self.evaluate_gpu_timed(ctx, precision, &mut Stages::default())
+    }
+
+    fn evaluate_gpu_timed(
+        &self,
+        ctx: &Context,
+        precision: Precision,
+        stages: &mut Stages,
+    ) -> Result<Vec<Field>> {
+        if precision == Precision::F64 && !ctx.has_f64() {
+            return Err(InputError::of(gpu::GpuError::NoF64 {
+                adapter: ctx.info.name.clone(),
+            }));
+        }
+        let t = Instant::now();
+        let pass = gpu::field_pass::FieldPass::new(ctx, precision, self.grid.snake.links())?;
+        stages.push("pipeline", t.elapsed());
+        let t = Instant::now();
+        let fields = self
+            .components
+            .iter()
+            .map(|&c| pass.evaluate(ctx, &self.grid, c, self.arctan, self.budget_bytes))
+            .collect::<Result<Vec<_>, _>>()?;
+        stages.push("compute", t.elapsed());
+        Ok(fields)
+    }
+}
+
+/// The files of a `field` run. With none of `npy`, `png`, `svg` given the
+/// run writes `out/field_<component>.npy` for each component and
+/// `out/field_<components>.png`.
+#[derive(Debug, Clone, Default)]
+pub struct FieldOutputs {
+    /// `.npy` target; with several components `name.npy` becomes `name_<component>.npy`.
+    pub npy: Option<PathBuf>,
+    /// PNG target of the figure.
+    pub png: Option<PathBuf>,
+    /// SVG target of the same figure.
+    pub svg: Option<PathBuf>,
+    /// What the figure draws.
+    pub figure: FieldPanelOptions,
+    /// Device pixels per figure pixel.
+    pub scale: f32,
+}
+
+impl FieldOutputs {
+    fn none_given(&self) -> bool {
+        self.npy.is_none() && self.png.is_none() && self.svg.is_none()
+    }
+}
+
+/// What a `field` run did.
+#[derive(Debug)]
+pub struct FieldReport {
+    /// The evaluated fields, in component order.
+    pub fields: Vec<Field>,
+    /// The adapter the fields were computed on, described (GPU engine only).
+    pub adapter: Option<String>,
+    /// The files written, in order.
+    pub written: Vec<PathBuf>,
+    /// Stage times.
+    pub stages: Stages,
+}
+
+/// The figure of `fields` (one panel each) with the run's provenance
+/// (command line and component names as metadata).
+#[must_use]
+pub fn figure_of(fields: &[Field], options: &FieldPanelOptions, scale: f32) -> Figure {
+    let fig = field_figure(fields, options)
+        .scale(scale)
+        .meta("Comment", export::command_line());
+    let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
+    fig.meta("Component", names.join(","))
+}
+
+/// The path for component `c` when several components share one flag:
+/// `name.npy` becomes `name_dA_x.npy`.
+fn per_component(path: &Path, c: Component, many: bool) -> PathBuf {
+    if !many {
+        return path.to_path_buf();
+    }
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!("{stem}_{}.{ext}", c.name()))
+}
+
+/// Runs a `field` job: evaluates, builds the figure when one is written,
+/// renders and encodes it, and writes every file atomically. A GPU context
+/// is made on `backend` only when the engine or the PNG needs one and `ctx`
+/// is `None`; one context serves both compute and rendering.
+///
+/// # Errors
+/// [`InputError`] for an adapter without f64 or a component the grid cannot
+/// give; GPU, render and I/O failures.
+pub fn run(
+    job: &FieldJob,
+    outputs: &FieldOutputs,
+    backend: Backend,
+    ctx: Option<&Context>,
+) -> Result<FieldReport> {
+    let mut stages = Stages::default();
+    let mut own: Option<Context> = None;
+    let mut adapter = None;
+    let fields = match job.engine {
+        Engine::Cpu => {
+            let t = Instant::now();
+            let f = job.evaluate_cpu().map_err(InputError::of)?;
+            stages.push("compute (cpu)", t.elapsed());
+            f
+        }
+        Engine::Gpu(precision) => {
+            let c = context(ctx, &mut own, backend, &mut stages)?;
+            adapter = Some(c.describe());
+            job.evaluate_gpu_timed(c, precision, &mut stages)?
+        }
+    };
+    let files = encode_outputs(
+        &fields,
+        outputs,
+        |stages| context(ctx, &mut own, backend, stages),
+        &mut stages,
+    )?;
+    let t = Instant::now();
+    let mut written = Vec::with_capacity(files.len());
+    for (p, bytes) in files {
+        export::write_atomic(&p, &bytes).with_context(|| format!("writing {}", p.display()))?;
+        written.push(p);
+    }
+    stages.push("write", t.elapsed());
+    Ok(FieldReport {
+        fields,
+        adapter,
+        written,
+        stages,
+    })
+}
+
+/// The given context, or one made (once) on `backend` and kept in `own`.
+fn context<'a>(
+    given: Option<&'a Context>,
+    own: &'a mut Option<Context>,
+    backend: Backend,
+    stages: &mut Stages,
+) -> Result<&'a Context> {
+    if let Some(c) = given {
+        return Ok(c);
+    }
+    if own.is_none() {
+        let t = Instant::now();
+        let c = Context::new(backend)?;
+        stages.push("adapter init", t.elapsed());
+        *own = Some(c);
+    }
+    own.as_ref().context("GPU context")
+}
+
+/// The bytes of every output file, in write order: `.npy` arrays, the PNG,
+/// the SVG. `ctx` supplies the render context when a PNG is written.
+fn encode_outputs<'c>(
+    fields: &[Field],
+    outputs: &FieldOutputs,
+    ctx: impl FnOnce(&mut Stages) -> Result<&'c Context>,
+    stages: &mut Stages,
+) -> Result<Vec<(PathBuf, Vec<u8>)>> {
+    let none_given = outputs.none_given();
+    let want_png = outputs.png.is_some() || none_given;
+    let many = fields.len() > 1;
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    let t = Instant::now();
+    for f in fields {
+        if let Some(p) = &outputs.npy {
+            files.push((per_component(p, f.component, many), export::field_npy(f)?));
+        }
+        if none_given {
+            let p = PathBuf::from("out").join(format!("field_{}.npy", f.component.name()));
+            files.push((p, export::field_npy(f)?));
+        }
+    }
+    let npy_time = t.elapsed();
+    if !want_png && outputs.svg.is_none() {
+        return Ok(files);
+    }
+    // The figure (contours, quiver, colour ranges) only when one is written.
+    let t = Instant::now();
+    let figure = figure_of(fields, &outputs.figure, outputs.scale);
+    stages.push("figure", t.elapsed());
+    if want_png {
+        let c = ctx(stages)?;
+        let (img, times) = crate::render::render_rgba_timed(c, &figure)?;
+        stages.push_secs("layout", times.layout_secs);
+        stages.push_secs("render", times.render_secs);
+        stages.push_secs("readback", times.readback_secs);
+        let t = Instant::now();
+        let bytes = crate::render::encode(&figure, &img)?;
+        let path = outputs.png.clone().unwrap_or_else(|| {
+            let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
+            PathBuf::from("out").join(format!("field_{}.png", names.join("_")))
+        });
+        files.push((path, bytes));
+        stages.push("encode", t.elapsed() + npy_time);
+    }
+    if let Some(p) = &outputs.svg {
+        let t = Instant::now();
+        files.push((p.clone(), crate::render::svg::to_svg(&figure).into_bytes()));
+        stages.push("svg", t.elapsed());
+    }
+    Ok(files)
+}

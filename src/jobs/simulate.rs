@@ -1,0 +1,269 @@
+//! Simulation runs: the kinematic model (§3, two commanded joints) and the
+//! dynamic model (§4, one commanded joint, springs and dampers), with what a
+//! run reports: the per-cycle table (displacement per gait period, after
+//! [`crate::analysis::steady`]), the JSON summary and the way it ended. The
+//! files go through [`crate::export`]; trajectories in the one CSV schema.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::{Context as _, Result};
+use serde_json::{json, Value};
+
+use super::InputError;
+use crate::analysis::steady;
+use crate::export;
+use crate::gait::JointInput;
+use crate::model::dynamics::DynamicModel;
+use crate::model::Snake;
+use crate::sim::dynamic::{DynamicRun, DynamicSim};
+use crate::sim::integrator::Options;
+use crate::sim::kinematic::{self, KinematicRun, KinematicSetup};
+use crate::sim::{Ending, SimError, Trajectory};
+
+/// Files a simulation writes; `None` writes nothing of that kind.
+#[derive(Debug, Clone, Default)]
+pub struct SimOutputs {
+    /// Trajectory CSV (the schema of [`crate::export`]).
+    pub csv: Option<PathBuf>,
+    /// Whether the CSV carries the joint rates `da1..` (rad/s).
+    pub rates: bool,
+    /// JSON summary.
+    pub summary: Option<PathBuf>,
+    /// `.npy` array (kinematic runs only): see [`kinematic_npy`].
+    pub npy: Option<PathBuf>,
+}
+
+/// One kinematic run, checked.
+#[derive(Debug, Clone)]
+pub struct KinematicJob {
+    /// The robot, commanded joints, their inputs and the passive start.
+    pub setup: KinematicSetup,
+    /// End time, s.
+    pub t_end_secs: f64,
+    /// Integrator options.
+    pub options: Options,
+    /// Gait period of the per-cycle table, s.
+    pub period_secs: f64,
+}
+
+/// Maps a simulation failure: a bad start is bad input ([`InputError`]).
+fn sim_error(e: SimError, what: &str) -> anyhow::Error {
+    match e {
+        e @ SimError::Setup(_) => InputError::of(e),
+        e => anyhow::Error::new(e).context(format!("{what} simulation failed")),
+    }
+}
+
+impl KinematicJob {
+    /// Integrates the run.
+    ///
+    /// # Errors
+    /// [`InputError`] for a singular or locked start; integrator failures.
+    pub fn run(&self) -> Result<KinematicRun> {
+        kinematic::simulate(self.setup.clone(), self.t_end_secs, &self.options)
+            .map_err(|e| sim_error(e, "kinematic"))
+    }
+
+    /// The JSON summary of `run`: ending, final pose, constraint residual,
+    /// the per-cycle table and the cycle from which the joints repeat.
+    ///
+    /// # Errors
+    /// [`InputError`] for a period the trajectory cannot be cut into.
+    pub fn summary(&self, run: &KinematicRun) -> Result<Value> {
+        let tr = &run.trajectory;
+        let cycles =
+            steady::cycles(tr, Some(&run.zeta), self.period_secs).map_err(InputError::of)?;
+        let steady_from = steady::steady_from(&cycles, 1e-3);
+        let per_cycle: Vec<_> = cycles
+            .iter()
+            .map(|c| {
+                json!({
+                    "t_start": c.t_start_secs,
+                    "displacement_body": c.displacement_body,
+                    "bvi": c.bvi,
+                    "mean_speed": c.mean_speed,
+                    "joint_mismatch_rad": c.joint_mismatch_rad,
+                })
+            })
+            .collect();
+        let cmd = self.setup.commanded;
+        Ok(json!({
+            "model": "kinematic",
+            "links": self.setup.snake.links(),
+            "commanded": [cmd.first.to_string(), cmd.second.to_string()],
+            "ending": ending_json(&tr.ending),
+            "t_last": tr.t_secs.last().copied().unwrap_or(0.0),
+            "samples": tr.len(),
+            "g_final": tr.g_world.last().copied().unwrap_or([0.0; 3]),
+            "constraint_residual": tr.constraint_residual,
+            "period": self.period_secs,
+            "steady_from_cycle": steady_from,
+            "cycles": per_cycle,
+            "stats": stats_json(tr),
+            "command_line": export::command_line(),
+        }))
+    }
+
+    /// Writes the files of `run` asked for in `out`.
+    ///
+    /// # Errors
+    /// Encoding and I/O failures; see [`Self::summary`].
+    pub fn write(&self, run: &KinematicRun, out: &SimOutputs) -> Result<()> {
+        if let Some(p) = &out.csv {
+            export::write_atomic(p, &export::trajectory_csv(&run.trajectory, out.rates))?;
+        }
+        if let Some(p) = &out.npy {
+            export::write_atomic(p, &kinematic_npy(&self.setup.snake, &run.trajectory)?)?;
+        }
+        if let Some(p) = &out.summary {
+            export::write_json(p, &self.summary(run)?).context("writing the summary")?;
+        }
+        Ok(())
+    }
+}
+
+/// The `.npy` array of a kinematic trajectory, shape (samples, 4 + (m−1) + 3m):
+/// t (s), x, y, θ, every joint angle (rad), then (x, y, θ) of every link
+/// centre in the world frame.
+///
+/// # Errors
+/// Encoder failures.
+pub fn kinematic_npy(snake: &Snake, tr: &Trajectory) -> Result<Vec<u8>> {
+    let m = snake.links();
+    let cols = 4 + (m - 1) + 3 * m;
+    let mut data = Vec::with_capacity(tr.len() * cols);
+    for i in 0..tr.len() {
+        data.push(tr.t_secs[i]);
+        data.extend_from_slice(&tr.g_world[i]);
+        data.extend_from_slice(&tr.b_rad[i]);
+        for p in tr.link_poses_world(snake, i) {
+            data.extend_from_slice(&p);
+        }
+    }
+    export::encode_npy(&[tr.len() as u64, cols as u64], &data)
+}
+
+/// The ending as JSON: `{"kind": "completed"}`, or with the time and cause.
+#[must_use]
+pub fn ending_json(e: &Ending) -> Value {
+    match *e {
+        Ending::Completed => json!({"kind": "completed"}),
+        Ending::Singular { t_secs, det } => {
+            json!({"kind": "singular", "t": t_secs, "det_normalized": det})
+        }
+        Ending::Locked { t_secs, joint } => {
+            json!({"kind": "locked", "t": t_secs, "joint": joint.to_string()})
+        }
+    }
+}
+
+/// A one-line note for a run that stopped early, `None` for a completed one.
+#[must_use]
+pub fn ending_note(e: &Ending) -> Option<String> {
+    match *e {
+        Ending::Completed => None,
+        Ending::Singular { t_secs, det } => Some(format!(
+            "stopped at t = {t_secs:.4} s: singular configuration (det {det:.3e})"
+        )),
+        Ending::Locked { t_secs, joint } => Some(format!(
+            "stopped at t = {t_secs:.4} s: passive joint {joint} locked at ±pi"
+        )),
+    }
+}
+
+/// Integrator statistics as JSON.
+fn stats_json(tr: &Trajectory) -> Value {
+    json!({"steps": tr.stats.steps, "rejected": tr.stats.rejected, "rhs_evals": tr.stats.rhs_evals})
+}
+
+/// One dynamic run, checked.
+#[derive(Debug, Clone)]
+pub struct DynamicJob {
+    /// The model (robot, parameters, commanded joint).
+    pub model: DynamicModel,
+    /// The commanded joint's input.
+    pub input: Arc<dyn JointInput>,
+    /// Initial joint angles, rad (m − 1; the commanded one is overwritten).
+    pub b0_rad: Vec<f64>,
+    /// End time, s.
+    pub t_end_secs: f64,
+    /// Integrator options.
+    pub options: Options,
+    /// Baumgarte rate of the constraint stabilisation, 1/s.
+    pub baumgarte_per_sec: f64,
+    /// Gait period of the per-cycle table, s.
+    pub period_secs: f64,
+}
+
+impl DynamicJob {
+    /// Integrates the run from rest at the origin.
+    ///
+    /// # Errors
+    /// [`InputError`] for a bad start; integrator failures.
+    pub fn run(&self) -> Result<DynamicRun> {
+        let mut sim = DynamicSim::new(self.model.clone(), self.input.clone());
+        sim.baumgarte_per_sec = self.baumgarte_per_sec;
+        sim.initial_state(0.0, [0.0; 3], &self.b0_rad)
+            .and_then(|y0| sim.run(0.0, &y0, self.t_end_secs, &self.options))
+            .map_err(|e| sim_error(e, "dynamic"))
+    }
+
+    /// The JSON summary of `run`: parameters, ending, final pose, constraint
+    /// residual and the per-cycle table.
+    ///
+    /// # Errors
+    /// [`InputError`] for a period the trajectory cannot be cut into.
+    pub fn summary(&self, run: &DynamicRun) -> Result<Value> {
+        let tr = &run.trajectory;
+        let cycles = steady::cycles(tr, None, self.period_secs).map_err(InputError::of)?;
+        let per_cycle: Vec<_> = cycles
+            .iter()
+            .map(|c| {
+                json!({
+                    "t_start": c.t_start_secs,
+                    "displacement_body": c.displacement_body,
+                    "mean_speed": c.mean_speed,
+                    "joint_mismatch_rad": c.joint_mismatch_rad,
+                })
+            })
+            .collect();
+        let p = self.model.params();
+        Ok(json!({
+            "model": "dynamic",
+            "links": self.model.snake().links(),
+            "commanded": self.model.commanded().to_string(),
+            "parameters": {
+                "mass_link": p.mass_link_kg, "mass_joint": p.mass_joint_kg, "inertia": p.inertia_kg_m2,
+                "link_length": self.model.snake().link_length(),
+                "spring": p.spring_nm_per_rad, "damping": p.damping_nms_per_rad,
+                "baumgarte": self.baumgarte_per_sec,
+            },
+            "ending": {"kind": tr.ending.kind()},
+            "t_last": tr.t_secs.last().copied().unwrap_or(0.0),
+            "samples": tr.len(),
+            "g_final": tr.g_world.last().copied().unwrap_or([0.0; 3]),
+            "constraint_residual": tr.constraint_residual,
+            "rank_deficient_evals": run.rank_deficient_evals,
+            "period": self.period_secs,
+            "cycles": per_cycle,
+            "stats": stats_json(tr),
+            "command_line": export::command_line(),
+        }))
+    }
+
+    /// Writes the files of `run` asked for in `out` (the CSV always carries
+    /// the joint rates; there is no `.npy`).
+    ///
+    /// # Errors
+    /// Encoding and I/O failures; see [`Self::summary`].
+    pub fn write(&self, run: &DynamicRun, out: &SimOutputs) -> Result<()> {
+        if let Some(p) = &out.csv {
+            export::write_atomic(p, &export::trajectory_csv(&run.trajectory, true))?;
+        }
+        if let Some(p) = &out.summary {
+            export::write_json(p, &self.summary(run)?).context("writing the summary")?;
+        }
+        Ok(())
+    }
+}
