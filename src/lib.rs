@@ -16,8 +16,8 @@ pub mod figure;
 pub mod figures;
 pub mod gait;
 pub mod gpu;
-pub mod model;
 pub mod jobs;
+pub mod model;
 /// Former name of [`export`], kept while other modules move over.
 #[doc(hidden)]
 pub use export as output;

@@ -1,13 +1,16 @@
 //! `snakephase balance` as a user sees it.
 
-use std::process::Command;
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::bin;
 
 #[test]
 fn balance_prints_lag_convention_and_writes_map() {
     let dir = std::env::temp_dir().join(format!("snakephase-balance-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (json, map) = (dir.join("b.json"), dir.join("map.csv"));
-    let out = Command::new(env!("CARGO_BIN_EXE_snakephase"))
+    let out = bin()
         .args(["balance", "--amplitude", "0.3", "--omega", "0.3", "--json"])
         .arg(&json)
         .args([
@@ -49,7 +52,7 @@ fn balance_bad_input_exits_2_without_files() {
         vec!["--links", "2"],
         vec!["--map-amplitudes", "0.1:0.2:2"],
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_snakephase"))
+        let out = bin()
             .arg("balance")
             .args(&bad)
             .arg("--map-csv")

@@ -2,13 +2,11 @@
 //! bad input answered by one error line, exit code 2 and no file written.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_snakephase"));
-    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    c
-}
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::bin;
 
 /// A fresh, empty working folder for one test.
 fn workdir(name: &str) -> PathBuf {

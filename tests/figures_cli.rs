@@ -3,13 +3,11 @@
 //! gallery, and the summary table names the claim status.
 
 use std::path::PathBuf;
-use std::process::Command;
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_snakephase"));
-    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    c
-}
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::bin;
 
 fn workdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!(

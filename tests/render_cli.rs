@@ -2,16 +2,10 @@
 //! loops, quivers, SVG and timing; bad figure options are one-line errors
 //! with exit code 2 and no file written.
 
-use std::process::Command;
+#[path = "common/cli.rs"]
+mod cli;
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_snakephase"));
-    c.env("XDG_RUNTIME_DIR", "/tmp").env(
-        "VK_ICD_FILENAMES",
-        "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json",
-    );
-    c
-}
+use cli::bin_lavapipe as bin;
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-render-cli-{}", std::process::id()));

@@ -1,11 +1,11 @@
 //! `snakephase simulate dynamic` as a user sees it: files, exit codes.
 
 use std::path::PathBuf;
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_snakephase"))
-}
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::{assert_usage_error, bin};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-dyn-cli-{}", std::process::id()));
@@ -125,10 +125,7 @@ fn bad_input_is_one_line_exit_2_nothing_written() {
             .arg(&csv)
             .output()
             .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{c:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{c:?}: {err}");
-        assert!(err.starts_with("error:"), "{c:?}: {err}");
+        assert_usage_error(&out, "error:", &format!("{c:?}"));
         assert!(!csv.exists(), "{c:?} wrote a file");
     }
 }

@@ -2,11 +2,11 @@
 //! input (one line, exit 2, nothing written).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_snakephase"))
-}
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::{assert_usage_error, bin};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-simkin-{}-{name}", std::process::id()));
@@ -176,10 +176,7 @@ fn bad(args: &[&str], expect: &str) {
     let d = tmp("bad");
     let csv = d.join("never.csv");
     let out = bin().args(args).arg("--csv").arg(&csv).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-    assert!(err.contains(expect), "{args:?}: {err}");
+    assert_usage_error(&out, expect, &format!("{args:?}"));
     assert!(!csv.exists(), "{args:?} wrote a file");
 }
 
@@ -284,4 +281,36 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
         &["simulate", "kinematic", "--config", "/nonexistent/x.toml"],
         "cannot read config",
     );
+}
+
+#[test]
+fn commanded_takes_names_and_csv_has_the_one_schema() {
+    let d = tmp("schema");
+    let mut headers = Vec::new();
+    for pair in ["1,2", "a1,a2"] {
+        let csv = d.join(format!("{}.csv", pair.replace(',', "_")));
+        let out = bin()
+            .args(["simulate", "kinematic", "--commanded", pair])
+            .args([
+                "--gait",
+                "a1=0.3*cos(t)+0.4",
+                "--gait",
+                "a2=0.3*cos(t+pi/6)-0.4",
+            ])
+            .args(["--t-end", "1", "--rates", "--csv"])
+            .arg(&csv)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        headers.push(read_csv(&csv).0);
+    }
+    assert_eq!(
+        headers[0],
+        ["t", "x", "y", "theta", "a1", "a2", "da1", "da2"]
+    );
+    assert_eq!(headers[0], headers[1]);
 }

@@ -158,18 +158,35 @@ pub fn run(sweep: &Sweep, progress: bool) -> Vec<Result<SweepResult, SimError>> 
 #[must_use]
 pub fn csv_text(points: &[SweepPoint], results: &[Result<SweepResult, SimError>]) -> String {
     let mut t = crate::export::Table::new(&[
-        "amplitude_deg", "amplitude_rad", "frequency_hz", "mean_forward_speed", "net_displacement",
-        "phase_shift_s", "phase_shift_rad", "constraint_residual", "status",
+        "amplitude_deg",
+        "amplitude_rad",
+        "frequency_hz",
+        "mean_forward_speed",
+        "net_displacement",
+        "phase_shift_s",
+        "phase_shift_rad",
+        "constraint_residual",
+        "status",
     ]);
     for (p, r) in points.iter().zip(results) {
-        let mut row = [p.amplitude_rad.to_degrees(), p.amplitude_rad, p.frequency_hz]
-            .map(|v| v.to_string())
-            .to_vec();
+        let mut row = [
+            p.amplitude_rad.to_degrees(),
+            p.amplitude_rad,
+            p.frequency_hz,
+        ]
+        .map(|v| v.to_string())
+        .to_vec();
         match r {
             Ok(r) => {
                 row.extend(
-                    [r.mean_forward_speed, r.net_displacement, r.phase_shift_secs, r.phase_shift_rad, r.constraint_residual]
-                        .map(|v| v.to_string()),
+                    [
+                        r.mean_forward_speed,
+                        r.net_displacement,
+                        r.phase_shift_secs,
+                        r.phase_shift_rad,
+                        r.constraint_residual,
+                    ]
+                    .map(|v| v.to_string()),
                 );
                 row.push("ok".into());
             }

@@ -124,10 +124,8 @@ mod tests {
     fn file(text: &str) -> PathBuf {
         static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
         let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let p = std::env::temp_dir().join(format!(
-            "snakephase-config-{}-{n}.toml",
-            std::process::id()
-        ));
+        let p =
+            std::env::temp_dir().join(format!("snakephase-config-{}-{n}.toml", std::process::id()));
         std::fs::write(&p, text).unwrap();
         p
     }
@@ -144,13 +142,20 @@ mod tests {
         assert_eq!(m.inner.depth, Some(2.5));
         let flags = Outer::parse_from(["x", "--gait", "c", "--depth", "1"]);
         let m = merged(flags, Some(&p), &["config"]).unwrap();
-        assert_eq!((m.links, m.gait, m.inner.depth), (Some(4), vec!["c".into()], Some(1.0)));
+        assert_eq!(
+            (m.links, m.gait, m.inner.depth),
+            (Some(4), vec!["c".into()], Some(1.0))
+        );
     }
 
     #[test]
     fn unknown_keys_are_rejected_also_through_flatten() {
         use clap::Parser as _;
-        for text in ["wobble = 1\n", "config = \"x.toml\"\n", "[inner]\ndepth = 1\n"] {
+        for text in [
+            "wobble = 1\n",
+            "config = \"x.toml\"\n",
+            "[inner]\ndepth = 1\n",
+        ] {
             let p = file(text);
             let err = merged(Outer::parse_from(["x"]), Some(&p), &["config"]).unwrap_err();
             assert!(err.to_string().contains("unknown key"), "{text}: {err}");

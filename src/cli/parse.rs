@@ -105,7 +105,9 @@ impl JointItem {
     fn joint(self) -> Result<Joint, String> {
         match self {
             Self::Number(n) => Joint::new(n).map_err(|e| e.to_string()),
-            Self::Name(t) => t.parse().map_err(|e: snakephase::model::ModelError| e.to_string()),
+            Self::Name(t) => t
+                .parse()
+                .map_err(|e: snakephase::model::ModelError| e.to_string()),
         }
     }
 }

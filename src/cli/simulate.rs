@@ -13,7 +13,9 @@ use snakephase::gait::{parse_gait, JointInput};
 use snakephase::jobs::simulate::{ending_note, KinematicJob, SimOutputs};
 use snakephase::model::{Commanded, Snake};
 use snakephase::sim::integrator::Options;
-use snakephase::sim::kinematic::{self, CommandInput, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL};
+use snakephase::sim::kinematic::{
+    self, CommandInput, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL,
+};
 use snakephase::sim::Trajectory;
 
 use super::config::{impl_merge, merged};

@@ -146,8 +146,14 @@ pub fn phase_map_csv(cells: &[PhaseCell]) -> Vec<u8> {
             Ok(sol) => {
                 let j = &sol.joints[0];
                 row.extend(
-                    [j.offset_rad, j.magnitude_rad, j.phase_lag_rad, j.phase_lag_secs, sol.residual]
-                        .map(|v| v.to_string()),
+                    [
+                        j.offset_rad,
+                        j.magnitude_rad,
+                        j.phase_lag_rad,
+                        j.phase_lag_secs,
+                        sol.residual,
+                    ]
+                    .map(|v| v.to_string()),
                 );
                 row.push("ok".into());
             }

@@ -43,7 +43,12 @@ pub struct FieldJob {
 impl FieldJob {
     /// A GPU job with no display scaling.
     #[must_use]
-    pub fn gpu(grid: ShapeGrid, components: Vec<Component>, precision: Precision, budget_bytes: u64) -> Self {
+    pub fn gpu(
+        grid: ShapeGrid,
+        components: Vec<Component>,
+        precision: Precision,
+        budget_bytes: u64,
+    ) -> Self {
         Self {
             grid,
             components,
