@@ -27,8 +27,6 @@ macro_rules! impl_merge {
     ($ty:ty { $(opt: $($o:ident),*;)? $(list: $($l:ident),*;)? $(switch: $($s:ident),*;)? $(nested: $($n:ident),*;)? $(own: $($w:ident),*;)? }) => {
         impl $crate::cli::config::Merge for $ty {
             fn merge(self, file: Self) -> Self {
-                #[allow(unused_variables)]
-                let file = file;
                 Self {
                     $($($o: self.$o.or(file.$o),)*)?
                     $($($l: if self.$l.is_empty() { file.$l } else { self.$l },)*)?
