@@ -69,7 +69,7 @@ pub struct Common {
     #[command(flatten)]
     pub robot: DynamicRobotArgs,
     /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value = "1e-8")]
     pub rtol: f64,
     /// CSV output (required).
     #[arg(long, value_name = "FILE")]

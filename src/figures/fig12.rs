@@ -63,7 +63,7 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     // Claim: along the crossing direction d = (1, −1)/√2 the integrand
     // −A_x · d stays bounded while |A_x| blows up, i.e. the field becomes
     // perpendicular to d at α1 = α2. Measured at distances δ from the line.
-    let mut rows = String::from("delta_rad,norm_A_x,A_x_dot_d,ratio\n");
+    let mut rows = crate::export::Table::new(&["delta_rad", "norm_A_x", "A_x_dot_d", "ratio"]);
     let mut ratios = Vec::new();
     for delta in [1e-2, 1e-3, 1e-4] {
         let b = [CROSSING_RAD + delta, CROSSING_RAD - delta];
@@ -72,7 +72,7 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
         let norm = a[0].hypot(a[1]);
         let along = (a[0] - a[1]) / std::f64::consts::SQRT_2;
         let ratio = along.abs() / norm;
-        rows.push_str(&format!("{delta},{norm},{along},{ratio}\n"));
+        rows.row([delta, norm, along, ratio]);
         ratios.push((delta, norm, along, ratio));
     }
     let last = ratios[ratios.len() - 1];

@@ -88,7 +88,13 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             .collect()
     };
     let mut md = model()?;
-    let mut csv = String::from("sweep,B1_rad,omega_rad_s,lag_balance_rad,lag_sim_rad\n");
+    let mut csv = crate::export::Table::new(&[
+        "sweep",
+        "B1_rad",
+        "omega_rad_s",
+        "lag_balance_rad",
+        "lag_sim_rad",
+    ]);
     let mut panels = Vec::new();
     let mut worst: f64 = 0.0;
     let mut trends = Vec::new();
@@ -106,10 +112,14 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             let (b1, w) = at(x);
             let lag = balance_lag(&mut md, b1, w, &mut warm)?;
             curve.push([x, lag]);
-            csv.push_str(&format!(
-                "{},{b1},{w},{lag},\n",
-                if k == 0 { "B1" } else { "omega" }
-            ));
+            let sweep = if k == 0 { "B1" } else { "omega" };
+            csv.row([
+                sweep.to_string(),
+                b1.to_string(),
+                w.to_string(),
+                lag.to_string(),
+                String::new(),
+            ]);
         }
         // Unwrap the continued branch (the lag passes through π as ω grows).
         for q in 1..curve.len() {
@@ -136,10 +146,14 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             let d = wrap_pi(sim - hb);
             worst = worst.max(d.abs());
             pts.push([x, hb + d]);
-            csv.push_str(&format!(
-                "{}_sim,{b1},{w},{hb},{sim}\n",
-                if k == 0 { "B1" } else { "omega" }
-            ));
+            let sweep = if k == 0 { "B1_sim" } else { "omega_sim" };
+            csv.row([
+                sweep.to_string(),
+                b1.to_string(),
+                w.to_string(),
+                hb.to_string(),
+                sim.to_string(),
+            ]);
         }
         let mut marks = Markers::new(pts);
         marks.color = Rgba::PALETTE[3];

@@ -36,13 +36,13 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     let mut figure =
         field_figure(&shown, &fopts).title("Fig 15: gaits of phase 150° and 80° over dA_x");
     let mut zetas = Vec::new();
-    let mut csv = String::from("phase_deg,zeta_x,zeta_y,zeta_theta\n");
+    let mut csv = crate::export::Table::new(&["phase_deg", "zeta_x", "zeta_y", "zeta_theta"]);
     for (deg, color) in [(150.0_f64, Rgba::PALETTE[0]), (80.0, Rgba::PALETTE[2])] {
         // α1 = a sin t, α2 = a sin(t − φ): α2 lags α1 by φ.
         let pts = sinusoid_loop(0.0, AMP_RAD, 0.0, AMP_RAD, -deg.to_radians(), 400);
         let path: Vec<Vec<f64>> = pts[..pts.len() - 1].iter().map(|p| p.to_vec()).collect();
         let z = loop_integral(&snake, cmd, &path)?;
-        csv.push_str(&format!("{deg},{},{},{}\n", z[0], z[1], z[2]));
+        csv.row([deg, z[0], z[1], z[2]]);
         zetas.push((deg, z));
         if let Some(p) = figure.panels.first_mut() {
             p.layers.push(Layer::Polyline(

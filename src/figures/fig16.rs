@@ -157,19 +157,28 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         simkit::verdict(turn_ok),
         nums(&[last.command.0, last.command.1])
     );
-    let mut cyc_csv = String::from(
-        "cycle,t_start_s,cmd_offset_rad,cmd_magnitude_rad,a2_offset_rad,a2_magnitude_rad,last_offset_rad\n",
-    );
+    let mut cyc_csv = crate::export::Table::new(&[
+        "cycle",
+        "t_start_s",
+        "cmd_offset_rad",
+        "cmd_magnitude_rad",
+        "a2_offset_rad",
+        "a2_magnitude_rad",
+        "last_offset_rad",
+    ]);
     for (k, r) in records.iter().enumerate() {
-        cyc_csv.push_str(&format!(
-            "{k},{:.6},{:.9},{:.9},{:.9},{:.9},{:.9}\n",
-            r.t_start_secs,
+        let angles = [
             r.command.0,
             r.command.1,
             r.offset_a2_rad,
             r.magnitude_a2_rad,
-            r.offset_last_rad
-        ));
+            r.offset_last_rad,
+        ];
+        cyc_csv.row(
+            [k.to_string(), format!("{:.6}", r.t_start_secs)]
+                .into_iter()
+                .chain(angles.map(|v| format!("{v:.9}"))),
+        );
     }
     Ok(FigureOutput {
         figure,

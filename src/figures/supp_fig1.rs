@@ -44,15 +44,11 @@ pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
         measured: format!("max relative error {} % at N = {at}", fmt_num(100.0 * err)),
         passed: err <= BOUND,
     };
-    let mut csv = String::from("N,delta_exact_rad,delta_asym_rad,rel_error\n");
+    let mut csv =
+        crate::export::Table::new(&["N", "delta_exact_rad", "delta_asym_rad", "rel_error"]);
     for r in &rows {
-        csv.push_str(&format!(
-            "{},{},{},{}\n",
-            r.links,
-            r.delta_exact,
-            r.delta_asym,
-            r.errors()[2]
-        ));
+        let vals = [r.delta_exact, r.delta_asym, r.errors()[2]];
+        csv.row(std::iter::once(r.links.to_string()).chain(vals.map(|v| v.to_string())));
     }
     Ok(FigureOutput {
         figure,

@@ -75,13 +75,16 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             passed: min_ratio >= 0.94,
         },
     ];
-    let mut csv =
-        String::from("N,delta_sim_rad,delta_opt_rad,speed_max_m_s,speed_at_delta_opt_m_s\n");
+    let mut csv = crate::export::Table::new(&[
+        "N",
+        "delta_sim_rad",
+        "delta_opt_rad",
+        "speed_max_m_s",
+        "speed_at_delta_opt_m_s",
+    ]);
     for o in &optima {
-        csv.push_str(&format!(
-            "{},{},{},{},{}\n",
-            o.links, o.delta_sim, o.delta_opt, o.speed_max, o.speed_at_delta_opt
-        ));
+        let vals = [o.delta_sim, o.delta_opt, o.speed_max, o.speed_at_delta_opt];
+        csv.row(std::iter::once(o.links.to_string()).chain(vals.map(|v| v.to_string())));
     }
     Ok(FigureOutput {
         figure,

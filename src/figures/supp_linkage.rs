@@ -72,12 +72,13 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             passed: above_bound,
         },
     ];
-    let mut csv = String::from("N,area_error,lower_bound\n");
+    let mut csv = crate::export::Table::new(&["N", "area_error", "lower_bound"]);
     for &(n, e) in &series {
-        csv.push_str(&format!(
-            "{n},{e},{}\n",
-            supplement_lower_bound(&s, n as usize)
-        ));
+        csv.row([
+            n.to_string(),
+            e.to_string(),
+            supplement_lower_bound(&s, n as usize).to_string(),
+        ]);
     }
     Ok(FigureOutput {
         figure,
