@@ -8,7 +8,8 @@ use anyhow::{Context as _, Result};
 use rayon::prelude::*;
 
 use super::usage;
-use snakephase::export::{self, Table};
+use snakephase::export;
+use snakephase::jobs::serpentine as serp;
 use snakephase::serpentine::delta_opt::{self, DeltaRow};
 use snakephase::serpentine::friction::{self, FrictionSnake, SweepSettings};
 use snakephase::serpentine::linkage::{self, Fit, Sinusoid};
@@ -203,40 +204,11 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-/// The delta table as CSV text.
-#[must_use]
-pub fn delta_csv(rows: &[DeltaRow]) -> String {
-    let mut t = Table::new(&[
-        "N",
-        "delta_exact",
-        "delta_taylor2",
-        "delta_taylor4",
-        "delta_asym",
-        "err_taylor2",
-        "err_taylor4",
-        "err_asym",
-    ]);
-    for r in rows {
-        let e = r.errors();
-        let vals = [
-            r.delta_exact,
-            r.delta_taylor2,
-            r.delta_taylor4,
-            r.delta_asym,
-            e[0],
-            e[1],
-            e[2],
-        ];
-        t.row(std::iter::once(r.links.to_string()).chain(vals.map(|v| v.to_string())));
-    }
-    t.into_string()
-}
-
 fn run_delta(a: &DeltaArgs) -> Result<()> {
     let (lo, hi) = parse_links(&a.links, 3, delta_opt::MAX_LINKS)?;
     let rows = delta_opt::delta_table(lo, hi).map_err(usage)?;
     if let Some(p) = &a.csv {
-        write(p, &delta_csv(&rows))?;
+        write(p, &serp::delta_csv(&rows))?;
     }
     let m = delta_opt::max_errors(&rows);
     println!("delta_opt(N) for N = {lo}..{hi}: largest relative errors");
@@ -300,12 +272,7 @@ fn run_pd(a: &PdArgs) -> Result<()> {
         (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
     };
     if let Some(p) = &a.csv {
-        let mut t = Table::new(&["t", "phi", "phi_steady", "phi_ref"]);
-        for x in &samples {
-            let r = joint.alpha_rad * (joint.omega_rad_s * x[0] + joint.epsilon_rad).sin();
-            t.row([x[0], x[1], joint.steady_phi(x[0]), r]);
-        }
-        write(p, &t.into_string())?;
+        write(p, &serp::pd_csv(&joint, &samples))?;
     }
     let measured = pd::measured_decay_rate(&joint, &samples, 1e-9 * joint.alpha_rad.abs());
     let sup = joint.supplement_decay_rates();
@@ -348,25 +315,7 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
         .map(|n| linkage::fit(&s, n, how))
         .collect::<std::result::Result<_, _>>()?;
     if let Some(p) = &a.csv {
-        let mut t = Table::new(&[
-            "N",
-            "link_length",
-            "total_length",
-            "area_error",
-            "relative_error",
-            "lower_bound",
-        ]);
-        for f in &fits {
-            let vals = [
-                f.link_length,
-                f.link_length * f.links as f64,
-                f.area_error,
-                f.relative_error,
-                linkage::supplement_lower_bound(&s, f.links),
-            ];
-            t.row(std::iter::once(f.links.to_string()).chain(vals.map(|v| v.to_string())));
-        }
-        write(p, &t.into_string())?;
+        write(p, &serp::linkage_csv(&s, &fits))?;
     }
     let series: Vec<(f64, f64)> = fits
         .iter()
@@ -441,34 +390,10 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
         friction::sweep(lo, hi, &ground, a.alpha, a.omega, st, &|| bar.inc(1)).map_err(usage)?;
     bar.finish_and_clear();
     if let Some(p) = &a.sweep_csv {
-        let mut t = Table::new(&["N", "delta", "speed"]);
-        for (n, d, v) in &grid {
-            t.row([n.to_string(), d.to_string(), v.to_string()]);
-        }
-        write(p, &t.into_string())?;
+        write(p, &serp::friction_grid_csv(&grid))?;
     }
     if let Some(p) = &a.csv {
-        let mut t = Table::new(&[
-            "N",
-            "delta_sim",
-            "delta_opt",
-            "diff",
-            "rel_diff",
-            "speed_max",
-            "speed_at_delta_opt",
-        ]);
-        for o in &optima {
-            let vals = [
-                o.delta_sim,
-                o.delta_opt,
-                o.delta_sim - o.delta_opt,
-                (o.delta_sim - o.delta_opt) / o.delta_opt,
-                o.speed_max,
-                o.speed_at_delta_opt,
-            ];
-            t.row(std::iter::once(o.links.to_string()).chain(vals.map(|v| v.to_string())));
-        }
-        write(p, &t.into_string())?;
+        write(p, &serp::friction_optima_csv(&optima))?;
     }
     println!(
         "friction snake: alpha {} rad, omega {} rad/s, L {} m, m {} kg, c_t {}, c_n {} ({})",
