@@ -9,16 +9,19 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
-pub mod cli;
+pub mod export;
 pub mod expr;
 pub mod field;
 pub mod figure;
 pub mod figures;
 pub mod gait;
 pub mod gpu;
+pub mod jobs;
 pub mod model;
 pub mod numerics;
-pub mod output;
+/// Former name of [`export`], kept while other modules move over.
+#[doc(hidden)]
+pub use export as output;
 pub mod render;
 pub mod serpentine;
 pub mod sim;

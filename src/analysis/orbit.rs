@@ -49,7 +49,9 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use thiserror::Error;
 
-use super::harmonic_balance::{first_harmonic, wrap_pi, BalanceSolution};
+use super::harmonic_balance::BalanceSolution;
+use crate::numerics::fourier::first_harmonic;
+use crate::numerics::wrap_angle;
 use crate::gait::JointInput;
 use crate::model::dynamics::DynamicModel;
 use crate::model::Joint;
@@ -466,8 +468,8 @@ fn harmonics(pb: &OrbitProblem, s: &[f64], samples: usize) -> Result<Vec<[f64; 3
         .iter()
         .map(|&j| {
             let v: Vec<f64> = tr.b_rad.iter().map(|b| b[j]).collect();
-            let (a, b, c, phase) = first_harmonic(&tr.t_secs, &v, omega);
-            [a, b.hypot(c), phase]
+            let h = first_harmonic(&tr.t_secs, &v, omega);
+            [h.offset, h.magnitude, h.phase]
         })
         .collect())
 }
@@ -507,7 +509,7 @@ pub fn shoot(pb: &OrbitProblem, start: &[f64], opts: &ShootOptions) -> Result<Or
             joint: j.to_string(),
             offset_rad: p[0],
             magnitude_rad: p[1],
-            lag_rad: wrap_pi(p[2] - h[0][2]),
+            lag_rad: wrap_angle(p[2] - h[0][2]),
         })
         .collect();
     Ok(Orbit {

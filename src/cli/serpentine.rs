@@ -8,11 +8,12 @@ use anyhow::{Context as _, Result};
 use rayon::prelude::*;
 
 use super::usage;
-use crate::output;
-use crate::serpentine::delta_opt::{self, DeltaRow};
-use crate::serpentine::friction::{self, FrictionSnake, SweepSettings};
-use crate::serpentine::linkage::{self, Fit, Sinusoid};
-use crate::serpentine::pd::{self, PdJoint};
+use snakephase::export;
+use snakephase::jobs::serpentine as serp;
+use snakephase::serpentine::delta_opt::{self, DeltaRow};
+use snakephase::serpentine::friction::{self, FrictionSnake, SweepSettings};
+use snakephase::serpentine::linkage::{self, Fit, Sinusoid};
+use snakephase::serpentine::pd::{self, PdJoint};
 
 /// Arguments of `snakephase serpentine`.
 #[derive(Debug, clap::Args)]
@@ -186,7 +187,7 @@ pub fn parse_links(s: &str, min: usize, max: usize) -> Result<(usize, usize)> {
 }
 
 fn write(path: &std::path::Path, text: &str) -> Result<()> {
-    output::write_atomic(path, text.as_bytes())
+    export::write_atomic(path, text.as_bytes())
         .with_context(|| format!("writing {}", path.display()))
 }
 
@@ -203,34 +204,11 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-/// The delta table as CSV text.
-#[must_use]
-pub fn delta_csv(rows: &[DeltaRow]) -> String {
-    let mut s = String::from(
-        "N,delta_exact,delta_taylor2,delta_taylor4,delta_asym,err_taylor2,err_taylor4,err_asym\n",
-    );
-    for r in rows {
-        let e = r.errors();
-        s += &format!(
-            "{},{},{},{},{},{},{},{}\n",
-            r.links,
-            r.delta_exact,
-            r.delta_taylor2,
-            r.delta_taylor4,
-            r.delta_asym,
-            e[0],
-            e[1],
-            e[2]
-        );
-    }
-    s
-}
-
 fn run_delta(a: &DeltaArgs) -> Result<()> {
     let (lo, hi) = parse_links(&a.links, 3, delta_opt::MAX_DELTA_OPT_LINKS)?;
     let rows = delta_opt::delta_table(lo, hi).map_err(usage)?;
     if let Some(p) = &a.csv {
-        write(p, &delta_csv(&rows))?;
+        write(p, &serp::delta_csv(&rows))?;
     }
     let m = delta_opt::max_errors(&rows);
     println!("delta_opt(N) for N = {lo}..{hi}: largest relative errors");
@@ -291,12 +269,7 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     // Phase of the fit relative to φ_ref = α sin(ωt + ε).
     let fit_phase = fc.atan2(fs) - joint.epsilon_rad;
     if let Some(p) = &a.csv {
-        let mut s = String::from("t,phi,phi_steady,phi_ref\n");
-        for x in &samples {
-            let r = joint.alpha_rad * (joint.omega_rad_s * x[0] + joint.epsilon_rad).sin();
-            s += &format!("{},{},{},{}\n", x[0], x[1], joint.steady_phi(x[0]), r);
-        }
-        write(p, &s)?;
+        write(p, &serp::pd_csv(&joint, &samples))?;
     }
     let measured = pd::measured_decay_rate(&joint, &samples, 1e-9 * joint.alpha_rad.abs());
     let sup = joint.supplement_decay_rates();
@@ -312,7 +285,7 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     println!(
         "  steady state, RK4 fit:     amplitude {:.9} rad, phase {:+.9} rad (dt {dt:.3e} s, {duration:.4} s)",
         fit_amp,
-        crate::numerics::wrap_angle(fit_phase)
+        snakephase::numerics::wrap_angle(fit_phase)
     );
     println!(
         "  cos(wt) coefficient: closed form {:+.9}, supplement (eps = 0) {:+.9}; sin(wt) coefficient {:+.9} (absent from the supplement)",
@@ -339,20 +312,7 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
         .map(|n| linkage::fit(&s, n, how))
         .collect::<std::result::Result<_, _>>()?;
     if let Some(p) = &a.csv {
-        let mut t =
-            String::from("N,link_length,total_length,area_error,relative_error,lower_bound\n");
-        for f in &fits {
-            t += &format!(
-                "{},{},{},{},{},{}\n",
-                f.links,
-                f.link_length,
-                f.link_length * f.links as f64,
-                f.area_error,
-                f.relative_error,
-                linkage::supplement_lower_bound(&s, f.links)
-            );
-        }
-        write(p, &t)?;
+        write(p, &serp::linkage_csv(&s, &fits))?;
     }
     let series: Vec<(f64, f64)> = fits
         .iter()
@@ -427,28 +387,10 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
         friction::sweep(lo, hi, &ground, a.alpha, a.omega, st, &|| bar.inc(1)).map_err(usage)?;
     bar.finish_and_clear();
     if let Some(p) = &a.sweep_csv {
-        let mut s = String::from("N,delta,speed\n");
-        for (n, d, v) in &grid {
-            s += &format!("{n},{d},{v}\n");
-        }
-        write(p, &s)?;
+        write(p, &serp::friction_grid_csv(&grid))?;
     }
     if let Some(p) = &a.csv {
-        let mut s =
-            String::from("N,delta_sim,delta_opt,diff,rel_diff,speed_max,speed_at_delta_opt\n");
-        for o in &optima {
-            s += &format!(
-                "{},{},{},{},{},{},{}\n",
-                o.links,
-                o.delta_sim,
-                o.delta_opt,
-                o.delta_sim - o.delta_opt,
-                (o.delta_sim - o.delta_opt) / o.delta_opt,
-                o.speed_max,
-                o.speed_at_delta_opt
-            );
-        }
-        write(p, &s)?;
+        write(p, &serp::friction_optima_csv(&optima))?;
     }
     println!(
         "friction snake: alpha {} rad, omega {} rad/s, L {} m, m {} kg, c_t {}, c_n {} ({})",

@@ -449,7 +449,7 @@ pub fn grid_delta(k: usize, grid: usize) -> f64 {
 ///
 /// # Errors
 /// [`SerpentineError`].
-pub(crate) fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineError> {
+pub fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineError> {
     let a = finite("alpha", alpha_rad)?;
     if a == 0.0 {
         return Err(SerpentineError::OutOfRange {

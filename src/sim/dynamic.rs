@@ -26,7 +26,7 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 use super::integrator::{integrate, Options, System};
-use super::kinematic::wrap_angle;
+use crate::numerics::wrap_angle;
 use super::{Ending, SimError, Trajectory};
 use crate::gait::JointInput;
 use crate::model::dynamics::{DynamicModel, DynamicsError};
