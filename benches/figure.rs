@@ -4,8 +4,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use snakephase::field::{self, Arctan, Axis, BodyRow, Component, ShapeGrid};
-use snakephase::figure::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
 use snakephase::figure::layout::layout;
+use snakephase::figures::kit::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
 use snakephase::gpu::{Backend, Context};
 use snakephase::model::{Commanded, Snake};
 use snakephase::render;

@@ -21,7 +21,7 @@ fn ramp_figure() -> Figure {
         9,
         |x, _| x,
     ));
-    let panel = Panel::new(Axis::new("x"), Axis::new("y"))
+    let panel = Panel::new(PlotAxis::new("x"), PlotAxis::new("y"))
         .title("ramp α_1")
         .layer(Layer::Heatmap(Heatmap::new(
             g,
@@ -87,11 +87,9 @@ fn masked_cells_are_neutral_grey() {
         16,
         |_, _| f64::NAN,
     ));
-    let panel = Panel::new(Axis::new(""), Axis::new("")).layer(Layer::Heatmap(Heatmap::new(
-        g,
-        Colormap::VIRIDIS,
-        ValueRange::Data,
-    )));
+    let panel = Panel::new(PlotAxis::new(""), PlotAxis::new("")).layer(Layer::Heatmap(
+        Heatmap::new(g, Colormap::VIRIDIS, ValueRange::Data),
+    ));
     let fig = Figure::new(120, 120).panel(panel);
     let img = render::render_rgba(&ctx(), &fig).unwrap();
     let mid = ((60 * img.width + 60) * 4) as usize;
@@ -136,7 +134,7 @@ fn svg_has_vector_lines_real_text_and_an_embedded_image() {
         .map(|k| [k as f64, (k as f64 * 0.2).sin()])
         .collect();
     let fig = ramp_figure().panel(
-        Panel::new(Axis::new("t"), Axis::new("α_1"))
+        Panel::new(PlotAxis::new("t"), PlotAxis::new("α_1"))
             .layer(Layer::Polyline(Polyline::new(pts).dash(4.0, 2.0).arrows(1)))
             .at(0, 0),
     );

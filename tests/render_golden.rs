@@ -10,8 +10,9 @@ use std::sync::Arc;
 
 use common::golden::{check, Thresholds};
 use snakephase::field::{self, Arctan, Axis as GridAxis, BodyRow, Component, ShapeGrid};
-use snakephase::figure::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
 use snakephase::figure::*;
+use snakephase::figures::kit::fields::{field_figure, quiver_of, sinusoid_loop, FieldPanelOptions};
+use snakephase::figures::kit::robot::{robot_row, snapshot};
 use snakephase::model::{Commanded, Snake};
 
 /// One threshold for both backends. Measured on the 2-core build machine
@@ -87,10 +88,10 @@ fn golden_quiver() {
             [1.2 * t.cos(), -1.2 * t.cos() + 0.6 * t.sin()]
         })
         .collect();
-    let panel = Panel::new(Axis::new("α_1"), Axis::new("α_2"))
+    let panel = Panel::new(PlotAxis::new("α_1"), PlotAxis::new("α_2"))
         .equal_aspect()
         .title("ξ_x row of −A")
-        .layer(Layer::Quiver(Quiver::from_field(&f, 15)))
+        .layer(Layer::Quiver(quiver_of(&f, 15)))
         .layer(Layer::Polyline(
             Polyline::new(traj)
                 .color(Rgba::PALETTE[3])
@@ -122,10 +123,13 @@ fn golden_robot_row() {
         .map(|k| [k as f64 * 6.0, 0.0, 0.1 * k as f64])
         .collect();
     let angles: Vec<Vec<f64>> = (0..4).map(zigzag).collect();
-    let panel = Panel::new(Axis::new("x / R"), Axis::new("y / R").range(-1.0, 1.6))
-        .equal_aspect()
-        .title("5-link snapshots")
-        .layers(robot_row(snake, &poses, &angles, &[1, 2], 0.7));
+    let panel = Panel::new(
+        PlotAxis::new("x / R"),
+        PlotAxis::new("y / R").range(-1.0, 1.6),
+    )
+    .equal_aspect()
+    .title("5-link snapshots")
+    .layers(robot_row(snake, &poses, &angles, &[1, 2], 0.7));
     let mut fig = Figure::new(512, 180).panel(panel);
     fig.font_size = 10.0;
     check("robot_row", &fig, LIMITS);
@@ -154,13 +158,13 @@ fn golden_workspace_path() {
             let q = path[k + 1];
             let th = (q[1] - p[1]).atan2(q[0] - p[0]);
             Layer::Robot(
-                RobotSnapshot::new(snake, vec![0.4, -0.5, 0.4], [p[0], p[1], th])
+                snapshot(snake, &[0.4, -0.5, 0.4], [p[0], p[1], th])
                     .commanded(vec![1])
                     .fade(0.6 - 0.3 * i as f32),
             )
         })
         .collect();
-    let panel = Panel::new(Axis::new("x / R").grid(), Axis::new("y / R").grid())
+    let panel = Panel::new(PlotAxis::new("x / R").grid(), PlotAxis::new("y / R").grid())
         .equal_aspect()
         .title("workspace")
         .layer(Layer::Shape(Shape::circle([5.0, -1.2], 0.9)))
@@ -187,7 +191,7 @@ fn golden_multi_panel() {
     let a1 = series(&|t| 0.5 * t.cos());
     let a2 = series(&|t| 0.4 * (t + 2.0).cos() - 0.02 * t);
     let a3 = series(&|t| (0.4 - 0.01 * t) * (t + 4.0).cos() - 0.03 * t);
-    let top = Panel::new(Axis::new("t (s)"), Axis::new("angle (rad)"))
+    let top = Panel::new(PlotAxis::new("t (s)"), PlotAxis::new("angle (rad)"))
         .title("joints")
         .layer(Layer::Polyline(
             Polyline::new(a1.clone())
@@ -206,18 +210,21 @@ fn golden_multi_panel() {
         .legend(Legend::LowerLeft)
         .at(0, 0);
     let shape: Vec<[f64; 2]> = a1.iter().zip(&a2).map(|(p, q)| [p[1], q[1]]).collect();
-    let right = Panel::new(Axis::new("α_1").pi_ticks(), Axis::new("α_2").pi_ticks())
-        .equal_aspect()
-        .title("shape space")
-        .layer(Layer::Polyline(
-            Polyline::new(shape)
-                .color(Rgba::PALETTE[0])
-                .arrows(3)
-                .start_marker(),
-        ))
-        .at(0, 1)
-        .span(2, 1);
-    let bottom = Panel::new(Axis::new("x / R"), Axis::new("y / R"))
+    let right = Panel::new(
+        PlotAxis::new("α_1").pi_ticks(),
+        PlotAxis::new("α_2").pi_ticks(),
+    )
+    .equal_aspect()
+    .title("shape space")
+    .layer(Layer::Polyline(
+        Polyline::new(shape)
+            .color(Rgba::PALETTE[0])
+            .arrows(3)
+            .start_marker(),
+    ))
+    .at(0, 1)
+    .span(2, 1);
+    let bottom = Panel::new(PlotAxis::new("x / R"), PlotAxis::new("y / R"))
         .equal_aspect()
         .title("fiber")
         .layer(Layer::Polyline(
@@ -244,8 +251,8 @@ fn golden_text_greek_subscripts() {
         (x - y).sin()
     }));
     let panel = Panel::new(
-        Axis::new("α_1 (rad)").pi_ticks(),
-        Axis::new("ξ_θ").pi_ticks(),
+        PlotAxis::new("α_1 (rad)").pi_ticks(),
+        PlotAxis::new("ξ_θ").pi_ticks(),
     )
     .title("dA_θ, dA_x, J_{12}, π/2")
     .equal_aspect()

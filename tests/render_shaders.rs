@@ -5,7 +5,7 @@ use naga::back::glsl;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 
 #[test]
-fn render_figure_shader_validates_and_translates_to_gles() {
+fn figure_pass_shader_validates_and_translates_to_gles() {
     let src = snakephase::render::figure_pass::shader_source();
     let module = naga::front::wgsl::parse_str(&src).expect("WGSL parses");
     let info = Validator::new(ValidationFlags::all(), Capabilities::empty())

@@ -1,5 +1,5 @@
 //! CPU reference evaluator (f64, rayon): the twin that the GPU field pass is
-//! tested against. Same per-point algorithm as `shaders/field.wgsl`: the
+//! tested against. Same per-point algorithm as `shaders/field_pass.wgsl`: the
 //! general constraint solve of `model::kinematics` with dual numbers.
 
 use rayon::prelude::*;

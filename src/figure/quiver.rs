@@ -1,7 +1,5 @@
 //! Vector-field arrows on a sub-sampled grid (Fig 12).
 
-use crate::field::Field;
-
 use super::Rgba;
 
 /// Arrows of a 2-D vector field: each arrow is centred on its base point
@@ -20,38 +18,14 @@ pub struct Quiver {
 }
 
 impl Quiver {
-    /// About `per_axis` arrows along each axis of a two-channel field, at
-    /// grid points (never interpolated), skipping masked points. Vectors are
-    /// stored as computed; the drawn length is set by [`Quiver::scaled`].
+    /// Dark grey arrows at (base point, vector) pairs whose base points are
+    /// `spacing` (x, y) apart, data units. Vectors are stored as given; the
+    /// drawn length is set by [`Quiver::scaled`].
     #[must_use]
-    pub fn from_field(field: &Field, per_axis: usize) -> Self {
-        let per_axis = per_axis.max(2);
-        let (nx, ny) = (field.nx(), field.ny());
-        let sx = ((nx - 1) / (per_axis - 1)).max(1);
-        let sy = ((ny - 1) / (per_axis - 1)).max(1);
-        let mut arrows = Vec::new();
-        // Centre the sub-grid in the field.
-        let ox = ((nx - 1) % sx) / 2;
-        let oy = ((ny - 1) % sy) / 2;
-        for iy in (oy..ny).step_by(sy) {
-            for ix in (ox..nx).step_by(sx) {
-                let (Some(u), Some(v)) = (
-                    field.get(ix, iy, 0),
-                    field.get(ix, iy, 1.min(field.channels() - 1)),
-                ) else {
-                    continue;
-                };
-                if u.is_finite() && v.is_finite() {
-                    arrows.push(([field.grid.x.at(ix), field.grid.y.at(iy)], [u, v]));
-                }
-            }
-        }
+    pub fn new(arrows: Vec<([f64; 2], [f64; 2])>, spacing: [f64; 2]) -> Self {
         Self {
             arrows,
-            spacing: [
-                field.grid.x.step() * sx as f64,
-                field.grid.y.step() * sy as f64,
-            ],
+            spacing,
             color: Rgba::rgb(30, 30, 30),
             width: 1.1,
         }

@@ -10,7 +10,7 @@ use super::{
     Options,
 };
 use crate::field::{Axis, BodyRow, Component, ShapeGrid};
-use crate::figure::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
+use crate::figures::kit::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
 use crate::model::{Commanded, Snake};
 
 /// Half-width of the shape-space window (rad), chosen: the paper's axes are

@@ -10,7 +10,7 @@ use super::{
     Options,
 };
 use crate::field::{Axis, Component, ShapeGrid, Slice};
-use crate::figure::fields::{field_figure, FieldPanelOptions};
+use crate::figures::kit::fields::{field_figure, FieldPanelOptions};
 use crate::model::{Commanded, Snake};
 
 /// ε of the slice α3 = π − ε (chosen; the paper says "a small positive number").

@@ -7,7 +7,8 @@ use anyhow::Context as _;
 
 use super::simkit::{self, claim, kinematic, nums, open, sinusoid};
 use super::{fmt_num, DataFile, Env, FigureOutput, Options};
-use crate::figure::{robot_row, Axis, Figure, Layer, Panel, Polyline, Rgba};
+use crate::figure::{Figure, Layer, Panel, PlotAxis, Polyline, Rgba};
+use crate::figures::kit::robot::{robot_row, snapshot};
 use crate::model::Snake;
 
 /// Builds Fig 8 and checks the zig-zag: over the last cycle the joint
@@ -66,7 +67,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let poses: Vec<[f64; 3]> = picks.iter().map(|&k| tr.g_world[k]).collect();
     let angles: Vec<Vec<f64>> = picks.iter().map(|&k| tr.b_rad[k].clone()).collect();
     let path: Vec<[f64; 2]> = tr.g_world.iter().map(|g| [g[0], g[1]]).collect();
-    let mut row = Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
+    let mut row = Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R)"))
         .equal_aspect()
         .title("Snapshots along the path")
         .layer(Layer::Polyline(
@@ -77,14 +78,14 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     row = row.layers(robot_row(snake, &poses, &angles, &[1, 2], 0.7));
     // Close-up of the chosen snapshot in link 1's frame.
     let b = tr.b_rad[k_snap].clone();
-    let close = Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
+    let close = Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R)"))
         .equal_aspect()
         .title(format!(
             "Link-1 frame, t = {} s",
             fmt_num(tr.t_secs[k_snap])
         ))
         .layer(Layer::Robot(
-            crate::figure::RobotSnapshot::new(snake, b.clone(), [0.0; 3]).commanded(vec![1, 2]),
+            snapshot(snake, &b, [0.0; 3]).commanded(vec![1, 2]),
         ));
     let (w, h) = if opts.quick { (640, 300) } else { (1100, 420) };
     let figure = Figure::new(w, h)

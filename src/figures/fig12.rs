@@ -8,8 +8,8 @@ use anyhow::Result;
 
 use super::{eval_fields, fmt_num, Claim, DataFile, Env, FigureOutput, Options};
 use crate::field::{Axis, BodyRow, Component, ShapeGrid};
-use crate::figure::fields::{field_figure, FieldPanelOptions};
 use crate::figure::{Layer, Markers, Polyline, Rgba};
+use crate::figures::kit::fields::{field_figure, FieldPanelOptions};
 use crate::model::{Commanded, Snake};
 
 /// Where the trajectory crosses α1 = α2 (rad), chosen.

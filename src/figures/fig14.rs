@@ -12,7 +12,7 @@ use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
 use crate::analysis::harmonic_balance::{
     first_harmonic, solve, wrap_pi, BalanceInput, BalanceOptions,
 };
-use crate::figure::{Axis, Figure, Layer, Legend, Markers, Panel, Polyline, Rgba};
+use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
 use crate::gait::Sinusoid;
 use crate::model::dynamics::{DynamicModel, DynamicParams};
 use crate::model::{Joint, Snake};
@@ -151,17 +151,20 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             "α_1 = 0.3 cos(ωt)"
         };
         panels.push(
-            Panel::new(Axis::new(label), Axis::new("phase lag of α_2 (rad)"))
-                .title(title)
-                .layer(Layer::Polyline(
-                    Polyline::new(curve)
-                        .color(Rgba::PALETTE[0])
-                        .width(2.0)
-                        .label("harmonic balance (N = 3)"),
-                ))
-                .layer(Layer::Markers(marks))
-                .legend(Legend::LowerRight)
-                .at(0, k),
+            Panel::new(
+                PlotAxis::new(label),
+                PlotAxis::new("phase lag of α_2 (rad)"),
+            )
+            .title(title)
+            .layer(Layer::Polyline(
+                Polyline::new(curve)
+                    .color(Rgba::PALETTE[0])
+                    .width(2.0)
+                    .label("harmonic balance (N = 3)"),
+            ))
+            .layer(Layer::Markers(marks))
+            .legend(Legend::LowerRight)
+            .at(0, k),
         );
     }
     let mut figure = Figure::new(1000, 420)

@@ -9,8 +9,8 @@ use anyhow::Result;
 use super::{eval_fields, fmt_num, squashed, Claim, DataFile, Env, FigureOutput, Options};
 use crate::analysis::bvi::loop_integral;
 use crate::field::{Axis, BodyRow, Component, ShapeGrid};
-use crate::figure::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
 use crate::figure::{Layer, Legend, Polyline, Rgba};
+use crate::figures::kit::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
 use crate::model::{Commanded, Snake};
 
 /// Joint magnitude of both gaits (rad), chosen ("the same input magnitude").

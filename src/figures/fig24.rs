@@ -11,7 +11,7 @@ use anyhow::Context as _;
 
 use super::simkit::{self, claim, sinusoid};
 use super::{fmt_num, DataFile, Env, FigureOutput, Options};
-use crate::figure::{Axis, Figure, Layer, Panel, Polyline, Rgba, Shape};
+use crate::figure::{Figure, Layer, Panel, PlotAxis, Polyline, Rgba, Shape};
 use crate::gait::{JointInput, Piecewise};
 use crate::sim::Trajectory;
 
@@ -72,9 +72,12 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let off = schedule(0.0)?;
     let seg_t = [0.0, 3.0 * period, 6.0 * period, t_end];
     let mut top = Vec::new();
-    let mut off_panel =
-        Panel::new(Axis::new("t (s)"), Axis::new("α_1 offset (rad)").grid()).title("Input offset");
-    let mut ws = Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
+    let mut off_panel = Panel::new(
+        PlotAxis::new("t (s)"),
+        PlotAxis::new("α_1 offset (rad)").grid(),
+    )
+    .title("Input offset");
+    let mut ws = Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R)"))
         .equal_aspect()
         .title("Workspace with the obstacle")
         .layer(Layer::Shape(Shape::circle(obstacle, OBSTACLE_RADIUS)))
@@ -94,7 +97,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             .map(|&k| [tn.b_rad[k][0], tn.b_rad[k][1]])
             .collect();
         top.push(
-            Panel::new(Axis::new("α_1 (rad)"), Axis::new("α_2 (rad)"))
+            Panel::new(PlotAxis::new("α_1 (rad)"), PlotAxis::new("α_2 (rad)"))
                 .equal_aspect()
                 .title(format!("Segment {}", s + 1))
                 .layer(Layer::Polyline(

@@ -11,6 +11,8 @@
 
 use crate::figure::Figure;
 
+pub mod kit;
+
 pub mod fig04;
 pub mod fig05;
 pub mod fig09;

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::sync::Arc;
 
-use crate::figure::{Axis, Layer, Legend, Panel, Polyline, Rgba};
+use crate::figure::{Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
 use crate::gait::{JointInput, Sinusoid};
 use crate::model::{Commanded, Snake};
 use crate::sim::integrator::Options as SimOptions;
@@ -90,7 +90,10 @@ pub fn mean_amp(tr: &Trajectory, j: usize, t_from: f64, t_to: f64) -> Option<(f6
 /// commanded joints (`commanded`) dashed, as in Figs 6, 7, 10, 13.
 #[must_use]
 pub fn joint_series(tr: &Trajectory, joints: &[usize], commanded: &[usize]) -> Panel {
-    let mut p = Panel::new(Axis::new("t (s)"), Axis::new("joint angle (rad)").grid());
+    let mut p = Panel::new(
+        PlotAxis::new("t (s)"),
+        PlotAxis::new("joint angle (rad)").grid(),
+    );
     for &k in joints {
         let pts: Vec<[f64; 2]> = tr
             .t_secs
@@ -130,8 +133,8 @@ pub fn loops_panel(tr: &Trajectory, i: usize, j: usize, pieces: usize) -> Panel 
     let n = tr.len();
     let pieces = pieces.max(1);
     let mut p = Panel::new(
-        Axis::new(format!("α_{i} (rad)")),
-        Axis::new(format!("α_{j} (rad)")),
+        PlotAxis::new(format!("α_{i} (rad)")),
+        PlotAxis::new(format!("α_{j} (rad)")),
     )
     .equal_aspect();
     for k in 0..pieces {
@@ -163,7 +166,7 @@ pub fn loops_panel(tr: &Trajectory, i: usize, j: usize, pieces: usize) -> Panel 
 #[must_use]
 pub fn workspace_panel(tr: &Trajectory, color: Rgba) -> Panel {
     let pts: Vec<[f64; 2]> = tr.g_world.iter().map(|g| [g[0], g[1]]).collect();
-    Panel::new(Axis::new("x (R)"), Axis::new("y (R)"))
+    Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R)"))
         .equal_aspect()
         .layer(Layer::Polyline(
             Polyline::new(pts)

@@ -4,7 +4,7 @@
 use anyhow::Result;
 
 use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
-use crate::figure::{Axis, Figure, Layer, Legend, Markers, Panel, Polyline, Rgba};
+use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
 use crate::serpentine::delta_opt::{delta_table, max_errors};
 
 /// The supplement's stated bound on the relative error of eq 4 for N = 3..30.
@@ -27,7 +27,7 @@ pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
     let mut marks = Markers::new(exact.clone());
     marks.label = Some("δ_{opt} exact".into());
     marks.color = Rgba::PALETTE[0];
-    let panel = Panel::new(Axis::new("N (links)"), Axis::new("δ (rad)"))
+    let panel = Panel::new(PlotAxis::new("N (links)"), PlotAxis::new("δ (rad)"))
         .title("δ_{opt}(N)")
         .layer(Layer::Markers(marks))
         .layer(Layer::Polyline(

@@ -5,7 +5,7 @@
 use anyhow::Result;
 
 use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
-use crate::figure::{Axis, Figure, Layer, Legend, Markers, Panel, Polyline, Rgba};
+use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
 use crate::serpentine::friction::{self, FrictionSnake, SweepSettings};
 
 /// Builds the friction-sweep figure.
@@ -44,7 +44,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let mut marks = Markers::new(sim);
     marks.label = Some("simulated optimum".into());
     marks.color = Rgba::PALETTE[0];
-    let panel = Panel::new(Axis::new("N (links)"), Axis::new("δ (rad)"))
+    let panel = Panel::new(PlotAxis::new("N (links)"), PlotAxis::new("δ (rad)"))
         .title("speed-maximising δ")
         .layer(Layer::Markers(marks))
         .layer(Layer::Polyline(

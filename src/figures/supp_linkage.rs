@@ -5,7 +5,7 @@
 use anyhow::{anyhow, Result};
 
 use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
-use crate::figure::{Axis, Figure, Layer, Legend, Markers, Panel, Polyline, Rgba};
+use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
 use crate::serpentine::linkage::{
     linkage_series, loglog_slope, supplement_lower_bound, Fit, Sinusoid,
 };
@@ -36,7 +36,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let mut marks = Markers::new(pts);
     marks.label = Some("area error".into());
     marks.color = Rgba::PALETTE[0];
-    let panel = Panel::new(Axis::new("log₁₀ N"), Axis::new("log₁₀ area error"))
+    let panel = Panel::new(PlotAxis::new("log₁₀ N"), PlotAxis::new("log₁₀ area error"))
         .title("N-link linkage vs sinusoid")
         .layer(Layer::Markers(marks))
         .layer(Layer::Polyline(

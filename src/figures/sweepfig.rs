@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use super::simkit;
 use crate::analysis::sweep::{self, Sweep, SweepPoint, SweepResult};
-use crate::figure::{Axis, Layer, Legend, Panel, Polyline, Rgba};
+use crate::figure::{Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
 use crate::sim::integrator::Options as SimOptions;
 use crate::sim::Trajectory;
 
@@ -106,7 +106,7 @@ fn shade(k: usize, n: usize) -> Rgba {
 /// The shape-space panel: the last period of each run as a loop.
 #[must_use]
 pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> Panel {
-    let mut p = Panel::new(Axis::new("α_1 (rad)"), Axis::new("α_2 (rad)")).equal_aspect();
+    let mut p = Panel::new(PlotAxis::new("α_1 (rad)"), PlotAxis::new("α_2 (rad)")).equal_aspect();
     let n = runs.len();
     for (k, r) in runs.iter().enumerate() {
         let tr = &r.trajectory;
@@ -133,7 +133,7 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
 pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
     // Not equal-aspect: the offset runs span far more y than x, and an
     // equal-aspect panel became a narrow strip with colliding x tick labels.
-    let mut p = Panel::new(Axis::new("x (R)"), Axis::new("y (R), runs offset"));
+    let mut p = Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R), runs offset"));
     let n = runs.len();
     for (k, r) in runs.iter().enumerate() {
         let tr = &r.trajectory;

@@ -92,6 +92,8 @@ pub struct Context {
     /// Limits the device was created with.
     pub limits: wgpu::Limits,
     has_f64: bool,
+    /// The figure render pipeline, built on first use (`FigurePass::of`).
+    pub(crate) figure_pass: std::sync::OnceLock<crate::render::FigurePass>,
 }
 
 impl Context {
@@ -145,6 +147,7 @@ impl Context {
             info,
             limits,
             has_f64,
+            figure_pass: std::sync::OnceLock::new(),
         })
     }
 

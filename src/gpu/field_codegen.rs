@@ -1,4 +1,4 @@
-//! Straight-line WGSL for the per-point solve of `shaders/field.wgsl`.
+//! Straight-line WGSL for the per-point solve of `shaders/field_pass.wgsl`.
 //!
 //! The field pass emits the whole solve for one (m, commanded pair,
 //! component) with every matrix entry a named scalar:
@@ -41,7 +41,7 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
         s.push('\n');
     };
     s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
-    w(&mut s, "let half = prm[0] * 0.5;".into());
+    w(&mut s, "let half = prm[PRM_LINK_LENGTH] * 0.5;".into());
     w(&mut s, "let ux0 = dual(1.0, 0.0, 0.0);".into());
     w(&mut s, "let uy0 = dual(0.0, 0.0, 0.0);".into());
     w(&mut s, "let px0 = dual(0.0, 0.0, 0.0);".into());
@@ -56,7 +56,8 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
         } else if l == cj {
             "dual(aj, 0.0, 1.0)".to_string()
         } else {
-            let b = 8 + 3 * l;
+            // The slice coefficients (c0, ci, cj) of joint l.
+            let b = super::field_pass::prm::slice(l);
             format!(
                 "dual(prm[{b}u] + prm[{}u] * ai + prm[{}u] * aj, 0.0, 0.0)",
                 b + 1,

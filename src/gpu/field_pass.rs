@@ -1,16 +1,16 @@
 //! The field compute pass: evaluates one [`Component`] over a [`ShapeGrid`]
-//! in `shaders/field.wgsl`, in f32 or f64, in tiles that fit a memory
+//! in `shaders/field_pass.wgsl`, in f32 or f64, in tiles that fit a memory
 //! budget. CPU twin: [`crate::field::cpu`].
 
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
 use super::field_codegen::{self, Output};
-use super::{Context, GpuError};
+use super::{readback, Context, GpuError};
 use crate::field::{Arctan, Component, Field, FieldError, Precision, ShapeGrid, Slice, Values};
 use crate::model::kinematics::{SINGULAR_TOL_F32, SINGULAR_TOL_F64};
 
-const FIELD_WGSL: &str = include_str!("../../shaders/field.wgsl");
+const FIELD_WGSL: &str = include_str!("../../shaders/field_pass.wgsl");
 const TRIG_F32: &str = include_str!("../../shaders/shared/trig_f32.wgsl");
 const TRIG_F64: &str = include_str!("../../shaders/shared/trig_f64.wgsl");
 
@@ -27,7 +27,7 @@ fn prelude(precision: Precision, links: usize) -> String {
 
 /// The WGSL program for one robot, commanded pair (0-based) and output: the
 /// prelude (`real`, `const M`, trigonometry), the generated `eval_point`,
-/// and `field.wgsl`.
+/// and `field_pass.wgsl`.
 #[must_use]
 pub fn shader_source(
     precision: Precision,
@@ -43,7 +43,47 @@ pub fn shader_source(
     )
 }
 
-/// Mirrors `struct Params` in `shaders/field.wgsl`.
+/// Layout of the `prm` storage array of `shaders/field_pass.wgsl`: indices
+/// of reals (the `PRM_*` constants there). Per joint l (0-based), the
+/// affine slice α_l = c0 + ci·α_i + cj·α_j sits at
+/// `SLICES + SLICE_STRIDE · l` (c0, then ci, then cj).
+pub mod prm {
+    /// Link length R.
+    pub const LINK_LENGTH: usize = 0;
+    /// α_i of grid column 0, rad.
+    pub const X_LO: usize = 1;
+    /// α_i step between columns, rad.
+    pub const X_STEP: usize = 2;
+    /// α_j of grid row 0, rad.
+    pub const Y_LO: usize = 3;
+    /// α_j step between rows, rad.
+    pub const Y_STEP: usize = 4;
+    /// k of the arctan display map atan(k·v)/k.
+    pub const ARCTAN_K: usize = 5;
+    /// Smallest row-normalised pivot of a regular point.
+    pub const SINGULAR_TOL: usize = 6;
+    /// Largest finite value of the precision.
+    pub const MAX_FINITE: usize = 7;
+    /// First slice coefficient.
+    pub const SLICES: usize = 8;
+    /// Reals per joint slice.
+    pub const SLICE_STRIDE: usize = 3;
+    /// Index of the first coefficient (c0) of joint `l`'s slice.
+    #[must_use]
+    pub const fn slice(l: usize) -> usize {
+        SLICES + SLICE_STRIDE * l
+    }
+}
+
+/// Component codes, the `C_*` constants of `shaders/field_pass.wgsl`:
+/// two columns of a row of X (−A or J).
+pub const C_A: u32 = 0;
+/// The curl of a row of X (dA or dJ).
+pub const C_CURL: u32 = 1;
+/// The row-normalised determinant.
+pub const C_DET: u32 = 2;
+
+/// Mirrors `struct Params` in `shaders/field_pass.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct ParamsRaw {
@@ -70,11 +110,11 @@ fn component_code(grid: &ShapeGrid, c: Component) -> Result<(u32, u32), FieldErr
         3 + before as u32
     };
     Ok(match c {
-        Component::A(r) => (0, r.index() as u32),
-        Component::DA(r) => (1, r.index() as u32),
-        Component::J(j) => (0, passive_row(j)),
-        Component::DJ(j) => (1, passive_row(j)),
-        Component::Det => (2, 0),
+        Component::A(r) => (C_A, r.index() as u32),
+        Component::DA(r) => (C_CURL, r.index() as u32),
+        Component::J(j) => (C_A, passive_row(j)),
+        Component::DJ(j) => (C_CURL, passive_row(j)),
+        Component::Det => (C_DET, 0),
     })
 }
 
@@ -273,20 +313,18 @@ impl FieldPass {
             Precision::F32 => f64::from(f32::MAX),
             Precision::F64 => f64::MAX,
         };
-        let mut prm: Vec<f64> = vec![
-            grid.snake.link_length(),
-            grid.x.lo,
-            grid.x.step(),
-            grid.y.lo,
-            grid.y.step(),
-            arctan.map_or(1.0, |a| a.0),
-            tol,
-            max_finite,
-        ];
-        for s in &grid.slices {
-            match *s {
-                Slice::Commanded => prm.extend([0.0, 0.0, 0.0]),
-                Slice::Affine { c0, ci, cj } => prm.extend([c0, ci, cj]),
+        let mut prm = vec![0.0; prm::slice(grid.slices.len())];
+        prm[prm::LINK_LENGTH] = grid.snake.link_length();
+        prm[prm::X_LO] = grid.x.lo;
+        prm[prm::X_STEP] = grid.x.step();
+        prm[prm::Y_LO] = grid.y.lo;
+        prm[prm::Y_STEP] = grid.y.step();
+        prm[prm::ARCTAN_K] = arctan.map_or(1.0, |a| a.0);
+        prm[prm::SINGULAR_TOL] = tol;
+        prm[prm::MAX_FINITE] = max_finite;
+        for (l, s) in grid.slices.iter().enumerate() {
+            if let Slice::Affine { c0, ci, cj } = *s {
+                prm[prm::slice(l)..prm::slice(l + 1)].copy_from_slice(&[c0, ci, cj]);
             }
         }
         let prm_bytes: Vec<u8> = match self.precision {
@@ -341,12 +379,7 @@ impl FieldPass {
                 },
             ],
         });
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("field readback"),
-            size: tile * (ch * rs + 4),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let staging = readback::Staging::new(ctx, "field readback", tile * (ch * rs + 4));
         let n_vals = (points * ch) as usize;
         let mut out_f32 = Vec::new();
         let mut out_f64 = Vec::new();
@@ -391,10 +424,10 @@ impl FieldPass {
                 pass.dispatch_workgroups(gx, gy, 1);
             }
             let vbytes = count * ch * rs;
-            enc.copy_buffer_to_buffer(&vals_buf, 0, &staging, 0, vbytes);
-            enc.copy_buffer_to_buffer(&mask_buf, 0, &staging, vbytes, count * 4);
+            staging.copy_buffer(&mut enc, &vals_buf, 0, vbytes);
+            staging.copy_buffer(&mut enc, &mask_buf, vbytes, count * 4);
             ctx.queue.submit([enc.finish()]);
-            let bytes = ctx.map_and_read_range(&staging, vbytes + count * 4)?;
+            let bytes = staging.read(ctx, vbytes + count * 4)?;
             let (v, m) = bytes.split_at(vbytes as usize);
             match self.precision {
                 Precision::F32 => {

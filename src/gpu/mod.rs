@@ -6,6 +6,7 @@ pub mod context;
 pub use context::{Backend, Context, GpuError};
 pub mod field_codegen;
 pub mod field_pass;
+pub mod readback;
 
 /// Every WGSL program snakephase builds, by name, with whether it needs
 /// SHADER_F64: `tests/shader_validation.rs` runs naga over each of them, so
@@ -28,7 +29,7 @@ pub fn shader_sources() -> Vec<(String, String, bool)> {
     ] {
         for (p, name, f64) in precisions {
             sources.push((
-                format!("field.wgsl {name} m={links} ({ci},{cj}) {output:?}"),
+                format!("field_pass.wgsl {name} m={links} ({ci},{cj}) {output:?}"),
                 field_pass::shader_source(p, links, ci, cj, output),
                 f64,
             ));

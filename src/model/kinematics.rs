@@ -18,7 +18,7 @@
 //! needed by the height functions reuse the factorisation:
 //! ∂X = M⁻¹(∂rhs − ∂M · X).
 //!
-//! This file is the CPU source of truth; `shaders/field.wgsl` is its GPU twin,
+//! This file is the CPU source of truth; `shaders/field_pass.wgsl` is its GPU twin,
 //! and the closed forms of eqs 9, 12, 13 (`closed_forms.rs`) are tests of it.
 
 use super::dual::{Dual2, Scalar};
@@ -140,7 +140,7 @@ pub fn pfaffian(link_length: f64, b_rad: &[f64]) -> (Vec<[f64; 3]>, Vec<Vec<f64>
 /// Partial-pivot LU of a dense n×n matrix stored row-major, in place.
 ///
 /// Hand-written rather than nalgebra's so that the CPU twin performs the same
-/// operations, in the same order, as the WGSL solve in `shaders/field.wgsl`.
+/// operations, in the same order, as the WGSL solve in `shaders/field_pass.wgsl`.
 #[derive(Clone, Debug)]
 pub struct Lu {
     n: usize,

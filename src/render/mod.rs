@@ -1,6 +1,6 @@
 //! Rendering figures: [`render_png`] lays a [`Figure`] out
 //! ([`crate::figure::layout`]), composites it in one wgpu render pass
-//! ([`figure_pass`], `shaders/render_figure.wgsl`) into an Rgba8Unorm
+//! ([`figure_pass`], `shaders/figure_pass.wgsl`) into an Rgba8Unorm
 //! texture, reads it back and encodes a PNG whose text chunks carry the
 //! snakephase version and the figure's metadata (the command line that made
 //! it). [`svg::to_svg`] exports the same layout as SVG. The glyph atlas is
@@ -50,11 +50,12 @@ pub fn render_rgba_timed(
     let scene = layout::layout(figure);
     let layout_secs = t.elapsed().as_secs_f64();
     let t = std::time::Instant::now();
-    let pass = FigurePass::new(ctx);
+    let pass = FigurePass::of(ctx);
     let pipeline_secs = t.elapsed().as_secs_f64();
     let (img, mut times) = pass.render(ctx, &scene)?;
     times.layout_secs += layout_secs;
-    // Building the pipeline (shader compilation) is part of rendering.
+    // Building the pipeline (shader compilation, first render on a context
+    // only) is part of rendering.
     times.render_secs += pipeline_secs;
     Ok((img, times))
 }

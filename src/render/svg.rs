@@ -49,7 +49,6 @@ fn fill_attr(c: Rgba) -> String {
 
 /// The SVG of a scene; `metadata` goes into a `<metadata>` element.
 #[must_use]
-#[allow(clippy::too_many_lines)]
 pub fn scene_to_svg(scene: &Scene, metadata: &[(String, String)]) -> String {
     let mut o = String::new();
     let (w, h) = (scene.width, scene.height);
@@ -67,25 +66,8 @@ pub fn scene_to_svg(scene: &Scene, metadata: &[(String, String)]) -> String {
         "<rect width=\"{w}\" height=\"{h}\" {}/>",
         fill_attr(scene.background)
     );
-    // One clip path per distinct clip rectangle.
-    let mut clips: Vec<Rect> = Vec::new();
-    let mut clip_ref = |c: &Option<Rect>, o: &mut String| -> String {
-        let Some(c) = c else { return String::new() };
-        let i = clips.iter().position(|x| x == c).unwrap_or_else(|| {
-            clips.push(*c);
-            let _ = writeln!(
-                o,
-                "<clipPath id=\"c{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>",
-                clips.len() - 1,
-                f(c.x0),
-                f(c.y0),
-                f(c.w()),
-                f(c.h())
-            );
-            clips.len() - 1
-        });
-        format!(" clip-path=\"url(#c{i})\"")
-    };
+    let mut clips = Clips::default();
+    let mut clip_ref = |c: &Option<Rect>, o: &mut String| clips.reference(c, o);
     for item in &scene.items {
         match item {
             Item::Heatmap {
@@ -97,38 +79,9 @@ pub fn scene_to_svg(scene: &Scene, metadata: &[(String, String)]) -> String {
                 v,
             } => {
                 let cr = clip_ref(&Some(*rect), &mut o);
-                let (png, a, b, top, bottom) = heatmap_png(grid, *colormap, *range, *u, *v);
-                let ppu_x = rect.w() / (u.1 - u.0).max(1e-6);
-                let ppu_y = rect.h() / (v.0 - v.1).max(1e-6);
-                let x = rect.x0 + (a as f32 - 0.5 - u.0) * ppu_x;
-                let y = rect.y0 + (v.0 - top as f32 - 0.5) * ppu_y;
-                let _ = writeln!(
-                    o,
-                    "<image{cr} x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" preserveAspectRatio=\"none\" xlink:href=\"data:image/png;base64,{}\"/>",
-                    f(x),
-                    f(y),
-                    f((b - a + 1) as f32 * ppu_x),
-                    f((top - bottom + 1) as f32 * ppu_y),
-                    base64(&png)
-                );
+                heatmap(&mut o, &cr, *rect, grid, *colormap, *range, (*u, *v));
             }
-            Item::Colorbar { rect, colormap } => {
-                let lut = colormap.lut();
-                let mut rgba = Vec::with_capacity(256 * 4);
-                for i in (0..256).rev() {
-                    rgba.extend_from_slice(&Colormap::eval(&lut, i as f32 / 255.0));
-                }
-                let png = crate::output::encode_png(1, 256, &rgba, &[]).unwrap_or_default();
-                let _ = writeln!(
-                    o,
-                    "<image x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" preserveAspectRatio=\"none\" xlink:href=\"data:image/png;base64,{}\"/>",
-                    f(rect.x0),
-                    f(rect.y0),
-                    f(rect.w()),
-                    f(rect.h()),
-                    base64(&png)
-                );
-            }
+            Item::Colorbar { rect, colormap } => colorbar(&mut o, *rect, *colormap),
             Item::Line {
                 points,
                 width,
@@ -206,45 +159,7 @@ pub fn scene_to_svg(scene: &Scene, metadata: &[(String, String)]) -> String {
                 color,
                 anchor,
                 rotated,
-            } => {
-                let ta = match anchor {
-                    Anchor::Left => "start",
-                    Anchor::Center => "middle",
-                    Anchor::Right => "end",
-                };
-                let rot = if *rotated {
-                    format!(" transform=\"rotate(-90 {} {})\"", f(pos[0]), f(pos[1]))
-                } else {
-                    String::new()
-                };
-                let _ = write!(
-                    o,
-                    "<text x=\"{}\" y=\"{}\" font-family=\"{FONT_FAMILY}\" font-size=\"{}\" text-anchor=\"{ta}\" {}{rot}>",
-                    f(pos[0]),
-                    f(pos[1]),
-                    f(*size),
-                    fill_attr(*color)
-                );
-                // Shifts are written as dy so they work in every SVG viewer.
-                let mut level = 0.0f32;
-                for run in parse_markup(text) {
-                    let (target, fs) = match run.shift {
-                        Shift::Normal => (0.0, *size),
-                        Shift::Sub => (SUB_DROP * size, size * SCRIPT_SCALE),
-                        Shift::Sup => (-SUP_RISE * size, size * SCRIPT_SCALE),
-                    };
-                    let dy = target - level;
-                    level = target;
-                    let _ = write!(
-                        o,
-                        "<tspan dy=\"{}\" font-size=\"{}\">{}</tspan>",
-                        f(dy),
-                        f(fs),
-                        esc(&run.text)
-                    );
-                }
-                let _ = writeln!(o, "</text>");
-            }
+            } => text_svg(&mut o, *pos, text, *size, *color, *anchor, *rotated),
         }
     }
     o.push_str("</svg>\n");
@@ -319,4 +234,129 @@ mod tests {
         assert_eq!(base64(b"foo"), "Zm9v");
         assert_eq!(base64(b"foobar"), "Zm9vYmFy");
     }
+}
+
+/// One clip path per distinct clip rectangle, written on first use.
+#[derive(Default)]
+struct Clips {
+    rects: Vec<Rect>,
+}
+
+impl Clips {
+    /// The ` clip-path` attribute of `c` (empty for none), writing its
+    /// `<clipPath>` to `o` the first time.
+    fn reference(&mut self, c: &Option<Rect>, o: &mut String) -> String {
+        let Some(c) = c else { return String::new() };
+        let clips = &mut self.rects;
+        let i = clips.iter().position(|x| x == c).unwrap_or_else(|| {
+            clips.push(*c);
+            let _ = writeln!(
+                o,
+                "<clipPath id=\"c{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>",
+                clips.len() - 1,
+                f(c.x0),
+                f(c.y0),
+                f(c.w()),
+                f(c.h())
+            );
+            clips.len() - 1
+        });
+        format!(" clip-path=\"url(#c{i})\"")
+    }
+}
+
+/// A heat map as an embedded PNG of its visible nodes, clipped by `cr`.
+/// `(u, v)` are the fractional column and row indices at the edges of
+/// `rect` (see `Item::Heatmap`).
+fn heatmap(
+    o: &mut String,
+    cr: &str,
+    rect: Rect,
+    grid: &ScalarGrid,
+    colormap: Colormap,
+    range: (f32, f32),
+    (u, v): ((f32, f32), (f32, f32)),
+) {
+    let (png, a, b, top, bottom) = heatmap_png(grid, colormap, range, u, v);
+    let ppu_x = rect.w() / (u.1 - u.0).max(1e-6);
+    let ppu_y = rect.h() / (v.0 - v.1).max(1e-6);
+    let x = rect.x0 + (a as f32 - 0.5 - u.0) * ppu_x;
+    let y = rect.y0 + (v.0 - top as f32 - 0.5) * ppu_y;
+    let _ = writeln!(
+        o,
+        "<image{cr} x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" preserveAspectRatio=\"none\" xlink:href=\"data:image/png;base64,{}\"/>",
+        f(x),
+        f(y),
+        f((b - a + 1) as f32 * ppu_x),
+        f((top - bottom + 1) as f32 * ppu_y),
+        base64(&png)
+    );
+}
+
+/// A colorbar as an embedded 1 × 256 PNG of its colormap.
+fn colorbar(o: &mut String, rect: Rect, colormap: Colormap) {
+    let lut = colormap.lut();
+    let mut rgba = Vec::with_capacity(256 * 4);
+    for i in (0..256).rev() {
+        rgba.extend_from_slice(&Colormap::eval(&lut, i as f32 / 255.0));
+    }
+    let png = crate::output::encode_png(1, 256, &rgba, &[]).unwrap_or_default();
+    let _ = writeln!(
+        o,
+        "<image x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" preserveAspectRatio=\"none\" xlink:href=\"data:image/png;base64,{}\"/>",
+        f(rect.x0),
+        f(rect.y0),
+        f(rect.w()),
+        f(rect.h()),
+        base64(&png)
+    );
+}
+
+/// One line of text with its sub- and superscript runs as shifted tspans.
+fn text_svg(
+    o: &mut String,
+    pos: [f32; 2],
+    text: &str,
+    size: f32,
+    color: Rgba,
+    anchor: Anchor,
+    rotated: bool,
+) {
+    let ta = match anchor {
+        Anchor::Left => "start",
+        Anchor::Center => "middle",
+        Anchor::Right => "end",
+    };
+    let rot = if rotated {
+        format!(" transform=\"rotate(-90 {} {})\"", f(pos[0]), f(pos[1]))
+    } else {
+        String::new()
+    };
+    let _ = write!(
+        o,
+        "<text x=\"{}\" y=\"{}\" font-family=\"{FONT_FAMILY}\" font-size=\"{}\" text-anchor=\"{ta}\" {}{rot}>",
+        f(pos[0]),
+        f(pos[1]),
+        f(size),
+        fill_attr(color)
+    );
+    // Shifts are written as dy so they work in every SVG viewer.
+    let mut level = 0.0f32;
+    for run in parse_markup(text) {
+        let (target, fs) = match run.shift {
+            Shift::Normal => (0.0, size),
+            Shift::Sub => (SUB_DROP * size, size * SCRIPT_SCALE),
+            Shift::Sup => (-SUP_RISE * size, size * SCRIPT_SCALE),
+        };
+        let dy = target - level;
+        level = target;
+        let _ = write!(
+            o,
+            "<tspan dy=\"{}\" font-size=\"{}\">{}</tspan>",
+            f(dy),
+            f(fs),
+            esc(&run.text)
+        );
+    }
+    let _ = writeln!(o, "</text>");
 }

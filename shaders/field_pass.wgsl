@@ -6,7 +6,7 @@
 // front of this file, after the prelude (`real`, `M`, trigonometry).
 // Same order of operations as the CPU twin.
 
-// Component codes (mirror `component_code` in `src/gpu/field_pass.rs`).
+// Component codes (mirror `C_*` in `src/gpu/field_pass.rs`).
 const C_A: u32 = 0u;    // two columns of row `row` of X (−A or J)
 const C_CURL: u32 = 1u; // curl of row `row` of X
 const C_DET: u32 = 2u;  // row-normalised determinant
@@ -27,8 +27,18 @@ struct Params {
 };
 
 @group(0) @binding(0) var<uniform> u: Params;
-// [R, x_lo, x_step, y_lo, y_step, arctan_k, singular_tol, largest finite,
-//  then per joint l: c0, ci, cj]
+// Layout of `prm` (mirrors `field_pass::prm` in `src/gpu/field_pass.rs`):
+// these indices, then per joint l the slice (c0, ci, cj) at
+// PRM_SLICES + 3 l (indexed by the generated `eval_point`).
+const PRM_LINK_LENGTH: u32 = 0u;
+const PRM_X_LO: u32 = 1u;
+const PRM_X_STEP: u32 = 2u;
+const PRM_Y_LO: u32 = 3u;
+const PRM_Y_STEP: u32 = 4u;
+const PRM_ARCTAN_K: u32 = 5u;
+const PRM_SINGULAR_TOL: u32 = 6u;
+const PRM_MAX_FINITE: u32 = 7u;
+const PRM_SLICES: u32 = 8u;
 @group(0) @binding(1) var<storage, read> prm: array<real>;
 @group(0) @binding(2) var<storage, read_write> out_vals: array<real>;
 @group(0) @binding(3) var<storage, read_write> out_valid: array<u32>;
@@ -42,12 +52,12 @@ fn dmul(a: dual, b: dual) -> dual {
 
 fn is_finite(v: real) -> bool {
     // NaN fails the comparison; ±inf is not below the largest finite value.
-    return abs(v) <= prm[7];
+    return abs(v) <= prm[PRM_MAX_FINITE];
 }
 
 fn display(v: real) -> real {
     if (u.use_arctan == 1u) {
-        let k = prm[5];
+        let k = prm[PRM_ARCTAN_K];
         return r_atan(k * v) / k;
     }
     return v;
@@ -61,8 +71,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let idx = u.offset + local;
     let ix = idx % u.nx;
     let iy = idx / u.nx;
-    let ai = prm[1] + real(ix) * prm[2];
-    let aj = prm[3] + real(iy) * prm[4];
+    let ai = prm[PRM_X_LO] + real(ix) * prm[PRM_X_STEP];
+    let aj = prm[PRM_Y_LO] + real(iy) * prm[PRM_Y_STEP];
     let r = eval_point(ai, aj);
     if (u.code == C_DET) {
         let d = display(r.z);
@@ -73,7 +83,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let two = u.code == C_A;
     let a = display(r.x);
     let b = display(r.y);
-    let ok = r.w >= prm[6] && is_finite(a) && (!two || is_finite(b));
+    let ok = r.w >= prm[PRM_SINGULAR_TOL] && is_finite(a) && (!two || is_finite(b));
     if (two) {
         out_vals[local * 2u] = select(0.0, a, ok);
         out_vals[local * 2u + 1u] = select(0.0, b, ok);

@@ -4,11 +4,11 @@
 
 use std::sync::Arc;
 
+use super::labels::{component_label, joint_label};
 use crate::field::{Component, Field};
-
-use super::{
-    component_label, joint_label, ticks, Axis, Colorbar, Colormap, Contours, Figure, Heatmap,
-    Layer, Levels, Panel, Polyline, Quiver, Rgba, ScalarGrid, Ticks, ValueRange,
+use crate::figure::{
+    ticks, Colorbar, Colormap, Contours, Figure, Heatmap, Layer, Levels, Panel, PlotAxis, Polyline,
+    Quiver, Rgba, ScalarGrid, Ticks, ValueRange,
 };
 
 /// What to draw over each field.
@@ -48,8 +48,8 @@ pub fn sinusoid_loop(
         .collect()
 }
 
-fn angle_axis(label: String, lo: f64, hi: f64) -> Axis {
-    let mut a = Axis::new(label);
+fn angle_axis(label: String, lo: f64, hi: f64) -> PlotAxis {
+    let mut a = PlotAxis::new(label);
     if ticks::pi_multiples(lo, hi).len() >= 5 {
         a.ticks = Ticks::Pi;
     }
@@ -66,12 +66,12 @@ pub fn field_panel(field: &Field, opts: &FieldPanelOptions) -> Panel {
     let mut panel = Panel::new(x, y).equal_aspect().title(name.clone());
     let vector = field.channels() == 2;
     if vector && opts.quiver {
-        panel = panel.layer(Layer::Quiver(Quiver::from_field(field, 21)));
+        panel = panel.layer(Layer::Quiver(quiver_of(field, 21)));
     } else {
         let grid = Arc::new(if vector {
-            ScalarGrid::magnitude_of(field)
+            magnitude_grid(field)
         } else {
-            ScalarGrid::from_field(field, 0)
+            channel_grid(field, 0)
         });
         let signed = grid.range().is_some_and(|(lo, hi)| lo < 0.0 && hi > 0.0);
         let cmap = opts.colormap.unwrap_or(if signed {
@@ -79,7 +79,7 @@ pub fn field_panel(field: &Field, opts: &FieldPanelOptions) -> Panel {
         } else {
             Colormap::VIRIDIS
         });
-        let range = if cmap.diverging {
+        let range = if cmap.is_diverging() {
             ValueRange::Symmetric
         } else {
             ValueRange::Data
@@ -133,4 +133,86 @@ pub fn field_figure(fields: &[Field], opts: &FieldPanelOptions) -> Figure {
 #[must_use]
 pub fn is_vector(c: Component) -> bool {
     c.channels() == 2
+}
+
+/// Channel `channel` of a field as a scalar grid (non-finite values are
+/// masked).
+#[must_use]
+pub fn channel_grid(field: &Field, channel: usize) -> ScalarGrid {
+    grid_of(field, |v| v[channel.min(v.len() - 1)])
+}
+
+/// The Euclidean norm of a two-channel field (|A_x| for a vector component).
+#[must_use]
+pub fn magnitude_grid(field: &Field) -> ScalarGrid {
+    grid_of(field, |v| v.iter().map(|c| c * c).sum::<f64>().sqrt())
+}
+
+/// `f` of every point's channels; points with a masked or non-finite
+/// result are masked.
+fn grid_of(field: &Field, f: impl Fn(&[f64]) -> f64) -> ScalarGrid {
+    let (nx, ny, ch) = (field.nx(), field.ny(), field.channels());
+    let mut values = vec![0f32; nx * ny];
+    let mut valid = vec![false; nx * ny];
+    let mut buf = vec![0.0; ch];
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let mut ok = true;
+            for (c, b) in buf.iter_mut().enumerate() {
+                match field.get(ix, iy, c) {
+                    Some(v) => *b = v,
+                    None => ok = false,
+                }
+            }
+            if ok {
+                let v = f(&buf) as f32;
+                if v.is_finite() {
+                    values[iy * nx + ix] = v;
+                    valid[iy * nx + ix] = true;
+                }
+            }
+        }
+    }
+    ScalarGrid::new(
+        (field.grid.x.lo, field.grid.x.hi),
+        (field.grid.y.lo, field.grid.y.hi),
+        nx,
+        ny,
+        values,
+        valid,
+    )
+}
+
+/// Arrows of a two-channel field: about `per_axis` along each axis, at
+/// grid points (never interpolated), skipping masked points (Fig 12).
+#[must_use]
+pub fn quiver_of(field: &Field, per_axis: usize) -> Quiver {
+    let per_axis = per_axis.max(2);
+    let (nx, ny) = (field.nx(), field.ny());
+    let sx = ((nx - 1) / (per_axis - 1)).max(1);
+    let sy = ((ny - 1) / (per_axis - 1)).max(1);
+    let mut arrows = Vec::new();
+    // Centre the sub-grid in the field.
+    let ox = ((nx - 1) % sx) / 2;
+    let oy = ((ny - 1) % sy) / 2;
+    for iy in (oy..ny).step_by(sy) {
+        for ix in (ox..nx).step_by(sx) {
+            let (Some(u), Some(v)) = (
+                field.get(ix, iy, 0),
+                field.get(ix, iy, 1.min(field.channels() - 1)),
+            ) else {
+                continue;
+            };
+            if u.is_finite() && v.is_finite() {
+                arrows.push(([field.grid.x.at(ix), field.grid.y.at(iy)], [u, v]));
+            }
+        }
+    }
+    Quiver::new(
+        arrows,
+        [
+            field.grid.x.step() * sx as f64,
+            field.grid.y.step() * sy as f64,
+        ],
+    )
 }

@@ -17,6 +17,7 @@ struct Globals {
 // (value, valid) per grid node, row 0 = the bottom row of the data.
 @group(1) @binding(0) var field_tex: texture_2d<f32>;
 
+// Primitive kinds (mirror `Kind` in `src/render/figure_pass/draw.rs`).
 const KIND_RECT: u32 = 0u;
 const KIND_SEGMENT: u32 = 1u;
 const KIND_DISC: u32 = 2u;
@@ -25,6 +26,16 @@ const KIND_GLYPH: u32 = 4u;
 const KIND_HEATMAP: u32 = 5u;
 const KIND_COLORBAR: u32 = 6u;
 
+// Per-primitive parameters `a`, `b` by kind (built by `Params` in
+// `src/render/figure_pass/draw.rs`; `_` unused):
+//   KIND_RECT      a = (x0, y0, x1, y1)
+//   KIND_SEGMENT   a = (p.x, p.y, q.x, q.y), b = (half width, butt cap 0/1, _, _)
+//   KIND_DISC      a = (centre x, centre y, radius, _)
+//   KIND_TRIANGLE  a = (p0.x, p0.y, p1.x, p1.y), b = (p2.x, p2.y, _, _)
+//   KIND_GLYPH     none (uv is the atlas texel)
+//   KIND_HEATMAP   a = (value at t = 0, value at t = 1, LUT row, _),
+//                  b = (|du/dx|, |dv/dy|, _, _) (uv is the fractional node index)
+//   KIND_COLORBAR  a = (_, _, LUT row, _) (uv.y is t)
 struct VertexIn {
     @location(0) pos: vec2<f32>,
     @location(1) uv: vec2<f32>,
