@@ -28,29 +28,26 @@ pub enum Output {
     Det,
 }
 
-/// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
-/// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
-/// 0-based commanded joints `ci`, `cj`.
-#[must_use]
-pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
-    let mut s = String::with_capacity(64 * m * m * m);
-    let passive: Vec<usize> = (0..m - 1).filter(|&l| l != ci && l != cj).collect();
+/// The link geometry of eq 2 in the body frame of link 1 as duals in
+/// (α_i, α_j): per link k its direction (ux, uy), start point (px, py),
+/// absolute angle phi and joint point (qx, qy); joint l's angle is α_i or
+/// α_j when commanded, else its affine slice from `prm`.
+fn link_geometry(s: &mut String, m: usize, ci: usize, cj: usize) {
     let w = |s: &mut String, line: String| {
         s.push_str("    ");
         s.push_str(&line);
         s.push('\n');
     };
-    s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
-    w(&mut s, "let half = prm[PRM_LINK_LENGTH] * 0.5;".into());
-    w(&mut s, "let ux0 = dual(1.0, 0.0, 0.0);".into());
-    w(&mut s, "let uy0 = dual(0.0, 0.0, 0.0);".into());
-    w(&mut s, "let px0 = dual(0.0, 0.0, 0.0);".into());
-    w(&mut s, "let py0 = dual(0.0, 0.0, 0.0);".into());
-    w(&mut s, "let phi0 = dual(0.0, 0.0, 0.0);".into());
+    w(s, "let half = prm[PRM_LINK_LENGTH] * 0.5;".into());
+    w(s, "let ux0 = dual(1.0, 0.0, 0.0);".into());
+    w(s, "let uy0 = dual(0.0, 0.0, 0.0);".into());
+    w(s, "let px0 = dual(0.0, 0.0, 0.0);".into());
+    w(s, "let py0 = dual(0.0, 0.0, 0.0);".into());
+    w(s, "let phi0 = dual(0.0, 0.0, 0.0);".into());
     for l in 0..m - 1 {
         let n = l + 1;
-        w(&mut s, format!("let qx{l} = px{l} + ux{l} * half;"));
-        w(&mut s, format!("let qy{l} = py{l} + uy{l} * half;"));
+        w(s, format!("let qx{l} = px{l} + ux{l} * half;"));
+        w(s, format!("let qy{l} = py{l} + uy{l} * half;"));
         let a = if l == ci {
             "dual(ai, 1.0, 0.0)".to_string()
         } else if l == cj {
@@ -64,30 +61,48 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
                 b + 2
             )
         };
-        w(&mut s, format!("let phi{n} = phi{l} + {a};"));
-        w(&mut s, format!("let sn{n} = r_sin(phi{n}.x);"));
-        w(&mut s, format!("let cs{n} = r_cos(phi{n}.x);"));
+        w(s, format!("let phi{n} = phi{l} + {a};"));
+        w(s, format!("let sn{n} = r_sin(phi{n}.x);"));
+        w(s, format!("let cs{n} = r_cos(phi{n}.x);"));
         w(
-            &mut s,
+            s,
             format!("let ux{n} = dual(cs{n}, -sn{n} * phi{n}.y, -sn{n} * phi{n}.z);"),
         );
         w(
-            &mut s,
+            s,
             format!("let uy{n} = dual(sn{n}, cs{n} * phi{n}.y, cs{n} * phi{n}.z);"),
         );
-        w(&mut s, format!("let px{n} = qx{l} + ux{n} * half;"));
-        w(&mut s, format!("let py{n} = qy{l} + uy{n} * half;"));
+        w(s, format!("let px{n} = qx{l} + ux{n} * half;"));
+        w(s, format!("let py{n} = qy{l} + uy{n} * half;"));
     }
+}
+
+/// The row-normalised constraint system of eq 3: rows e{k}_{c} of M (the
+/// three body columns, then the passive joints), right-hand sides r0/r1
+/// for the commanded joints, and their normalised copies a{k}_{c}, b0/b1_{k}.
+/// Returns which entries of M are structurally nonzero.
+fn constraint_system(
+    s: &mut String,
+    m: usize,
+    ci: usize,
+    cj: usize,
+    passive: &[usize],
+) -> Vec<Vec<bool>> {
+    let w = |s: &mut String, line: String| {
+        s.push_str("    ");
+        s.push_str(&line);
+        s.push('\n');
+    };
     // ω_b[k, l] as an expression, None where structurally zero (l ≥ k).
     let omega_b = |k: usize, l: usize| -> Option<String> {
         (l < k).then(|| format!("(dmul(ux{k}, px{k} - qx{l}) + dmul(uy{k}, py{k} - qy{l}))"))
     };
     let mut nonzero = vec![vec![false; m]; m];
     for k in 0..m {
-        w(&mut s, format!("let e{k}_0 = -uy{k};"));
-        w(&mut s, format!("let e{k}_1 = ux{k};"));
+        w(s, format!("let e{k}_0 = -uy{k};"));
+        w(s, format!("let e{k}_1 = ux{k};"));
         w(
-            &mut s,
+            s,
             format!("let e{k}_2 = dmul(ux{k}, px{k}) + dmul(uy{k}, py{k});"),
         );
         nonzero[k][0] = true;
@@ -95,14 +110,14 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
         nonzero[k][2] = true;
         for (q, &l) in passive.iter().enumerate() {
             if let Some(e) = omega_b(k, l) {
-                w(&mut s, format!("let e{k}_{} = {e};", q + 3));
+                w(s, format!("let e{k}_{} = {e};", q + 3));
                 nonzero[k][q + 3] = true;
             }
         }
         for (r, l) in [(0, ci), (1, cj)] {
             match omega_b(k, l) {
-                Some(e) => w(&mut s, format!("let r{r}_{k} = -{e};")),
-                None => w(&mut s, format!("let r{r}_{k} = dual(0.0, 0.0, 0.0);")),
+                Some(e) => w(s, format!("let r{r}_{k} = -{e};")),
+                None => w(s, format!("let r{r}_{k} = dual(0.0, 0.0, 0.0);")),
             }
         }
         let sum = (0..m)
@@ -110,17 +125,35 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
             .map(|c| format!("e{k}_{c}.x * e{k}_{c}.x"))
             .collect::<Vec<_>>()
             .join(" + ");
-        w(&mut s, format!("let s{k} = 1.0 / sqrt({sum});"));
+        w(s, format!("let s{k} = 1.0 / sqrt({sum});"));
         for c in 0..m {
             if nonzero[k][c] {
-                w(&mut s, format!("var a{k}_{c}: real = e{k}_{c}.x * s{k};"));
+                w(s, format!("var a{k}_{c}: real = e{k}_{c}.x * s{k};"));
             } else {
-                w(&mut s, format!("var a{k}_{c}: real = 0.0;"));
+                w(s, format!("var a{k}_{c}: real = 0.0;"));
             }
         }
-        w(&mut s, format!("var b0_{k}: real = r0_{k}.x * s{k};"));
-        w(&mut s, format!("var b1_{k}: real = r1_{k}.x * s{k};"));
+        w(s, format!("var b0_{k}: real = r0_{k}.x * s{k};"));
+        w(s, format!("var b1_{k}: real = r1_{k}.x * s{k};"));
     }
+    nonzero
+}
+
+/// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
+/// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
+/// 0-based commanded joints `ci`, `cj`.
+#[must_use]
+pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
+    let mut s = String::with_capacity(64 * m * m * m);
+    let passive: Vec<usize> = (0..m - 1).filter(|&l| l != ci && l != cj).collect();
+    let w = |s: &mut String, line: String| {
+        s.push_str("    ");
+        s.push_str(&line);
+        s.push('\n');
+    };
+    s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
+    link_geometry(&mut s, m, ci, cj);
+    let nonzero = constraint_system(&mut s, m, ci, cj, &passive);
     let curl = matches!(out, Output::Curl(_));
     w(&mut s, "var det: real = 1.0;".into());
     w(&mut s, "var minp: real = 0.0;".into());

@@ -277,6 +277,39 @@ impl FieldPass {
             .max(u64::from(WORKGROUP))
     }
 
+    /// The `prm` storage array (layout [`prm`]) of `grid`, as bytes of
+    /// this pass's precision.
+    fn param_bytes(&self, grid: &ShapeGrid, arctan: Option<Arctan>) -> Vec<u8> {
+        let tol = match self.precision {
+            Precision::F32 => SINGULAR_TOL_F32,
+            Precision::F64 => SINGULAR_TOL_F64,
+        };
+        let max_finite = match self.precision {
+            Precision::F32 => f64::from(f32::MAX),
+            Precision::F64 => f64::MAX,
+        };
+        let mut prm = vec![0.0; prm::slice(grid.slices.len())];
+        prm[prm::LINK_LENGTH] = grid.snake.link_length();
+        prm[prm::X_LO] = grid.x.lo;
+        prm[prm::X_STEP] = grid.x.step();
+        prm[prm::Y_LO] = grid.y.lo;
+        prm[prm::Y_STEP] = grid.y.step();
+        prm[prm::ARCTAN_K] = arctan.map_or(1.0, |a| a.0);
+        prm[prm::SINGULAR_TOL] = tol;
+        prm[prm::MAX_FINITE] = max_finite;
+        for (l, s) in grid.slices.iter().enumerate() {
+            if let Slice::Affine { c0, ci, cj } = *s {
+                prm[prm::slice(l)..prm::slice(l + 1)].copy_from_slice(&[c0, ci, cj]);
+            }
+        }
+        match self.precision {
+            Precision::F32 => {
+                bytemuck::cast_slice(&prm.iter().map(|&v| v as f32).collect::<Vec<f32>>()).to_vec()
+            }
+            Precision::F64 => bytemuck::cast_slice(&prm).to_vec(),
+        }
+    }
+
     /// Evaluates `c` over `grid`, in tiles of at most `budget_bytes` of GPU
     /// memory.
     ///
@@ -305,34 +338,7 @@ impl FieldPass {
         let points = grid.points() as u64;
         let ch = c.channels() as u64;
         let rs = real_size(self.precision);
-        let tol = match self.precision {
-            Precision::F32 => SINGULAR_TOL_F32,
-            Precision::F64 => SINGULAR_TOL_F64,
-        };
-        let max_finite = match self.precision {
-            Precision::F32 => f64::from(f32::MAX),
-            Precision::F64 => f64::MAX,
-        };
-        let mut prm = vec![0.0; prm::slice(grid.slices.len())];
-        prm[prm::LINK_LENGTH] = grid.snake.link_length();
-        prm[prm::X_LO] = grid.x.lo;
-        prm[prm::X_STEP] = grid.x.step();
-        prm[prm::Y_LO] = grid.y.lo;
-        prm[prm::Y_STEP] = grid.y.step();
-        prm[prm::ARCTAN_K] = arctan.map_or(1.0, |a| a.0);
-        prm[prm::SINGULAR_TOL] = tol;
-        prm[prm::MAX_FINITE] = max_finite;
-        for (l, s) in grid.slices.iter().enumerate() {
-            if let Slice::Affine { c0, ci, cj } = *s {
-                prm[prm::slice(l)..prm::slice(l + 1)].copy_from_slice(&[c0, ci, cj]);
-            }
-        }
-        let prm_bytes: Vec<u8> = match self.precision {
-            Precision::F32 => {
-                bytemuck::cast_slice(&prm.iter().map(|&v| v as f32).collect::<Vec<f32>>()).to_vec()
-            }
-            Precision::F64 => bytemuck::cast_slice(&prm).to_vec(),
-        };
+        let prm_bytes = self.param_bytes(grid, arctan);
         let prm_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("field params"),
             contents: &prm_bytes,
