@@ -26,7 +26,8 @@ pub struct Metrics {
     pub pad: f32,
     /// Gap between a tick mark and its label.
     pub tick_label_gap: f32,
-    /// Room between the y tick labels and the y axis label.
+    /// Room after tick labels before what follows them: the y axis label,
+    /// and the colorbar's tick labels in its margin.
     pub y_label_gap: f32,
     /// Space above the plot of a panel without a title.
     pub untitled_top: f32,
@@ -50,7 +51,7 @@ pub struct Metrics {
     pub contour_dash: (f32, f32),
     /// Smallest arrowhead of a polyline.
     pub path_head_min: f32,
-    /// Smallest start marker of a polyline, and its white ring.
+    /// Smallest radius of a polyline's start marker.
     pub start_marker_min: f32,
     /// Width of the white ring around a start marker.
     pub start_marker_ring: f32,
