@@ -19,9 +19,6 @@ pub mod gpu;
 pub mod jobs;
 pub mod model;
 pub mod numerics;
-/// Former name of [`export`], kept while other modules move over.
-#[doc(hidden)]
-pub use export as output;
 pub mod render;
 pub mod serpentine;
 pub mod sim;

@@ -50,11 +50,11 @@ use serde::Serialize;
 use thiserror::Error;
 
 use super::harmonic_balance::BalanceSolution;
-use crate::numerics::fourier::first_harmonic;
-use crate::numerics::wrap_angle;
 use crate::gait::JointInput;
 use crate::model::dynamics::DynamicModel;
 use crate::model::Joint;
+use crate::numerics::fourier::first_harmonic;
+use crate::numerics::wrap_angle;
 use crate::sim::dynamic::{DynamicSim, DEFAULT_BAUMGARTE_PER_SEC};
 use crate::sim::integrator::Options;
 use crate::sim::{Ending, SimError};

@@ -12,8 +12,8 @@ use anyhow::{Context as _, Result};
 use super::{InputError, Stages};
 use crate::export;
 use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeGrid};
-use crate::figure::fields::{field_figure, FieldPanelOptions};
 use crate::figure::Figure;
+use crate::figures::kit::fields::{field_figure, FieldPanelOptions};
 use crate::gpu::{self, Backend, Context};
 
 /// Where a field is evaluated.

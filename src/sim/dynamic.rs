@@ -26,10 +26,10 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 use super::integrator::{integrate, Options, System};
-use crate::numerics::wrap_angle;
 use super::{Ending, SimError, Trajectory};
 use crate::gait::JointInput;
 use crate::model::dynamics::{DynamicModel, DynamicsError};
+use crate::numerics::wrap_angle;
 
 /// Default Baumgarte rate β (1/s): constraint drift decays like e^{−βt}.
 /// Ten times faster than the joints' natural time scale (~1 s at unit
