@@ -280,6 +280,14 @@ impl KinematicConfig {
         let period_secs = a.run.period()?;
         // Setup problems (a singular or locked start) are bad input too.
         kinematic::KinematicSystem::new(setup.clone()).map_err(usage)?;
+        let outputs = SimOutputs {
+            csv: a.run.csv,
+            rates: a.rates,
+            summary: a.run.summary,
+            npy: a.npy,
+        };
+        // Every output path is checked before any work.
+        outputs.plan().map_err(usage)?;
         Ok(Self {
             job: KinematicJob {
                 setup,
@@ -287,12 +295,7 @@ impl KinematicConfig {
                 options,
                 period_secs,
             },
-            outputs: SimOutputs {
-                csv: a.run.csv,
-                rates: a.rates,
-                summary: a.run.summary,
-                npy: a.npy,
-            },
+            outputs,
         })
     }
 }

@@ -124,6 +124,14 @@ impl DynamicConfig {
             )));
         }
         let period_secs = a.run.period()?;
+        let outputs = SimOutputs {
+            csv: a.run.csv,
+            rates: true,
+            summary: a.run.summary,
+            npy: None,
+        };
+        // Every output path is checked before any work.
+        outputs.plan().map_err(usage)?;
         Ok(Self {
             job: DynamicJob {
                 model,
@@ -134,12 +142,7 @@ impl DynamicConfig {
                 baumgarte_per_sec: baumgarte,
                 period_secs,
             },
-            outputs: SimOutputs {
-                csv: a.run.csv,
-                rates: true,
-                summary: a.run.summary,
-                npy: None,
-            },
+            outputs,
         })
     }
 }

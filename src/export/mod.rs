@@ -16,12 +16,16 @@
 //! Other tables go through [`Table`]: a header row, then rows of cells.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context as _, Result};
 
 use crate::field::{Field, Values};
 use crate::sim::Trajectory;
+
+mod outputs;
+
+pub use outputs::{remove_stale_temps, OutputError, OutputKind, OutputSet};
 
 /// Writes `bytes` to `path` atomically (temporary file + rename), creating
 /// the parent folder. Readers never see a half-written file and a failed
@@ -32,28 +36,10 @@ use crate::sim::Trajectory;
 /// # Errors
 /// Any I/O failure, with the path in the message.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create folder {}", dir.display()))?;
-    }
-    let tmp = temp_path(path);
-    let res = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        std::fs::rename(&tmp, path)
-    })();
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res.with_context(|| format!("cannot write {}", path.display()))
-}
-
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+    let mut set = OutputSet::new();
+    set.plan(path, OutputKind::any("output"))?;
+    set.stage(path, bytes)?;
+    set.commit().map(|_| ())
 }
 
 /// The command line that made this run, for provenance chunks.

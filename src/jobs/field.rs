@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::{InputError, Stages};
-use crate::export;
+use crate::export::{self, OutputError, OutputKind, OutputSet};
 use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeGrid};
 use crate::figure::Figure;
 use crate::figures::kit::fields::{field_figure, FieldPanelOptions};
@@ -147,6 +147,48 @@ impl FieldOutputs {
     fn none_given(&self) -> bool {
         self.npy.is_none() && self.png.is_none() && self.svg.is_none()
     }
+
+    /// Checks every file a run with `components` will write, before any
+    /// work: file names, folders, extensions (.npy, .png, .svg), and that no
+    /// two outputs name the same file.
+    ///
+    /// # Errors
+    /// [`export::OutputError`] (bad input).
+    pub fn plan(&self, components: &[Component]) -> Result<OutputSet, OutputError> {
+        const NPY: OutputKind = OutputKind::new("--npy", "npy");
+        const PNG: OutputKind = OutputKind::new("--png", "png");
+        const SVG: OutputKind = OutputKind::new("--svg", "svg");
+        let mut set = OutputSet::new();
+        let many = components.len() > 1;
+        for &c in components {
+            if let Some(p) = &self.npy {
+                set.plan(&per_component(p, c, many), NPY)?;
+            }
+            if self.none_given() {
+                set.plan(&default_path(&format!("field_{}.npy", c.name())), NPY)?;
+            }
+        }
+        if let Some(p) = &self.png {
+            set.plan(p, PNG)?;
+        } else if self.none_given() {
+            set.plan(&default_png(components), PNG)?;
+        }
+        if let Some(p) = &self.svg {
+            set.plan(p, SVG)?;
+        }
+        Ok(set)
+    }
+}
+
+/// Where a run that names no output writes.
+fn default_path(name: &str) -> PathBuf {
+    PathBuf::from("out").join(name)
+}
+
+/// The PNG a run that names no output writes.
+fn default_png(components: &[Component]) -> PathBuf {
+    let names: Vec<String> = components.iter().map(|c| c.name()).collect();
+    default_path(&format!("field_{}.png", names.join("_")))
 }
 
 /// What a `field` run did.
@@ -205,6 +247,7 @@ pub fn run(
     ctx: Option<&Context>,
 ) -> Result<FieldReport> {
     let mut stages = Stages::default();
+    let mut set = outputs.plan(&job.components).map_err(InputError::of)?;
     let mut own: Option<Context> = None;
     let mut adapter = None;
     let fields = match job.engine {
@@ -227,11 +270,10 @@ pub fn run(
         &mut stages,
     )?;
     let t = Instant::now();
-    let mut written = Vec::with_capacity(files.len());
     for (p, bytes) in files {
-        export::write_atomic(&p, &bytes).with_context(|| format!("writing {}", p.display()))?;
-        written.push(p);
+        set.stage(&p, &bytes)?;
     }
+    let written = set.commit()?;
     stages.push("write", t.elapsed());
     Ok(FieldReport {
         fields,
@@ -278,7 +320,7 @@ fn encode_outputs<'c>(
             files.push((per_component(p, f.component, many), export::field_npy(f)?));
         }
         if none_given {
-            let p = PathBuf::from("out").join(format!("field_{}.npy", f.component.name()));
+            let p = default_path(&format!("field_{}.npy", f.component.name()));
             files.push((p, export::field_npy(f)?));
         }
     }
@@ -299,8 +341,8 @@ fn encode_outputs<'c>(
         let t = Instant::now();
         let bytes = crate::render::encode(&figure, &img)?;
         let path = outputs.png.clone().unwrap_or_else(|| {
-            let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
-            PathBuf::from("out").join(format!("field_{}.png", names.join("_")))
+            let components: Vec<Component> = fields.iter().map(|f| f.component).collect();
+            default_png(&components)
         });
         files.push((path, bytes));
         stages.push("encode", t.elapsed() + npy_time);

@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 
 use super::InputError;
 use crate::analysis::steady;
-use crate::export;
+use crate::export::{self, OutputError, OutputKind, OutputSet};
 use crate::gait::JointInput;
 use crate::model::dynamics::DynamicModel;
 use crate::model::Snake;
@@ -32,6 +32,32 @@ pub struct SimOutputs {
     pub summary: Option<PathBuf>,
     /// `.npy` array (kinematic runs only): see [`kinematic_npy`].
     pub npy: Option<PathBuf>,
+}
+
+impl SimOutputs {
+    /// Checks every output path before any work (file names, folders,
+    /// `.npy` extension, no two outputs on one file).
+    ///
+    /// # Errors
+    /// [`export::OutputError`] (bad input).
+    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+        let mut set = OutputSet::new();
+        if let Some(p) = &self.csv {
+            set.plan(p, OutputKind::any("--csv"))?;
+        }
+        if let Some(p) = &self.npy {
+            set.plan(p, OutputKind::new("--npy", "npy"))?;
+        }
+        if let Some(p) = &self.summary {
+            set.plan(p, OutputKind::any("--summary"))?;
+        }
+        Ok(set)
+    }
+}
+
+/// JSON text of a summary.
+fn json_bytes(v: &Value) -> Result<Vec<u8>> {
+    serde_json::to_vec_pretty(v).context("encoding the summary")
 }
 
 /// One kinematic run, checked.
@@ -110,16 +136,18 @@ impl KinematicJob {
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
     pub fn write(&self, run: &KinematicRun, out: &SimOutputs) -> Result<()> {
+        let mut set = out.plan().map_err(InputError::of)?;
+        // Everything is encoded first: a failure leaves no file behind.
         if let Some(p) = &out.csv {
-            export::write_atomic(p, &export::trajectory_csv(&run.trajectory, out.rates))?;
+            set.stage(p, &export::trajectory_csv(&run.trajectory, out.rates))?;
         }
         if let Some(p) = &out.npy {
-            export::write_atomic(p, &kinematic_npy(&self.setup.snake, &run.trajectory)?)?;
+            set.stage(p, &kinematic_npy(&self.setup.snake, &run.trajectory)?)?;
         }
         if let Some(p) = &out.summary {
-            export::write_json(p, &self.summary(run)?).context("writing the summary")?;
+            set.stage(p, &json_bytes(&self.summary(run)?)?)?;
         }
-        Ok(())
+        set.commit().map(|_| ())
     }
 }
 
@@ -264,12 +292,13 @@ impl DynamicJob {
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
     pub fn write(&self, run: &DynamicRun, out: &SimOutputs) -> Result<()> {
+        let mut set = out.plan().map_err(InputError::of)?;
         if let Some(p) = &out.csv {
-            export::write_atomic(p, &export::trajectory_csv(&run.trajectory, true))?;
+            set.stage(p, &export::trajectory_csv(&run.trajectory, true))?;
         }
         if let Some(p) = &out.summary {
-            export::write_json(p, &self.summary(run)?).context("writing the summary")?;
+            set.stage(p, &json_bytes(&self.summary(run)?)?)?;
         }
-        Ok(())
+        set.commit().map(|_| ())
     }
 }

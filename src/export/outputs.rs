@@ -1,0 +1,346 @@
+//! A run's output files, all or nothing: every path is checked before any
+//! work starts, every file is written to a temporary name beside its
+//! target, and only when all are written are they renamed into place. A
+//! failed run leaves no new file and every old one intact.
+
+use std::collections::HashSet;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use thiserror::Error;
+
+/// An output path that cannot be used: bad input, found before any work.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum OutputError {
+    /// Two outputs of one run name the same file.
+    #[error("{first} and {second} both write {path}: give each output its own file")]
+    Duplicate {
+        /// The file.
+        path: String,
+        /// The first output's name.
+        first: String,
+        /// The second output's name.
+        second: String,
+    },
+    /// The path names a folder, or has no file name.
+    #[error("{what} {path} is not a file name")]
+    NotAFile {
+        /// The output's name.
+        what: String,
+        /// The path.
+        path: String,
+    },
+    /// The path's folder cannot exist: a file stands where a folder would.
+    #[error("{what} {path}: {blocker} is a file, not a folder")]
+    ParentNotAFolder {
+        /// The output's name.
+        what: String,
+        /// The path.
+        path: String,
+        /// The file in the way.
+        blocker: String,
+    },
+    /// The extension does not match the format written.
+    #[error("{what} {path} must end in .{ext} (the format written)")]
+    Extension {
+        /// The output's name.
+        what: String,
+        /// The path.
+        path: String,
+        /// The expected extension.
+        ext: String,
+    },
+}
+
+/// How an output is named in messages and which extension it must have.
+#[derive(Clone, Copy, Debug)]
+pub struct OutputKind {
+    /// The flag or file role, e.g. `--csv`.
+    pub what: &'static str,
+    /// The required extension (lower case, no dot), if any.
+    pub ext: Option<&'static str>,
+}
+
+impl OutputKind {
+    /// An output with a required extension.
+    #[must_use]
+    pub const fn new(what: &'static str, ext: &'static str) -> Self {
+        Self {
+            what,
+            ext: Some(ext),
+        }
+    }
+
+    /// An output with any extension.
+    #[must_use]
+    pub const fn any(what: &'static str) -> Self {
+        Self { what, ext: None }
+    }
+}
+
+/// The temporary files a run has written, renamed into place on
+/// [`OutputSet::commit`] and removed if the set is dropped uncommitted.
+#[derive(Debug, Default)]
+pub struct OutputSet {
+    planned: Vec<(PathBuf, &'static str)>,
+    keys: HashSet<PathBuf>,
+    staged: Vec<(PathBuf, PathBuf)>,
+}
+
+/// The prefix of every temporary file; [`remove_stale_temps`] recognises it.
+const TEMP_PREFIX: &str = ".snakephase-";
+
+static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// A short temporary name in the target's folder, so that a target name of
+/// up to the file-system limit still gets a temporary name.
+fn temp_path(path: &Path) -> PathBuf {
+    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    path.with_file_name(format!("{TEMP_PREFIX}{}-{n}.tmp", std::process::id()))
+}
+
+/// Removes temporary files left in `dir` by snakephase runs that were
+/// killed (their process no longer exists). Best effort: errors are
+/// ignored, and where processes cannot be looked up nothing is removed.
+pub fn remove_stale_temps(dir: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(rest) = name.to_str().and_then(|n| n.strip_prefix(TEMP_PREFIX)) else {
+            continue;
+        };
+        let Some(pid) = rest.split('-').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// The folder of `path` ("." for a bare file name).
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
+/// The first existing ancestor of `dir` that is not a folder, if any.
+fn blocking_file(dir: &Path) -> Option<PathBuf> {
+    dir.ancestors()
+        .find(|a| !a.as_os_str().is_empty() && a.exists())
+        .filter(|a| !a.is_dir())
+        .map(Path::to_path_buf)
+}
+
+/// A key that two spellings of one file share (`a/../x.csv`, `./x.csv`).
+fn identity(path: &Path) -> PathBuf {
+    let dir = folder_of(path);
+    let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+    dir.join(path.file_name().unwrap_or_default())
+}
+
+impl OutputSet {
+    /// An empty set.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Declares an output before any work: the path must be a file name
+    /// whose folder exists or can be created, with the required extension,
+    /// and no other output of the run may name the same file.
+    ///
+    /// # Errors
+    /// [`OutputError`] (bad input).
+    pub fn plan(&mut self, path: &Path, kind: OutputKind) -> Result<(), OutputError> {
+        let shown = path.display().to_string();
+        if path.file_name().is_none() || path.is_dir() || shown.ends_with('/') {
+            return Err(OutputError::NotAFile {
+                what: kind.what.into(),
+                path: shown,
+            });
+        }
+        if let Some(ext) = kind.ext {
+            let ok = path
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case(ext));
+            if !ok {
+                return Err(OutputError::Extension {
+                    what: kind.what.into(),
+                    path: shown,
+                    ext: ext.into(),
+                });
+            }
+        }
+        if let Some(blocker) = blocking_file(folder_of(path)) {
+            return Err(OutputError::ParentNotAFolder {
+                what: kind.what.into(),
+                path: shown,
+                blocker: blocker.display().to_string(),
+            });
+        }
+        let key = identity(path);
+        if !self.keys.insert(key) {
+            let first = self
+                .planned
+                .iter()
+                .find(|(p, _)| identity(p) == identity(path))
+                .map_or("another output", |(_, w)| *w);
+            return Err(OutputError::Duplicate {
+                path: shown,
+                first: first.into(),
+                second: kind.what.into(),
+            });
+        }
+        self.planned.push((path.to_path_buf(), kind.what));
+        Ok(())
+    }
+
+    /// Whether `path` was planned.
+    #[must_use]
+    pub fn is_planned(&self, path: &Path) -> bool {
+        self.planned.iter().any(|(p, _)| p == path)
+    }
+
+    /// Writes `bytes` for the planned output `path` to a temporary file in
+    /// its folder (created if needed); nothing is visible until
+    /// [`Self::commit`].
+    ///
+    /// # Errors
+    /// An unplanned path, or any I/O failure, with the path in the message.
+    pub fn stage(&mut self, path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+        use anyhow::Context as _;
+        anyhow::ensure!(
+            self.is_planned(path),
+            "internal: output {} was not planned",
+            path.display()
+        );
+        let dir = folder_of(path);
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create folder {}", dir.display()))?;
+        remove_stale_temps(dir);
+        let tmp = temp_path(path);
+        let res = std::fs::File::create(&tmp).and_then(|mut f| f.write_all(bytes));
+        if let Err(e) = res {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(e).with_context(|| format!("cannot write {}", path.display()));
+        }
+        self.staged.push((tmp, path.to_path_buf()));
+        Ok(())
+    }
+
+    /// Renames every staged file into place and returns the paths written.
+    ///
+    /// # Errors
+    /// A failed rename; the files not yet renamed are removed.
+    pub fn commit(mut self) -> anyhow::Result<Vec<PathBuf>> {
+        let staged = std::mem::take(&mut self.staged);
+        let mut written = Vec::with_capacity(staged.len());
+        let mut iter = staged.into_iter();
+        while let Some((tmp, path)) = iter.next() {
+            if let Err(e) = std::fs::rename(&tmp, &path) {
+                let _ = std::fs::remove_file(&tmp);
+                for (t, _) in iter {
+                    let _ = std::fs::remove_file(t);
+                }
+                return Err(anyhow::Error::new(e).context(format!("cannot write {}", path.display())));
+            }
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+impl Drop for OutputSet {
+    fn drop(&mut self) {
+        for (tmp, _) in &self.staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("snakephase-outputs-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    const CSV: OutputKind = OutputKind::new("--csv", "csv");
+    const JSON: OutputKind = OutputKind::new("--summary", "json");
+
+    #[test]
+    fn all_or_nothing() {
+        let d = scratch("commit");
+        let (a, b) = (d.join("a.csv"), d.join("sub/b.json"));
+        std::fs::write(&a, "old").unwrap();
+        let mut set = OutputSet::new();
+        set.plan(&a, CSV).unwrap();
+        set.plan(&b, JSON).unwrap();
+        set.stage(&a, b"new").unwrap();
+        // Dropped before commit: the old file stays, no temp is left.
+        drop(set);
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old");
+        let left: Vec<_> = std::fs::read_dir(&d).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(left.len(), 1, "{left:?}");
+        let mut set = OutputSet::new();
+        set.plan(&a, CSV).unwrap();
+        set.plan(&b, JSON).unwrap();
+        set.stage(&a, b"new").unwrap();
+        set.stage(&b, b"{}").unwrap();
+        assert_eq!(set.commit().unwrap().len(), 2);
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "new");
+        assert!(b.exists());
+    }
+
+    #[test]
+    fn bad_paths_are_refused_before_work() {
+        let d = scratch("plan");
+        let file = d.join("nodir");
+        std::fs::write(&file, "x").unwrap();
+        let mut set = OutputSet::new();
+        assert!(matches!(
+            set.plan(&file.join("x.json"), JSON),
+            Err(OutputError::ParentNotAFolder { .. })
+        ));
+        assert!(matches!(set.plan(&d, CSV), Err(OutputError::NotAFile { .. })));
+        assert!(matches!(
+            set.plan(&d.join("a.jpg"), OutputKind::new("--png", "png")),
+            Err(OutputError::Extension { .. })
+        ));
+        set.plan(&d.join("same"), OutputKind::any("--csv")).unwrap();
+        assert!(matches!(
+            set.plan(&d.join("./same"), OutputKind::any("--summary")),
+            Err(OutputError::Duplicate { .. })
+        ));
+    }
+
+    #[test]
+    fn long_names_and_stale_temps() {
+        let d = scratch("names");
+        let long = d.join(format!("{}.csv", "x".repeat(250)));
+        let mut set = OutputSet::new();
+        set.plan(&long, CSV).unwrap();
+        set.stage(&long, b"1").unwrap();
+        set.commit().unwrap();
+        assert!(long.exists());
+        // A temp of a process that no longer exists is removed.
+        let stale = d.join(format!("{TEMP_PREFIX}4294967294-0.tmp"));
+        std::fs::write(&stale, "junk").unwrap();
+        remove_stale_temps(&d);
+        assert!(!stale.exists());
+    }
+}
