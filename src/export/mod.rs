@@ -15,7 +15,6 @@
 //!
 //! Other tables go through [`Table`]: a header row, then rows of cells.
 
-use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context as _, Result};

@@ -252,7 +252,9 @@ impl OutputSet {
                 for (t, _) in iter {
                     let _ = std::fs::remove_file(t);
                 }
-                return Err(anyhow::Error::new(e).context(format!("cannot write {}", path.display())));
+                return Err(
+                    anyhow::Error::new(e).context(format!("cannot write {}", path.display()))
+                );
             }
             written.push(path);
         }
@@ -273,7 +275,8 @@ mod tests {
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("snakephase-outputs-{name}-{}", std::process::id()));
+        let d =
+            std::env::temp_dir().join(format!("snakephase-outputs-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
@@ -294,7 +297,11 @@ mod tests {
         // Dropped before commit: the old file stays, no temp is left.
         drop(set);
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "old");
-        let left: Vec<_> = std::fs::read_dir(&d).unwrap().flatten().map(|e| e.file_name()).collect();
+        let left: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
         assert_eq!(left.len(), 1, "{left:?}");
         let mut set = OutputSet::new();
         set.plan(&a, CSV).unwrap();
@@ -316,7 +323,10 @@ mod tests {
             set.plan(&file.join("x.json"), JSON),
             Err(OutputError::ParentNotAFolder { .. })
         ));
-        assert!(matches!(set.plan(&d, CSV), Err(OutputError::NotAFile { .. })));
+        assert!(matches!(
+            set.plan(&d, CSV),
+            Err(OutputError::NotAFile { .. })
+        ));
         assert!(matches!(
             set.plan(&d.join("a.jpg"), OutputKind::new("--png", "png")),
             Err(OutputError::Extension { .. })
