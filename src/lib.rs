@@ -17,6 +17,7 @@ pub mod figures;
 pub mod gait;
 pub mod gpu;
 pub mod model;
+pub mod optimize;
 pub mod output;
 pub mod render;
 pub mod serpentine;

@@ -1,0 +1,448 @@
+//! The objective: a gait simulated on the true passive-joint dynamics for W
+//! warm-up and C measured cycles, scored on the last C cycles.
+
+use std::f64::consts::{PI, TAU};
+use std::sync::Arc;
+
+use super::fourier::{check_harmonics, FourierGait};
+use super::OptimizeError;
+use crate::analysis::steady::cycles;
+use crate::gait::JointInput;
+use crate::model::dynamics::DynamicModel;
+use crate::model::{Commanded, Snake};
+use crate::sim::dynamic::{DynamicSim, DEFAULT_FOLD_MARGIN_RAD};
+use crate::sim::integrator::Options;
+use crate::sim::kinematic::{
+    simulate, CommandInput, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL,
+};
+use crate::sim::{Ending, SimError, Trajectory};
+
+/// Most warm-up or measured cycles.
+pub const MAX_CYCLES: usize = 1000;
+
+/// Base penalty of an infeasible gait: its value is
+/// −`PENALTY` · (2 − fraction of the run completed), below any feasible value.
+pub const PENALTY: f64 = 1e3;
+
+/// Output samples per gait period (cycle boundaries fall on samples).
+pub const SAMPLES_PER_PERIOD: usize = 64;
+
+/// What to maximise, averaged over the C measured cycles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Objective {
+    /// |Δ(x, y)| per cycle in link 1's frame at the cycle start (units of R).
+    #[default]
+    Displacement,
+    /// Signed Δx per cycle, body frame (units of R).
+    X,
+    /// Signed Δy per cycle, body frame (units of R).
+    Y,
+    /// Signed net turn Δθ per cycle (rad).
+    Rotation,
+    /// |Δ(x, y)| per unit time (units of R per second).
+    Speed,
+}
+
+/// Per-cycle quantities of one evaluated gait, means over the measured cycles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The maximised value (penalised when infeasible; never NaN).
+    pub value: f64,
+    /// Whether the run completed without an event and within the bound.
+    pub feasible: bool,
+    /// Mean |Δ(x, y)| per cycle (units of R).
+    pub displacement: f64,
+    /// Mean signed Δx per cycle (units of R).
+    pub x: f64,
+    /// Mean signed Δy per cycle (units of R).
+    pub y: f64,
+    /// Mean net turn per cycle (rad).
+    pub rotation: f64,
+    /// Mean |Δ(x, y)| / T (units of R per second).
+    pub speed: f64,
+}
+
+impl Evaluation {
+    /// An infeasible run that reached `fraction` of its end time.
+    #[must_use]
+    pub fn infeasible(fraction: f64) -> Self {
+        let f = if fraction.is_finite() {
+            fraction.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        Self {
+            value: -PENALTY * (2.0 - f),
+            feasible: false,
+            displacement: 0.0,
+            x: 0.0,
+            y: 0.0,
+            rotation: 0.0,
+            speed: 0.0,
+        }
+    }
+
+    /// The mean per-cycle quantities of the last `measured` cycles of a
+    /// completed trajectory, scored for `objective`.
+    #[must_use]
+    pub fn from_trajectory(
+        traj: &Trajectory,
+        period_secs: f64,
+        measured: usize,
+        objective: Objective,
+    ) -> Self {
+        let Ok(cs) = cycles(traj, None, period_secs) else {
+            return Self::infeasible(0.0);
+        };
+        if cs.len() < measured || measured == 0 {
+            return Self::infeasible(0.0);
+        }
+        let last = &cs[cs.len() - measured..];
+        let c = measured as f64;
+        let mean = |f: &dyn Fn(&[f64; 3]) -> f64| {
+            last.iter().map(|k| f(&k.displacement_body)).sum::<f64>() / c
+        };
+        let displacement = mean(&|d| d[0].hypot(d[1]));
+        let mut e = Self {
+            value: 0.0,
+            feasible: true,
+            displacement,
+            x: mean(&|d| d[0]),
+            y: mean(&|d| d[1]),
+            rotation: mean(&|d| d[2]),
+            speed: displacement / period_secs,
+        };
+        e.value = match objective {
+            Objective::Displacement => e.displacement,
+            Objective::X => e.x,
+            Objective::Y => e.y,
+            Objective::Rotation => e.rotation,
+            Objective::Speed => e.speed,
+        };
+        if !e.value.is_finite() {
+            return Self::infeasible(0.0);
+        }
+        e
+    }
+}
+
+/// Checks the shared settings of both problems.
+fn check_common(
+    harmonics: usize,
+    bound_rad: f64,
+    warmup: usize,
+    measured: usize,
+    passive_init_rad: &[f64],
+    margin_rad: f64,
+) -> Result<(), OptimizeError> {
+    check_harmonics(harmonics)?;
+    if !(bound_rad.is_finite() && bound_rad > 0.0) {
+        return Err(OptimizeError::Bound(bound_rad));
+    }
+    if bound_rad >= PI - margin_rad {
+        return Err(OptimizeError::NoFeasibleGait(format!(
+            "a commanded joint bounded by {bound_rad} rad reaches the fold at ±pi"
+        )));
+    }
+    for (n, what) in [(warmup, "warm-up"), (measured, "measured")] {
+        if n == 0 || n > MAX_CYCLES {
+            return Err(OptimizeError::Cycles { what, got: n });
+        }
+    }
+    if let Some(a) = passive_init_rad
+        .iter()
+        .find(|a| !a.is_finite() || a.abs() >= PI - margin_rad)
+    {
+        return Err(OptimizeError::NoFeasibleGait(format!(
+            "a passive joint starts at {a} rad, locked at ±pi"
+        )));
+    }
+    Ok(())
+}
+
+/// Gait optimisation on the kinematic model (§3): two commanded joints, each
+/// a [`FourierGait`] of period 2π s, every other joint passive.
+#[derive(Clone, Debug)]
+pub struct KinematicProblem {
+    /// The robot.
+    pub snake: Snake,
+    /// The two commanded joints.
+    pub commanded: Commanded,
+    /// Initial angle of every passive joint (rad), ascending joint order.
+    pub passive_init_rad: Vec<f64>,
+    /// Harmonics N per commanded joint (1..=8).
+    pub harmonics: usize,
+    /// Bound B (rad): |α(t)| ≤ B for each commanded joint.
+    pub bound_rad: f64,
+    /// Warm-up cycles W (passive joints settle).
+    pub warmup_cycles: usize,
+    /// Measured cycles C.
+    pub measured_cycles: usize,
+    /// What to maximise.
+    pub objective: Objective,
+    /// Singular event threshold on |det / det_0| (D).
+    pub det_tol: f64,
+    /// Lock tolerance (rad).
+    pub lock_tol: f64,
+    /// Integrator options (`dt_out` a divisor of the period).
+    pub options: Options,
+}
+
+impl KinematicProblem {
+    /// A problem with passive joints starting at 0, W = 4, C = 6, the
+    /// displacement objective, default event thresholds and integrator
+    /// tolerances, and [`SAMPLES_PER_PERIOD`] samples per period.
+    #[must_use]
+    pub fn new(snake: Snake, commanded: Commanded, harmonics: usize, bound_rad: f64) -> Self {
+        Self {
+            snake,
+            commanded,
+            passive_init_rad: vec![0.0; snake.joints().saturating_sub(2)],
+            harmonics,
+            bound_rad,
+            warmup_cycles: 4,
+            measured_cycles: 6,
+            objective: Objective::Displacement,
+            det_tol: DEFAULT_DET_TOL,
+            lock_tol: DEFAULT_LOCK_TOL,
+            options: Options {
+                dt_out: TAU / SAMPLES_PER_PERIOD as f64,
+                ..Options::default()
+            },
+        }
+    }
+
+    /// Parameters per commanded joint (2N + 1).
+    #[must_use]
+    pub fn params_per_joint(&self) -> usize {
+        2 * self.harmonics + 1
+    }
+
+    /// Checks the problem.
+    ///
+    /// # Errors
+    /// See [`OptimizeError`].
+    pub fn validate(&self) -> Result<(), OptimizeError> {
+        let c = self.commanded;
+        if c.first == c.second {
+            return Err(OptimizeError::RepeatedJoint(c.first.number()));
+        }
+        for j in [c.first, c.second] {
+            self.snake
+                .joint(j.number())
+                .map_err(|e| OptimizeError::Parameter(e.to_string()))?;
+        }
+        let np = self.snake.joints() - 2;
+        if self.passive_init_rad.len() != np {
+            return Err(OptimizeError::Parameter(format!(
+                "{np} passive joints need {np} initial angles, got {}",
+                self.passive_init_rad.len()
+            )));
+        }
+        check_common(
+            self.harmonics,
+            self.bound_rad,
+            self.warmup_cycles,
+            self.measured_cycles,
+            &self.passive_init_rad,
+            self.lock_tol,
+        )
+    }
+
+    /// The two gaits of a parameter vector (2 · (2N + 1) values), scaled
+    /// down to the bound if they exceed it.
+    #[must_use]
+    pub fn gaits(&self, params: &[f64]) -> [FourierGait; 2] {
+        let k = self.params_per_joint();
+        [0, 1].map(|j| {
+            bounded(
+                FourierGait::from_params(&params[j * k..(j + 1) * k], 1.0),
+                self.bound_rad,
+            )
+        })
+    }
+
+    /// Simulates (W + C) periods of the two gaits and scores the last C.
+    #[must_use]
+    pub fn evaluate(&self, gaits: &[FourierGait; 2]) -> Evaluation {
+        if gaits
+            .iter()
+            .any(|g| g.max_abs() > self.bound_rad * (1.0 + 1e-9))
+        {
+            return Evaluation::infeasible(0.0);
+        }
+        let inputs = gaits
+            .clone()
+            .map(|g| CommandInput::Open(Arc::new(g) as Arc<dyn JointInput>));
+        let mut setup = KinematicSetup::new(
+            self.snake,
+            self.commanded,
+            inputs,
+            self.passive_init_rad.clone(),
+        );
+        setup.det_tol = self.det_tol;
+        setup.lock_tol = self.lock_tol;
+        let t_end = (self.warmup_cycles + self.measured_cycles) as f64 * TAU;
+        match simulate(setup, t_end, &self.options) {
+            Ok(run) => score(
+                &run.trajectory,
+                t_end,
+                TAU,
+                self.measured_cycles,
+                self.objective,
+            ),
+            Err(e) => Evaluation::infeasible(error_time(&e) / t_end),
+        }
+    }
+}
+
+/// Gait optimisation on the dynamic model (§4): one commanded joint, a
+/// [`FourierGait`] of frequency ω, every other joint passive with spring and
+/// damper.
+#[derive(Clone, Debug)]
+pub struct DynamicProblem {
+    /// The model (robot, parameters, commanded joint).
+    pub model: DynamicModel,
+    /// Fundamental frequency ω (rad/s).
+    pub omega: f64,
+    /// Initial angle of every joint (rad, m − 1 entries; the commanded one
+    /// is replaced by the gait's value).
+    pub joints_init_rad: Vec<f64>,
+    /// Harmonics N (1..=8).
+    pub harmonics: usize,
+    /// Bound B (rad) on |α_c(t)|.
+    pub bound_rad: f64,
+    /// Warm-up cycles W.
+    pub warmup_cycles: usize,
+    /// Measured cycles C.
+    pub measured_cycles: usize,
+    /// What to maximise.
+    pub objective: Objective,
+    /// Fold margin (rad): a passive joint at |α| ≥ π − margin has folded.
+    pub fold_margin_rad: f64,
+    /// Integrator options.
+    pub options: Options,
+}
+
+impl DynamicProblem {
+    /// A problem with every joint starting at 0, W = 4, C = 6, the speed
+    /// objective and [`SAMPLES_PER_PERIOD`] samples per period.
+    #[must_use]
+    pub fn new(model: DynamicModel, omega: f64, harmonics: usize, bound_rad: f64) -> Self {
+        let n = model.snake().joints();
+        Self {
+            model,
+            omega,
+            joints_init_rad: vec![0.0; n],
+            harmonics,
+            bound_rad,
+            warmup_cycles: 4,
+            measured_cycles: 6,
+            objective: Objective::Speed,
+            fold_margin_rad: DEFAULT_FOLD_MARGIN_RAD,
+            options: Options {
+                dt_out: TAU / omega / SAMPLES_PER_PERIOD as f64,
+                ..Options::default()
+            },
+        }
+    }
+
+    /// Checks the problem.
+    ///
+    /// # Errors
+    /// See [`OptimizeError`].
+    pub fn validate(&self) -> Result<(), OptimizeError> {
+        if !(self.omega.is_finite() && self.omega > 0.0) {
+            return Err(OptimizeError::Parameter(format!(
+                "frequency must be positive, got {}",
+                self.omega
+            )));
+        }
+        let n = self.model.snake().joints();
+        if self.joints_init_rad.len() != n {
+            return Err(OptimizeError::Parameter(format!(
+                "{n} joints need {n} initial angles, got {}",
+                self.joints_init_rad.len()
+            )));
+        }
+        let c = self.model.commanded().index();
+        let passive: Vec<f64> = (0..n)
+            .filter(|&i| i != c)
+            .map(|i| self.joints_init_rad[i])
+            .collect();
+        check_common(
+            self.harmonics,
+            self.bound_rad,
+            self.warmup_cycles,
+            self.measured_cycles,
+            &passive,
+            self.fold_margin_rad,
+        )
+    }
+
+    /// The gait of a parameter vector (2N + 1 values), scaled to the bound.
+    #[must_use]
+    pub fn gait(&self, params: &[f64]) -> FourierGait {
+        bounded(FourierGait::from_params(params, self.omega), self.bound_rad)
+    }
+
+    /// Simulates (W + C) periods of the gait and scores the last C.
+    #[must_use]
+    pub fn evaluate(&self, gait: &FourierGait) -> Evaluation {
+        if gait.max_abs() > self.bound_rad * (1.0 + 1e-9) {
+            return Evaluation::infeasible(0.0);
+        }
+        let period = TAU / self.omega;
+        let t_end = (self.warmup_cycles + self.measured_cycles) as f64 * period;
+        let mut sim = DynamicSim::new(self.model.clone(), Arc::new(gait.clone()));
+        sim.fold_margin_rad = self.fold_margin_rad;
+        let run = sim
+            .initial_state(0.0, [0.0; 3], &self.joints_init_rad)
+            .and_then(|y0| sim.run(0.0, &y0, t_end, &self.options));
+        match run {
+            Ok(r) => score(
+                &r.trajectory,
+                t_end,
+                period,
+                self.measured_cycles,
+                self.objective,
+            ),
+            Err(e) => Evaluation::infeasible(error_time(&e) / t_end),
+        }
+    }
+}
+
+/// `g` scaled down so that max |α| ≤ `bound` on the dense sampling.
+fn bounded(g: FourierGait, bound: f64) -> FourierGait {
+    let m = g.max_abs();
+    if m > bound {
+        g.scaled(bound / m)
+    } else {
+        g
+    }
+}
+
+/// Scores a run: an event before `t_end` is infeasible.
+fn score(
+    traj: &Trajectory,
+    t_end: f64,
+    period: f64,
+    measured: usize,
+    objective: Objective,
+) -> Evaluation {
+    match traj.ending {
+        Ending::Completed => Evaluation::from_trajectory(traj, period, measured, objective),
+        e => Evaluation::infeasible(e.time_secs().unwrap_or(0.0) / t_end),
+    }
+}
+
+/// The time (s) a failed run reached, 0 where the error has none.
+fn error_time(e: &SimError) -> f64 {
+    match *e {
+        SimError::Singular { t_secs, .. }
+        | SimError::NonFinite { t_secs, .. }
+        | SimError::StepTooSmall { t_secs, .. }
+        | SimError::MaxSteps { t_secs, .. } => t_secs,
+        _ => 0.0,
+    }
+}

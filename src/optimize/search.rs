@@ -1,0 +1,440 @@
+//! The search: a scan of single-harmonic ellipses, then particle swarm
+//! optimisation (argmin's `ParticleSwarm`) started from the best ellipse.
+//!
+//! Every batch of candidates (the scan, the first population, each swarm
+//! iteration) is simulated in parallel with rayon; the results are gathered
+//! in candidate order and the swarm's random numbers come from a generator
+//! seeded with [`SearchSettings::seed`], so a run is deterministic. The best
+//! candidate over every batch is kept, so the result is never worse than the
+//! best ellipse of the scan.
+
+use std::f64::consts::TAU;
+use std::sync::Mutex;
+
+use argmin::core::{
+    CostFunction, Error as ArgminError, Executor, PopulationState, SendAlias, SyncAlias,
+};
+use argmin::solver::particleswarm::{Particle, ParticleSwarm};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+
+use super::objective::{DynamicProblem, Evaluation, KinematicProblem};
+use super::{FourierGait, OptimizeError};
+
+/// Phases φ of the starting scan α₁ = A cos t, α₂ = A cos(t + φ).
+pub const SCAN_PHASES: usize = 24;
+
+/// Search settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SearchSettings {
+    /// Most simulations in all (scan, first population, swarm iterations).
+    pub budget: usize,
+    /// Seed of the swarm's random numbers.
+    pub seed: u64,
+    /// Particles of the swarm (≥ 2).
+    pub particles: usize,
+    /// Amplitudes of the scan: A = B·k/`scan_amplitudes`, k = 1 … (the
+    /// largest is B). The kinematic scan crosses them with
+    /// [`SCAN_PHASES`] phases.
+    pub scan_amplitudes: usize,
+    /// Half-width of the first population around the best ellipse, as a
+    /// fraction of B.
+    pub spread: f64,
+}
+
+impl Default for SearchSettings {
+    /// Budget 1500, seed 0, 24 particles, 4 scan amplitudes, spread 0.25.
+    fn default() -> Self {
+        Self {
+            budget: 1500,
+            seed: 0,
+            particles: 24,
+            scan_amplitudes: 4,
+            spread: 0.25,
+        }
+    }
+}
+
+/// Progress after a batch of simulations, for a progress bar.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Batch number: 0 the scan, 1 the first population, then one per swarm iteration.
+    pub iteration: usize,
+    /// Simulations so far.
+    pub evaluations: usize,
+    /// The budget.
+    pub budget: usize,
+    /// Best value so far (penalised if nothing feasible yet).
+    pub best: f64,
+}
+
+/// One line of the per-iteration log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IterationLog {
+    /// Batch number (see [`Progress::iteration`]).
+    pub iteration: usize,
+    /// Simulations so far.
+    pub evaluations: usize,
+    /// Best value so far.
+    pub best: f64,
+    /// Mean value of the batch's feasible candidates (the mean penalty if none).
+    pub mean: f64,
+    /// Feasible candidates in the batch.
+    pub feasible: usize,
+}
+
+/// The outcome of an optimisation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptimizeResult {
+    /// The best gaits, one per commanded joint (within the bound).
+    pub gaits: Vec<FourierGait>,
+    /// Their evaluation.
+    pub evaluation: Evaluation,
+    /// The best single-harmonic gaits of the scan.
+    pub start_gaits: Vec<FourierGait>,
+    /// Their evaluation.
+    pub start: Evaluation,
+    /// `evaluation.value / start.value` where the start is feasible with a
+    /// positive value.
+    pub ratio: Option<f64>,
+    /// One line per batch.
+    pub log: Vec<IterationLog>,
+    /// Simulations run (≤ the budget).
+    pub evaluations: usize,
+}
+
+/// A problem as the search sees it: a parameter vector scored by simulation.
+trait Scorer: Sync {
+    /// The gaits of a parameter vector, within the bound.
+    fn gaits(&self, params: &[f64]) -> Vec<FourierGait>;
+    /// Simulates and scores the gaits.
+    fn score(&self, gaits: &[FourierGait]) -> Evaluation;
+    /// The scan's candidates.
+    fn scan(&self, amplitudes: usize) -> Vec<Vec<f64>>;
+    /// Length of a parameter vector.
+    fn dim(&self) -> usize;
+    /// B (rad).
+    fn bound(&self) -> f64;
+}
+
+impl Scorer for KinematicProblem {
+    fn gaits(&self, params: &[f64]) -> Vec<FourierGait> {
+        KinematicProblem::gaits(self, params).to_vec()
+    }
+    fn score(&self, gaits: &[FourierGait]) -> Evaluation {
+        match gaits {
+            [a, b] => self.evaluate(&[a.clone(), b.clone()]),
+            _ => Evaluation::infeasible(0.0),
+        }
+    }
+    fn scan(&self, amplitudes: usize) -> Vec<Vec<f64>> {
+        let k = self.params_per_joint();
+        let n = self.harmonics;
+        let mut out = Vec::new();
+        for ia in 1..=amplitudes {
+            let a = self.bound_rad * ia as f64 / amplitudes as f64;
+            for ip in 0..SCAN_PHASES {
+                let phi = TAU * ip as f64 / SCAN_PHASES as f64;
+                let mut p = vec![0.0; 2 * k];
+                p[1] = a;
+                // A cos(t + φ) = A cos φ cos t − A sin φ sin t.
+                p[k + 1] = a * phi.cos();
+                p[k + 1 + n] = -a * phi.sin();
+                out.push(p);
+            }
+        }
+        out
+    }
+    fn dim(&self) -> usize {
+        2 * self.params_per_joint()
+    }
+    fn bound(&self) -> f64 {
+        self.bound_rad
+    }
+}
+
+impl Scorer for DynamicProblem {
+    fn gaits(&self, params: &[f64]) -> Vec<FourierGait> {
+        vec![self.gait(params)]
+    }
+    fn score(&self, gaits: &[FourierGait]) -> Evaluation {
+        match gaits {
+            [g] => self.evaluate(g),
+            _ => Evaluation::infeasible(0.0),
+        }
+    }
+    /// One joint: the phase is a time shift, so only amplitudes are scanned
+    /// (`amplitudes` × [`SCAN_PHASES`] of them, to match the kinematic count).
+    fn scan(&self, amplitudes: usize) -> Vec<Vec<f64>> {
+        let total = amplitudes * SCAN_PHASES;
+        (1..=total)
+            .map(|i| {
+                let mut p = vec![0.0; self.dim()];
+                p[1] = self.bound_rad * i as f64 / total as f64;
+                p
+            })
+            .collect()
+    }
+    fn dim(&self) -> usize {
+        2 * self.harmonics + 1
+    }
+    fn bound(&self) -> f64 {
+        self.bound_rad
+    }
+}
+
+/// The best candidate so far and the log.
+#[derive(Default)]
+struct Track {
+    evaluations: usize,
+    iteration: usize,
+    best: Option<(Vec<FourierGait>, Evaluation)>,
+    log: Vec<IterationLog>,
+}
+
+/// Evaluates batches in parallel, keeps the best, reports progress; the
+/// swarm's cost function (value negated: argmin minimises).
+struct Engine<'a, S: Scorer> {
+    scorer: &'a S,
+    budget: usize,
+    progress: &'a (dyn Fn(&Progress) + Sync),
+    track: Mutex<Track>,
+}
+
+impl<S: Scorer> Engine<'_, S> {
+    fn batch(&self, xs: &[&Vec<f64>]) -> Vec<Evaluation> {
+        let runs: Vec<(Vec<FourierGait>, Evaluation)> = xs
+            .par_iter()
+            .map(|p| {
+                let g = self.scorer.gaits(p);
+                let e = self.scorer.score(&g);
+                (g, e)
+            })
+            .collect();
+        let mut t = match self.track.lock() {
+            Ok(t) => t,
+            Err(poisoned) => poisoned.into_inner(),
+        };
+        t.evaluations += runs.len();
+        for (g, e) in &runs {
+            if t.best.as_ref().is_none_or(|(_, b)| e.value > b.value) {
+                t.best = Some((g.clone(), *e));
+            }
+        }
+        let feasible: Vec<f64> = runs
+            .iter()
+            .filter(|r| r.1.feasible)
+            .map(|r| r.1.value)
+            .collect();
+        let mean = if feasible.is_empty() {
+            runs.iter().map(|r| r.1.value).sum::<f64>() / runs.len().max(1) as f64
+        } else {
+            feasible.iter().sum::<f64>() / feasible.len() as f64
+        };
+        let best = t.best.as_ref().map_or(f64::NEG_INFINITY, |b| b.1.value);
+        let line = IterationLog {
+            iteration: t.iteration,
+            evaluations: t.evaluations,
+            best,
+            mean,
+            feasible: feasible.len(),
+        };
+        t.log.push(line);
+        t.iteration += 1;
+        (self.progress)(&Progress {
+            iteration: line.iteration,
+            evaluations: line.evaluations,
+            budget: self.budget,
+            best,
+        });
+        runs.into_iter().map(|r| r.1).collect()
+    }
+}
+
+/// The swarm's view of an [`Engine`].
+struct Cost<'e, 'a, S: Scorer>(&'e Engine<'a, S>);
+
+impl<S: Scorer> CostFunction for Cost<'_, '_, S> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, param: &Vec<f64>) -> Result<f64, ArgminError> {
+        Ok(-self.0.batch(&[param])[0].value)
+    }
+
+    fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, ArgminError>
+    where
+        P: std::borrow::Borrow<Vec<f64>> + SyncAlias,
+        f64: SendAlias,
+        Self: SyncAlias,
+    {
+        let xs: Vec<&Vec<f64>> = params.iter().map(std::borrow::Borrow::borrow).collect();
+        Ok(self.0.batch(&xs).into_iter().map(|e| -e.value).collect())
+    }
+}
+
+/// Optimises the two commanded joints' gaits of a kinematic problem.
+///
+/// # Errors
+/// Validation errors of the problem or the settings,
+/// [`OptimizeError::AllInfeasible`] when no simulated gait was feasible,
+/// [`OptimizeError::Solver`] when the swarm fails.
+pub fn optimize_kinematic(
+    problem: &KinematicProblem,
+    settings: &SearchSettings,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<OptimizeResult, OptimizeError> {
+    problem.validate()?;
+    run_search(problem, settings, progress)
+}
+
+/// Optimises the commanded joint's gait of a dynamic problem.
+///
+/// # Errors
+/// As [`optimize_kinematic`].
+pub fn optimize_dynamic(
+    problem: &DynamicProblem,
+    settings: &SearchSettings,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<OptimizeResult, OptimizeError> {
+    problem.validate()?;
+    run_search(problem, settings, progress)
+}
+
+/// Checks the settings; returns the scan size.
+fn check_settings(settings: &SearchSettings) -> Result<usize, OptimizeError> {
+    let s = settings;
+    if s.particles < 2 {
+        return Err(OptimizeError::Parameter(format!(
+            "the swarm needs at least 2 particles, got {}",
+            s.particles
+        )));
+    }
+    if s.scan_amplitudes == 0 || s.scan_amplitudes > 64 {
+        return Err(OptimizeError::Parameter(format!(
+            "scan amplitudes must be 1..=64, got {}",
+            s.scan_amplitudes
+        )));
+    }
+    if !(s.spread.is_finite() && s.spread > 0.0 && s.spread <= 2.0) {
+        return Err(OptimizeError::Parameter(format!(
+            "spread must be in (0, 2], got {}",
+            s.spread
+        )));
+    }
+    let scan = s.scan_amplitudes * SCAN_PHASES;
+    let min = scan + s.particles - 1;
+    if s.budget < min {
+        return Err(OptimizeError::Budget { got: s.budget, min });
+    }
+    Ok(scan)
+}
+
+fn run_search<S: Scorer>(
+    scorer: &S,
+    settings: &SearchSettings,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<OptimizeResult, OptimizeError> {
+    check_settings(settings)?;
+    let engine = Engine {
+        scorer,
+        budget: settings.budget,
+        progress,
+        track: Mutex::new(Track::default()),
+    };
+    let scan = scorer.scan(settings.scan_amplitudes);
+    let scan_refs: Vec<&Vec<f64>> = scan.iter().collect();
+    let scan_eval = engine.batch(&scan_refs);
+    let (k0, start) = scan_eval
+        .iter()
+        .enumerate()
+        .fold((0, scan_eval[0]), |acc, (k, e)| {
+            if e.value > acc.1.value {
+                (k, *e)
+            } else {
+                acc
+            }
+        });
+    let seed_params = scorer
+        .gaits(&scan[k0])
+        .iter()
+        .flat_map(FourierGait::params)
+        .collect::<Vec<f64>>();
+    let start_gaits = scorer.gaits(&seed_params);
+    swarm(&engine, settings, seed_params, start)?;
+    let t = engine
+        .track
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let Some((gaits, evaluation)) = t.best.filter(|b| b.1.feasible) else {
+        return Err(OptimizeError::AllInfeasible {
+            evaluations: t.evaluations,
+        });
+    };
+    let ratio = (start.feasible && start.value > 0.0).then(|| evaluation.value / start.value);
+    Ok(OptimizeResult {
+        gaits,
+        evaluation,
+        start_gaits,
+        start,
+        ratio,
+        log: t.log,
+        evaluations: t.evaluations,
+    })
+}
+
+/// Runs the swarm from a first population around `seed` (whose evaluation
+/// `seed_eval` is known), within the remaining budget.
+fn swarm<S: Scorer>(
+    engine: &Engine<'_, S>,
+    settings: &SearchSettings,
+    seed: Vec<f64>,
+    seed_eval: Evaluation,
+) -> Result<(), OptimizeError> {
+    let b = engine.scorer.bound();
+    let dim = engine.scorer.dim();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
+    let half = settings.spread * b;
+    let mut positions = Vec::with_capacity(settings.particles - 1);
+    let mut velocities = Vec::with_capacity(settings.particles);
+    velocities.push(vec![0.0; dim]);
+    for _ in 1..settings.particles {
+        let p: Vec<f64> = seed
+            .iter()
+            .map(|v| (v + rng.random_range(-half..half)).clamp(-b, b))
+            .collect();
+        positions.push(p);
+        velocities.push((0..dim).map(|_| rng.random_range(-half..half)).collect());
+    }
+    let refs: Vec<&Vec<f64>> = positions.iter().collect();
+    let evals = engine.batch(&refs);
+    let mut particles = vec![Particle::new(
+        seed.clone(),
+        -seed_eval.value,
+        velocities[0].clone(),
+    )];
+    for ((p, e), v) in positions
+        .into_iter()
+        .zip(&evals)
+        .zip(velocities.into_iter().skip(1))
+    {
+        particles.push(Particle::new(p, -e.value, v));
+    }
+    let used = engine.track.lock().map_or(0, |t| t.evaluations);
+    let iters = (settings.budget.saturating_sub(used) / settings.particles) as u64;
+    if iters == 0 {
+        return Ok(());
+    }
+    let solver = ParticleSwarm::new((vec![-b; dim], vec![b; dim]), settings.particles)
+        .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(
+            settings.seed ^ 0x9e37_79b9_7f4a_7c15,
+        ));
+    Executor::new(Cost(engine), solver)
+        .configure(|s: PopulationState<Particle<Vec<f64>, f64>, f64>| {
+            s.population(particles).max_iters(iters)
+        })
+        .run()
+        .map_err(|e| OptimizeError::Solver(e.to_string()))?;
+    Ok(())
+}

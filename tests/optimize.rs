@@ -1,0 +1,222 @@
+//! Gait optimisation on the passive-joint kinematics (§3, Dear et al.,
+//! IJRR 2020): the optimised Fourier gait beats the best single-harmonic
+//! ellipse, runs lock-free inside its bound, and its expression reproduces
+//! the objective through the gait parser and the plain simulator.
+
+use std::f64::consts::{PI, TAU};
+use std::sync::Arc;
+use std::time::Instant;
+
+use snakephase::analysis::steady::cycles;
+use snakephase::gait::{parse_gait, JointInput};
+use snakephase::model::dynamics::{DynamicModel, DynamicParams};
+use snakephase::model::{Commanded, Joint, Snake};
+use snakephase::optimize::{
+    optimize_dynamic, optimize_kinematic, DynamicProblem, FourierGait, KinematicProblem,
+    OptimizeError, SearchSettings,
+};
+use snakephase::sim::kinematic::{simulate, CommandInput, KinematicSetup};
+use snakephase::sim::Ending;
+
+const B: f64 = 0.7;
+
+fn problem(links: usize) -> KinematicProblem {
+    let snake = Snake::new(links, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    KinematicProblem::new(snake, cmd, 3, B)
+}
+
+/// α₁ = A cos t, α₂ = A cos(t + φ) with N = 3 zero-padded harmonics.
+fn ellipse(a: f64, phi: f64) -> [FourierGait; 2] {
+    let z = vec![0.0; 3];
+    let mut c2 = z.clone();
+    let mut s2 = z.clone();
+    c2[0] = a * phi.cos();
+    s2[0] = -a * phi.sin();
+    let mut c1 = z.clone();
+    c1[0] = a;
+    [
+        FourierGait::new(0.0, c1, z, 1.0).unwrap(),
+        FourierGait::new(0.0, c2, s2, 1.0).unwrap(),
+    ]
+}
+
+/// Mean over the last C cycles of the planar displacement per cycle.
+fn displacement_of(run: &snakephase::sim::kinematic::KinematicRun, c: usize) -> f64 {
+    let cs = cycles(&run.trajectory, None, TAU).unwrap();
+    let last = &cs[cs.len() - c..];
+    last.iter()
+        .map(|k| k.displacement_body[0].hypot(k.displacement_body[1]))
+        .sum::<f64>()
+        / c as f64
+}
+
+/// m = 4, commanded (1, 2), B = 0.7, N = 3, W = 4, C = 6: the optimum beats
+/// the best 24-phase ellipse α₁ = B cos t, α₂ = B cos(t + φ) by ≥ 5 %,
+/// completes without an event inside the bound, and its expressions,
+/// re-parsed and simulated over (W + C)·2π, reproduce the objective to 1e-6.
+#[test]
+fn kinematic_optimum_beats_ellipses_and_round_trips() {
+    let p = problem(4);
+    let scan_best = (0..24)
+        .map(|k| p.evaluate(&ellipse(B, TAU * k as f64 / 24.0)))
+        .filter(|e| e.feasible)
+        .map(|e| e.value)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(scan_best > 0.0, "no feasible ellipse at A = B");
+    let settings = SearchSettings {
+        budget: 600,
+        ..SearchSettings::default()
+    };
+    let t = Instant::now();
+    let res = optimize_kinematic(&p, &settings, &|_| {}).unwrap();
+    let wall = t.elapsed();
+    let ratio = res.evaluation.value / scan_best;
+    eprintln!(
+        "ellipses at A = B: {scan_best:.6}; scan start {:.6}; optimum {:.6}; ratio {ratio:.3}; \
+         {} simulations in {wall:?}",
+        res.start.value, res.evaluation.value, res.evaluations
+    );
+    for g in &res.gaits {
+        eprintln!("  a = {}", g.to_expression());
+    }
+    for l in &res.log {
+        eprintln!(
+            "  it {} evals {} best {:.6} mean {:.6} feasible {}",
+            l.iteration, l.evaluations, l.best, l.mean, l.feasible
+        );
+    }
+    assert!(res.evaluations <= settings.budget);
+    assert!(res.evaluation.feasible);
+    assert!(res.evaluation.value >= res.start.value);
+    assert!(ratio >= 1.05, "ratio {ratio}");
+    for g in &res.gaits {
+        let m = (0..8192)
+            .map(|k| g.angle(TAU * k as f64 / 8192.0).abs())
+            .fold(0.0, f64::max);
+        assert!(m <= B * (1.0 + 1e-6), "max |a| {m}");
+    }
+    let inputs = [0, 1].map(|j| {
+        let spec = parse_gait(&format!("a{}={}", j + 1, res.gaits[j].to_expression())).unwrap();
+        assert_eq!(spec.joint, j + 1);
+        CommandInput::Open(Arc::new(spec.input) as Arc<dyn JointInput>)
+    });
+    let setup = KinematicSetup::new(p.snake, p.commanded, inputs, p.passive_init_rad.clone());
+    let run = simulate(setup, 10.0 * TAU, &p.options).unwrap();
+    assert_eq!(run.trajectory.ending, Ending::Completed, "lock-free");
+    let d = displacement_of(&run, 6);
+    assert!(
+        (d - res.evaluation.value).abs() < 1e-6,
+        "{d} vs {}",
+        res.evaluation.value
+    );
+}
+
+/// A gait and its derivatives: closed form against central differences, and
+/// the expression against the gait at sample times.
+#[test]
+fn fourier_gait_derivatives_and_expression() {
+    let g = FourierGait::new(0.1, vec![0.3, -0.05], vec![-0.2, 1e-3], 0.5).unwrap();
+    let e = parse_gait(&format!("a1={}", g.to_expression()))
+        .unwrap()
+        .input;
+    for k in 0..40 {
+        let t = 0.77 * k as f64 - 3.0;
+        let h = 1e-5;
+        let (a, b, c) = (g.at(t - h), g.at(t), g.at(t + h));
+        assert!(((c.angle_rad - a.angle_rad) / (2.0 * h) - b.rate).abs() < 1e-8);
+        assert!(((c.rate - a.rate) / (2.0 * h) - b.accel).abs() < 1e-8);
+        let x = e.at(t);
+        assert!((x.angle_rad - b.angle_rad).abs() < 1e-15);
+        assert!((x.rate - b.rate).abs() < 1e-14);
+        assert!((x.accel - b.accel).abs() < 1e-14);
+    }
+}
+
+/// The same seed gives the same result; a 3-link robot has no passive joint.
+#[test]
+fn search_is_deterministic() {
+    let snake = Snake::new(3, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    let mut p = KinematicProblem::new(snake, cmd, 2, 0.6);
+    p.warmup_cycles = 1;
+    p.measured_cycles = 1;
+    let s = SearchSettings {
+        budget: 24 + 5 + 2 * 6,
+        particles: 6,
+        scan_amplitudes: 1,
+        ..SearchSettings::default()
+    };
+    let a = optimize_kinematic(&p, &s, &|_| {}).unwrap();
+    let b = optimize_kinematic(&p, &s, &|_| {}).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.evaluations, s.budget);
+    assert_eq!(a.log.len(), 4);
+}
+
+/// The dynamic model: one commanded joint; the optimum is never below the
+/// best single-harmonic start.
+#[test]
+fn dynamic_search_runs() {
+    let snake = Snake::new(3, 1.0).unwrap();
+    let model = DynamicModel::new(snake, DynamicParams::unit(2), Joint::new(1).unwrap()).unwrap();
+    let mut p = DynamicProblem::new(model, 1.0, 2, 0.5);
+    p.warmup_cycles = 1;
+    p.measured_cycles = 1;
+    let s = SearchSettings {
+        budget: 24 + 3 + 4,
+        particles: 4,
+        scan_amplitudes: 1,
+        ..SearchSettings::default()
+    };
+    let r = optimize_dynamic(&p, &s, &|_| {}).unwrap();
+    assert!(r.evaluation.feasible && r.evaluation.value >= r.start.value);
+    assert!(r.evaluation.speed > 0.0);
+}
+
+#[test]
+fn validation_errors() {
+    let s = SearchSettings::default();
+    let run =
+        |p: &KinematicProblem, s: &SearchSettings| optimize_kinematic(p, s, &|_| {}).unwrap_err();
+    let mut p = problem(4);
+    p.harmonics = 0;
+    assert_eq!(run(&p, &s), OptimizeError::Harmonics(0));
+    p.harmonics = 9;
+    assert_eq!(run(&p, &s), OptimizeError::Harmonics(9));
+    for b in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let mut p = problem(4);
+        p.bound_rad = b;
+        assert!(matches!(run(&p, &s), OptimizeError::Bound(_)), "{b}");
+    }
+    let mut p = problem(4);
+    p.bound_rad = PI;
+    assert!(matches!(run(&p, &s), OptimizeError::NoFeasibleGait(_)));
+    let mut p = problem(4);
+    p.passive_init_rad = vec![PI];
+    assert!(matches!(run(&p, &s), OptimizeError::NoFeasibleGait(_)));
+    let mut p = problem(4);
+    let j = p.commanded.first;
+    p.commanded = Commanded {
+        first: j,
+        second: j,
+    };
+    assert_eq!(run(&p, &s), OptimizeError::RepeatedJoint(1));
+    let p = problem(4);
+    let zero = SearchSettings { budget: 0, ..s };
+    assert!(matches!(
+        run(&p, &zero),
+        OptimizeError::Budget { got: 0, .. }
+    ));
+    for (w, c) in [(0, 6), (4, 0), (4, 1_000_000), (1_000_000, 6)] {
+        let mut p = problem(4);
+        p.warmup_cycles = w;
+        p.measured_cycles = c;
+        assert!(
+            matches!(run(&p, &s), OptimizeError::Cycles { .. }),
+            "{w} {c}"
+        );
+    }
+    assert!(FourierGait::new(0.0, vec![], vec![], 1.0).is_err());
+    assert!(FourierGait::new(0.0, vec![0.0; 9], vec![0.0; 9], 1.0).is_err());
+}
