@@ -142,7 +142,7 @@ fn search_is_deterministic() {
     p.warmup_cycles = 1;
     p.measured_cycles = 1;
     let s = SearchSettings {
-        budget: 24 + 5 + 2 * 6,
+        budget: 72 + 6 + 2 * 6,
         particles: 6,
         scan_amplitudes: 1,
         ..SearchSettings::default()
@@ -164,7 +164,7 @@ fn dynamic_search_runs() {
     p.warmup_cycles = 1;
     p.measured_cycles = 1;
     let s = SearchSettings {
-        budget: 24 + 3 + 4,
+        budget: 24 + 4 + 4,
         particles: 4,
         scan_amplitudes: 1,
         ..SearchSettings::default()

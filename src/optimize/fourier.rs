@@ -137,7 +137,7 @@ impl FourierGait {
     /// the same sum order as [`JointInput::at`].
     #[must_use]
     pub fn to_expression(&self) -> String {
-        let mut s = format!("{}", self.offset);
+        let mut s = format!("{}", self.offset + 0.0);
         let mut term = |coef: f64, f: &str, k: f64| {
             let sign = if coef.is_sign_negative() { '-' } else { '+' };
             s.push_str(&format!("{sign}{}*{f}({k}*t)", coef.abs()));

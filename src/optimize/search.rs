@@ -35,23 +35,24 @@ pub struct SearchSettings {
     /// Particles of the swarm (≥ 2).
     pub particles: usize,
     /// Amplitudes of the scan: A = B·k/`scan_amplitudes`, k = 1 … (the
-    /// largest is B). The kinematic scan crosses them with
-    /// [`SCAN_PHASES`] phases.
+    /// largest is B). The kinematic scan crosses them with [`SCAN_PHASES`]
+    /// phases and adds 2 × [`SCAN_PHASES`] offset ellipses; the dynamic
+    /// scan uses `scan_amplitudes` × [`SCAN_PHASES`] amplitudes.
     pub scan_amplitudes: usize,
-    /// Half-width of the first population around the best ellipse, as a
-    /// fraction of B.
+    /// Half-width of the scattered part of the first population around the
+    /// best scan candidates, as a fraction of B.
     pub spread: f64,
 }
 
 impl Default for SearchSettings {
-    /// Budget 1500, seed 0, 24 particles, 4 scan amplitudes, spread 0.25.
+    /// Budget 1500, seed 0, 24 particles, 4 scan amplitudes, spread 0.05.
     fn default() -> Self {
         Self {
             budget: 1500,
             seed: 0,
             particles: 24,
             scan_amplitudes: 4,
-            spread: 0.25,
+            spread: 0.05,
         }
     }
 }
@@ -128,20 +129,33 @@ impl Scorer for KinematicProblem {
             _ => Evaluation::infeasible(0.0),
         }
     }
+    /// Centred ellipses α₁ = A cos t, α₂ = A cos(t + φ), then offset ones
+    /// α₁ = ±B/2 + 0.45 B cos t, α₂ = ∓B/2 + 0.45 B cos(t + φ), which keep
+    /// α₁ − α₂ of one sign (away from the singular set α₁ = α₂ of §4.1).
     fn scan(&self, amplitudes: usize) -> Vec<Vec<f64>> {
         let k = self.params_per_joint();
         let n = self.harmonics;
+        let b = self.bound_rad;
         let mut out = Vec::new();
+        let mut push = |a: f64, o: f64, phi: f64| {
+            let mut p = vec![0.0; 2 * k];
+            p[0] = o;
+            p[1] = a;
+            // A cos(t + φ) = A cos φ cos t − A sin φ sin t.
+            p[k] = -o;
+            p[k + 1] = a * phi.cos();
+            p[k + 1 + n] = -a * phi.sin();
+            out.push(p);
+        };
+        let phase = |ip: usize| TAU * ip as f64 / SCAN_PHASES as f64;
         for ia in 1..=amplitudes {
-            let a = self.bound_rad * ia as f64 / amplitudes as f64;
             for ip in 0..SCAN_PHASES {
-                let phi = TAU * ip as f64 / SCAN_PHASES as f64;
-                let mut p = vec![0.0; 2 * k];
-                p[1] = a;
-                // A cos(t + φ) = A cos φ cos t − A sin φ sin t.
-                p[k + 1] = a * phi.cos();
-                p[k + 1 + n] = -a * phi.sin();
-                out.push(p);
+                push(b * ia as f64 / amplitudes as f64, 0.0, phase(ip));
+            }
+        }
+        for o in [0.5 * b, -0.5 * b] {
+            for ip in 0..SCAN_PHASES {
+                push(0.45 * b, o, phase(ip));
             }
         }
         out
@@ -302,8 +316,8 @@ pub fn optimize_dynamic(
     run_search(problem, settings, progress)
 }
 
-/// Checks the settings; returns the scan size.
-fn check_settings(settings: &SearchSettings) -> Result<usize, OptimizeError> {
+/// Checks the settings other than the budget.
+fn check_settings(settings: &SearchSettings) -> Result<(), OptimizeError> {
     let s = settings;
     if s.particles < 2 {
         return Err(OptimizeError::Parameter(format!(
@@ -323,12 +337,19 @@ fn check_settings(settings: &SearchSettings) -> Result<usize, OptimizeError> {
             s.spread
         )));
     }
-    let scan = s.scan_amplitudes * SCAN_PHASES;
-    let min = scan + s.particles - 1;
-    if s.budget < min {
-        return Err(OptimizeError::Budget { got: s.budget, min });
+    Ok(())
+}
+
+/// Checks that the budget covers the scan and one population.
+fn check_budget(settings: &SearchSettings, scan: usize) -> Result<(), OptimizeError> {
+    let min = scan + settings.particles;
+    if settings.budget < min {
+        return Err(OptimizeError::Budget {
+            got: settings.budget,
+            min,
+        });
     }
-    Ok(scan)
+    Ok(())
 }
 
 fn run_search<S: Scorer>(
@@ -344,6 +365,7 @@ fn run_search<S: Scorer>(
         track: Mutex::new(Track::default()),
     };
     let scan = scorer.scan(settings.scan_amplitudes);
+    check_budget(settings, scan.len())?;
     let scan_refs: Vec<&Vec<f64>> = scan.iter().collect();
     let scan_eval = engine.batch(&scan_refs);
     let (k0, start) = scan_eval
@@ -356,13 +378,8 @@ fn run_search<S: Scorer>(
                 acc
             }
         });
-    let seed_params = scorer
-        .gaits(&scan[k0])
-        .iter()
-        .flat_map(FourierGait::params)
-        .collect::<Vec<f64>>();
-    let start_gaits = scorer.gaits(&seed_params);
-    swarm(&engine, settings, seed_params, start)?;
+    let start_gaits = scorer.gaits(&scan[k0]);
+    swarm(&engine, settings, &scan, &scan_eval)?;
     let t = engine
         .track
         .into_inner()
@@ -384,42 +401,55 @@ fn run_search<S: Scorer>(
     })
 }
 
-/// Runs the swarm from a first population around `seed` (whose evaluation
-/// `seed_eval` is known), within the remaining budget.
+/// Runs the swarm within the remaining budget. Its first population: the
+/// best feasible scan candidates (`scan`, with evaluations `scan_eval`), then
+/// points scattered uniformly within ±spread·B about them, in turn.
 fn swarm<S: Scorer>(
     engine: &Engine<'_, S>,
     settings: &SearchSettings,
-    seed: Vec<f64>,
-    seed_eval: Evaluation,
+    scan: &[Vec<f64>],
+    scan_eval: &[Evaluation],
 ) -> Result<(), OptimizeError> {
     let b = engine.scorer.bound();
     let dim = engine.scorer.dim();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
     let half = settings.spread * b;
-    let mut positions = Vec::with_capacity(settings.particles - 1);
-    let mut velocities = Vec::with_capacity(settings.particles);
-    velocities.push(vec![0.0; dim]);
-    for _ in 1..settings.particles {
-        let p: Vec<f64> = seed
-            .iter()
-            .map(|v| (v + rng.random_range(-half..half)).clamp(-b, b))
-            .collect();
-        positions.push(p);
-        velocities.push((0..dim).map(|_| rng.random_range(-half..half)).collect());
+    let mut order: Vec<usize> = (0..scan.len()).collect();
+    order.sort_by(|&x, &y| scan_eval[y].value.total_cmp(&scan_eval[x].value));
+    let mut chosen: Vec<usize> = order
+        .iter()
+        .copied()
+        .filter(|&k| scan_eval[k].feasible)
+        .take(settings.particles)
+        .collect();
+    if chosen.is_empty() {
+        chosen.push(order[0]);
     }
-    let refs: Vec<&Vec<f64>> = positions.iter().collect();
-    let evals = engine.batch(&refs);
-    let mut particles = vec![Particle::new(
-        seed.clone(),
-        -seed_eval.value,
-        velocities[0].clone(),
-    )];
-    for ((p, e), v) in positions
-        .into_iter()
-        .zip(&evals)
-        .zip(velocities.into_iter().skip(1))
-    {
-        particles.push(Particle::new(p, -e.value, v));
+    let velocity = |rng: &mut Xoshiro256PlusPlus| -> Vec<f64> {
+        (0..dim)
+            .map(|_| 0.5 * rng.random_range(-half..half))
+            .collect()
+    };
+    let mut particles: Vec<Particle<Vec<f64>, f64>> = Vec::with_capacity(settings.particles);
+    for &k in &chosen {
+        let v = velocity(&mut rng);
+        particles.push(Particle::new(scan[k].clone(), -scan_eval[k].value, v));
+    }
+    let positions: Vec<Vec<f64>> = (chosen.len()..settings.particles)
+        .map(|i| {
+            let c = &scan[chosen[i % chosen.len()]];
+            c.iter()
+                .map(|v| (v + rng.random_range(-half..half)).clamp(-b, b))
+                .collect()
+        })
+        .collect();
+    if !positions.is_empty() {
+        let refs: Vec<&Vec<f64>> = positions.iter().collect();
+        let evals = engine.batch(&refs);
+        for (p, e) in positions.into_iter().zip(&evals) {
+            let v = velocity(&mut rng);
+            particles.push(Particle::new(p, -e.value, v));
+        }
     }
     let used = engine.track.lock().map_or(0, |t| t.evaluations);
     let iters = (settings.budget.saturating_sub(used) / settings.particles) as u64;
