@@ -19,6 +19,7 @@ pub mod gpu;
 pub mod jobs;
 pub mod model;
 pub mod numerics;
+pub mod optimize;
 pub mod render;
 pub mod serpentine;
 pub mod sim;
