@@ -10,6 +10,7 @@
 const C_A: u32 = 0u;    // two columns of row `row` of X (−A or J)
 const C_CURL: u32 = 1u; // curl of row `row` of X
 const C_DET: u32 = 2u;  // row-normalised determinant
+const C_TOTAL: u32 = 3u; // total Lie bracket D(−A) of body row `row`
 
 struct Params {
     links: u32,       // == M (kept for layout and checks)
@@ -75,9 +76,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let aj = prm[PRM_Y_LO] + real(iy) * prm[PRM_Y_STEP];
     let r = eval_point(ai, aj);
     if (u.code == C_DET) {
+        // Masked means masked: a point that is not finite holds the CPU's fill 0.
         let d = display(r.z);
-        out_vals[local] = d;
-        out_valid[local] = select(0u, 1u, is_finite(d));
+        let finite = is_finite(d);
+        out_vals[local] = select(0.0, d, finite);
+        out_valid[local] = select(0u, 1u, finite);
         return;
     }
     let two = u.code == C_A;

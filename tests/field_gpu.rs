@@ -139,6 +139,51 @@ fn cases() -> Vec<Case> {
             f32_slack: 1.0,
         },
         Case {
+            name: "m3 DA_x",
+            grid: grid(3, 1, 2, 64),
+            component: Component::parse("DA_x").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m3 DA_y",
+            grid: grid(3, 1, 2, 64),
+            component: Component::parse("DA_y").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m3 DA_theta arctan",
+            grid: grid(3, 1, 2, 64),
+            component: Component::parse("DA_theta").unwrap(),
+            arctan: Some(Arctan(10.0)),
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m4 DA_y (a2, a3) at a1=0.3",
+            grid: {
+                let g = grid(4, 2, 3, 48);
+                g.with_slice(j(1), Slice::constant(0.3)).unwrap()
+            },
+            component: Component::parse("DA_y").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m8 DA_x",
+            grid: m8.clone(),
+            component: Component::parse("DA_x").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
+            name: "m8 DA_y",
+            grid: m8.clone(),
+            component: Component::parse("DA_y").unwrap(),
+            arctan: None,
+            f32_slack: 1.0,
+        },
+        Case {
             name: "m8 dJ_5",
             grid: m8,
             component: Component::parse("dJ_5").unwrap(),
@@ -252,4 +297,72 @@ fn gpu_f32_matches_cpu() {
 #[test]
 fn gpu_f64_matches_cpu() {
     run(Precision::F64, 1e-9, 1e-4);
+}
+
+/// Masked means masked: at a singular grid point (the straight 3-link
+/// robot, [8, 8] of a 17² grid over [−2, 2]²) every component holds the
+/// CPU's finite fill value and mask flag, in f32 and f64, det included
+/// (its zero pivot once made the GPU's det NaN).
+#[test]
+fn singular_point_is_finite_and_masked_like_the_cpu() {
+    let snake = Snake::new(3, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    let ax = Axis::new(-2.0, 2.0, 17).unwrap();
+    let g = ShapeGrid::new(snake, cmd, ax, ax);
+    assert_eq!(g.angles_at(8, 8), vec![0.0, 0.0]);
+    let p = 8 * 17 + 8;
+    for backend in test_backends() {
+        let ctx = Context::new(backend).unwrap_or_else(|e| panic!("{backend:?}: {e}"));
+        for precision in [Precision::F32, Precision::F64] {
+            if precision == Precision::F64 && !ctx.has_f64() {
+                continue;
+            }
+            let pass = FieldPass::new(&ctx, precision, 3).unwrap();
+            for name in ["det", "A_x", "dA_x", "DA_y", "DA_theta"] {
+                let c = Component::parse(name).unwrap();
+                let gpu = pass.evaluate(&ctx, &g, c, None, 1 << 20).unwrap();
+                let cpu = cpu::evaluate(&g, c, None).unwrap();
+                let values = |f: &Field| -> Vec<f64> {
+                    let ch = f.channels();
+                    (0..ch)
+                        .map(|k| match &f.values {
+                            snakephase::field::Values::F32(v) => f64::from(v[p * ch + k]),
+                            snakephase::field::Values::F64(v) => v[p * ch + k],
+                        })
+                        .collect()
+                };
+                let (gv, cv) = (values(&gpu), values(&cpu));
+                eprintln!(
+                    "{backend:?} {precision:?} {name}: gpu {gv:?} valid {} cpu {cv:?} valid {}",
+                    gpu.valid[p], cpu.valid[p]
+                );
+                assert!(
+                    gv.iter().all(|v| v.is_finite()),
+                    "{backend:?} {precision:?} {name}: {gv:?}"
+                );
+                assert_eq!(
+                    gpu.valid[p], cpu.valid[p],
+                    "{backend:?} {precision:?} {name}"
+                );
+                assert_eq!(gv, cv, "{backend:?} {precision:?} {name}");
+                // Every masked point holds 0, as on the CPU.
+                let all = |f: &Field| -> bool {
+                    (0..f.valid.len()).all(|q| {
+                        f.valid[q]
+                            || match &f.values {
+                                snakephase::field::Values::F32(v) => v
+                                    [q * f.channels()..(q + 1) * f.channels()]
+                                    .iter()
+                                    .all(|&x| x == 0.0),
+                                snakephase::field::Values::F64(v) => v
+                                    [q * f.channels()..(q + 1) * f.channels()]
+                                    .iter()
+                                    .all(|&x| x == 0.0),
+                            }
+                    })
+                };
+                assert!(all(&gpu) && all(&cpu), "{backend:?} {precision:?} {name}");
+            }
+        }
+    }
 }

@@ -21,6 +21,10 @@ pub fn evaluate_point(grid: &ShapeGrid, component: Component, b_rad: &[f64]) -> 
             let c = snake.connection_curl(cmd, b_rad).ok()?;
             [c.d_neg_a[r.index()], 0.0]
         }
+        Component::TotalDA(r) => {
+            let c = snake.connection_curl(cmd, b_rad).ok()?;
+            [c.total_curl()[r.index()], 0.0]
+        }
         Component::J(j) => {
             let c = snake.connection(cmd, b_rad).ok()?;
             let p = c.passive.iter().position(|&p| p == j.index())?;

@@ -9,6 +9,7 @@
 //! not finite. The CPU reference evaluator lives in [`cpu`]; the GPU twin in
 //! `gpu::field_pass`.
 
+pub mod area;
 pub mod cpu;
 pub mod slice;
 
@@ -51,8 +52,21 @@ pub enum FieldError {
         why: &'static str,
     },
     /// An unknown component name.
-    #[error("unknown component '{0}' (expected A_x, A_y, A_theta, dA_x, dA_y, dA_theta, J_k, dJ_k or det)")]
+    #[error("unknown component '{0}' (expected A_x, A_y, A_theta, dA_x, dA_y, dA_theta, DA_x, DA_y, DA_theta, J_k, dJ_k or det)")]
     UnknownComponent(String),
+    /// A loop for an area integral is degenerate (too few points, no area,
+    /// too coarse a grid).
+    #[error("area integral: {0}")]
+    Loop(&'static str),
+    /// A loop for an area integral encloses or touches a singular
+    /// configuration (the region splits, and the estimate does not hold).
+    #[error("the loop encloses or touches a singular configuration near ({a_i:.4}, {a_j:.4}) rad")]
+    SingularInside {
+        /// α_i of the point, rad.
+        a_i: f64,
+        /// α_j of the point, rad.
+        a_j: f64,
+    },
     /// The grid does not fit the memory budget and tiling was refused.
     #[error("a {nx}x{ny} grid needs {need_mib} MiB, over the {budget_mib} MiB budget, and tiling is off")]
     OverBudget {
@@ -105,6 +119,11 @@ pub enum Component {
     A(BodyRow),
     /// The curl of that row in the commanded plane (height function, Fig 4).
     DA(BodyRow),
+    /// The total Lie bracket of that row, D(−A) = d(−A) + [X₁, X₂] with
+    /// X = −A (corrected height function; see
+    /// [`crate::model::ConnectionCurl::total_curl`]): the net body-frame
+    /// displacement per unit area of a small counter-clockwise loop.
+    TotalDA(BodyRow),
     /// The Jacobian row of a passive joint (vector field).
     J(Joint),
     /// The curl of that row (Jacobian exterior derivative, Figs 5 and 9).
@@ -114,7 +133,7 @@ pub enum Component {
 }
 
 impl Component {
-    /// Parses `A_x`, `dA_theta`, `J_3`, `dJ_3`, `det` (case of the
+    /// Parses `A_x`, `dA_theta`, `DA_theta`, `J_3`, `dJ_3`, `det` (case of the
     /// leading letters as written here; `th` and `θ` are accepted for theta).
     ///
     /// # Errors
@@ -137,6 +156,9 @@ impl Component {
         }
         if let Some(r) = s.strip_prefix("dA_") {
             return row(r).map(Self::DA).ok_or_else(unknown);
+        }
+        if let Some(r) = s.strip_prefix("DA_") {
+            return row(r).map(Self::TotalDA).ok_or_else(unknown);
         }
         if let Some(r) = s.strip_prefix("A_") {
             return row(r).map(Self::A).ok_or_else(unknown);
@@ -165,6 +187,7 @@ impl Component {
         match self {
             Self::A(r) => format!("A_{}", r.suffix()),
             Self::DA(r) => format!("dA_{}", r.suffix()),
+            Self::TotalDA(r) => format!("DA_{}", r.suffix()),
             Self::J(j) => format!("J_{}", j.number()),
             Self::DJ(j) => format!("dJ_{}", j.number()),
             Self::Det => "det".to_string(),

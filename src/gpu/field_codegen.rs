@@ -24,6 +24,9 @@ pub enum Output {
     Row(usize),
     /// The curl of row `row` of X.
     Curl(usize),
+    /// The total Lie bracket of body row `row` (0..3): its curl plus the
+    /// se(2) bracket of the two columns of −A.
+    Total(usize),
     /// The normalised determinant.
     Det,
 }
@@ -154,7 +157,7 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
     s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
     link_geometry(&mut s, m, ci, cj);
     let nonzero = constraint_system(&mut s, m, ci, cj, &passive);
-    let curl = matches!(out, Output::Curl(_));
+    let curl = matches!(out, Output::Curl(_) | Output::Total(_));
     w(&mut s, "var det: real = 1.0;".into());
     w(&mut s, "var minp: real = 0.0;".into());
     for col in 0..m {
@@ -188,6 +191,11 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
         } else {
             w(&mut s, format!("minp = min(minp, abs(d{col}));"));
         }
+        // A zero pivot skips its elimination, as the CPU twin does: the
+        // point is singular, and dividing by it would turn det into NaN.
+        if col + 1 < m {
+            w(&mut s, format!("if (d{col} != 0.0) {{"));
+        }
         for r in col + 1..m {
             // The multiplier lives where the eliminated entry was (as in the
             // CPU's in-place LU), so later row swaps carry it along.
@@ -198,6 +206,9 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
                     format!("a{r}_{c} = a{r}_{c} - a{r}_{col} * a{col}_{c};"),
                 );
             }
+        }
+        if col + 1 < m {
+            w(&mut s, "}".into());
         }
     }
     // Forward then back substitution on a right-hand side named `{v}{k}`,
@@ -227,38 +238,53 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
                 format!("return vec4<real>(b0_{row}, b1_{row}, det, minp);"),
             );
         }
-        Output::Curl(row) => {
+        Output::Curl(row) | Output::Total(row) => {
             substitute(&mut s, "b0_");
             substitute(&mut s, "b1_");
-            for k in 0..m {
-                let mut s1 = format!("r1_{k}.y");
-                let mut s0 = format!("r0_{k}.z");
-                for c in 0..m {
-                    if nonzero[k][c] {
-                        let _ = write!(s1, " - e{k}_{c}.y * b1_{c}");
-                        let _ = write!(s0, " - e{k}_{c}.z * b0_{c}");
-                    }
-                }
-                w(
-                    &mut s,
-                    format!("var w{k}: real = (({s1}) - ({s0})) * s{k};"),
-                );
-            }
-            for col in 0..m {
-                for r in col + 1..m {
-                    w(
-                        &mut s,
-                        format!("if (sw{col}_{r}) {{ let t = w{col}; w{col} = w{r}; w{r} = t; }}"),
-                    );
-                }
-            }
+            curl_solve(&mut s, m, &nonzero);
             substitute(&mut s, "w");
+            let value = match out {
+                // [X₁, X₂] in the order of operations of `se2_bracket`.
+                Output::Total(0) => "w0 + (b1_2 * b0_1 - b0_2 * b1_1)".to_string(),
+                Output::Total(1) => "w1 + (b0_2 * b1_0 - b1_2 * b0_0)".to_string(),
+                _ => format!("w{row}"),
+            };
             w(
                 &mut s,
-                format!("return vec4<real>(w{row}, 0.0, det, minp);"),
+                format!("return vec4<real>({value}, 0.0, det, minp);"),
             );
         }
     }
     s.push_str("}\n");
     s
+}
+
+/// The right-hand side of the curl solve, w{k} = S[(∂_i rhs₂ − ∂_i M · X₂)
+/// − (∂_j rhs₁ − ∂_j M · X₁)] (as `Solved::curl` on the CPU), permuted by
+/// the recorded row swaps sw{col}_{r} of the LU.
+fn curl_solve(s: &mut String, m: usize, nonzero: &[Vec<bool>]) {
+    let w = |s: &mut String, line: String| {
+        s.push_str("    ");
+        s.push_str(&line);
+        s.push('\n');
+    };
+    for k in 0..m {
+        let mut s1 = format!("r1_{k}.y");
+        let mut s0 = format!("r0_{k}.z");
+        for c in 0..m {
+            if nonzero[k][c] {
+                let _ = write!(s1, " - e{k}_{c}.y * b1_{c}");
+                let _ = write!(s0, " - e{k}_{c}.z * b0_{c}");
+            }
+        }
+        w(s, format!("var w{k}: real = (({s1}) - ({s0})) * s{k};"));
+    }
+    for col in 0..m {
+        for r in col + 1..m {
+            w(
+                s,
+                format!("if (sw{col}_{r}) {{ let t = w{col}; w{col} = w{r}; w{r} = t; }}"),
+            );
+        }
+    }
 }

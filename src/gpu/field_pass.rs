@@ -82,6 +82,8 @@ pub const C_A: u32 = 0;
 pub const C_CURL: u32 = 1;
 /// The row-normalised determinant.
 pub const C_DET: u32 = 2;
+/// The total Lie bracket D(−A) of a body row.
+pub const C_TOTAL: u32 = 3;
 
 /// Mirrors `struct Params` in `shaders/field_pass.wgsl`.
 #[repr(C)]
@@ -112,6 +114,7 @@ fn component_code(grid: &ShapeGrid, c: Component) -> Result<(u32, u32), FieldErr
     Ok(match c {
         Component::A(r) => (C_A, r.index() as u32),
         Component::DA(r) => (C_CURL, r.index() as u32),
+        Component::TotalDA(r) => (C_TOTAL, r.index() as u32),
         Component::J(j) => (C_A, passive_row(j)),
         Component::DJ(j) => (C_CURL, passive_row(j)),
         Component::Det => (C_DET, 0),
@@ -235,8 +238,9 @@ impl FieldPass {
     ) -> Result<wgpu::ComputePipeline, GpuError> {
         let (ci, cj) = (grid.commanded.first.index(), grid.commanded.second.index());
         let out = match code {
-            0 => Output::Row(row as usize),
-            1 => Output::Curl(row as usize),
+            C_A => Output::Row(row as usize),
+            C_CURL => Output::Curl(row as usize),
+            C_TOTAL => Output::Total(row as usize),
             _ => Output::Det,
         };
         let key = (ci, cj, out);
@@ -449,6 +453,16 @@ impl FieldPass {
                     .map(|&f| f != 0),
             );
             offset += count;
+        }
+        // Masked means masked: every invalid point holds the CPU's fill, 0,
+        // whatever the shader left there.
+        let ch = ch as usize;
+        for (p, _) in valid.iter().enumerate().filter(|(_, &ok)| !ok) {
+            let range = p * ch..(p + 1) * ch;
+            match self.precision {
+                Precision::F32 => out_f32[range].fill(0.0),
+                Precision::F64 => out_f64[range].fill(0.0),
+            }
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Operation(format!("field pass: {e}")));

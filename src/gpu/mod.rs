@@ -26,6 +26,9 @@ pub fn shader_sources() -> Vec<(String, String, bool)> {
         (8, 0, 1, Output::Det),
         (12, 2, 5, Output::Curl(5)),
         (32, 0, 1, Output::Row(0)),
+        (3, 0, 1, Output::Total(1)),
+        (4, 1, 2, Output::Total(0)),
+        (6, 1, 4, Output::Total(2)),
     ] {
         for (p, name, f64) in precisions {
             sources.push((

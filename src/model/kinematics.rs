@@ -252,6 +252,31 @@ pub struct ConnectionCurl {
     pub d_jac: Vec<f64>,
 }
 
+/// The se(2) bracket of two body velocities u, v = (x, y, θ):
+/// [u, v] = (θ_v·y_u − θ_u·y_v, θ_u·x_v − θ_v·x_u, 0), the matrix
+/// commutator û v̂ − v̂ û of their twists (ξ̂ = [[0, −θ, x], [θ, 0, y], [0, 0, 0]]),
+/// which is also the Lie bracket of the left-invariant vector fields g ξ̂.
+#[must_use]
+pub fn se2_bracket(u: [f64; 3], v: [f64; 3]) -> [f64; 3] {
+    [v[2] * u[1] - u[2] * v[1], u[2] * v[0] - v[2] * u[0], 0.0]
+}
+
+impl ConnectionCurl {
+    /// The total Lie bracket D(−A) = d(−A) + [X₁, X₂] per row (x, y, θ),
+    /// X = −A with columns X₁ (α_i) and X₂ (α_j): the corrected height
+    /// functions. For a small counter-clockwise loop in the (α_i, α_j)
+    /// plane of area a, the net displacement in the body frame at the loop
+    /// start is a·D(−A) to leading order: the loop is the commutator of the
+    /// vector fields ∂_i + X₁ and ∂_j + X₂ on shape × SE(2), whose bracket is
+    /// ∂_i X₂ − ∂_j X₁ + [X₁, X₂]. Rotations commute, so the θ row is dA_θ.
+    #[must_use]
+    pub fn total_curl(&self) -> [f64; 3] {
+        let a = &self.connection.neg_a;
+        let b = se2_bracket([a[0][0], a[1][0], a[2][0]], [a[0][1], a[1][1], a[2][1]]);
+        [0, 1, 2].map(|r| self.d_neg_a[r] + b[r])
+    }
+}
+
 /// The factorised, solved constraint system at one configuration, built
 /// from plain values or duals (`T`).
 struct Solved<T> {
