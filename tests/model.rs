@@ -327,3 +327,48 @@ fn plain_and_dual_paths_agree_bitwise() {
         }
     }
 }
+
+/// The se(2) bracket is the commutator û v̂ − v̂ û of the twists
+/// ξ̂ = [[0, −θ, x], [θ, 0, y], [0, 0, 0]].
+#[test]
+fn se2_bracket_is_the_twist_commutator() {
+    use snakephase::model::se2_bracket;
+    let hat = |u: [f64; 3]| [[0.0, -u[2], u[0]], [u[2], 0.0, u[1]], [0.0, 0.0, 0.0]];
+    let mul = |a: [[f64; 3]; 3], b: [[f64; 3]; 3]| {
+        let mut c = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                c[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+            }
+        }
+        c
+    };
+    let (u, v) = ([0.3, -1.2, 0.7], [-0.4, 0.9, 1.6]);
+    let (uv, vu) = (mul(hat(u), hat(v)), mul(hat(v), hat(u)));
+    let b = se2_bracket(u, v);
+    let want = [
+        uv[0][2] - vu[0][2],
+        uv[1][2] - vu[1][2],
+        uv[1][0] - vu[1][0],
+    ];
+    for k in 0..3 {
+        assert!((b[k] - want[k]).abs() < 1e-15, "{b:?} vs {want:?}");
+    }
+    let r = se2_bracket(v, u);
+    assert!((0..3).all(|k| r[k] == -b[k]));
+}
+
+/// D(−A) = d(−A) + [X₁, X₂]: the θ row is dA_θ, and for the 3-link robot
+/// the y row (dA_y = 0) is the bracket θ₁x₂ − θ₂x₁ of the columns.
+#[test]
+fn total_curl_adds_the_column_bracket() {
+    let snake = Snake::new(3, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    let c = snake.connection_curl(cmd, &[0.5, -0.3]).unwrap();
+    let t = c.total_curl();
+    let a = c.connection.neg_a;
+    assert_eq!(t[0], c.d_neg_a[0]);
+    assert_eq!(t[2], c.d_neg_a[2]);
+    assert!((t[1] - (a[2][0] * a[0][1] - a[2][1] * a[0][0])).abs() < 1e-15);
+    assert!(t[1].abs() > 0.1);
+}
