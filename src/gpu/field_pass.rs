@@ -454,23 +454,14 @@ impl FieldPass {
             );
             offset += count;
         }
-        // Masked means masked: every invalid point holds the CPU's fill, 0,
-        // whatever the shader left there.
-        let ch = ch as usize;
-        for (p, _) in valid.iter().enumerate().filter(|(_, &ok)| !ok) {
-            let range = p * ch..(p + 1) * ch;
-            match self.precision {
-                Precision::F32 => out_f32[range].fill(0.0),
-                Precision::F64 => out_f64[range].fill(0.0),
-            }
-        }
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Operation(format!("field pass: {e}")));
         }
-        let values = match self.precision {
+        let mut values = match self.precision {
             Precision::F32 => Values::F32(out_f32),
             Precision::F64 => Values::F64(out_f64),
         };
+        fill_masked(&mut values, &valid, ch as usize);
         Ok(Field {
             grid: grid.clone(),
             component: c,
@@ -478,5 +469,17 @@ impl FieldPass {
             values,
             valid,
         })
+    }
+}
+
+/// Masked means masked: every invalid point holds the CPU's fill, 0, in
+/// all its `ch` channels, whatever the shader left there.
+fn fill_masked(values: &mut Values, valid: &[bool], ch: usize) {
+    for (p, _) in valid.iter().enumerate().filter(|(_, &ok)| !ok) {
+        let range = p * ch..(p + 1) * ch;
+        match values {
+            Values::F32(v) => v[range].fill(0.0),
+            Values::F64(v) => v[range].fill(0.0),
+        }
     }
 }
