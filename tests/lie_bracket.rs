@@ -149,7 +149,7 @@ fn loop_displacement_per_area_tends_to_total_bracket() {
 /// by O(r) during the loop (ḃ_p = J ḃ_c): the limit then includes the
 /// derivative along that motion, and a slice at the passive joint's
 /// initial value does not give it in the x and θ rows. Measured differences
-/// 0.2 to 0.7; the y row (bracket of the columns alone) still agrees.
+/// 0.2 to 0.7; the y row still agrees.
 #[test]
 fn moving_passive_joint_in_the_chain_changes_the_limit() {
     for pt in [
@@ -160,6 +160,37 @@ fn moving_passive_joint_in_the_chain_changes_the_limit() {
         assert!((limit[1] - total[1]).abs() < 1e-3, "{limit:?} {total:?}");
         for k in [0, 2] {
             assert!((limit[k] - total[k]).abs() > 0.1, "{limit:?} {total:?}");
+        }
+        // The limit is D(−A) with the passive motion included:
+        // ∂_i → ∂_i + J₁ ∂_p, ∂_j → ∂_j + J₂ ∂_p (∂_p by central differences
+        // here, in a test only), i.e. D(−A) + ∂_p X₂ J₁ − ∂_p X₁ J₂.
+        let snake = Snake::new(pt.links, 1.0).unwrap();
+        let cmd = Commanded::new(&snake, pt.cmd.0, pt.cmd.1).unwrap();
+        let b = angles(snake, cmd, pt.b, &pt.passive);
+        let jac = snake.connection(cmd, &b).unwrap().jac[0];
+        let p = (0..3)
+            .find(|&l| !cmd.contains(Joint::new(l + 1).unwrap()))
+            .unwrap();
+        let h = 1e-5;
+        let at = |d: f64| {
+            let mut bb = b.clone();
+            bb[p] += d;
+            snake.connection(cmd, &bb).unwrap().neg_a
+        };
+        let (up, dn) = (at(h), at(-h));
+        for k in 0..3 {
+            let dp = |c: usize| (up[k][c] - dn[k][c]) / (2.0 * h);
+            let want = total[k] + dp(1) * jac[0] - dp(0) * jac[1];
+            eprintln!(
+                "row {k}: limit {:+.6e} vs D(-A) with passive motion {want:+.6e}",
+                limit[k]
+            );
+            // Measured: at most 1.2e-4 (x row, α1 and α3 commanded).
+            assert!(
+                (limit[k] - want).abs() < 1e-3,
+                "row {k}: {} vs {want}",
+                limit[k]
+            );
         }
     }
 }
