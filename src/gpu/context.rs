@@ -123,7 +123,7 @@ pub fn enumerate_adapters() -> Vec<AdapterReport> {
                     .to_string(),
                 shader_f64: adapter.features().contains(wgpu::Features::SHADER_F64),
                 max_texture_dimension_2d: limits.max_texture_dimension_2d,
-                max_storage_buffer_binding_size: u64::from(limits.max_storage_buffer_binding_size),
+                max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
                 max_buffer_size: limits.max_buffer_size,
             });
         }
