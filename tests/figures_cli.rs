@@ -79,3 +79,42 @@ fn one_figure_writes_png_data_and_gallery() {
         assert!(!n.ends_with(".tmp"), "left {n}");
     }
 }
+
+/// Runs `figures <id> --quick --strict` into a fresh folder; returns the
+/// exit code, stdout and stderr.
+fn strict_run(id: &str) -> (Option<i32>, String, String) {
+    let d = workdir(&format!("strict-{id}"));
+    let o = bin()
+        .args(["figures", id, "--res", "32", "--scale", "0.25", "--quick"])
+        .args(["--strict", "--backend", "vulkan", "--out-dir"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn strict_exits_0_when_every_claim_holds_and_1_when_one_fails() {
+    let (code, stdout, stderr) = strict_run("fig04");
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("dax-positive"), "{stdout}");
+    // fig07's decay down the chain is on the known-failing list of the golden test.
+    let (code, stdout, stderr) = strict_run("fig07");
+    assert_eq!(code, Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("magnitudes-decay") && stdout.contains("FAIL"),
+        "{stdout}"
+    );
+    assert!(stderr.contains("--strict"), "{stderr}");
+    // The table still names every claim, its columns aligned on the ids.
+    let header = stdout.lines().next().unwrap_or_default();
+    let row = stdout
+        .lines()
+        .find(|l| l.contains("magnitudes-decay"))
+        .unwrap_or_default();
+    assert_eq!(header.find("status"), row.find("FAIL"), "{stdout}");
+}

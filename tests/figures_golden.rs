@@ -4,7 +4,8 @@
 //! llvmpipe (GL, f32 fields), every claim must pass on both, and the
 //! Vulkan-built figure is rendered on both backends and compared with its
 //! golden `tests/golden/figures_<id>.png` by NVIDIA FLIP
-//! (`tests/common/golden.rs`; `SNAKEPHASE_UPDATE_GOLDEN=1` rewrites).
+//! (`tests/common/golden.rs`; `SNAKEPHASE_UPDATE_GOLDEN=1` rewrites,
+//! `SNAKEPHASE_FIGURES=fig05,fig16` checks only those figures).
 
 mod common;
 
@@ -35,9 +36,9 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
 }
 
 /// Claims of the paper the simulation does not reproduce, as `(figure id,
-/// start of the claim statement)`. They are reported as failures in the
-/// gallery; here each must still fail (so a fix is noticed and the entry
-/// removed), and every other claim must pass.
+/// claim id)`. They are reported as failures in the gallery; here each must
+/// still fail (so a fix is noticed and the entry removed), and every other
+/// claim must pass.
 /// - fig07: α_4 swings slightly more than α_3 (0.86 vs 0.82 rad), so the
 ///   decay down the chain is not strictly monotone (the last joint does swing least).
 /// - fig20, fig21: with every dynamic parameter 1 the 3-link model at the
@@ -46,26 +47,26 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
 ///   trends of the experiment do not appear at these values.
 /// - fig22: at 0.1 Hz the loop alignment falls slightly with amplitude.
 /// - fig14 ω: the continued balance branch's lag rises with ω (0.19 rad at
-///   ω = 0.1 to 3.83 rad at ω = 2), as the harmonic-balance work found,
+///   ω = 0.1 to 3.83 rad at ω = 2), as the harmonic-balance analysis found,
 ///   against the paper's text. fig14 agreement: 6 of 8 simulation points
 ///   agree within 2e-3 rad; the B1 = 0.12 point (0.14 rad off) and the
 ///   ω = 1.95 point (0.61 rad off) do not after 30 periods (12 in quick mode).
 const KNOWN_FAILING: [(&str, &str); 9] = [
-    ("fig14", "phase increases as input frequency ω decreases"),
-    ("fig14", "simulation points agree"),
-    ("fig07", "Magnitudes decay going down the chain"),
-    ("fig20", "As amplitude grows"),
-    ("fig20", "Larger amplitudes"),
-    ("fig20", "Table 1: the phase shift"),
-    ("fig21", "As frequency increases"),
-    ("fig21", "Anti-alignment produces"),
-    ("fig22", "Simulated amplitude sweep"),
+    ("fig14", "phase-falls-with-omega"),
+    ("fig14", "simulation-agrees"),
+    ("fig07", "magnitudes-decay"),
+    ("fig20", "loops-turn-with-amplitude"),
+    ("fig20", "displacement-grows"),
+    ("fig20", "lag-falls-with-amplitude"),
+    ("fig21", "loops-turn-with-frequency"),
+    ("fig21", "anti-alignment-slower"),
+    ("fig22", "amplitude-sweep-turns"),
 ];
 
-fn known_failing(id: &str, statement: &str) -> bool {
+fn known_failing(figure: &str, claim: &str) -> bool {
     KNOWN_FAILING
         .iter()
-        .any(|(i, s)| *i == id && statement.starts_with(s))
+        .any(|&(f, c)| f == figure && c == claim)
 }
 
 #[test]
@@ -73,17 +74,25 @@ fn every_figure_matches_its_golden_and_passes_its_claims_on_both_backends() {
     let mut failures = Vec::new();
     let vk = context(Backend::Vulkan);
     let gl = context(Backend::Gl);
-    for e in catalogue() {
+    // `SNAKEPHASE_FIGURES=fig05,fig16` restricts the run to those ids (to
+    // regenerate or inspect a few goldens); unset, every figure is checked.
+    let only = std::env::var("SNAKEPHASE_FIGURES").ok();
+    let wanted = |id: &str| {
+        only.as_deref()
+            .is_none_or(|o| o.split(',').any(|w| w == id))
+    };
+    for e in catalogue().into_iter().filter(|e| wanted(e.id)) {
         // Claims on both backends (the GL build computes fields in f32).
         for (backend, ctx) in [("vulkan", &vk), ("gl", &gl)] {
             match (e.build)(&Env { ctx }, &QUICK) {
                 Ok(out) => {
                     for c in &out.claims {
-                        let known = known_failing(e.id, &c.statement);
+                        let known = known_failing(e.id, c.id);
                         if c.passed == known {
                             failures.push(format!(
-                                "{} on {backend}: claim {} (listed as known failing: {known}): {} ({})",
+                                "{} on {backend}: claim {} {} (listed as known failing: {known}): {} ({})",
                                 e.id,
+                                c.id,
                                 if c.passed { "passed" } else { "failed" },
                                 c.statement,
                                 c.measured

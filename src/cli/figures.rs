@@ -41,6 +41,9 @@ pub struct Args {
     /// GPU backend.
     #[arg(long, value_enum, ignore_case = true, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,
+    /// Exit with code 1 when any claim fails (after writing every figure).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// A validated request.
@@ -53,6 +56,8 @@ pub struct Config {
     pub options: Options,
     /// Backend.
     pub backend: Backend,
+    /// Whether a failed claim makes the command fail.
+    pub strict: bool,
 }
 
 impl Args {
@@ -104,6 +109,7 @@ impl Args {
                 quick: self.quick,
             },
             backend,
+            strict: self.strict,
         })
     }
 }
@@ -177,18 +183,40 @@ pub fn run(args: Args) -> Result<()> {
         failed,
         cfg.out_dir.join("index.html").display()
     );
+    if cfg.strict && failed > 0 {
+        anyhow::bail!("{failed} claim(s) failed (--strict)");
+    }
     Ok(())
 }
 
+/// The summary on stdout: one row per claim (figure id, claim id, status,
+/// build time of the figure on its first row, statement and measurement),
+/// columns as wide as their longest entry.
 fn summary_table(done: &[Done]) -> String {
+    let wide = |f: &dyn Fn(&Done) -> Vec<usize>, head: &str| {
+        done.iter()
+            .flat_map(f)
+            .chain([head.chars().count()])
+            .max()
+            .unwrap_or(0)
+    };
+    let wf = wide(&|d| vec![d.entry.id.chars().count()], "figure");
+    let wc = wide(
+        &|d| d.out.claims.iter().map(|c| c.id.chars().count()).collect(),
+        "claim",
+    );
     let mut s = String::new();
-    let _ = writeln!(s, "{:<10} {:<6} {:>7}  claim", "figure", "status", "time");
+    let _ = writeln!(
+        s,
+        "{:<wf$} {:<wc$} {:<6} {:>7}  statement — measured",
+        "figure", "claim", "status", "time"
+    );
     for d in done {
         if d.out.claims.is_empty() {
             let _ = writeln!(
                 s,
-                "{:<10} {:<6} {:>6.2}s  (no claim)",
-                d.entry.id, "-", d.secs
+                "{:<wf$} {:<wc$} {:<6} {:>6.2}s  (no claim)",
+                d.entry.id, "-", "-", d.secs
             );
         }
         for (k, c) in d.out.claims.iter().enumerate() {
@@ -200,8 +228,8 @@ fn summary_table(done: &[Done]) -> String {
             let status = if c.passed { "ok" } else { "FAIL" };
             let _ = writeln!(
                 s,
-                "{:<10} {:<6} {:>7}  {} — {}",
-                d.entry.id, status, time, c.statement, c.measured
+                "{:<wf$} {:<wc$} {:<6} {:>7}  {} — {}",
+                d.entry.id, c.id, status, time, c.statement, c.measured
             );
         }
     }
@@ -262,7 +290,8 @@ fn gallery_html(done: &[Done], cfg: &Config) -> String {
             };
             let _ = write!(
                 h,
-                "<li><span class=\"{cls}\">{st}</span> {} — measured: {}</li>",
+                "<li><span class=\"{cls}\">{st}</span> <code>{}</code> {} — measured: {}</li>",
+                esc(c.id),
                 esc(&c.statement),
                 esc(&c.measured)
             );

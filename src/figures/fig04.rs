@@ -6,11 +6,10 @@ use std::f64::consts::PI;
 use anyhow::Result;
 
 use super::{
-    eval_fields, field_csv, fmt_num, squashed, valid_values, Claim, DataFile, Env, FigureOutput,
-    Options,
+    eval_fields, field_csv, fmt_num, squashed, valid_values, Claim, Env, FigureOutput, Options,
 };
 use crate::field::{Axis, BodyRow, Component, ShapeGrid};
-use crate::figures::kit::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
+use crate::figures::kit::fields::{angle_units, field_figure, sinusoid_loop, FieldPanelOptions};
 use crate::model::{Commanded, Snake};
 
 /// Half-width of the shape-space window (rad), chosen: the paper's axes are
@@ -40,23 +39,27 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
         gait_loop: Some(gait),
         colormap: None,
     };
-    let figure = field_figure(&fields.iter().map(squashed).collect::<Vec<_>>(), &fopts)
-        .title("Fig 4: dA_x and dA_θ of the 3-link robot");
+    let figure = angle_units(field_figure(
+        &fields.iter().map(squashed).collect::<Vec<_>>(),
+        &fopts,
+    ))
+    .title("Fig 4: dA_x and dA_θ of the 3-link robot");
 
     // Claim 1: dA_x > 0 everywhere (on the valid grid points).
     let dax = valid_values(&fields[0], 0);
     let min_x = dax.iter().map(|v| v.2).fold(f64::INFINITY, f64::min);
     let max_x = dax.iter().map(|v| v.2).fold(f64::NEG_INFINITY, f64::max);
-    let c1 = Claim {
-        statement: "dA_x > 0 everywhere".into(),
-        measured: format!(
+    let c1 = Claim::new(
+        "dax-positive",
+        "dA_x > 0 everywhere",
+        format!(
             "min dA_x = {} , max = {} over {} valid points",
             fmt_num(min_x),
             fmt_num(max_x),
             dax.len()
         ),
-        passed: !dax.is_empty() && min_x > 0.0,
-    };
+        !dax.is_empty() && min_x > 0.0,
+    );
     // Claim 2: dA_θ is anti-symmetric about α1 = −α2: reflecting (a, b) to
     // (−b, −a) is grid point (ix, iy) -> (n−1−iy, n−1−ix) on this symmetric grid.
     let f = &fields[1];
@@ -77,41 +80,20 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     };
     // f32 on llvmpipe: 1e-4 of the peak is far above rounding there and far
     // below any real asymmetry.
-    let c2 = Claim {
-        statement: "dA_θ anti-symmetric about α1 = −α2".into(),
-        measured: format!(
+    let c2 = Claim::new(
+        "datheta-antisymmetric",
+        "dA_θ anti-symmetric about α1 = −α2",
+        format!(
             "max |dA_θ(a,b) + dA_θ(−b,−a)| / max |dA_θ| = {} (tol 1e-4)",
             fmt_num(rel)
         ),
-        passed: rel < 1e-4,
-    };
-    Ok(FigureOutput {
-        figure,
-        caption: format!(
+        rel < 1e-4,
+    );
+    Ok(FigureOutput::new(figure, format!(
             "Height functions dA_x (left) and dA_θ (right), the curls of the x and θ rows of the \
              local connection (eq 9), of the 3-link robot with unit links over α1, α2 in \
              [−π/2, π/2] ({n}×{n} grid; window chosen), with the gait α1 = 0.8 sin t, \
              α2 = 0.8 sin(t + π/2) (chosen) drawn with its direction; shown as atan(k·v)/k (the paper's arctan scaling). Claims: dA_x is positive \
              everywhere; dA_θ is anti-symmetric about α1 = −α2."
-        ),
-        params: vec![
-            ("links".into(), "3, R = 1".into()),
-            ("grid".into(), format!("{n}×{n} over [−π/2, π/2]²")),
-            (
-                "gait".into(),
-                "α1 = 0.8 sin t, α2 = 0.8 sin(t + π/2)".into(),
-            ),
-        ],
-        claims: vec![c1, c2],
-        data: vec![
-            DataFile {
-                name: "fig04_dA_x.csv".into(),
-                bytes: field_csv(&fields[0], 0),
-            },
-            DataFile {
-                name: "fig04_dA_theta.csv".into(),
-                bytes: field_csv(&fields[1], 0),
-            },
-        ],
-    })
+        )).param("links", "3, R = 1").param("grid", format!("{n}×{n} over [−π/2, π/2]²")).param("gait", "α1 = 0.8 sin t, α2 = 0.8 sin(t + π/2)").claims([c1, c2]).data("fig04_dA_x.csv", field_csv(&fields[0], 0)).data("fig04_dA_theta.csv", field_csv(&fields[1], 0)))
 }

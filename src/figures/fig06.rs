@@ -6,10 +6,10 @@ use std::f64::consts::PI;
 
 use anyhow::Context as _;
 
-use super::simkit::{self, claim, kinematic, open, sinusoid};
-use super::{fmt_num, DataFile, Env, FigureOutput, Options};
-use crate::figure::Figure;
-use crate::sim::Ending;
+use super::kit::sim::{self as simkit, claim, kinematic, open, sinusoid};
+use super::{fmt_num, Env, FigureOutput, Options};
+use crate::figure::{Layer, Markers, Panel, Rgba};
+use crate::sim::{Ending, Trajectory};
 
 /// α_3(0) (rad): the paper says only that α_3 "starts out very close to π".
 const A3_INIT: f64 = 2.8;
@@ -79,25 +79,24 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         fmt_num(amp)
     );
 
-    let top = simkit::joint_series(tl, &[1, 2, 3], &[1, 2])
-        .title("α_2 lags α_1 (φ = 4π/3): α_3 locks at π")
-        .at(0, 0);
+    let top = mark_lock(
+        simkit::joint_series(tl, &[1, 2, 3], &[1, 2])
+            .title("α_2 lags α_1 (φ = 4π/3): α_3 locks at π"),
+        tl,
+        t_end,
+    );
     let bottom = simkit::joint_series(tr, &[1, 2, 3], &[1, 2])
-        .title("α_2 leads α_1 (φ = π/6): α_3 oscillates")
-        .at(1, 0);
-    let (w, h) = if opts.quick { (640, 480) } else { (900, 680) };
-    let figure = Figure::new(w, h)
-        .grid(2, 1)
-        .panel(top)
-        .panel(bottom)
-        .scale(opts.scale);
+        .title("α_2 leads α_1 (φ = π/6): α_3 oscillates");
+    let figure = simkit::stacked(top, bottom, opts);
     let claims = vec![
         claim(
+            "lag-locks",
             "α_2 lagging α_1 (φ = 4π/3): α_3 moves to the stationary configuration ±π (within 0.01 rad after 30 s, or a lock event)",
             lag_measured,
             lag_ok,
         ),
         claim(
+            "lead-oscillates",
             "α_2 leading α_1 (φ = π/6): α_3 oscillates",
             lead_measured,
             lead_ok,
@@ -106,7 +105,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let caption = format!(
         "Fig 6. Four links (R = 1), α_1 = 0.3 cos t + 0.4 and α_2 = 0.3 cos(t + φ) − 0.4 commanded \
          (dashed), passive α_3 (solid), kinematic model (eq 7), 40 s. Top: φ = 4π/3 (α_2 lags): \
-         α_3 is drawn to π and the run stops at the lock event ({}). Bottom: φ = π/6 (α_2 leads): \
+         α_3 is drawn to π (dashed line) and the run stops at the lock event ({}, red disc). Bottom: φ = π/6 (α_2 leads): \
          α_3 is first drawn toward π, then swings by {} rad. Chosen (the paper is silent): \
          α_3(0) = {A3_INIT} rad, lock tolerance 1e-3 rad. Claims: lag locks ({}), lead oscillates ({}).",
         tl.ending.kind(),
@@ -114,30 +113,29 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         simkit::verdict(lag_ok),
         simkit::verdict(lead_ok)
     );
-    Ok(FigureOutput {
-        figure,
-        caption,
-        params: vec![
-            ("links".into(), "4".into()),
-            ("α_1".into(), "0.3 cos t + 0.4".into()),
-            (
-                "α_2".into(),
-                "0.3 cos(t + φ) − 0.4, φ = 4π/3 and π/6".into(),
-            ),
-            ("α_3(0)".into(), format!("{A3_INIT} rad (chosen)")),
-            ("t_end".into(), "40 s".into()),
-            ("dt_out".into(), format!("{dt} s")),
-        ],
-        claims,
-        data: vec![
-            DataFile {
-                name: "fig06_lag.csv".into(),
-                bytes: simkit::trajectory_csv(tl),
-            },
-            DataFile {
-                name: "fig06_lead.csv".into(),
-                bytes: simkit::trajectory_csv(tr),
-            },
-        ],
-    })
+    Ok(FigureOutput::new(figure, caption)
+        .param("links", "4")
+        .param("α_1", "0.3 cos t + 0.4")
+        .param("α_2", "0.3 cos(t + φ) − 0.4, φ = 4π/3 and π/6")
+        .param("α_3(0)", format!("{A3_INIT} rad (chosen)"))
+        .param("t_end", "40 s")
+        .param("dt_out", format!("{dt} s"))
+        .claims(claims)
+        .data("fig06_lag.csv", simkit::trajectory_csv(tl))
+        .data("fig06_lead.csv", simkit::trajectory_csv(tr)))
+}
+
+/// The lag panel with the reference line α = π (dashed) and, when the run
+/// ended in a lock event, a red disc on α_3 at the event.
+fn mark_lock(p: Panel, tl: &Trajectory, t_end: f64) -> Panel {
+    let pi = simkit::reference_line(0.0, t_end, PI, Rgba::rgb(90, 90, 90)).label("α = π");
+    let p = p.layer(Layer::Polyline(pi));
+    let (Ending::Locked { t_secs, .. }, Some(b)) = (tl.ending, tl.b_rad.last()) else {
+        return p;
+    };
+    let mut m = Markers::new(vec![[t_secs, b[2]]]);
+    m.size = 10.0;
+    m.color = Rgba::PALETTE[3];
+    m.label = Some(format!("lock, t = {} s", fmt_num(t_secs)));
+    p.layer(Layer::Markers(m))
 }

@@ -46,16 +46,19 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let last_least = amps[2] < amps[0] && amps[2] < amps[1] && offs[2].abs() < offs[1].abs();
     let claims = vec![
         claim(
+            "offsets-alternate",
             "Each passive joint moves opposite to its predecessor: offsets alternate (α_3 > 0, α_4 < 0, α_5 > 0, |offset| > 0.2 rad)",
             format!("last-cycle offsets α_3..α_5 = {} rad", nums(&offs)),
             zig,
         ),
         claim(
+            "magnitudes-decay",
             "Magnitudes decay going down the chain (strictly: |α_3| > |α_4| > |α_5| swings)",
             format!("last-cycle half peak-to-peak α_3..α_5 = {} rad", nums(&amps)),
             monotone,
         ),
         claim(
+            "last-swings-least",
             "The last passive joint α_5 has the smallest swing and a smaller offset than α_4",
             format!("amplitudes {}; |offsets| {}", nums(&amps), nums(&offs.iter().map(|o| o.abs()).collect::<Vec<_>>())),
             last_least,

@@ -5,9 +5,9 @@ use std::f64::consts::PI;
 
 use anyhow::Context as _;
 
-use super::simkit::{self, claim, kinematic, nums, open, sinusoid};
-use super::{fmt_num, DataFile, Env, FigureOutput, Options};
-use crate::figure::{Figure, Layer, Panel, PlotAxis, Polyline, Rgba};
+use super::kit::sim::{self as simkit, claim, kinematic, nums, open, sinusoid};
+use super::{fmt_num, Env, FigureOutput, Options};
+use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
 use crate::figures::kit::robot::{robot_row, snapshot};
 use crate::model::Snake;
 
@@ -78,7 +78,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     row = row.layers(robot_row(snake, &poses, &angles, &[1, 2], 0.7));
     // Close-up of the chosen snapshot in link 1's frame.
     let b = tr.b_rad[k_snap].clone();
-    let close = Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R)"))
+    let mut close = Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R)"))
         .equal_aspect()
         .title(format!(
             "Link-1 frame, t = {} s",
@@ -86,7 +86,17 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         ))
         .layer(Layer::Robot(
             snapshot(snake, &b, [0.0; 3]).commanded(vec![1, 2]),
-        ));
+        ))
+        .layers(joint_legend())
+        .legend(Legend::UpperLeft);
+    // Room above the robot for the legend.
+    let (lo, hi) = snake
+        .link_poses_body(&b)
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), p| {
+            (a.min(p[1]), c.max(p[1]))
+        });
+    close.y.range = Some((lo - 0.6, hi + 1.6));
     let (w, h) = if opts.quick { (640, 300) } else { (1100, 420) };
     let figure = Figure::new(w, h)
         .grid(1, 2)
@@ -95,11 +105,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .scale(opts.scale);
     let claims = vec![
         claim(
+            "zigzag-offsets",
             "The passive joints settle into a zig-zag: joint offsets alternate in sign along the chain (+, −, +, −)",
             format!("last-cycle offsets α_1..α_4 = {} rad", nums(&offs)),
             offsets_ok,
         ),
         claim(
+            "zigzag-kept",
             "The zig-zag shape is maintained during locomotion: a configuration with alternating joint signs occurs every cycle",
             format!(
                 "{:.0}% of last-cycle samples alternate; snapshot at t = {} s",
@@ -121,20 +133,28 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         simkit::verdict(offsets_ok),
         100.0 * frac
     );
-    Ok(FigureOutput {
-        figure,
-        caption,
-        params: vec![
-            ("links".into(), "5".into()),
-            ("α_1".into(), "0.3 cos t + 0.4".into()),
-            ("α_2".into(), "0.3 cos(t + π/6) − 0.4".into()),
-            ("α_3, α_4 (0)".into(), "0.4, −0.4 rad (chosen)".into()),
-            ("t_end".into(), format!("{t_end} s")),
-        ],
-        claims,
-        data: vec![DataFile {
-            name: "fig08.csv".into(),
-            bytes: simkit::trajectory_csv(tr),
-        }],
-    })
+    Ok(FigureOutput::new(figure, caption)
+        .param("links", "5")
+        .param("α_1", "0.3 cos t + 0.4")
+        .param("α_2", "0.3 cos(t + π/6) − 0.4")
+        .param("α_3, α_4 (0)", "0.4, −0.4 rad (chosen)")
+        .param("t_end", format!("{t_end} s"))
+        .claims(claims)
+        .data("fig08.csv", simkit::trajectory_csv(tr)))
+}
+
+/// Legend entries (no points) for the robot's joint discs: commanded
+/// joints orange, passive joints light grey with a dark rim.
+fn joint_legend() -> [Layer; 2] {
+    let entry = |color: Rgba, label: &str| {
+        let mut m = Markers::new(Vec::new());
+        m.color = color;
+        m.size = 8.0;
+        m.label = Some(label.into());
+        Layer::Markers(m)
+    };
+    [
+        entry(Rgba::rgb(230, 90, 20), "commanded joint (α_1, α_2)"),
+        entry(Rgba::rgb(170, 170, 170), "passive joint (α_3, α_4)"),
+    ]
 }

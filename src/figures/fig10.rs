@@ -6,9 +6,8 @@ use std::f64::consts::PI;
 
 use anyhow::Context as _;
 
-use super::simkit::{self, claim, kinematic, nums, open, sinusoid};
-use super::{fmt_num, DataFile, Env, FigureOutput, Options};
-use crate::figure::Figure;
+use super::kit::sim::{self as simkit, claim, kinematic, nums, open, sinusoid};
+use super::{fmt_num, Env, FigureOutput, Options};
 use crate::sim::Ending;
 
 /// α_2(0) (rad), chosen: the offset the stable case settles to.
@@ -58,20 +57,14 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         }
         e => (false, format!("run {} (no singular event)", e.kind())),
     };
-    let top = simkit::joint_series(ts, &[1, 2, 3], &[1, 3])
-        .title("φ = −π/3: α_2 oscillates stably")
-        .at(0, 0);
+    let top =
+        simkit::joint_series(ts, &[1, 2, 3], &[1, 3]).title("φ = −π/3: α_2 oscillates stably");
     let bottom = simkit::joint_series(tg, &[1, 2, 3], &[1, 3])
-        .title("φ = π/3: α_2 runs into the singularity")
-        .at(1, 0);
-    let (wd, ht) = if opts.quick { (640, 480) } else { (900, 680) };
-    let figure = Figure::new(wd, ht)
-        .grid(2, 1)
-        .panel(top)
-        .panel(bottom)
-        .scale(opts.scale);
+        .title("φ = π/3: α_2 runs into the singularity");
+    let figure = simkit::stacked(top, bottom, opts);
     let claims = vec![
         claim(
+            "stable-oscillates",
             "φ = −π/3: α_2 oscillates stably, its offset opposite to those of α_1 and α_3",
             format!(
                 "run {}; last-cycle offsets α_1, α_2, α_3 = {} rad; α_2 half peak-to-peak {} rad",
@@ -82,6 +75,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             stable_ok,
         ),
         claim(
+            "singular-stops",
             "φ = π/3: α_2 converges toward a singularity near t = 2.9 s, stopping the simulation",
             sing_measured,
             sing_ok,
@@ -102,29 +96,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             .map_or("none".into(), |t| format!("t = {} s", fmt_num(t))),
         simkit::verdict(sing_ok)
     );
-    Ok(FigureOutput {
-        figure,
-        caption,
-        params: vec![
-            ("links".into(), "4".into()),
-            ("α_1".into(), "0.3 cos t + 0.4".into()),
-            (
-                "α_3".into(),
-                "0.3 cos(t + φ) + 0.5, φ = −π/3 and π/3".into(),
-            ),
-            ("α_2(0)".into(), format!("{A2_INIT} rad (chosen)")),
-            ("t_end".into(), format!("{t_end} s")),
-        ],
-        claims,
-        data: vec![
-            DataFile {
-                name: "fig10_stable.csv".into(),
-                bytes: simkit::trajectory_csv(ts),
-            },
-            DataFile {
-                name: "fig10_singular.csv".into(),
-                bytes: simkit::trajectory_csv(tg),
-            },
-        ],
-    })
+    Ok(FigureOutput::new(figure, caption)
+        .param("links", "4")
+        .param("α_1", "0.3 cos t + 0.4")
+        .param("α_3", "0.3 cos(t + φ) + 0.5, φ = −π/3 and π/3")
+        .param("α_2(0)", format!("{A2_INIT} rad (chosen)"))
+        .param("t_end", format!("{t_end} s"))
+        .claims(claims)
+        .data("fig10_stable.csv", simkit::trajectory_csv(ts))
+        .data("fig10_singular.csv", simkit::trajectory_csv(tg)))
 }

@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 
-use super::simkit::{self, claim, kinematic, nums, sinusoid};
-use super::{DataFile, Env, FigureOutput, Options};
+use super::kit::sim::{self as simkit, claim, kinematic, nums, sinusoid};
+use super::{Env, FigureOutput, Options};
 use crate::figure::{Figure, Rgba};
 use crate::gait::shaping::Shaping;
 use crate::sim::kinematic::CommandInput;
@@ -74,6 +74,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .scale(opts.scale);
     let claims = vec![
         claim(
+            "offset-shifts-down",
             "The controller shifts α_2's offset downward over time (away from α_1 and α_3)",
             format!(
                 "per-cycle α_2 offsets {} rad (each must drop by > 0.02)",
@@ -82,6 +83,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             decreasing,
         ),
         claim(
+            "turning-rises-to-zero",
             "The reorientation per cycle increases from negative to zero (Fig 4's dA_θ)",
             format!(
                 "Δθ per cycle {} rad (first < −0.1, last within ±0.03)",
@@ -102,24 +104,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         nums(&dth),
         simkit::verdict(rot_ok)
     );
-    Ok(FigureOutput {
-        figure,
-        caption,
-        params: vec![
-            ("links".into(), "4".into()),
-            ("α_1".into(), "0.3 cos t + 0.4".into()),
-            ("law".into(), "eq 14".into()),
-            (
-                "a_d, φ_2, k_p".into(),
-                format!("{A_D}, π/6, {K_P} (chosen)"),
-            ),
-            ("α_2(0)".into(), "−0.4 rad (chosen)".into()),
-            ("cycles".into(), CYCLES.to_string()),
-        ],
-        claims,
-        data: vec![DataFile {
-            name: "fig11.csv".into(),
-            bytes: simkit::trajectory_csv(tr),
-        }],
-    })
+    Ok(FigureOutput::new(figure, caption)
+        .param("links", "4")
+        .param("α_1", "0.3 cos t + 0.4")
+        .param("law", "eq 14")
+        .param("a_d, φ_2, k_p", format!("{A_D}, π/6, {K_P} (chosen)"))
+        .param("α_2(0)", "−0.4 rad (chosen)")
+        .param("cycles", CYCLES.to_string())
+        .claims(claims)
+        .data("fig11.csv", simkit::trajectory_csv(tr)))
 }

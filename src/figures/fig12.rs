@@ -6,10 +6,10 @@ use std::f64::consts::PI;
 
 use anyhow::Result;
 
-use super::{eval_fields, fmt_num, Claim, DataFile, Env, FigureOutput, Options};
+use super::{eval_fields, fmt_num, Claim, Env, FigureOutput, Options};
 use crate::field::{Axis, BodyRow, Component, ShapeGrid};
-use crate::figure::{Layer, Markers, Polyline, Rgba};
-use crate::figures::kit::fields::{field_figure, FieldPanelOptions};
+use crate::figure::{Anchor, Layer, Markers, Panel, Polyline, Quiver, Rgba, TextLabel};
+use crate::figures::kit::fields::{angle_units, field_figure, FieldPanelOptions};
 use crate::model::{Commanded, Snake};
 
 /// Where the trajectory crosses α1 = α2 (rad), chosen.
@@ -39,8 +39,8 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
         quiver: true,
         ..FieldPanelOptions::default()
     };
-    let mut figure =
-        field_figure(&fields, &fopts).title("Fig 12: the ξ_x field of the 3-link robot");
+    let mut figure = angle_units(field_figure(&fields, &fopts))
+        .title("Fig 12: the ξ_x field of the 3-link robot");
     let singular = vec![[-PI / 2.0, -PI / 2.0], [PI / 2.0, PI / 2.0]];
     let mut cross = Markers::new(vec![[CROSSING_RAD, CROSSING_RAD]]);
     cross.color = Rgba::PALETTE[3];
@@ -59,6 +59,7 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
                 .arrows(2),
         ));
         p.layers.push(Layer::Markers(cross));
+        add_quiver_key(p);
     }
     // Claim: along the crossing direction d = (1, −1)/√2 the integrand
     // −A_x · d stays bounded while |A_x| blows up, i.e. the field becomes
@@ -79,11 +80,11 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     // Perpendicular within 1e-2 rad of angle at δ = 1e-4, and |A_x| at least
     // 100× its value at δ = 1e-2 would make a non-perpendicular field blow up.
     let passed = last.3 < 1e-2 && ratios.iter().all(|r| r.2.is_finite());
-    let claim = Claim {
-        statement: "at the α1 = α2 crossing with α̇1 = −α̇2 the ξ_x field is perpendicular to the \
-                    path, so the line integral stays finite there"
-            .into(),
-        measured: ratios
+    let claim = Claim::new(
+        "field-perpendicular",
+        "at the α1 = α2 crossing with α̇1 = −α̇2 the ξ_x field is perpendicular to the \
+                    path, so the line integral stays finite there",
+        ratios
             .iter()
             .map(|r| {
                 format!(
@@ -96,25 +97,53 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
             .collect::<Vec<_>>()
             .join("; "),
         passed,
-    };
-    Ok(FigureOutput {
+    );
+    Ok(FigureOutput::new(
         figure,
-        caption: format!(
+        format!(
             "The x row of the local connection (ξ_x = −A_x · α̇, eq 4) of the 3-link robot with \
-             unit links as arrows over α1, α2 in [−π/2, π/2] ({n}×{n} samples; arrows clipped \
-             near the singular line α1 = α2, dashed blue), with a trajectory (red, chosen: \
+             unit links as arrows over α1, α2 in [−π/2, π/2] ({n}×{n} samples; the key above gives \
+             the magnitude drawn 0.9 grid spacings long; arrows clipped near the singular line α1 = α2, dashed blue), with a trajectory (red, chosen: \
              α1 = {CROSSING_RAD} + s, α2 = {CROSSING_RAD} − s + 0.4 s²) crossing the line with \
              α̇1 = −α̇2. Claim: there the field is perpendicular to the path, so the crossing adds \
              nothing unbounded to the line integral."
         ),
-        params: vec![
-            ("links".into(), "3, R = 1".into()),
-            ("crossing".into(), format!("α1 = α2 = {CROSSING_RAD}")),
-        ],
-        claims: vec![claim],
-        data: vec![DataFile {
-            name: "fig12_crossing.csv".into(),
-            bytes: rows.into_bytes(),
-        }],
-    })
+    )
+    .param("links", "3, R = 1")
+    .param("crossing", format!("α1 = α2 = {CROSSING_RAD}"))
+    .claims([claim])
+    .data("fig12_crossing.csv", rows.into_bytes()))
+}
+
+/// A key above the arrows: one arrow of the reference magnitude (the one
+/// drawn 0.9 grid spacings long, [`Quiver::scaled`]) labelled with it, in a
+/// strip added above the shape-space window.
+fn add_quiver_key(p: &mut Panel) {
+    let Some(q) = p.layers.iter().find_map(|l| match l {
+        Layer::Quiver(q) => Some(q.clone()),
+        _ => None,
+    }) else {
+        return;
+    };
+    let mut mags: Vec<f64> = q.arrows.iter().map(|(_, v)| v[0].hypot(v[1])).collect();
+    mags.sort_by(f64::total_cmp);
+    let Some(&reference) = mags.get((mags.len() as f64 * 0.9) as usize).or(mags.last()) else {
+        return;
+    };
+    let half = PI / 2.0;
+    let y = half + 0.3;
+    let x = -half + 0.6 * q.spacing[0];
+    p.x.range = Some((-half - 0.1, half + 0.1));
+    p.y.range = Some((-half - 0.1, half + 0.5));
+    let mut key = Quiver::new(vec![([x, y], [reference, 0.0])], q.spacing);
+    key.color = q.color;
+    key.width = q.width;
+    p.layers.push(Layer::Quiver(key));
+    p.layers.push(Layer::Text(TextLabel {
+        pos: [x + 0.6 * q.spacing[0], y],
+        text: format!("|A_x| = {} R/rad", fmt_num(reference)),
+        size: 11.0,
+        color: Rgba::BLACK,
+        anchor: Anchor::Left,
+    }));
 }

@@ -5,9 +5,8 @@ use std::f64::consts::PI;
 
 use anyhow::Context as _;
 
-use super::simkit::{self, claim, nums, sinusoid};
-use super::{DataFile, Env, FigureOutput, Options};
-use crate::figure::Figure;
+use super::kit::sim::{self as simkit, claim, nums, sinusoid};
+use super::{Env, FigureOutput, Options};
 
 /// Builds Fig 13 and checks: springs off → α_2's last-period offset drifts
 /// beyond 0.3 rad; springs on → α_2, α_3 offsets within 0.05 rad of 0 and
@@ -43,19 +42,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .iter()
         .all(|(o, a)| o.abs() < 0.05 && (a - 0.3).abs() < 0.15 * 0.3);
     let top = simkit::joint_series(tf, &[1, 2, 3], &[1])
-        .title("No springs on α_2, α_3: the passive joints drift")
-        .at(0, 0);
+        .title("No springs on α_2, α_3: the passive joints drift");
     let bottom = simkit::joint_series(ts, &[1, 2, 3], &[1])
-        .title("Springs k_2 = k_3 = 1: the passive joints oscillate about 0")
-        .at(1, 0);
-    let (w, h) = if opts.quick { (640, 480) } else { (900, 680) };
-    let figure = Figure::new(w, h)
-        .grid(2, 1)
-        .panel(top)
-        .panel(bottom)
-        .scale(opts.scale);
+        .title("Springs k_2 = k_3 = 1: the passive joints oscillate about 0");
+    let figure = simkit::stacked(top, bottom, opts);
     let claims = vec![
         claim(
+            "free-joints-drift",
             "Without springs the completely passive α_2 and α_3 drift away from the origin",
             format!(
                 "last-period offsets α_2, α_3 = {} rad (|α_2| > 0.3 required); α_2 amplitude {} rad",
@@ -65,6 +58,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             drift_ok,
         ),
         claim(
+            "springs-hold-origin",
             "With stabilising springs α_2, α_3 oscillate about the origin with about α_1's amplitude and offset",
             format!(
                 "last-period (offset, amplitude) α_2 = ({}), α_3 = ({}) rad; required |offset| < 0.05, amplitude within 15% of 0.3",
@@ -86,29 +80,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         nums(&[s2.1, s3.1]),
         simkit::verdict(spring_ok)
     );
-    Ok(FigureOutput {
-        figure,
-        caption,
-        params: vec![
-            ("links".into(), "4".into()),
-            ("α_1".into(), "0.3 cos 0.5t".into()),
-            (
-                "masses, J, k, d".into(),
-                "1 (k_2 = k_3 = 0 in the top run)".into(),
-            ),
-            ("b(0)".into(), "0 from rest (chosen)".into()),
-            ("t_end".into(), "80 s".into()),
-        ],
-        claims,
-        data: vec![
-            DataFile {
-                name: "fig13_no_springs.csv".into(),
-                bytes: simkit::trajectory_csv(tf),
-            },
-            DataFile {
-                name: "fig13_springs.csv".into(),
-                bytes: simkit::trajectory_csv(ts),
-            },
-        ],
-    })
+    Ok(FigureOutput::new(figure, caption)
+        .param("links", "4")
+        .param("α_1", "0.3 cos 0.5t")
+        .param("masses, J, k, d", "1 (k_2 = k_3 = 0 in the top run)")
+        .param("b(0)", "0 from rest (chosen)")
+        .param("t_end", "80 s")
+        .claims(claims)
+        .data("fig13_no_springs.csv", simkit::trajectory_csv(tf))
+        .data("fig13_springs.csv", simkit::trajectory_csv(ts)))
 }

@@ -190,11 +190,13 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let (w_lo, w_hi) = trends[1];
     let claims = vec![
         Claim {
+            id: "phase-rises-with-b1",
             statement: "phase increases as input magnitude B1 increases".into(),
             measured: format!("balance lag {} rad at B1 = 0.1, {} rad at B1 = 1.0", fmt_num(b_lo), fmt_num(b_hi)),
             passed: b_hi > b_lo,
         },
         Claim {
+            id: "phase-falls-with-omega",
             statement: "phase increases as input frequency ω decreases".into(),
             measured: format!(
                 "continued (unwrapped) balance lag {} rad at ω = 0.1, {} rad at ω = 2.0: it rises with ω, as the harmonic-balance work found",
@@ -204,6 +206,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             passed: w_lo > w_hi,
         },
         Claim {
+            id: "simulation-agrees",
             statement: format!("simulation points agree with the harmonic balance within {AGREE_RAD} rad"),
             measured: format!("max |lag_sim − lag_balance| = {} rad over {} points ({periods} periods each)", fmt_num(worst), 2 * n_sim),
             passed: worst < AGREE_RAD,

@@ -6,11 +6,11 @@ use std::f64::consts::PI;
 
 use anyhow::Result;
 
-use super::{eval_fields, fmt_num, squashed, Claim, DataFile, Env, FigureOutput, Options};
+use super::{eval_fields, fmt_num, squashed, Claim, Env, FigureOutput, Options};
 use crate::analysis::bvi::loop_integral;
 use crate::field::{Axis, BodyRow, Component, ShapeGrid};
 use crate::figure::{Layer, Legend, Polyline, Rgba};
-use crate::figures::kit::fields::{field_figure, sinusoid_loop, FieldPanelOptions};
+use crate::figures::kit::fields::{angle_units, field_figure, sinusoid_loop, FieldPanelOptions};
 use crate::model::{Commanded, Snake};
 
 /// Joint magnitude of both gaits (rad), chosen ("the same input magnitude").
@@ -33,11 +33,11 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
         contours: 9,
         ..FieldPanelOptions::default()
     };
-    let mut figure =
-        field_figure(&shown, &fopts).title("Fig 15: gaits of phase 150° and 80° over dA_x");
+    let mut figure = angle_units(field_figure(&shown, &fopts))
+        .title("Fig 15: gaits of phase 150° and 80° over dA_x");
     let mut zetas = Vec::new();
     let mut csv = crate::export::Table::new(&["phase_deg", "zeta_x", "zeta_y", "zeta_theta"]);
-    for (deg, color) in [(150.0_f64, Rgba::PALETTE[0]), (80.0, Rgba::PALETTE[2])] {
+    for (deg, color) in [(150.0_f64, Rgba::BLACK), (80.0, Rgba::PALETTE[3])] {
         // α1 = a sin t, α2 = a sin(t − φ): α2 lags α1 by φ.
         let pts = sinusoid_loop(0.0, AMP_RAD, 0.0, AMP_RAD, -deg.to_radians(), 400);
         let path: Vec<Vec<f64>> = pts[..pts.len() - 1].iter().map(|p| p.to_vec()).collect();
@@ -57,39 +57,31 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
         }
     }
     let (z150, z80) = (zetas[0].1[0], zetas[1].1[0]);
-    let claim = Claim {
-        statement: "for the same input magnitude the 80° gait gains more displacement per cycle \
-                    than the 150° gait"
-            .into(),
-        measured: format!(
+    let claim = Claim::new(
+        "phase-80-gains-more",
+        "for the same input magnitude the 80° gait gains more displacement per cycle \
+                    than the 150° gait",
+        format!(
             "body-velocity integral ζ_x per cycle (eq 10, 400-segment loop): 80° {} R, 150° {} R, \
              ratio {}",
             fmt_num(z80),
             fmt_num(z150),
             fmt_num(z80 / z150)
         ),
-        passed: z80.abs() > z150.abs(),
-    };
-    Ok(FigureOutput {
+        z80.abs() > z150.abs(),
+    );
+    Ok(FigureOutput::new(
         figure,
-        caption: format!(
+        format!(
             "dA_x over α1, α2 in [−π/2, π/2] ({n}×{n} grid; shown as atan(k·v)/k) of the α1–α2 \
              connection (eq 4) of a 4-link robot with unit links, with two gaits \
-             α1 = {AMP_RAD} sin t, α2 = {AMP_RAD} sin(t − φ) (magnitude chosen): φ = 150° (blue) \
-             and φ = 80° (green). Claim: the 80° gait, more aligned with the α1–α2 axis, gains \
+             α1 = {AMP_RAD} sin t, α2 = {AMP_RAD} sin(t − φ) (magnitude chosen): φ = 150° (black) \
+             and φ = 80° (red). Claim: the 80° gait, more aligned with the α1–α2 axis, gains \
              more displacement per cycle; checked by the body-velocity integral of each loop."
         ),
-        params: vec![
-            ("links".into(), "4 (eq 4 uses links 1–3), R = 1".into()),
-            (
-                "gaits".into(),
-                format!("magnitude {AMP_RAD} rad, φ = 150°, 80°"),
-            ),
-        ],
-        claims: vec![claim],
-        data: vec![DataFile {
-            name: "fig15_gaits.csv".into(),
-            bytes: csv.into_bytes(),
-        }],
-    })
+    )
+    .param("links", "4 (eq 4 uses links 1–3), R = 1")
+    .param("gaits", format!("magnitude {AMP_RAD} rad, φ = 150°, 80°"))
+    .claims([claim])
+    .data("fig15_gaits.csv", csv.into_bytes()))
 }

@@ -2,18 +2,27 @@
 //! per-cycle integral adjustment of α_1's offset and magnitude moves α_2
 //! from the first quadrant to a target offset and magnitude.
 
-use std::f64::consts::PI;
-use std::sync::Arc;
-
 use anyhow::Context as _;
 
-use super::simkit::{self, claim, nums};
-use super::{fmt_num, DataFile, Env, FigureOutput, Options};
-use crate::figure::{Figure, Rgba};
-use crate::gait::stabilizing::{BlendedSinusoid, Stabilizing};
-use crate::sim::closed_loop;
-use crate::sim::dynamic::DynamicSim;
+use super::kit::sim::{self as simkit, claim, nums, reference_line};
+use super::{fmt_num, Env, FigureOutput, Options};
+use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
+use crate::gait::stabilizing::Stabilizing;
+use crate::sim::closed_loop::{self, CycleRecord};
 use crate::sim::integrator::Options as SimOptions;
+use crate::sim::Trajectory;
+
+/// Number of controller cycles (the claim needs all of them, quick mode too).
+const CYCLES: usize = 80;
+
+/// Heading θ (rad) of link 1 at the first sample at or after `t` (s).
+fn theta_at(tr: &Trajectory, t: f64) -> f64 {
+    let k = tr
+        .t_secs
+        .partition_point(|&s| s < t - 1e-9)
+        .min(tr.len().saturating_sub(1));
+    tr.g_world.get(k).map_or(f64::NAN, |g| g[2])
+}
 
 /// Builds Fig 16 and checks: after the run α_2's offset and magnitude are
 /// within 0.01 rad of the targets, α_3 follows with a negative offset, and
@@ -22,8 +31,6 @@ use crate::sim::integrator::Options as SimOptions;
 /// # Errors
 /// Simulation failures.
 pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
-    // Quick mode keeps all 80 cycles (the claim needs them) and samples coarser.
-    let cycles = 80;
     let ctrl = Stabilizing {
         omega: 1.0,
         target_offset_rad: -0.2,
@@ -31,83 +38,33 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         gain: 0.6,
         max_magnitude_rad: 1.0,
     };
-    let start = (0.2, 0.2);
     let model = simkit::unit_model(4, None)?;
-    let sim_opts = SimOptions::default();
-    let records = closed_loop::run(&ctrl, &model, start, cycles, &sim_opts)
-        .context("fig16 controller")?
-        .cycles;
-    // Replay the recorded commands cycle by cycle to get the trajectory
-    // (the controller returns per-cycle summaries only; the replay is the
-    // same deterministic computation).
-    let period = 2.0 * PI / ctrl.omega;
-    let opts_out = SimOptions {
-        dt_out: period / if opts.quick { 50.0 } else { 100.0 },
-        ..sim_opts
+    let run = closed_loop::run(&ctrl, &model, (0.2, 0.2), CYCLES, &SimOptions::default())
+        .context("fig16 controller")?;
+    let (records, tr) = (&run.cycles, &run.trajectory);
+    let period = ctrl.period_secs();
+    let (first, last) = match (records.first(), records.last()) {
+        (Some(f), Some(l)) => (*f, *l),
+        _ => anyhow::bail!("fig16: no controller cycles"),
     };
-    let mut traj: Option<crate::sim::Trajectory> = None;
-    let mut y: Option<Vec<f64>> = None;
-    let mut from = start;
-    for rec in &records {
-        let t0 = rec.t_start_secs;
-        let input = Arc::new(BlendedSinusoid {
-            omega: ctrl.omega,
-            t0_secs: t0,
-            span_secs: period,
-            from,
-            to: rec.command,
-        });
-        let mut sim = DynamicSim::new(model.clone(), input);
-        let y0 = match y.take() {
-            Some(v) => v,
-            None => sim.initial_state(t0, [0.0; 3], &[0.0; 3])?,
-        };
-        let run = sim.run(t0, &y0, t0 + period, &opts_out)?;
-        y = Some(run.final_state);
-        match traj.as_mut() {
-            Some(acc) => simkit::append(acc, run.trajectory),
-            None => traj = Some(run.trajectory),
-        }
-        from = rec.command;
-    }
-    let tr = traj.context("fig16: no cycles")?;
-    let first = records[0];
-    let last = records[records.len() - 1];
+    // Turning per cycle: Δθ of link 1 over each cycle.
+    let dtheta: Vec<f64> = (0..records.len())
+        .map(|k| {
+            let t0 = k as f64 * period;
+            theta_at(tr, t0 + period) - theta_at(tr, t0)
+        })
+        .collect();
+    let (dth_first, dth_last) = (dtheta[0], dtheta[dtheta.len() - 1]);
     let conv_ok = (last.offset_a2_rad - ctrl.target_offset_rad).abs() < 0.01
         && (last.magnitude_a2_rad - ctrl.target_magnitude_rad).abs() < 0.01;
     let start_ok = first.offset_a2_rad > 0.05;
     let follow_ok = last.offset_last_rad < -0.1;
-    let theta_at = |t: f64| {
-        let k = tr
-            .t_secs
-            .partition_point(|&s| s < t - 1e-9)
-            .min(tr.len() - 1);
-        tr.g_world[k][2]
-    };
-    let dth_first = theta_at(period) - theta_at(0.0);
-    let t_end = cycles as f64 * period;
-    let dth_last = theta_at(t_end) - theta_at(t_end - period);
     let turn_ok = dth_first * dth_last < 0.0 && dth_last.abs() > dth_first.abs();
 
-    let series = simkit::joint_series(&tr, &[1, 2, 3], &[1])
-        .title("α_1 under the stabilising controller; passive α_2, α_3")
-        .at(0, 0)
-        .span(1, 2);
-    let loops = simkit::loops_panel(&tr, 1, 2, 8)
-        .title("α_1–α_2 (orange early, blue late)")
-        .at(1, 0);
-    let fiber = simkit::workspace_panel(&tr, Rgba::PALETTE[2])
-        .title("Fiber trajectory of link 1")
-        .at(1, 1);
-    let (w, h) = if opts.quick { (640, 512) } else { (1100, 860) };
-    let figure = Figure::new(w, h)
-        .grid(2, 2)
-        .panel(series)
-        .panel(loops)
-        .panel(fiber)
-        .scale(opts.scale);
+    let figure = layout(tr, records, &dtheta, &ctrl, opts);
     let claims = vec![
         claim(
+            "starts-first-quadrant",
             "The joint trajectories start centred around 0.2 rad (first quadrant of α_1–α_2)",
             format!(
                 "first-cycle α_2 offset {} rad (> 0.05 required)",
@@ -116,15 +73,17 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             start_ok,
         ),
         claim(
+            "reaches-target",
             "The controller moves α_2 to the target offset −0.2 rad and magnitude 0.4 rad",
             format!(
-                "after {cycles} cycles α_2 offset {} rad, magnitude {} rad (within 0.01 required)",
+                "after {CYCLES} cycles α_2 offset {} rad, magnitude {} rad (within 0.01 required)",
                 fmt_num(last.offset_a2_rad),
                 fmt_num(last.magnitude_a2_rad)
             ),
             conv_ok,
         ),
         claim(
+            "chain-follows",
             "The rest of the chain follows (α_3 acquires a negative offset)",
             format!(
                 "last-cycle α_3 offset {} rad (< −0.1 required)",
@@ -133,6 +92,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             follow_ok,
         ),
         claim(
+            "turning-reverses",
             "The robot starts turning more sharply in the opposite direction",
             format!(
                 "Δθ per cycle: first {} rad, last {} rad (opposite signs, last larger required)",
@@ -145,10 +105,12 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let caption = format!(
         "Fig 16. Dynamic four-link robot (all parameters 1), α_1 = a + b cos t commanded with (a, b) \
          adjusted once per cycle by the integral law of §4.3 (gain 0.6, C² blends between \
-         cycles), {cycles} cycles from rest at (a, b) = (0.2, 0.2). Target for α_2: offset −0.2, \
-         magnitude 0.4 rad. Reached: {} ({}), α_3 offset {} ({}). Turning per cycle {} → {} rad \
-         ({}). Final command (a, b) = ({}). Chosen (the paper gives none): ω = 1 rad/s, gain 0.6, \
-         magnitude clamp 1 rad.",
+         cycles), {CYCLES} cycles from rest at (a, b) = (0.2, 0.2). Top: the first (orange) and \
+         last (blue) cycle of the joints and of the α_1–α_2 loop; bottom: per-cycle turning Δθ, \
+         α_2's measured offset and magnitude against their targets (dashed), and the path of \
+         link 1. Target for α_2: offset −0.2, magnitude 0.4 rad. Reached: {} ({}), α_3 offset {} \
+         ({}). Turning per cycle {} → {} rad ({}). Final command (a, b) = ({}). Chosen (the paper \
+         gives none): ω = 1 rad/s, gain 0.6, magnitude clamp 1 rad.",
         nums(&[last.offset_a2_rad, last.magnitude_a2_rad]),
         simkit::verdict(conv_ok),
         fmt_num(last.offset_last_rad),
@@ -158,7 +120,134 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         simkit::verdict(turn_ok),
         nums(&[last.command.0, last.command.1])
     );
-    let mut cyc_csv = crate::export::Table::new(&[
+    Ok(FigureOutput::new(figure, caption)
+        .param("links", "4 (dynamic, all parameters 1)")
+        .param("ω", "1 rad/s (chosen)")
+        .param("start (a, b)", "(0.2, 0.2) rad")
+        .param("target α_2", "offset −0.2, magnitude 0.4 rad (chosen)")
+        .param("gain", "0.6 (chosen)")
+        .param("cycles", CYCLES.to_string())
+        .claims(claims)
+        .data("fig16.csv", simkit::trajectory_csv(tr))
+        .data("fig16_cycles.csv", cycles_csv(records, &dtheta)))
+}
+
+/// The six panels: first and last cycle of the joints, the α_1–α_2 loops
+/// of those cycles, Δθ per cycle, α_2's offset and magnitude per cycle
+/// against the targets, and the path of link 1.
+fn layout(
+    tr: &Trajectory,
+    records: &[CycleRecord],
+    dtheta: &[f64],
+    ctrl: &Stabilizing,
+    opts: &Options,
+) -> Figure {
+    let period = ctrl.period_secs();
+    let t_end = records.len() as f64 * period;
+    let early = simkit::window(tr, 0.0, period);
+    let late = simkit::window(tr, t_end - period, t_end);
+    let first = simkit::joint_series(&early, &[1, 2, 3], &[1])
+        .title("first cycle")
+        .at(0, 0);
+    let last = simkit::joint_series(&late, &[1, 2, 3], &[1])
+        .title(format!("last cycle ({})", records.len()))
+        .at(0, 1);
+    let loop_of = |w: &Trajectory, c: Rgba, label: &str| {
+        let pts = w.b_rad.iter().map(|b| [b[0], b[1]]).collect();
+        Layer::Polyline(
+            Polyline::new(pts)
+                .color(c)
+                .width(1.8)
+                .start_marker()
+                .label(label),
+        )
+    };
+    let loops = Panel::new(PlotAxis::new("α_1 (rad)"), PlotAxis::new("α_2 (rad)"))
+        .equal_aspect()
+        .layer(loop_of(&early, Rgba::PALETTE[1], "first cycle"))
+        .layer(loop_of(&late, Rgba::PALETTE[0], "last cycle"))
+        .legend(Legend::UpperLeft)
+        .title("α_1–α_2 loop")
+        .at(0, 2);
+    let n = records.len() as f64;
+    let per_cycle = |f: &dyn Fn(usize) -> f64| -> Vec<[f64; 2]> {
+        (0..records.len()).map(|k| [k as f64 + 1.0, f(k)]).collect()
+    };
+    let mut dots = Markers::new(per_cycle(&|k| dtheta[k]));
+    dots.size = 4.0;
+    dots.color = Rgba::PALETTE[3];
+    let turning = Panel::new(
+        PlotAxis::new("cycle"),
+        PlotAxis::new("Δθ per cycle (rad)").grid(),
+    )
+    .layer(Layer::Polyline(reference_line(
+        0.0,
+        n + 1.0,
+        0.0,
+        Rgba::rgb(90, 90, 90),
+    )))
+    .layer(Layer::Markers(dots))
+    .title("turning per cycle")
+    .at(1, 0);
+    let series = |f: &dyn Fn(usize) -> f64, c: Rgba, label: &str| {
+        Layer::Polyline(Polyline::new(per_cycle(f)).color(c).width(1.8).label(label))
+    };
+    let harmonic = Panel::new(PlotAxis::new("cycle"), PlotAxis::new("α_2 (rad)").grid())
+        .layer(Layer::Polyline(reference_line(
+            0.0,
+            n + 1.0,
+            ctrl.target_offset_rad,
+            Rgba::PALETTE[1],
+        )))
+        .layer(Layer::Polyline(reference_line(
+            0.0,
+            n + 1.0,
+            ctrl.target_magnitude_rad,
+            Rgba::PALETTE[0],
+        )))
+        .layer(series(
+            &|k| records[k].offset_a2_rad,
+            Rgba::PALETTE[1],
+            "offset",
+        ))
+        .layer(series(
+            &|k| records[k].magnitude_a2_rad,
+            Rgba::PALETTE[0],
+            "magnitude",
+        ))
+        .legend(Legend::UpperRight)
+        .title("α_2 against the targets (dashed)")
+        .at(1, 1);
+    // Head room above the curves for the legend.
+    let (lo, hi) = records
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+            (a.min(r.offset_a2_rad), b.max(r.magnitude_a2_rad))
+        });
+    let mut harmonic = harmonic;
+    if lo < hi {
+        harmonic.y.range = Some((lo - 0.05 * (hi - lo), hi + 0.45 * (hi - lo)));
+    }
+    let path = simkit::workspace_panel(tr, Rgba::PALETTE[2])
+        .title("path of link 1")
+        .at(1, 2);
+    let (w, h) = if opts.quick { (900, 600) } else { (1350, 860) };
+    Figure::new(w, h)
+        .title("Fig 16: the stabilising controller")
+        .grid(2, 3)
+        .panel(first)
+        .panel(last)
+        .panel(loops)
+        .panel(turning)
+        .panel(harmonic)
+        .panel(path)
+        .scale(opts.scale)
+}
+
+/// One row per cycle: start time, command, α_2's harmonic, α_3's offset
+/// and the turning Δθ (s, rad).
+fn cycles_csv(records: &[CycleRecord], dtheta: &[f64]) -> Vec<u8> {
+    let mut t = crate::export::Table::new(&[
         "cycle",
         "t_start_s",
         "cmd_offset_rad",
@@ -166,6 +255,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         "a2_offset_rad",
         "a2_magnitude_rad",
         "last_offset_rad",
+        "dtheta_rad",
     ]);
     for (k, r) in records.iter().enumerate() {
         let angles = [
@@ -174,37 +264,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             r.offset_a2_rad,
             r.magnitude_a2_rad,
             r.offset_last_rad,
+            dtheta[k],
         ];
-        cyc_csv.row(
+        t.row(
             [k.to_string(), format!("{:.6}", r.t_start_secs)]
                 .into_iter()
                 .chain(angles.map(|v| format!("{v:.9}"))),
         );
     }
-    Ok(FigureOutput {
-        figure,
-        caption,
-        params: vec![
-            ("links".into(), "4 (dynamic, all parameters 1)".into()),
-            ("ω".into(), "1 rad/s (chosen)".into()),
-            ("start (a, b)".into(), "(0.2, 0.2) rad".into()),
-            (
-                "target α_2".into(),
-                "offset −0.2, magnitude 0.4 rad (chosen)".into(),
-            ),
-            ("gain".into(), "0.6 (chosen)".into()),
-            ("cycles".into(), cycles.to_string()),
-        ],
-        claims,
-        data: vec![
-            DataFile {
-                name: "fig16.csv".into(),
-                bytes: simkit::trajectory_csv(&tr),
-            },
-            DataFile {
-                name: "fig16_cycles.csv".into(),
-                bytes: cyc_csv.into_bytes(),
-            },
-        ],
-    })
+    t.into_bytes()
 }

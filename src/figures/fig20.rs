@@ -49,16 +49,19 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .scale(opts.scale);
     let claims = vec![
         claim(
+            "loops-turn-with-amplitude",
             "As amplitude grows the loops move from alignment with the −α_1–α_2 diagonal to the α_1–α_2 diagonal",
             format!("ρ(α_1, α_2) at 20°..70° = {} (increasing, < 0 at 20°, > 0 at 70° required)", nums(&rho)),
             align_ok,
         ),
         claim(
+            "displacement-grows",
             "Larger amplitudes give a higher displacement per cycle",
             format!("net displacement per cycle = {} R (increasing required)", nums(&dpc)),
             disp_ok,
         ),
         claim(
+            "lag-falls-with-amplitude",
             "Table 1: the phase shift (s) decreases with amplitude (1.43 s at 30° to 0.740 s at 70°)",
             format!("simulated lag = {} s (decreasing required)", nums(&lag)),
             lag_ok,

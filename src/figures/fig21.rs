@@ -47,6 +47,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .scale(opts.scale);
     let claims = vec![
         claim(
+            "loops-turn-with-frequency",
             "As frequency increases the loops become more anti-aligned with the α_1–α_2 diagonal",
             format!(
                 "ρ(α_1, α_2) at 0.2..1 Hz = {} (decreasing required)",
@@ -55,6 +56,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             align_ok,
         ),
         claim(
+            "anti-alignment-slower",
             "Anti-alignment produces markedly less displacement per cycle than alignment",
             format!(
                 "net displacement per cycle = {} R (1 Hz below half of 0.2 Hz required)",
@@ -63,6 +65,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             disp_ok,
         ),
         claim(
+            "lag-falls-with-frequency",
             "Table 1: the phase shift (s) drops from 1.10 s at 0.2 Hz to 0.666 s at 0.4 Hz",
             format!(
                 "simulated lag = {} s (0.4 Hz below 0.2 Hz required)",

@@ -54,11 +54,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .scale(opts.scale);
     let claims = vec![
         claim(
+            "amplitude-sweep-turns",
             "Simulated amplitude sweep: the loops turn toward the α_1–α_2 diagonal as amplitude grows (as in Fig 20)",
             format!("ρ at 20°..70° = {} (increasing required)", nums(&rho_a)),
             amp_ok,
         ),
         claim(
+            "frequency-sweep-turns",
             "Simulated frequency sweep: the loops turn away from the α_1–α_2 diagonal as frequency grows (as in Fig 21)",
             format!("ρ at 0.05..0.3 Hz = {} (decreasing required)", nums(&rho_f)),
             freq_ok,

@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 
-use super::simkit::{self, claim, nums};
-use super::{DataFile, Env, FigureOutput, Options};
+use super::kit::sim::{self as simkit, claim, nums};
+use super::{Env, FigureOutput, Options};
 use crate::figure::{Figure, Rgba};
 use crate::gait::stabilizing::BlendedSinusoid;
 
@@ -68,6 +68,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .scale(opts.scale);
     let claims = vec![
         claim(
+            "passive-tracks-offset",
             "The passive joint tracks the input offset",
             format!(
                 "per-cycle offsets α_1 = {} ; α_2 = {} rad (α_2's last > second + 0.1 required)",
@@ -77,6 +78,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             track_ok,
         ),
         claim(
+            "curvature-grows",
             "With an increasing offset the workspace trajectory has an increasing curvature",
             format!(
                 "per-cycle curvature |Δθ|/distance = {} 1/R (last > 2 × second required)",
@@ -96,21 +98,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         nums(&[curv[cycles - 1]]),
         simkit::verdict(curv_ok)
     );
-    Ok(FigureOutput {
-        figure,
-        caption,
-        params: vec![
-            ("links".into(), "4 (dynamic, all parameters 1)".into()),
-            (
-                "α_1".into(),
-                format!("a(t) + {amp} cos t, a: 0 → {off_end} rad (chosen)"),
-            ),
-            ("cycles".into(), cycles.to_string()),
-        ],
-        claims,
-        data: vec![DataFile {
-            name: "fig23.csv".into(),
-            bytes: simkit::trajectory_csv(tr),
-        }],
-    })
+    Ok(FigureOutput::new(figure, caption)
+        .param("links", "4 (dynamic, all parameters 1)")
+        .param(
+            "α_1",
+            format!("a(t) + {amp} cos t, a: 0 → {off_end} rad (chosen)"),
+        )
+        .param("cycles", cycles.to_string())
+        .claims(claims)
+        .data("fig23.csv", simkit::trajectory_csv(tr)))
 }

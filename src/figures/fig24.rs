@@ -9,8 +9,8 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 
-use super::simkit::{self, claim, sinusoid};
-use super::{fmt_num, DataFile, Env, FigureOutput, Options};
+use super::kit::sim::{self as simkit, claim, sinusoid};
+use super::{fmt_num, Env, FigureOutput, Options};
 use crate::figure::{Figure, Layer, Panel, PlotAxis, Polyline, Rgba, Shape};
 use crate::gait::{JointInput, Piecewise};
 use crate::sim::Trajectory;
@@ -125,6 +125,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .panel(off_panel.at(1, 0))
         .panel(ws.at(1, 1).span(1, 2));
     let claims = vec![claim(
+        "steers-around-obstacle",
         "Offset segments steer the robot around an obstacle placed on its unmodified trajectory",
         format!(
             "closest link centre to the obstacle (radius {}): unmodified gait {} R, navigated {} R",
@@ -149,31 +150,15 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         fmt_num(clear),
         simkit::verdict(avoid_ok)
     );
-    Ok(FigureOutput {
-        figure,
-        caption,
-        params: vec![
-            ("links".into(), "4 (dynamic, all parameters 1)".into()),
-            ("offsets".into(), format!("{:?} rad (chosen)", OFFSETS)),
-            (
-                "amplitude".into(),
-                format!("{AMP} rad, ω = 1 rad/s (chosen)"),
-            ),
-            (
-                "obstacle".into(),
-                format!("radius {OBSTACLE_RADIUS} R on the unmodified path"),
-            ),
-        ],
-        claims,
-        data: vec![
-            DataFile {
-                name: "fig24_navigated.csv".into(),
-                bytes: simkit::trajectory_csv(tn),
-            },
-            DataFile {
-                name: "fig24_unmodified.csv".into(),
-                bytes: simkit::trajectory_csv(ts),
-            },
-        ],
-    })
+    Ok(FigureOutput::new(figure, caption)
+        .param("links", "4 (dynamic, all parameters 1)")
+        .param("offsets", format!("{:?} rad (chosen)", OFFSETS))
+        .param("amplitude", format!("{AMP} rad, ω = 1 rad/s (chosen)"))
+        .param(
+            "obstacle",
+            format!("radius {OBSTACLE_RADIUS} R on the unmodified path"),
+        )
+        .claims(claims)
+        .data("fig24_navigated.csv", simkit::trajectory_csv(tn))
+        .data("fig24_unmodified.csv", simkit::trajectory_csv(ts)))
 }

@@ -1,4 +1,4 @@
-//! The figure catalogue (issue 6): one function per simulated figure of the
+//! The figure catalogue: one function per simulated figure of the
 //! paper (Dear et al., IJRR 2020, Figs 4–24) and the serpentine supplement.
 //! Each [`Entry::build`] computes its data, lays out a [`crate::figure::Figure`],
 //! writes a caption (what is shown, the parameters, and the paper's claim) and
@@ -35,8 +35,11 @@ pub mod fig21;
 pub mod fig22;
 pub mod fig23;
 pub mod fig24;
-pub mod simkit;
 pub mod sweepfig;
+
+/// The simulation helpers under their former name, for the steady-state
+/// figure modules.
+pub use kit::sim as simkit;
 
 /// Size and quality knobs shared by every figure.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,12 +72,33 @@ pub struct Env<'a> {
 /// One claim of the paper and what the figure measured for it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Claim {
+    /// Short stable id, unique within its figure (`"lag-locks"`): what lists
+    /// of claims (the known-failing list of the tests) refer to.
+    pub id: &'static str,
     /// The paper's claim, in words.
     pub statement: String,
     /// What was measured (numbers, with tolerances).
     pub measured: String,
     /// Whether the measurement supports the claim.
     pub passed: bool,
+}
+
+impl Claim {
+    /// A checked claim.
+    #[must_use]
+    pub fn new(
+        id: &'static str,
+        statement: impl Into<String>,
+        measured: impl Into<String>,
+        passed: bool,
+    ) -> Self {
+        Self {
+            id,
+            statement: statement.into(),
+            measured: measured.into(),
+            passed,
+        }
+    }
 }
 
 /// A data file written beside the figure's PNG (CSV or .npy bytes).
@@ -98,6 +122,44 @@ pub struct FigureOutput {
     pub claims: Vec<Claim>,
     /// Data files to write beside the PNG.
     pub data: Vec<DataFile>,
+}
+
+impl FigureOutput {
+    /// A figure with its caption and no parameters, claims or data yet.
+    #[must_use]
+    pub fn new(figure: Figure, caption: impl Into<String>) -> Self {
+        Self {
+            figure,
+            caption: caption.into(),
+            params: Vec::new(),
+            claims: Vec::new(),
+            data: Vec::new(),
+        }
+    }
+
+    /// Adds a gallery parameter `name = value`.
+    #[must_use]
+    pub fn param(mut self, name: impl Into<String>, value: impl Into<String>) -> Self {
+        self.params.push((name.into(), value.into()));
+        self
+    }
+
+    /// Adds checked claims.
+    #[must_use]
+    pub fn claims(mut self, claims: impl IntoIterator<Item = Claim>) -> Self {
+        self.claims.extend(claims);
+        self
+    }
+
+    /// Adds a data file `name` (no directory) with contents `bytes`.
+    #[must_use]
+    pub fn data(mut self, name: impl Into<String>, bytes: Vec<u8>) -> Self {
+        self.data.push(DataFile {
+            name: name.into(),
+            bytes,
+        });
+        self
+    }
 }
 
 /// A figure builder.
@@ -290,4 +352,20 @@ pub fn regular_values(
         .into_iter()
         .filter(|&(ix, iy, _)| det.get(ix, iy, 0).is_some_and(|d| d.abs() >= REGULAR_DET))
         .collect()
+}
+
+/// A display copy of `f` with the points where `det` (the `det` component
+/// over the same grid) is below [`REGULAR_DET`] in magnitude masked: the
+/// points a claim does not check are not drawn either.
+#[must_use]
+pub fn regular_only(f: &crate::field::Field, det: &crate::field::Field) -> crate::field::Field {
+    let mut out = f.clone();
+    for iy in 0..f.ny() {
+        for ix in 0..f.nx() {
+            if det.get(ix, iy, 0).is_none_or(|d| d.abs() < REGULAR_DET) {
+                out.valid[iy * f.nx() + ix] = false;
+            }
+        }
+    }
+    out
 }

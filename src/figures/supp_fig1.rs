@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 
-use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
+use super::{fmt_num, Claim, Env, FigureOutput, Options};
 use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
 use crate::serpentine::delta_opt::{delta_table, max_errors};
 
@@ -39,28 +39,25 @@ pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
         .legend(Legend::UpperRight);
     let figure = Figure::new(640, 440).panel(panel).title("Supplement Fig 1");
     let [_, _, (err, at)] = max_errors(&rows);
-    let claim = Claim {
-        statement: "4.10/N + 2.15/N² is within 2.75 % of δ_opt for N = 3..30".into(),
-        measured: format!("max relative error {} % at N = {at}", fmt_num(100.0 * err)),
-        passed: err <= BOUND,
-    };
+    let claim = Claim::new(
+        "asymptotic-within-bound",
+        "4.10/N + 2.15/N² is within 2.75 % of δ_opt for N = 3..30",
+        format!("max relative error {} % at N = {at}", fmt_num(100.0 * err)),
+        err <= BOUND,
+    );
     let mut csv =
         crate::export::Table::new(&["N", "delta_exact_rad", "delta_asym_rad", "rel_error"]);
     for r in &rows {
         let vals = [r.delta_exact, r.delta_asym, r.errors()[2]];
         csv.row(std::iter::once(r.links.to_string()).chain(vals.map(|v| v.to_string())));
     }
-    Ok(FigureOutput {
+    Ok(FigureOutput::new(
         figure,
-        caption: "Optimal phase step δ_opt between neighbouring joints of the serpentine \
+        "Optimal phase step δ_opt between neighbouring joints of the serpentine \
                   (supplement), exact root (dots) against the large-N form 4.10/N + 2.15/N² \
-                  (line), N = 3..30. Claim: the approximation is within 2.75 % over that range."
-            .into(),
-        params: vec![("N".into(), "3..30".into())],
-        claims: vec![claim],
-        data: vec![DataFile {
-            name: "supp-fig1_delta.csv".into(),
-            bytes: csv.into_bytes(),
-        }],
-    })
+                  (line), N = 3..30. Claim: the approximation is within 2.75 % over that range.",
+    )
+    .param("N", "3..30")
+    .claims([claim])
+    .data("supp-fig1_delta.csv", csv.into_bytes()))
 }

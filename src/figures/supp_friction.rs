@@ -4,7 +4,7 @@
 
 use anyhow::Result;
 
-use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
+use super::{fmt_num, Claim, Env, FigureOutput, Options};
 use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
 use crate::serpentine::friction::{self, FrictionSnake, SweepSettings};
 
@@ -58,22 +58,21 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
         .panel(panel)
         .title("Friction snake vs δ_{opt}");
     let claims = vec![
-        Claim {
-            statement:
-                "at small amplitude the simulated speed-maximising δ is δ_opt(N) (within 2 %)"
-                    .into(),
-            measured: format!(
+        Claim::new(
+            "optimum-matches",
+            "at small amplitude the simulated speed-maximising δ is δ_opt(N) (within 2 %)",
+            format!(
                 "largest relative gap {} % over N = {lo}..{hi}",
                 fmt_num(100.0 * worst)
             ),
-            passed: worst <= 0.02,
-        },
-        Claim {
-            statement: "δ_opt(N) gives nearly the best speed (≥ 94 % of the simulated maximum)"
-                .into(),
-            measured: format!("worst speed ratio {}", fmt_num(min_ratio)),
-            passed: min_ratio >= 0.94,
-        },
+            worst <= 0.02,
+        ),
+        Claim::new(
+            "near-best-speed",
+            "δ_opt(N) gives nearly the best speed (≥ 94 % of the simulated maximum)",
+            format!("worst speed ratio {}", fmt_num(min_ratio)),
+            min_ratio >= 0.94,
+        ),
     ];
     let mut csv = crate::export::Table::new(&[
         "N",
@@ -86,25 +85,11 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
         let vals = [o.delta_sim, o.delta_opt, o.speed_max, o.speed_at_delta_opt];
         csv.row(std::iter::once(o.links.to_string()).chain(vals.map(|v| v.to_string())));
     }
-    Ok(FigureOutput {
-        figure,
-        caption: format!(
+    Ok(FigureOutput::new(figure, format!(
             "Planar N-link snake with viscous anisotropic ground friction (c_t = {ct}, c_n = {cn}, links \
              {length} m, {mass} kg) under lateral undulation φ_i = α sin(ωt + (i−1)δ), α = {alpha} rad, ω = \
              {omega} rad/s (chosen). Dots: the δ of the fastest forward speed in simulation; line: the \
              closed-form δ_opt(N). Claim: they agree at small amplitude; at larger α or c_n/c_t the simulated \
              optimum falls below δ_opt, since the closed form comes from a model linearised in the amplitude."
-        ),
-        params: vec![
-            ("α (rad)".into(), fmt_num(alpha)),
-            ("ω (rad/s)".into(), fmt_num(omega)),
-            ("c_t, c_n".into(), format!("{ct}, {cn}")),
-            ("N".into(), format!("{lo}..{hi}")),
-        ],
-        claims,
-        data: vec![DataFile {
-            name: "supp-friction.csv".into(),
-            bytes: csv.into_bytes(),
-        }],
-    })
+        )).param("α (rad)", fmt_num(alpha)).param("ω (rad/s)", fmt_num(omega)).param("c_t, c_n", format!("{ct}, {cn}")).param("N", format!("{lo}..{hi}")).claims(claims).data("supp-friction.csv", csv.into_bytes()))
 }

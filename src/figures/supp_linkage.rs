@@ -4,7 +4,7 @@
 
 use anyhow::{anyhow, Result};
 
-use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
+use super::{fmt_num, Claim, Env, FigureOutput, Options};
 use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
 use crate::serpentine::linkage::{
     linkage_series, loglog_slope, supplement_lower_bound, Fit, Sinusoid,
@@ -59,18 +59,19 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
         .iter()
         .all(|&(n, e)| e >= supplement_lower_bound(&s, n as usize));
     let claims = vec![
-        Claim {
-            statement: "the area error of an N-link fit lies between O(1/N) and Ω(1/N²): log-log slope in [−2, −1]"
-                .into(),
-            measured: format!("slope {} over N = 2..{hi}", fmt_num(slope)),
-            // The slope sits at the Ω(1/N²) end; 0.01 allows the fit's rounding.
-            passed: (-2.01..=-1.0).contains(&slope),
-        },
-        Claim {
-            statement: "no fit beats the supplement's lower bound πAλ/(48 N_d²)".into(),
-            measured: format!("every N = 2..{hi} above it: {above_bound}"),
-            passed: above_bound,
-        },
+        // The slope sits at the Ω(1/N²) end; 0.01 allows the fit's rounding.
+        Claim::new(
+            "slope-in-range",
+            "the area error of an N-link fit lies between O(1/N) and Ω(1/N²): log-log slope in [−2, −1]",
+            format!("slope {} over N = 2..{hi}", fmt_num(slope)),
+            (-2.01..=-1.0).contains(&slope),
+        ),
+        Claim::new(
+            "above-lower-bound",
+            "no fit beats the supplement's lower bound πAλ/(48 N_d²)",
+            format!("every N = 2..{hi} above it: {above_bound}"),
+            above_bound,
+        ),
     ];
     let mut csv = crate::export::Table::new(&["N", "area_error", "lower_bound"]);
     for &(n, e) in &series {
@@ -80,24 +81,10 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             supplement_lower_bound(&s, n as usize).to_string(),
         ]);
     }
-    Ok(FigureOutput {
-        figure,
-        caption: format!(
+    Ok(FigureOutput::new(figure, format!(
             "Area between a half-period sinusoid (A = {amplitude}, λ = {wavelength}) and the inscribed N-link \
              linkage of the same chord, N = 2..{hi} (dots), its least-squares log-log fit (slope {}) and the \
              supplement's lower bound. Claim: the error lies between O(1/N) and Ω(1/N²).",
             fmt_num(slope)
-        ),
-        params: vec![
-            ("A".into(), fmt_num(amplitude)),
-            ("λ".into(), fmt_num(wavelength)),
-            ("N".into(), format!("2..{hi}")),
-            ("fit".into(), "inscribed".into()),
-        ],
-        claims,
-        data: vec![DataFile {
-            name: "supp-linkage.csv".into(),
-            bytes: csv.into_bytes(),
-        }],
-    })
+        )).param("A", fmt_num(amplitude)).param("λ", fmt_num(wavelength)).param("N", format!("2..{hi}")).param("fit", "inscribed").claims(claims).data("supp-linkage.csv", csv.into_bytes()))
 }

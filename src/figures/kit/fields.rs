@@ -216,3 +216,68 @@ pub fn quiver_of(field: &Field, per_axis: usize) -> Quiver {
         ],
     )
 }
+
+/// `fig` with " (rad)" added to every axis label that names no unit yet:
+/// the shape-space axes of the catalogue's field figures are joint angles.
+#[must_use]
+pub fn angle_units(mut fig: Figure) -> Figure {
+    for p in &mut fig.panels {
+        for a in [&mut p.x, &mut p.y] {
+            if !a.label.is_empty() && !a.label.contains('(') {
+                a.label.push_str(" (rad)");
+            }
+        }
+    }
+    fig
+}
+
+/// `fig` with the contour levels of every panel at `n` quantiles of the
+/// valid values (level k at quantile k/(n+1)): each band covers the same
+/// area, so levels do not crowd where a field grows fast near a masked
+/// singular border.
+#[must_use]
+pub fn quantile_contours(mut fig: Figure, n: usize) -> Figure {
+    for p in &mut fig.panels {
+        for l in &mut p.layers {
+            if let Layer::Contours(c) = l {
+                let mut v: Vec<f64> = c
+                    .grid
+                    .values
+                    .iter()
+                    .zip(&c.grid.valid)
+                    .filter(|(x, ok)| **ok && x.is_finite())
+                    .map(|(x, _)| f64::from(*x))
+                    .collect();
+                if v.is_empty() {
+                    continue;
+                }
+                v.sort_by(f64::total_cmp);
+                let mut levels: Vec<f64> = (1..=n)
+                    .map(|k| v[(k * v.len() / (n + 1)).min(v.len() - 1)])
+                    .collect();
+                levels.dedup();
+                c.levels = Levels::Given(levels);
+            }
+        }
+    }
+    fig
+}
+
+/// `fig` with each heat map of non-negative data on a sequential colormap
+/// over [0, max], so the colour bar shows only values that occur.
+#[must_use]
+pub fn sequential_from_zero(mut fig: Figure) -> Figure {
+    for p in &mut fig.panels {
+        for l in &mut p.layers {
+            if let Layer::Heatmap(h) = l {
+                if let Some((lo, hi)) = h.grid.range() {
+                    if lo >= 0.0 && hi > 0.0 {
+                        h.colormap = Colormap::VIRIDIS;
+                        h.range = ValueRange::Fixed(0.0, f64::from(hi));
+                    }
+                }
+            }
+        }
+    }
+    fig
+}

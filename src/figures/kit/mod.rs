@@ -1,8 +1,9 @@
 //! Building blocks that turn the robot model and evaluated fields into
 //! plain figure layers ([`crate::figure`] knows neither): shape-space field
-//! panels ([`fields`]), robot snapshots ([`robot`]) and axis labels
-//! ([`labels`]).
+//! panels ([`fields`]), robot snapshots ([`robot`]), axis labels
+//! ([`labels`]) and the simulated figures' runs, panels and claims ([`sim`]).
 
 pub mod fields;
 pub mod labels;
 pub mod robot;
+pub mod sim;

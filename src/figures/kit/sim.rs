@@ -12,7 +12,8 @@ use crate::sim::integrator::Options as SimOptions;
 use crate::sim::kinematic::{simulate, CommandInput, KinematicRun, KinematicSetup};
 use crate::sim::Trajectory;
 
-use super::{fmt_num, Claim};
+use crate::figure::Figure;
+use crate::figures::{fmt_num, Claim, Options};
 
 /// Colour of joint α_k (1-based) in every time series: the tab10 palette.
 #[must_use]
@@ -183,14 +184,27 @@ pub fn trajectory_csv(tr: &Trajectory) -> Vec<u8> {
     crate::export::trajectory_csv(tr, false)
 }
 
-/// A claim record.
+/// A claim record with its stable id ([`Claim::new`]).
 #[must_use]
-pub fn claim(statement: impl Into<String>, measured: impl Into<String>, passed: bool) -> Claim {
-    Claim {
-        statement: statement.into(),
-        measured: measured.into(),
-        passed,
-    }
+pub fn claim(
+    id: &'static str,
+    statement: impl Into<String>,
+    measured: impl Into<String>,
+    passed: bool,
+) -> Claim {
+    Claim::new(id, statement, measured, passed)
+}
+
+/// Two panels stacked in one column (top and bottom run of Figs 6, 10, 13),
+/// 640×480 px in quick mode, 900×680 px otherwise.
+#[must_use]
+pub fn stacked(top: Panel, bottom: Panel, opts: &Options) -> Figure {
+    let (w, h) = if opts.quick { (640, 480) } else { (900, 680) };
+    Figure::new(w, h)
+        .grid(2, 1)
+        .panel(top.at(0, 0))
+        .panel(bottom.at(1, 0))
+        .scale(opts.scale)
 }
 
 /// `fmt_num` for several values, comma separated.
@@ -254,20 +268,29 @@ pub fn unit_model(
     )?)
 }
 
-/// Appends `next` to `acc`, dropping `next`'s first sample when it repeats
-/// `acc`'s last time (runs chained cycle by cycle).
-pub fn append(acc: &mut Trajectory, next: Trajectory) {
-    let skip = usize::from(
-        matches!((acc.t_secs.last(), next.t_secs.first()), (Some(a), Some(b)) if (a - b).abs() < 1e-12),
-    );
-    acc.t_secs
-        .extend_from_slice(&next.t_secs[skip.min(next.len())..]);
-    acc.g_world
-        .extend_from_slice(&next.g_world[skip.min(next.len())..]);
-    acc.b_rad
-        .extend_from_slice(&next.b_rad[skip.min(next.len())..]);
-    acc.b_rate
-        .extend_from_slice(&next.b_rate[skip.min(next.len())..]);
-    acc.ending = next.ending;
-    acc.constraint_residual = acc.constraint_residual.max(next.constraint_residual);
+/// The samples of `tr` with `t_from ≤ t ≤ t_to` (a cycle of a long run);
+/// the ending and residual of the whole run are kept.
+#[must_use]
+pub fn window(tr: &Trajectory, t_from: f64, t_to: f64) -> Trajectory {
+    let a = tr.t_secs.partition_point(|&t| t < t_from - 1e-9);
+    let b = tr.t_secs.partition_point(|&t| t <= t_to + 1e-9);
+    let b = b.max(a);
+    Trajectory {
+        t_secs: tr.t_secs[a..b].to_vec(),
+        g_world: tr.g_world[a..b].to_vec(),
+        b_rad: tr.b_rad[a..b].to_vec(),
+        b_rate: tr.b_rate[a..b].to_vec(),
+        ending: tr.ending,
+        constraint_residual: tr.constraint_residual,
+        stats: tr.stats,
+    }
+}
+
+/// A horizontal dashed reference line y = `y` from x = `x0` to `x1`.
+#[must_use]
+pub fn reference_line(x0: f64, x1: f64, y: f64, color: Rgba) -> Polyline {
+    Polyline::new(vec![[x0, y], [x1, y]])
+        .color(color)
+        .width(1.2)
+        .dash(5.0, 4.0)
 }
