@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Baseline for `snakephase field` (issue 3, section 6): the Fig 4 figure of
+"""Baseline for `snakephase field` (the field engine): the Fig 4 figure of
 the 3-link robot -- dA_x and dA_theta, arctan-scaled with k = 10, 7 contour
 levels, a sinusoidal gait loop with its direction -- computed with NumPy
 (closed form of eq 9, curls by central differences) and drawn with

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""SciPy baseline for `snakephase simulate kinematic` (issue 4, §9).
+"""SciPy baseline for `snakephase simulate kinematic` .
 
 The same problem as the Rust run: an m-link wheeled snake, alpha1 and alpha2
 commanded (0.3 cos t + 0.4, 0.3 cos(t + pi/6) - 0.4), passive joints from a

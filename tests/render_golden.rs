@@ -1,6 +1,6 @@
 //! Golden images of every kind of figure, rendered on lavapipe and on
 //! llvmpipe and compared with NVIDIA FLIP against `tests/golden/*.png`
-//! (helper: `tests/common/golden.rs`). Fields are evaluated by the CPU
+//! (comparison: `tests/common/golden.rs`). Fields are evaluated by the CPU
 //! reference on small grids so the goldens test the renderer only.
 
 mod common;

@@ -37,8 +37,7 @@ pub mod fig23;
 pub mod fig24;
 pub mod sweepfig;
 
-/// The simulation helpers under their former name, for the steady-state
-/// figure modules.
+/// [`kit::sim`] under the name the steady-state figure modules import.
 pub use kit::sim as simkit;
 
 /// Size and quality knobs shared by every figure.

@@ -1,4 +1,4 @@
-//! Shared helpers of the command-line tests: the binary and the assertion
+//! Shared code of the command-line tests: the binary and the assertion
 //! that bad input is answered by one error line, exit code 2.
 
 #![allow(dead_code)]

@@ -1,3 +1,3 @@
-//! Shared helpers of the integration tests.
+//! Shared code of the integration tests.
 
 pub mod golden;
