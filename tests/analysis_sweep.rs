@@ -1,5 +1,9 @@
 //! Sweeps of the dynamic model (Table 1, Figs 20–22).
 
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::run_ok;
 use snakephase::analysis::sweep::{self, Sweep, SweepPoint};
 use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Joint, Snake};
@@ -73,25 +77,20 @@ fn sweep_cli_writes_csv_and_rejects_bad_lists() {
     let dir = std::env::temp_dir().join(format!("snakephase-sweep-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("amp.csv");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_snakephase"))
-        .args([
-            "sweep",
-            "amplitude",
-            "--amplitudes-deg",
-            "20:40:3",
-            "--frequency-hz",
-            "0.1",
-            "--cycles",
-            "3",
-            "--csv",
-        ])
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        std::process::Command::new(env!("CARGO_BIN_EXE_snakephase"))
+            .args([
+                "sweep",
+                "amplitude",
+                "--amplitudes-deg",
+                "20:40:3",
+                "--frequency-hz",
+                "0.1",
+                "--cycles",
+                "3",
+                "--csv",
+            ])
+            .arg(&csv),
     );
     assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 4);
     for bad in [

@@ -3,30 +3,25 @@
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::bin;
+use cli::{bin, run_ok};
 
 #[test]
 fn balance_prints_lag_convention_and_writes_map() {
     let dir = std::env::temp_dir().join(format!("snakephase-balance-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (json, map) = (dir.join("b.json"), dir.join("map.csv"));
-    let out = bin()
-        .args(["balance", "--amplitude", "0.3", "--omega", "0.3", "--json"])
-        .arg(&json)
-        .args([
-            "--map-amplitudes",
-            "0.2:0.4:2",
-            "--map-omegas",
-            "0.3:0.6:2",
-            "--map-csv",
-        ])
-        .arg(&map)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        bin()
+            .args(["balance", "--amplitude", "0.3", "--omega", "0.3", "--json"])
+            .arg(&json)
+            .args([
+                "--map-amplitudes",
+                "0.2:0.4:2",
+                "--map-omegas",
+                "0.3:0.6:2",
+                "--map-csv",
+            ])
+            .arg(&map),
     );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("lag"), "{text}");

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::bin;
+use cli::{bin, run_ok};
 
 /// A fresh, empty working folder for one test.
 fn workdir(name: &str) -> PathBuf {
@@ -107,16 +107,11 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
 fn npy_shapes_and_dtypes() {
     let d = workdir("npy");
     let run = |extra: &[&str], name: &str| {
-        let out = bin()
-            .current_dir(&d)
-            .args(["field", "--res", "24x17", "--npy", name])
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        run_ok(
+            bin()
+                .current_dir(&d)
+                .args(["field", "--res", "24x17", "--npy", name])
+                .args(extra),
         );
         npy_header(&d.join(name))
     };
@@ -141,15 +136,10 @@ fn npy_shapes_and_dtypes() {
 #[test]
 fn default_output_goes_to_out() {
     let d = workdir("default");
-    let out = bin()
-        .current_dir(&d)
-        .args(["field", "--res", "16", "--cpu"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        bin()
+            .current_dir(&d)
+            .args(["field", "--res", "16", "--cpu"]),
     );
     let mut f = files_in(&d);
     f.sort();
@@ -169,19 +159,14 @@ fn gpu_and_cpu_npy_agree_through_the_cli() {
         ("c.npy", vec!["--cpu"]),
         ("g.npy", vec!["--backend", "vulkan", "--precision", "f64"]),
     ] {
-        let out = bin()
-            .current_dir(&d)
-            .args([
-                "field", "--links", "5", "--set", "a3=0.3", "--set", "a4=-0.2", "--res", "20",
-            ])
-            .args(["--component", "dA_theta", "--npy", name])
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        run_ok(
+            bin()
+                .current_dir(&d)
+                .args([
+                    "field", "--links", "5", "--set", "a3=0.3", "--set", "a4=-0.2", "--res", "20",
+                ])
+                .args(["--component", "dA_theta", "--npy", name])
+                .args(extra),
         );
     }
     let read = |n: &str| -> Vec<f64> {

@@ -1,6 +1,6 @@
 //! The stabilising controller of §4.3 (Fig 16) on the dynamic model.
 
-use snakephase::gait::stabilizing::{BlendedSinusoid, Stabilizing};
+use snakephase::gait::stabilizing::BlendedSinusoid;
 use snakephase::gait::JointInput;
 use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Joint, Snake};
@@ -16,13 +16,8 @@ use snakephase::sim::integrator::Options;
 fn controller_converges_to_target_offset_and_magnitude() {
     let snake = Snake::new(4, 1.0).unwrap();
     let model = DynamicModel::new(snake, DynamicParams::unit(3), Joint::new(1).unwrap()).unwrap();
-    let ctrl = Stabilizing {
-        omega: 1.0,
-        target_offset_rad: -0.2,
-        target_magnitude_rad: 0.4,
-        gain: 0.6,
-        max_magnitude_rad: 1.0,
-    };
+    // The controller of Fig 16.
+    let ctrl = snakephase::figures::fig16::CONTROLLER;
     let run = closed_loop::run(&ctrl, &model, (0.2, 0.2), 80, &Options::default()).unwrap();
     let rec = &run.cycles;
     let first = rec[0];

@@ -5,7 +5,7 @@
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::bin_lavapipe as bin;
+use cli::{bin_lavapipe as bin, run_ok};
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-render-cli-{}", std::process::id()));
@@ -23,38 +23,33 @@ fn png_size(path: &std::path::Path) -> (u32, u32) {
 fn two_components_make_one_two_panel_figure_with_svg_and_timing() {
     let png = tmp("fig4.png");
     let svg = tmp("fig4.svg");
-    let out = bin()
-        .args([
-            "field",
-            "--links",
-            "3",
-            "--commanded",
-            "1,2",
-            "--component",
-            "dA_x,dA_theta",
-            "--range=-2.5:2.5",
-            "--res",
-            "64",
-            "--arctan",
-            "10",
-            "--contours",
-            "7",
-            "--loop",
-            "0.3,1,-0.3,1,pi/2",
-            "--timing",
-            "--backend",
-            "vulkan",
-            "--png",
-        ])
-        .arg(&png)
-        .arg("--svg")
-        .arg(&svg)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        bin()
+            .args([
+                "field",
+                "--links",
+                "3",
+                "--commanded",
+                "1,2",
+                "--component",
+                "dA_x,dA_theta",
+                "--range=-2.5:2.5",
+                "--res",
+                "64",
+                "--arctan",
+                "10",
+                "--contours",
+                "7",
+                "--loop",
+                "0.3,1,-0.3,1,pi/2",
+                "--timing",
+                "--backend",
+                "vulkan",
+                "--png",
+            ])
+            .arg(&png)
+            .arg("--svg")
+            .arg(&svg),
     );
     assert_eq!(png_size(&png), (1100, 470));
     let text = String::from_utf8_lossy(&out.stderr);
@@ -72,27 +67,22 @@ fn two_components_make_one_two_panel_figure_with_svg_and_timing() {
 #[test]
 fn scale_two_on_gl_and_quiver() {
     let png = tmp("quiver.png");
-    let out = bin()
-        .args([
-            "field",
-            "--component",
-            "A_x",
-            "--res",
-            "48",
-            "--quiver",
-            "--scale",
-            "2",
-            "--backend",
-            "gl",
-            "--png",
-        ])
-        .arg(&png)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        bin()
+            .args([
+                "field",
+                "--component",
+                "A_x",
+                "--res",
+                "48",
+                "--quiver",
+                "--scale",
+                "2",
+                "--backend",
+                "gl",
+                "--png",
+            ])
+            .arg(&png),
     );
     assert_eq!(png_size(&png), (1100, 940));
 }
@@ -100,25 +90,20 @@ fn scale_two_on_gl_and_quiver() {
 #[test]
 fn cpu_engine_still_renders_the_figure() {
     let png = tmp("cpu.png");
-    let out = bin()
-        .args([
-            "field",
-            "--cpu",
-            "--res",
-            "32",
-            "--backend",
-            "vulkan",
-            "--colormap",
-            "magma",
-            "--png",
-        ])
-        .arg(&png)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        bin()
+            .args([
+                "field",
+                "--cpu",
+                "--res",
+                "32",
+                "--backend",
+                "vulkan",
+                "--colormap",
+                "magma",
+                "--png",
+            ])
+            .arg(&png),
     );
     assert_eq!(png_size(&png), (550, 470));
 }

@@ -261,20 +261,21 @@ fn golden_text_greek_subscripts() {
         Colormap::RED_BLUE,
         ValueRange::Symmetric,
     )))
-    .layer(Layer::Text(TextLabel {
-        pos: [0.3, 2.6],
-        text: "αβγδεθλμξπσφω ΔΘΞΠΣΦΩ".into(),
-        size: 12.0,
-        color: Rgba::BLACK,
-        anchor: Anchor::Left,
-    }))
-    .layer(Layer::Text(TextLabel {
-        pos: [0.3, 1.6],
-        text: "ξ_x = −A_{x1} dα_1/dt, x^2 ₀₁₂".into(),
-        size: 12.0,
-        color: Rgba::BLACK,
-        anchor: Anchor::Left,
-    }))
+    .layers(
+        [
+            ([0.3, 2.6], "αβγδεθλμξπσφω ΔΘΞΠΣΦΩ"),
+            ([0.3, 1.6], "ξ_x = −A_{x1} dα_1/dt, x^2 ₀₁₂"),
+        ]
+        .map(|(pos, text)| {
+            Layer::Text(TextLabel {
+                pos,
+                text: text.into(),
+                size: 12.0,
+                color: Rgba::BLACK,
+                anchor: Anchor::Left,
+            })
+        }),
+    )
     .colorbar(Colorbar::new("sin(α_1 − ξ_θ)"));
     let mut fig = Figure::new(400, 300).panel(panel);
     fig.font_size = 11.0;

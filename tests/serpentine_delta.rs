@@ -6,6 +6,11 @@ use std::process::Command;
 use snakephase::serpentine::delta_opt::*;
 use snakephase::serpentine::kdelta::{eq3_residual, k_delta_derivative, k_delta_sum};
 
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::run_ok;
+
 const EXE: &str = env!("CARGO_BIN_EXE_snakephase");
 
 #[test]
@@ -102,15 +107,10 @@ fn fig1_series_covers_3_to_30() {
 fn cli_writes_the_table_and_summary() {
     let dir = std::env::temp_dir().join(format!("snakephase-delta-{}", std::process::id()));
     let csv = dir.join("delta.csv");
-    let out = Command::new(EXE)
-        .args(["serpentine", "delta", "--links", "3:100", "--csv"])
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        Command::new(EXE)
+            .args(["serpentine", "delta", "--links", "3:100", "--csv"])
+            .arg(&csv),
     );
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("2.7156 % at N = 11"), "{stdout}");

@@ -12,6 +12,11 @@ use snakephase::model::{Commanded, Snake};
 use snakephase::serpentine::delta_opt::delta_opt;
 use snakephase::serpentine::friction::*;
 
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::{assert_rejected, run_ok};
+
 const EXE: &str = env!("CARGO_BIN_EXE_snakephase");
 
 /// Positions of the chain are the model's `link_poses_body`; its velocities
@@ -164,33 +169,28 @@ fn small_amplitude_optimum_is_delta_opt() {
 fn cli_sweep_writes_csvs() {
     let dir = std::env::temp_dir().join(format!("snakephase-fric-{}", std::process::id()));
     let (csv, sweep) = (dir.join("opt.csv"), dir.join("sweep.csv"));
-    let out = Command::new(EXE)
-        .args([
-            "serpentine",
-            "friction-sweep",
-            "--links",
-            "3:4",
-            "--grid",
-            "12",
-            "--settle",
-            "1",
-            "--periods",
-            "1",
-            "--steps",
-            "60",
-            "--mass",
-            "0",
-            "--csv",
-        ])
-        .arg(&csv)
-        .arg("--sweep-csv")
-        .arg(&sweep)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        Command::new(EXE)
+            .args([
+                "serpentine",
+                "friction-sweep",
+                "--links",
+                "3:4",
+                "--grid",
+                "12",
+                "--settle",
+                "1",
+                "--periods",
+                "1",
+                "--steps",
+                "60",
+                "--mass",
+                "0",
+                "--csv",
+            ])
+            .arg(&csv)
+            .arg("--sweep-csv")
+            .arg(&sweep),
     );
     let opt = std::fs::read_to_string(&csv).unwrap();
     let mut lines = opt.lines();
@@ -219,17 +219,11 @@ fn cli_bad_input_is_exit_2_and_writes_nothing() {
         vec!["--omega", "0"],
         vec!["--links", "3:99"],
     ] {
-        let out = Command::new(EXE)
-            .args(["serpentine", "friction-sweep"])
-            .args(&args)
-            .arg("--csv")
-            .arg(&csv)
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-        assert!(!csv.exists(), "{args:?}");
+        let all: Vec<&str> = ["serpentine", "friction-sweep"]
+            .into_iter()
+            .chain(args)
+            .collect();
+        assert_rejected(&all, "", &csv);
     }
 }
 

@@ -5,6 +5,11 @@ use std::process::Command;
 
 use snakephase::serpentine::linkage::*;
 
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::run_ok;
+
 const EXE: &str = env!("CARGO_BIN_EXE_snakephase");
 
 fn wave() -> Sinusoid {
@@ -85,15 +90,10 @@ fn error_falls_as_one_over_n_squared() {
 fn cli_writes_csv_and_slope() {
     let dir = std::env::temp_dir().join(format!("snakephase-link-{}", std::process::id()));
     let csv = dir.join("l.csv");
-    let out = Command::new(EXE)
-        .args(["serpentine", "linkage", "--links", "2:64", "--csv"])
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        Command::new(EXE)
+            .args(["serpentine", "linkage", "--links", "2:64", "--csv"])
+            .arg(&csv),
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("log-log slope -1.9"));
     let text = std::fs::read_to_string(&csv).unwrap();

@@ -5,6 +5,11 @@ use std::process::Command;
 
 use snakephase::serpentine::pd::*;
 
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::{assert_rejected, run_ok};
+
 const EXE: &str = env!("CARGO_BIN_EXE_snakephase");
 
 /// A 0.2 kg, 0.1 m link (I = 1.667e-4 kg m²), k_p = 1: k_d = 0.005 is
@@ -99,15 +104,10 @@ fn overdamped_transient_decays_at_the_slow_eigenvalue() {
 fn cli_prints_and_writes_csv() {
     let dir = std::env::temp_dir().join(format!("snakephase-pd-{}", std::process::id()));
     let csv = dir.join("pd.csv");
-    let out = Command::new(EXE)
-        .args(["serpentine", "pd", "--duration", "0.2", "--csv"])
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        Command::new(EXE)
+            .args(["serpentine", "pd", "--duration", "0.2", "--csv"])
+            .arg(&csv),
     );
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("Underdamped"), "{stdout}");
@@ -128,16 +128,7 @@ fn cli_rejects_non_positive_gains() {
         ["--omega", "nan"],
         ["--dt", "0"],
     ] {
-        let out = Command::new(EXE)
-            .args(["serpentine", "pd"])
-            .args(args)
-            .arg("--csv")
-            .arg(&csv)
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(2), "{args:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-        assert!(!csv.exists());
+        let all: Vec<&str> = ["serpentine", "pd"].into_iter().chain(args).collect();
+        assert_rejected(&all, "", &csv);
     }
 }

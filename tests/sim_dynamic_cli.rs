@@ -5,7 +5,7 @@ use std::path::PathBuf;
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::{assert_usage_error, bin};
+use cli::{assert_usage_error, bin, run_ok};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-dyn-cli-{}", std::process::id()));
@@ -16,35 +16,30 @@ fn tmp(name: &str) -> PathBuf {
 #[test]
 fn fig13_run_writes_csv_and_summary() {
     let (csv, json) = (tmp("fig13.csv"), tmp("fig13.json"));
-    let out = bin()
-        .args([
-            "simulate",
-            "dynamic",
-            "--links",
-            "4",
-            "--gait",
-            "a1=0.3*cos(0.5*t)",
-        ])
-        .args([
-            "--spring",
-            "1,1,1",
-            "--damping",
-            "1,1,1",
-            "--t-end",
-            "20",
-            "--dt-out",
-            "0.1",
-        ])
-        .arg("--csv")
-        .arg(&csv)
-        .arg("--summary")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        bin()
+            .args([
+                "simulate",
+                "dynamic",
+                "--links",
+                "4",
+                "--gait",
+                "a1=0.3*cos(0.5*t)",
+            ])
+            .args([
+                "--spring",
+                "1,1,1",
+                "--damping",
+                "1,1,1",
+                "--t-end",
+                "20",
+                "--dt-out",
+                "0.1",
+            ])
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--summary")
+            .arg(&json),
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
@@ -72,16 +67,7 @@ fn config_file_gives_every_option_and_rejects_unknown_keys() {
         ),
     )
     .unwrap();
-    let out = bin()
-        .args(["simulate", "dynamic", "--config"])
-        .arg(&cfg)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_ok(bin().args(["simulate", "dynamic", "--config"]).arg(&cfg));
     assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 12);
     std::fs::write(&cfg, "links = 3\nbogus = 1\n").unwrap();
     let out = bin()

@@ -3,22 +3,16 @@
 //! from the field engine; plus steady-state detection.
 
 use std::f64::consts::PI;
-use std::sync::Arc;
 
 use snakephase::analysis::{bvi, steady, stokes, AnalysisError};
-use snakephase::gait::{JointInput, Sinusoid};
 use snakephase::model::{Commanded, Snake};
 use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{simulate, CommandInput, KinematicRun, KinematicSetup};
 
-fn sin(offset: f64, phase: f64) -> Arc<dyn JointInput> {
-    Arc::new(Sinusoid {
-        offset,
-        amplitude: 0.3,
-        omega: 1.0,
-        phase,
-    })
-}
+#[path = "common/inputs.rs"]
+mod inputs;
+
+use inputs::sin;
 
 /// 4 links, α1, α2 commanded as in Fig 6 (φ = π/6), α3(0) = 2.8.
 fn fig6(t_end: f64) -> (Snake, Commanded, KinematicRun) {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::{assert_usage_error, bin};
+use cli::{assert_rejected, bin, run_ok};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-simkin-{}-{name}", std::process::id()));
@@ -42,23 +42,18 @@ const FIG6: [&str; 10] = [
 fn writes_csv_npy_and_summary() {
     let d = tmp("ok");
     let (csv, js, npy) = (d.join("r.csv"), d.join("r.json"), d.join("r.npy"));
-    let out = bin()
-        .args(FIG6)
-        .args([
-            "--init", "a3=2.8", "--t-end", "12.345", "--dt-out", "0.1", "--rates",
-        ])
-        .arg("--csv")
-        .arg(&csv)
-        .arg("--summary")
-        .arg(&js)
-        .arg("--npy")
-        .arg(&npy)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        bin()
+            .args(FIG6)
+            .args([
+                "--init", "a3=2.8", "--t-end", "12.345", "--dt-out", "0.1", "--rates",
+            ])
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--summary")
+            .arg(&js)
+            .arg("--npy")
+            .arg(&npy),
     );
     let (h, rows) = read_csv(&csv);
     assert_eq!(&h[..7], &["t", "x", "y", "theta", "a1", "a2", "a3"]);
@@ -88,34 +83,29 @@ fn writes_csv_npy_and_summary() {
 fn summary_reports_a_lock_and_the_csv_stops_there() {
     let d = tmp("lock");
     let (csv, js) = (d.join("r.csv"), d.join("r.json"));
-    let out = bin()
-        .args([
-            "simulate",
-            "kinematic",
-            "--links",
-            "4",
-            "--gait",
-            "a1=0.3*cos(t)+0.4",
-        ])
-        .args([
-            "--gait",
-            "a2=0.3*cos(t+4*pi/3)-0.4",
-            "--init",
-            "a3=2.8",
-            "--t-end",
-            "40",
-        ])
-        .args(["--lock-tol", "0.01"])
-        .arg("--csv")
-        .arg(&csv)
-        .arg("--summary")
-        .arg(&js)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        bin()
+            .args([
+                "simulate",
+                "kinematic",
+                "--links",
+                "4",
+                "--gait",
+                "a1=0.3*cos(t)+0.4",
+            ])
+            .args([
+                "--gait",
+                "a2=0.3*cos(t+4*pi/3)-0.4",
+                "--init",
+                "a3=2.8",
+                "--t-end",
+                "40",
+            ])
+            .args(["--lock-tol", "0.01"])
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--summary")
+            .arg(&js),
     );
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&js).unwrap()).unwrap();
@@ -175,9 +165,7 @@ fn example_configs_run_and_flags_override() {
 fn bad(args: &[&str], expect: &str) {
     let d = tmp("bad");
     let csv = d.join("never.csv");
-    let out = bin().args(args).arg("--csv").arg(&csv).output().unwrap();
-    assert_usage_error(&out, expect, &format!("{args:?}"));
-    assert!(!csv.exists(), "{args:?} wrote a file");
+    assert_rejected(args, expect, &csv);
 }
 
 #[test]
@@ -229,32 +217,13 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
         &with(&["--gait", g1, "--gait", g2, "--dt-out", "0"]),
         "dt-out",
     );
-    bad(
-        &[
-            "simulate",
-            "kinematic",
-            "--t-end",
-            "0",
-            "--gait",
-            g1,
-            "--gait",
-            g2,
-        ],
-        "t-end",
-    );
-    bad(
-        &[
-            "simulate",
-            "kinematic",
-            "--t-end",
-            "-1",
-            "--gait",
-            g1,
-            "--gait",
-            g2,
-        ],
-        "t-end",
-    );
+    for t_end in ["0", "-1"] {
+        let args = ["simulate", "kinematic", "--t-end", t_end];
+        bad(
+            &[&args[..], &["--gait", g1, "--gait", g2]].concat(),
+            "t-end",
+        );
+    }
     bad(
         &["simulate", "kinematic", "--gait", g1, "--gait", g2],
         "t-end is required",
@@ -289,22 +258,17 @@ fn commanded_takes_names_and_csv_has_the_one_schema() {
     let mut headers = Vec::new();
     for pair in ["1,2", "a1,a2"] {
         let csv = d.join(format!("{}.csv", pair.replace(',', "_")));
-        let out = bin()
-            .args(["simulate", "kinematic", "--commanded", pair])
-            .args([
-                "--gait",
-                "a1=0.3*cos(t)+0.4",
-                "--gait",
-                "a2=0.3*cos(t+pi/6)-0.4",
-            ])
-            .args(["--t-end", "1", "--rates", "--csv"])
-            .arg(&csv)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        run_ok(
+            bin()
+                .args(["simulate", "kinematic", "--commanded", pair])
+                .args([
+                    "--gait",
+                    "a1=0.3*cos(t)+0.4",
+                    "--gait",
+                    "a2=0.3*cos(t+pi/6)-0.4",
+                ])
+                .args(["--t-end", "1", "--rates", "--csv"])
+                .arg(&csv),
         );
         headers.push(read_csv(&csv).0);
     }

@@ -5,20 +5,16 @@
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use snakephase::gait::{shaping::Shaping, FeedbackLaw, JointInput, Sinusoid};
+use snakephase::gait::{shaping::Shaping, FeedbackLaw, JointInput};
 use snakephase::model::{Commanded, Snake};
 use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{simulate, CommandInput, KinematicRun, KinematicSetup};
 use snakephase::sim::Ending;
 
-fn sin(offset: f64, phase: f64) -> Arc<dyn JointInput> {
-    Arc::new(Sinusoid {
-        offset,
-        amplitude: 0.3,
-        omega: 1.0,
-        phase,
-    })
-}
+#[path = "common/inputs.rs"]
+mod inputs;
+
+use inputs::sin;
 
 fn opts() -> Options {
     Options {

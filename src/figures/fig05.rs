@@ -6,14 +6,13 @@ use std::f64::consts::PI;
 use anyhow::Result;
 
 use super::{
-    eval_fields, field_csv, fmt_num, regular_only, regular_values, squashed, Claim, Env,
+    dj_on_slice, field_csv, fmt_num, regular_only, regular_values, squashed, Claim, Env,
     FigureOutput, Options,
 };
-use crate::field::{Axis, Component, ShapeGrid, Slice};
+use crate::field::Slice;
 use crate::figures::kit::fields::{
     angle_units, field_figure, quantile_contours, sequential_from_zero, FieldPanelOptions,
 };
-use crate::model::{Commanded, Snake};
 
 /// ε of the slice α3 = π − ε (chosen; the paper says "a small positive number").
 pub const EPS_RAD: f64 = 0.05;
@@ -24,17 +23,9 @@ pub const EPS_RAD: f64 = 0.05;
 /// GPU failures.
 pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     // i = 1 on a 4-link robot: grid axes α1, α2; α3 = π − ε is the slice.
-    let snake = Snake::new(4, 1.0)?;
-    let cmd = Commanded::new(&snake, 1, 2)?;
     let n = opts.res;
-    let ax = Axis::new(-PI, PI, n)?;
-    let grid = ShapeGrid::new(snake, cmd, ax, ax)
-        .with_slice(snake.joint(3)?, Slice::constant(PI - EPS_RAD))?;
-    let comp = Component::DJ(snake.joint(3)?);
-    let mut fields = eval_fields(env, &grid, &[comp, Component::Det])?;
-    let det = fields
-        .pop()
-        .ok_or_else(|| anyhow::anyhow!("no det field"))?;
+    let (dj, det) = dj_on_slice(env, opts, (1, 2), 3, Slice::constant(PI - EPS_RAD))?;
+    let fields = [dj];
     let fopts = FieldPanelOptions {
         contours: 9,
         ..FieldPanelOptions::default()

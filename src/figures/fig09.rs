@@ -1,16 +1,13 @@
 //! Fig 9: the curl of the Jacobian row of α_i (eq 13) over (α_{i−1}, α_{i+1})
 //! with α_i = ½(α_{i−1} + α_{i+1}) − ε.
 
-use std::f64::consts::PI;
-
 use anyhow::Result;
 
 use super::{
-    eval_fields, field_csv, fmt_num, regular_values, squashed, Claim, Env, FigureOutput, Options,
+    dj_on_slice, field_csv, fmt_num, regular_values, squashed, Claim, Env, FigureOutput, Options,
 };
-use crate::field::{Axis, Component, ShapeGrid, Slice};
+use crate::field::Slice;
 use crate::figures::kit::fields::{angle_units, field_figure, FieldPanelOptions};
-use crate::model::{Commanded, Snake};
 
 /// ε of the slice (chosen; "a small positive number").
 pub const EPS_RAD: f64 = 0.05;
@@ -21,26 +18,14 @@ pub const EPS_RAD: f64 = 0.05;
 /// GPU failures.
 pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     // i = 2 on a 4-link robot: axes α1, α3; α2 = ½(α1 + α3) − ε.
-    let snake = Snake::new(4, 1.0)?;
-    let cmd = Commanded::new(&snake, 1, 3)?;
     let n = opts.res;
-    let ax = Axis::new(-PI, PI, n)?;
-    let grid = ShapeGrid::new(snake, cmd, ax, ax).with_slice(
-        snake.joint(2)?,
-        Slice::Affine {
-            c0: -EPS_RAD,
-            ci: 0.5,
-            cj: 0.5,
-        },
-    )?;
-    let mut fields = eval_fields(
-        env,
-        &grid,
-        &[Component::DJ(snake.joint(2)?), Component::Det],
-    )?;
-    let det = fields
-        .pop()
-        .ok_or_else(|| anyhow::anyhow!("no det field"))?;
+    let slice = Slice::Affine {
+        c0: -EPS_RAD,
+        ci: 0.5,
+        cj: 0.5,
+    };
+    let (dj, det) = dj_on_slice(env, opts, (1, 3), 2, slice)?;
+    let fields = [dj];
     let fopts = FieldPanelOptions {
         contours: 9,
         ..FieldPanelOptions::default()

@@ -57,11 +57,15 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         }
         e => (false, format!("run {} (no singular event)", e.kind())),
     };
-    let top =
-        simkit::joint_series(ts, &[1, 2, 3], &[1, 3]).title("φ = −π/3: α_2 oscillates stably");
-    let bottom = simkit::joint_series(tg, &[1, 2, 3], &[1, 3])
-        .title("φ = π/3: α_2 runs into the singularity");
-    let figure = simkit::stacked(top, bottom, opts);
+    let figure = simkit::stacked_series(
+        [
+            (ts, "φ = −π/3: α_2 oscillates stably"),
+            (tg, "φ = π/3: α_2 runs into the singularity"),
+        ],
+        &[1, 2, 3],
+        &[1, 3],
+        opts,
+    );
     let claims = vec![
         claim(
             "stable-oscillates",

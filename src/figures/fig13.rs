@@ -41,11 +41,18 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let spring_ok = [s2, s3]
         .iter()
         .all(|(o, a)| o.abs() < 0.05 && (a - 0.3).abs() < 0.15 * 0.3);
-    let top = simkit::joint_series(tf, &[1, 2, 3], &[1])
-        .title("No springs on α_2, α_3: the passive joints drift");
-    let bottom = simkit::joint_series(ts, &[1, 2, 3], &[1])
-        .title("Springs k_2 = k_3 = 1: the passive joints oscillate about 0");
-    let figure = simkit::stacked(top, bottom, opts);
+    let figure = simkit::stacked_series(
+        [
+            (tf, "No springs on α_2, α_3: the passive joints drift"),
+            (
+                ts,
+                "Springs k_2 = k_3 = 1: the passive joints oscillate about 0",
+            ),
+        ],
+        &[1, 2, 3],
+        &[1],
+        opts,
+    );
     let claims = vec![
         claim(
             "free-joints-drift",

@@ -15,6 +15,17 @@ use crate::sim::Trajectory;
 /// Number of controller cycles (the claim needs all of them, quick mode too).
 const CYCLES: usize = 80;
 
+/// The controller of Fig 16: ω = 1 rad/s, α_2 driven to offset −0.2 rad
+/// and magnitude 0.4 rad, gain 0.6, magnitude clamp 1 rad (all chosen; the
+/// paper gives none).
+pub const CONTROLLER: Stabilizing = Stabilizing {
+    omega: 1.0,
+    target_offset_rad: -0.2,
+    target_magnitude_rad: 0.4,
+    gain: 0.6,
+    max_magnitude_rad: 1.0,
+};
+
 /// Heading θ (rad) of link 1 at the first sample at or after `t` (s).
 fn theta_at(tr: &Trajectory, t: f64) -> f64 {
     let k = tr
@@ -31,13 +42,7 @@ fn theta_at(tr: &Trajectory, t: f64) -> f64 {
 /// # Errors
 /// Simulation failures.
 pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
-    let ctrl = Stabilizing {
-        omega: 1.0,
-        target_offset_rad: -0.2,
-        target_magnitude_rad: 0.4,
-        gain: 0.6,
-        max_magnitude_rad: 1.0,
-    };
+    let ctrl = CONTROLLER;
     let model = simkit::unit_model(4, None)?;
     let run = closed_loop::run(&ctrl, &model, (0.2, 0.2), CYCLES, &SimOptions::default())
         .context("fig16 controller")?;

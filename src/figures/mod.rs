@@ -368,3 +368,29 @@ pub fn regular_only(f: &crate::field::Field, det: &crate::field::Field) -> crate
     }
     out
 }
+
+/// dJ of joint `joint` of a 4-link robot with unit links over the commanded
+/// pair `cmd` on [−π, π]² (`opts.res` points per axis), with `joint` fixed
+/// by `slice` (Figs 5 and 9); returns (dJ, det) over the same grid.
+///
+/// # Errors
+/// Bad joints or slice, GPU failures.
+pub fn dj_on_slice(
+    env: &Env,
+    opts: &Options,
+    cmd: (usize, usize),
+    joint: usize,
+    slice: crate::field::Slice,
+) -> anyhow::Result<(crate::field::Field, crate::field::Field)> {
+    use crate::field::{Axis, Component, ShapeGrid};
+    let snake = crate::model::Snake::new(4, 1.0)?;
+    let commanded = crate::model::Commanded::new(&snake, cmd.0, cmd.1)?;
+    let ax = Axis::new(-std::f64::consts::PI, std::f64::consts::PI, opts.res)?;
+    let grid = ShapeGrid::new(snake, commanded, ax, ax).with_slice(snake.joint(joint)?, slice)?;
+    let comps = [Component::DJ(snake.joint(joint)?), Component::Det];
+    let mut fields = eval_fields(env, &grid, &comps)?.into_iter();
+    match (fields.next(), fields.next()) {
+        (Some(dj), Some(det)) => Ok((dj, det)),
+        _ => anyhow::bail!("the field pass returned fewer fields than asked for"),
+    }
+}

@@ -35,3 +35,28 @@ pub fn assert_usage_error(out: &Output, needle: &str, what: &str) {
     assert!(err.starts_with("error"), "{what}: {err}");
     assert!(err.contains(needle), "{what}: {err}");
 }
+
+/// Runs `cmd`, asserts that it succeeded (its stderr in the message) and
+/// returns its output.
+pub fn run_ok(cmd: &mut Command) -> Output {
+    let out = cmd.output().expect("the snakephase binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// Runs `snakephase <args> --csv <csv>` and asserts a usage error whose
+/// line contains `needle` and that `csv` was not written.
+pub fn assert_rejected(args: &[&str], needle: &str, csv: &std::path::Path) {
+    let out = bin()
+        .args(args)
+        .arg("--csv")
+        .arg(csv)
+        .output()
+        .expect("the snakephase binary runs");
+    assert_usage_error(&out, needle, &format!("{args:?}"));
+    assert!(!csv.exists(), "{args:?} wrote {}", csv.display());
+}

@@ -294,3 +294,16 @@ pub fn reference_line(x0: f64, x1: f64, y: f64, color: Rgba) -> Polyline {
         .width(1.2)
         .dash(5.0, 4.0)
 }
+
+/// [`stacked`] joint series of two runs, (trajectory, title) each, with
+/// joints `joints` drawn and `commanded` dashed (Figs 10, 13).
+#[must_use]
+pub fn stacked_series(
+    runs: [(&Trajectory, &str); 2],
+    joints: &[usize],
+    commanded: &[usize],
+    opts: &Options,
+) -> Figure {
+    let [top, bottom] = runs.map(|(tr, title)| joint_series(tr, joints, commanded).title(title));
+    stacked(top, bottom, opts)
+}
