@@ -68,7 +68,8 @@ fn dynamic_sweep(c: &mut Criterion) {
     let sw = Sweep {
         model,
         offset_rad: 0.0,
-        cycles: 4.0,
+        steady_tol: 0.0,
+        max_cycles: 4,
         samples_per_cycle: 50,
         options: Options::default(),
         points,

@@ -11,7 +11,8 @@ fn sweep(points: Vec<SweepPoint>) -> Sweep {
     Sweep {
         model,
         offset_rad: 0.0,
-        cycles: 8.0,
+        steady_tol: 1e-5,
+        max_cycles: 8,
         samples_per_cycle: 100,
         options: Options::default(),
         points,

@@ -57,7 +57,7 @@ use crate::numerics::fourier::first_harmonic;
 use crate::numerics::wrap_angle;
 use crate::sim::dynamic::{DynamicSim, DEFAULT_BAUMGARTE_PER_SEC};
 use crate::sim::integrator::Options;
-use crate::sim::{Ending, SimError};
+use crate::sim::{Ending, SimError, Trajectory};
 
 /// Errors of the orbit analysis.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -635,6 +635,9 @@ pub struct SteadyOptions {
     pub shoot_below: Option<f64>,
     /// Options of that shooting.
     pub shoot: ShootOptions,
+    /// Keep the sampled run, this many samples per period
+    /// ([`SteadyState::trajectory`]; default `None`: keep nothing).
+    pub samples_per_period: Option<usize>,
 }
 
 impl Default for SteadyOptions {
@@ -644,6 +647,7 @@ impl Default for SteadyOptions {
             max_periods: 400,
             shoot_below: None,
             shoot: ShootOptions::default(),
+            samples_per_period: None,
         }
     }
 }
@@ -670,6 +674,9 @@ pub struct SteadyState {
     pub converged: bool,
     /// The orbit, when the search finished by shooting.
     pub orbit: Option<Orbit>,
+    /// The whole sampled run from t_0, when
+    /// [`SteadyOptions::samples_per_period`] is set.
+    pub trajectory: Option<Trajectory>,
 }
 
 /// Runs the problem period after period from the full simulator state `y0`
@@ -711,12 +718,23 @@ pub fn steady_state(
             },
             converged: true,
             orbit: None,
+            trajectory: None,
         }
     };
+    let dt_out = opts
+        .samples_per_period
+        .map_or(t, |n| t / n.clamp(1, 100_000) as f64);
+    let mut kept: Option<Trajectory> = None;
     for k in 0..opts.max_periods {
         let t0 = pb.t0_secs + k as f64 * t;
-        let run = pb.run_full(t0, &y, t, t)?;
+        let run = pb.run_full(t0, &y, t, dt_out)?;
         y = run.final_state;
+        if opts.samples_per_period.is_some() {
+            match kept.as_mut() {
+                Some(k) => k.append(run.trajectory),
+                None => kept = Some(run.trajectory),
+            }
+        }
         let s_new = pb.passive_state(&y);
         let change = s_new
             .iter()
@@ -725,7 +743,9 @@ pub fn steady_state(
         changes.push(change);
         s = s_new;
         if change < opts.tol {
-            return Ok(done(y, s, &changes));
+            let mut r = done(y, s, &changes);
+            r.trajectory = kept;
+            return Ok(r);
         }
         // The input is T-periodic, so the section at t0 + (k+1)T is the
         // problem's own section t_0.
@@ -733,11 +753,13 @@ pub fn steady_state(
             if let Ok(o) = shoot(pb, &s, &opts.shoot) {
                 let mut r = done(y, o.state.clone(), &changes);
                 r.orbit = Some(o);
+                r.trajectory = kept;
                 return Ok(r);
             }
         }
     }
     let mut r = done(y, s, &changes);
     r.converged = false;
+    r.trajectory = kept;
     Ok(r)
 }

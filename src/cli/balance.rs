@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use snakephase::analysis::harmonic_balance::{BalanceInput, BalanceOptions};
-use snakephase::jobs::balance::{solution_table, BalanceJob, PhaseMap};
+use snakephase::jobs::balance::{solution_table, BalanceJob, PhaseMap, Stability};
 
 use super::robot_args::DynamicRobotArgs;
 use super::usage;
@@ -123,8 +123,23 @@ fn job(a: &Args) -> Result<BalanceJob> {
 /// solve; I/O failures.
 pub fn run(a: Args) -> Result<()> {
     let job = job(&a)?;
-    let sol = job.run()?;
+    job.run()?;
+    let checked = job.solutions()?;
     println!("# phase = lag of the passive joint behind a1 (rad, (-pi, pi]; > 0: later); seconds = phase/omega");
-    print!("{}", solution_table(&sol).into_string());
+    for (k, c) in checked.iter().enumerate() {
+        println!("# solution {}: {}", k + 1, c.verdict());
+        print!("{}", solution_table(&c.solution).into_string());
+        match &c.stability {
+            Stability::Orbit(o) if !o.stable => eprintln!(
+                "warning: balance solution {} is an unstable orbit: not a steady state",
+                k + 1
+            ),
+            Stability::Spurious(why) => eprintln!(
+                "warning: balance solution {} is spurious (no periodic orbit of the model near it: {why}); try more --harmonics",
+                k + 1
+            ),
+            Stability::Orbit(_) => {}
+        }
+    }
     Ok(())
 }

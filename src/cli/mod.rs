@@ -8,6 +8,7 @@ pub mod balance;
 pub mod config;
 pub mod field;
 pub mod figures;
+pub mod orbit;
 pub mod parse;
 pub mod robot_args;
 pub mod serpentine;
@@ -60,6 +61,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Harmonic balance of the passive joints (§4.2, eq 20) and Fig 14-style phase maps.
     Balance(balance::Args),
+    /// Periodic orbits of the dynamic model by shooting, with Floquet stability.
+    Orbit(orbit::Args),
     /// Every simulated figure of the paper and supplement, each checked against its claim.
     Figures(figures::Args),
 }
@@ -75,6 +78,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Balance(a) => balance::run(a),
+        Command::Orbit(a) => orbit::run(a),
         Command::Figures(a) => figures::run(a),
     }
 }

@@ -1,12 +1,13 @@
 //! `snakephase sweep amplitude|frequency`: parameter sweeps of the dynamic
-//! model (Table 1, Figs 20–22), in parallel, to CSV. Arguments become a
+//! model (Table 1, Figs 20–22), each run to its steady state, in parallel,
+//! to CSV. Arguments become a
 //! checked [`snakephase::analysis::sweep::Sweep`] before any work.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 
-use snakephase::analysis::sweep::{Sweep, SweepPoint};
+use snakephase::analysis::sweep::{self, PointStatus, Sweep, SweepPoint};
 use snakephase::sim::integrator::Options;
 
 use super::parse::with_default;
@@ -62,9 +63,14 @@ pub struct Common {
     /// Input offset, degrees.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub offset_deg: f64,
-    /// Input periods per run.
-    #[arg(long, default_value_t = 10.0)]
-    pub cycles: f64,
+    /// Most input periods per run: a run stops earlier once steady; a run
+    /// that hits the cap is reported as `not_settled`.
+    #[arg(long, alias = "cycles", default_value_t = sweep::MAX_CYCLES)]
+    pub max_cycles: usize,
+    /// Steady when the passive joint angles and rates change by less than
+    /// this over one period (rad, rad/s).
+    #[arg(long, default_value_t = sweep::STEADY_TOL)]
+    pub steady_tol: f64,
     /// Robot parameters.
     #[command(flatten)]
     pub robot: DynamicRobotArgs,
@@ -112,10 +118,16 @@ fn parse_list(name: &str, text: &str) -> Result<Vec<f64>> {
 
 fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
     let model = common.robot.model_a1(common.links)?;
-    if !(common.cycles.is_finite() && common.cycles >= 2.0 && common.cycles <= 1e5) {
+    if !(2..=100_000).contains(&common.max_cycles) {
         return Err(usage(format!(
-            "--cycles must be in 2..=1e5, got {}",
-            common.cycles
+            "--max-cycles must be in 2..=100000, got {}",
+            common.max_cycles
+        )));
+    }
+    if !(common.steady_tol.is_finite() && common.steady_tol > 0.0) {
+        return Err(usage(format!(
+            "--steady-tol must be positive, got {}",
+            common.steady_tol
         )));
     }
     if !common.offset_deg.is_finite() {
@@ -129,7 +141,8 @@ fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
     Ok(Sweep {
         model,
         offset_rad: common.offset_deg.to_radians(),
-        cycles: common.cycles,
+        steady_tol: common.steady_tol,
+        max_cycles: common.max_cycles,
         samples_per_cycle: 200,
         options,
         points,
@@ -188,6 +201,28 @@ pub fn run(args: Args) -> Result<()> {
     let t0 = std::time::Instant::now();
     let results = snakephase::jobs::sweep::run(&sweep, &common.csv, true)?;
     let failed = results.iter().filter(|r| r.is_err()).count();
+    let count = |s: fn(&PointStatus) -> bool| {
+        results
+            .iter()
+            .filter(|r| r.as_ref().is_ok_and(|r| s(&r.status)))
+            .count()
+    };
+    let folded = count(|s| matches!(s, PointStatus::Folded { .. }));
+    let unsettled = count(|s| matches!(s, PointStatus::NotSettled));
+    if folded > 0 {
+        eprintln!(
+            "note: {folded} of {} runs folded (a passive joint reached ±pi; status 'folded')",
+            results.len()
+        );
+    }
+    if unsettled > 0 {
+        eprintln!(
+            "warning: {unsettled} of {} runs hit --max-cycles {} before settling to {} (status 'not_settled')",
+            results.len(),
+            common.max_cycles,
+            common.steady_tol
+        );
+    }
     if failed > 0 {
         eprintln!(
             "note: {failed} of {} runs failed (see the status column)",

@@ -25,7 +25,11 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             frequency_hz: f,
         })
         .collect();
-    let (cycles, spc) = if opts.quick { (6.0, 60) } else { (10.0, 200) };
+    let (cycles, spc) = if opts.quick {
+        (80, 40)
+    } else {
+        (sweepfig::MAX_CYCLES, 200)
+    };
     let (runs, csv) = sweepfig::run(&points, cycles, spc)?;
     let rho: Vec<f64> = runs.iter().map(|r| r.rho).collect();
     let dpc: Vec<f64> = runs.iter().map(|r| r.displacement_per_cycle).collect();
@@ -36,10 +40,10 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let disp_ok = dpc.windows(2).all(|w| w[1] > w[0]);
     let lag_ok = lag.windows(2).all(|w| w[1] < w[0]);
     let loops = sweepfig::loops_panel(&runs, |p| format!("{:.0}°", p.amplitude_rad.to_degrees()))
-        .title("Shape space: last period, 20° (light) to 70° (dark)")
+        .title("Shape space: last period, 20° light to 70° dark")
         .at(0, 0);
     let paths = sweepfig::paths_panel(&runs, 1.5)
-        .title("Workspace: link 1, runs offset along y")
+        .title("Workspace: link 1, runs offset along y, reoriented along x")
         .at(1, 0);
     let (w, h) = if opts.quick { (512, 512) } else { (900, 900) };
     let figure = Figure::new(w, h)
@@ -55,7 +59,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         ),
         claim(
             "Larger amplitudes give a higher displacement per cycle",
-            format!("net displacement per cycle = {} R (increasing required)", nums(&dpc)),
+            format!("net displacement per cycle = {} length units (increasing required)", nums(&dpc)),
             disp_ok,
         ),
         claim(
@@ -66,10 +70,10 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     ];
     let caption = format!(
         "Fig 20 (simulation analogue of the experiment). Three links, dynamic model with all \
-         parameters 1, α_1 = A cos(2π·0.3 t) from rest, A = 20°..70°, {cycles} periods per run. \
+         parameters 1, α_1 = A cos(2π·0.3 t) from rest, A = 20°..70°, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
          Top: last-period α_1–α_2 loops. Bottom: link-1 paths, initial heading along x, offset \
-         1.5 R apart. Loop alignment {} ; displacement per cycle {} ; lag {}. Table 1 columns in \
-         fig20_table1.csv (R/s and R instead of cm/s and cm). {}",
+         1.5 length units apart, each path reoriented so its net displacement runs along +x. Loop alignment {} ; displacement per cycle {} ; lag {}. Table 1 columns in \
+         fig20_table1.csv (the simulator's length unit per second and length unit instead of cm/s and cm). {}",
         simkit::verdict(align_ok),
         simkit::verdict(disp_ok),
         simkit::verdict(lag_ok),
@@ -82,7 +86,10 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             ("links".into(), "3 (dynamic, all parameters 1)".into()),
             ("amplitudes".into(), "20, 30, 40, 50, 60, 70°".into()),
             ("frequency".into(), "0.3 Hz".into()),
-            ("periods per run".into(), format!("{cycles} (chosen)")),
+            (
+                "periods per run".into(),
+                format!("to steady state, at most {cycles}"),
+            ),
         ],
         claims,
         data: vec![DataFile {

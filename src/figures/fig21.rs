@@ -24,7 +24,11 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             frequency_hz: f,
         })
         .collect();
-    let (cycles, spc) = if opts.quick { (6.0, 60) } else { (10.0, 200) };
+    let (cycles, spc) = if opts.quick {
+        (80, 40)
+    } else {
+        (sweepfig::MAX_CYCLES, 200)
+    };
     let (runs, csv) = sweepfig::run(&points, cycles, spc)?;
     let rho: Vec<f64> = runs.iter().map(|r| r.rho).collect();
     let dpc: Vec<f64> = runs.iter().map(|r| r.displacement_per_cycle).collect();
@@ -34,10 +38,13 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let disp_ok = dpc[n - 1] < 0.5 * dpc[0];
     let lag_ok = lag[1] < lag[0];
     let loops = sweepfig::loops_panel(&runs, |p| format!("{} Hz", p.frequency_hz))
-        .title("Shape space: last period, 0.2 Hz (light) to 1 Hz (dark)")
+        .title(sweepfig::folded_note(
+            "Shape space: last period, 0.2 Hz light to 1 Hz dark",
+            &runs,
+        ))
         .at(0, 0);
     let paths = sweepfig::paths_panel(&runs, 1.5)
-        .title("Workspace: link 1, runs offset along y")
+        .title("Workspace: link 1, runs offset along y, reoriented along x")
         .at(1, 0);
     let (w, h) = if opts.quick { (512, 512) } else { (900, 900) };
     let figure = Figure::new(w, h)
@@ -57,7 +64,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         claim(
             "Anti-alignment produces markedly less displacement per cycle than alignment",
             format!(
-                "net displacement per cycle = {} R (1 Hz below half of 0.2 Hz required)",
+                "net displacement per cycle = {} length units (1 Hz below half of 0.2 Hz required)",
                 nums(&dpc)
             ),
             disp_ok,
@@ -73,10 +80,10 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     ];
     let caption = format!(
         "Fig 21 (simulation analogue of the experiment). Three links, dynamic model with all \
-         parameters 1, α_1 = 55° cos 2πft from rest, f = 0.2..1 Hz, {cycles} periods per run. \
+         parameters 1, α_1 = 55° cos 2πft from rest, f = 0.2..1 Hz, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
          Top: last-period α_1–α_2 loops. Bottom: link-1 paths, initial heading along x, offset \
-         1.5 R apart. Anti-alignment with frequency {}; displacement drop {}; lag {}. Table 1 \
-         columns in fig21_table1.csv (R/s and R). {}",
+         1.5 length units apart, each path reoriented so its net displacement runs along +x. Anti-alignment with frequency {}; displacement drop {}; lag {}. Table 1 \
+         columns in fig21_table1.csv (the simulator's length unit per second and length unit). {}",
         simkit::verdict(align_ok),
         simkit::verdict(disp_ok),
         simkit::verdict(lag_ok),
@@ -89,7 +96,10 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             ("links".into(), "3 (dynamic, all parameters 1)".into()),
             ("frequencies".into(), "0.2, 0.4, 0.6, 0.8, 1 Hz".into()),
             ("amplitude".into(), "55°".into()),
-            ("periods per run".into(), format!("{cycles} (chosen)")),
+            (
+                "periods per run".into(),
+                format!("to steady state, at most {cycles}"),
+            ),
         ],
         claims,
         data: vec![DataFile {

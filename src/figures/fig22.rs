@@ -19,7 +19,11 @@ const FREQ_SWEEP_DEG: f64 = 30.0;
 /// # Errors
 /// Simulation failures.
 pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
-    let (cycles, spc) = if opts.quick { (6.0, 60) } else { (10.0, 200) };
+    let (cycles, spc) = if opts.quick {
+        (80, 40)
+    } else {
+        (sweepfig::MAX_CYCLES, 200)
+    };
     let amp_pts: Vec<SweepPoint> = [20.0f64, 30.0, 40.0, 50.0, 60.0, 70.0]
         .iter()
         .map(|a| SweepPoint {
@@ -41,10 +45,14 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let amp_ok = rho_a.windows(2).all(|w| w[1] > w[0]);
     let freq_ok = rho_f.windows(2).all(|w| w[1] < w[0]);
     let top = sweepfig::loops_panel(&ra, |p| format!("{:.0}°", p.amplitude_rad.to_degrees()))
-        .title(format!("Amplitude sweep at {AMP_SWEEP_HZ} Hz"))
+        .title(format!(
+            "Amplitude sweep at {AMP_SWEEP_HZ} Hz, 20° light to 70° dark"
+        ))
         .at(0, 0);
     let bottom = sweepfig::loops_panel(&rf, |p| format!("{} Hz", p.frequency_hz))
-        .title(format!("Frequency sweep at {FREQ_SWEEP_DEG}°"))
+        .title(format!(
+            "Frequency sweep at {FREQ_SWEEP_DEG}°, 0.05 Hz light to 0.3 Hz dark"
+        ))
         .at(1, 0);
     let (w, h) = if opts.quick { (420, 512) } else { (620, 1000) };
     let figure = Figure::new(w, h)
@@ -66,7 +74,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     ];
     let caption = format!(
         "Fig 22. Simulated sweeps, three links, dynamic model with all parameters 1, from rest, \
-         {cycles} periods per run, last period drawn. Top: A = 20°..70° at {AMP_SWEEP_HZ} Hz; \
+         each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below), last period drawn. Top: A = 20°..70° at {AMP_SWEEP_HZ} Hz; \
          bottom: f = 0.05..0.3 Hz at {FREQ_SWEEP_DEG}° (values chosen: the paper's are not given). \
          Amplitude trend {}; frequency trend {}. Amplitude runs: {}. Frequency runs: {}.",
         simkit::verdict(amp_ok),

@@ -1,116 +1,158 @@
 //! Shared machinery of the sweep figures (Figs 20–22, Table 1): a 3-link
 //! dynamic robot (all parameters 1) driven at α_1 = A cos 2πft from rest,
-//! one run per point. The Table 1 columns come from
-//! [`crate::analysis::sweep`] (its definitions of speed, displacement and
-//! phase); the drawn loops and paths come from the same runs repeated here
-//! with dense output. The loop alignment is the correlation coefficient ρ
+//! one run per point, each to its steady state. The Table 1 columns come
+//! from [`crate::analysis::sweep`] (its definitions of speed, displacement
+//! and phase), and the drawn loops and paths are the same runs' kept
+//! samples ([`crate::analysis::sweep::Sweep::keep_trajectory`]). The loop alignment is the correlation coefficient ρ
 //! of (α_1, α_2) over the last period: ρ > 0 is alignment with the
 //! α_1 = α_2 diagonal, ρ < 0 with the α_1 = −α_2 diagonal.
 
 use anyhow::Context as _;
-use rayon::prelude::*;
 
 use super::simkit;
-use crate::analysis::sweep::{self, Sweep, SweepPoint, SweepResult};
-use crate::figure::{Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
+use crate::analysis::sweep::{self, PointStatus, Sweep, SweepPoint, SweepResult};
+use crate::figure::{Colormap, Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
 use crate::sim::integrator::Options as SimOptions;
 use crate::sim::Trajectory;
 
-/// One swept run: the library's metrics, the drawn trajectory, ρ.
+/// One swept run: the library's metrics and its kept trajectory, ρ.
 pub struct SweptRun {
     /// The point.
     pub point: SweepPoint,
-    /// Speed, displacement and phase (Table 1's columns).
+    /// Speed, displacement, phase, status and periods (Table 1's columns).
     pub result: SweepResult,
-    /// Dense trajectory of the same run.
-    pub trajectory: Trajectory,
-    /// Correlation of α_1 and α_2 over the last period (loop alignment).
+    /// Correlation of α_1 and α_2 over the last period (loop alignment;
+    /// NaN for a folded run).
     pub rho: f64,
-    /// Net displacement per input period (R).
+    /// Net displacement per input period (length unit; NaN when folded).
     pub displacement_per_cycle: f64,
 }
 
-/// Runs every point (in parallel) for `cycles` input periods.
+impl SweptRun {
+    /// Whether the run folded (a passive joint reached ±π).
+    #[must_use]
+    pub fn folded(&self) -> bool {
+        matches!(self.result.status, PointStatus::Folded { .. })
+    }
+}
+
+/// Cap of periods per run in the full-size figures.
+pub const MAX_CYCLES: usize = 400;
+
+/// `title` with the folded runs named, e.g. "… (folded, not drawn: 0.6 Hz)".
+#[must_use]
+pub fn folded_note(title: &str, runs: &[SweptRun]) -> String {
+    let folded: Vec<String> = runs
+        .iter()
+        .filter(|r| r.folded())
+        .map(|r| {
+            format!(
+                "{} Hz {:.0}°",
+                r.point.frequency_hz,
+                r.point.amplitude_rad.to_degrees()
+            )
+        })
+        .collect();
+    if folded.is_empty() {
+        title.to_string()
+    } else {
+        format!("{title} (folded, not drawn: {})", folded.join(", "))
+    }
+}
+
+/// Correlation of (α_1, α_2) over the last `samples` + 1 samples.
+fn last_period_rho(tr: &Trajectory, samples: usize) -> f64 {
+    let from = tr.len().saturating_sub(samples + 1);
+    let a: Vec<[f64; 2]> = tr.b_rad[from..].iter().map(|b| [b[0], b[1]]).collect();
+    let n = a.len().max(1) as f64;
+    let (m0, m1) = (
+        a.iter().map(|v| v[0]).sum::<f64>() / n,
+        a.iter().map(|v| v[1]).sum::<f64>() / n,
+    );
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for v in &a {
+        let (dx, dy) = (v[0] - m0, v[1] - m1);
+        sxy += dx * dy;
+        sxx += dx * dx;
+        syy += dy * dy;
+    }
+    sxy / (sxx * syy).sqrt().max(1e-300)
+}
+
+/// Runs every point (in parallel) to its steady state, at most
+/// `max_cycles` input periods, keeping each run's samples; a folded run is
+/// kept, marked as folded.
 ///
 /// # Errors
-/// Any run's failure.
+/// Any run's failure other than a fold.
 pub fn run(
     points: &[SweepPoint],
-    cycles: f64,
+    max_cycles: usize,
     samples_per_cycle: usize,
 ) -> anyhow::Result<(Vec<SweptRun>, String)> {
     let model = simkit::unit_model(3, None)?;
     let sw = Sweep {
-        model: model.clone(),
+        model,
         offset_rad: 0.0,
-        cycles,
+        steady_tol: sweep::STEADY_TOL,
+        max_cycles,
         samples_per_cycle,
         options: SimOptions::default(),
         points: points.to_vec(),
-        keep_trajectory: false,
+        keep_trajectory: true,
     };
     let results = sweep::run(&sw, false);
     let csv = sweep::csv_text(&sw.points, &results);
-    let runs: Vec<anyhow::Result<SweptRun>> = points
-        .par_iter()
+    let runs = points
+        .iter()
         .zip(results)
         .map(|(&p, r)| {
             let result = r.with_context(|| format!("sweep point {p:?}"))?;
-            let omega = 2.0 * std::f64::consts::PI * p.frequency_hz;
-            let period = 1.0 / p.frequency_hz;
-            let t_end = cycles * period;
-            let run = simkit::dynamic(
-                model.clone(),
-                simkit::sinusoid(0.0, p.amplitude_rad, omega, 0.0),
-                &[0.0; 2],
-                t_end,
-                period / samples_per_cycle as f64,
-            )?;
-            let tr = run.trajectory;
-            let from = tr.t_secs.partition_point(|&t| t < t_end - period - 1e-9);
-            let a: Vec<[f64; 2]> = tr.b_rad[from..].iter().map(|b| [b[0], b[1]]).collect();
-            let n = a.len().max(1) as f64;
-            let (m0, m1) = (
-                a.iter().map(|v| v[0]).sum::<f64>() / n,
-                a.iter().map(|v| v[1]).sum::<f64>() / n,
-            );
-            let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-            for v in &a {
-                let (dx, dy) = (v[0] - m0, v[1] - m1);
-                sxy += dx * dy;
-                sxx += dx * dx;
-                syy += dy * dy;
-            }
-            let rho = sxy / (sxx * syy).sqrt().max(1e-300);
+            let rho = result
+                .trajectory
+                .as_ref()
+                .map_or(f64::NAN, |t| last_period_rho(t, samples_per_cycle));
             Ok(SweptRun {
                 point: p,
-                displacement_per_cycle: result.net_displacement / cycles,
+                displacement_per_cycle: result.net_displacement / result.periods.max(1) as f64,
                 result,
-                trajectory: tr,
                 rho,
             })
         })
-        .collect();
-    Ok((runs.into_iter().collect::<anyhow::Result<Vec<_>>>()?, csv))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok((runs, csv))
 }
 
-/// Colour of run `k` of `n`: light to dark along viridis-like blues.
+/// Colour of run `k` of `n`, light to dark along viridis (perceptually
+/// uniform and sequential: lightness falls monotonically), from its
+/// yellow-green at 0.85 to its dark purple end.
 fn shade(k: usize, n: usize) -> Rgba {
     let f = if n > 1 {
         k as f32 / (n - 1) as f32
     } else {
         1.0
     };
-    Rgba::PALETTE[1].mix(Rgba::PALETTE[0], f)
+    Rgba(Colormap::eval(&Colormap::Viridis.lut(), 0.85 * (1.0 - f)))
 }
 
-/// The shape-space panel: the last period of each run as a loop.
+/// The shape-space panel: the last period of each run as a loop; the α_1
+/// axis is widened to the right so that the legend sits clear of the data.
 #[must_use]
 pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> Panel {
-    let mut p = Panel::new(PlotAxis::new("α_1 (rad)"), PlotAxis::new("α_2 (rad)")).equal_aspect();
+    let reach = runs
+        .iter()
+        .filter_map(|r| r.result.trajectory.as_ref())
+        .flat_map(|t| t.b_rad.iter().map(|b| b[0].abs()))
+        .fold(0.1f64, f64::max);
+    let mut p = Panel::new(
+        PlotAxis::new("α_1 (rad)").range(-1.05 * reach, 2.0 * reach),
+        PlotAxis::new("α_2 (rad)"),
+    );
     let n = runs.len();
     for (k, r) in runs.iter().enumerate() {
-        let tr = &r.trajectory;
+        let Some(tr) = r.result.trajectory.as_ref() else {
+            continue;
+        };
         let t_end = tr.t_secs.last().copied().unwrap_or(0.0);
         let from = tr
             .t_secs
@@ -124,27 +166,37 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
                 .label(label(&r.point)),
         ));
     }
-    p.legend(Legend::UpperLeft)
+    p.legend(Legend::UpperRight)
 }
 
-/// The workspace panel: each run's path of link 1, started at (0, k·gap)
-/// with the initial heading along x (the paper places them "at regular
-/// intervals" and reorients them).
+/// The workspace panel: each run's path of link 1 in the simulator's
+/// length unit, started at (0, k·gap) and reoriented so that its net
+/// displacement (from the first sample to the last, i.e. the direction the
+/// second link is dragged along) points along +x (the paper places the
+/// runs "at regular intervals" and reorients them); folded runs are left
+/// out.
 #[must_use]
 pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
     // Not equal-aspect: the offset runs span far more y than x, and an
     // equal-aspect panel became a narrow strip with colliding x tick labels.
-    let mut p = Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R), runs offset"));
+    let mut p = Panel::new(
+        PlotAxis::new("x (length unit)"),
+        PlotAxis::new("y (length unit), runs offset"),
+    );
     let n = runs.len();
     for (k, r) in runs.iter().enumerate() {
-        let tr = &r.trajectory;
-        let g0 = tr.g_world[0];
+        let Some(tr) = r.result.trajectory.as_ref() else {
+            continue;
+        };
+        let (g0, g1) = (tr.g_world[0], tr.g_world[tr.len() - 1]);
+        let heading = (g1[1] - g0[1]).atan2(g1[0] - g0[0]);
+        let (sn, cs) = heading.sin_cos();
         let pts: Vec<[f64; 2]> = tr
             .g_world
             .iter()
             .map(|g| {
-                let rel = crate::sim::relative(g0, *g);
-                [rel[0], rel[1] + gap * k as f64]
+                let (dx, dy) = (g[0] - g0[0], g[1] - g0[1]);
+                [cs * dx + sn * dy, -sn * dx + cs * dy + gap * k as f64]
             })
             .collect();
         p = p.layer(Layer::Polyline(
@@ -162,10 +214,17 @@ pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
 pub fn summary(runs: &[SweptRun]) -> String {
     runs.iter()
         .map(|r| {
+            let (a, f) = (r.point.amplitude_rad.to_degrees(), r.point.frequency_hz);
+            if let PointStatus::Folded { t_secs } = r.result.status {
+                return format!("{a:.0}°/{f} Hz: folded (α_2 reached ±π) at t = {t_secs:.1} s");
+            }
+            let settled = match r.result.status {
+                PointStatus::Steady => "steady",
+                _ => "NOT settled",
+            };
             format!(
-                "{:.0}°/{} Hz: v = {:.3} R/s, d = {:.2} R, lag = {:.3} s ({:.2} rad), ρ = {:.2}",
-                r.point.amplitude_rad.to_degrees(),
-                r.point.frequency_hz,
+                "{a:.0}°/{f} Hz ({settled} after {} periods): v = {:.3}/s, d = {:.2}, lag = {:.3} s ({:.2} rad), ρ = {:.2}",
+                r.result.periods,
                 r.result.mean_forward_speed,
                 r.result.net_displacement,
                 lag_secs(r),

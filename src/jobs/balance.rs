@@ -11,8 +11,11 @@ use super::InputError;
 use crate::analysis::harmonic_balance::{
     self, BalanceInput, BalanceOptions, BalanceSolution, PhaseCell,
 };
+use crate::analysis::orbit::{shoot, start_from_balance, Orbit, ShootOptions};
 use crate::export::{self, Table};
+use crate::jobs::orbit as orbit_job;
 use crate::model::dynamics::DynamicModel;
+use crate::numerics::wrap_angle;
 
 /// A phase map request: amplitudes B1 (rad) × frequencies ω (rad/s).
 #[derive(Debug, Clone)]
@@ -44,7 +47,118 @@ pub struct BalanceJob {
 pub const PHASE_CONVENTION: &str =
     "lag of the passive joint behind a1, rad in (-pi, pi]; positive = later";
 
+/// What shooting from a balance solution found (the monodromy's verdict).
+#[derive(Debug, Clone)]
+pub enum Stability {
+    /// Shooting converged to an orbit within [`SAME_ORBIT_RAD`] of the
+    /// solution in lag and offset.
+    Orbit(Orbit),
+    /// Shooting did not converge, or converged to another orbit: the
+    /// balance root is spurious (a truncation artefact).
+    Spurious(String),
+}
+
+/// A balance solution and its stability.
+#[derive(Debug, Clone)]
+pub struct CheckedSolution {
+    /// The harmonic-balance solution.
+    pub solution: BalanceSolution,
+    /// Its stability from the monodromy matrix of the orbit it seeds.
+    pub stability: Stability,
+}
+
+/// A shot orbit is the balance solution's when α_2's lag and offset agree
+/// to this (rad).
+pub const SAME_ORBIT_RAD: f64 = 0.1;
+
+impl CheckedSolution {
+    /// A one-line verdict for a person.
+    #[must_use]
+    pub fn verdict(&self) -> String {
+        match &self.stability {
+            Stability::Orbit(o) => format!(
+                "{} (leading Floquet multiplier |mu| = {:.4}; shot orbit lag {:.5} rad)",
+                if o.stable { "stable" } else { "UNSTABLE" },
+                o.floquet.first().map_or(f64::NAN, |m| m.modulus),
+                o.lag_rad
+            ),
+            Stability::Spurious(why) => format!("SPURIOUS ({why})"),
+        }
+    }
+}
+
 impl BalanceJob {
+    /// Every distinct balance solution for the input: from the solver's
+    /// own (symmetric) guesses and from asymmetric warm starts (passive
+    /// offsets ±[`crate::jobs::orbit::ASYMMETRIC_OFFSET_RAD`]), each with
+    /// its stability from shooting (section t = 0).
+    ///
+    /// # Errors
+    /// [`InputError`] when no solve converges.
+    pub fn solutions(&self) -> Result<Vec<CheckedSolution>> {
+        let mut md = self.model.clone();
+        let first = harmonic_balance::solve(&mut md, self.input, &self.options, None)
+            .map_err(InputError::of)?;
+        let per = 2 * self.options.harmonics + 1;
+        let mut sols = vec![first.clone()];
+        for d in [
+            orbit_job::ASYMMETRIC_OFFSET_RAD,
+            -orbit_job::ASYMMETRIC_OFFSET_RAD,
+        ] {
+            let mut warm = first.unknowns.clone();
+            for p in 0..first.joints.len() {
+                if let Some(v) = warm.get_mut(p * per) {
+                    *v += d;
+                }
+            }
+            if let Ok(s) = harmonic_balance::solve(&mut md, self.input, &self.options, Some(&warm))
+            {
+                let same = |a: &BalanceSolution| {
+                    (a.joints[0].offset_rad - s.joints[0].offset_rad).abs() < 1e-4
+                        && wrap_angle(a.joints[0].phase_lag_rad - s.joints[0].phase_lag_rad).abs()
+                            < 1e-4
+                };
+                if !sols.iter().any(same) {
+                    sols.push(s);
+                }
+            }
+        }
+        let job = orbit_job::OrbitJob {
+            model: self.model.clone(),
+            input: self.input,
+            simulated_starts: 1,
+            json: None,
+            csv: None,
+        };
+        let pb = job.problem();
+        Ok(sols
+            .into_iter()
+            .map(|solution| {
+                let start = start_from_balance(&solution, self.input.omega, 0.0);
+                let stability = match shoot(&pb, &start, &ShootOptions::default()) {
+                    Ok(o) => {
+                        let j = &solution.joints[0];
+                        let dl = wrap_angle(o.lag_rad - j.phase_lag_rad).abs();
+                        let doff = (o.joints[0].offset_rad - j.offset_rad).abs();
+                        if dl < SAME_ORBIT_RAD && doff < SAME_ORBIT_RAD {
+                            Stability::Orbit(o)
+                        } else {
+                            Stability::Spurious(format!(
+                                "shooting from it converged to another orbit, lag {:.4} rad, offset {:.4} rad",
+                                o.lag_rad, o.joints[0].offset_rad
+                            ))
+                        }
+                    }
+                    Err(e) => Stability::Spurious(format!("shooting from it failed: {e}")),
+                };
+                CheckedSolution {
+                    solution,
+                    stability,
+                }
+            })
+            .collect())
+    }
+
     /// Solves the single input and writes the JSON and the phase map asked for.
     ///
     /// # Errors

@@ -9,10 +9,12 @@
 //! - [`simulate`]: kinematic (§3) and dynamic (§4) runs and their summaries.
 //! - [`sweep`]: amplitude/frequency sweeps of the dynamic model to CSV.
 //! - [`balance`]: harmonic balance of the passive joints and phase maps.
+//! - [`orbit`]: periodic orbits by shooting, with Floquet stability.
 //! - [`serpentine`]: the serpentine supplement's tables.
 
 pub mod balance;
 pub mod field;
+pub mod orbit;
 pub mod serpentine;
 pub mod simulate;
 pub mod sweep;

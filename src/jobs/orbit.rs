@@ -1,0 +1,302 @@
+//! Periodic orbits (steady states) of the dynamic model (§4) for
+//! α1 = A1 + B1 cos ωt, by shooting from many starts
+//! ([`crate::analysis::orbit`]): harmonic-balance solutions of several
+//! orders N from symmetric and asymmetric guesses, first-harmonic
+//! guesses at spread lags, the end states of
+//! simulations from spread initial passive angles, and (in the library)
+//! the mirror image of every orbit found. Each distinct orbit is reported
+//! with its harmonics and Floquet multipliers.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::Result;
+use serde_json::{json, Value};
+
+use super::InputError;
+use crate::analysis::harmonic_balance::{self, BalanceInput, BalanceOptions, BalanceSolution};
+use crate::analysis::orbit::{
+    find_orbits, start_from_balance, steady_state, Orbit, OrbitProblem, ShootOptions, SteadyOptions,
+};
+use crate::export::{self, Table};
+use crate::gait::Sinusoid;
+use crate::model::dynamics::DynamicModel;
+
+/// The lag convention, in words, as every output states it.
+pub const LAG_CONVENTION: &str = "lag = wrap(phase_passive - phase_a1), rad in (-pi, pi]; \
+     positive = the passive joint peaks lag/omega seconds after a1";
+
+/// Harmonic-balance orders whose solutions seed the search.
+pub const BALANCE_ORDERS: [usize; 3] = [1, 3, 7];
+
+/// Offset (rad) added to a balance solution's passive offsets for the
+/// asymmetric guesses (±), near the mirror pairs past the pitchfork.
+pub const ASYMMETRIC_OFFSET_RAD: f64 = 0.25;
+
+/// Periods each simulated start runs before its end state is shot from.
+pub const SIMULATED_PERIODS: usize = 8;
+
+/// Lags (rad) of the first-harmonic guesses α_p = B1 cos(ωt − lag) (zero
+/// offset) that seed the search besides the balance solutions.
+pub const GUESS_LAGS_RAD: [f64; 4] = [-2.5, -1.0, 1.0, 2.5];
+
+/// Starts closer than this to an earlier start (∞-norm) are dropped.
+pub const START_TOL: f64 = 2e-2;
+
+/// One `orbit` run, checked.
+#[derive(Debug, Clone)]
+pub struct OrbitJob {
+    /// The dynamic model, α1 commanded.
+    pub model: DynamicModel,
+    /// The input α1 = A1 + B1 cos ωt.
+    pub input: BalanceInput,
+    /// Simulated starts K (≥ 1): initial passive angles 0, +0.4, −0.4,
+    /// +0.8, … rad, every passive joint alike, at rest.
+    pub simulated_starts: usize,
+    /// JSON target, if any.
+    pub json: Option<PathBuf>,
+    /// CSV target, if any.
+    pub csv: Option<PathBuf>,
+}
+
+/// The distinct orbits of a job and how many starts led nowhere.
+#[derive(Debug, Clone)]
+pub struct OrbitReport {
+    /// Distinct orbits, stable ones first, then by lag.
+    pub orbits: Vec<Orbit>,
+    /// Starts tried (mirror images not counted).
+    pub starts: usize,
+    /// Starts whose shooting failed.
+    pub failed: usize,
+    /// Simulated starts that folded (α_p reached ±π) before their end.
+    pub folded: usize,
+}
+
+/// Initial passive angle of simulated start `k` (rad): 0, +0.4, −0.4, +0.8, …
+#[must_use]
+pub fn simulated_start_angle(k: usize) -> f64 {
+    let step = 0.4 * k.div_ceil(2) as f64;
+    if k % 2 == 1 {
+        step
+    } else {
+        -step
+    }
+}
+
+/// The harmonic-balance solution's unknowns with every passive offset
+/// shifted by `d` (rad): an asymmetric warm start.
+fn shifted(sol: &BalanceSolution, n_harm: usize, d: f64) -> Vec<f64> {
+    let per = 2 * n_harm + 1;
+    let mut x = sol.unknowns.clone();
+    for p in 0..sol.joints.len() {
+        if let Some(v) = x.get_mut(p * per) {
+            *v += d;
+        }
+    }
+    x
+}
+
+impl OrbitJob {
+    /// The shooting problem of the job (section t_0 = 0).
+    #[must_use]
+    pub fn problem(&self) -> OrbitProblem {
+        let i = self.input;
+        let input = Arc::new(Sinusoid {
+            offset: i.offset_rad,
+            amplitude: i.amplitude_rad,
+            omega: i.omega,
+            phase: 0.0,
+        });
+        OrbitProblem::new(self.model.clone(), input, std::f64::consts::TAU / i.omega)
+    }
+
+    /// Harmonic-balance starts: for each order of [`BALANCE_ORDERS`] the
+    /// solution from the solver's own guesses and from asymmetric warm
+    /// starts (offsets ±[`ASYMMETRIC_OFFSET_RAD`]); solves that fail are
+    /// skipped.
+    #[must_use]
+    pub fn balance_starts(&self) -> Vec<Vec<f64>> {
+        let mut out = Vec::new();
+        let mut md = self.model.clone();
+        for n in BALANCE_ORDERS {
+            let opts = BalanceOptions {
+                harmonics: n,
+                ..BalanceOptions::default()
+            };
+            let Ok(sol) = harmonic_balance::solve(&mut md, self.input, &opts, None) else {
+                continue;
+            };
+            out.push(start_from_balance(&sol, self.input.omega, 0.0));
+            for d in [ASYMMETRIC_OFFSET_RAD, -ASYMMETRIC_OFFSET_RAD] {
+                let warm = shifted(&sol, n, d);
+                if let Ok(s) = harmonic_balance::solve(&mut md, self.input, &opts, Some(&warm)) {
+                    out.push(start_from_balance(&s, self.input.omega, 0.0));
+                }
+            }
+        }
+        out
+    }
+
+    /// First-harmonic guesses α_p = B1 cos(ωt − lag) at t = 0, every
+    /// passive joint alike, for the lags of [`GUESS_LAGS_RAD`].
+    #[must_use]
+    pub fn harmonic_guesses(&self, pb: &OrbitProblem) -> Vec<Vec<f64>> {
+        let np = pb.passive_joints().len();
+        let (b1, w) = (self.input.amplitude_rad, self.input.omega);
+        GUESS_LAGS_RAD
+            .iter()
+            .map(|lag| {
+                let mut s = vec![self.input.offset_rad + b1 * lag.cos(); np];
+                s.extend(vec![b1 * w * lag.sin(); np]);
+                s
+            })
+            .collect()
+    }
+
+    /// End states of the simulated starts after [`SIMULATED_PERIODS`]
+    /// periods (or earlier when settled to 1e-6); the second value counts
+    /// the runs that folded or failed.
+    #[must_use]
+    pub fn simulated_starts(&self, pb: &OrbitProblem) -> (Vec<Vec<f64>>, usize) {
+        let np = pb.passive_joints().len();
+        let opts = SteadyOptions {
+            max_periods: SIMULATED_PERIODS,
+            ..SteadyOptions::default()
+        };
+        let mut out = Vec::new();
+        let mut folded = 0;
+        for k in 0..self.simulated_starts {
+            let mut s = vec![simulated_start_angle(k); np];
+            s.extend(vec![0.0; np]);
+            match pb
+                .lift(pb.t0_secs, &s)
+                .and_then(|y| steady_state(pb, &y, &opts))
+            {
+                Ok(r) => out.push(r.state),
+                Err(_) => folded += 1,
+            }
+        }
+        (out, folded)
+    }
+
+    /// Finds the orbits and writes the JSON and CSV asked for.
+    ///
+    /// # Errors
+    /// [`InputError`] when the problem is rejected; I/O failures.
+    pub fn run(&self) -> Result<OrbitReport> {
+        let pb = self.problem();
+        let mut starts = self.balance_starts();
+        starts.extend(self.harmonic_guesses(&pb));
+        let (sim, folded) = self.simulated_starts(&pb);
+        starts.extend(sim);
+        // Starts this close to an earlier one (rad, rad/s) lead to the same
+        // orbit: shoot once.
+        let mut distinct: Vec<Vec<f64>> = Vec::new();
+        for s in starts {
+            if !distinct
+                .iter()
+                .any(|d| d.iter().zip(&s).all(|(a, b)| (a - b).abs() < START_TOL))
+            {
+                distinct.push(s);
+            }
+        }
+        let starts = distinct;
+        let found = find_orbits(&pb, &starts, &ShootOptions::default()).map_err(InputError::of)?;
+        let mut orbits = found.orbits;
+        orbits.sort_by(|a, b| {
+            b.stable
+                .cmp(&a.stable)
+                .then(a.lag_rad.total_cmp(&b.lag_rad))
+                .then(a.joints[0].offset_rad.total_cmp(&b.joints[0].offset_rad))
+        });
+        let report = OrbitReport {
+            orbits,
+            starts: starts.len(),
+            failed: found.failed.len(),
+            folded,
+        };
+        if let Some(p) = &self.json {
+            export::write_json(p, &self.json_value(&report))?;
+        }
+        if let Some(p) = &self.csv {
+            export::write_atomic(
+                p,
+                &orbit_table(&report.orbits, self.input.omega).into_bytes(),
+            )?;
+        }
+        Ok(report)
+    }
+
+    /// The JSON of a report: the convention, the input, and key `orbits`.
+    #[must_use]
+    pub fn json_value(&self, r: &OrbitReport) -> Value {
+        let w = self.input.omega;
+        let orbits: Vec<Value> = r
+            .orbits
+            .iter()
+            .map(|o| {
+                let mut v = serde_json::to_value(o).unwrap_or(Value::Null);
+                if let Some(m) = v.as_object_mut() {
+                    m.insert("lag_s".into(), json!(o.lag_rad / w));
+                }
+                v
+            })
+            .collect();
+        let i = self.input;
+        json!({
+            "lag_convention": LAG_CONVENTION,
+            "input": {"A1": i.offset_rad, "B1": i.amplitude_rad, "omega": w},
+            "starts": r.starts, "failed_starts": r.failed, "folded_simulated_starts": r.folded,
+            "orbits": orbits, "command_line": export::command_line(),
+        })
+    }
+}
+
+/// One row per orbit: stability, leading multiplier modulus, residual,
+/// then per passive joint its offset, magnitude and lag (rad, and s =
+/// lag/ω), and every multiplier modulus joined by `;`. The lag columns
+/// are named after the convention: `lag_<joint>_rad_passive_minus_a1`.
+#[must_use]
+pub fn orbit_table(orbits: &[Orbit], omega: f64) -> Table {
+    let joints: Vec<String> = orbits
+        .first()
+        .map(|o| o.joints.iter().map(|j| j.joint.clone()).collect())
+        .unwrap_or_default();
+    let mut header = vec![
+        "orbit".to_string(),
+        "stable".into(),
+        "leading_multiplier".into(),
+        "residual".into(),
+    ];
+    for j in &joints {
+        header.push(format!("offset_{j}_rad"));
+        header.push(format!("magnitude_{j}_rad"));
+        header.push(format!("lag_{j}_rad_passive_minus_a1"));
+        header.push(format!("lag_{j}_s"));
+    }
+    header.push("multiplier_moduli".into());
+    let mut t = Table::new(&header);
+    for (k, o) in orbits.iter().enumerate() {
+        let mut row = vec![
+            (k + 1).to_string(),
+            o.stable.to_string(),
+            format!("{:.6}", o.floquet.first().map_or(f64::NAN, |m| m.modulus)),
+            format!("{:.3e}", o.residual),
+        ];
+        for j in &o.joints {
+            row.push(format!("{:.6}", j.offset_rad));
+            row.push(format!("{:.6}", j.magnitude_rad));
+            row.push(format!("{:.6}", j.lag_rad));
+            row.push(format!("{:.6}", j.lag_rad / omega));
+        }
+        row.push(
+            o.floquet
+                .iter()
+                .map(|m| format!("{:.6}", m.modulus))
+                .collect::<Vec<_>>()
+                .join(";"),
+        );
+        t.row(row);
+    }
+    t
+}
