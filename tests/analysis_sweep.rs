@@ -66,7 +66,13 @@ fn frequency_sweep_trends_and_units() {
     assert_eq!(tr.len(), 8 * 100 + 1);
     assert_eq!(r.phase_shift_rad, res[0].phase_shift_rad);
     assert_eq!(r.mean_forward_speed, res[0].mean_forward_speed);
-    assert!(csv.starts_with("amplitude_deg,amplitude_rad,frequency_hz,mean_forward_speed,net_displacement,phase_shift_s,phase_shift_rad"));
+    assert!(csv.starts_with("amplitude_deg,amplitude_rad,frequency_hz,mean_forward_speed_length_per_s,net_displacement_length,lag_a2_behind_a1_s,lag_a2_behind_a1_rad,constraint_residual,periods,last_change,fold_time_s,status"), "{csv}");
+    // Capped at 8 periods with tolerance 1e-5: every run reports its
+    // periods and whether it settled.
+    for r in &res {
+        assert!(r.periods <= 8);
+        assert_eq!(r.status == sweep::PointStatus::Steady, r.change < 1e-5);
+    }
 }
 
 #[test]
@@ -110,4 +116,26 @@ fn sweep_cli_writes_csv_and_rejects_bad_lists() {
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
         assert!(!csv.exists());
     }
+}
+
+/// A large fast point folds (α_2 reaches ±π): reported as folded, with
+/// its fold time and no measurements, not as a completed run.
+#[test]
+fn folded_run_is_reported_as_folded() {
+    let p = SweepPoint {
+        amplitude_rad: 55f64.to_radians(),
+        frequency_hz: 0.8,
+    };
+    let sw = Sweep {
+        max_cycles: 6,
+        ..sweep(vec![p])
+    };
+    let r = sweep::run_point(&sw, p).unwrap();
+    let sweep::PointStatus::Folded { t_secs } = r.status else {
+        panic!("expected a fold, got {:?}", r.status);
+    };
+    assert!(t_secs > 0.0 && t_secs < 6.0 / 0.8, "{t_secs}");
+    assert!(r.phase_shift_rad.is_nan() && r.trajectory.is_none());
+    let csv = sweep::csv_text(&sw.points, &[Ok(r)]);
+    assert!(csv.lines().nth(1).unwrap().ends_with(",folded"), "{csv}");
 }
