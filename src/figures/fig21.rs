@@ -39,7 +39,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let lag_ok = lag[1] < lag[0];
     let loops = sweepfig::loops_panel(&runs, |p| format!("{} Hz", p.frequency_hz))
         .title(sweepfig::folded_note(
-            "Shape space: last period, 0.2 Hz light to 1 Hz dark",
+            "Last period, 0.2 Hz light to 1 Hz dark",
             &runs,
         ))
         .at(0, 0);

@@ -39,24 +39,19 @@ impl SweptRun {
 /// Cap of periods per run in the full-size figures.
 pub const MAX_CYCLES: usize = 400;
 
-/// `title` with the folded runs named, e.g. "… (folded, not drawn: 0.6 Hz)".
+/// `title` with the frequencies of the folded runs (not drawn) named, e.g.
+/// "…; folded: 0.6, 0.8 Hz".
 #[must_use]
 pub fn folded_note(title: &str, runs: &[SweptRun]) -> String {
     let folded: Vec<String> = runs
         .iter()
         .filter(|r| r.folded())
-        .map(|r| {
-            format!(
-                "{} Hz {:.0}°",
-                r.point.frequency_hz,
-                r.point.amplitude_rad.to_degrees()
-            )
-        })
+        .map(|r| r.point.frequency_hz.to_string())
         .collect();
     if folded.is_empty() {
         title.to_string()
     } else {
-        format!("{title} (folded, not drawn: {})", folded.join(", "))
+        format!("{title}; folded: {} Hz", folded.join(", "))
     }
 }
 
