@@ -45,14 +45,12 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
 ///   tuned physical robot; the alignment, displacement and Table 1 lag
 ///   trends of the experiment do not appear at these values.
 /// - fig22: at 0.1 Hz the loop alignment falls slightly with amplitude.
-/// - fig14 ω: the continued balance branch's lag rises with ω (0.19 rad at
-///   ω = 0.1 to 3.83 rad at ω = 2), as the harmonic-balance work found,
-///   against the paper's text. fig14 agreement: 6 of 8 simulation points
-///   agree within 2e-3 rad; the B1 = 0.12 point (0.14 rad off) and the
-///   ω = 1.95 point (0.61 rad off) do not after 30 periods (12 in quick mode).
+/// - fig14: the continued balance lag rises with ω (0.19 rad at ω = 0.1 to
+///   3.83 rad at ω = 2) and with B1, so under lag the ω half of the paper's
+///   text fails and under lead = 2π − lag the B1 half fails.
 const KNOWN_FAILING: [(&str, &str); 9] = [
     ("fig14", "phase increases as input frequency ω decreases"),
-    ("fig14", "simulation points agree"),
+    ("fig14", "lead convention (lead = 2π − lag): phase increases as input magnitude"),
     ("fig07", "Magnitudes decay going down the chain"),
     ("fig20", "As amplitude grows"),
     ("fig20", "Larger amplitudes"),

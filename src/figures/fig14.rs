@@ -1,25 +1,41 @@
 //! Fig 14: phase lag of the passive joint α2 of the 3-link dynamic robot
 //! (eq 19, all physical parameters 1) against the input magnitude B1
-//! (α1 = B1 cos 0.3t) and against the frequency ω (α1 = 0.3 cos ωt), from
-//! the harmonic balance of §4.2 (`analysis::harmonic_balance`, eq 20) with
-//! points from the dynamic simulator's steady state.
+//! (α1 = B1 cos 0.3t) and against the frequency ω (α1 = 0.3 cos ωt).
+//!
+//! The curve is the harmonic balance of §4.2 (eq 20) with N chosen per
+//! point by convergence (N = 3 where it agrees with N = 7 to 1e-3 rad,
+//! else N = 7), each point's stability from the Floquet multipliers of
+//! the periodic orbit it seeds ([`crate::analysis::orbit::shoot`]); the
+//! points are the stable periodic orbits (true steady states) found by
+//! shooting from the balance solution and from a simulated end state.
+//! Lag convention: lag = wrap(φ_2 − φ_1) ((−π, π], continued along each
+//! branch), positive = α2 later; the paper's wording is checked under lag
+//! and under lead = 2π − lag.
 
 use std::sync::Arc;
 
 use anyhow::Result;
 
 use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
-use crate::analysis::harmonic_balance::{solve, BalanceInput, BalanceOptions};
-use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
+use crate::analysis::harmonic_balance::{solve, BalanceInput, BalanceOptions, BalanceSolution};
+use crate::analysis::orbit::{
+    find_orbits, shoot, start_from_balance, steady_state, Orbit, OrbitProblem, ShootOptions,
+    SteadyOptions,
+};
+use crate::figure::{
+    Anchor, Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba, TextLabel,
+};
 use crate::gait::Sinusoid;
 use crate::model::dynamics::{DynamicModel, DynamicParams};
 use crate::model::{Joint, Snake};
-use crate::numerics::{first_harmonic, wrap_angle};
-use crate::sim::dynamic::DynamicSim;
+use crate::numerics::wrap_angle;
 
-/// Agreement asked of balance and simulation (rad): the harmonic-balance
-/// module's own test tolerance.
-pub const AGREE_RAD: f64 = 0.05;
+/// Agreement asked of the stable balance branch and the steady states
+/// found by shooting (rad).
+pub const AGREE_RAD: f64 = 1e-3;
+
+/// N = 3 is used where it agrees with N = 7 to this (rad).
+pub const N_AGREE_RAD: f64 = 1e-3;
 
 fn model() -> Result<DynamicModel> {
     Ok(DynamicModel::new(
@@ -29,46 +45,228 @@ fn model() -> Result<DynamicModel> {
     )?)
 }
 
-/// Balance lag of α2 (rad) for α1 = b1 cos ωt, N = 3 harmonics.
-fn balance_lag(
-    md: &mut DynamicModel,
-    b1: f64,
-    omega: f64,
-    warm: &mut Option<Vec<f64>>,
-) -> Result<f64> {
-    let input = BalanceInput {
-        offset_rad: 0.0,
-        amplitude_rad: b1,
-        omega,
-    };
-    let opts = BalanceOptions {
-        harmonics: 3,
-        ..BalanceOptions::default()
-    };
-    let s = solve(md, input, &opts, warm.as_deref())?;
-    *warm = Some(s.unknowns.clone());
-    Ok(s.joints[0].phase_lag_rad)
-}
-
-/// Steady-state lag of α2 from a simulation of `periods` input periods
-/// (first harmonic of the last one).
-fn simulated_lag(b1: f64, omega: f64, periods: f64) -> Result<f64> {
+fn problem(b1: f64, omega: f64) -> Result<OrbitProblem> {
     let input = Arc::new(Sinusoid {
         offset: 0.0,
         amplitude: b1,
         omega,
         phase: 0.0,
     });
-    let mut s = DynamicSim::new(model()?, input);
-    let y0 = s.initial_state(0.0, [0.0; 3], &[0.0, 0.0])?;
-    let t_end = periods * std::f64::consts::TAU / omega;
-    let opts = crate::sim::integrator::Options {
-        dt_out: 0.02,
-        ..Default::default()
+    Ok(OrbitProblem::new(
+        model()?,
+        input,
+        std::f64::consts::TAU / omega,
+    ))
+}
+
+/// One point of a balance curve.
+struct CurvePoint {
+    x: f64,
+    /// Lag of α2 (rad), continued along the curve.
+    lag: f64,
+    /// Harmonics used.
+    n: usize,
+    /// The balance solution used.
+    sol: BalanceSolution,
+    /// Stability of the orbit it seeds (`None`: shooting found no orbit
+    /// near it, a spurious root).
+    stable: Option<bool>,
+    /// Leading multiplier modulus of that orbit.
+    mu: f64,
+}
+
+/// Balance solutions N = 3 and N = 7 (warm-started along the curve); N = 3
+/// where the two agree.
+fn balance_point(
+    md: &mut DynamicModel,
+    input: BalanceInput,
+    warm: &mut [Option<Vec<f64>>; 2],
+) -> Result<(BalanceSolution, usize)> {
+    let mut sols = Vec::new();
+    for (k, n) in [3, 7].into_iter().enumerate() {
+        let opts = BalanceOptions {
+            harmonics: n,
+            ..BalanceOptions::default()
+        };
+        let s = solve(md, input, &opts, warm[k].as_deref())?;
+        warm[k] = Some(s.unknowns.clone());
+        sols.push(s);
+    }
+    let d = wrap_angle(sols[0].joints[0].phase_lag_rad - sols[1].joints[0].phase_lag_rad);
+    let s7 = sols.pop().ok_or_else(|| anyhow::anyhow!("no N = 7 solve"))?;
+    let s3 = sols.pop().ok_or_else(|| anyhow::anyhow!("no N = 3 solve"))?;
+    Ok(if d.abs() < N_AGREE_RAD { (s3, 3) } else { (s7, 7) })
+}
+
+/// The orbit seeded by a balance solution, if shooting lands near it.
+fn seeded_orbit(b1: f64, omega: f64, sol: &BalanceSolution) -> Result<Option<Orbit>> {
+    let pb = problem(b1, omega)?;
+    let start = start_from_balance(sol, omega, 0.0);
+    Ok(shoot(&pb, &start, &ShootOptions::default())
+        .ok()
+        .filter(|o| wrap_angle(o.lag_rad - sol.joints[0].phase_lag_rad).abs() < 0.1))
+}
+
+/// The stable periodic orbits found from the balance solution and from the
+/// state after 8 periods from rest.
+fn steady_orbits(b1: f64, omega: f64, sol: &BalanceSolution) -> Result<Vec<Orbit>> {
+    let pb = problem(b1, omega)?;
+    let mut starts = vec![start_from_balance(sol, omega, 0.0)];
+    let y0 = pb.simulator().initial_state(0.0, [0.0; 3], &[0.0, 0.0])?;
+    let settle = SteadyOptions {
+        max_periods: 8,
+        ..SteadyOptions::default()
     };
-    let r = s.run(0.0, &y0, t_end, &opts)?;
-    let v: Vec<f64> = r.trajectory.b_rad.iter().map(|b| b[1]).collect();
-    Ok(first_harmonic(&r.trajectory.t_secs, &v, omega).phase)
+    if let Ok(r) = steady_state(&pb, &y0, &settle) {
+        starts.push(r.state);
+    }
+    let found = find_orbits(&pb, &starts, &ShootOptions::default())?;
+    Ok(found.orbits.into_iter().filter(|o| o.stable).collect())
+}
+
+/// The balance curve over `xs` (B1 or ω by `at`), continued and classified.
+fn curve(xs: &[f64], at: impl Fn(f64) -> (f64, f64)) -> Result<Vec<CurvePoint>> {
+    let mut md = model()?;
+    let mut warm = [None, None];
+    let mut out: Vec<CurvePoint> = Vec::new();
+    for &x in xs {
+        let (b1, w) = at(x);
+        let input = BalanceInput {
+            offset_rad: 0.0,
+            amplitude_rad: b1,
+            omega: w,
+        };
+        let (sol, n) = balance_point(&mut md, input, &mut warm)?;
+        let raw = sol.joints[0].phase_lag_rad;
+        let lag = out.last().map_or(raw, |p| p.lag + wrap_angle(raw - p.lag));
+        let orbit = seeded_orbit(b1, w, &sol)?;
+        out.push(CurvePoint {
+            x,
+            lag,
+            n,
+            stable: orbit.as_ref().map(|o| o.stable),
+            mu: orbit
+                .as_ref()
+                .and_then(|o| o.floquet.first())
+                .map_or(f64::NAN, |m| m.modulus),
+            sol,
+        });
+    }
+    Ok(out)
+}
+
+/// Polylines of the curve: stable runs solid, unstable runs dashed, each
+/// label once.
+fn branch_layers(c: &[CurvePoint]) -> Vec<Layer> {
+    let mut layers = Vec::new();
+    let (mut labelled_s, mut labelled_u) = (false, false);
+    let mut k = 0;
+    while k < c.len() {
+        let st = c[k].stable;
+        let mut e = k;
+        while e + 1 < c.len() && c[e + 1].stable == st {
+            e += 1;
+        }
+        // Join to the next run's first point so the curve stays connected.
+        let end = (e + 1).min(c.len() - 1);
+        let pts: Vec<[f64; 2]> = c[k..=end].iter().map(|p| [p.x, p.lag]).collect();
+        let line = match st {
+            Some(true) => {
+                let l = Polyline::new(pts).color(Rgba::PALETTE[0]).width(2.2);
+                if labelled_s {
+                    l
+                } else {
+                    labelled_s = true;
+                    l.label("balance, stable orbit")
+                }
+            }
+            _ => {
+                let l = Polyline::new(pts)
+                    .color(Rgba::PALETTE[1])
+                    .width(1.8)
+                    .dash(6.0, 4.0);
+                if labelled_u {
+                    l
+                } else {
+                    labelled_u = true;
+                    l.label("balance, unstable or spurious")
+                }
+            }
+        };
+        layers.push(Layer::Polyline(line));
+        k = e + 1;
+    }
+    layers
+}
+
+/// Where the curve's stability changes from stable to unstable: x by
+/// linear interpolation of the leading multiplier to |μ| = 1.
+fn stability_loss(c: &[CurvePoint]) -> Option<f64> {
+    c.windows(2).find_map(|w| {
+        (w[0].stable == Some(true) && w[1].stable == Some(false)).then(|| {
+            let (m0, m1) = (w[0].mu, w[1].mu);
+            let f = if (m1 - m0).abs() > 1e-12 {
+                ((1.0 - m0) / (m1 - m0)).clamp(0.0, 1.0)
+            } else {
+                0.5
+            };
+            w[0].x + f * (w[1].x - w[0].x)
+        })
+    })
+}
+
+/// Lag of the curve at `x` by linear interpolation.
+fn interp(c: &[CurvePoint], x: f64) -> (f64, Option<bool>) {
+    let q = c
+        .iter()
+        .position(|p| p.x >= x)
+        .unwrap_or(c.len() - 1)
+        .max(1);
+    let (a, b) = (&c[q - 1], &c[q]);
+    let f = (x - a.x) / (b.x - a.x);
+    let st = if a.stable == b.stable { a.stable } else { None };
+    (a.lag + (b.lag - a.lag) * f, st)
+}
+
+/// One panel's data: the curve, the steady states and the CSV rows.
+struct PanelData {
+    curve: Vec<CurvePoint>,
+    /// (x, continued lag, lag, offset) of each stable orbit at a point.
+    steady: Vec<[f64; 4]>,
+    /// Largest |lag_orbit − lag_balance| where the branch is stable.
+    worst: f64,
+    /// Points compared.
+    compared: usize,
+}
+
+fn panel_data(xs: &[f64], sim_xs: &[f64], at: impl Fn(f64) -> (f64, f64)) -> Result<PanelData> {
+    let c = curve(xs, &at)?;
+    let (mut steady, mut worst, mut compared) = (Vec::new(), 0.0f64, 0);
+    for &x in sim_xs {
+        let (b1, w) = at(x);
+        let (hb, st) = interp(&c, x);
+        let q = c.iter().position(|p| p.x >= x).unwrap_or(c.len() - 1);
+        for o in steady_orbits(b1, w, &c[q].sol)? {
+            let cont = hb + wrap_angle(o.lag_rad - hb);
+            if st == Some(true) {
+                worst = worst.max((cont - hb).abs());
+                compared += 1;
+            }
+            steady.push([x, cont, o.lag_rad, o.joints[0].offset_rad]);
+        }
+    }
+    Ok(PanelData {
+        curve: c,
+        steady,
+        worst,
+        compared,
+    })
+}
+
+fn lin(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+        .collect()
 }
 
 /// Builds Fig 14.
@@ -76,155 +274,188 @@ fn simulated_lag(b1: f64, omega: f64, periods: f64) -> Result<f64> {
 /// # Errors
 /// A balance that does not converge or a simulation that fails.
 pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
-    let (n_curve, n_sim, periods) = if opts.quick {
-        (12, 2, 12.0)
-    } else {
-        (40, 4, 30.0)
-    };
-    let lin = |lo: f64, hi: f64, n: usize| -> Vec<f64> {
-        (0..n)
-            .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
-            .collect()
-    };
-    let mut md = model()?;
+    let (n_curve, n_sim) = if opts.quick { (8, 2) } else { (40, 5) };
+    let specs: [(&str, &str, Vec<f64>); 2] = [
+        ("B1", "B_1 (rad)", lin(0.1, 1.0, n_curve)),
+        ("omega", "ω (rad/s)", lin(0.1, 2.0, n_curve)),
+    ];
+    let mut data = Vec::new();
+    for (k, (_, _, xs)) in specs.iter().enumerate() {
+        let at = move |x: f64| if k == 0 { (x, 0.3) } else { (0.3, x) };
+        let sim_xs = lin(xs[1], xs[xs.len() - 2], n_sim);
+        data.push(panel_data(xs, &sim_xs, at)?);
+    }
     let mut csv = crate::export::Table::new(&[
         "sweep",
-        "B1_rad",
-        "omega_rad_s",
-        "lag_balance_rad",
-        "lag_sim_rad",
+        "x",
+        "lag_balance_rad_continued",
+        "harmonics",
+        "stable",
+        "leading_multiplier",
+        "lag_orbit_rad_wrapped",
+        "offset_orbit_rad",
     ]);
+    // One lag domain for both panels.
+    let all: Vec<f64> = data
+        .iter()
+        .flat_map(|d| {
+            d.curve
+                .iter()
+                .map(|p| p.lag)
+                .chain(d.steady.iter().map(|s| s[1]))
+        })
+        .collect();
+    let lo = all.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let pad = 0.08 * (hi - lo).max(0.5);
+    let (ylo, yhi) = (lo - pad, hi + 2.5 * pad);
     let mut panels = Vec::new();
-    let mut worst: f64 = 0.0;
-    let mut trends = Vec::new();
-    for (k, (label, xs)) in [
-        ("B_1 (rad)", lin(0.1, 1.0, n_curve)),
-        ("ω (rad/s)", lin(0.1, 2.0, n_curve)),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let at = |x: f64| if k == 0 { (x, 0.3) } else { (0.3, x) };
-        let mut warm = None;
-        let mut curve = Vec::new();
-        for &x in &xs {
-            let (b1, w) = at(x);
-            let lag = balance_lag(&mut md, b1, w, &mut warm)?;
-            curve.push([x, lag]);
-            let sweep = if k == 0 { "B1" } else { "omega" };
+    let mut pitchfork = None;
+    for (k, ((sweep, label, _), d)) in specs.iter().zip(&data).enumerate() {
+        for p in &d.curve {
             csv.row([
                 sweep.to_string(),
-                b1.to_string(),
-                w.to_string(),
-                lag.to_string(),
+                p.x.to_string(),
+                p.lag.to_string(),
+                p.n.to_string(),
+                p.stable.map_or("spurious".into(), |s| s.to_string()),
+                p.mu.to_string(),
+                String::new(),
                 String::new(),
             ]);
         }
-        // Unwrap the continued branch (the lag passes through π as ω grows).
-        for q in 1..curve.len() {
-            let prev = curve[q - 1][1];
-            curve[q][1] = prev + wrap_angle(curve[q][1] - prev);
-        }
-        trends.push((curve[0][1], curve[curve.len() - 1][1]));
-        let interp = |x: f64| -> f64 {
-            let q = curve
-                .iter()
-                .position(|p| p[0] >= x)
-                .unwrap_or(curve.len() - 1)
-                .max(1);
-            let (a, b) = (curve[q - 1], curve[q]);
-            a[1] + (b[1] - a[1]) * (x - a[0]) / (b[0] - a[0])
-        };
-        let mut pts = Vec::new();
-        for &x in &lin(xs[1], xs[xs.len() - 2], n_sim) {
-            let (b1, w) = at(x);
-            let sim = simulated_lag(b1, w, periods)?;
-            // Compared with the continued balance branch (a fresh solve can
-            // land on another root), modulo 2π.
-            let hb = interp(x);
-            let d = wrap_angle(sim - hb);
-            worst = worst.max(d.abs());
-            pts.push([x, hb + d]);
-            let sweep = if k == 0 { "B1_sim" } else { "omega_sim" };
+        for s in &d.steady {
             csv.row([
-                sweep.to_string(),
-                b1.to_string(),
-                w.to_string(),
-                hb.to_string(),
-                sim.to_string(),
+                format!("{sweep}_steady"),
+                s[0].to_string(),
+                String::new(),
+                String::new(),
+                "true".into(),
+                String::new(),
+                s[2].to_string(),
+                s[3].to_string(),
             ]);
         }
-        let mut marks = Markers::new(pts);
+        let mut marks = Markers::new(d.steady.iter().map(|s| [s[0], s[1]]).collect());
         marks.color = Rgba::PALETTE[3];
         marks.size = 8.0;
-        marks.label = Some("simulation".into());
+        marks.label = Some("steady state (stable orbit, shooting)".into());
         let title = if k == 0 {
             "α_1 = B_1 cos(0.3t)"
         } else {
             "α_1 = 0.3 cos(ωt)"
         };
-        panels.push(
-            Panel::new(
-                PlotAxis::new(label),
-                PlotAxis::new("phase lag of α_2 (rad)"),
-            )
-            .title(title)
-            .layer(Layer::Polyline(
-                Polyline::new(curve)
-                    .color(Rgba::PALETTE[0])
-                    .width(2.0)
-                    .label("harmonic balance (N = 3)"),
-            ))
-            .layer(Layer::Markers(marks))
-            .legend(Legend::LowerRight)
-            .at(0, k),
-        );
+        let mut panel = Panel::new(
+            PlotAxis::new(*label),
+            PlotAxis::new("lag of α_2 behind α_1 (rad)").range(ylo, yhi),
+        )
+        .title(title);
+        for l in branch_layers(&d.curve) {
+            panel = panel.layer(l);
+        }
+        panel = panel.layer(Layer::Markers(marks));
+        if let Some(xp) = stability_loss(&d.curve) {
+            if k == 1 {
+                pitchfork = Some(xp);
+            }
+            let (yp, _) = interp(&d.curve, xp);
+            panel = panel
+                .layer(Layer::Polyline(
+                    Polyline::new(vec![[xp, ylo], [xp, yhi]])
+                        .color(Rgba::MASKED)
+                        .width(1.0)
+                        .dash(3.0, 3.0),
+                ))
+                .layer(Layer::Text(TextLabel {
+                    pos: [xp, yp],
+                    text: format!("pitchfork ω ≈ {xp:.2}  "),
+                    size: 11.0,
+                    color: Rgba::DARK,
+                    anchor: Anchor::Right,
+                }));
+        }
+        panels.push(panel.legend(Legend::UpperLeft).at(0, k));
     }
     let mut figure = Figure::new(1000, 420)
         .grid(1, 2)
-        .title("Fig 14: phase of α_2 against B_1 and ω");
+        .title("Fig 14: lag of α_2 against B_1 and ω (stable solid, unstable dashed)");
     for p in panels {
         figure = figure.panel(p);
     }
-    let (b_lo, b_hi) = trends[0];
-    let (w_lo, w_hi) = trends[1];
+    let ends = |d: &PanelData| (d.curve[0].lag, d.curve[d.curve.len() - 1].lag);
+    let ((b_lo, b_hi), (w_lo, w_hi)) = (ends(&data[0]), ends(&data[1]));
+    let tau = std::f64::consts::TAU;
+    let worst = data[0].worst.max(data[1].worst);
+    let compared = data[0].compared + data[1].compared;
     let claims = vec![
         Claim {
             statement: "phase increases as input magnitude B1 increases".into(),
-            measured: format!("balance lag {} rad at B1 = 0.1, {} rad at B1 = 1.0", fmt_num(b_lo), fmt_num(b_hi)),
+            measured: format!("lag {} rad at B1 = 0.1, {} rad at B1 = 1.0", fmt_num(b_lo), fmt_num(b_hi)),
             passed: b_hi > b_lo,
         },
         Claim {
             statement: "phase increases as input frequency ω decreases".into(),
             measured: format!(
-                "continued (unwrapped) balance lag {} rad at ω = 0.1, {} rad at ω = 2.0: it rises with ω, as the harmonic-balance work found",
+                "continued lag {} rad at ω = 0.1, {} rad at ω = 2.0: it rises with ω",
                 fmt_num(w_lo),
                 fmt_num(w_hi)
             ),
             passed: w_lo > w_hi,
         },
         Claim {
-            statement: format!("simulation points agree with the harmonic balance within {AGREE_RAD} rad"),
-            measured: format!("max |lag_sim − lag_balance| = {} rad over {} points ({periods} periods each)", fmt_num(worst), 2 * n_sim),
-            passed: worst < AGREE_RAD,
+            statement: "lead convention (lead = 2π − lag): phase increases as input magnitude B1 increases".into(),
+            measured: format!("lead {} rad at B1 = 0.1, {} rad at B1 = 1.0", fmt_num(tau - b_lo), fmt_num(tau - b_hi)),
+            passed: b_lo > b_hi,
+        },
+        Claim {
+            statement: "lead convention (lead = 2π − lag): phase increases as input frequency ω decreases".into(),
+            measured: format!("lead {} rad at ω = 0.1, {} rad at ω = 2.0", fmt_num(tau - w_lo), fmt_num(tau - w_hi)),
+            passed: w_hi > w_lo,
+        },
+        Claim {
+            statement: format!("steady states (stable orbits by shooting) agree with the stable balance branch within {AGREE_RAD} rad"),
+            measured: format!("max |lag_orbit − lag_balance| = {} rad over {compared} points on the stable branch", fmt_num(worst)),
+            passed: compared > 0 && worst < AGREE_RAD,
         },
     ];
+    let fork = pitchfork.map_or("not within the range".to_string(), |x| {
+        format!("at ω ≈ {x:.3}")
+    });
+    let n7 = data
+        .iter()
+        .flat_map(|d| d.curve.iter())
+        .filter(|p| p.n == 7)
+        .count();
     Ok(FigureOutput {
         figure,
         caption: format!(
-            "Phase lag of the passive joint α2 behind α1 for the 3-link dynamic robot (eq 19, all \
-             physical parameters 1): left α1 = B1 cos(0.3t), B1 in [0.1, 1.0]; right \
-             α1 = 0.3 cos(ωt), ω in [0.1, 2.0] (ranges chosen). Lines: harmonic balance with N = 3 \
-             harmonics (eq 20); dots: first harmonic of the last period of a {periods}-period \
-             simulation. The paper's text: phase increases with input magnitude and as the \
-             frequency decreases."
+            "Lag of the passive joint α2 behind α1 (rad, continued along the branch; positive = \
+             α2 later) for the 3-link dynamic robot (eq 19, all physical parameters 1): left \
+             α1 = B1 cos(0.3t), B1 in [0.1, 1.0]; right α1 = 0.3 cos(ωt), ω in [0.1, 2.0] (ranges \
+             chosen), both on one lag axis. Lines: harmonic balance (eq 20), N = 3 where it agrees \
+             with N = 7 to {N_AGREE_RAD} rad, else N = 7 ({n7} of {} points); solid where the \
+             periodic orbit it seeds is stable (every Floquet multiplier inside the unit circle), \
+             dashed where unstable. Dots: every stable periodic orbit (true steady state) found by \
+             shooting from the balance solution and from the state 8 periods after rest. The \
+             symmetric orbit loses stability {fork} (a multiplier crosses +1: a symmetry-breaking \
+             pitchfork); beyond it the steady states are a mirror pair with α2 offset ±0.24 rad \
+             and lag near −3.11 rad, off the symmetric branch. The paper's text (phase increases \
+             with input magnitude and as the frequency decreases) holds under lag for B1 \
+             (lag {} → {} rad) but not for ω (continued lag {} → {} rad from ω = 0.1 to 2: it \
+             rises with ω); under lead = 2π − lag the ω half holds and the B1 half fails. No one \
+             convention makes both halves hold in this model.",
+            2 * n_curve,
+            fmt_num(b_lo),
+            fmt_num(b_hi),
+            fmt_num(w_lo),
+            fmt_num(w_hi)
         ),
         params: vec![
             ("links".into(), "3, all physical parameters 1".into()),
-            ("harmonics".into(), "3".into()),
+            ("harmonics".into(), format!("3 or 7 by convergence ({N_AGREE_RAD} rad)")),
             (
-                "simulation".into(),
-                format!("{periods} periods, {n_sim} points per panel"),
+                "steady states".into(),
+                format!("shooting, {n_sim} points per panel"),
             ),
         ],
         claims,
