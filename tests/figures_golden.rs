@@ -50,7 +50,10 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
 ///   text fails and under lead = 2π − lag the B1 half fails.
 const KNOWN_FAILING: [(&str, &str); 9] = [
     ("fig14", "phase increases as input frequency ω decreases"),
-    ("fig14", "lead convention (lead = 2π − lag): phase increases as input magnitude"),
+    (
+        "fig14",
+        "lead convention (lead = 2π − lag): phase increases as input magnitude",
+    ),
     ("fig07", "Magnitudes decay going down the chain"),
     ("fig20", "As amplitude grows"),
     ("fig20", "Larger amplitudes"),

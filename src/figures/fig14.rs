@@ -93,9 +93,17 @@ fn balance_point(
         sols.push(s);
     }
     let d = wrap_angle(sols[0].joints[0].phase_lag_rad - sols[1].joints[0].phase_lag_rad);
-    let s7 = sols.pop().ok_or_else(|| anyhow::anyhow!("no N = 7 solve"))?;
-    let s3 = sols.pop().ok_or_else(|| anyhow::anyhow!("no N = 3 solve"))?;
-    Ok(if d.abs() < N_AGREE_RAD { (s3, 3) } else { (s7, 7) })
+    let s7 = sols
+        .pop()
+        .ok_or_else(|| anyhow::anyhow!("no N = 7 solve"))?;
+    let s3 = sols
+        .pop()
+        .ok_or_else(|| anyhow::anyhow!("no N = 3 solve"))?;
+    Ok(if d.abs() < N_AGREE_RAD {
+        (s3, 3)
+    } else {
+        (s7, 7)
+    })
 }
 
 /// The orbit seeded by a balance solution, if shooting lands near it.
@@ -269,22 +277,12 @@ fn lin(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Builds Fig 14.
-///
-/// # Errors
-/// A balance that does not converge or a simulation that fails.
-pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
-    let (n_curve, n_sim) = if opts.quick { (8, 2) } else { (40, 5) };
-    let specs: [(&str, &str, Vec<f64>); 2] = [
-        ("B1", "B_1 (rad)", lin(0.1, 1.0, n_curve)),
-        ("omega", "ω (rad/s)", lin(0.1, 2.0, n_curve)),
-    ];
-    let mut data = Vec::new();
-    for (k, (_, _, xs)) in specs.iter().enumerate() {
-        let at = move |x: f64| if k == 0 { (x, 0.3) } else { (0.3, x) };
-        let sim_xs = lin(xs[1], xs[xs.len() - 2], n_sim);
-        data.push(panel_data(xs, &sim_xs, at)?);
-    }
+/// The two panels (one lag axis for both), the pitchfork ω if the ω curve
+/// loses stability, and the CSV of curves and steady states.
+fn draw(
+    specs: &[(&str, &str, Vec<f64>); 2],
+    data: &[PanelData],
+) -> (Vec<Panel>, Option<f64>, crate::export::Table) {
     let mut csv = crate::export::Table::new(&[
         "sweep",
         "x",
@@ -311,7 +309,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let (ylo, yhi) = (lo - pad, hi + 2.5 * pad);
     let mut panels = Vec::new();
     let mut pitchfork = None;
-    for (k, ((sweep, label, _), d)) in specs.iter().zip(&data).enumerate() {
+    for (k, ((sweep, label, _), d)) in specs.iter().zip(data).enumerate() {
         for p in &d.curve {
             csv.row([
                 sweep.to_string(),
@@ -376,6 +374,26 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
         }
         panels.push(panel.legend(Legend::UpperLeft).at(0, k));
     }
+    (panels, pitchfork, csv)
+}
+
+/// Builds Fig 14.
+///
+/// # Errors
+/// A balance that does not converge or a simulation that fails.
+pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
+    let (n_curve, n_sim) = if opts.quick { (8, 2) } else { (40, 5) };
+    let specs: [(&str, &str, Vec<f64>); 2] = [
+        ("B1", "B_1 (rad)", lin(0.1, 1.0, n_curve)),
+        ("omega", "ω (rad/s)", lin(0.1, 2.0, n_curve)),
+    ];
+    let mut data = Vec::new();
+    for (k, (_, _, xs)) in specs.iter().enumerate() {
+        let at = move |x: f64| if k == 0 { (x, 0.3) } else { (0.3, x) };
+        let sim_xs = lin(xs[1], xs[xs.len() - 2], n_sim);
+        data.push(panel_data(xs, &sim_xs, at)?);
+    }
+    let (panels, pitchfork, csv) = draw(&specs, &data);
     let mut figure = Figure::new(1000, 420)
         .grid(1, 2)
         .title("Fig 14: lag of α_2 against B_1 and ω (stable solid, unstable dashed)");
@@ -452,7 +470,10 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
         ),
         params: vec![
             ("links".into(), "3, all physical parameters 1".into()),
-            ("harmonics".into(), format!("3 or 7 by convergence ({N_AGREE_RAD} rad)")),
+            (
+                "harmonics".into(),
+                format!("3 or 7 by convergence ({N_AGREE_RAD} rad)"),
+            ),
             (
                 "steady states".into(),
                 format!("shooting, {n_sim} points per panel"),
