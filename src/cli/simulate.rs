@@ -9,8 +9,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use serde::Deserialize;
+use snakephase::field::Component;
 use snakephase::gait::{parse_gait, JointInput};
-use snakephase::jobs::simulate::{ending_note, KinematicJob, SimOutputs};
+use snakephase::jobs::run_figure::{self, Drawing};
+use snakephase::jobs::simulate::{self as sim_job, ending_note, KinematicJob, SimOutputs};
+use snakephase::jobs::Stages;
 use snakephase::model::{Commanded, Snake};
 use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{
@@ -19,7 +22,7 @@ use snakephase::sim::kinematic::{
 use snakephase::sim::Trajectory;
 
 use super::config::{impl_merge, merged};
-use super::parse::{parse_init, positive, with_default, JointPair};
+use super::parse::{parse_init, positive, with_default, BackendArg, JointPair};
 use super::robot_args::LINK_LENGTH;
 use super::usage;
 
@@ -81,9 +84,132 @@ pub struct RunArgs {
     /// `da1..da{m-1}` (rad/s) with the rates.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
+    /// The run figure and its animation.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub draw: DrawArgs,
 }
 
-impl_merge!(RunArgs { opt: t_end, dt_out, rtol, atol, period, summary, csv; });
+impl_merge!(RunArgs { opt: t_end, dt_out, rtol, atol, period, summary, csv; nested: draw; });
+
+/// The run figure and animation of a simulation.
+#[derive(Debug, Clone, Default, clap::Args, Deserialize)]
+#[serde(default)]
+pub struct DrawArgs {
+    /// Run figure as PNG: joint traces, the commanded pair's loop over its
+    /// height function, the workspace path with snapshots, the numbers.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// The same figure as SVG.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Animation as GIF: the robot with its trail beside the loop.
+    #[arg(long, value_name = "FILE")]
+    pub gif: Option<PathBuf>,
+    #[arg(long, value_name = "COMPONENT", help = with_default(
+        "Height function under the loop: dA_x, dA_y or dA_theta", "dA_x"))]
+    pub height: Option<String>,
+    #[arg(long, value_name = "N", help = with_default(
+        "Height-map resolution, points per axis (16..=2048)", run_figure::HEIGHT_RES))]
+    pub height_res: Option<usize>,
+    #[arg(long, value_name = "N", help = with_default(
+        "Robot snapshots along the workspace path", run_figure::SNAPSHOTS))]
+    pub snapshots: Option<usize>,
+    #[arg(long, help = with_default("Animation frames per second (1..=100)", run_figure::FPS))]
+    pub fps: Option<u32>,
+    #[arg(long, help = with_default(
+        "Animation frames, evenly in time (24..=2000)", run_figure::FRAMES))]
+    pub frames: Option<usize>,
+    #[arg(long, value_name = "WxH", help = with_default(
+        "Animation size, px", format!("{}x{}", run_figure::GIF_SIZE.0, run_figure::GIF_SIZE.1)))]
+    pub size: Option<String>,
+    #[arg(long, value_name = "WxH", help = with_default(
+        "Run-figure size, logical px", format!("{}x{}", run_figure::FIGURE_SIZE.0, run_figure::FIGURE_SIZE.1)))]
+    pub figure_size: Option<String>,
+    /// GPU backend of the figure and animation; WGPU_BACKEND when not given.
+    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true)]
+    pub backend: Option<BackendArg>,
+}
+
+impl_merge!(DrawArgs { opt: png, svg, gif, height, height_res, snapshots, fps, frames, size, figure_size, backend; });
+
+/// A `WxH` size with both sides in `lo..=hi`.
+fn parse_size(s: &str, what: &str, lo: u32, hi: u32) -> Result<(u32, u32)> {
+    let bad = || {
+        usage(format!(
+            "--{what} '{s}' must be WxH with whole numbers in {lo}..={hi}"
+        ))
+    };
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let side = |t: &str| -> Result<u32> {
+        t.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|v| (lo..=hi).contains(v))
+            .ok_or_else(bad)
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+impl DrawArgs {
+    /// The checked drawing.
+    ///
+    /// # Errors
+    /// A usage error naming the bad option.
+    pub fn drawing(&self) -> Result<Drawing> {
+        let mut d = Drawing {
+            png: self.png.clone(),
+            svg: self.svg.clone(),
+            gif: self.gif.clone(),
+            ..Drawing::default()
+        };
+        if let Some(h) = &self.height {
+            d.height = match Component::parse(h.trim()) {
+                Ok(c @ Component::DA(_)) => c,
+                _ => {
+                    return Err(usage(format!(
+                        "--height '{h}' must be dA_x, dA_y or dA_theta"
+                    )))
+                }
+            };
+        }
+        if let Some(n) = self.height_res {
+            if !(16..=2048).contains(&n) {
+                return Err(usage(format!("--height-res {n} must be in 16..=2048")));
+            }
+            d.res = n;
+        }
+        if let Some(n) = self.snapshots {
+            if n > 50 {
+                return Err(usage(format!("--snapshots {n} must be at most 50")));
+            }
+            d.snapshots = n;
+        }
+        if let Some(f) = self.fps {
+            if !(1..=100).contains(&f) {
+                return Err(usage(format!("--fps {f} must be in 1..=100")));
+            }
+            d.fps = f;
+        }
+        if let Some(n) = self.frames {
+            if !(run_figure::MIN_FRAMES..=2000).contains(&n) {
+                return Err(usage(format!(
+                    "--frames {n} must be in {}..=2000",
+                    run_figure::MIN_FRAMES
+                )));
+            }
+            d.frames = n;
+        }
+        if let Some(s) = &self.size {
+            d.gif_size = parse_size(s, "size", 64, 4096)?;
+        }
+        if let Some(s) = &self.figure_size {
+            d.figure_size = parse_size(s, "figure-size", 200, 8192)?;
+        }
+        d.backend = self.backend.unwrap_or(BackendArg::Auto).into();
+        Ok(d)
+    }
+}
 
 impl RunArgs {
     /// The end time, s.
@@ -285,6 +411,7 @@ impl KinematicConfig {
             rates: a.rates,
             summary: a.run.summary,
             npy: a.npy,
+            drawing: a.run.draw.drawing()?,
         };
         // Every output path is checked before any work.
         outputs.plan().map_err(usage)?;
@@ -313,6 +440,29 @@ pub fn print_timing(config: Duration, simulate: Duration, write: Duration, tr: &
     );
 }
 
+/// A progress bar on standard error for renders of more than a few frames.
+pub fn progress_bar() -> impl Fn(usize, usize) {
+    let bar = indicatif::ProgressBar::hidden();
+    move |done: usize, total: usize| {
+        if done == 1 && total >= 24 {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            bar.set_length(total as u64);
+            bar.set_message("frames");
+        }
+        bar.set_position(done as u64);
+        if done == total {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// Prints the stage times of a drawing.
+pub fn print_stages(stages: &Stages) {
+    for (stage, d) in &stages.0 {
+        eprintln!("{stage:>20}: {:9.3} ms", d.as_secs_f64() * 1e3);
+    }
+}
+
 fn run_kinematic(a: KinematicArgs) -> Result<()> {
     let timing = a.timing;
     let t0 = Instant::now();
@@ -320,12 +470,21 @@ fn run_kinematic(a: KinematicArgs) -> Result<()> {
     let t_cfg = t0.elapsed();
     let run = cfg.job.run()?;
     let t_sim = t0.elapsed();
-    cfg.job.write(&run, &cfg.outputs)?;
+    let commanded = cfg.job.commanded();
+    let view = cfg.job.view(&run, &commanded);
+    let mut stages = Stages::default();
+    let drawn = sim_job::draw(&view, &cfg.outputs, &progress_bar(), &mut stages)?;
+    let t_draw = t0.elapsed();
+    cfg.job.write(&run, &cfg.outputs, drawn)?;
     if let Some(note) = ending_note(&run.trajectory.ending) {
         eprintln!("note: {note}");
     }
+    if !cfg.outputs.any() {
+        println!("{}", sim_job::one_line(&view)?);
+    }
     if timing {
-        print_timing(t_cfg, t_sim - t_cfg, t0.elapsed() - t_sim, &run.trajectory);
+        print_timing(t_cfg, t_sim - t_cfg, t0.elapsed() - t_draw, &run.trajectory);
+        print_stages(&stages);
     }
     Ok(())
 }

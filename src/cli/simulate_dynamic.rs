@@ -10,13 +10,14 @@ use std::time::Instant;
 use anyhow::Result;
 use serde::Deserialize;
 use snakephase::gait::parse_gait;
-use snakephase::jobs::simulate::{DynamicJob, SimOutputs};
+use snakephase::jobs::simulate::{self as sim_job, DynamicJob, SimOutputs};
+use snakephase::jobs::Stages;
 use snakephase::sim::dynamic::DEFAULT_BAUMGARTE_PER_SEC;
 
 use super::config::{impl_merge, merged};
 use super::parse::{parse_init, with_default};
 use super::robot_args::DynamicRobotArgs;
-use super::simulate::{print_timing, RunArgs};
+use super::simulate::{print_stages, print_timing, progress_bar, RunArgs};
 use super::usage;
 
 /// Default number of links of the dynamic model.
@@ -129,6 +130,7 @@ impl DynamicConfig {
             rates: true,
             summary: a.run.summary,
             npy: None,
+            drawing: a.run.draw.drawing()?,
         };
         // Every output path is checked before any work.
         outputs.plan().map_err(usage)?;
@@ -158,9 +160,18 @@ pub fn run(a: DynamicArgs) -> Result<()> {
     let t_cfg = t0.elapsed();
     let run = cfg.job.run()?;
     let t_sim = t0.elapsed();
-    cfg.job.write(&run, &cfg.outputs)?;
+    let commanded = cfg.job.commanded();
+    let view = cfg.job.view(&run, &commanded);
+    let mut stages = Stages::default();
+    let drawn = sim_job::draw(&view, &cfg.outputs, &progress_bar(), &mut stages)?;
+    let t_draw = t0.elapsed();
+    cfg.job.write(&run, &cfg.outputs, drawn)?;
+    if !cfg.outputs.any() {
+        println!("{}", sim_job::one_line(&view)?);
+    }
     if timing {
-        print_timing(t_cfg, t_sim - t_cfg, t0.elapsed() - t_sim, &run.trajectory);
+        print_timing(t_cfg, t_sim - t_cfg, t0.elapsed() - t_draw, &run.trajectory);
+        print_stages(&stages);
     }
     Ok(())
 }

@@ -13,6 +13,7 @@
 
 pub mod balance;
 pub mod field;
+pub mod run_figure;
 pub mod serpentine;
 pub mod simulate;
 pub mod sweep;

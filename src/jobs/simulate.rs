@@ -10,7 +10,8 @@ use std::sync::Arc;
 use anyhow::{Context as _, Result};
 use serde_json::{json, Value};
 
-use super::InputError;
+use super::run_figure::{self, Drawing, Drawn, RunView};
+use super::{InputError, Stages};
 use crate::analysis::steady;
 use crate::export::{self, OutputError, OutputKind, OutputSet};
 use crate::gait::JointInput;
@@ -32,6 +33,8 @@ pub struct SimOutputs {
     pub summary: Option<PathBuf>,
     /// `.npy` array (kinematic runs only): see [`kinematic_npy`].
     pub npy: Option<PathBuf>,
+    /// The run figure (PNG, SVG) and animation (GIF), and how they are drawn.
+    pub drawing: Drawing,
 }
 
 impl SimOutputs {
@@ -51,7 +54,22 @@ impl SimOutputs {
         if let Some(p) = &self.summary {
             set.plan(p, OutputKind::any("--summary"))?;
         }
+        if let Some(p) = &self.drawing.png {
+            set.plan(p, OutputKind::new("--png", "png"))?;
+        }
+        if let Some(p) = &self.drawing.svg {
+            set.plan(p, OutputKind::new("--svg", "svg"))?;
+        }
+        if let Some(p) = &self.drawing.gif {
+            set.plan(p, OutputKind::new("--gif", "gif"))?;
+        }
         Ok(set)
+    }
+
+    /// Whether the run writes any file at all.
+    #[must_use]
+    pub fn any(&self) -> bool {
+        self.csv.is_some() || self.summary.is_some() || self.npy.is_some() || self.drawing.any()
     }
 }
 
@@ -131,12 +149,37 @@ impl KinematicJob {
         }))
     }
 
-    /// Writes the files of `run` asked for in `out`.
+    /// The run as [`run_figure`] draws it: the commanded pair's loop.
+    #[must_use]
+    pub fn view<'a>(&self, run: &'a KinematicRun, commanded: &'a [usize]) -> RunView<'a> {
+        let cmd = self.setup.commanded;
+        RunView {
+            snake: self.setup.snake,
+            trajectory: &run.trajectory,
+            zeta: Some(&run.zeta),
+            commanded,
+            pair: (cmd.first.index(), cmd.second.index()),
+            period_secs: self.period_secs,
+        }
+    }
+
+    /// The commanded joints, 0-based.
+    #[must_use]
+    pub fn commanded(&self) -> Vec<usize> {
+        let cmd = self.setup.commanded;
+        vec![cmd.first.index(), cmd.second.index()]
+    }
+
+    /// Writes the files of `run` asked for in `out`, the drawn ones (see
+    /// [`run_figure::draw`]) among them; all or nothing.
     ///
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
-    pub fn write(&self, run: &KinematicRun, out: &SimOutputs) -> Result<()> {
+    pub fn write(&self, run: &KinematicRun, out: &SimOutputs, drawn: Option<Drawn>) -> Result<()> {
         let mut set = out.plan().map_err(InputError::of)?;
+        for (p, bytes) in drawn.map(|d| d.files).unwrap_or_default() {
+            set.stage(&p, &bytes)?;
+        }
         // Everything is encoded first: a failure leaves no file behind.
         if let Some(p) = &out.csv {
             set.stage(p, &export::trajectory_csv(&run.trajectory, out.rates))?;
@@ -286,13 +329,35 @@ impl DynamicJob {
         }))
     }
 
-    /// Writes the files of `run` asked for in `out` (the CSV always carries
-    /// the joint rates; there is no `.npy`).
+    /// The run as [`run_figure`] draws it: the α1–α2 loop.
+    #[must_use]
+    pub fn view<'a>(&self, run: &'a DynamicRun, commanded: &'a [usize]) -> RunView<'a> {
+        RunView {
+            snake: *self.model.snake(),
+            trajectory: &run.trajectory,
+            zeta: None,
+            commanded,
+            pair: (0, 1),
+            period_secs: self.period_secs,
+        }
+    }
+
+    /// The commanded joint, 0-based.
+    #[must_use]
+    pub fn commanded(&self) -> Vec<usize> {
+        vec![self.model.commanded().index()]
+    }
+
+    /// Writes the files of `run` asked for in `out`, the drawn ones among
+    /// them (the CSV always carries the joint rates; there is no `.npy`).
     ///
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
-    pub fn write(&self, run: &DynamicRun, out: &SimOutputs) -> Result<()> {
+    pub fn write(&self, run: &DynamicRun, out: &SimOutputs, drawn: Option<Drawn>) -> Result<()> {
         let mut set = out.plan().map_err(InputError::of)?;
+        for (p, bytes) in drawn.map(|d| d.files).unwrap_or_default() {
+            set.stage(&p, &bytes)?;
+        }
         if let Some(p) = &out.csv {
             set.stage(p, &export::trajectory_csv(&run.trajectory, true))?;
         }
@@ -301,4 +366,48 @@ impl DynamicJob {
         }
         set.commit().map(|_| ())
     }
+}
+
+/// Draws a run when `out` asks for a figure or an animation.
+///
+/// # Errors
+/// See [`run_figure::draw`].
+pub fn draw(
+    view: &RunView<'_>,
+    out: &SimOutputs,
+    progress: &dyn Fn(usize, usize),
+    stages: &mut Stages,
+) -> Result<Option<Drawn>> {
+    if !out.drawing.any() {
+        return Ok(None);
+    }
+    run_figure::draw(view, &out.drawing, progress, stages).map(Some)
+}
+
+/// The one-line summary of a run that writes nothing: distance per cycle
+/// over the last full cycle and how it ended.
+///
+/// # Errors
+/// [`InputError`] for a period the trajectory cannot be cut into.
+pub fn one_line(view: &RunView<'_>) -> Result<String> {
+    let cycles =
+        steady::cycles(view.trajectory, view.zeta, view.period_secs).map_err(InputError::of)?;
+    let ending = crate::figures::kit::run::ending_text(&view.trajectory.ending);
+    Ok(match cycles.last() {
+        Some(c) => {
+            let [x, y, th] = c.displacement_body;
+            format!(
+                "distance per cycle {:.4} R (dx {x:+.4}, dy {y:+.4} R, dθ {th:+.4} rad, T = {:.4} s, {} cycles); run {}",
+                x.hypot(y),
+                view.period_secs,
+                cycles.len(),
+                ending.replace("α_{", "a").replace('}', "")
+            )
+        }
+        None => format!(
+            "shorter than one cycle (T = {:.4} s); run {}",
+            view.period_secs,
+            ending.replace("α_{", "a").replace('}', "")
+        ),
+    })
 }

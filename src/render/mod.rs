@@ -7,6 +7,7 @@
 //! [`glyph_atlas`].
 
 pub mod figure_pass;
+pub mod gif;
 pub mod glyph_atlas;
 pub mod svg;
 

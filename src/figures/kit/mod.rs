@@ -6,3 +6,4 @@
 pub mod fields;
 pub mod labels;
 pub mod robot;
+pub mod run;

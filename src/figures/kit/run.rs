@@ -1,0 +1,388 @@
+//! The figure of one simulation run: joint traces, the loop of the
+//! commanded pair over its height function, the workspace path with robot
+//! snapshots, and a caption of the run's numbers; and the frames of its
+//! animation (the robot with its trail beside a marker on the loop).
+
+use std::sync::Arc;
+
+use super::labels::joint_label;
+use super::robot::{robot_row, snapshot};
+use crate::figure::{
+    Anchor, Colorbar, Colormap, Figure, Heatmap, Layer, Legend, MarkerShape, Markers, Panel,
+    PlotAxis, Polyline, Rgba, ScalarGrid, TextLabel, Ticks, ValueRange,
+};
+use crate::model::Snake;
+use crate::sim::{Ending, Trajectory};
+
+/// A height function in the commanded plane, ready to draw.
+#[derive(Clone, Debug)]
+pub struct HeightMap {
+    /// The values (masked where singular).
+    pub grid: Arc<ScalarGrid>,
+    /// Colour-bar label (markup), e.g. `dA_x`.
+    pub label: String,
+    /// Colour limits [lo, hi].
+    pub range: (f64, f64),
+}
+
+/// Robust colour limits of a grid: the `q` and `1 − q` quantiles of its
+/// valid values (q = 0.01: the 1st and 99th percentiles), made symmetric
+/// about 0 when they straddle it; and whether any value lies outside them
+/// (clipped in the picture). `None` for a grid with no valid value.
+#[must_use]
+pub fn robust_range(grid: &ScalarGrid, q: f64) -> Option<((f64, f64), bool)> {
+    let mut v: Vec<f64> = grid
+        .values
+        .iter()
+        .zip(&grid.valid)
+        .filter(|(x, &ok)| ok && x.is_finite())
+        .map(|(&x, _)| f64::from(x))
+        .collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    let q = q.clamp(0.0, 0.5);
+    let (mut lo, mut hi) = (at(q), at(1.0 - q));
+    if lo < 0.0 && hi > 0.0 {
+        let m = lo.abs().max(hi);
+        (lo, hi) = (-m, m);
+    }
+    if hi <= lo {
+        let m = lo.abs().max(1e-12);
+        (lo, hi) = (lo - m, lo + m);
+    }
+    let clipped = v[0] < lo || v[v.len() - 1] > hi;
+    Some(((lo, hi), clipped))
+}
+
+/// Everything the run figure and its frames draw.
+#[derive(Clone, Debug)]
+pub struct RunPlot<'a> {
+    /// The robot.
+    pub snake: Snake,
+    /// The run.
+    pub trajectory: &'a Trajectory,
+    /// Commanded joints, 0-based (drawn dashed and highlighted).
+    pub commanded: Vec<usize>,
+    /// The joints of the shape-space loop (x, y axes), 0-based.
+    pub pair: (usize, usize),
+    /// The height function under the loop, if evaluated.
+    pub height: Option<HeightMap>,
+    /// Gait period, s (the last cycle carries the direction arrows).
+    pub period_secs: f64,
+    /// Robot snapshots along the workspace path.
+    pub snapshots: usize,
+    /// Caption lines (markup), under the panels.
+    pub caption: Vec<String>,
+}
+
+/// Grey of paths and event lines.
+const GREY: Rgba = Rgba::rgb(120, 120, 120);
+
+/// A short description of how a run ended: `completed`, `locked (α_3) at t = 4.2 s`.
+#[must_use]
+pub fn ending_text(e: &Ending) -> String {
+    match *e {
+        Ending::Completed => "completed".into(),
+        Ending::Singular { t_secs, .. } => format!("singular at t = {t_secs:.2} s"),
+        Ending::Locked { t_secs, joint } => format!(
+            "joint {} locked at t = {t_secs:.2} s",
+            joint_label(joint.number())
+        ),
+        Ending::Folded { t_secs, joint } => format!(
+            "joint {} folded at t = {t_secs:.2} s",
+            joint_label(joint.number())
+        ),
+    }
+}
+
+fn ending_time(e: &Ending) -> Option<f64> {
+    match *e {
+        Ending::Completed => None,
+        Ending::Singular { t_secs, .. }
+        | Ending::Locked { t_secs, .. }
+        | Ending::Folded { t_secs, .. } => Some(t_secs),
+    }
+}
+
+/// Joint angles against time: commanded dashed, passive solid, the ending
+/// event (lock, singular, fold) as a vertical line with its time.
+#[must_use]
+pub fn joint_panel(p: &RunPlot<'_>) -> Panel {
+    let tr = p.trajectory;
+    let mut panel = Panel::new(PlotAxis::new("t (s)"), PlotAxis::new("joint angle (rad)"))
+        .title("Joint angles")
+        .legend(Legend::UpperRight);
+    let joints = tr.b_rad.first().map_or(0, Vec::len);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for j in 0..joints {
+        let pts: Vec<[f64; 2]> = tr
+            .t_secs
+            .iter()
+            .zip(&tr.b_rad)
+            .map(|(&t, b)| [t, b[j]])
+            .collect();
+        for q in &pts {
+            lo = lo.min(q[1]);
+            hi = hi.max(q[1]);
+        }
+        let commanded = p.commanded.contains(&j);
+        let mut line = Polyline::new(pts)
+            .color(Rgba::PALETTE[j % Rgba::PALETTE.len()])
+            .width(1.6)
+            .label(format!(
+                "{}{}",
+                joint_label(j + 1),
+                if commanded { " (cmd)" } else { "" }
+            ));
+        if commanded {
+            line = line.dash(6.0, 3.0);
+        }
+        panel = panel.layer(Layer::Polyline(line));
+    }
+    if lo <= hi {
+        // Head room for the legend above the traces.
+        let span = (hi - lo).max(0.1);
+        panel.y = panel.y.range(
+            lo - 0.05 * span,
+            hi + 0.05 * span + 0.12 * span * joints as f64,
+        );
+    }
+    if let (Some(t), true) = (ending_time(&tr.ending), lo <= hi) {
+        panel = panel.layer(Layer::Polyline(
+            Polyline::new(vec![[t, lo], [t, hi]])
+                .color(Rgba::rgb(200, 30, 30))
+                .width(1.2)
+                .dash(2.0, 2.0)
+                .label(ending_text(&tr.ending)),
+        ));
+    }
+    panel
+}
+
+/// The commanded pair at every sample, (α_i, α_j).
+fn loop_points(p: &RunPlot<'_>) -> Vec<[f64; 2]> {
+    p.trajectory
+        .b_rad
+        .iter()
+        .map(|b| [b[p.pair.0], b[p.pair.1]])
+        .collect()
+}
+
+/// The first sample of the last full period (0 for shorter runs).
+fn last_cycle_start(tr: &Trajectory, period_secs: f64) -> usize {
+    let t_last = tr.t_secs.last().copied().unwrap_or(0.0);
+    let t0 = (t_last - period_secs).max(0.0);
+    tr.t_secs.partition_point(|&t| t < t0)
+}
+
+/// Segments of `pts` coloured from dark (start) to light (end) by time.
+fn time_coloured(pts: &[[f64; 2]], width: f32) -> Vec<Layer> {
+    const CHUNKS: usize = 48;
+    if pts.len() < 2 {
+        return Vec::new();
+    }
+    let lut = Colormap::VIRIDIS.lut();
+    let n = pts.len();
+    let per = n.div_ceil(CHUNKS).max(1);
+    (0..n - 1)
+        .step_by(per)
+        .map(|s| {
+            let e = (s + per).min(n - 1);
+            let c = Colormap::eval(&lut, s as f32 / (n - 1) as f32);
+            Layer::Polyline(
+                Polyline::new(pts[s..=e].to_vec())
+                    .color(Rgba(c))
+                    .width(width),
+            )
+        })
+        .collect()
+}
+
+/// The shape-space loop of the commanded pair over the height function,
+/// coloured by time (dark: start, yellow: end), arrows along the last
+/// cycle; `marker` adds a disc at that sample (animation frames).
+#[must_use]
+pub fn loop_panel(p: &RunPlot<'_>, marker: Option<usize>) -> Panel {
+    let x = PlotAxis::new(joint_label(p.pair.0 + 1) + " (rad)");
+    let y = PlotAxis::new(joint_label(p.pair.1 + 1) + " (rad)");
+    let mut panel = Panel::new(x, y).equal_aspect();
+    if let Some(h) = &p.height {
+        let heat = Heatmap::new(
+            h.grid.clone(),
+            Colormap::RED_BLUE,
+            ValueRange::Fixed(h.range.0, h.range.1),
+        );
+        panel = panel
+            .layer(Layer::Heatmap(heat))
+            .colorbar(Colorbar::new(h.label.clone()))
+            .title("Shape-space loop");
+    } else {
+        panel = panel.title("Shape-space loop");
+    }
+    let pts = loop_points(p);
+    let from = last_cycle_start(p.trajectory, p.period_secs);
+    if pts.len() > from + 2 {
+        panel = panel.layer(Layer::Polyline(
+            Polyline::new(pts[from..].to_vec())
+                .color(Rgba::BLACK)
+                .width(4.5)
+                .arrows(3),
+        ));
+    }
+    panel = panel.layers(time_coloured(&pts, 2.5));
+    if let Some(k) = marker.and_then(|k| pts.get(k)) {
+        panel = panel.layer(Layer::Markers(Markers {
+            points: vec![*k],
+            shape: MarkerShape::Circle,
+            size: 10.0,
+            color: Rgba::BLACK,
+            label: None,
+        }));
+    }
+    panel
+}
+
+/// Link 1's path in the workspace with `p.snapshots` robots evenly in time
+/// (oldest faded) and start/end markers; `upto` draws the path only to
+/// that sample and the robot there (animation frames).
+#[must_use]
+pub fn workspace_panel(p: &RunPlot<'_>, upto: Option<usize>) -> Panel {
+    let tr = p.trajectory;
+    let n = tr.len();
+    let last = upto.map_or(n.saturating_sub(1), |k| k.min(n.saturating_sub(1)));
+    let path: Vec<[f64; 2]> = tr.g_world[..=last.min(n.saturating_sub(1))]
+        .iter()
+        .map(|g| [g[0], g[1]])
+        .collect();
+    let cmd1: Vec<usize> = p.commanded.iter().map(|j| j + 1).collect();
+    let mut panel = Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R)"))
+        .equal_aspect()
+        .title("Workspace (link 1)");
+    if upto.is_some() {
+        // Fix the frame to the whole run so the camera does not move.
+        let (lo, hi) = workspace_bounds(p);
+        panel.x = panel.x.range(lo[0], hi[0]);
+        panel.y = panel.y.range(lo[1], hi[1]);
+    }
+    panel = panel.layer(Layer::Polyline(
+        Polyline::new(path.clone()).color(GREY).width(1.2),
+    ));
+    if n == 0 {
+        return panel;
+    }
+    match upto {
+        Some(_) => {
+            panel = panel.layer(Layer::Robot(
+                snapshot(p.snake, &tr.b_rad[last], tr.g_world[last]).commanded(cmd1),
+            ));
+        }
+        None => {
+            let s = p.snapshots;
+            let picks: Vec<usize> = match s {
+                0 => Vec::new(),
+                1 => vec![n - 1],
+                _ => (0..s).map(|k| k * (n - 1) / (s - 1)).collect(),
+            };
+            let poses: Vec<[f64; 3]> = picks.iter().map(|&k| tr.g_world[k]).collect();
+            let angles: Vec<Vec<f64>> = picks.iter().map(|&k| tr.b_rad[k].clone()).collect();
+            panel = panel.layers(robot_row(p.snake, &poses, &angles, &cmd1, 0.6));
+        }
+    }
+    let mark = |pt: [f64; 2], shape, color, label: &str| {
+        Layer::Markers(Markers {
+            points: vec![pt],
+            shape,
+            size: 9.0,
+            color,
+            label: Some(label.into()),
+        })
+    };
+    panel = panel.layer(mark(
+        path[0],
+        MarkerShape::Circle,
+        Rgba::rgb(30, 150, 60),
+        "start",
+    ));
+    if upto.is_none() {
+        panel = panel.layer(mark(
+            path[path.len() - 1],
+            MarkerShape::Square,
+            Rgba::rgb(200, 30, 30),
+            "end",
+        ));
+    }
+    panel.legend(Legend::UpperLeft)
+}
+
+/// The box every link centre of the run stays in, padded by one link.
+fn workspace_bounds(p: &RunPlot<'_>) -> ([f64; 2], [f64; 2]) {
+    let tr = p.trajectory;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for k in 0..tr.len() {
+        for q in tr.link_poses_world(&p.snake, k) {
+            for c in 0..2 {
+                lo[c] = lo[c].min(q[c]);
+                hi[c] = hi[c].max(q[c]);
+            }
+        }
+    }
+    let pad = p.snake.link_length();
+    if !lo[0].is_finite() {
+        return ([-1.0, -1.0], [1.0, 1.0]);
+    }
+    ([lo[0] - pad, lo[1] - pad], [hi[0] + pad, hi[1] + pad])
+}
+
+/// A framed text box of caption lines (no ticks, no axis labels).
+#[must_use]
+pub fn caption_panel(lines: &[String], font_px: f32) -> Panel {
+    let mut x = PlotAxis::new("").range(0.0, 1.0);
+    x.ticks = Ticks::None;
+    let mut y = PlotAxis::new("").range(0.0, 1.0);
+    y.ticks = Ticks::None;
+    let n = lines.len().max(1) as f64;
+    let layers = lines.iter().enumerate().map(|(k, l)| {
+        Layer::Text(TextLabel {
+            pos: [0.01, 1.0 - (k as f64 + 0.5) / n],
+            text: l.clone(),
+            size: font_px,
+            color: Rgba::DARK,
+            anchor: Anchor::Left,
+        })
+    });
+    Panel::new(x, y).layers(layers)
+}
+
+/// The run figure: joint traces, loop over the height function and
+/// workspace in a row, the caption under them; `width × height` logical px.
+#[must_use]
+pub fn run_figure(p: &RunPlot<'_>, width: u32, height: u32) -> Figure {
+    run_figure_sized(p, width, height, 11.0)
+}
+
+/// [`run_figure`] with base font size `font_px` (logical px).
+#[must_use]
+pub fn run_figure_sized(p: &RunPlot<'_>, width: u32, height: u32, font_px: f32) -> Figure {
+    let mut fig = Figure::new(width, height).grid(3, 3);
+    fig.font_size = font_px;
+    fig.panel(joint_panel(p).at(0, 0).span(2, 1))
+        .panel(loop_panel(p, None).at(0, 1).span(2, 1))
+        .panel(workspace_panel(p, None).at(0, 2).span(2, 1))
+        .panel(caption_panel(&p.caption, font_px + 1.0).at(2, 0).span(1, 3))
+}
+
+/// Frame `k` (a sample index) of the animation: the robot moving with its
+/// trail beside a marker moving along the loop; `width × height` logical px.
+#[must_use]
+pub fn frame_figure(p: &RunPlot<'_>, k: usize, width: u32, height: u32) -> Figure {
+    let t = p.trajectory.t_secs.get(k).copied().unwrap_or(0.0);
+    let mut fig = Figure::new(width, height)
+        .grid(1, 2)
+        .title(format!("t = {t:.2} s"));
+    fig.font_size = 11.0;
+    fig.panel(workspace_panel(p, Some(k)).at(0, 0))
+        .panel(loop_panel(p, Some(k)).at(0, 1))
+}

@@ -1,0 +1,403 @@
+//! Drawing a simulation run: the run figure (PNG and/or SVG; joint traces,
+//! the commanded pair's loop over its height function, the workspace path
+//! with robot snapshots, a caption with the per-cycle displacement, the
+//! body-velocity integral of eq 10 and the Stokes estimate of eq 11) and
+//! its animation (GIF). The height map is evaluated once with the field
+//! engine on the GPU context that also renders every frame.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context as _, Result};
+
+use super::field::FieldJob;
+use super::{InputError, Stages};
+use crate::analysis::{bvi, steady, stokes};
+use crate::export;
+use crate::field::{Axis, BodyRow, Component, Field, Precision, ShapeGrid, Slice};
+use crate::figure::Figure;
+use crate::figures::kit::fields::channel_grid;
+use crate::figures::kit::labels::{component_label, joint_label};
+use crate::figures::kit::run::{
+    ending_text, frame_figure, robust_range, run_figure, HeightMap, RunPlot,
+};
+use crate::gpu::{Backend, Context};
+use crate::model::{Commanded, Joint, Snake};
+use crate::render::gif::GifWriter;
+use crate::sim::Trajectory;
+
+/// Default number of robot snapshots in the workspace panel.
+pub const SNAPSHOTS: usize = 5;
+/// Default animation rate, frames per second.
+pub const FPS: u32 = 20;
+/// Default number of animation frames.
+pub const FRAMES: usize = 120;
+/// Fewest animation frames accepted.
+pub const MIN_FRAMES: usize = 24;
+/// Default animation size, px.
+pub const GIF_SIZE: (u32, u32) = (640, 360);
+/// Default run-figure size, logical px.
+pub const FIGURE_SIZE: (u32, u32) = (1200, 560);
+/// Default height-map resolution, points per axis.
+pub const HEIGHT_RES: usize = 256;
+
+/// What to draw of a run, and where.
+#[derive(Debug, Clone)]
+pub struct Drawing {
+    /// Run figure as PNG.
+    pub png: Option<PathBuf>,
+    /// The same figure as SVG.
+    pub svg: Option<PathBuf>,
+    /// Animation as GIF.
+    pub gif: Option<PathBuf>,
+    /// The height function under the loop (a `dA_*` component).
+    pub height: Component,
+    /// Height-map resolution, points per axis.
+    pub res: usize,
+    /// Robot snapshots in the workspace panel.
+    pub snapshots: usize,
+    /// Animation frames per second.
+    pub fps: u32,
+    /// Animation frames, evenly in time.
+    pub frames: usize,
+    /// Animation size, px.
+    pub gif_size: (u32, u32),
+    /// Run-figure size, logical px.
+    pub figure_size: (u32, u32),
+    /// GPU backend of the height map and the rendering.
+    pub backend: Backend,
+}
+
+impl Default for Drawing {
+    fn default() -> Self {
+        Self {
+            png: None,
+            svg: None,
+            gif: None,
+            height: Component::DA(BodyRow::X),
+            res: HEIGHT_RES,
+            snapshots: SNAPSHOTS,
+            fps: FPS,
+            frames: FRAMES,
+            gif_size: GIF_SIZE,
+            figure_size: FIGURE_SIZE,
+            backend: Backend::Auto,
+        }
+    }
+}
+
+impl Drawing {
+    /// Whether anything is drawn.
+    #[must_use]
+    pub fn any(&self) -> bool {
+        self.png.is_some() || self.svg.is_some() || self.gif.is_some()
+    }
+}
+
+/// A run to draw.
+#[derive(Debug, Clone, Copy)]
+pub struct RunView<'a> {
+    /// The robot.
+    pub snake: Snake,
+    /// The samples.
+    pub trajectory: &'a Trajectory,
+    /// Body-velocity integral ζ(t) per sample (kinematic runs).
+    pub zeta: Option<&'a [[f64; 3]]>,
+    /// Commanded joints, 0-based.
+    pub commanded: &'a [usize],
+    /// Joints of the shape-space loop, 0-based (x, y).
+    pub pair: (usize, usize),
+    /// Gait period, s.
+    pub period_secs: f64,
+}
+
+/// The numbers of a run's last cycle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleNumbers {
+    /// Displacement (x, y, θ) over the last full cycle, in link 1's frame
+    /// at its start (R, R, rad); `None` for a run shorter than a period.
+    pub displacement: Option<[f64; 3]>,
+    /// ∮ −A·db along the last cycle's path (eq 10; R, R, rad).
+    pub bvi: Option<[f64; 3]>,
+    /// ∬ d(−A) over the region the loop encloses at the slice (eq 11);
+    /// `None` where the loop meets a singular configuration.
+    pub stokes: Option<[f64; 3]>,
+    /// The values the other joints are held at for the height map and the
+    /// Stokes estimate: their mean over the last cycle (0-based joint, rad).
+    pub slices: Vec<(usize, f64)>,
+}
+
+/// The samples of the last full period (all of a shorter run).
+fn last_cycle(tr: &Trajectory, period_secs: f64) -> std::ops::Range<usize> {
+    let t_last = tr.t_secs.last().copied().unwrap_or(0.0);
+    let from = tr.t_secs.partition_point(|&t| t < t_last - period_secs);
+    from..tr.len()
+}
+
+/// The last cycle's displacement, BVI and Stokes estimate.
+///
+/// # Errors
+/// [`InputError`] for a period the trajectory cannot be cut into.
+pub fn cycle_numbers(v: &RunView<'_>) -> Result<CycleNumbers> {
+    let tr = v.trajectory;
+    let cycles = steady::cycles(tr, v.zeta, v.period_secs).map_err(InputError::of)?;
+    let range = last_cycle(tr, v.period_secs);
+    let joints = v.snake.joints();
+    let slices: Vec<(usize, f64)> = (0..joints)
+        .filter(|&j| j != v.pair.0 && j != v.pair.1)
+        .map(|j| {
+            let s: f64 = tr.b_rad[range.clone()].iter().map(|b| b[j]).sum();
+            (j, s / range.len().max(1) as f64)
+        })
+        .collect();
+    let cmd = Commanded::new(&v.snake, v.pair.0 + 1, v.pair.1 + 1).map_err(InputError::of)?;
+    // At most ~2000 points along the path: the midpoint rule is second order.
+    let step = range.len().div_ceil(2000).max(1);
+    let path: Vec<Vec<f64>> = tr.b_rad[range.clone()]
+        .iter()
+        .step_by(step)
+        .cloned()
+        .collect();
+    let plane: Vec<[f64; 2]> = path.iter().map(|b| [b[v.pair.0], b[v.pair.1]]).collect();
+    Ok(CycleNumbers {
+        displacement: cycles.last().map(|c| c.displacement_body),
+        bvi: bvi::loop_integral(&v.snake, cmd, &path).ok(),
+        stokes: stokes::area_integral(&v.snake, cmd, &plane, &slices, 256).ok(),
+        slices,
+    })
+}
+
+fn triple(v: Option<[f64; 3]>) -> String {
+    v.map_or_else(
+        || "not defined".into(),
+        |[x, y, th]| format!("({x:+.4}, {y:+.4}, {th:+.4})"),
+    )
+}
+
+/// The caption lines of the run figure.
+#[must_use]
+pub fn caption(v: &RunView<'_>, n: &CycleNumbers, height: Component) -> Vec<String> {
+    let slices = if n.slices.is_empty() {
+        "no other joints".to_string()
+    } else {
+        let s: Vec<String> = n
+            .slices
+            .iter()
+            .map(|&(j, a)| format!("{} = {a:.3}", joint_label(j + 1)))
+            .collect();
+        format!("{} rad (last-cycle means)", s.join(", "))
+    };
+    vec![
+        format!(
+            "Per cycle (T = {:.3} s), last cycle, (x, y, θ) in link 1's frame (R, R, rad): simulation {}",
+            v.period_secs,
+            triple(n.displacement)
+        ),
+        format!(
+            "body-velocity integral (eq 10) {}   Stokes estimate (eq 11) {}",
+            triple(n.bvi),
+            triple(n.stokes)
+        ),
+        format!(
+            "Height map {} with {slices}; loop coloured by time (dark: start, yellow: end), arrows on the last cycle",
+            component_label(height)
+        ),
+        format!("Run {}", ending_text(&v.trajectory.ending)),
+    ]
+}
+
+/// The grid of the height map of `component`: the loop's box (padded by a
+/// quarter of its span, at least 0.3 rad) at `res`² points, the other
+/// joints at `slices` (0-based joint, rad).
+///
+/// # Errors
+/// [`InputError`] for a component the grid cannot give.
+pub fn height_grid(
+    v: &RunView<'_>,
+    slices: &[(usize, f64)],
+    component: Component,
+    res: usize,
+) -> Result<ShapeGrid> {
+    let tr = v.trajectory;
+    let bounds = |j: usize| {
+        let lo = tr.b_rad.iter().map(|b| b[j]).fold(f64::INFINITY, f64::min);
+        let hi = tr
+            .b_rad
+            .iter()
+            .map(|b| b[j])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let pad = (0.25 * (hi - lo)).max(0.3);
+        (lo - pad, hi + pad)
+    };
+    let ((x0, x1), (y0, y1)) = (bounds(v.pair.0), bounds(v.pair.1));
+    let cmd = Commanded::new(&v.snake, v.pair.0 + 1, v.pair.1 + 1).map_err(InputError::of)?;
+    let mut grid = ShapeGrid::new(
+        v.snake,
+        cmd,
+        Axis::new(x0, x1, res).map_err(InputError::of)?,
+        Axis::new(y0, y1, res).map_err(InputError::of)?,
+    );
+    for &(j, a) in slices {
+        let joint = Joint::new(j + 1).map_err(InputError::of)?;
+        grid = grid
+            .with_slice(joint, Slice::constant(a))
+            .map_err(InputError::of)?;
+    }
+    grid.check_component(component).map_err(InputError::of)?;
+    Ok(grid)
+}
+
+/// An evaluated height function as drawn: colour limits from the 5th and
+/// 95th percentiles (symmetric about 0; the curl grows without bound at
+/// the singular line), the colour bar saying when values are clipped.
+#[must_use]
+pub fn height_of(field: &Field) -> HeightMap {
+    let grid = channel_grid(field, 0);
+    let (range, clipped) = robust_range(&grid, 0.05).unwrap_or(((-1.0, 1.0), false));
+    let label = component_label(field.component);
+    HeightMap {
+        grid: Arc::new(grid),
+        label: if clipped {
+            format!("{label} (clipped)")
+        } else {
+            label
+        },
+        range,
+    }
+}
+
+/// The height map on `ctx` (f32 field pass); see [`height_grid`].
+///
+/// # Errors
+/// GPU failures; [`InputError`] for a component the grid cannot give.
+pub fn height_map(
+    v: &RunView<'_>,
+    slices: &[(usize, f64)],
+    component: Component,
+    res: usize,
+    ctx: &Context,
+) -> Result<HeightMap> {
+    let grid = height_grid(v, slices, component, res)?;
+    let job = FieldJob::gpu(grid, vec![component], Precision::F32, 8 << 20);
+    let field = job
+        .evaluate_gpu(ctx, Precision::F32)?
+        .pop()
+        .context("height map")?;
+    Ok(height_of(&field))
+}
+
+/// What the run figure and the animation draw of `v`.
+#[must_use]
+pub fn plot<'a>(
+    v: &RunView<'a>,
+    d: &Drawing,
+    numbers: &CycleNumbers,
+    height: Option<HeightMap>,
+) -> RunPlot<'a> {
+    RunPlot {
+        snake: v.snake,
+        trajectory: v.trajectory,
+        commanded: v.commanded.to_vec(),
+        pair: v.pair,
+        height,
+        period_secs: v.period_secs,
+        snapshots: d.snapshots,
+        caption: caption(v, numbers, d.height),
+    }
+}
+
+/// The sample index of each animation frame, evenly in time.
+#[must_use]
+pub fn frame_samples(tr: &Trajectory, frames: usize) -> Vec<usize> {
+    let (Some(&t0), Some(&t1)) = (tr.t_secs.first(), tr.t_secs.last()) else {
+        return Vec::new();
+    };
+    let frames = frames.max(2);
+    (0..frames)
+        .map(|f| {
+            let t = t0 + (t1 - t0) * f as f64 / (frames - 1) as f64;
+            tr.t_secs.partition_point(|&s| s < t).min(tr.len() - 1)
+        })
+        .collect()
+}
+
+/// Renders the animation of `plot` on `ctx`: `frames` frames of
+/// `size` px; `progress(done, total)` after each.
+///
+/// # Errors
+/// Render and encoding failures.
+pub fn animate(
+    plot: &RunPlot<'_>,
+    d: &Drawing,
+    ctx: &Context,
+    progress: &dyn Fn(usize, usize),
+) -> Result<Vec<u8>> {
+    let (w, h) = d.gif_size;
+    let mut gif = GifWriter::new(w, h, d.fps)?;
+    let ks = frame_samples(plot.trajectory, d.frames);
+    for (f, &k) in ks.iter().enumerate() {
+        let fig = frame_figure(plot, k, w, h);
+        let img = crate::render::render_rgba(ctx, &fig)?;
+        gif.push(&img)?;
+        progress(f + 1, ks.len());
+    }
+    Ok(gif.finish()?)
+}
+
+/// Everything drawn of one run.
+#[derive(Debug)]
+pub struct Drawn {
+    /// Files and their bytes, in write order (PNG, SVG, GIF).
+    pub files: Vec<(PathBuf, Vec<u8>)>,
+    /// The last cycle's numbers.
+    pub numbers: CycleNumbers,
+}
+
+/// Draws `v` as `d` asks: the numbers, the height map (once), the figure
+/// and the animation; the bytes of every file, not yet written.
+///
+/// # Errors
+/// GPU, render and encoding failures; [`InputError`] for bad input that
+/// shows only now.
+pub fn draw(
+    v: &RunView<'_>,
+    d: &Drawing,
+    progress: &dyn Fn(usize, usize),
+    stages: &mut Stages,
+) -> Result<Drawn> {
+    let t = Instant::now();
+    let numbers = cycle_numbers(v)?;
+    stages.push("numbers", t.elapsed());
+    let t = Instant::now();
+    let ctx = Context::new(d.backend)?;
+    stages.push("adapter init", t.elapsed());
+    let t = Instant::now();
+    let height = height_map(v, &numbers.slices, d.height, d.res, &ctx)?;
+    stages.push("height map", t.elapsed());
+    let plot = plot(v, d, &numbers, Some(height));
+    let mut files = Vec::new();
+    if d.png.is_some() || d.svg.is_some() {
+        let t = Instant::now();
+        let (w, h) = d.figure_size;
+        let fig: Figure = run_figure(&plot, w, h).meta("Comment", export::command_line());
+        stages.push("figure", t.elapsed());
+        if let Some(p) = &d.png {
+            let t = Instant::now();
+            let img = crate::render::render_rgba(&ctx, &fig)?;
+            files.push((p.clone(), crate::render::encode(&fig, &img)?));
+            stages.push("render png", t.elapsed());
+        }
+        if let Some(p) = &d.svg {
+            let t = Instant::now();
+            files.push((p.clone(), crate::render::svg::to_svg(&fig).into_bytes()));
+            stages.push("svg", t.elapsed());
+        }
+    }
+    if let Some(p) = &d.gif {
+        let t = Instant::now();
+        files.push((p.clone(), animate(&plot, d, &ctx, progress)?));
+        stages.push("gif", t.elapsed());
+    }
+    Ok(Drawn { files, numbers })
+}
