@@ -186,23 +186,21 @@ pub fn caption(v: &RunView<'_>, n: &CycleNumbers, height: Component) -> Vec<Stri
             .iter()
             .map(|&(j, a)| format!("{} = {a:.3}", joint_label(j + 1)))
             .collect();
-        format!("{} rad (last-cycle means)", s.join(", "))
+        format!("{} rad (means over the last cycle)", s.join(", "))
     };
     vec![
         format!(
-            "Per cycle (T = {:.3} s), last cycle, (x, y, θ) in link 1's frame (R, R, rad): simulation {}",
+            "Last cycle (T = {:.3} s), Δ(x, y, θ) in link 1's frame (R, R, rad): {}",
             v.period_secs,
             triple(n.displacement)
         ),
         format!(
-            "body-velocity integral (eq 10) {}   Stokes estimate (eq 11) {}",
+            "Body-velocity integral (eq 10): {}   Stokes (eq 11): {}",
             triple(n.bvi),
             triple(n.stokes)
         ),
-        format!(
-            "Height map {} with {slices}; loop coloured by time (dark: start, yellow: end), arrows on the last cycle",
-            component_label(height)
-        ),
+        format!("Height {}: {slices}", component_label(height)),
+        "Loop: time dark → yellow, arrows on the last cycle; path starts at the green disc, ends at the red square".to_string(),
         format!("Run {}", ending_text(&v.trajectory.ending)),
     ]
 }
@@ -255,13 +253,17 @@ pub fn height_grid(
 pub fn height_of(field: &Field) -> HeightMap {
     let grid = channel_grid(field, 0);
     let (range, clipped) = robust_range(&grid, 0.05).unwrap_or(((-1.0, 1.0), false));
-    let label = component_label(field.component);
+    let name = component_label(field.component);
+    let unit = match field.component {
+        Component::DA(BodyRow::Theta) => "1/rad",
+        _ => "R/rad²",
+    };
     HeightMap {
         grid: Arc::new(grid),
         label: if clipped {
-            format!("{label} (clipped)")
+            format!("{name} ({unit}, clipped)")
         } else {
-            label
+            format!("{name} ({unit})")
         },
         range,
     }

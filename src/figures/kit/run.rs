@@ -80,6 +80,10 @@ pub struct RunPlot<'a> {
 
 /// Grey of paths and event lines.
 const GREY: Rgba = Rgba::rgb(120, 120, 120);
+/// The start marker of the workspace path (a green disc).
+const START: Rgba = Rgba::rgb(30, 150, 60);
+/// The end marker of the workspace path (a red square).
+const END: Rgba = Rgba::rgb(200, 30, 30);
 
 /// A short description of how a run ended: `completed`, `locked (α_3) at t = 4.2 s`.
 #[must_use]
@@ -147,7 +151,7 @@ pub fn joint_panel(p: &RunPlot<'_>) -> Panel {
         let span = (hi - lo).max(0.1);
         panel.y = panel.y.range(
             lo - 0.05 * span,
-            hi + 0.05 * span + 0.12 * span * joints as f64,
+            hi + 0.05 * span + 0.2 * span * joints as f64,
         );
     }
     if let (Some(t), true) = (ending_time(&tr.ending), lo <= hi) {
@@ -225,20 +229,29 @@ pub fn loop_panel(p: &RunPlot<'_>, marker: Option<usize>) -> Panel {
     let pts = loop_points(p);
     let from = last_cycle_start(p.trajectory, p.period_secs);
     if pts.len() > from + 2 {
+        // A dark outline under the time colours.
         panel = panel.layer(Layer::Polyline(
             Polyline::new(pts[from..].to_vec())
                 .color(Rgba::BLACK)
-                .width(4.5)
-                .arrows(3),
+                .width(4.5),
         ));
     }
     panel = panel.layers(time_coloured(&pts, 2.5));
+    if pts.len() > from + 2 {
+        // The direction of travel on the last cycle.
+        panel = panel.layer(Layer::Polyline(
+            Polyline::new(pts[from..].to_vec())
+                .color(Rgba::BLACK)
+                .width(0.8)
+                .arrows(3),
+        ));
+    }
     if let Some(k) = marker.and_then(|k| pts.get(k)) {
         panel = panel.layer(Layer::Markers(Markers {
             points: vec![*k],
             shape: MarkerShape::Circle,
             size: 10.0,
-            color: Rgba::BLACK,
+            color: Rgba::rgb(200, 30, 30),
             label: None,
         }));
     }
@@ -291,30 +304,20 @@ pub fn workspace_panel(p: &RunPlot<'_>, upto: Option<usize>) -> Panel {
             panel = panel.layers(robot_row(p.snake, &poses, &angles, &cmd1, 0.6));
         }
     }
-    let mark = |pt: [f64; 2], shape, color, label: &str| {
+    let mark = |pt: [f64; 2], shape, color| {
         Layer::Markers(Markers {
             points: vec![pt],
             shape,
-            size: 9.0,
+            size: 8.0,
             color,
-            label: Some(label.into()),
+            label: None,
         })
     };
-    panel = panel.layer(mark(
-        path[0],
-        MarkerShape::Circle,
-        Rgba::rgb(30, 150, 60),
-        "start",
-    ));
+    panel = panel.layer(mark(path[0], MarkerShape::Circle, START));
     if upto.is_none() {
-        panel = panel.layer(mark(
-            path[path.len() - 1],
-            MarkerShape::Square,
-            Rgba::rgb(200, 30, 30),
-            "end",
-        ));
+        panel = panel.layer(mark(path[path.len() - 1], MarkerShape::Square, END));
     }
-    panel.legend(Legend::UpperLeft)
+    panel
 }
 
 /// The box every link centre of the run stays in, padded by one link.
@@ -357,7 +360,9 @@ pub fn caption_panel(lines: &[String], font_px: f32) -> Panel {
 }
 
 /// The run figure: joint traces, loop over the height function and
-/// workspace in a row, the caption under them; `width × height` logical px.
+/// workspace in a row, the caption under them (below 900 px wide: loop and
+/// workspace side by side, the joint traces and the caption under them);
+/// `width × height` logical px.
 #[must_use]
 pub fn run_figure(p: &RunPlot<'_>, width: u32, height: u32) -> Figure {
     run_figure_sized(p, width, height, 11.0)
@@ -366,12 +371,22 @@ pub fn run_figure(p: &RunPlot<'_>, width: u32, height: u32) -> Figure {
 /// [`run_figure`] with base font size `font_px` (logical px).
 #[must_use]
 pub fn run_figure_sized(p: &RunPlot<'_>, width: u32, height: u32, font_px: f32) -> Figure {
+    let caption = caption_panel(&p.caption, font_px + 1.0);
+    if width < 900 {
+        let mut fig = Figure::new(width, height).grid(7, 2);
+        fig.font_size = font_px;
+        return fig
+            .panel(loop_panel(p, None).at(0, 0).span(3, 1))
+            .panel(workspace_panel(p, None).at(0, 1).span(3, 1))
+            .panel(joint_panel(p).at(3, 0).span(2, 2))
+            .panel(caption.at(5, 0).span(2, 2));
+    }
     let mut fig = Figure::new(width, height).grid(3, 3);
     fig.font_size = font_px;
     fig.panel(joint_panel(p).at(0, 0).span(2, 1))
         .panel(loop_panel(p, None).at(0, 1).span(2, 1))
         .panel(workspace_panel(p, None).at(0, 2).span(2, 1))
-        .panel(caption_panel(&p.caption, font_px + 1.0).at(2, 0).span(1, 3))
+        .panel(caption.at(2, 0).span(1, 3))
 }
 
 /// Frame `k` (a sample index) of the animation: the robot moving with its
