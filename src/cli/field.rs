@@ -10,11 +10,13 @@ use snakephase::expr::Expr;
 use snakephase::field::{Arctan, Axis, Component, ShapeGrid, Slice};
 use snakephase::figure::Colormap;
 use snakephase::figures::kit::fields::{sinusoid_loop, FieldPanelOptions};
+use snakephase::gait::{parse_gait, JointInput};
 use snakephase::gpu::Backend;
 use snakephase::jobs::field::{self as job, Engine, FieldJob, FieldOutputs};
+use snakephase::jobs::loops::GaitLoop;
 use snakephase::model::{Commanded, Snake};
 
-use super::parse::{BackendArg, JointPair, PrecisionArg};
+use super::parse::{positive, BackendArg, JointPair, PrecisionArg};
 use super::robot_args::LINK_LENGTH;
 use super::usage;
 
@@ -88,6 +90,26 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     pub gait_loop: Option<String>,
+    /// Gait of a commanded joint, `aK=EXPR` in t (seconds), as in
+    /// `simulate --gait`; one per commanded joint: the loop they trace over
+    /// one --period is drawn and measured.
+    #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
+    pub gait: Vec<String>,
+    /// Period of the --gait loop, s (default 2*pi).
+    #[arg(long)]
+    pub period: Option<f64>,
+    /// A simulated trajectory CSV (`t,x,y,theta,a1..`, as `simulate --csv`
+    /// writes): its commanded columns are drawn as a loop and measured.
+    /// Repeatable.
+    #[arg(long, value_name = "FILE")]
+    pub trajectory: Vec<PathBuf>,
+    /// JSON file with each loop's numbers: `bvi` [x, y, θ] (eq 10, ∮ −A·db),
+    /// `stokes` per curl component (eq 11: its integral over the enclosed
+    /// region on the grid, signed by orientation; null where the loop meets
+    /// a singular configuration), the enclosed signed `area` and the
+    /// loop's `min_abs_det`.
+    #[arg(long, value_name = "FILE")]
+    pub summary: Option<PathBuf>,
     /// Colormap of the heat maps (rdbu, rdylbu, spectral, piyg, prgn, puor,
     /// brbg, viridis, plasma, inferno, magma, cividis); default: rdbu for
     /// signed fields, viridis otherwise.
@@ -142,7 +164,105 @@ pub fn parse_loop(s: &str) -> Result<Vec<[f64; 2]>> {
         }
         v[k] = x;
     }
-    Ok(sinusoid_loop(v[0], v[1], v[2], v[3], v[4], 240))
+    // sinusoid_loop is in sines: start a quarter period later for cosines.
+    let mut pts = sinusoid_loop(v[0], v[1], v[2], v[3], v[4], LOOP_POINTS);
+    pts.pop();
+    pts.rotate_left(LOOP_POINTS / 4);
+    pts.push(pts[0]);
+    Ok(pts)
+}
+
+/// Points of a loop over one period (fine enough for the BVI to 1e-5).
+const LOOP_POINTS: usize = 2048;
+
+/// The loop of two gaits `aK=EXPR` of the commanded joints over `period`.
+///
+/// # Errors
+/// A usage error for a malformed gait, a gait of a non-commanded joint, a
+/// missing or repeated one, or values that are not finite.
+fn gait_loop(snake: &Snake, cmd: Commanded, gaits: &[String], period: f64) -> Result<GaitLoop> {
+    let mut slots: [Option<snakephase::gait::ExprInput>; 2] = [None, None];
+    for g in gaits {
+        let spec = parse_gait(g).map_err(usage)?;
+        let joint = snake.joint(spec.joint).map_err(usage)?;
+        let k = if joint == cmd.first {
+            0
+        } else if joint == cmd.second {
+            1
+        } else {
+            return Err(usage(format!(
+                "--gait '{g}': {joint} is not commanded (the grid's axes are {}, {})",
+                cmd.first, cmd.second
+            )));
+        };
+        if slots[k].is_some() {
+            return Err(usage(format!("--gait: two gaits for {joint}")));
+        }
+        spec.input.check_finite(0.0, period, 1025).map_err(usage)?;
+        slots[k] = Some(spec.input);
+    }
+    let [Some(gi), Some(gj)] = slots else {
+        return Err(usage(format!(
+            "--gait needs one gait for each commanded joint ({} and {})",
+            cmd.first, cmd.second
+        )));
+    };
+    let points = (0..=LOOP_POINTS)
+        .map(|k| {
+            let t = period * k as f64 / LOOP_POINTS as f64;
+            [gi.at(t).angle_rad, gj.at(t).angle_rad]
+        })
+        .collect();
+    Ok(GaitLoop {
+        label: "gait".into(),
+        points,
+    })
+}
+
+/// The commanded columns of a trajectory CSV as a loop.
+///
+/// # Errors
+/// A usage error for an unreadable file or one without the columns.
+fn trajectory_loop(path: &std::path::Path, cmd: Commanded) -> Result<GaitLoop> {
+    let name = path.display();
+    let mut rd =
+        csv::Reader::from_path(path).map_err(|e| usage(format!("--trajectory {name}: {e}")))?;
+    let headers = rd
+        .headers()
+        .map_err(|e| usage(format!("--trajectory {name}: {e}")))?
+        .clone();
+    let col = |j: snakephase::model::Joint| -> Result<usize> {
+        let want = format!("a{}", j.number());
+        headers.iter().position(|h| h.trim() == want).ok_or_else(|| {
+            usage(format!(
+                "--trajectory {name}: no column {want} (the commanded joints {}, {} need columns a{}, a{})",
+                cmd.first,
+                cmd.second,
+                cmd.first.number(),
+                cmd.second.number()
+            ))
+        })
+    };
+    let (ci, cj) = (col(cmd.first)?, col(cmd.second)?);
+    let mut points = Vec::new();
+    for (k, rec) in rd.records().enumerate() {
+        let rec = rec.map_err(|e| usage(format!("--trajectory {name}: {e}")))?;
+        let num = |c: usize| -> Result<f64> {
+            rec.get(c)
+                .and_then(|v| v.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| usage(format!("--trajectory {name}: row {} is not numeric", k + 2)))
+        };
+        points.push([num(ci)?, num(cj)?]);
+    }
+    if points.len() < 3 {
+        return Err(usage(format!("--trajectory {name}: fewer than 3 samples")));
+    }
+    let label = path.file_name().map_or_else(
+        || "trajectory".into(),
+        |n| n.to_string_lossy().replace('_', "\\_"),
+    );
+    Ok(GaitLoop { label, points })
 }
 
 fn parse_pair(s: &str, what: &str) -> Result<(f64, f64)> {
@@ -266,7 +386,24 @@ impl Args {
             .map(Colormap::parse)
             .transpose()
             .map_err(usage)?;
-        let gait_loop = self.gait_loop.as_deref().map(parse_loop).transpose()?;
+        let mut loops = Vec::new();
+        if let Some(l) = self.gait_loop.as_deref() {
+            loops.push(GaitLoop {
+                label: "loop".into(),
+                points: parse_loop(l)?,
+            });
+        }
+        if !self.gait.is_empty() {
+            let period = positive("period", self.period.unwrap_or(std::f64::consts::TAU))?;
+            loops.push(gait_loop(&snake, commanded, &self.gait, period)?);
+        } else if self.period.is_some() {
+            return Err(usage(
+                "--period sets the period of --gait loops; no --gait was given",
+            ));
+        }
+        for p in &self.trajectory {
+            loops.push(trajectory_loop(p, commanded)?);
+        }
         if self.quiver && !components.iter().any(|c| c.channels() == 2) {
             return Err(usage(
                 "--quiver draws vector components (A_x, A_y, A_theta, J_k); none was asked for",
@@ -308,10 +445,12 @@ impl Args {
                 figure: FieldPanelOptions {
                     contours: self.contours,
                     quiver: self.quiver,
-                    gait_loop,
+                    gait_loop: None,
                     colormap,
                 },
                 scale: self.scale,
+                loops,
+                summary: self.summary.clone(),
             },
             backend: self.backend.into(),
         })
@@ -326,6 +465,11 @@ pub fn run(args: Args) -> Result<()> {
     let t0 = Instant::now();
     let cfg = args.to_config()?;
     let report = job::run(&cfg.job, &cfg.outputs, cfg.backend, None)?;
+    for n in &report.loops {
+        if let Some(w) = &n.warning {
+            eprintln!("warning: {}: {w}; Stokes estimate not defined", n.label);
+        }
+    }
     if args.verbose {
         if let Some(a) = &report.adapter {
             eprintln!("{a}");

@@ -9,11 +9,14 @@ use std::time::Instant;
 
 use anyhow::{Context as _, Result};
 
+use super::loops::{loop_numbers, GaitLoop, LoopNumbers};
 use super::{InputError, Stages};
 use crate::export::{self, OutputError, OutputKind, OutputSet};
 use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeGrid};
 use crate::figure::Figure;
+use crate::figure::{Layer, Legend, Polyline, Rgba};
 use crate::figures::kit::fields::{field_figure, FieldPanelOptions};
+use crate::figures::kit::run::caption_panel;
 use crate::gpu::{self, Backend, Context};
 
 /// Where a field is evaluated.
@@ -141,11 +144,15 @@ pub struct FieldOutputs {
     pub figure: FieldPanelOptions,
     /// Device pixels per figure pixel.
     pub scale: f32,
+    /// Closed loops drawn over every panel (with a legend) and measured.
+    pub loops: Vec<GaitLoop>,
+    /// JSON file of the loops' numbers ([`LoopNumbers::to_json`]).
+    pub summary: Option<PathBuf>,
 }
 
 impl FieldOutputs {
     fn none_given(&self) -> bool {
-        self.npy.is_none() && self.png.is_none() && self.svg.is_none()
+        self.npy.is_none() && self.png.is_none() && self.svg.is_none() && self.summary.is_none()
     }
 
     /// Checks every file a run with `components` will write, before any
@@ -176,6 +183,9 @@ impl FieldOutputs {
         if let Some(p) = &self.svg {
             set.plan(p, SVG)?;
         }
+        if let Some(p) = &self.summary {
+            set.plan(p, OutputKind::any("--summary"))?;
+        }
         Ok(set)
     }
 }
@@ -202,15 +212,64 @@ pub struct FieldReport {
     pub written: Vec<PathBuf>,
     /// Stage times.
     pub stages: Stages,
+    /// The numbers of every overlaid loop.
+    pub loops: Vec<LoopNumbers>,
 }
 
+/// Colours of overlaid loops, in order.
+const LOOP_COLOURS: [Rgba; 4] = [
+    Rgba::BLACK,
+    Rgba::rgb(230, 120, 0),
+    Rgba::rgb(0, 150, 70),
+    Rgba::rgb(140, 60, 170),
+];
+
 /// The figure of `fields` (one panel each) with the run's provenance
-/// (command line and component names as metadata).
+/// (command line and component names as metadata); every loop over every
+/// panel with a legend entry, and under the panels a caption line per loop.
 #[must_use]
-pub fn figure_of(fields: &[Field], options: &FieldPanelOptions, scale: f32) -> Figure {
-    let fig = field_figure(fields, options)
+pub fn figure_of(
+    fields: &[Field],
+    options: &FieldPanelOptions,
+    scale: f32,
+    loops: &[(GaitLoop, LoopNumbers)],
+) -> Figure {
+    let mut fig = field_figure(fields, options)
         .scale(scale)
         .meta("Comment", export::command_line());
+    if !loops.is_empty() {
+        for panel in &mut fig.panels {
+            for (k, (lp, _)) in loops.iter().enumerate() {
+                panel.layers.push(Layer::Polyline(
+                    Polyline::new(lp.points.clone())
+                        .color(LOOP_COLOURS[k % LOOP_COLOURS.len()])
+                        .width(2.2)
+                        .arrows(3)
+                        .start_marker()
+                        .label(lp.label.clone()),
+                ));
+            }
+            panel.legend = Some(Legend::UpperLeft);
+        }
+        // Caption rows under the panels (the figure keeps its size): one
+        // line per loop.
+        let rows = 16;
+        let cols = fig.grid.1;
+        let lines: Vec<String> = loops.iter().map(|(_, n)| n.caption()).collect();
+        let need = 20.0 * lines.len() as f64 + 12.0;
+        let caption_rows =
+            ((need * rows as f64 / f64::from(fig.height)).ceil() as usize).clamp(1, rows / 2);
+        fig.grid = (rows, cols);
+        for p in &mut fig.panels {
+            p.span = (rows - caption_rows, 1);
+        }
+        let font = fig.font_size;
+        fig = fig.panel(
+            caption_panel(&lines, font)
+                .at(rows - caption_rows, 0)
+                .span(caption_rows, cols),
+        );
+    }
     let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
     fig.meta("Component", names.join(","))
 }
@@ -263,12 +322,29 @@ pub fn run(
             job.evaluate_gpu_timed(c, precision, &mut stages)?
         }
     };
-    let files = encode_outputs(
+    let t = Instant::now();
+    let numbers = measure_loops(&job.grid, &fields, &outputs.loops)?;
+    if !outputs.loops.is_empty() {
+        stages.push("loops", t.elapsed());
+    }
+    let mut files = encode_outputs(
         &fields,
         outputs,
+        &numbers,
         |stages| context(ctx, &mut own, backend, stages),
         &mut stages,
     )?;
+    if let Some(p) = &outputs.summary {
+        let v: Vec<serde_json::Value> = numbers.iter().map(|(_, n)| n.to_json()).collect();
+        let doc = serde_json::json!({
+            "components": job.components.iter().map(|c| c.name()).collect::<Vec<_>>(),
+            "grid": {"x": [job.grid.x.lo, job.grid.x.hi, job.grid.x.n], "y": [job.grid.y.lo, job.grid.y.hi, job.grid.y.n]},
+            "loops": v,
+            "command_line": export::command_line(),
+        });
+        let bytes = serde_json::to_vec_pretty(&doc).context("encoding the summary")?;
+        files.push((p.clone(), bytes));
+    }
     let t = Instant::now();
     for (p, bytes) in files {
         set.stage(&p, &bytes)?;
@@ -280,6 +356,7 @@ pub fn run(
         adapter,
         written,
         stages,
+        loops: numbers.into_iter().map(|(_, n)| n).collect(),
     })
 }
 
@@ -307,6 +384,7 @@ fn context<'a>(
 fn encode_outputs<'c>(
     fields: &[Field],
     outputs: &FieldOutputs,
+    loops: &[(GaitLoop, LoopNumbers)],
     ctx: impl FnOnce(&mut Stages) -> Result<&'c Context>,
     stages: &mut Stages,
 ) -> Result<Vec<(PathBuf, Vec<u8>)>> {
@@ -330,7 +408,7 @@ fn encode_outputs<'c>(
     }
     // The figure (contours, quiver, colour ranges) only when one is written.
     let t = Instant::now();
-    let figure = figure_of(fields, &outputs.figure, outputs.scale);
+    let figure = figure_of(fields, &outputs.figure, outputs.scale, loops);
     stages.push("figure", t.elapsed());
     if want_png {
         let c = ctx(stages)?;
@@ -353,4 +431,39 @@ fn encode_outputs<'c>(
         stages.push("svg", t.elapsed());
     }
     Ok(files)
+}
+
+/// The numbers of every loop on `grid` (the det field is evaluated on the
+/// CPU once when a curl component needs Stokes values).
+///
+/// # Errors
+/// [`InputError`] when the det field cannot be evaluated.
+fn measure_loops(
+    grid: &ShapeGrid,
+    fields: &[Field],
+    loops: &[GaitLoop],
+) -> Result<Vec<(GaitLoop, LoopNumbers)>> {
+    if loops.is_empty() {
+        return Ok(Vec::new());
+    }
+    let curl = fields
+        .iter()
+        .any(|f| matches!(f.component, Component::DA(_) | Component::DJ(_)));
+    let det = if curl {
+        Some(field::cpu::evaluate(grid, Component::Det, None).map_err(InputError::of)?)
+    } else {
+        None
+    };
+    // Stokes values integrate the field's values, never a display scaling.
+    let raw: Vec<Field> = fields
+        .iter()
+        .map(|f| match f.arctan {
+            Some(_) => field::cpu::evaluate(grid, f.component, None).map_err(InputError::of),
+            None => Ok(f.clone()),
+        })
+        .collect::<Result<_>>()?;
+    Ok(loops
+        .iter()
+        .map(|lp| (lp.clone(), loop_numbers(grid, &raw, det.as_ref(), lp)))
+        .collect())
 }

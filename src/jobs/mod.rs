@@ -13,6 +13,7 @@
 
 pub mod balance;
 pub mod field;
+pub mod loops;
 pub mod run_figure;
 pub mod serpentine;
 pub mod simulate;

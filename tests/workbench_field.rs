@@ -1,0 +1,212 @@
+//! `snakephase field` as a gait-design tool: loops from `--gait`
+//! expressions and from trajectory CSVs, their numbers in `--summary`
+//! (BVI of eq 10 against the Stokes estimate of eq 11), and bad input.
+
+use std::path::{Path, PathBuf};
+
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::{assert_usage_error, bin};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("snakephase-wbfield-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn empty(dir: &Path) -> bool {
+    std::fs::read_dir(dir).unwrap().next().is_none()
+}
+
+fn field(dir: &Path, extra: &[&str]) -> std::process::Output {
+    bin()
+        .current_dir(dir)
+        .args([
+            "field",
+            "--cpu",
+            "--component",
+            "dA_x,dA_theta",
+            "--range=-2:2",
+        ])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("s.json")).unwrap()).unwrap()
+}
+
+/// 3 links: for loops clear of the singular line α1 = α2 the x row of
+/// the body-velocity integral equals the Stokes integral of dA_x over the
+/// enclosed region, and the θ rows vanish (measured at 512²: differences
+/// 1.3e-5 to 2.5e-5).
+#[test]
+fn bvi_equals_stokes_for_loops_clear_of_the_singular_line() {
+    let dir = tmp("stokes");
+    for (a1, a2) in [
+        ("a1=0.8+0.3*cos(t)", "a2=-0.8+0.3*sin(t)"),
+        ("a1=1+0.5*cos(t)", "a2=-1+0.5*sin(t)"),
+    ] {
+        let out = field(
+            &dir,
+            &[
+                "--res",
+                "512",
+                "--gait",
+                a1,
+                "--gait",
+                a2,
+                "--summary",
+                "s.json",
+            ],
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s = summary(&dir);
+        let l = &s["loops"][0];
+        let bvi_x = l["bvi"][0].as_f64().unwrap();
+        let st_x = l["stokes"]["dA_x"].as_f64().unwrap();
+        let st_th = l["stokes"]["dA_theta"].as_f64().unwrap();
+        assert!(
+            (bvi_x - st_x).abs() < 1e-4,
+            "{a1} {a2}: bvi {bvi_x} stokes {st_x}"
+        );
+        assert!(st_th.abs() < 1e-4, "{st_th}");
+        assert!(bvi_x.abs() > 0.1);
+        assert!(l["area"].as_f64().unwrap() > 0.0, "counter-clockwise");
+        assert!(l["warning"].is_null());
+    }
+}
+
+#[test]
+fn a_loop_across_the_singular_line_has_no_stokes_value() {
+    let dir = tmp("singular");
+    let out = field(
+        &dir,
+        &[
+            "--res",
+            "128",
+            "--loop",
+            "0,1,0,1,pi/2",
+            "--summary",
+            "s.json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning") && err.contains("singular"), "{err}");
+    let s = summary(&dir);
+    let l = &s["loops"][0];
+    assert!(l["stokes"]["dA_x"].is_null() && l["stokes"]["dA_theta"].is_null());
+    assert!(l["bvi"][0].is_f64());
+    assert!(
+        (l["area"].as_f64().unwrap() + std::f64::consts::PI).abs() < 1e-3,
+        "clockwise unit circle"
+    );
+}
+
+#[test]
+fn trajectory_loop_matches_its_gait() {
+    let dir = tmp("traj");
+    let sim = bin()
+        .current_dir(&dir)
+        .args([
+            "simulate",
+            "kinematic",
+            "--t-end",
+            "6.3",
+            "--dt-out",
+            "0.005",
+        ])
+        .args([
+            "--gait",
+            "a1=0.8+0.3*cos(t)",
+            "--gait",
+            "a2=-0.8+0.3*sin(t)",
+            "--csv",
+            "run.csv",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let out = field(
+        &dir,
+        &[
+            "--res",
+            "256",
+            "--trajectory",
+            "run.csv",
+            "--gait",
+            "a1=0.8+0.3*cos(t)",
+            "--gait",
+            "a2=-0.8+0.3*sin(t)",
+            "--summary",
+            "s.json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = summary(&dir);
+    let (g, t) = (&s["loops"][0], &s["loops"][1]);
+    assert_eq!(t["label"], "run.csv");
+    let d = (g["bvi"][0].as_f64().unwrap() - t["bvi"][0].as_f64().unwrap()).abs();
+    assert!(d < 1e-3, "{g} {t}");
+}
+
+#[test]
+fn bad_loops_are_usage_errors_and_write_nothing() {
+    let dir = tmp("bad");
+    std::fs::write(
+        dir.join("bad.csv"),
+        "t,x,y,theta\n0,0,0,0\n1,0,0,0\n2,0,0,0\n",
+    )
+    .unwrap();
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &["--trajectory", "bad.csv", "--summary", "s.json"],
+            "no column a1",
+        ),
+        (
+            &[
+                "--links",
+                "4",
+                "--gait",
+                "a3=cos(t)",
+                "--gait",
+                "a1=sin(t)",
+                "--summary",
+                "s.json",
+            ],
+            "not commanded",
+        ),
+        (&["--gait", "a1=cos(t)", "--summary", "s.json"], "--gait"),
+        (&["--period", "2", "--summary", "s.json"], "--period"),
+    ];
+    for (args, needle) in cases {
+        let out = field(&dir, args);
+        assert_usage_error(&out, needle, &args.join(" "));
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names.len(), 1, "{args:?} wrote {names:?}");
+    }
+    assert!(!empty(&dir));
+}
