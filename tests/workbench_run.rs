@@ -298,3 +298,17 @@ fn no_output_prints_one_line_and_png_is_written() {
     let bytes = std::fs::read(dir.join("r.png")).unwrap();
     assert!(bytes.starts_with(b"\x89PNG"));
 }
+
+/// `simulate dynamic --period` defaults to a single sinusoid's 2π/ω.
+#[test]
+fn single_sinusoid_period_is_found() {
+    use snakephase::gait::parse_gait;
+    use snakephase::jobs::simulate::sinusoid_period;
+    let p = |s: &str| sinusoid_period(&parse_gait(s).unwrap().input);
+    let close = |v: Option<f64>, want: f64| v.is_some_and(|v| (v - want).abs() < 1e-9);
+    assert!(close(p("a1=0.3*cos(0.5*t)"), 4.0 * std::f64::consts::PI));
+    assert!(close(p("a1=0.2+0.3*sin(2*t+1)"), std::f64::consts::PI));
+    assert_eq!(p("a1=0.3*cos(0.5*t)+0.1*cos(t)"), None);
+    assert_eq!(p("a1=0.4"), None);
+    assert_eq!(p("a1=0.1*t"), None);
+}

@@ -75,7 +75,8 @@ pub struct RunArgs {
     pub rtol: Option<f64>,
     #[arg(long, help = with_default("Absolute tolerance of the integrator", format!("{:e}", Options::default().atol)))]
     pub atol: Option<f64>,
-    #[arg(long, help = with_default("Gait period for the per-cycle summary, s", "2*pi"))]
+    #[arg(long, help = with_default(
+        "Gait period for the per-cycle summary, s (dynamic: a single sinusoid's 2*pi/omega)", "2*pi"))]
     pub period: Option<f64>,
     /// JSON summary: ending, displacement per cycle, constraint residual.
     #[arg(long, value_name = "FILE")]

@@ -124,7 +124,11 @@ impl DynamicConfig {
                 "--baumgarte must be a non-negative number, got {baumgarte}"
             )));
         }
-        let period_secs = a.run.period()?;
+        // A single sinusoid's own period unless one is given.
+        let period_secs = match a.run.period {
+            None => sim_job::sinusoid_period(&spec.input).unwrap_or(super::simulate::PERIOD),
+            Some(_) => a.run.period()?,
+        };
         let outputs = SimOutputs {
             csv: a.run.csv,
             rates: true,

@@ -411,3 +411,33 @@ pub fn one_line(view: &RunView<'_>) -> Result<String> {
         ),
     })
 }
+
+/// The period 2π/ω of a gait that is one sinusoid o + a·cos(ωt + φ)
+/// (a ≠ 0), found from its own samples: on such a gait α̈ = −ω²(α − o)
+/// exactly, so a straight-line fit of α̈ against α over 64 times in
+/// [0, 20] s has slope −ω² and no residual. `None` for any other gait.
+#[must_use]
+pub fn sinusoid_period(input: &dyn JointInput) -> Option<f64> {
+    let s: Vec<(f64, f64)> = (0..64)
+        .map(|k| {
+            let j = input.at(20.0 * f64::from(k) / 63.0 + 0.013);
+            (j.angle_rad, j.accel)
+        })
+        .collect();
+    let n = s.len() as f64;
+    let (mx, my) = (
+        s.iter().map(|p| p.0).sum::<f64>() / n,
+        s.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = s.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = s.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    if !(sxx.is_finite() && sxx > 1e-12 * n) {
+        return None;
+    }
+    let slope = sxy / sxx;
+    let scale = s.iter().map(|p| p.1.abs()).fold(0.0, f64::max).max(1e-12);
+    let fits = s
+        .iter()
+        .all(|p| (p.1 - (my + slope * (p.0 - mx))).abs() <= 1e-7 * scale);
+    (fits && slope < 0.0).then(|| std::f64::consts::TAU / (-slope).sqrt())
+}
