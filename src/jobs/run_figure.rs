@@ -201,7 +201,7 @@ pub fn caption(v: &RunView<'_>, n: &CycleNumbers, height: Component) -> Vec<Stri
         ),
         format!("Height {}: {slices}", component_label(height)),
         "Loop: time dark → yellow, arrows on the last cycle; path starts at the green disc, ends at the red square".to_string(),
-        format!("Run {}", ending_text(&v.trajectory.ending)),
+        format!("Ending: {}", ending_text(&v.trajectory.ending)),
     ]
 }
 
