@@ -210,3 +210,20 @@ fn bad_loops_are_usage_errors_and_write_nothing() {
     }
     assert!(!empty(&dir));
 }
+
+#[test]
+fn npy_of_several_components_names_its_files() {
+    let dir = tmp("npy");
+    let out = field(&dir, &["--res", "16", "--npy", "f.npy"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines, ["f_dA_x.npy", "f_dA_theta.npy"], "{text}");
+    for l in lines {
+        assert!(dir.join(l).exists(), "{l}");
+    }
+}

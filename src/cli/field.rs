@@ -465,6 +465,16 @@ pub fn run(args: Args) -> Result<()> {
     let t0 = Instant::now();
     let cfg = args.to_config()?;
     let report = job::run(&cfg.job, &cfg.outputs, cfg.backend, None)?;
+    // Several components under one --npy name: say which files they went to.
+    if args.npy.is_some() && report.fields.len() > 1 {
+        for p in report
+            .written
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "npy"))
+        {
+            println!("{}", p.display());
+        }
+    }
     for n in &report.loops {
         if let Some(w) = &n.warning {
             eprintln!("warning: {}: {w}; Stokes estimate not defined", n.label);
