@@ -15,6 +15,8 @@
 pub mod balance;
 pub mod field;
 pub mod orbit;
+pub mod loops;
+pub mod run_figure;
 pub mod serpentine;
 pub mod simulate;
 pub mod sweep;

@@ -7,3 +7,4 @@ pub mod fields;
 pub mod labels;
 pub mod robot;
 pub mod sim;
+pub mod run;
