@@ -57,10 +57,43 @@ where
     }
 }
 
+/// The largest config file read, bytes.
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// The text of a config file: a regular file of at most
+/// [`MAX_CONFIG_BYTES`] bytes (never `/dev/zero`, a FIFO or a folder).
+fn read_text(path: &Path) -> anyhow::Result<String> {
+    use std::io::Read as _;
+    let cannot =
+        |e: &dyn std::fmt::Display| usage(format!("cannot read config {}: {e}", path.display()));
+    let meta = std::fs::metadata(path).map_err(|e| cannot(&e))?;
+    if !meta.is_file() {
+        return Err(cannot(&"not a regular file"));
+    }
+    let too_big = || {
+        usage(format!(
+            "config {} is over {} KiB",
+            path.display(),
+            MAX_CONFIG_BYTES >> 10
+        ))
+    };
+    if meta.len() > MAX_CONFIG_BYTES {
+        return Err(too_big());
+    }
+    let file = std::fs::File::open(path).map_err(|e| cannot(&e))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_CONFIG_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| cannot(&e))?;
+    if bytes.len() as u64 > MAX_CONFIG_BYTES {
+        return Err(too_big());
+    }
+    String::from_utf8(bytes).map_err(|_| cannot(&"not UTF-8 text"))
+}
+
 /// Reads a config file into `T`, checking its keys against `T`'s arguments.
 fn read<T: DeserializeOwned + clap::Args>(path: &Path, flag_only: &[&str]) -> anyhow::Result<T> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| usage(format!("cannot read config {}: {e}", path.display())))?;
+    let text = read_text(path)?;
     let bad = |msg: String| usage(format!("config {}: {msg}", path.display()));
     let table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.message().to_string()))?;
     let cmd = T::augment_args(clap::Command::new("config"));
@@ -158,8 +191,26 @@ mod tests {
             let err = merged(Outer::parse_from(["x"]), Some(&p), &["config"]).unwrap_err();
             assert!(err.to_string().contains("unknown key"), "{text}: {err}");
         }
+        for text in ["links = \"four\"\n", "gait = [\"a\", 2]\n"] {
+            let p = file(text);
+            let err = merged(Outer::parse_from(["x"]), Some(&p), &["config"]).unwrap_err();
+            assert!(err.to_string().contains("config"), "{text}: {err}");
+        }
         let p = file("links = \"four\"\n");
         let err = merged(Outer::parse_from(["x"]), Some(&p), &["config"]).unwrap_err();
         assert!(err.to_string().contains("config"), "{err}");
+    }
+
+    #[test]
+    fn only_small_regular_files_are_read() {
+        use clap::Parser as _;
+        for p in ["/dev/zero", "/dev/null", "/tmp"] {
+            let err =
+                merged(Outer::parse_from(["x"]), Some(Path::new(p)), &["config"]).unwrap_err();
+            assert!(err.to_string().contains("not a regular file"), "{p}: {err}");
+        }
+        let p = file(&"# padding\n".repeat(120_000));
+        let err = merged(Outer::parse_from(["x"]), Some(&p), &["config"]).unwrap_err();
+        assert!(err.to_string().contains("over 1024 KiB"), "{err}");
     }
 }

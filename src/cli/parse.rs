@@ -117,13 +117,22 @@ impl<'de> Deserialize<'de> for JointPair {
         #[derive(Deserialize)]
         #[serde(untagged)]
         enum Raw {
-            Pair([JointItem; 2]),
+            // A list, its length checked here: a fixed-size array would
+            // accept and drop extra items.
+            Pair(Vec<JointItem>),
             Text(String),
         }
         let pair = match Raw::deserialize(d)? {
-            Raw::Pair([a, b]) => Ok(Self(
-                a.joint().map_err(serde::de::Error::custom)?,
-                b.joint().map_err(serde::de::Error::custom)?,
+            Raw::Pair(items) if items.len() == 2 => {
+                let mut joints = items.into_iter().map(JointItem::joint);
+                let mut next = || joints.next().unwrap_or_else(|| Err("two joints".into()));
+                let a = next().map_err(serde::de::Error::custom)?;
+                let b = next().map_err(serde::de::Error::custom)?;
+                Ok(Self(a, b))
+            }
+            Raw::Pair(items) => Err(format!(
+                "needs exactly two joints such as [1, 2], got {} items",
+                items.len()
             )),
             Raw::Text(t) => t.parse(),
         };
@@ -219,6 +228,90 @@ pub fn positive(name: &str, v: f64) -> anyhow::Result<f64> {
     }
 }
 
+/// `v` if it is finite and within `[lo, hi]`, else a usage error naming
+/// `--name` and the range (the physically meaningful values of the option).
+pub fn finite_in(name: &str, v: f64, lo: f64, hi: f64) -> anyhow::Result<f64> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        Err(usage(format!(
+            "--{name} must be a finite number in [{lo:e}, {hi:e}], got {v:e}"
+        )))
+    }
+}
+
+/// `n` if it is within `[lo, hi]`, else a usage error naming `--name`:
+/// counts (grid points, levels, sweep points, steps) that bound the work.
+pub fn count_in<N>(name: &str, n: N, lo: N, hi: N) -> anyhow::Result<N>
+where
+    N: PartialOrd + fmt::Display + Copy,
+{
+    if n >= lo && n <= hi {
+        Ok(n)
+    } else {
+        Err(usage(format!("--{name} must be in {lo}..={hi}, got {n}")))
+    }
+}
+
+/// The most contour levels a field figure draws (`--contours`).
+#[allow(
+    dead_code,
+    reason = "for the validation of `field`, `simulate` and `balance` options"
+)]
+pub const MAX_CONTOURS: usize = 1000;
+
+/// The most gait cycles a per-cycle summary covers (`--t-end` / `--period`).
+#[allow(
+    dead_code,
+    reason = "for the validation of `field`, `simulate` and `balance` options"
+)]
+pub const MAX_CYCLES: f64 = 1e6;
+
+/// Checks a per-cycle summary's `period` (s) against the run's `t_end` (s):
+/// a positive, normal period giving at most [`MAX_CYCLES`] cycles.
+#[allow(
+    dead_code,
+    reason = "for the validation of `field`, `simulate` and `balance` options"
+)]
+pub fn cycles_bound(t_end: f64, period: f64) -> anyhow::Result<f64> {
+    let period = positive("period", period)?;
+    let cycles = t_end / period;
+    if period.is_normal() && cycles.is_finite() && cycles <= MAX_CYCLES {
+        Ok(period)
+    } else {
+        Err(usage(format!(
+            "--period {period} s gives {cycles:.3e} cycles over --t-end {t_end} s; \
+             at most {MAX_CYCLES:.0e} are summarised"
+        )))
+    }
+}
+
+/// A memory budget in MiB (`--memory-budget-mib`) as bytes, refusing 0 and
+/// values whose byte count overflows.
+#[allow(
+    dead_code,
+    reason = "for the validation of `field`, `simulate` and `balance` options"
+)]
+pub fn budget_bytes(name: &str, mib: u64) -> anyhow::Result<u64> {
+    match mib.checked_mul(1 << 20) {
+        Some(b) if mib > 0 => Ok(b),
+        _ => Err(usage(format!(
+            "--{name} must be in 1..={}, got {mib}",
+            u64::MAX >> 20
+        ))),
+    }
+}
+
+/// `Ok` when `bytes` (an estimate of what `what` needs) fits in the memory
+/// available now, else a usage error saying how much it needs.
+#[allow(
+    dead_code,
+    reason = "for the validation of `field`, `simulate` and `balance` options"
+)]
+pub fn fits_in_memory(what: &str, bytes: u64) -> anyhow::Result<()> {
+    snakephase::export::check_memory(what, bytes).map_err(usage)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -245,7 +338,14 @@ mod tests {
             let t: T = toml::from_str(text).unwrap();
             assert_eq!(t.c, want, "{text}");
         }
-        assert!(toml::from_str::<T>("c = [1]").is_err());
+        for bad in [
+            "c = [1]",
+            "c = [1, 2, 3]",
+            "c = [1, 2, \"x\", [3]]",
+            "c = [1, [2]]",
+        ] {
+            assert!(toml::from_str::<T>(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]
@@ -265,6 +365,48 @@ mod tests {
         assert!((v - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         for bad in ["a3", "3=1", "a3=t", "a3=log(-1)", "ax=1"] {
             assert!(parse_init(bad, "a3=2.8").is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn range_and_count_validators() {
+        assert_eq!(finite_in("x", 1.5, 0.0, 2.0).unwrap(), 1.5);
+        for bad in [f64::NAN, f64::INFINITY, -1.0, 3.0, 1e308] {
+            assert!(finite_in("x", bad, 0.0, 2.0).is_err(), "{bad}");
+        }
+        assert_eq!(count_in("contours", 10, 0, MAX_CONTOURS).unwrap(), 10);
+        assert!(count_in("contours", 100_000, 0, MAX_CONTOURS).is_err());
+        assert!(cycles_bound(1.0, 1e-320).is_err());
+        assert!(cycles_bound(1.0, 1e-9).is_err());
+        assert!(cycles_bound(1.0, f64::NAN).is_err());
+        assert!(cycles_bound(40.0, 2.0 * std::f64::consts::PI).is_ok());
+        assert!(budget_bytes("memory-budget-mib", 17_592_186_044_416).is_err());
+        assert!(budget_bytes("memory-budget-mib", 0).is_err());
+        assert_eq!(budget_bytes("m", 2).unwrap(), 2 << 20);
+        assert!(fits_in_memory("a test", u64::MAX).is_err());
+        assert!(fits_in_memory("a test", 1024).is_ok());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn value_parsers_never_panic(text in "\\PC{0,40}", v in proptest::num::f64::ANY, lo in -1e3f64..0.0, hi in 0.0f64..1e3) {
+            let _ = text.parse::<JointPair>();
+            let _ = text.parse::<PerJoint>();
+            let _ = parse_init(&text, "a1=0");
+            let _ = positive("x", v);
+            if let Ok(w) = finite_in("x", v, lo, hi) {
+                proptest::prop_assert!(w.is_finite() && w >= lo && w <= hi);
+            }
+            if let Ok(p) = cycles_bound(hi.max(1e-3), v) {
+                proptest::prop_assert!(p > 0.0 && hi.max(1e-3) / p <= MAX_CYCLES);
+            }
+        }
+
+        #[test]
+        fn per_joint_round_trips(v in proptest::collection::vec(-1e6f64..1e6, 1..8)) {
+            let p = PerJoint(v.clone());
+            let back: PerJoint = p.to_string().parse().map_err(proptest::test_runner::TestCaseError::fail)?;
+            proptest::prop_assert_eq!(back.0, v);
         }
     }
 }

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context as _, Result};
 use rayon::prelude::*;
 
+use super::parse::{count_in, finite_in};
 use super::usage;
 use snakephase::export;
 use snakephase::jobs::serpentine as serp;
@@ -186,9 +187,29 @@ pub fn parse_links(s: &str, min: usize, max: usize) -> Result<(usize, usize)> {
     Ok((lo, hi))
 }
 
-fn write(path: &std::path::Path, text: &str) -> Result<()> {
-    export::write_atomic(path, text.as_bytes())
-        .with_context(|| format!("writing {}", path.display()))
+/// Plans the given CSV outputs before any work (duplicates, folders,
+/// extensions refused up front as usage errors).
+fn plan(outputs: &[(&'static str, Option<&PathBuf>)]) -> Result<export::OutputSet> {
+    let mut set = export::OutputSet::new();
+    for (what, path) in outputs {
+        if let Some(p) = path {
+            set.plan(p, export::OutputKind::new(what, "csv"))
+                .map_err(usage)?;
+        }
+    }
+    Ok(set)
+}
+
+/// Stages each table and commits them all, or writes none (a non-finite
+/// cell refuses the whole set).
+fn write_all(mut set: export::OutputSet, tables: &[(Option<&PathBuf>, String)]) -> Result<()> {
+    for (path, text) in tables {
+        if let Some(p) = path {
+            set.stage(p, text.as_bytes())
+                .with_context(|| format!("writing {}", p.display()))?;
+        }
+    }
+    set.commit().map(|_| ())
 }
 
 /// Runs `snakephase serpentine`.
@@ -206,9 +227,10 @@ pub fn run(args: Args) -> Result<()> {
 
 fn run_delta(a: &DeltaArgs) -> Result<()> {
     let (lo, hi) = parse_links(&a.links, 3, delta_opt::MAX_DELTA_OPT_LINKS)?;
+    let set = plan(&[("--csv", a.csv.as_ref())])?;
     let rows = delta_opt::delta_table(lo, hi).map_err(usage)?;
-    if let Some(p) = &a.csv {
-        write(p, &serp::delta_csv(&rows))?;
+    if a.csv.is_some() {
+        write_all(set, &[(a.csv.as_ref(), serp::delta_csv(&rows))])?;
     }
     let m = delta_opt::max_errors(&rows);
     println!("delta_opt(N) for N = {lo}..{hi}: largest relative errors");
@@ -249,6 +271,7 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     };
     check("duration", a.duration)?;
     check("dt", a.dt)?;
+    let set = plan(&[("--csv", a.csv.as_ref())])?;
     let period = std::f64::consts::TAU / joint.omega_rad_s;
     // Default: the transient down to e^-14, then three drive periods to fit.
     let duration = a
@@ -268,8 +291,8 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     let fit_amp = fs.hypot(fc);
     // Phase of the fit relative to φ_ref = α sin(ωt + ε).
     let fit_phase = fc.atan2(fs) - joint.epsilon_rad;
-    if let Some(p) = &a.csv {
-        write(p, &serp::pd_csv(&joint, &samples))?;
+    if a.csv.is_some() {
+        write_all(set, &[(a.csv.as_ref(), serp::pd_csv(&joint, &samples))])?;
     }
     let measured = pd::measured_decay_rate(&joint, &samples, 1e-9 * joint.alpha_rad.abs());
     let sup = joint.supplement_decay_rates();
@@ -307,12 +330,13 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
     let s = Sinusoid::new(a.amplitude, a.wavelength).map_err(usage)?;
     let (lo, hi) = parse_links(&a.links, 2, 4096)?;
     let how = Fit::parse(&a.fit).ok_or_else(|| usage(format!("unknown --fit '{}'", a.fit)))?;
+    let set = plan(&[("--csv", a.csv.as_ref())])?;
     let fits: Vec<linkage::LinkageFit> = (lo..=hi)
         .into_par_iter()
         .map(|n| linkage::fit(&s, n, how))
         .collect::<std::result::Result<_, _>>()?;
-    if let Some(p) = &a.csv {
-        write(p, &serp::linkage_csv(&s, &fits))?;
+    if a.csv.is_some() {
+        write_all(set, &[(a.csv.as_ref(), serp::linkage_csv(&s, &fits))])?;
     }
     let series: Vec<(f64, f64)> = fits
         .iter()
@@ -354,21 +378,23 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
     if a.grid < 3 || a.grid > 100_000 {
         return Err(usage(format!("--grid must be 3..=100000, got {}", a.grid)));
     }
-    if a.periods == 0 {
-        return Err(usage("--periods must be at least 1"));
-    }
+    count_in("periods", a.periods, 1, 10_000)?;
+    count_in("settle", a.settle, 0, 10_000)?;
     if a.steps < 8 || a.steps > 1_000_000 {
         return Err(usage(format!(
             "--steps must be 8..=1000000, got {}",
             a.steps
         )));
     }
-    if !(a.refine_tol.is_finite() && a.refine_tol >= 0.0) {
-        return Err(usage(format!(
-            "--refine-tol must be zero or positive, got {}",
-            a.refine_tol
-        )));
+    // Zero (grid only) or a tolerance golden section reaches in well under
+    // its 200 iterations (not one below rounding of δ ~ 1 rad).
+    if a.refine_tol != 0.0 {
+        finite_in("refine-tol", a.refine_tol, 1e-12, 1.0)?;
     }
+    let set = plan(&[
+        ("--sweep-csv", a.sweep_csv.as_ref()),
+        ("--csv", a.csv.as_ref()),
+    ])?;
     let st = SweepSettings {
         grid: a.grid,
         settle_periods: a.settle,
@@ -386,12 +412,13 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
     let (grid, optima) =
         friction::sweep(lo, hi, &ground, a.alpha, a.omega, st, &|| bar.inc(1)).map_err(usage)?;
     bar.finish_and_clear();
-    if let Some(p) = &a.sweep_csv {
-        write(p, &serp::friction_grid_csv(&grid))?;
-    }
-    if let Some(p) = &a.csv {
-        write(p, &serp::friction_optima_csv(&optima))?;
-    }
+    write_all(
+        set,
+        &[
+            (a.sweep_csv.as_ref(), serp::friction_grid_csv(&grid)),
+            (a.csv.as_ref(), serp::friction_optima_csv(&optima)),
+        ],
+    )?;
     println!(
         "friction snake: alpha {} rad, omega {} rad/s, L {} m, m {} kg, c_t {}, c_n {} ({})",
         a.alpha,

@@ -22,9 +22,51 @@ use anyhow::{Context as _, Result};
 use crate::field::{Field, Values};
 use crate::sim::Trajectory;
 
+mod memory;
 mod outputs;
 
+pub use memory::{available_memory_bytes, check_memory, MemoryError};
 pub use outputs::{remove_stale_temps, OutputError, OutputKind, OutputSet};
+
+/// Whether a CSV cell is a non-finite number as Rust writes one.
+fn is_non_finite_cell(cell: &str) -> bool {
+    let c = cell.trim().trim_start_matches(['-', '+']);
+    c.eq_ignore_ascii_case("nan")
+        || c.eq_ignore_ascii_case("inf")
+        || c.eq_ignore_ascii_case("infinity")
+}
+
+/// Checks every cell of a CSV table (header first) for NaN or infinite
+/// numbers; every table and trajectory goes through it before it is
+/// written ([`OutputSet::stage`]).
+///
+/// # Errors
+/// [`OutputError::NonFinite`] naming the first such cell's row and column.
+pub fn check_finite_csv(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .from_reader(bytes);
+    let header: Vec<String> = reader
+        .headers()
+        .map(|h| h.iter().map(str::to_string).collect())
+        .unwrap_or_default();
+    for (i, rec) in reader.records().enumerate() {
+        let Ok(rec) = rec else { continue };
+        if let Some((j, cell)) = rec.iter().enumerate().find(|(_, c)| is_non_finite_cell(c)) {
+            return Err(OutputError::NonFinite {
+                path: path.display().to_string(),
+                row: i + 1,
+                column: header
+                    .get(j)
+                    .cloned()
+                    .unwrap_or_else(|| format!("#{}", j + 1)),
+                value: cell.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
 
 /// Writes `bytes` to `path` atomically (temporary file + rename), creating
 /// the parent folder. Readers never see a half-written file and a failed
@@ -200,4 +242,32 @@ pub fn field_npy(f: &Field) -> Result<Vec<u8>> {
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(value).context("encoding JSON")?;
     write_atomic(path, text.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_cells_are_refused() {
+        let p = Path::new("t.csv");
+        assert!(check_finite_csv(p, b"t,x\n0,1\n1,2.5e-3\n").is_ok());
+        assert!(check_finite_csv(p, b"name,x\ninfo,1\nnano,2\n").is_ok());
+        for bad in ["NaN", "inf", "-inf"] {
+            let text = format!("t,x\n0,1\n1,{bad}\n");
+            let err = check_finite_csv(p, text.as_bytes()).unwrap_err();
+            assert!(err.to_string().contains("row 2, column `x`"), "{err}");
+        }
+    }
+
+    #[test]
+    fn a_non_finite_table_leaves_no_file() {
+        let dir = std::env::temp_dir().join(format!("snakephase-nonfinite-{}", std::process::id()));
+        let path = dir.join("o.csv");
+        let mut t = Table::new(&["t", "x"]);
+        t.row([0.0, f64::NAN]);
+        assert!(write_atomic(&path, &t.into_bytes()).is_err());
+        assert!(!path.exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

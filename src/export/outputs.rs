@@ -51,6 +51,19 @@ pub enum OutputError {
         /// The expected extension.
         ext: String,
     },
+    /// A table holds a NaN or infinite number: the run went wrong, and the
+    /// file is not written.
+    #[error("{path}: row {row}, column `{column}` is {value}: a non-finite result is not written")]
+    NonFinite {
+        /// The file.
+        path: String,
+        /// The 1-based data row (after the header).
+        row: usize,
+        /// The column's header name.
+        column: String,
+        /// The cell as text (`NaN`, `inf`, `-inf`).
+        value: String,
+    },
 }
 
 /// How an output is named in messages and which extension it must have.
@@ -215,8 +228,12 @@ impl OutputSet {
     /// its folder (created if needed); nothing is visible until
     /// [`Self::commit`].
     ///
+    /// A table (a `.csv` path or an output named `--…csv`) is checked first: a NaN or infinite cell is an
+    /// [`OutputError::NonFinite`] and nothing is written.
+    ///
     /// # Errors
-    /// An unplanned path, or any I/O failure, with the path in the message.
+    /// An unplanned path, a non-finite table cell, or any I/O failure, with
+    /// the path in the message.
     pub fn stage(&mut self, path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         use anyhow::Context as _;
         anyhow::ensure!(
@@ -224,6 +241,18 @@ impl OutputSet {
             "internal: output {} was not planned",
             path.display()
         );
+        let what = self
+            .planned
+            .iter()
+            .find(|(p, _)| p == path)
+            .map_or("", |(_, w)| *w);
+        let is_table = what.contains("csv")
+            || path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+        if is_table {
+            super::check_finite_csv(path, bytes)?;
+        }
         let dir = folder_of(path);
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create folder {}", dir.display()))?;

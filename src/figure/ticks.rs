@@ -4,29 +4,73 @@
 /// A tick: position (data units) and its label (markup).
 pub type Tick = (f64, String);
 
+/// The most ticks one axis gets: [`nice`] and [`pi_multiples`] never
+/// return more, whatever the range.
+pub const MAX_TICKS: usize = 64;
+
 /// About `target` nice ticks inside [lo, hi] (ends included when they fall
-/// on a tick), labelled with just enough decimals, minus sign U+2212.
+/// on a tick), labelled with just enough decimals, minus sign U+2212. At
+/// most [`MAX_TICKS`]; none when the range is empty, not finite, or too
+/// narrow for `f64` to tell its ticks apart (such as `0..5e-324`).
 #[must_use]
 pub fn nice(lo: f64, hi: f64, target: usize) -> Vec<Tick> {
     if !(lo.is_finite() && hi.is_finite() && hi > lo) {
         return Vec::new();
     }
-    let step = nice_step(hi - lo, target.max(2));
-    let first = (lo / step - 1e-9).ceil() as i64;
-    let last = (hi / step + 1e-9).floor() as i64;
+    let target = target.clamp(2, MAX_TICKS / 2);
+    let span = hi - lo;
+    let step = if span.is_finite() {
+        nice_step(span, target)
+    } else {
+        // hi/2 − lo/2 cannot overflow where hi − lo does (−1e308..1e308).
+        2.0 * nice_step(hi / 2.0 - lo / 2.0, target)
+    };
+    let scale = lo.abs().max(hi.abs());
+    if !(step.is_normal() && step > scale * 1e-12) {
+        return Vec::new();
+    }
+    let first = (lo / step - 1e-9).ceil();
+    let last = (hi / step + 1e-9).floor();
+    if !(first.is_finite() && last.is_finite()) || last - first >= MAX_TICKS as f64 {
+        return Vec::new();
+    }
     let decimals = decimals_of(step);
-    (first..=last)
-        .map(|k| {
-            let v = k as f64 * step;
-            (v, format_number(v, decimals))
+    let scientific = !(1e-6..1e6).contains(&step);
+    // `first` and `last` are whole and at most `MAX_TICKS` apart.
+    let n = (last - first) as i64;
+    (0..=n)
+        .map(|i| {
+            let v = (first + i as f64) * step;
+            let label = if scientific {
+                format_scientific(v)
+            } else {
+                format_number(v, decimals)
+            };
+            (v, label)
         })
         .collect()
 }
 
-/// The nice step giving about `target` intervals over `span`.
+/// `v` as `m×10^e` markup-free text (`2.5e6`, `−1e-7`, `0`), for ticks whose
+/// step is too large or too small for fixed decimals.
+#[must_use]
+pub fn format_scientific(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let s = format!("{:e}", v.abs());
+    if v < 0.0 {
+        format!("−{s}")
+    } else {
+        s
+    }
+}
+
+/// The nice step giving about `target` intervals over `span`; not finite
+/// or zero only when `span` is.
 #[must_use]
 pub fn nice_step(span: f64, target: usize) -> f64 {
-    let raw = span / target as f64;
+    let raw = span / target.max(1) as f64;
     let mag = 10f64.powf(raw.log10().floor());
     let f = raw / mag;
     let m = if f < 1.5 {
@@ -72,17 +116,29 @@ pub fn pi_multiples(lo: f64, hi: f64) -> Vec<Tick> {
         return Vec::new();
     }
     let pi = std::f64::consts::PI;
-    let mut denom = 2i64;
-    let count = |d: i64| {
-        ((hi * d as f64 / pi + 1e-9).floor() - (lo * d as f64 / pi - 1e-9).ceil()) as i64 + 1
+    // Multiples of π/d in [lo, hi], as whole floats (never overflowing).
+    let span = |d: f64| {
+        let first = (lo * d / pi - 1e-9).ceil();
+        let last = (hi * d / pi + 1e-9).floor();
+        (first, last)
     };
-    if count(2) < 3 {
-        denom = 4;
-    } else if count(2) > 9 {
-        denom = 1;
+    let count = |d: f64| {
+        let (first, last) = span(d);
+        last - first + 1.0
+    };
+    let denom: i64 = if count(2.0) < 3.0 {
+        4
+    } else if count(2.0) > 9.0 {
+        1
+    } else {
+        2
+    };
+    let (first, last) = span(denom as f64);
+    if !(first.is_finite() && last.is_finite()) || last - first >= MAX_TICKS as f64 {
+        return Vec::new();
     }
-    let first = (lo * denom as f64 / pi - 1e-9).ceil() as i64;
-    let last = (hi * denom as f64 / pi + 1e-9).floor() as i64;
+    // Whole, finite and at most `MAX_TICKS` apart: the casts are exact.
+    let (first, last) = (first as i64, last as i64);
     (first..=last)
         .map(|k| (k as f64 * pi / denom as f64, pi_label(k, denom)))
         .collect()
@@ -144,5 +200,30 @@ mod tests {
         assert_eq!(l, vec!["−π", "−π/2", "0", "π/2", "π"]);
         assert_eq!(pi_label(3, 4), "3π/4");
         assert_eq!(pi_multiples(0.0, 1.0).len(), 2);
+    }
+
+    #[test]
+    fn any_finite_range_gives_a_bounded_tick_list() {
+        let ranges = [
+            (-1e6, 1e6),
+            (-1e15, 1e15),
+            (-1e308, 1e308),
+            (-f64::MAX, f64::MAX),
+            (0.0, 5e-324),
+            (1.0, 1.0 + f64::EPSILON),
+            (1e300, 1.0000001e300),
+            (-1e-300, 1e-300),
+        ];
+        for (lo, hi) in ranges {
+            for t in [nice(lo, hi, 6), pi_multiples(lo, hi)] {
+                assert!(t.len() <= MAX_TICKS, "{lo}..{hi}: {}", t.len());
+                for (v, label) in &t {
+                    assert!(v.is_finite() && !label.is_empty(), "{lo}..{hi}");
+                }
+            }
+        }
+        let big = nice(-1e15, 1e15, 6);
+        assert!(big.len() >= 3 && big.iter().any(|t| t.1.contains('e')));
+        assert!(pi_multiples(-1e6, 1e6).is_empty());
     }
 }

@@ -30,6 +30,15 @@ pub enum RenderError {
         /// The limit.
         max: u32,
     },
+    /// The figure has more primitives than one vertex buffer of this adapter
+    /// holds (thousands of contour levels, say).
+    #[error("the figure needs a {bytes}-byte vertex buffer, over this adapter's limit of {max} bytes (draw fewer contour levels, lines or points)")]
+    TooManyPrimitives {
+        /// Bytes the vertices need (a lower bound when refused before building them).
+        bytes: u64,
+        /// The adapter's largest buffer, bytes.
+        max: u64,
+    },
     /// The GPU failed.
     #[error(transparent)]
     Gpu(#[from] GpuError),

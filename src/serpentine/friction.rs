@@ -27,7 +27,7 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::delta_opt;
-use super::{finite, positive, SerpentineError};
+use super::{within, SerpentineError};
 use crate::numerics::rk4;
 use crate::numerics::roots::golden_section_max;
 
@@ -152,8 +152,9 @@ fn rot(th: f64, v: [f64; 2]) -> [f64; 2] {
 }
 
 impl FrictionSnake {
-    /// A checked robot: 3..=64 links, positive length and coefficients, mass
-    /// zero (quasi-static) or positive.
+    /// A checked robot: 3..=64 links, link length in [1e-6, 1e3] m, friction
+    /// coefficients in [1e-9, 1e9], mass zero (quasi-static) or in
+    /// [1e-9, 1e6] kg.
     ///
     /// # Errors
     /// [`SerpentineError`] naming the first bad value.
@@ -178,19 +179,15 @@ impl FrictionSnake {
                 got: links,
             });
         }
-        if !(mass_kg.is_finite() && mass_kg >= 0.0) {
-            return Err(SerpentineError::OutOfRange {
-                name: "mass",
-                need: "zero or positive and finite",
-                value: mass_kg,
-            });
+        if mass_kg != 0.0 {
+            within("mass", mass_kg, 1e-9, 1e6)?;
         }
         Ok(Self {
             links,
-            link_length_m: positive("link length", link_length_m)?,
+            link_length_m: within("link length", link_length_m, 1e-6, 1e3)?,
             mass_kg,
-            c_t: positive("c_t", c_t)?,
-            c_n: positive("c_n", c_n)?,
+            c_t: within("c_t", c_t, 1e-9, 1e9)?,
+            c_n: within("c_n", c_n, 1e-9, 1e9)?,
         })
     }
 
@@ -344,6 +341,7 @@ impl FrictionSnake {
             return min_steps.max(8);
         }
         let rate = self.c_t.max(self.c_n) / self.mass_kg;
+        // Saturates (to usize::MAX) rather than wraps for extreme ratios.
         let need = (gait.period_secs() * rate).ceil() as usize;
         min_steps.max(need).max(8)
     }
@@ -384,14 +382,14 @@ impl FrictionSnake {
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| self.rhs(gait, t, y, dy);
         let mut t = 0.0;
         let mut start = [0.0; 2];
-        let total = settle_periods + measure_periods;
+        let total = settle_periods.saturating_add(measure_periods);
         for p in 0..total {
             if p == settle_periods {
                 start = self.centre_of_mass(gait, t, &y);
             }
             for s in 0..spp {
                 rk4::rk4_step(&mut f, t, &mut y, dt, &mut w);
-                t = (p * spp + s + 1) as f64 * dt;
+                t = (p as f64 * spp as f64 + (s + 1) as f64) * dt;
             }
         }
         let end = self.centre_of_mass(gait, t, &y);
@@ -450,7 +448,12 @@ pub fn grid_delta(k: usize, grid: usize) -> f64 {
 /// # Errors
 /// [`SerpentineError`].
 pub fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineError> {
-    let a = finite("alpha", alpha_rad)?;
+    let a = within(
+        "alpha",
+        alpha_rad,
+        -std::f64::consts::PI,
+        std::f64::consts::PI,
+    )?;
     if a == 0.0 {
         return Err(SerpentineError::OutOfRange {
             name: "alpha",
@@ -458,7 +461,45 @@ pub fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineErro
             value: a,
         });
     }
-    positive("omega", omega_rad_s)?;
+    within("omega", omega_rad_s, 1e-6, 1e6)?;
+    Ok(())
+}
+
+/// The most RK4 steps one friction sweep takes (all N, grid points and
+/// periods): beyond it a sweep runs for hours.
+pub const MAX_SWEEP_STEPS: f64 = 2e9;
+
+/// The most RK4 steps per drive period (stiff friction over a small mass).
+pub const MAX_STEPS_PER_PERIOD: usize = 1_000_000;
+
+/// Checks the work of a sweep before it starts: periods without overflow,
+/// steps per period and the total RK4 steps (grid and refinement) bounded.
+fn check_sweep_work(
+    snakes: &[FrictionSnake],
+    gait: &Undulation,
+    st: SweepSettings,
+) -> Result<(), SerpentineError> {
+    let periods = st.settle_periods as f64 + st.measure_periods as f64;
+    let mut steps = 0.0;
+    for s in snakes {
+        let spp = s.steps_per_period(gait, st.steps_per_period);
+        if spp > MAX_STEPS_PER_PERIOD {
+            return Err(SerpentineError::TooMuchWork {
+                what: "RK4 steps per period (friction over mass)",
+                amount: spp as f64,
+                limit: MAX_STEPS_PER_PERIOD as f64,
+            });
+        }
+        // The grid, then at most 200 golden-section evaluations.
+        steps += (st.grid as f64 + 200.0) * periods * spp as f64;
+    }
+    if steps > MAX_SWEEP_STEPS {
+        return Err(SerpentineError::TooMuchWork {
+            what: "RK4 steps of the sweep",
+            amount: steps,
+            limit: MAX_SWEEP_STEPS,
+        });
+    }
     Ok(())
 }
 
@@ -535,6 +576,15 @@ pub fn sweep(
             )
         })
         .collect::<Result<_, _>>()?;
+    check_sweep_work(
+        &snakes,
+        &Undulation {
+            alpha_rad,
+            omega_rad_s,
+            delta_rad: 1.0,
+        },
+        st,
+    )?;
     let speed = |snake: &FrictionSnake, delta: f64| {
         let gait = Undulation {
             alpha_rad,

@@ -12,7 +12,7 @@
 //! - [`Fit::Tangent`] — fixed total length S: link k points along the
 //!   sinusoid's tangent at arc length (k − ½)S/N (the discrete serpenoid).
 
-use super::{positive, SerpentineError};
+use super::{within, SerpentineError};
 use crate::numerics::roots::{brent_root, newton_root};
 
 /// A half-period sinusoid y = A sin(2πx/λ), x ∈ [0, λ/2].
@@ -69,14 +69,18 @@ const GL8: [(f64, f64); 4] = [
 ];
 
 impl Sinusoid {
-    /// A checked sinusoid (A and λ positive and finite).
+    /// A checked sinusoid: A and λ in [1e-6, 1e6] (link lengths) and A/λ in
+    /// [1e-4, 1e4], where the fits converge.
     ///
     /// # Errors
-    /// [`SerpentineError::NotPositive`].
+    /// [`SerpentineError::OutsideRange`].
     pub fn new(amplitude: f64, wavelength: f64) -> Result<Self, SerpentineError> {
+        let amplitude = within("amplitude", amplitude, 1e-6, 1e6)?;
+        let wavelength = within("wavelength", wavelength, 1e-6, 1e6)?;
+        within("amplitude / wavelength", amplitude / wavelength, 1e-4, 1e4)?;
         Ok(Self {
-            amplitude: positive("amplitude", amplitude)?,
-            wavelength: positive("wavelength", wavelength)?,
+            amplitude,
+            wavelength,
         })
     }
 

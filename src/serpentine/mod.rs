@@ -75,6 +75,28 @@ pub enum SerpentineError {
         /// The value given.
         value: f64,
     },
+    /// A parameter outside its physically meaningful range.
+    #[error("{name} must be in [{lo:e}, {hi:e}], got {value:e}")]
+    OutsideRange {
+        /// Parameter name as the user sees it.
+        name: &'static str,
+        /// Smallest value accepted.
+        lo: f64,
+        /// Largest value accepted.
+        hi: f64,
+        /// The value given.
+        value: f64,
+    },
+    /// A run would take more work than any figure of the supplement needs.
+    #[error("{what}: {amount:.3e} is over the limit of {limit:.0e}")]
+    TooMuchWork {
+        /// What was counted (e.g. `RK4 steps of the sweep`).
+        what: &'static str,
+        /// The count asked for.
+        amount: f64,
+        /// The limit.
+        limit: f64,
+    },
     /// A numerical search could not bracket its target.
     #[error("could not bracket {0}")]
     NoBracket(&'static str),
@@ -122,6 +144,23 @@ pub fn finite(name: &'static str, value: f64) -> Result<f64, SerpentineError> {
         Err(SerpentineError::OutOfRange {
             name,
             need: "finite",
+            value,
+        })
+    }
+}
+
+/// Checks that `value` is finite and within `[lo, hi]`.
+///
+/// # Errors
+/// [`SerpentineError::OutsideRange`].
+pub fn within(name: &'static str, value: f64, lo: f64, hi: f64) -> Result<f64, SerpentineError> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(SerpentineError::OutsideRange {
+            name,
+            lo,
+            hi,
             value,
         })
     }

@@ -6,7 +6,9 @@
 //! with H(iω) = (k_p + i k_d ω)/(k_p − Iω² + i k_d ω); the transient solves
 //! the homogeneous equation, with eigenvalues λ = (−c ± √(c² − 4bI))/(2I).
 
-use super::{finite, positive, SerpentineError};
+use std::f64::consts::TAU;
+
+use super::{within, SerpentineError};
 use crate::numerics::rk4;
 
 /// One link's joint under PD control (Sec. II). SI units.
@@ -54,10 +56,13 @@ pub enum Damping {
 }
 
 impl PdJoint {
-    /// A checked joint: mass, length, gains and ω positive; α, ε finite.
+    /// A checked joint, each value in its physically meaningful range: mass
+    /// in [1e-9, 1e6] kg, length in [1e-6, 1e3] m, kp in [1e-9, 1e9] N·m/rad,
+    /// kd in [1e-12, 1e9] N·m·s/rad, |α| ≤ 2π rad, ω in [1e-6, 1e6] rad/s,
+    /// |ε| ≤ 1e3 rad.
     ///
     /// # Errors
-    /// [`SerpentineError::NotPositive`] or [`SerpentineError::OutOfRange`].
+    /// [`SerpentineError::OutsideRange`] naming the first bad value.
     pub fn new(
         mass_kg: f64,
         length_m: f64,
@@ -68,13 +73,13 @@ impl PdJoint {
         epsilon_rad: f64,
     ) -> Result<Self, SerpentineError> {
         Ok(Self {
-            mass_kg: positive("mass", mass_kg)?,
-            length_m: positive("length", length_m)?,
-            kp: positive("kp", kp)?,
-            kd: positive("kd", kd)?,
-            alpha_rad: finite("alpha", alpha_rad)?,
-            omega_rad_s: positive("omega", omega_rad_s)?,
-            epsilon_rad: finite("epsilon", epsilon_rad)?,
+            mass_kg: within("mass", mass_kg, 1e-9, 1e6)?,
+            length_m: within("length", length_m, 1e-6, 1e3)?,
+            kp: within("kp", kp, 1e-9, 1e9)?,
+            kd: within("kd", kd, 1e-12, 1e9)?,
+            alpha_rad: within("alpha", alpha_rad, -TAU, TAU)?,
+            omega_rad_s: within("omega", omega_rad_s, 1e-6, 1e6)?,
+            epsilon_rad: within("epsilon", epsilon_rad, -1e3, 1e3)?,
         })
     }
 

@@ -316,8 +316,10 @@ fn output_times(t0: f64, t_end: f64, dt_out: f64) -> Vec<f64> {
     let span = t_end - t0;
     let n = (span / dt_out * (1.0 + 1e-12)).floor() as usize;
     let mut out: Vec<f64> = (0..=n).map(|k| t0 + k as f64 * dt_out).collect();
-    // A last regular sample within rounding of t_end becomes t_end itself.
-    let tol = 1e-9 * dt_out;
+    // A last regular sample within rounding of t_end becomes t_end itself
+    // (rounding of the span too: a `dt_out` far over the span must not
+    // relabel the t0 sample as t_end).
+    let tol = 1e-9 * dt_out.min(span);
     match out.last_mut() {
         Some(last) if (t_end - *last).abs() <= tol => *last = t_end,
         _ => out.push(t_end),
@@ -349,8 +351,19 @@ fn check_start(n: usize, t0: f64, y0: &[f64], t_end: f64, opts: &Options) -> Res
             what: "initial state".into(),
         });
     }
+    let samples = (t_end - t0) / opts.dt_out;
+    if !(samples <= MAX_OUTPUT_SAMPLES) {
+        return Err(SimError::Setup(format!(
+            "{samples:.3e} output samples (span / dt_out) is over the limit of \
+             {MAX_OUTPUT_SAMPLES:.0e}: raise dt_out or shorten the run"
+        )));
+    }
     Ok(())
 }
+
+/// The most output samples one run may ask for (span / `dt_out`): beyond
+/// it the trajectory alone needs gigabytes.
+pub const MAX_OUTPUT_SAMPLES: f64 = 5e7;
 
 /// The output samples collected so far and the times still to come.
 struct Samples {
@@ -707,6 +720,9 @@ mod tests {
         let t = output_times(0.0, 40.0, 0.01);
         assert_eq!(t.len(), 4001);
         assert_eq!(*t.last().unwrap(), 40.0);
+        // A sample interval far over the span: t0 and t_end.
+        assert_eq!(output_times(0.0, 1.0, 1e10), vec![0.0, 1.0]);
+        assert_eq!(output_times(2.0, 3.0, 1e300), vec![2.0, 3.0]);
     }
 
     #[test]

@@ -185,8 +185,13 @@ impl FigurePass {
                 max,
             });
         }
+        // Every item is at least one quad: refuse before building vertices
+        // that could not be uploaded, then check the exact size.
+        let vertex_limit = ctx.limits.max_buffer_size.min(i32::MAX as u64);
+        check_vertex_bytes(scene.items.len() as u64 * 6, vertex_limit)?;
         let atlas = GlyphAtlas::build(scene, max);
         let data = DrawData::build(scene, &atlas, max);
+        check_vertex_bytes(data.vertices.len() as u64, vertex_limit)?;
         let field_texels: Vec<_> = data
             .fields
             .iter()
@@ -427,4 +432,15 @@ fn clamp_rect(c: Rect, w: u32, h: u32) -> (u32, u32, u32, u32) {
         c.x1.ceil().clamp(0.0, w as f32) as u32,
         c.y1.ceil().clamp(0.0, h as f32) as u32,
     )
+}
+
+/// `Ok` when `vertices` vertices fit in a buffer of `max` bytes, else
+/// [`RenderError::TooManyPrimitives`] (never a device validation panic).
+fn check_vertex_bytes(vertices: u64, max: u64) -> Result<(), RenderError> {
+    let bytes = vertices.saturating_mul(std::mem::size_of::<draw::Vertex>() as u64);
+    if bytes > max {
+        Err(RenderError::TooManyPrimitives { bytes, max })
+    } else {
+        Ok(())
+    }
 }
