@@ -39,7 +39,7 @@ const NUMBERS: &[&str] = &[
 /// A random gait expression of `t`, at most `depth` levels deep.
 fn expression(r: &mut Rng, depth: u32) -> String {
     let leaf = ["t", "pi", "0.3", "1e-3", "2", "1e300", "0", "-t"];
-    if depth == 0 || r.next() % 3 == 0 {
+    if depth == 0 || r.next().is_multiple_of(3) {
         return r.pick(&leaf).to_string();
     }
     let a = expression(r, depth - 1);
@@ -80,7 +80,7 @@ fn command(r: &mut Rng) -> Vec<String> {
         2 => {
             let mut v = s(&["serpentine", "pd", "--csv", "o.csv"]);
             for flag in ["alpha", "omega", "kd", "epsilon", "mass"] {
-                if r.next() % 2 == 0 {
+                if r.next().is_multiple_of(2) {
                     v.push(format!("--{flag}={}", r.pick(NUMBERS)));
                 }
             }
@@ -104,7 +104,7 @@ fn command(r: &mut Rng) -> Vec<String> {
                 "o.csv",
             ]);
             for flag in ["alpha", "omega", "mass", "ct", "cn", "length"] {
-                if r.next() % 3 == 0 {
+                if r.next().is_multiple_of(3) {
                     v.push(format!("--{flag}={}", r.pick(NUMBERS)));
                 }
             }
@@ -119,7 +119,7 @@ fn random_gaits_and_flags_end_cleanly() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(24);
-    let mut r = Rng(0x5eed_0f_5a4e);
+    let mut r = Rng(0x005e_ed0f_5a4e);
     let dir = scratch("fuzz");
     let mut codes = [0usize; 3];
     for i in 0..cases {

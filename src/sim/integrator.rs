@@ -352,7 +352,7 @@ fn check_start(n: usize, t0: f64, y0: &[f64], t_end: f64, opts: &Options) -> Res
         });
     }
     let samples = (t_end - t0) / opts.dt_out;
-    if !(samples <= MAX_OUTPUT_SAMPLES) {
+    if samples.is_nan() || samples > MAX_OUTPUT_SAMPLES {
         return Err(SimError::Setup(format!(
             "{samples:.3e} output samples (span / dt_out) is over the limit of \
              {MAX_OUTPUT_SAMPLES:.0e}: raise dt_out or shorten the run"
