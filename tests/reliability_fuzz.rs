@@ -12,7 +12,7 @@ mod run;
 use std::time::Duration;
 
 use cli::bin_lavapipe;
-use run::{assert_reliable, run_bounded, scratch};
+use run::{check_reliable, run_bounded, scratch, Broken};
 
 /// xorshift64*: a seeded generator, so a failing case is reproducible.
 struct Rng(u64);
@@ -122,6 +122,7 @@ fn random_gaits_and_flags_end_cleanly() {
     let mut r = Rng(0x005e_ed0f_5a4e);
     let dir = scratch("fuzz");
     let mut codes = [0usize; 3];
+    let mut broken: Vec<(Broken, String)> = Vec::new();
     for i in 0..cases {
         let args = command(&mut r);
         for f in run::files_in(&dir) {
@@ -130,11 +131,23 @@ fn random_gaits_and_flags_end_cleanly() {
         let mut cmd = bin_lavapipe();
         cmd.args(&args);
         let e = run_bounded(cmd, &dir, Duration::from_secs(30));
-        assert_reliable(&format!("case {i}: {args:?}"), &e, &dir, &[]);
-        if let Some(c @ 0..=2) = e.code {
-            codes[c as usize] += 1;
+        match check_reliable(&e, &dir, &[]) {
+            Ok(()) => {
+                if let Some(c @ 0..=2) = e.code {
+                    codes[c as usize] += 1;
+                }
+            }
+            Err((kind, msg)) => broken.push((kind, format!("case {i}: {args:?}: {msg}"))),
         }
     }
-    eprintln!("fuzz: {cases} cases, exit 0/1/2: {codes:?}");
+    let count = |k: Broken| broken.iter().filter(|(b, _)| *b == k).count();
+    eprintln!(
+        "fuzz: {cases} cases; exit 0/1/2: {codes:?}; hangs {}, crashes {}, non-finite outputs {}, partial outputs {}",
+        count(Broken::Hang),
+        count(Broken::Crash),
+        count(Broken::NonFinite),
+        count(Broken::Partial)
+    );
     let _ = std::fs::remove_dir_all(&dir);
+    assert!(broken.is_empty(), "{broken:#?}");
 }

@@ -278,10 +278,13 @@ fn run_pd(a: &PdArgs) -> Result<()> {
         .duration
         .unwrap_or(14.0 / joint.decay_rate() + 3.0 * period);
     let dt = a.dt.unwrap_or(joint.default_dt_secs());
-    if duration / dt > 5.0e7 {
+    // Every step is a CSV row: bound the run (and the file) up front.
+    let steps = duration / dt;
+    if steps.is_nan() || steps > pd::MAX_PD_STEPS {
         return Err(usage(format!(
-            "--duration {duration} s over --dt {dt} s is {:.0} steps, over the limit of 5e7",
-            duration / dt
+            "--duration {duration} s over --dt {dt} s is {:.3e} steps, over the limit of {:.0e} (give a shorter --duration or a larger --dt)",
+            steps,
+            pd::MAX_PD_STEPS
         )));
     }
     let samples = joint.simulate(duration, dt);

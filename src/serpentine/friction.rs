@@ -465,21 +465,30 @@ pub fn check_gait(alpha_rad: f64, omega_rad_s: f64) -> Result<(), SerpentineErro
     Ok(())
 }
 
-/// The most RK4 steps one friction sweep takes (all N, grid points and
-/// periods): beyond it a sweep runs for hours.
-pub const MAX_SWEEP_STEPS: f64 = 2e9;
+/// The most link-steps (RK4 steps times links, the cost of a step growing
+/// with N) one friction sweep takes over all N, grid points and periods:
+/// about 15 times the default sweep, minutes at most.
+pub const MAX_SWEEP_STEPS: f64 = 2e8;
 
 /// The most RK4 steps per drive period (stiff friction over a small mass).
 pub const MAX_STEPS_PER_PERIOD: usize = 1_000_000;
 
 /// Checks the work of a sweep before it starts: periods without overflow,
-/// steps per period and the total RK4 steps (grid and refinement) bounded.
+/// steps per period and the total link-steps (grid and refinement) bounded.
 fn check_sweep_work(
     snakes: &[FrictionSnake],
     gait: &Undulation,
     st: SweepSettings,
 ) -> Result<(), SerpentineError> {
     let periods = st.settle_periods as f64 + st.measure_periods as f64;
+    // Golden-section evaluations: the bracket of two grid cells shrinks by
+    // 0.618 per iteration down to the tolerance, at most 200 iterations.
+    let bracket = 2.0 * std::f64::consts::PI / (st.grid as f64 + 1.0);
+    let refine = if st.refine_tol_rad > 0.0 {
+        ((bracket / st.refine_tol_rad).ln() / 1.618_f64.ln()).clamp(0.0, 200.0) + 2.0
+    } else {
+        0.0
+    };
     let mut steps = 0.0;
     for s in snakes {
         let spp = s.steps_per_period(gait, st.steps_per_period);
@@ -490,12 +499,11 @@ fn check_sweep_work(
                 limit: MAX_STEPS_PER_PERIOD as f64,
             });
         }
-        // The grid, then at most 200 golden-section evaluations.
-        steps += (st.grid as f64 + 200.0) * periods * spp as f64;
+        steps += (st.grid as f64 + refine) * periods * spp as f64 * s.links() as f64;
     }
     if steps > MAX_SWEEP_STEPS {
         return Err(SerpentineError::TooMuchWork {
-            what: "RK4 steps of the sweep",
+            what: "link-steps (RK4 steps times links) of the sweep",
             amount: steps,
             limit: MAX_SWEEP_STEPS,
         });

@@ -55,6 +55,10 @@ pub enum Damping {
     Over,
 }
 
+/// The most RK4 steps (and CSV rows) of one PD joint run: a few seconds
+/// and ~150 MB of CSV (the default joint takes about 5e4).
+pub const MAX_PD_STEPS: f64 = 2e6;
+
 impl PdJoint {
     /// A checked joint, each value in its physically meaningful range: mass
     /// in [1e-9, 1e6] kg, length in [1e-6, 1e3] m, kp in [1e-9, 1e9] N·m/rad,

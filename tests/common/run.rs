@@ -85,49 +85,69 @@ pub fn has_non_finite(path: &Path) -> bool {
         .any(|c| c == "nan" || c == "inf" || c == "infinity")
 }
 
-/// Asserts the reliability contract of one run: it ended within its
+/// How a run broke the reliability contract.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Broken {
+    /// Still running at its deadline.
+    Hang,
+    /// A panic, an abort, a kill, or an exit code other than 0, 1, 2.
+    Crash,
+    /// A success that wrote NaN or inf.
+    NonFinite,
+    /// A failure that wrote a file or changed one that was there.
+    Partial,
+}
+
+/// Checks the reliability contract of one run: it ended within its
 /// deadline with exit 0, 1 or 2 (no panic, abort or kill); a success wrote
 /// no non-finite number; a failure wrote nothing (`keep`, the files there
 /// before, are left unchanged).
-pub fn assert_reliable(what: &str, e: &Ended, dir: &Path, keep: &[(PathBuf, Vec<u8>)]) {
-    assert!(!e.hung, "{what}: still running after {:.1} s", e.secs);
-    assert!(
-        matches!(e.code, Some(0..=2)),
-        "{what}: exit {:?}: {}",
-        e.code,
-        e.stderr.chars().take(600).collect::<String>()
-    );
-    assert!(
-        !e.stderr.contains("panicked"),
-        "{what}: panicked: {}",
-        e.stderr
-    );
+///
+/// # Errors
+/// The first breach, with a message.
+pub fn check_reliable(
+    e: &Ended,
+    dir: &Path,
+    keep: &[(PathBuf, Vec<u8>)],
+) -> Result<(), (Broken, String)> {
+    if e.hung {
+        return Err((Broken::Hang, format!("still running after {:.1} s", e.secs)));
+    }
+    if !matches!(e.code, Some(0..=2)) || e.stderr.contains("panicked") {
+        let tail: String = e.stderr.chars().take(600).collect();
+        return Err((Broken::Crash, format!("exit {:?}: {tail}", e.code)));
+    }
     let files = files_in(dir);
     if e.code == Some(0) {
-        for f in &files {
-            assert!(
-                !has_non_finite(f),
-                "{what}: {} holds NaN or inf",
-                f.display()
-            );
+        if let Some(f) = files.iter().find(|f| has_non_finite(f)) {
+            return Err((
+                Broken::NonFinite,
+                format!("{} holds NaN or inf", f.display()),
+            ));
         }
-    } else {
-        let kept: Vec<&PathBuf> = keep.iter().map(|(p, _)| p).collect();
-        for f in &files {
-            assert!(
-                kept.contains(&f),
-                "{what}: failed (exit {:?}) but wrote {}",
-                e.code,
-                f.display()
-            );
+        return Ok(());
+    }
+    let kept: Vec<&PathBuf> = keep.iter().map(|(p, _)| p).collect();
+    if let Some(f) = files.iter().find(|f| !kept.contains(f)) {
+        return Err((
+            Broken::Partial,
+            format!("failed (exit {:?}) but wrote {}", e.code, f.display()),
+        ));
+    }
+    for (p, old) in keep {
+        if std::fs::read(p).ok().as_deref() != Some(old.as_slice()) {
+            return Err((
+                Broken::Partial,
+                format!("failed but changed {}", p.display()),
+            ));
         }
-        for (p, old) in keep {
-            assert_eq!(
-                std::fs::read(p).ok().as_deref(),
-                Some(old.as_slice()),
-                "{what}: failed but changed {}",
-                p.display()
-            );
-        }
+    }
+    Ok(())
+}
+
+/// [`check_reliable`] as an assertion; `what` names the case.
+pub fn assert_reliable(what: &str, e: &Ended, dir: &Path, keep: &[(PathBuf, Vec<u8>)]) {
+    if let Err((kind, msg)) = check_reliable(e, dir, keep) {
+        panic!("{what}: {kind:?}: {msg}");
     }
 }
