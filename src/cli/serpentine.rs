@@ -332,6 +332,7 @@ fn run_pd(a: &PdArgs) -> Result<()> {
 fn run_linkage(a: &LinkageArgs) -> Result<()> {
     let s = Sinusoid::new(a.amplitude, a.wavelength).map_err(usage)?;
     let (lo, hi) = parse_links(&a.links, 2, 4096)?;
+    linkage::check_links_work(lo, hi).map_err(usage)?;
     let how = Fit::parse(&a.fit).ok_or_else(|| usage(format!("unknown --fit '{}'", a.fit)))?;
     let set = plan(&[("--csv", a.csv.as_ref())])?;
     let fits: Vec<linkage::LinkageFit> = (lo..=hi)

@@ -68,16 +68,37 @@ const GL8: [(f64, f64); 4] = [
     (0.960_289_856_497_536_3, 0.101_228_536_290_376_3),
 ];
 
+/// The most links summed over the link counts of one linkage run (each fit
+/// of N links costs ~N root searches): a run of 2..=1000 fits.
+pub const MAX_LINKS_SUMMED: usize = 500_000;
+
+/// Checks that fitting every N in `lo..=hi` stays within
+/// [`MAX_LINKS_SUMMED`].
+///
+/// # Errors
+/// [`SerpentineError::TooMuchWork`].
+pub fn check_links_work(lo: usize, hi: usize) -> Result<(), SerpentineError> {
+    let sum = (lo as f64 + hi as f64) * (hi as f64 - lo as f64 + 1.0) / 2.0;
+    if sum > MAX_LINKS_SUMMED as f64 {
+        return Err(SerpentineError::TooMuchWork {
+            what: "links summed over the fits (N = lo..=hi)",
+            amount: sum,
+            limit: MAX_LINKS_SUMMED as f64,
+        });
+    }
+    Ok(())
+}
+
 impl Sinusoid {
     /// A checked sinusoid: A and λ in [1e-6, 1e6] (link lengths) and A/λ in
-    /// [1e-4, 1e4], where the fits converge.
+    /// [1e-2, 1e2], where the fits converge in bounded time.
     ///
     /// # Errors
     /// [`SerpentineError::OutsideRange`].
     pub fn new(amplitude: f64, wavelength: f64) -> Result<Self, SerpentineError> {
         let amplitude = within("amplitude", amplitude, 1e-6, 1e6)?;
         let wavelength = within("wavelength", wavelength, 1e-6, 1e6)?;
-        within("amplitude / wavelength", amplitude / wavelength, 1e-4, 1e4)?;
+        within("amplitude / wavelength", amplitude / wavelength, 1e-2, 1e2)?;
         Ok(Self {
             amplitude,
             wavelength,
