@@ -175,7 +175,6 @@ fn serpentine_extreme_parameters_end_in_seconds() {
 /// Cases that need a one-line validation call in the `field`, `simulate`
 /// and `balance` commands (the validators are in `cli::parse`).
 #[test]
-#[ignore = "needs the validator calls in the field, simulate and balance commands"]
 fn bounded_by_the_command_validators() {
     let strict: &[(&str, Vec<String>)] = &[
         (

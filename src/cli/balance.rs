@@ -75,6 +75,13 @@ fn job(a: &Args) -> Result<BalanceJob> {
             a.harmonics
         )));
     }
+    super::parse::finite_in(
+        "offset",
+        a.offset,
+        -std::f64::consts::PI,
+        std::f64::consts::PI,
+    )?;
+    super::parse::finite_in("amplitude", a.amplitude, 0.0, std::f64::consts::PI)?;
     if !(a.omega.is_finite() && a.omega > 0.0 && a.offset.is_finite() && a.amplitude.is_finite()) {
         return Err(usage(
             "--omega must be positive and --offset/--amplitude finite",

@@ -333,6 +333,13 @@ impl Args {
                 "resolution {nx}x{ny} is over the limit of {MAX_AXIS_POINTS} points per axis"
             )));
         }
+        // Values (two channels at most), mask, GPU staging and the figure's
+        // copy: about 64 bytes a grid point.
+        super::parse::fits_in_memory(
+            &format!("a {nx}x{ny} field"),
+            (nx as u64) * (ny as u64) * 64,
+        )?;
+        super::parse::count_in("contours", self.contours, 0, super::parse::MAX_CONTOURS)?;
         let x = Axis::new(xlo, xhi, nx).map_err(usage)?;
         let y = Axis::new(ylo, yhi, ny).map_err(usage)?;
         let mut grid = ShapeGrid::new(snake, commanded, x, y);
@@ -409,12 +416,7 @@ impl Args {
                 "--quiver draws vector components (A_x, A_y, A_theta, J_k); none was asked for",
             ));
         }
-        if !(self.scale.is_finite() && self.scale > 0.0) {
-            return Err(usage(format!(
-                "--scale must be a positive number, got {}",
-                self.scale
-            )));
-        }
+        super::parse::finite_in("scale", f64::from(self.scale), 0.1, 16.0)?;
         let widest = 550.0 * components.len() as f32 * self.scale;
         if widest > MAX_FIGURE_PX || 470.0 * self.scale > MAX_FIGURE_PX {
             return Err(usage(format!(
@@ -423,15 +425,13 @@ impl Args {
                 components.len()
             )));
         }
-        if self.memory_budget_mib == 0 {
-            return Err(usage("--memory-budget-mib must be at least 1"));
-        }
+        let budget_bytes = super::parse::budget_bytes("memory-budget-mib", self.memory_budget_mib)?;
         let job = FieldJob {
             grid,
             components,
             arctan,
             engine,
-            budget_bytes: self.memory_budget_mib << 20,
+            budget_bytes,
         };
         if self.no_tiling {
             job.check_untiled().map_err(usage)?;

@@ -254,25 +254,13 @@ where
 }
 
 /// The most contour levels a field figure draws (`--contours`).
-#[allow(
-    dead_code,
-    reason = "for the validation of `field`, `simulate` and `balance` options"
-)]
 pub const MAX_CONTOURS: usize = 1000;
 
 /// The most gait cycles a per-cycle summary covers (`--t-end` / `--period`).
-#[allow(
-    dead_code,
-    reason = "for the validation of `field`, `simulate` and `balance` options"
-)]
 pub const MAX_CYCLES: f64 = 1e6;
 
 /// Checks a per-cycle summary's `period` (s) against the run's `t_end` (s):
 /// a positive, normal period giving at most [`MAX_CYCLES`] cycles.
-#[allow(
-    dead_code,
-    reason = "for the validation of `field`, `simulate` and `balance` options"
-)]
 pub fn cycles_bound(t_end: f64, period: f64) -> anyhow::Result<f64> {
     let period = positive("period", period)?;
     let cycles = t_end / period;
@@ -288,10 +276,6 @@ pub fn cycles_bound(t_end: f64, period: f64) -> anyhow::Result<f64> {
 
 /// A memory budget in MiB (`--memory-budget-mib`) as bytes, refusing 0 and
 /// values whose byte count overflows.
-#[allow(
-    dead_code,
-    reason = "for the validation of `field`, `simulate` and `balance` options"
-)]
 pub fn budget_bytes(name: &str, mib: u64) -> anyhow::Result<u64> {
     match mib.checked_mul(1 << 20) {
         Some(b) if mib > 0 => Ok(b),
@@ -304,10 +288,6 @@ pub fn budget_bytes(name: &str, mib: u64) -> anyhow::Result<u64> {
 
 /// `Ok` when `bytes` (an estimate of what `what` needs) fits in the memory
 /// available now, else a usage error saying how much it needs.
-#[allow(
-    dead_code,
-    reason = "for the validation of `field`, `simulate` and `balance` options"
-)]
 pub fn fits_in_memory(what: &str, bytes: u64) -> anyhow::Result<()> {
     snakephase::export::check_memory(what, bytes).map_err(usage)
 }

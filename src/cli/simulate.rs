@@ -245,6 +245,9 @@ impl RunArgs {
                 "t_end/dt_out = {samples:.0} samples is too many (limit 1e8)"
             )));
         }
+        // A sample holds the time, pose, angles and rates of up to 31
+        // joints, with vector headers: at most ~600 bytes.
+        super::parse::fits_in_memory("the trajectory", samples as u64 * 600)?;
         options.validate().map_err(usage)?;
         Ok(options)
     }
@@ -254,7 +257,7 @@ impl RunArgs {
     /// # Errors
     /// A usage error when it is not positive.
     pub fn period(&self) -> Result<f64> {
-        positive("period", self.period.unwrap_or(PERIOD))
+        super::parse::cycles_bound(self.t_end.unwrap_or(PERIOD), self.period.unwrap_or(PERIOD))
     }
 }
 

@@ -130,9 +130,8 @@ fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
             common.steady_tol
         )));
     }
-    if !common.offset_deg.is_finite() {
-        return Err(usage("--offset-deg must be finite"));
-    }
+    super::parse::finite_in("offset-deg", common.offset_deg, -180.0, 180.0)?;
+    super::parse::count_in("points", points.len(), 1, 10_000)?;
     let options = Options {
         rtol: common.rtol,
         ..Options::default()

@@ -24,7 +24,7 @@ use jet::JetOps;
 pub const MAX_EXPR_BYTES: usize = 8192;
 
 /// The deepest nesting of parentheses accepted.
-pub const MAX_NESTING: usize = 32;
+pub const MAX_NESTING: usize = 64;
 
 /// An expression that did not parse or names an unknown variable.
 #[derive(Debug, Error, Clone, PartialEq)]

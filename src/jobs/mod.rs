@@ -14,8 +14,8 @@
 
 pub mod balance;
 pub mod field;
-pub mod orbit;
 pub mod loops;
+pub mod orbit;
 pub mod run_figure;
 pub mod serpentine;
 pub mod simulate;

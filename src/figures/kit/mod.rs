@@ -6,5 +6,5 @@
 pub mod fields;
 pub mod labels;
 pub mod robot;
-pub mod sim;
 pub mod run;
+pub mod sim;
