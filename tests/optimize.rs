@@ -13,7 +13,7 @@ use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Commanded, Joint, Snake};
 use snakephase::optimize::{
     optimize_dynamic, optimize_kinematic, DynamicProblem, FourierGait, KinematicProblem,
-    OptimizeError, SearchSettings,
+    OptimizeError, SearchSettings, DEFAULT_DET_MIN,
 };
 use snakephase::sim::kinematic::{simulate, CommandInput, KinematicSetup};
 use snakephase::sim::Ending;
@@ -41,6 +41,46 @@ fn ellipse(a: f64, phi: f64) -> [FourierGait; 2] {
     ]
 }
 
+/// α₁ = o + A cos t, α₂ = −o + A cos(t + φ) with N = 3 zero-padded harmonics.
+fn offset_ellipse(o: f64, a: f64, phi: f64) -> [FourierGait; 2] {
+    let [g1, g2] = ellipse(a, phi);
+    [
+        FourierGait::new(o, g1.cos, g1.sin, 1.0).unwrap(),
+        FourierGait::new(-o, g2.cos, g2.sin, 1.0).unwrap(),
+    ]
+}
+
+/// The margin D = DEFAULT_DET_MIN separates the gaits: measured smallest
+/// |det| of the full-amplitude centred ellipses and of the scan's
+/// offset ellipses α₁ = ±B/2 + 0.45 B cos t, α₂ = ∓B/2 + 0.45 B cos(t + φ).
+#[test]
+fn margin_keeps_offset_ellipses_and_drops_knife_edges() {
+    let mut p = problem(4);
+    p.det_min = 1e-7;
+    let mut best_centred = (f64::NEG_INFINITY, 0.0);
+    for k in 0..24 {
+        let phi = TAU * k as f64 / 24.0;
+        let e = p.evaluate(&ellipse(B, phi));
+        let o = p.evaluate(&offset_ellipse(0.5 * B, 0.45 * B, phi));
+        let o2 = p.evaluate(&offset_ellipse(-0.5 * B, 0.45 * B, phi));
+        eprintln!(
+            "phi {k:2}/24: centred {:.5} feasible {} min det {:?}; offset+ {:.5} {} {:?}; offset- {:.5} {} {:?}",
+            e.value, e.feasible, e.min_det, o.value, o.feasible, o.min_det, o2.value, o2.feasible, o2.min_det
+        );
+        if e.feasible {
+            assert!(e.min_det.unwrap() < 0.5 * DEFAULT_DET_MIN, "centred {k}");
+            if e.value > best_centred.0 {
+                best_centred = (e.value, e.min_det.unwrap());
+            }
+        }
+        if k == 8 {
+            assert!(o.min_det.unwrap() > DEFAULT_DET_MIN && o.value > 1.0);
+        }
+    }
+    eprintln!("best centred ellipse (value, min |det|) {best_centred:?}");
+    assert!(best_centred.0 > 4.0);
+}
+
 /// Mean over the last C cycles of the planar displacement per cycle.
 fn displacement_of(run: &snakephase::sim::kinematic::KinematicRun, c: usize) -> f64 {
     let cs = cycles(&run.trajectory, None, TAU).unwrap();
@@ -51,32 +91,53 @@ fn displacement_of(run: &snakephase::sim::kinematic::KinematicRun, c: usize) -> 
         / c as f64
 }
 
-/// m = 4, commanded (1, 2), B = 0.7, N = 3, W = 4, C = 6: the optimum beats
-/// the best 24-phase ellipse α₁ = B cos t, α₂ = B cos(t + φ) by ≥ 5 %,
-/// completes without an event inside the bound, and its expressions,
-/// re-parsed and simulated over (W + C)·2π, reproduce the objective to 1e-6.
+/// m = 4, commanded (1, 2), B = 0.7, N = 3, W = 4, C = 6, margin D: the
+/// optimiser improves on its own start; no full-amplitude centred ellipse
+/// α₁ = B cos t, α₂ = B cos(t + φ) (24 phases) keeps the margin, and the
+/// optimum beats the best single-harmonic ellipse that does (centred at
+/// amplitude B, offset ±B/2 at 0.45 B) by ≥ 5 %; the optimum
+/// completes without an event inside the bound with |det / det_0| ≥ D all
+/// along the run (a continuous event at D), and its expressions, re-parsed
+/// and simulated over (W + C)·2π, reproduce the objective to 1e-6.
 #[test]
 fn kinematic_optimum_beats_ellipses_and_round_trips() {
     let p = problem(4);
-    let scan_best = (0..24)
-        .map(|k| p.evaluate(&ellipse(B, TAU * k as f64 / 24.0)))
-        .filter(|e| e.feasible)
-        .map(|e| e.value)
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(scan_best > 0.0, "no feasible ellipse at A = B");
-    let settings = SearchSettings {
-        budget: 600,
-        ..SearchSettings::default()
+    let best = |gs: &mut dyn Iterator<Item = [FourierGait; 2]>| {
+        gs.map(|g| p.evaluate(&g))
+            .filter(|e| e.feasible)
+            .map(|e| e.value)
+            .fold(f64::NEG_INFINITY, f64::max)
     };
+    let phase = |k: usize| TAU * k as f64 / 24.0;
+    let full = best(&mut (0..24).map(|k| ellipse(B, phase(k))));
+    assert_eq!(
+        full,
+        f64::NEG_INFINITY,
+        "a centred ellipse at A = B keeps the margin"
+    );
+    let scan_best = best(&mut (0..48).map(|k| {
+        let o = if k < 24 { 0.5 * B } else { -0.5 * B };
+        offset_ellipse(o, 0.45 * B, phase(k % 24))
+    }));
+    assert!(scan_best > 1.0, "best single-harmonic ellipse {scan_best}");
+    let settings = SearchSettings::default();
     let t = Instant::now();
     let res = optimize_kinematic(&p, &settings, &|_| {}).unwrap();
     let wall = t.elapsed();
     let ratio = res.evaluation.value / scan_best;
+    let own = res.ratio.unwrap();
     eprintln!(
-        "ellipses at A = B: {scan_best:.6}; scan start {:.6}; optimum {:.6}; ratio {ratio:.3}; \
-         {} simulations in {wall:?}",
-        res.start.value, res.evaluation.value, res.evaluations
+        "ellipses at A = B: {scan_best:.6}; start {:.6} (min det {:?}); optimum {:.6} (min det {:?}); \
+         optimum/start {own:.4}; optimum/ellipses {ratio:.4}; {} simulations in {wall:?}",
+        res.start.value,
+        res.start.min_det,
+        res.evaluation.value,
+        res.evaluation.min_det,
+        res.evaluations
     );
+    for g in &res.start_gaits {
+        eprintln!("  start a = {}", g.to_expression());
+    }
     for g in &res.gaits {
         eprintln!("  a = {}", g.to_expression());
     }
@@ -87,21 +148,24 @@ fn kinematic_optimum_beats_ellipses_and_round_trips() {
         );
     }
     assert!(res.evaluations <= settings.budget);
-    assert!(res.evaluation.feasible);
-    assert!(res.evaluation.value >= res.start.value);
-    assert!(ratio >= 1.05, "ratio {ratio}");
+    assert!(res.start.feasible && res.evaluation.feasible);
+    assert!(own >= 1.05, "optimum/start {own}");
+    assert!(ratio >= 1.05, "optimum/ellipses {ratio}");
+    assert!(res.evaluation.min_det.unwrap() >= p.det_min);
     for g in &res.gaits {
         let m = (0..8192)
             .map(|k| g.angle(TAU * k as f64 / 8192.0).abs())
             .fold(0.0, f64::max);
         assert!(m <= B * (1.0 + 1e-6), "max |a| {m}");
     }
-    let inputs = [0, 1].map(|j| {
-        let spec = parse_gait(&format!("a{}={}", j + 1, res.gaits[j].to_expression())).unwrap();
-        assert_eq!(spec.joint, j + 1);
-        CommandInput::Open(Arc::new(spec.input) as Arc<dyn JointInput>)
-    });
-    let setup = KinematicSetup::new(p.snake, p.commanded, inputs, p.passive_init_rad.clone());
+    let inputs = || {
+        [0, 1].map(|j| {
+            let spec = parse_gait(&format!("a{}={}", j + 1, res.gaits[j].to_expression())).unwrap();
+            assert_eq!(spec.joint, j + 1);
+            CommandInput::Open(Arc::new(spec.input) as Arc<dyn JointInput>)
+        })
+    };
+    let setup = KinematicSetup::new(p.snake, p.commanded, inputs(), p.passive_init_rad.clone());
     let run = simulate(setup, 10.0 * TAU, &p.options).unwrap();
     assert_eq!(run.trajectory.ending, Ending::Completed, "lock-free");
     let d = displacement_of(&run, 6);
@@ -109,6 +173,15 @@ fn kinematic_optimum_beats_ellipses_and_round_trips() {
         (d - res.evaluation.value).abs() < 1e-6,
         "{d} vs {}",
         res.evaluation.value
+    );
+    let det0 = p.det_at(&[res.gaits[0].angle(0.0), res.gaits[1].angle(0.0), 0.0]);
+    let mut setup = KinematicSetup::new(p.snake, p.commanded, inputs(), p.passive_init_rad.clone());
+    setup.det_tol = p.det_min / det0;
+    let run = simulate(setup, 10.0 * TAU, &p.options).unwrap();
+    assert_eq!(
+        run.trajectory.ending,
+        Ending::Completed,
+        "|det| >= D throughout"
     );
 }
 
@@ -142,16 +215,19 @@ fn search_is_deterministic() {
     p.warmup_cycles = 1;
     p.measured_cycles = 1;
     let s = SearchSettings {
-        budget: 72 + 6 + 2 * 6,
+        budget: 72 + 6 + 2 * 6 + 2 * 4,
         particles: 6,
         scan_amplitudes: 1,
+        swarm_share: 18.0 / 26.0,
+        refine_seeds: 1,
+        offspring: 4,
         ..SearchSettings::default()
     };
     let a = optimize_kinematic(&p, &s, &|_| {}).unwrap();
     let b = optimize_kinematic(&p, &s, &|_| {}).unwrap();
     assert_eq!(a, b);
     assert_eq!(a.evaluations, s.budget);
-    assert_eq!(a.log.len(), 4);
+    assert_eq!(a.log.len(), 6);
 }
 
 /// The dynamic model: one commanded joint; the optimum is never below the

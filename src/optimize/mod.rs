@@ -7,11 +7,14 @@
 //!   joint, bounded by |α(t)| ≤ B (scaled down on a dense sampling);
 //! - [`objective`]: W warm-up and C measured cycles, scored by the mean
 //!   per-cycle displacement, signed components, rotation or speed;
-//!   infeasible runs get a finite penalty and a flag;
-//! - [`search`]: a scan of single-harmonic ellipses, then particle swarm
-//!   optimisation (argmin) seeded with the best ellipse, candidates
-//!   evaluated in parallel, deterministic for a seed, bounded by a budget of
-//!   simulations.
+//!   kinematic runs must keep |det / det_0| of the constraint matrix above
+//!   a margin D (a smooth exterior penalty just inside it); infeasible runs
+//!   get a finite penalty and a flag;
+//! - [`search`]: a scan of single-harmonic ellipses, particle swarm
+//!   optimisation (argmin) seeded with the best ellipses, then a (1 + λ)
+//!   evolution strategy with step adaptation from the best few feasible
+//!   candidates; candidates evaluated in parallel, deterministic for a
+//!   seed, bounded by a budget of simulations.
 
 pub mod fourier;
 pub mod objective;
@@ -20,7 +23,9 @@ pub mod search;
 use thiserror::Error;
 
 pub use fourier::{FourierGait, MAX_HARMONICS};
-pub use objective::{DynamicProblem, Evaluation, KinematicProblem, Objective, MAX_CYCLES};
+pub use objective::{
+    DynamicProblem, Evaluation, KinematicProblem, Objective, DEFAULT_DET_MIN, MAX_CYCLES,
+};
 pub use search::{
     optimize_dynamic, optimize_kinematic, IterationLog, OptimizeResult, Progress, SearchSettings,
 };

@@ -4,7 +4,7 @@
 use std::f64::consts::{PI, TAU};
 use std::sync::Arc;
 
-use super::fourier::{check_harmonics, FourierGait};
+use super::fourier::{check_harmonics, FourierGait, BOUND_SAMPLES};
 use super::OptimizeError;
 use crate::analysis::steady::cycles;
 use crate::gait::JointInput;
@@ -26,6 +26,29 @@ pub const PENALTY: f64 = 1e3;
 
 /// Output samples per gait period (cycle boundaries fall on samples).
 pub const SAMPLES_PER_PERIOD: usize = 64;
+
+/// Default feasibility margin D on |det| of the row-normalised constraint
+/// matrix (its Hadamard ratio, 0 on the singular set, at most 1) along the
+/// whole run. Measured at m = 4, commanded (1, 2), B = 0.7: the
+/// full-amplitude centred ellipses that complete hug the singular set
+/// α₁ = α₂ with min |det| 5·10⁻⁴ … 2.5·10⁻³ (their displacement blows up),
+/// while the scan's offset ellipses keep 3.7·10⁻³ … 3.8·10⁻², the best of
+/// them 7.6·10⁻³; D = 5·10⁻³ lies between, a factor 2 above the knife edges.
+pub const DEFAULT_DET_MIN: f64 = 5e-3;
+
+/// Weight of the exterior penalty −`MARGIN_WEIGHT`·((D − r)/D)² of a run
+/// whose smallest sampled |det| is r < D (units of the objective).
+pub const MARGIN_WEIGHT: f64 = 10.0;
+
+/// Guard factor on the sampled margin: a feasible run's smallest sampled
+/// |det| is at least D · `SAMPLE_GUARD`, so that dips between output samples
+/// (spaced 2π/64 s) stay above D.
+pub const SAMPLE_GUARD: f64 = 1.1;
+
+/// The simulation's hard singular event sits at |det| = D · `HARD_FRACTION`, so that
+/// runs a little inside the margin complete and are scored with the smooth
+/// penalty instead of a flat one.
+pub const HARD_FRACTION: f64 = 0.5;
 
 /// What to maximise, averaged over the C measured cycles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -60,6 +83,9 @@ pub struct Evaluation {
     pub rotation: f64,
     /// Mean |Δ(x, y)| / T (units of R per second).
     pub speed: f64,
+    /// Smallest |det| of the row-normalised kinematic constraint matrix over the
+    /// output samples (None for the dynamic model or an aborted run).
+    pub min_det: Option<f64>,
 }
 
 impl Evaluation {
@@ -79,6 +105,7 @@ impl Evaluation {
             y: 0.0,
             rotation: 0.0,
             speed: 0.0,
+            min_det: None,
         }
     }
 
@@ -111,6 +138,7 @@ impl Evaluation {
             y: mean(&|d| d[1]),
             rotation: mean(&|d| d[2]),
             speed: displacement / period_secs,
+            min_det: None,
         };
         e.value = match objective {
             Objective::Displacement => e.displacement,
@@ -180,7 +208,13 @@ pub struct KinematicProblem {
     pub measured_cycles: usize,
     /// What to maximise.
     pub objective: Objective,
-    /// Singular event threshold on |det / det_0| (D).
+    /// Feasibility margin D on |det| of the row-normalised constraint
+    /// matrix: a feasible run keeps |det| ≥ D · [`SAMPLE_GUARD`] at every
+    /// output sample (0 < D < 1). Absolute rather than relative to the
+    /// start: a start close to the singular set has a tiny det_0.
+    pub det_min: f64,
+    /// Floor of the simulation's hard singular event on |det / det_0|; the
+    /// event sits at max(`det_tol`, D · [`HARD_FRACTION`] / |det_0|).
     pub det_tol: f64,
     /// Lock tolerance (rad).
     pub lock_tol: f64,
@@ -190,7 +224,8 @@ pub struct KinematicProblem {
 
 impl KinematicProblem {
     /// A problem with passive joints starting at 0, W = 4, C = 6, the
-    /// displacement objective, default event thresholds and integrator
+    /// displacement objective, margin [`DEFAULT_DET_MIN`], default event
+    /// thresholds and integrator
     /// tolerances, and [`SAMPLES_PER_PERIOD`] samples per period.
     #[must_use]
     pub fn new(snake: Snake, commanded: Commanded, harmonics: usize, bound_rad: f64) -> Self {
@@ -203,6 +238,7 @@ impl KinematicProblem {
             warmup_cycles: 4,
             measured_cycles: 6,
             objective: Objective::Displacement,
+            det_min: DEFAULT_DET_MIN,
             det_tol: DEFAULT_DET_TOL,
             lock_tol: DEFAULT_LOCK_TOL,
             options: Options {
@@ -231,6 +267,12 @@ impl KinematicProblem {
             self.snake
                 .joint(j.number())
                 .map_err(|e| OptimizeError::Parameter(e.to_string()))?;
+        }
+        if !(self.det_min.is_finite() && self.det_min > 0.0 && self.det_min < 1.0) {
+            return Err(OptimizeError::NoFeasibleGait(format!(
+                "the determinant margin must be in (0, 1), got {}",
+                self.det_min
+            )));
         }
         let np = self.snake.joints() - 2;
         if self.passive_init_rad.len() != np {
@@ -271,6 +313,10 @@ impl KinematicProblem {
         {
             return Evaluation::infeasible(0.0);
         }
+        let det0 = self.det_at(&self.initial_angles(gaits));
+        if det0 <= self.det_min * HARD_FRACTION {
+            return Evaluation::infeasible(0.0);
+        }
         let inputs = gaits
             .clone()
             .map(|g| CommandInput::Open(Arc::new(g) as Arc<dyn JointInput>));
@@ -280,19 +326,85 @@ impl KinematicProblem {
             inputs,
             self.passive_init_rad.clone(),
         );
-        setup.det_tol = self.det_tol;
+        setup.det_tol = self.hard_det_tol(det0);
         setup.lock_tol = self.lock_tol;
         let t_end = (self.warmup_cycles + self.measured_cycles) as f64 * TAU;
         match simulate(setup, t_end, &self.options) {
-            Ok(run) => score(
-                &run.trajectory,
-                t_end,
-                TAU,
-                self.measured_cycles,
-                self.objective,
-            ),
+            Ok(run) => {
+                let e = score(
+                    &run.trajectory,
+                    t_end,
+                    TAU,
+                    self.measured_cycles,
+                    self.objective,
+                );
+                if e.feasible {
+                    self.with_margin(e, &run.trajectory)
+                } else {
+                    e
+                }
+            }
             Err(e) => Evaluation::infeasible(error_time(&e) / t_end),
         }
+    }
+
+    /// Every joint angle at t = 0 (rad): the gaits' and the passive ones.
+    fn initial_angles(&self, gaits: &[FourierGait; 2]) -> Vec<f64> {
+        let mut b = vec![0.0; self.snake.joints()];
+        let mut passive = self.passive_init_rad.iter();
+        for (i, v) in b.iter_mut().enumerate() {
+            if i == self.commanded.first.index() {
+                *v = gaits[0].angle(0.0);
+            } else if i == self.commanded.second.index() {
+                *v = gaits[1].angle(0.0);
+            } else {
+                *v = passive.next().copied().unwrap_or(0.0);
+            }
+        }
+        b
+    }
+
+    /// The simulation's singular event threshold on |det / det_0| for a
+    /// start with |det| = `det0`: the hard floor |det| = D · [`HARD_FRACTION`].
+    #[must_use]
+    pub fn hard_det_tol(&self, det0: f64) -> f64 {
+        self.det_tol.max(self.det_min * HARD_FRACTION / det0)
+    }
+
+    /// |det| of the row-normalised constraint matrix at joint angles `b`.
+    #[must_use]
+    pub fn det_at(&self, b: &[f64]) -> f64 {
+        match self.snake.connection(self.commanded, b) {
+            Ok(c) => c.det_normalized.abs(),
+            Err(crate::model::ModelError::Singular { det_normalized }) => det_normalized.abs(),
+            Err(_) => 0.0,
+        }
+    }
+
+    /// Smallest |det| of the row-normalised constraint matrix over the
+    /// samples of a trajectory.
+    #[must_use]
+    pub fn min_det(&self, traj: &Trajectory) -> f64 {
+        traj.b_rad
+            .iter()
+            .map(|b| self.det_at(b))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// A completed run checked against the margin: feasible when its
+    /// smallest sampled |det| is r ≥ D' = D · [`SAMPLE_GUARD`], otherwise
+    /// infeasible with the value lowered by `MARGIN_WEIGHT`·((D' − r)/D')²
+    /// (smooth at r = D').
+    fn with_margin(&self, mut e: Evaluation, traj: &Trajectory) -> Evaluation {
+        let r = self.min_det(traj);
+        e.min_det = Some(r);
+        let req = self.det_min * SAMPLE_GUARD;
+        if r < req {
+            let d = (req - r) / req;
+            e.feasible = false;
+            e.value -= MARGIN_WEIGHT * d * d;
+        }
+        e
     }
 }
 
@@ -412,11 +524,16 @@ impl DynamicProblem {
     }
 }
 
-/// `g` scaled down so that max |α| ≤ `bound` on the dense sampling.
+/// `g` scaled down so that max |α(t)| ≤ `bound` for every t: a degree-N
+/// trigonometric polynomial whose samples at M evenly spaced points
+/// (M = [`BOUND_SAMPLES`] > 2N) are at most s in size is at most
+/// s / cos(πN/M) everywhere (Ehlich–Zeller), so the sampled maximum is held
+/// to `bound`·cos(πN/M).
 fn bounded(g: FourierGait, bound: f64) -> FourierGait {
+    let cap = bound * (PI * g.harmonics() as f64 / BOUND_SAMPLES as f64).cos();
     let m = g.max_abs();
-    if m > bound {
-        g.scaled(bound / m)
+    if m > cap {
+        g.scaled(cap / m)
     } else {
         g
     }

@@ -1,5 +1,7 @@
 //! The search: a scan of single-harmonic ellipses, then particle swarm
-//! optimisation (argmin's `ParticleSwarm`) started from the best ellipse.
+//! optimisation (argmin's `ParticleSwarm`) started from the best ellipse,
+//! then a local refinement by a (1 + λ) evolution strategy with step-size
+//! adaptation from the best few distinct feasible candidates.
 //!
 //! Every batch of candidates (the scan, the first population, each swarm
 //! iteration) is simulated in parallel with rayon; the results are gathered
@@ -40,12 +42,21 @@ pub struct SearchSettings {
     /// scan uses `scan_amplitudes` × [`SCAN_PHASES`] amplitudes.
     pub scan_amplitudes: usize,
     /// Half-width of the scattered part of the first population around the
-    /// best scan candidates, as a fraction of B.
+    /// best scan candidates, as a fraction of B; also the first step size
+    /// σ of the local refinement.
     pub spread: f64,
+    /// Share of the budget after the scan spent on the swarm (0 … 1); the
+    /// rest goes to the local refinement.
+    pub swarm_share: f64,
+    /// Distinct feasible candidates the local refinement starts from.
+    pub refine_seeds: usize,
+    /// Offspring λ per generation of the (1 + λ) evolution strategy.
+    pub offspring: usize,
 }
 
 impl Default for SearchSettings {
-    /// Budget 1500, seed 0, 24 particles, 4 scan amplitudes, spread 0.05.
+    /// Budget 1500, seed 0, 24 particles, 4 scan amplitudes, spread 0.05,
+    /// swarm share 0.3, 3 refinement seeds, 8 offspring.
     fn default() -> Self {
         Self {
             budget: 1500,
@@ -53,6 +64,9 @@ impl Default for SearchSettings {
             particles: 24,
             scan_amplitudes: 4,
             spread: 0.05,
+            swarm_share: 0.3,
+            refine_seeds: 3,
+            offspring: 8,
         }
     }
 }
@@ -60,7 +74,8 @@ impl Default for SearchSettings {
 /// Progress after a batch of simulations, for a progress bar.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Progress {
-    /// Batch number: 0 the scan, 1 the first population, then one per swarm iteration.
+    /// Batch number: 0 the scan, 1 the first population, then one per swarm
+    /// iteration or refinement generation.
     pub iteration: usize,
     /// Simulations so far.
     pub evaluations: usize,
@@ -198,13 +213,19 @@ impl Scorer for DynamicProblem {
     }
 }
 
-/// The best candidate so far and the log.
+/// The best candidate so far, every feasible candidate and the log.
 #[derive(Default)]
 struct Track {
     evaluations: usize,
     iteration: usize,
     best: Option<(Vec<FourierGait>, Evaluation)>,
+    feasible: Vec<(Vec<f64>, f64)>,
     log: Vec<IterationLog>,
+}
+
+/// Whether `e` beats `b`: feasible first, then by value.
+fn better(e: &Evaluation, b: &Evaluation) -> bool {
+    (e.feasible, e.value) > (b.feasible, b.value)
 }
 
 /// Evaluates batches in parallel, keeps the best, reports progress; the
@@ -231,9 +252,12 @@ impl<S: Scorer> Engine<'_, S> {
             Err(poisoned) => poisoned.into_inner(),
         };
         t.evaluations += runs.len();
-        for (g, e) in &runs {
-            if t.best.as_ref().is_none_or(|(_, b)| e.value > b.value) {
+        for ((g, e), p) in runs.iter().zip(xs) {
+            if t.best.as_ref().is_none_or(|(_, b)| better(e, b)) {
                 t.best = Some((g.clone(), *e));
+            }
+            if e.feasible {
+                t.feasible.push(((*p).clone(), e.value));
             }
         }
         let feasible: Vec<f64> = runs
@@ -331,6 +355,17 @@ fn check_settings(settings: &SearchSettings) -> Result<(), OptimizeError> {
             s.scan_amplitudes
         )));
     }
+    if !(s.swarm_share.is_finite() && (0.0..=1.0).contains(&s.swarm_share)) {
+        return Err(OptimizeError::Parameter(format!(
+            "swarm share must be in [0, 1], got {}",
+            s.swarm_share
+        )));
+    }
+    if s.refine_seeds == 0 || s.offspring == 0 {
+        return Err(OptimizeError::Parameter(
+            "refinement needs at least one seed and one offspring".into(),
+        ));
+    }
     if !(s.spread.is_finite() && s.spread > 0.0 && s.spread <= 2.0) {
         return Err(OptimizeError::Parameter(format!(
             "spread must be in (0, 2], got {}",
@@ -340,9 +375,9 @@ fn check_settings(settings: &SearchSettings) -> Result<(), OptimizeError> {
     Ok(())
 }
 
-/// Checks that the budget covers the scan and one population.
+/// Checks that the budget covers the scan and one population or generation.
 fn check_budget(settings: &SearchSettings, scan: usize) -> Result<(), OptimizeError> {
-    let min = scan + settings.particles;
+    let min = scan + settings.particles.min(settings.offspring);
     if settings.budget < min {
         return Err(OptimizeError::Budget {
             got: settings.budget,
@@ -372,14 +407,17 @@ fn run_search<S: Scorer>(
         .iter()
         .enumerate()
         .fold((0, scan_eval[0]), |acc, (k, e)| {
-            if e.value > acc.1.value {
+            if better(e, &acc.1) {
                 (k, *e)
             } else {
                 acc
             }
         });
     let start_gaits = scorer.gaits(&scan[k0]);
-    swarm(&engine, settings, &scan, &scan_eval)?;
+    let rest = settings.budget - scan.len();
+    let swarm_budget = scan.len() + (rest as f64 * settings.swarm_share).round() as usize;
+    swarm(&engine, settings, swarm_budget, &scan, &scan_eval)?;
+    refine(&engine, settings);
     let t = engine
         .track
         .into_inner()
@@ -401,17 +439,22 @@ fn run_search<S: Scorer>(
     })
 }
 
-/// Runs the swarm within the remaining budget. Its first population: the
-/// best feasible scan candidates (`scan`, with evaluations `scan_eval`), then
-/// points scattered uniformly within ±spread·B about them, in turn.
+/// Runs the swarm until `budget` simulations in all. Its first population:
+/// the best feasible scan candidates (`scan`, with evaluations `scan_eval`),
+/// then points scattered uniformly within ±spread·B about them, in turn.
 fn swarm<S: Scorer>(
     engine: &Engine<'_, S>,
     settings: &SearchSettings,
+    budget: usize,
     scan: &[Vec<f64>],
     scan_eval: &[Evaluation],
 ) -> Result<(), OptimizeError> {
     let b = engine.scorer.bound();
     let dim = engine.scorer.dim();
+    let used = engine.track.lock().map_or(0, |t| t.evaluations);
+    if budget < used + 2 * settings.particles {
+        return Ok(());
+    }
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed);
     let half = settings.spread * b;
     let mut order: Vec<usize> = (0..scan.len()).collect();
@@ -452,7 +495,7 @@ fn swarm<S: Scorer>(
         }
     }
     let used = engine.track.lock().map_or(0, |t| t.evaluations);
-    let iters = (settings.budget.saturating_sub(used) / settings.particles) as u64;
+    let iters = (budget.saturating_sub(used) / settings.particles) as u64;
     if iters == 0 {
         return Ok(());
     }
@@ -467,4 +510,99 @@ fn swarm<S: Scorer>(
         .run()
         .map_err(|e| OptimizeError::Solver(e.to_string()))?;
     Ok(())
+}
+
+/// Local refinement: a (1 + λ) evolution strategy from each of the best
+/// [`SearchSettings::refine_seeds`] feasible candidates found so far (at
+/// least spread·B apart in the max norm), sharing the remaining budget.
+/// Offspring x + σ·z, z standard normal (Box–Muller on the seeded
+/// generator), clamped to ±B; σ starts at spread·B, grows ×1.5 after a
+/// generation that improves on the parent and shrinks ×0.7 after one that
+/// does not, and the seed stops once σ < 10⁻⁴·B.
+fn refine<S: Scorer>(engine: &Engine<'_, S>, settings: &SearchSettings) {
+    let b = engine.scorer.bound();
+    let seeds = {
+        let t = match engine.track.lock() {
+            Ok(t) => t,
+            Err(p) => p.into_inner(),
+        };
+        let mut pool = t.feasible.clone();
+        pool.sort_by(|x, y| y.1.total_cmp(&x.1));
+        let mut seeds: Vec<(Vec<f64>, f64)> = Vec::new();
+        for c in pool {
+            let far = seeds.iter().all(|s| {
+                s.0.iter()
+                    .zip(&c.0)
+                    .map(|(u, v)| (u - v).abs())
+                    .fold(0.0, f64::max)
+                    > settings.spread * b
+            });
+            if far {
+                seeds.push(c);
+            }
+            if seeds.len() == settings.refine_seeds {
+                break;
+            }
+        }
+        seeds
+    };
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(settings.seed ^ 0x5851_f42d_4c95_7f2d);
+    for (i, seed) in seeds.iter().enumerate() {
+        let used = engine
+            .track
+            .lock()
+            .map_or(settings.budget, |t| t.evaluations);
+        let share = settings.budget.saturating_sub(used) / (seeds.len() - i);
+        evolve(engine, settings, seed.clone(), used + share, &mut rng);
+    }
+}
+
+/// One (1 + λ) evolution strategy run from `start` until `until`
+/// simulations in all (see [`refine`]).
+fn evolve<S: Scorer>(
+    engine: &Engine<'_, S>,
+    settings: &SearchSettings,
+    start: (Vec<f64>, f64),
+    until: usize,
+    rng: &mut Xoshiro256PlusPlus,
+) {
+    let b = engine.scorer.bound();
+    let (mut x, mut f) = start;
+    let mut sigma = settings.spread * b;
+    loop {
+        let used = engine.track.lock().map_or(until, |t| t.evaluations);
+        let lambda = settings.offspring.min(until.saturating_sub(used));
+        if lambda == 0 || sigma < 1e-4 * b {
+            return;
+        }
+        let kids: Vec<Vec<f64>> = (0..lambda)
+            .map(|_| {
+                x.iter()
+                    .map(|v| (v + sigma * normal(rng)).clamp(-b, b))
+                    .collect()
+            })
+            .collect();
+        let refs: Vec<&Vec<f64>> = kids.iter().collect();
+        let evals = engine.batch(&refs);
+        let best = evals
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| e.feasible)
+            .max_by(|p, q| p.1.value.total_cmp(&q.1.value));
+        match best {
+            Some((k, e)) if e.value > f => {
+                x.clone_from(&kids[k]);
+                f = e.value;
+                sigma *= 1.5;
+            }
+            _ => sigma *= 0.7,
+        }
+    }
+}
+
+/// A standard normal deviate (Box–Muller).
+fn normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    let u: f64 = rng.random_range(f64::EPSILON..1.0);
+    let v: f64 = rng.random_range(0.0..1.0);
+    (-2.0 * u.ln()).sqrt() * (TAU * v).cos()
 }
