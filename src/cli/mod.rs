@@ -8,6 +8,7 @@ pub mod balance;
 pub mod config;
 pub mod field;
 pub mod figures;
+pub mod optimize;
 pub mod parse;
 pub mod robot_args;
 pub mod serpentine;
@@ -62,6 +63,8 @@ pub enum Command {
     Balance(balance::Args),
     /// Every simulated figure of the paper and supplement, each checked against its claim.
     Figures(figures::Args),
+    /// Optimise a Fourier gait on the simulated passive-joint kinematics.
+    Optimize(optimize::Args),
 }
 
 /// Runs the parsed command.
@@ -76,5 +79,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Balance(a) => balance::run(a),
         Command::Figures(a) => figures::run(a),
+        Command::Optimize(a) => optimize::run(a),
     }
 }

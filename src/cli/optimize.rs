@@ -1,0 +1,181 @@
+//! `snakephase optimize kinematic`: gait optimisation on the kinematic
+//! model (§3, Dear et al., IJRR 2020). Writes the best gait as a
+//! `simulate kinematic --config` file and prints its objective, that of the
+//! best single-harmonic start, and their ratio.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use snakephase::jobs::optimize::KinematicOptimizeJob;
+use snakephase::model::{Commanded, Snake};
+use snakephase::optimize::{
+    KinematicProblem, Objective, OptimizeError, SearchSettings, DEFAULT_DET_MIN, MAX_HARMONICS,
+};
+
+use super::parse::{parse_init, JointPair};
+use super::robot_args::LINK_LENGTH;
+use super::usage;
+
+/// Arguments of `snakephase optimize`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The model whose gait is optimised.
+    #[command(subcommand)]
+    pub model: Model,
+}
+
+/// The models.
+#[derive(Debug, clap::Subcommand)]
+pub enum Model {
+    /// Kinematic model (§3): two commanded joints, each a Fourier series.
+    Kinematic(KinematicArgs),
+}
+
+/// What the kinematic optimisation maximises, per measured cycle.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum ObjectiveArg {
+    /// |Δ(x, y)| in link 1's frame (link lengths).
+    Displacement,
+    /// Signed Δx, body frame (link lengths).
+    X,
+    /// Signed Δy, body frame (link lengths).
+    Y,
+    /// Signed net turn (rad).
+    Rotation,
+}
+
+/// Arguments of `snakephase optimize kinematic`.
+#[derive(Debug, clap::Args)]
+pub struct KinematicArgs {
+    /// Number of links m (3..=32).
+    #[arg(long)]
+    pub links: usize,
+    /// The two commanded joints i,j (1-based).
+    #[arg(long, value_name = "I,J")]
+    pub commanded: JointPair,
+    /// Initial angle of a passive joint, `aK=VALUE` (rad); others start at 0.
+    #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
+    pub init: Vec<String>,
+    /// Harmonics N per commanded joint (1..=8).
+    #[arg(long)]
+    pub harmonics: usize,
+    /// Bound B on |α(t)| of each commanded joint (rad).
+    #[arg(long, allow_hyphen_values = true)]
+    pub amplitude_max: f64,
+    /// What to maximise.
+    #[arg(long, value_enum, default_value = "displacement")]
+    pub objective: ObjectiveArg,
+    /// Warm-up cycles W.
+    #[arg(long, default_value_t = 4)]
+    pub warmup: usize,
+    /// Measured cycles C.
+    #[arg(long, default_value_t = 6)]
+    pub cycles: usize,
+    /// Margin D on |det| of the row-normalised constraint matrix along the run.
+    #[arg(long, default_value_t = DEFAULT_DET_MIN, allow_hyphen_values = true)]
+    pub det_min: f64,
+    /// Most simulations.
+    #[arg(long, default_value_t = SearchSettings::default().budget)]
+    pub budget: usize,
+    /// Seed of the search's random numbers.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The best gait, a `simulate kinematic --config` file (.toml).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Objective per iteration (.csv).
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+}
+
+/// Runs `snakephase optimize`.
+///
+/// # Errors
+/// [`super::UsageError`] for bad input; an error when every candidate was
+/// infeasible; I/O failures.
+pub fn run(args: Args) -> Result<()> {
+    match args.model {
+        Model::Kinematic(a) => run_kinematic(a),
+    }
+}
+
+/// Checks the arguments into a job; nothing is run or written.
+///
+/// # Errors
+/// A usage error naming the first problem.
+pub fn kinematic_job(a: KinematicArgs) -> Result<KinematicOptimizeJob> {
+    let snake = Snake::new(a.links, LINK_LENGTH).map_err(usage)?;
+    let (i, j) = a.commanded.numbers();
+    if i == j {
+        return Err(usage(OptimizeError::RepeatedJoint(i)));
+    }
+    let cmd = Commanded::new(&snake, i, j).map_err(usage)?;
+    if a.harmonics == 0 || a.harmonics > MAX_HARMONICS {
+        return Err(usage(OptimizeError::Harmonics(a.harmonics)));
+    }
+    let mut p = KinematicProblem::new(snake, cmd, a.harmonics, a.amplitude_max);
+    let passive: Vec<usize> = (0..snake.joints())
+        .filter(|&k| k != cmd.first.index() && k != cmd.second.index())
+        .collect();
+    for t in &a.init {
+        let (k, v) = parse_init(t, "a3=0.2")?;
+        let joint = snake.joint(k).map_err(usage)?;
+        let Some(pos) = passive.iter().position(|&q| q == joint.index()) else {
+            return Err(usage(format!(
+                "--init {joint}: the joint is commanded; its gait sets it"
+            )));
+        };
+        p.passive_init_rad[pos] = v;
+    }
+    p.objective = match a.objective {
+        ObjectiveArg::Displacement => Objective::Displacement,
+        ObjectiveArg::X => Objective::X,
+        ObjectiveArg::Y => Objective::Y,
+        ObjectiveArg::Rotation => Objective::Rotation,
+    };
+    p.warmup_cycles = a.warmup;
+    p.measured_cycles = a.cycles;
+    p.det_min = a.det_min;
+    p.validate().map_err(usage)?;
+    if a.budget == 0 {
+        return Err(usage("--budget must be at least 1"));
+    }
+    let settings = SearchSettings {
+        budget: a.budget,
+        seed: a.seed,
+        ..SearchSettings::default()
+    };
+    let job = KinematicOptimizeJob {
+        problem: p,
+        settings,
+        out: a.out,
+        log: a.log,
+    };
+    job.plan().map_err(usage)?;
+    Ok(job)
+}
+
+fn run_kinematic(a: KinematicArgs) -> Result<()> {
+    let job = kinematic_job(a)?;
+    let bar = indicatif::ProgressBar::new(job.settings.budget as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} simulations, best {msg} [{elapsed}]",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let res = job.run(&|p| {
+        bar.set_position(p.evaluations as u64);
+        bar.set_message(format!("{:.6}", p.best));
+    });
+    bar.finish_and_clear();
+    let res = res?;
+    job.write(&res)?;
+    println!("optimum: {}", res.evaluation.value);
+    println!("single-harmonic start: {}", res.start.value);
+    match res.ratio {
+        Some(r) => println!("ratio: {r}"),
+        None => println!("ratio: none (the start is not a positive feasible value)"),
+    }
+    Ok(())
+}

@@ -1,0 +1,147 @@
+//! `snakephase optimize kinematic`: the best gait file reproduces the
+//! reported objective through `simulate kinematic --config`; bad input is
+//! one line, exit 2, nothing written; an optimisation in which every
+//! candidate is infeasible exits 1 and writes nothing.
+
+use std::f64::consts::TAU;
+use std::path::PathBuf;
+
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::{assert_usage_error, bin};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("snakephase-optcli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const BASE: [&str; 12] = [
+    "optimize",
+    "kinematic",
+    "--links",
+    "4",
+    "--commanded",
+    "1,2",
+    "--harmonics",
+    "2",
+    "--amplitude-max",
+    "0.7",
+    "--warmup",
+    "1",
+];
+
+/// Parses `name: VALUE` from the command's stdout.
+fn printed(stdout: &str, name: &str) -> f64 {
+    stdout
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{name}: ")))
+        .unwrap_or_else(|| panic!("no {name} in {stdout}"))
+        .trim()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn best_gait_file_reproduces_the_objective() {
+    let d = tmp("ok");
+    let best = d.join("best.toml");
+    let log = d.join("log.csv");
+    let out = bin()
+        .args(BASE)
+        .args(["--cycles", "2", "--budget", "200", "--seed", "3"])
+        .arg("--out")
+        .arg(&best)
+        .arg("--log")
+        .arg(&log)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let optimum = printed(&stdout, "optimum");
+    let start = printed(&stdout, "single-harmonic start");
+    let ratio = printed(&stdout, "ratio");
+    eprintln!("{stdout}");
+    assert!(optimum >= start && (ratio - optimum / start).abs() < 1e-12);
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.starts_with("iteration,evaluations,best,mean,feasible"));
+    assert!(text.lines().count() > 2);
+    let summary = d.join("s.json");
+    let sim = bin()
+        .args(["simulate", "kinematic", "--config"])
+        .arg(&best)
+        .arg("--t-end")
+        .arg(format!("{}", 3.0 * TAU))
+        .arg("--summary")
+        .arg(&summary)
+        .output()
+        .unwrap();
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let cycles = s["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 3);
+    let d: Vec<f64> = cycles[1..]
+        .iter()
+        .map(|c| {
+            let v = c["displacement_body"].as_array().unwrap();
+            v[0].as_f64().unwrap().hypot(v[1].as_f64().unwrap())
+        })
+        .collect();
+    let mean = d.iter().sum::<f64>() / 2.0;
+    assert!((mean - optimum).abs() < 1e-6, "{mean} vs {optimum}");
+}
+
+/// [`BASE`] with the flag-value pair `extra` replacing or extending it.
+fn bad(extra: &[&str], expect: &str) {
+    let d = tmp("bad");
+    let best = d.join("never.toml");
+    let mut args: Vec<&str> = BASE.to_vec();
+    match args.iter().position(|a| *a == extra[0]) {
+        Some(k) => args[k + 1] = extra[1],
+        None => args.extend_from_slice(extra),
+    }
+    let out = bin().args(&args).arg("--out").arg(&best).output().unwrap();
+    assert_usage_error(&out, expect, &format!("{extra:?}"));
+    assert!(!best.exists(), "{extra:?} wrote a file");
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2_and_writes_nothing() {
+    bad(&["--harmonics", "0"], "harmonics");
+    bad(&["--harmonics", "9"], "harmonics");
+    bad(&["--amplitude-max", "0"], "bound");
+    bad(&["--amplitude-max", "-1"], "bound");
+    bad(&["--amplitude-max", "3.2"], "no feasible gait");
+    bad(&["--commanded", "2,2"], "");
+    bad(&["--budget", "0"], "budget");
+    bad(&["--budget", "10"], "budget");
+    bad(&["--det-min", "1.5"], "margin");
+}
+
+#[test]
+fn all_infeasible_exits_1_and_writes_nothing() {
+    let d = tmp("infeasible");
+    let best = d.join("never.toml");
+    let out = bin()
+        .args(BASE)
+        .args(["--det-min", "0.9", "--budget", "200"])
+        .arg("--out")
+        .arg(&best)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("infeasible"), "{err}");
+    assert!(!best.exists());
+}
