@@ -145,3 +145,58 @@ fn all_infeasible_exits_1_and_writes_nothing() {
     assert!(err.contains("infeasible"), "{err}");
     assert!(!best.exists());
 }
+
+/// `optimize dynamic`: a small search writes a `simulate dynamic --config`
+/// file that runs, and reports a positive speed.
+#[test]
+fn dynamic_best_gait_file_runs() {
+    let d = tmp("dyn");
+    let best = d.join("best.toml");
+    let out = bin()
+        .args(["optimize", "dynamic", "--links", "3", "--omega", "1"])
+        .args([
+            "--amplitude-max",
+            "0.5",
+            "--harmonics",
+            "2",
+            "--warmup",
+            "1",
+        ])
+        .args([
+            "--cycles",
+            "1",
+            "--budget",
+            "110",
+            "--spring",
+            "1",
+            "--damping",
+            "1",
+        ])
+        .arg("--out")
+        .arg(&best)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(printed(&stdout, "optimum") > 0.0);
+    let summary = d.join("s.json");
+    let sim = bin()
+        .args(["simulate", "dynamic", "--config"])
+        .arg(&best)
+        .arg("--t-end")
+        .arg(format!("{}", 2.0 * TAU))
+        .arg("--summary")
+        .arg(&summary)
+        .output()
+        .unwrap();
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    assert!(summary.exists());
+}

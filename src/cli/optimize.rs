@@ -1,19 +1,20 @@
-//! `snakephase optimize kinematic`: gait optimisation on the kinematic
-//! model (§3, Dear et al., IJRR 2020). Writes the best gait as a
-//! `simulate kinematic --config` file and prints its objective, that of the
-//! best single-harmonic start, and their ratio.
+//! `snakephase optimize kinematic|dynamic`: gait optimisation on the
+//! kinematic (§3) or dynamic (§4) model of Dear et al., IJRR 2020. Writes
+//! the best gait as a `simulate kinematic|dynamic --config` file and prints
+//! its objective, that of the best single-harmonic start, and their ratio.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
-use snakephase::jobs::optimize::KinematicOptimizeJob;
+use snakephase::jobs::optimize::{OptimizeJob, Problem};
 use snakephase::model::{Commanded, Snake};
 use snakephase::optimize::{
-    KinematicProblem, Objective, OptimizeError, SearchSettings, DEFAULT_DET_MIN, MAX_HARMONICS,
+    DynamicProblem, KinematicProblem, Objective, OptimizeError, SearchSettings, DEFAULT_DET_MIN,
+    MAX_HARMONICS,
 };
 
 use super::parse::{parse_init, JointPair};
-use super::robot_args::LINK_LENGTH;
+use super::robot_args::{DynamicRobotArgs, LINK_LENGTH};
 use super::usage;
 
 /// Arguments of `snakephase optimize`.
@@ -29,6 +30,47 @@ pub struct Args {
 pub enum Model {
     /// Kinematic model (§3): two commanded joints, each a Fourier series.
     Kinematic(KinematicArgs),
+    /// Dynamic model (§4): α1 commanded, a Fourier series of frequency ω;
+    /// maximises the mean speed.
+    Dynamic(DynamicArgs),
+}
+
+/// Arguments of `snakephase optimize dynamic`.
+#[derive(Debug, clap::Args)]
+pub struct DynamicArgs {
+    /// Number of links m (3..=32).
+    #[arg(long)]
+    pub links: usize,
+    /// Robot parameters.
+    #[command(flatten)]
+    pub robot: DynamicRobotArgs,
+    /// Fundamental frequency ω of the gait (rad/s).
+    #[arg(long, allow_hyphen_values = true)]
+    pub omega: f64,
+    /// Bound B on |α1(t)| (rad).
+    #[arg(long, allow_hyphen_values = true)]
+    pub amplitude_max: f64,
+    /// Harmonics N (1..=8).
+    #[arg(long, default_value_t = 1)]
+    pub harmonics: usize,
+    /// Warm-up cycles W.
+    #[arg(long, default_value_t = 4)]
+    pub warmup: usize,
+    /// Measured cycles C.
+    #[arg(long, default_value_t = 6)]
+    pub cycles: usize,
+    /// Most simulations.
+    #[arg(long, default_value_t = SearchSettings::default().budget)]
+    pub budget: usize,
+    /// Seed of the search's random numbers.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The best gait, a `simulate dynamic --config` file (.toml).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Objective per iteration (.csv).
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
 }
 
 /// What the kinematic optimisation maximises, per measured cycle.
@@ -95,7 +137,8 @@ pub struct KinematicArgs {
 /// infeasible; I/O failures.
 pub fn run(args: Args) -> Result<()> {
     match args.model {
-        Model::Kinematic(a) => run_kinematic(a),
+        Model::Kinematic(a) => run_job(kinematic_job(a)?),
+        Model::Dynamic(a) => run_job(dynamic_job(a)?),
     }
 }
 
@@ -103,7 +146,7 @@ pub fn run(args: Args) -> Result<()> {
 ///
 /// # Errors
 /// A usage error naming the first problem.
-pub fn kinematic_job(a: KinematicArgs) -> Result<KinematicOptimizeJob> {
+pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
     let snake = Snake::new(a.links, LINK_LENGTH).map_err(usage)?;
     let (i, j) = a.commanded.numbers();
     if i == j {
@@ -137,26 +180,52 @@ pub fn kinematic_job(a: KinematicArgs) -> Result<KinematicOptimizeJob> {
     p.measured_cycles = a.cycles;
     p.det_min = a.det_min;
     p.validate().map_err(usage)?;
-    if a.budget == 0 {
+    finish(Problem::Kinematic(p), a.budget, a.seed, a.out, a.log)
+}
+
+/// Checks the arguments of `optimize dynamic` into a job.
+///
+/// # Errors
+/// A usage error naming the first problem.
+pub fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
+    let model = a.robot.model_a1(a.links)?;
+    if !(a.omega.is_finite() && a.omega > 0.0) {
+        return Err(usage(format!("--omega must be positive, got {}", a.omega)));
+    }
+    let mut p = DynamicProblem::new(model, a.omega, a.harmonics, a.amplitude_max);
+    p.warmup_cycles = a.warmup;
+    p.measured_cycles = a.cycles;
+    p.validate().map_err(usage)?;
+    finish(Problem::Dynamic(p), a.budget, a.seed, a.out, a.log)
+}
+
+/// The job of a checked problem, its outputs planned.
+fn finish(
+    problem: Problem,
+    budget: usize,
+    seed: u64,
+    out: PathBuf,
+    log: Option<PathBuf>,
+) -> Result<OptimizeJob> {
+    if budget == 0 {
         return Err(usage("--budget must be at least 1"));
     }
     let settings = SearchSettings {
-        budget: a.budget,
-        seed: a.seed,
+        budget,
+        seed,
         ..SearchSettings::default()
     };
-    let job = KinematicOptimizeJob {
-        problem: p,
+    let job = OptimizeJob {
+        problem,
         settings,
-        out: a.out,
-        log: a.log,
+        out,
+        log,
     };
     job.plan().map_err(usage)?;
     Ok(job)
 }
 
-fn run_kinematic(a: KinematicArgs) -> Result<()> {
-    let job = kinematic_job(a)?;
+fn run_job(job: OptimizeJob) -> Result<()> {
     let bar = indicatif::ProgressBar::new(job.settings.budget as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(

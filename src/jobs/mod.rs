@@ -8,7 +8,7 @@
 //!   budget, and their `.npy` arrays and figure.
 //! - [`simulate`]: kinematic (§3) and dynamic (§4) runs and their summaries.
 //! - [`sweep`]: amplitude/frequency sweeps of the dynamic model to CSV.
-//! - [`optimize`]: kinematic gait optimisation and its best-gait config file.
+//! - [`optimize`]: gait optimisation and its best-gait config file.
 //! - [`balance`]: harmonic balance of the passive joints and phase maps.
 //! - [`serpentine`]: the serpentine supplement's tables.
 
