@@ -196,7 +196,13 @@ pub fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
     p.validate().map_err(usage)?;
-    finish(Problem::Dynamic(p), a.budget, a.seed, a.out, a.log)
+    finish(
+        Problem::Dynamic(Box::new(p)),
+        a.budget,
+        a.seed,
+        a.out,
+        a.log,
+    )
 }
 
 /// The job of a checked problem, its outputs planned.

@@ -21,7 +21,7 @@ pub enum Problem {
     /// The kinematic model, two commanded joints.
     Kinematic(KinematicProblem),
     /// The dynamic model, one commanded joint.
-    Dynamic(DynamicProblem),
+    Dynamic(Box<DynamicProblem>),
 }
 
 /// One optimisation and its files.
