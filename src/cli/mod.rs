@@ -8,6 +8,7 @@ pub mod balance;
 pub mod config;
 pub mod field;
 pub mod figures;
+pub mod optimize;
 pub mod orbit;
 pub mod parse;
 pub mod robot_args;
@@ -65,6 +66,8 @@ pub enum Command {
     Orbit(orbit::Args),
     /// Every simulated figure of the paper and supplement, each checked against its claim.
     Figures(figures::Args),
+    /// Optimise a Fourier gait on the simulated passive-joint kinematics.
+    Optimize(optimize::Args),
 }
 
 /// Runs the parsed command.
@@ -80,5 +83,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Balance(a) => balance::run(a),
         Command::Orbit(a) => orbit::run(a),
         Command::Figures(a) => figures::run(a),
+        Command::Optimize(a) => optimize::run(a),
     }
 }

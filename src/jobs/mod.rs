@@ -8,6 +8,7 @@
 //!   budget, and their `.npy` arrays and figure.
 //! - [`simulate`]: kinematic (§3) and dynamic (§4) runs and their summaries.
 //! - [`sweep`]: amplitude/frequency sweeps of the dynamic model to CSV.
+//! - [`optimize`]: gait optimisation and its best-gait config file.
 //! - [`balance`]: harmonic balance of the passive joints and phase maps.
 //! - [`orbit`]: periodic orbits by shooting, with Floquet stability.
 //! - [`serpentine`]: the serpentine supplement's tables.
@@ -15,6 +16,7 @@
 pub mod balance;
 pub mod field;
 pub mod loops;
+pub mod optimize;
 pub mod orbit;
 pub mod run_figure;
 pub mod serpentine;
