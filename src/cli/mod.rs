@@ -5,9 +5,11 @@
 //! `robot_args`, `simulate::RunArgs`); `--config` files are read by `config`.
 
 pub mod balance;
+pub mod compare;
 pub mod config;
 pub mod field;
 pub mod figures;
+pub mod info;
 pub mod parse;
 pub mod robot_args;
 pub mod serpentine;
@@ -54,7 +56,8 @@ pub enum Command {
     /// The serpentine supplement: δ_opt(N), PD joint response, linkage fit,
     /// friction-snake sweep.
     Serpentine(serpentine::Args),
-    /// Simulate the robot (kinematic model of §3) and write its trajectory.
+    /// Simulate the robot (kinematic model of §3 or dynamic model of §4) and
+    /// write its trajectory.
     Simulate(simulate::Args),
     /// Amplitude or frequency sweeps of the dynamic model (Table 1, Figs 20–22), to CSV.
     Sweep(sweep::Args),
@@ -62,6 +65,11 @@ pub enum Command {
     Balance(balance::Args),
     /// Every simulated figure of the paper and supplement, each checked against its claim.
     Figures(figures::Args),
+    /// GPU adapters on each backend, their features and limits, the shader cache.
+    Info(info::Args),
+    /// Compare two PNGs with NVIDIA FLIP, as the golden tests do (exit 1 when
+    /// they differ beyond the thresholds).
+    Compare(compare::Args),
 }
 
 /// Runs the parsed command.
@@ -76,5 +84,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Balance(a) => balance::run(a),
         Command::Figures(a) => figures::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Compare(a) => compare::run(a),
     }
 }

@@ -6,6 +6,7 @@
 //! it). [`svg::to_svg`] exports the same layout as SVG. The glyph atlas is
 //! [`glyph_atlas`].
 
+pub mod compare;
 pub mod figure_pass;
 pub mod glyph_atlas;
 pub mod svg;

@@ -14,37 +14,19 @@ use std::path::PathBuf;
 
 use snakephase::figure::Figure;
 use snakephase::gpu::{Backend, Context};
-use snakephase::render::{self, Image};
+use snakephase::render::{self, compare, Image};
 
-/// FLIP limits: the mean error over the image and the error at a
-/// percentile (unweighted, 0..1).
-#[derive(Clone, Copy, Debug)]
-pub struct Thresholds {
-    /// Largest allowed mean FLIP error.
-    pub mean: f32,
-    /// Percentile checked, e.g. 0.99.
-    pub percentile: f32,
-    /// Largest allowed FLIP error at that percentile.
-    pub at_percentile: f32,
-}
+pub use snakephase::render::compare::Thresholds;
 
 /// The FLIP statistics of `actual` against `reference`: (mean, value at
-/// percentile) and the error map as RGB8 (magma).
+/// percentile) and the error map as RGBA8 (magma).
 pub fn flip_stats(reference: &Image, actual: &Image, percentile: f32) -> (f32, f32, Vec<u8>) {
-    let rgb = |i: &Image| -> Vec<u8> {
-        i.rgba
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect()
+    let limits = Thresholds {
+        percentile,
+        ..Thresholds::default()
     };
-    let r = nv_flip::FlipImageRgb8::with_data(reference.width, reference.height, &rgb(reference));
-    let a = nv_flip::FlipImageRgb8::with_data(actual.width, actual.height, &rgb(actual));
-    let err = nv_flip::flip(r, a, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    let mut pool = nv_flip::FlipPool::from_image(&err);
-    let mean = pool.mean();
-    let pct = pool.get_percentile(percentile, false);
-    let map = err.apply_color_lut(&nv_flip::magma_lut()).to_vec();
-    (mean, pct, map)
+    let c = compare::compare(reference, actual, limits).expect("same size");
+    (c.mean, c.at_percentile, c.difference_rgba)
 }
 
 fn root() -> PathBuf {
@@ -52,21 +34,7 @@ fn root() -> PathBuf {
 }
 
 fn decode(bytes: &[u8]) -> Image {
-    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
-    let mut reader = dec.read_info().expect("golden is a PNG");
-    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
-    let info = reader.next_frame(&mut buf).expect("golden decodes");
-    assert_eq!(
-        info.color_type,
-        png::ColorType::Rgba,
-        "golden must be RGBA8"
-    );
-    buf.truncate(info.buffer_size());
-    Image {
-        width: info.width,
-        height: info.height,
-        rgba: buf,
-    }
+    compare::decode_png(bytes, "golden").expect("golden is a PNG")
 }
 
 fn write_png(path: &std::path::Path, w: u32, h: u32, rgba: &[u8]) {
@@ -133,15 +101,11 @@ pub fn check(name: &str, figure: &Figure, limits: Thresholds) -> Vec<(Backend, f
                 h,
                 &img.rgba,
             );
-            let rgba: Vec<u8> = map
-                .chunks_exact(3)
-                .flat_map(|p| [p[0], p[1], p[2], 255])
-                .collect();
             write_png(
                 &dir.join(format!("{name}-{backend:?}-difference.png")),
                 w,
                 h,
-                &rgba,
+                &map,
             );
             failures.push(format!(
                 "{backend:?}: FLIP mean {mean:.5} (limit {}), p{} {pct:.5} (limit {}); see out/{name}-{backend:?}-*.png",

@@ -1,0 +1,91 @@
+//! `snakephase compare A.png B.png`: the FLIP comparison of the golden
+//! tests, so users can golden-test their own figures. Exit 0 within the
+//! thresholds, 1 outside, 2 for bad input.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use snakephase::export::{OutputKind, OutputSet};
+use snakephase::render::compare::{self, Thresholds};
+
+use super::usage;
+
+/// Arguments of `snakephase compare`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The reference image (PNG).
+    pub reference: PathBuf,
+    /// The image to check against it (PNG, same size).
+    pub actual: PathBuf,
+    /// Largest allowed mean FLIP error (0..1) [default: 0.001, the golden tests' limit].
+    #[arg(long, value_name = "T")]
+    pub mean: Option<f32>,
+    /// Largest allowed FLIP error at the 99.9th percentile (0..1) [default: 0.05].
+    #[arg(long, value_name = "T")]
+    pub p999: Option<f32>,
+    /// Write the FLIP error map (magma colour map) to this PNG.
+    #[arg(long, value_name = "FILE")]
+    pub diff: Option<PathBuf>,
+}
+
+fn threshold(name: &str, v: Option<f32>, default: f32) -> Result<f32> {
+    match v {
+        None => Ok(default),
+        Some(t) if t.is_finite() && (0.0..=1.0).contains(&t) => Ok(t),
+        Some(t) => Err(usage(format!("--{name} must be in 0..1, got {t}"))),
+    }
+}
+
+fn read(path: &std::path::Path) -> Result<snakephase::render::Image> {
+    let bytes =
+        std::fs::read(path).map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
+    compare::decode_png(&bytes, &path.display().to_string()).map_err(usage)
+}
+
+/// Runs `snakephase compare`.
+///
+/// # Errors
+/// [`super::UsageError`] for unreadable images, different sizes or bad
+/// thresholds; a plain error (exit 1) when the images differ beyond them.
+pub fn run(a: Args) -> Result<()> {
+    let defaults = Thresholds::default();
+    let limits = Thresholds {
+        mean: threshold("mean", a.mean, defaults.mean)?,
+        percentile: 0.999,
+        at_percentile: threshold("p999", a.p999, defaults.at_percentile)?,
+    };
+    let mut outputs = OutputSet::new();
+    if let Some(p) = &a.diff {
+        outputs
+            .plan(p, OutputKind::new("--diff", "png"))
+            .map_err(usage)?;
+    }
+    let reference = read(&a.reference)?;
+    let actual = read(&a.actual)?;
+    let c = compare::compare(&reference, &actual, limits).map_err(usage)?;
+    println!(
+        "FLIP mean {:.6} (limit {}), p99.9 {:.6} (limit {}): {}",
+        c.mean,
+        limits.mean,
+        c.at_percentile,
+        limits.at_percentile,
+        if c.within { "within" } else { "outside" }
+    );
+    if let Some(p) = &a.diff {
+        let png = snakephase::export::encode_png(
+            reference.width,
+            reference.height,
+            &c.difference_rgba,
+            &[],
+        )?;
+        outputs.stage(p, &png)?;
+        outputs.commit()?;
+    }
+    anyhow::ensure!(
+        c.within,
+        "{} and {} differ beyond the thresholds",
+        a.reference.display(),
+        a.actual.display()
+    );
+    Ok(())
+}
