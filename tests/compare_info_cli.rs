@@ -4,7 +4,7 @@
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::{assert_usage_error, bin};
+use cli::{assert_usage_error, bin, run_ok};
 
 fn png(path: &std::path::Path, w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 4]) {
     let mut rgba = Vec::new();
@@ -83,16 +83,9 @@ fn compare_exit_codes_and_diff() {
 #[test]
 fn info_lists_adapters_as_json() {
     // Without a runtime folder in the environment, as on a bare machine.
-    let out = bin()
-        .env_remove("XDG_RUNTIME_DIR")
-        .args(["info", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let mut cmd = bin();
+    cmd.env_remove("XDG_RUNTIME_DIR").args(["info", "--json"]);
+    let out = run_ok(&mut cmd);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["adapters"].is_array() && v["shader_cache"].is_string());
     // A successful run prints no error line (the EGL probe stays quiet).

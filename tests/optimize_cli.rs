@@ -9,7 +9,19 @@ use std::path::PathBuf;
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::{assert_usage_error, bin};
+use cli::{assert_usage_error, bin, run_ok};
+
+/// Runs `simulate MODEL --config best --t-end T --summary summary`.
+fn simulate_config(model: &str, best: &std::path::Path, t_end: f64, summary: &std::path::Path) {
+    let mut cmd = bin();
+    cmd.args(["simulate", model, "--config"])
+        .arg(best)
+        .arg("--t-end")
+        .arg(format!("{t_end}"))
+        .arg("--summary")
+        .arg(summary);
+    run_ok(&mut cmd);
+}
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-optcli-{}-{name}", std::process::id()));
@@ -73,20 +85,7 @@ fn best_gait_file_reproduces_the_objective() {
     assert!(text.starts_with("iteration,evaluations,best,mean,feasible"));
     assert!(text.lines().count() > 2);
     let summary = d.join("s.json");
-    let sim = bin()
-        .args(["simulate", "kinematic", "--config"])
-        .arg(&best)
-        .arg("--t-end")
-        .arg(format!("{}", 3.0 * TAU))
-        .arg("--summary")
-        .arg(&summary)
-        .output()
-        .unwrap();
-    assert!(
-        sim.status.success(),
-        "{}",
-        String::from_utf8_lossy(&sim.stderr)
-    );
+    simulate_config("kinematic", &best, 3.0 * TAU, &summary);
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     let cycles = s["cycles"].as_array().unwrap();
@@ -184,19 +183,6 @@ fn dynamic_best_gait_file_runs() {
     );
     assert!(printed(&stdout, "optimum") > 0.0);
     let summary = d.join("s.json");
-    let sim = bin()
-        .args(["simulate", "dynamic", "--config"])
-        .arg(&best)
-        .arg("--t-end")
-        .arg(format!("{}", 2.0 * TAU))
-        .arg("--summary")
-        .arg(&summary)
-        .output()
-        .unwrap();
-    assert!(
-        sim.status.success(),
-        "{}",
-        String::from_utf8_lossy(&sim.stderr)
-    );
+    simulate_config("dynamic", &best, 2.0 * TAU, &summary);
     assert!(summary.exists());
 }

@@ -42,6 +42,20 @@ fn k(extra: &[&str]) -> Vec<String> {
     K.iter().chain(extra).map(|s| (*s).to_string()).collect()
 }
 
+/// K with a CSV, a summary and the given `--period`.
+fn period(p: &str) -> Vec<String> {
+    k(&[
+        "--t-end",
+        "1",
+        "--csv",
+        "o.csv",
+        "--summary",
+        "o.json",
+        "--period",
+        p,
+    ])
+}
+
 fn strs(v: &[String]) -> Vec<&str> {
     v.iter().map(String::as_str).collect()
 }
@@ -191,32 +205,8 @@ fn bounded_by_the_command_validators() {
             .map(String::from)
             .to_vec(),
         ),
-        (
-            "period-tiny",
-            k(&[
-                "--t-end",
-                "1",
-                "--csv",
-                "o.csv",
-                "--summary",
-                "o.json",
-                "--period",
-                "1e-320",
-            ]),
-        ),
-        (
-            "period-small",
-            k(&[
-                "--t-end",
-                "1",
-                "--csv",
-                "o.csv",
-                "--summary",
-                "o.json",
-                "--period",
-                "1e-9",
-            ]),
-        ),
+        ("period-tiny", period("1e-320")),
+        ("period-small", period("1e-9")),
         (
             "offset",
             ["balance", "--offset", "1e308"].map(String::from).to_vec(),

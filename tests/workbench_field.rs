@@ -35,6 +35,16 @@ fn field(dir: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// Asserts that `out` succeeded and reads its `s.json` summary in `dir`.
+fn summary_of(out: &std::process::Output, dir: &Path) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    summary(dir)
+}
+
 fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("s.json")).unwrap()).unwrap()
 }
@@ -63,12 +73,7 @@ fn bvi_equals_stokes_for_loops_clear_of_the_singular_line() {
                 "s.json",
             ],
         );
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let s = summary(&dir);
+        let s = summary_of(&out, &dir);
         let l = &s["loops"][0];
         let bvi_x = l["bvi"][0].as_f64().unwrap();
         let st_x = l["stokes"]["dA_x"].as_f64().unwrap();
@@ -158,12 +163,7 @@ fn trajectory_loop_matches_its_gait() {
             "s.json",
         ],
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s = summary(&dir);
+    let s = summary_of(&out, &dir);
     let (g, t) = (&s["loops"][0], &s["loops"][1]);
     assert_eq!(t["label"], "run.csv");
     let d = (g["bvi"][0].as_f64().unwrap() - t["bvi"][0].as_f64().unwrap()).abs();

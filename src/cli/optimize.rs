@@ -59,18 +59,9 @@ pub struct DynamicArgs {
     /// Measured cycles C.
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
-    /// Most simulations.
-    #[arg(long, default_value_t = SearchSettings::default().budget)]
-    pub budget: usize,
-    /// Seed of the search's random numbers.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// The best gait, a `simulate dynamic --config` file (.toml).
-    #[arg(long, value_name = "FILE")]
-    pub out: PathBuf,
-    /// Objective per iteration (.csv).
-    #[arg(long, value_name = "FILE")]
-    pub log: Option<PathBuf>,
+    /// Budget, seed and outputs.
+    #[command(flatten)]
+    pub search: SearchArgs,
 }
 
 /// What the kinematic optimisation maximises, per measured cycle.
@@ -116,18 +107,9 @@ pub struct KinematicArgs {
     /// Margin D on |det| of the row-normalised constraint matrix along the run.
     #[arg(long, default_value_t = DEFAULT_DET_MIN, allow_hyphen_values = true)]
     pub det_min: f64,
-    /// Most simulations.
-    #[arg(long, default_value_t = SearchSettings::default().budget)]
-    pub budget: usize,
-    /// Seed of the search's random numbers.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// The best gait, a `simulate kinematic --config` file (.toml).
-    #[arg(long, value_name = "FILE")]
-    pub out: PathBuf,
-    /// Objective per iteration (.csv).
-    #[arg(long, value_name = "FILE")]
-    pub log: Option<PathBuf>,
+    /// Budget, seed and outputs.
+    #[command(flatten)]
+    pub search: SearchArgs,
 }
 
 /// Runs `snakephase optimize`.
@@ -180,7 +162,7 @@ pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
     p.measured_cycles = a.cycles;
     p.det_min = a.det_min;
     p.validate().map_err(usage)?;
-    finish(Problem::Kinematic(p), a.budget, a.seed, a.out, a.log)
+    finish(Problem::Kinematic(p), a.search)
 }
 
 /// Checks the arguments of `optimize dynamic` into a job.
@@ -196,23 +178,35 @@ pub fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
     p.validate().map_err(usage)?;
-    finish(
-        Problem::Dynamic(Box::new(p)),
-        a.budget,
-        a.seed,
-        a.out,
-        a.log,
-    )
+    finish(Problem::Dynamic(Box::new(p)), a.search)
+}
+
+/// The search's budget, seed and outputs, shared by both models.
+#[derive(Debug, clap::Args)]
+pub struct SearchArgs {
+    /// Most simulations.
+    #[arg(long, default_value_t = SearchSettings::default().budget)]
+    pub budget: usize,
+    /// Seed of the search's random numbers.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The best gait, a `simulate kinematic|dynamic --config` file (.toml)
+    /// for the model optimised.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Objective per iteration (.csv).
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
 }
 
 /// The job of a checked problem, its outputs planned.
-fn finish(
-    problem: Problem,
-    budget: usize,
-    seed: u64,
-    out: PathBuf,
-    log: Option<PathBuf>,
-) -> Result<OptimizeJob> {
+fn finish(problem: Problem, search: SearchArgs) -> Result<OptimizeJob> {
+    let SearchArgs {
+        budget,
+        seed,
+        out,
+        log,
+    } = search;
     if budget == 0 {
         return Err(usage("--budget must be at least 1"));
     }

@@ -184,6 +184,21 @@ fn parse_error(text: &str, e: &exmex::ExError) -> ExprError {
     }
 }
 
+/// Checks the bounds, replaces `pi`, parses on numbers `T` with the
+/// operators `OF`, and checks the variables against `allowed`.
+fn parse_flat<T, OF>(text: &str, allowed: &[&str]) -> Result<FlatEx<T, OF, SciNumber>, ExprError>
+where
+    T: exmex::DataType,
+    <T as std::str::FromStr>::Err: std::fmt::Debug,
+    OF: exmex::MakeOperators<T>,
+{
+    check_bounds(text)?;
+    let ex =
+        FlatEx::<T, OF, SciNumber>::parse(&with_pi(text)).map_err(|e| parse_error(text, &e))?;
+    check_variables(text, ex.var_names(), allowed)?;
+    Ok(ex)
+}
+
 /// A parsed expression over named variables, evaluated in `f64`.
 #[derive(Clone, Debug)]
 pub struct Expr {
@@ -198,9 +213,7 @@ impl Expr {
     /// [`ExprError`] when it is too long, nests too deep, does not parse or
     /// names another variable.
     pub fn parse(text: &str, allowed: &[&str]) -> Result<Self, ExprError> {
-        check_bounds(text)?;
-        let ex = FloatEx::parse(&with_pi(text)).map_err(|e| parse_error(text, &e))?;
-        check_variables(text, ex.var_names(), allowed)?;
+        let ex = parse_flat(text, allowed)?;
         Ok(Self {
             text: text.to_string(),
             ex,
@@ -244,9 +257,7 @@ impl TimeExpr {
     /// # Errors
     /// As [`Expr::parse`].
     pub fn parse(text: &str, var: &str) -> Result<Self, ExprError> {
-        check_bounds(text)?;
-        let ex = JetEx::parse(&with_pi(text)).map_err(|e| parse_error(text, &e))?;
-        check_variables(text, ex.var_names(), &[var])?;
+        let ex = parse_flat(text, &[var])?;
         Ok(Self {
             text: text.to_string(),
             ex,

@@ -67,14 +67,7 @@ impl ScalarGrid {
                 }
             }
         }
-        Self {
-            x,
-            y,
-            nx,
-            ny,
-            values,
-            valid,
-        }
+        Self::new(x, y, nx, ny, values, valid)
     }
 
     /// Smallest and largest valid value.

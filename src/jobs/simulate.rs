@@ -73,6 +73,28 @@ impl SimOutputs {
     }
 }
 
+/// The per-cycle table of a summary: start time (s), net displacement in
+/// the body frame at the cycle's start, mean speed, the joints' mismatch
+/// after one period (rad), and the body-velocity integral (eq 10) when the
+/// run has one (`with_bvi`).
+fn cycles_json(cycles: &[steady::Cycle], with_bvi: bool) -> Vec<Value> {
+    cycles
+        .iter()
+        .map(|c| {
+            let mut row = json!({
+                "t_start": c.t_start_secs,
+                "displacement_body": c.displacement_body,
+                "mean_speed": c.mean_speed,
+                "joint_mismatch_rad": c.joint_mismatch_rad,
+            });
+            if with_bvi {
+                row["bvi"] = json!(c.bvi);
+            }
+            row
+        })
+        .collect()
+}
+
 /// JSON text of a summary.
 fn json_bytes(v: &Value) -> Result<Vec<u8>> {
     serde_json::to_vec_pretty(v).context("encoding the summary")
@@ -119,18 +141,7 @@ impl KinematicJob {
         let cycles =
             steady::cycles(tr, Some(&run.zeta), self.period_secs).map_err(InputError::of)?;
         let steady_from = steady::steady_from(&cycles, 1e-3);
-        let per_cycle: Vec<_> = cycles
-            .iter()
-            .map(|c| {
-                json!({
-                    "t_start": c.t_start_secs,
-                    "displacement_body": c.displacement_body,
-                    "bvi": c.bvi,
-                    "mean_speed": c.mean_speed,
-                    "joint_mismatch_rad": c.joint_mismatch_rad,
-                })
-            })
-            .collect();
+        let per_cycle = cycles_json(&cycles, true);
         let cmd = self.setup.commanded;
         Ok(json!({
             "model": "kinematic",
@@ -294,17 +305,7 @@ impl DynamicJob {
     pub fn summary(&self, run: &DynamicRun) -> Result<Value> {
         let tr = &run.trajectory;
         let cycles = steady::cycles(tr, None, self.period_secs).map_err(InputError::of)?;
-        let per_cycle: Vec<_> = cycles
-            .iter()
-            .map(|c| {
-                json!({
-                    "t_start": c.t_start_secs,
-                    "displacement_body": c.displacement_body,
-                    "mean_speed": c.mean_speed,
-                    "joint_mismatch_rad": c.joint_mismatch_rad,
-                })
-            })
-            .collect();
+        let per_cycle = cycles_json(&cycles, false);
         let p = self.model.params();
         Ok(json!({
             "model": "dynamic",

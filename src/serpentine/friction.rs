@@ -515,7 +515,7 @@ fn check_sweep_work(
 /// (the bracket is the two neighbours), to `tol` in δ. Returns (δ, speed).
 ///
 /// # Errors
-/// [`SerpentineError::NoConvergence`] when the bracket does not shrink to
+/// [`SerpentineError::Numerics`] when the bracket does not shrink to
 /// `tol` within 200 iterations (a `tol` below rounding).
 pub fn refine_maximum(
     speed: impl Fn(f64) -> f64,

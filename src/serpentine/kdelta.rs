@@ -16,6 +16,7 @@
 use nalgebra::DMatrix;
 
 use super::SerpentineError;
+use crate::numerics::NumericsError;
 
 /// Checks N ≥ 2 (n ≥ 1), the smallest chain with a joint.
 fn check_links(links: usize) -> Result<usize, SerpentineError> {
@@ -72,7 +73,9 @@ pub fn b_matrix(links: usize) -> Result<DMatrix<f64>, SerpentineError> {
     let ddt = &d * d.transpose();
     // DDᵀ is the second-difference matrix, positive definite for every n.
     ddt.try_inverse()
-        .ok_or(SerpentineError::NoBracket("an inverse of DD^T"))
+        .ok_or(SerpentineError::Numerics(NumericsError::NoBracket(
+            "an inverse of DD^T",
+        )))
 }
 
 /// C = A·D̄ = A·Dᵀ(DDᵀ)⁻¹ ∈ ℝ^{n×n} (Sec. I).

@@ -151,7 +151,7 @@ impl Sinusoid {
     /// 50 steps, until a step is below 1e-15 λ).
     ///
     /// # Errors
-    /// [`SerpentineError::NoConvergence`] when Newton does not converge.
+    /// [`SerpentineError::Numerics`] when Newton does not converge.
     pub(crate) fn x_at_arc_length(&self, s: f64) -> Result<f64, SerpentineError> {
         let total = self.arc_length(0.5 * self.wavelength);
         let x0 = s / total * 0.5 * self.wavelength;
@@ -209,7 +209,7 @@ fn inscribed_walk(s: &Sinusoid, links: usize, l: f64) -> Result<Vec<[f64; 2]>, S
 /// The fitted linkage of `links` links (N ≥ 2).
 ///
 /// # Errors
-/// [`SerpentineError::TooFewLinks`] for N < 2; [`SerpentineError::NoBracket`]
+/// [`SerpentineError::TooFewLinks`] for N < 2; [`SerpentineError::Numerics`]
 /// if a root search fails (it does not for a convex half period).
 pub fn fit(s: &Sinusoid, links: usize, how: Fit) -> Result<LinkageFit, SerpentineError> {
     if links < 2 {

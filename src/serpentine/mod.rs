@@ -97,28 +97,10 @@ pub enum SerpentineError {
         /// The limit.
         limit: f64,
     },
-    /// A numerical search could not bracket its target.
-    #[error("could not bracket {0}")]
-    NoBracket(&'static str),
-    /// A numerical iteration reached its cap without converging.
-    #[error("{what} did not converge in {iterations} iterations")]
-    NoConvergence {
-        /// What was being computed.
-        what: &'static str,
-        /// The iteration cap that was reached.
-        iterations: usize,
-    },
-}
-
-impl From<NumericsError> for SerpentineError {
-    fn from(e: NumericsError) -> Self {
-        match e {
-            NumericsError::NoBracket(what) => Self::NoBracket(what),
-            NumericsError::NoConvergence { what, iterations } => {
-                Self::NoConvergence { what, iterations }
-            }
-        }
-    }
+    /// A numerical search could not bracket its target, or an iteration
+    /// reached its cap without converging.
+    #[error(transparent)]
+    Numerics(#[from] NumericsError),
 }
 
 /// Checks that `value` is positive and finite.
