@@ -30,7 +30,12 @@ fn main() -> ExitCode {
         }
     };
     match cli::run(parsed) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => {
+            for dir in snakephase::export::take_created_folders() {
+                println!("created folder {}", dir.display());
+            }
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             let msg = format!("{e:#}").replace('\n', " ");
             eprintln!("error: {msg}");

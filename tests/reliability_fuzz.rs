@@ -3,6 +3,8 @@
 //! infinite), each run asserted to end in seconds with exit 0, 1 or 2,
 //! write no non-finite number, and write nothing when it fails. Bounded to
 //! a few seconds in all; `SNAKEPHASE_FUZZ_CASES` runs a longer campaign.
+//! The same over the output-writing commands (figures, balance, sweep), and
+//! concurrent runs writing one set of files.
 
 #[path = "common/cli.rs"]
 mod cli;
@@ -11,7 +13,7 @@ mod run;
 
 use std::time::Duration;
 
-use cli::bin_lavapipe;
+use cli::{bin, bin_lavapipe};
 use run::{check_reliable, run_bounded, scratch, Broken};
 
 /// xorshift64*: a seeded generator, so a failing case is reproducible.
@@ -150,4 +152,211 @@ fn random_gaits_and_flags_end_cleanly() {
     );
     let _ = std::fs::remove_dir_all(&dir);
     assert!(broken.is_empty(), "{broken:#?}");
+}
+
+/// One random command line of `figures`, `balance` or `sweep`: mostly
+/// argument-level cases (bad ids, ranges, paths), a few cheap real runs.
+fn output_command(r: &mut Rng) -> Vec<String> {
+    let s = |v: &[&str]| v.iter().map(|x| (*x).to_string()).collect::<Vec<_>>();
+    match r.next() % 3 {
+        0 => {
+            let mut v = s(&[
+                "figures",
+                "--quick",
+                "--backend",
+                "vulkan",
+                "--out-dir",
+                "figs",
+            ]);
+            v.push(r.pick(&["fig99", "fig04", "", "supp-fig99"]).to_string());
+            v.push(format!(
+                "--res={}",
+                r.pick(&["3", "nan", "5000", "-1", "16"])
+            ));
+            v.push(format!(
+                "--scale={}",
+                r.pick(&["nan", "inf", "0", "0.5", "1e9", "-1"])
+            ));
+            v.retain(|a| !a.is_empty());
+            v
+        }
+        1 => {
+            let mut v = s(&["balance"]);
+            v.push(format!(
+                "--json={}",
+                r.pick(&["b.json", "b.jpg", "sub/b.json", "."])
+            ));
+            for flag in [
+                "amplitude",
+                "omega",
+                "offset",
+                "spring",
+                "mass-link",
+                "link-length",
+            ] {
+                if r.next().is_multiple_of(2) {
+                    v.push(format!("--{flag}={}", r.pick(NUMBERS)));
+                }
+            }
+            if r.next().is_multiple_of(3) {
+                v.push(format!(
+                    "--map-amplitudes={}",
+                    r.pick(&["0.1:0.5:3", "0:nan:2", "1:1:0"])
+                ));
+                v.push("--map-omegas=0.2:1:2".into());
+                v.push("--map-csv=m.csv".into());
+            }
+            v
+        }
+        _ => {
+            let mut v = s(&["sweep", "amplitude", "--max-cycles", "6", "--csv", "s.csv"]);
+            v.push(format!(
+                "--amplitudes-deg={}",
+                r.pick(&["10,20", "nan", "0:40:3", "1e308", "-5", "10:20:0"])
+            ));
+            for flag in ["frequency-hz", "offset-deg", "spring", "inertia", "rtol"] {
+                if r.next().is_multiple_of(3) {
+                    v.push(format!("--{flag}={}", r.pick(NUMBERS)));
+                }
+            }
+            v
+        }
+    }
+}
+
+/// Every file under `dir`, any depth.
+fn all_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for f in run::files_in(dir) {
+        if f.is_dir() {
+            out.extend(all_files(&f));
+        } else {
+            out.push(f);
+        }
+    }
+    out
+}
+
+/// Whether a JSON file holds a `null` (how serde_json writes NaN and
+/// infinity; balance and sweep summaries have no optional value).
+fn json_has_null(path: &std::path::Path) -> bool {
+    fn walk(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Null => true,
+            serde_json::Value::Array(a) => a.iter().any(walk),
+            serde_json::Value::Object(m) => m.values().any(walk),
+            _ => false,
+        }
+    }
+    std::fs::read(path)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .is_some_and(|v| walk(&v))
+}
+
+#[test]
+fn figures_balance_and_sweep_flags_end_cleanly() {
+    let cases: u64 = std::env::var("SNAKEPHASE_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(18);
+    let mut r = Rng(0x0b41_a4ce_5eed);
+    let dir = scratch("fuzz-outputs");
+    let mut codes = [0usize; 3];
+    let mut broken: Vec<String> = Vec::new();
+    for i in 0..cases {
+        let args = output_command(&mut r);
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut cmd = bin_lavapipe();
+        cmd.args(&args);
+        let e = run_bounded(cmd, &dir, Duration::from_secs(60));
+        let what = format!("case {i}: {args:?}");
+        if let Err((kind, msg)) = check_reliable(&e, &dir, &[]) {
+            broken.push(format!("{what}: {kind:?}: {msg}"));
+            continue;
+        }
+        let files = all_files(&dir);
+        if e.code != Some(0) && !files.is_empty() {
+            broken.push(format!("{what}: failed but wrote {files:?}"));
+        }
+        for f in &files {
+            let json = f.extension().is_some_and(|x| x == "json");
+            if run::has_non_finite(f) || (json && json_has_null(f)) {
+                broken.push(format!("{what}: {} holds a non-finite number", f.display()));
+            }
+        }
+        if let Some(c @ 0..=2) = e.code {
+            codes[c as usize] += 1;
+        }
+    }
+    eprintln!("output fuzz: {cases} cases; exit 0/1/2: {codes:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(broken.is_empty(), "{broken:#?}");
+}
+
+/// Four `simulate` processes with different gaits write the same CSV and
+/// JSON pair at once: afterwards both files come from one run (the
+/// summary's final pose and time are the CSV's last row).
+#[test]
+fn concurrent_runs_never_mix_their_outputs() {
+    let dir = scratch("concurrent");
+    for round in 0..2 {
+        let children: Vec<_> = (0..4)
+            .map(|k| {
+                let amp = 0.2 + 0.1 * f64::from(k);
+                bin()
+                    .current_dir(&dir)
+                    .args(["simulate", "kinematic", "--t-end", "3", "--dt-out", "0.05"])
+                    .arg(format!("--gait=a1={amp}*cos(t)"))
+                    .arg(format!("--gait=a2={amp}*sin(t)"))
+                    .args(["--csv", "out/o.csv", "--summary", "out/o.json"])
+                    .stdout(std::process::Stdio::null())
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        for c in children {
+            let o = c.wait_with_output().unwrap();
+            assert!(
+                o.status.success(),
+                "round {round}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        let csv = std::fs::read_to_string(dir.join("out/o.csv")).unwrap();
+        let last: Vec<f64> = csv
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|c| c.parse().unwrap())
+            .collect();
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("out/o.json")).unwrap()).unwrap();
+        let g: Vec<f64> = json["g_final"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        // serde_json's parser may differ from the shortest round-trip form
+        // in the last bit; the runs' gaits differ by 0.1 rad.
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+        assert!(
+            json["t_last"].as_f64().is_some_and(|t| close(t, last[0])),
+            "round {round}: {} vs {}",
+            json["t_last"],
+            last[0]
+        );
+        assert!(
+            g.iter().zip(&last[1..4]).all(|(a, b)| close(*a, *b)),
+            "round {round}: CSV and JSON of different runs: {g:?} vs {:?}",
+            &last[1..4]
+        );
+        let left: Vec<_> = run::files_in(&dir.join("out"));
+        assert_eq!(left.len(), 2, "round {round}: {left:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,8 +1,9 @@
 //! `snakephase figures`: builds figures of the catalogue (`figures::catalogue`),
 //! writes `<id>.png` and data files beside it, an `index.html` gallery
 //! (images, captions, parameters, claim status) and a summary table on stdout.
-//! Every id is checked before any work starts; every file goes through
-//! `export::write_atomic`.
+//! Every id and output path is checked before any work starts; all files
+//! of a run go through one `export::OutputSet` and appear together when
+//! every figure is built (a failure leaves none).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -12,6 +13,7 @@ use anyhow::{Context as _, Result};
 
 use super::parse::BackendArg;
 use super::usage;
+use snakephase::export::{OutputKind, OutputSet};
 use snakephase::figures::{self, Entry, Env, FigureOutput, Options};
 use snakephase::gpu::{Backend, Context};
 
@@ -121,6 +123,50 @@ struct Done {
     secs: f64,
 }
 
+/// The outputs known before any work: one PNG per figure and the gallery.
+fn plan(cfg: &Config) -> Result<OutputSet> {
+    let mut set = OutputSet::new();
+    for e in &cfg.entries {
+        set.plan(
+            &cfg.out_dir.join(format!("{}.png", e.id)),
+            OutputKind::new("figure", "png"),
+        )
+        .map_err(usage)?;
+    }
+    set.plan(
+        &cfg.out_dir.join("index.html"),
+        OutputKind::new("gallery", "html"),
+    )
+    .map_err(usage)?;
+    Ok(set)
+}
+
+/// Builds, renders and stages one figure (its PNG and data files).
+fn build_one(ctx: &Context, cfg: &Config, e: &Entry, set: &mut OutputSet) -> Result<Done> {
+    let t = Instant::now();
+    let env = Env { ctx };
+    let mut out = (e.build)(&env, &cfg.options).with_context(|| format!("figure {}", e.id))?;
+    out.figure = out.figure.scale(cfg.options.scale);
+    out.figure = out
+        .figure
+        .meta("Title", format!("{} — {}", e.id, e.title))
+        .meta("Comment", snakephase::export::command_line());
+    let png = snakephase::render::render_png(ctx, &out.figure)
+        .with_context(|| format!("rendering {}", e.id))?;
+    set.stage(&cfg.out_dir.join(format!("{}.png", e.id)), &png)?;
+    for d in &out.data {
+        let path = cfg.out_dir.join(&d.name);
+        set.plan(&path, OutputKind::any("figure data"))
+            .with_context(|| format!("figure {}", e.id))?;
+        set.stage(&path, &d.bytes)?;
+    }
+    Ok(Done {
+        entry: *e,
+        out,
+        secs: t.elapsed().as_secs_f64(),
+    })
+}
+
 /// Runs the command.
 ///
 /// # Errors
@@ -133,9 +179,9 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     let cfg = args.to_config()?;
+    let mut set = plan(&cfg)?;
     let t_all = Instant::now();
     let ctx = Context::new(cfg.backend).context("cannot create the GPU context")?;
-    let env = Env { ctx: &ctx };
     let bar = indicatif::ProgressBar::new(cfg.entries.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]")
@@ -144,31 +190,13 @@ pub fn run(args: Args) -> Result<()> {
     let mut done: Vec<Done> = Vec::new();
     for e in &cfg.entries {
         bar.set_message(e.id);
-        let t = Instant::now();
-        let mut out = (e.build)(&env, &cfg.options).with_context(|| format!("figure {}", e.id))?;
-        out.figure = out.figure.scale(cfg.options.scale);
-        out.figure = out
-            .figure
-            .meta("Title", format!("{} — {}", e.id, e.title))
-            .meta("Comment", snakephase::export::command_line());
-        let png = snakephase::render::render_png(&ctx, &out.figure)
-            .with_context(|| format!("rendering {}", e.id))?;
-        snakephase::export::write_atomic(&cfg.out_dir.join(format!("{}.png", e.id)), &png)?;
-        for d in &out.data {
-            snakephase::export::write_atomic(&cfg.out_dir.join(&d.name), &d.bytes)?;
-        }
-        done.push(Done {
-            entry: *e,
-            out,
-            secs: t.elapsed().as_secs_f64(),
-        });
+        done.push(build_one(&ctx, &cfg, e, &mut set)?);
         bar.inc(1);
     }
     bar.finish_and_clear();
-    snakephase::export::write_atomic(
-        &cfg.out_dir.join("index.html"),
-        gallery_html(&done, &cfg).as_bytes(),
-    )?;
+    let index = cfg.out_dir.join("index.html");
+    set.stage(&index, gallery_html(&done, &cfg).as_bytes())?;
+    set.commit()?;
     print!("{}", summary_table(&done));
     let failed = done
         .iter()
@@ -181,7 +209,7 @@ pub fn run(args: Args) -> Result<()> {
         t_all.elapsed().as_secs_f64(),
         ctx.describe(),
         failed,
-        cfg.out_dir.join("index.html").display()
+        index.display()
     );
     if cfg.strict && failed > 0 {
         anyhow::bail!("{failed} claim(s) failed (--strict)");

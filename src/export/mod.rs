@@ -26,7 +26,7 @@ mod memory;
 mod outputs;
 
 pub use memory::{available_memory_bytes, check_memory, MemoryError};
-pub use outputs::{remove_stale_temps, OutputError, OutputKind, OutputSet};
+pub use outputs::{remove_stale_temps, take_created_folders, OutputError, OutputKind, OutputSet};
 
 /// Whether a CSV cell is a non-finite number as Rust writes one.
 fn is_non_finite_cell(cell: &str) -> bool {
@@ -66,6 +66,82 @@ pub fn check_finite_csv(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         }
     }
     Ok(())
+}
+
+/// Keys whose `null` a summary schema uses for "not defined" rather than
+/// for a number: a loop's `bvi` and `warning`, and every entry of its
+/// `stokes` table (`jobs::loops`); a kinematic run's `steady_from_cycle`
+/// (never steady). Any other `null` is a NaN or infinity that serde_json
+/// turned into `null`.
+const NULLABLE_KEYS: &[&str] = &["bvi", "warning", "steady_from_cycle"];
+
+/// Keys whose object members may each be `null` (see [`NULLABLE_KEYS`]).
+const NULLABLE_TABLES: &[&str] = &["stokes"];
+
+/// Checks a JSON summary for non-finite numbers. JSON has no NaN or
+/// infinity and serde_json writes them as `null`, so a `null` anywhere but
+/// at the few keys whose schema means "not defined" by it
+/// ([`NULLABLE_KEYS`], members of [`NULLABLE_TABLES`]) is refused.
+///
+/// # Errors
+/// [`OutputError::NonFiniteJson`] naming the first such place.
+pub fn check_finite_json(path: &Path, value: &serde_json::Value) -> Result<(), OutputError> {
+    fn walk(v: &serde_json::Value, at: &mut Vec<String>, parent_key: &str) -> Option<String> {
+        use serde_json::Value;
+        match v {
+            Value::Null => {
+                let key = at.last().map(String::as_str).unwrap_or_default();
+                let key = key.trim_start_matches('.');
+                let allowed = NULLABLE_KEYS.contains(&key) || NULLABLE_TABLES.contains(&parent_key);
+                (!allowed).then(|| at.concat().trim_start_matches('.').to_string())
+            }
+            Value::Number(n) if n.as_f64().is_some_and(|x| !x.is_finite()) => {
+                Some(at.concat().trim_start_matches('.').to_string())
+            }
+            Value::Array(items) => items.iter().enumerate().find_map(|(i, x)| {
+                at.push(format!("[{i}]"));
+                let r = walk(x, at, "");
+                at.pop();
+                r
+            }),
+            Value::Object(map) => {
+                let here = at
+                    .last()
+                    .map(|k| k.trim_start_matches('.').to_string())
+                    .unwrap_or_default();
+                map.iter().find_map(|(k, x)| {
+                    at.push(format!(".{k}"));
+                    let r = walk(x, at, &here);
+                    at.pop();
+                    r
+                })
+            }
+            _ => None,
+        }
+    }
+    match walk(value, &mut Vec::new(), "") {
+        Some(at) => Err(OutputError::NonFiniteJson {
+            path: path.display().to_string(),
+            at: if at.is_empty() {
+                "(document)".into()
+            } else {
+                at
+            },
+        }),
+        None => Ok(()),
+    }
+}
+
+/// [`check_finite_json`] on encoded bytes; bytes that are not JSON are
+/// not a summary and pass.
+///
+/// # Errors
+/// [`OutputError::NonFiniteJson`].
+pub fn check_finite_json_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    match serde_json::from_slice::<serde_json::Value>(bytes) {
+        Ok(v) => check_finite_json(path, &v),
+        Err(_) => Ok(()),
+    }
 }
 
 /// Writes `bytes` to `path` atomically (temporary file + rename), creating
@@ -235,11 +311,14 @@ pub fn field_npy(f: &Field) -> Result<Vec<u8>> {
     }
 }
 
-/// Pretty-printed JSON of `value`, written atomically to `path`.
+/// Pretty-printed JSON of `value`, written atomically to `path`; a value
+/// holding a non-finite number is refused ([`check_finite_json`]) and
+/// nothing is written.
 ///
 /// # Errors
-/// Encoding or I/O failures.
+/// [`OutputError::NonFiniteJson`], encoding or I/O failures.
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    check_finite_json(path, value)?;
     let text = serde_json::to_string_pretty(value).context("encoding JSON")?;
     write_atomic(path, text.as_bytes())
 }
@@ -258,6 +337,24 @@ mod tests {
             let err = check_finite_csv(p, text.as_bytes()).unwrap_err();
             assert!(err.to_string().contains("row 2, column `x`"), "{err}");
         }
+    }
+
+    #[test]
+    fn non_finite_json_is_refused() {
+        use serde_json::json;
+        let p = Path::new("s.json");
+        let ok = json!({"a": 1.5, "loops": [{"bvi": null, "warning": null,
+            "stokes": {"dA_x": null}, "area": 0.2}]});
+        assert!(check_finite_json(p, &ok).is_ok());
+        let bad = json!({"orbits": [{"residual": f64::NAN}]});
+        let err = check_finite_json(p, &bad).unwrap_err().to_string();
+        assert!(err.contains("`orbits[0].residual`"), "{err}");
+        let bad = json!({"x": [1.0, f64::INFINITY]});
+        assert!(check_finite_json(p, &bad).is_err());
+        let dir = std::env::temp_dir().join(format!("snakephase-nanjson-{}", std::process::id()));
+        let path = dir.join("sub/s.json");
+        assert!(write_json(&path, &json!({"t": f64::NAN})).is_err());
+        assert!(!path.exists() && !dir.exists());
     }
 
     #[test]

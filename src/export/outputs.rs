@@ -1,7 +1,11 @@
 //! A run's output files, all or nothing: every path is checked before any
 //! work starts, every file is written to a temporary name beside its
 //! target, and only when all are written are they renamed into place. A
-//! failed run leaves no new file and every old one intact.
+//! failed run leaves no new file, no new folder and every old file intact.
+//!
+//! The renames of one commit happen under an advisory lock on each target
+//! folder, so concurrent runs writing the same files never leave a mix of
+//! two runs' outputs: each folder holds one run's complete set.
 
 use std::collections::HashSet;
 use std::io::Write as _;
@@ -64,6 +68,15 @@ pub enum OutputError {
         /// The cell as text (`NaN`, `inf`, `-inf`).
         value: String,
     },
+    /// A JSON summary holds a NaN or infinite number (which JSON cannot
+    /// represent: serde_json writes it as `null`), so it is not written.
+    #[error("{path}: `{at}` is not a finite number: a non-finite result is not written")]
+    NonFiniteJson {
+        /// The file.
+        path: String,
+        /// Where in the document, e.g. `orbits[0].residual`.
+        at: String,
+    },
 }
 
 /// How an output is named in messages and which extension it must have.
@@ -99,6 +112,64 @@ pub struct OutputSet {
     planned: Vec<(PathBuf, &'static str)>,
     keys: HashSet<PathBuf>,
     staged: Vec<(PathBuf, PathBuf)>,
+    /// Folders this set created, outermost first; removed again (when
+    /// empty) if the set is dropped uncommitted.
+    created: Vec<PathBuf>,
+}
+
+/// Folders created for outputs by committed sets of this process, in
+/// order, for the command line to report ([`take_created_folders`]).
+static CREATED_FOLDERS: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// The folders that committed output sets created since the last call, in
+/// creation order (outermost first), and forgets them.
+#[must_use]
+pub fn take_created_folders() -> Vec<PathBuf> {
+    CREATED_FOLDERS
+        .lock()
+        .map(|mut v| std::mem::take(&mut *v))
+        .unwrap_or_default()
+}
+
+/// Creates `dir` and its missing ancestors; returns those it created,
+/// outermost first.
+fn create_folders(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut missing: Vec<PathBuf> = dir
+        .ancestors()
+        .filter(|a| !a.as_os_str().is_empty())
+        .take_while(|a| !a.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    missing.reverse();
+    std::fs::create_dir_all(dir)?;
+    Ok(missing)
+}
+
+/// An advisory exclusive lock on a folder, held while a set's files are
+/// renamed into it; released when dropped. On systems where a folder
+/// cannot be opened as a file, a `.snakephase.lock` file in it is locked
+/// instead (and left there).
+struct FolderLock(std::fs::File);
+
+impl FolderLock {
+    fn acquire(dir: &Path) -> std::io::Result<Self> {
+        let file = match std::fs::File::open(dir) {
+            Ok(f) => f,
+            Err(_) => std::fs::OpenOptions::new()
+                .create(true)
+                .truncate(false)
+                .write(true)
+                .open(dir.join(".snakephase.lock"))?,
+        };
+        file.lock()?;
+        Ok(Self(file))
+    }
+}
+
+impl Drop for FolderLock {
+    fn drop(&mut self) {
+        let _ = self.0.unlock();
+    }
 }
 
 /// The prefix of every temporary file; [`remove_stale_temps`] recognises it.
@@ -246,16 +317,17 @@ impl OutputSet {
             .iter()
             .find(|(p, _)| p == path)
             .map_or("", |(_, w)| *w);
-        let is_table = what.contains("csv")
-            || path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-        if is_table {
+        let has_ext = |x: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(x));
+        if what.contains("csv") || has_ext("csv") {
             super::check_finite_csv(path, bytes)?;
         }
+        if what.contains("json") || what.contains("summary") || has_ext("json") {
+            super::check_finite_json_bytes(path, bytes)?;
+        }
         let dir = folder_of(path);
-        std::fs::create_dir_all(dir)
+        let created = create_folders(dir)
             .with_context(|| format!("cannot create folder {}", dir.display()))?;
+        self.created.extend(created);
         remove_stale_temps(dir);
         let tmp = temp_path(path);
         let res = std::fs::File::create(&tmp).and_then(|mut f| f.write_all(bytes));
@@ -268,10 +340,30 @@ impl OutputSet {
     }
 
     /// Renames every staged file into place and returns the paths written.
+    /// The renames happen under an exclusive advisory lock on every target
+    /// folder (taken in sorted order), so two runs committing the same
+    /// files one after the other never interleave.
     ///
     /// # Errors
-    /// A failed rename; the files not yet renamed are removed.
+    /// A failed lock or rename; the files not yet renamed are removed.
     pub fn commit(mut self) -> anyhow::Result<Vec<PathBuf>> {
+        let mut folders: Vec<PathBuf> = self
+            .staged
+            .iter()
+            .map(|(_, p)| {
+                let dir = folder_of(p);
+                std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf())
+            })
+            .collect();
+        folders.sort();
+        folders.dedup();
+        let mut locks = Vec::with_capacity(folders.len());
+        for dir in &folders {
+            let lock = FolderLock::acquire(dir).map_err(|e| {
+                anyhow::Error::new(e).context(format!("cannot lock folder {}", dir.display()))
+            })?;
+            locks.push(lock);
+        }
         let staged = std::mem::take(&mut self.staged);
         let mut written = Vec::with_capacity(staged.len());
         let mut iter = staged.into_iter();
@@ -287,6 +379,11 @@ impl OutputSet {
             }
             written.push(path);
         }
+        drop(locks);
+        let created = std::mem::take(&mut self.created);
+        if let Ok(mut v) = CREATED_FOLDERS.lock() {
+            v.extend(created);
+        }
         Ok(written)
     }
 }
@@ -295,6 +392,11 @@ impl Drop for OutputSet {
     fn drop(&mut self) {
         for (tmp, _) in &self.staged {
             let _ = std::fs::remove_file(tmp);
+        }
+        // An uncommitted set leaves no folder behind either (innermost
+        // first; a folder something else wrote into stays).
+        for dir in self.created.iter().rev() {
+            let _ = std::fs::remove_dir(dir);
         }
     }
 }
