@@ -92,3 +92,69 @@ fn info_lists_adapters_as_json() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.lines().any(|l| l.starts_with("error:")), "{err}");
 }
+
+/// The text chunks of a PNG, key → value.
+fn png_text(path: &std::path::Path) -> std::collections::HashMap<String, String> {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let reader = dec.read_info().unwrap();
+    let info = reader.info();
+    let mut m = std::collections::HashMap::new();
+    for t in &info.uncompressed_latin1_text {
+        m.insert(t.keyword.clone(), t.text.clone());
+    }
+    for t in &info.utf8_text {
+        m.insert(t.keyword.clone(), t.get_text().unwrap_or_default());
+    }
+    m
+}
+
+#[test]
+fn a_field_png_carries_its_provenance() {
+    let d = std::env::temp_dir().join(format!("snakephase-provenance-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let out = cli::bin_lavapipe()
+        .current_dir(&d)
+        .args([
+            "field",
+            "--res",
+            "16",
+            "--backend",
+            "vulkan",
+            "--precision",
+            "f32",
+        ])
+        .args(["--png", "f.png", "--npy", "f.npy"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = png_text(&d.join("f.png"));
+    assert_eq!(
+        text.get("adapter").map(String::as_str),
+        Some("lavapipe (Vulkan)"),
+        "{text:?}"
+    );
+    assert_eq!(text.get("backend").map(String::as_str), Some("Vulkan"));
+    assert_eq!(text.get("precision").map(String::as_str), Some("f32"));
+    assert!(text.contains_key("driver"), "{text:?}");
+    assert_eq!(
+        text.get("snakephase-commit").map(String::as_str),
+        snakephase::export::BUILD_COMMIT,
+        "{text:?}"
+    );
+    let in_checkout = std::process::Command::new("git")
+        .args(["-C", env!("CARGO_MANIFEST_DIR"), "rev-parse", "HEAD"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if in_checkout {
+        assert!(
+            snakephase::export::BUILD_COMMIT.is_some_and(|c| c.len() == 40),
+            "built from a checkout: the commit is recorded"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -24,9 +24,11 @@ use crate::sim::Trajectory;
 
 mod memory;
 mod outputs;
+mod provenance;
 
 pub use memory::{available_memory_bytes, check_memory, MemoryError};
 pub use outputs::{remove_stale_temps, take_created_folders, OutputError, OutputKind, OutputSet};
+pub use provenance::{precision_of, Provenance, BUILD_COMMIT};
 
 /// Whether a CSV cell is a non-finite number as Rust writes one.
 fn is_non_finite_cell(cell: &str) -> bool {
@@ -165,8 +167,9 @@ pub fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
-/// Encodes RGBA8 pixels as a PNG with `Software`, `snakephase-version` and the
-/// given extra text chunks (`Comment` usually holds the command line).
+/// Encodes RGBA8 pixels as a PNG with a `Software` text chunk and the given
+/// extra text chunks (`Comment` usually holds the command line; the
+/// renderer adds [`Provenance::metadata_pairs`]).
 ///
 /// # Errors
 /// Encoder failures.

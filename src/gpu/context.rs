@@ -268,6 +268,20 @@ impl Context {
         adapter_label(&self.info)
     }
 
+    /// The provenance of what this context computes or draws: the build's
+    /// version and commit, the adapter ([`Self::label`]), its backend and
+    /// driver.
+    #[must_use]
+    pub fn provenance(&self) -> crate::export::Provenance {
+        let driver = format!("{} {}", self.info.driver, self.info.driver_info);
+        crate::export::Provenance {
+            adapter: Some(self.label()),
+            backend: Some(format!("{:?}", self.info.backend)),
+            driver: Some(driver.trim().to_string()).filter(|d| !d.is_empty()),
+            ..crate::export::Provenance::build()
+        }
+    }
+
     /// One line naming the adapter, backend and driver, for `--verbose`.
     #[must_use]
     pub fn describe(&self) -> String {

@@ -202,6 +202,7 @@ impl BalanceJob {
             "input": {"A1": i.offset_rad, "B1": i.amplitude_rad, "omega": i.omega},
             "harmonics": self.options.harmonics, "residual": sol.residual, "iterations": sol.iterations,
             "joints": joints, "command_line": export::command_line(),
+            "provenance": export::Provenance::build().to_json(),
         })
     }
 }

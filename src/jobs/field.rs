@@ -341,6 +341,7 @@ pub fn run(
             "grid": {"x": [job.grid.x.lo, job.grid.x.hi, job.grid.x.n], "y": [job.grid.y.lo, job.grid.y.hi, job.grid.y.n]},
             "loops": v,
             "command_line": export::command_line(),
+            "provenance": export::Provenance::build().with_precision(export::precision_of(&fields)).to_json(),
         });
         let bytes = serde_json::to_vec_pretty(&doc).context("encoding the summary")?;
         files.push((p.clone(), bytes));
@@ -417,7 +418,8 @@ fn encode_outputs<'c>(
         stages.push_secs("render", times.render_secs);
         stages.push_secs("readback", times.readback_secs);
         let t = Instant::now();
-        let bytes = crate::render::encode(&figure, &img)?;
+        let prov = c.provenance().with_precision(export::precision_of(fields));
+        let bytes = crate::render::encode_with(&figure, &img, &prov)?;
         let path = outputs.png.clone().unwrap_or_else(|| {
             let components: Vec<Component> = fields.iter().map(|f| f.component).collect();
             default_png(&components)

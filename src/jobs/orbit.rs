@@ -248,6 +248,7 @@ impl OrbitJob {
             "input": {"A1": i.offset_rad, "B1": i.amplitude_rad, "omega": w},
             "starts": r.starts, "failed_starts": r.failed, "folded_simulated_starts": r.folded,
             "orbits": orbits, "command_line": export::command_line(),
+            "provenance": export::Provenance::build().to_json(),
         })
     }
 }

@@ -387,7 +387,8 @@ pub fn draw(
         if let Some(p) = &d.png {
             let t = Instant::now();
             let img = crate::render::render_rgba(&ctx, &fig)?;
-            files.push((p.clone(), crate::render::encode(&fig, &img)?));
+            let png = crate::render::encode_with(&fig, &img, &ctx.provenance())?;
+            files.push((p.clone(), png));
             stages.push("render png", t.elapsed());
         }
         if let Some(p) = &d.svg {

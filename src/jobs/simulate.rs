@@ -157,6 +157,7 @@ impl KinematicJob {
             "cycles": per_cycle,
             "stats": stats_json(tr),
             "command_line": export::command_line(),
+            "provenance": export::Provenance::build().to_json(),
         }))
     }
 
@@ -327,6 +328,7 @@ impl DynamicJob {
             "cycles": per_cycle,
             "stats": stats_json(tr),
             "command_line": export::command_line(),
+            "provenance": export::Provenance::build().to_json(),
         }))
     }
 

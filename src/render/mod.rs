@@ -79,20 +79,32 @@ pub fn render_rgba(ctx: &Context, figure: &Figure) -> Result<Image, RenderError>
     render_rgba_timed(ctx, figure).map(|(i, _)| i)
 }
 
-/// PNG bytes of rendered pixels, with `Software` (snakephase version) and
-/// the figure's metadata as text chunks.
+/// PNG bytes of rendered pixels, with `Software` (snakephase version), the
+/// figure's metadata and the build's provenance (version, commit) as text
+/// chunks.
 ///
 /// # Errors
 /// [`RenderError::Encode`].
 pub fn encode(figure: &Figure, img: &Image) -> Result<Vec<u8>, RenderError> {
+    encode_with(figure, img, &crate::export::Provenance::build())
+}
+
+/// [`encode`] with `provenance` (adapter, backend, driver, precision where
+/// known: [`Context::provenance`]) as text chunks.
+///
+/// # Errors
+/// [`RenderError::Encode`].
+pub fn encode_with(
+    figure: &Figure,
+    img: &Image,
+    provenance: &crate::export::Provenance,
+) -> Result<Vec<u8>, RenderError> {
+    let pairs = provenance.metadata_pairs();
     let text: Vec<(&str, String)> = figure
         .metadata
         .iter()
         .map(|(k, v)| (k.as_str(), v.clone()))
-        .chain(std::iter::once((
-            "snakephase-version",
-            env!("CARGO_PKG_VERSION").to_string(),
-        )))
+        .chain(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))
         .collect();
     crate::export::encode_png(img.width, img.height, &img.rgba, &text)
         .map_err(|e| RenderError::Encode(format!("{e:#}")))
@@ -104,5 +116,5 @@ pub fn encode(figure: &Figure, img: &Image) -> Result<Vec<u8>, RenderError> {
 /// See [`RenderError`].
 pub fn render_png(ctx: &Context, figure: &Figure) -> Result<Vec<u8>, RenderError> {
     let img = render_rgba(ctx, figure)?;
-    encode(figure, &img)
+    encode_with(figure, &img, &ctx.provenance())
 }
