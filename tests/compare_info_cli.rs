@@ -1,5 +1,6 @@
 //! `snakephase compare` (the golden tests' FLIP check as a command) and
-//! `snakephase info` (adapters per backend).
+//! `snakephase info` (adapters per backend), provenance in outputs, and the
+//! help texts of every command.
 
 #[path = "common/cli.rs"]
 mod cli;
@@ -156,5 +157,128 @@ fn a_field_png_carries_its_provenance() {
             "built from a checkout: the commit is recorded"
         );
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `snakephase <path> --help`.
+fn help(path: &[&str]) -> String {
+    let o = bin().args(path).arg("--help").output().unwrap();
+    assert!(o.status.success(), "{path:?}");
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The subcommand names listed under `Commands:` (without `help`).
+fn subcommands(text: &str) -> Vec<String> {
+    let Some(rest) = text.split("Commands:\n").nth(1) else {
+        return Vec::new();
+    };
+    rest.lines()
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|n| *n != "help")
+        .map(str::to_string)
+        .collect()
+}
+
+/// Every leaf command, as its path of names.
+fn leaf_commands() -> Vec<Vec<String>> {
+    let mut todo: Vec<Vec<String>> = vec![Vec::new()];
+    let mut leaves = Vec::new();
+    while let Some(path) = todo.pop() {
+        let refs: Vec<&str> = path.iter().map(String::as_str).collect();
+        let subs = subcommands(&help(&refs));
+        if subs.is_empty() {
+            leaves.push(path);
+        } else {
+            for s in subs {
+                let mut p = path.clone();
+                p.push(s);
+                todo.push(p);
+            }
+        }
+    }
+    leaves
+}
+
+/// The option blocks of a help text: flag name → its description.
+fn options(text: &str) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    for line in text.lines() {
+        let t = line.trim_start();
+        let indent = line.len() - t.len();
+        let flag = t
+            .split([' ', ','])
+            .find(|w| w.starts_with("--"))
+            .filter(|_| (2..=6).contains(&indent) && t.starts_with('-'));
+        match flag {
+            Some(f) => out.push((f.to_string(), t.to_string())),
+            None => {
+                if let Some(last) = out.last_mut() {
+                    last.1.push(' ');
+                    last.1.push_str(t);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn help_texts_state_each_default_once_and_every_link_range() {
+    let leaves = leaf_commands();
+    assert!(leaves.len() >= 14, "{leaves:?}");
+    let mut bad = Vec::new();
+    let mut flags = 0;
+    for path in &leaves {
+        let refs: Vec<&str> = path.iter().map(String::as_str).collect();
+        let text = help(&refs);
+        for (flag, desc) in options(&text) {
+            flags += 1;
+            let n = desc.to_ascii_lowercase().matches("default").count();
+            if n > 1 {
+                bad.push(format!("{path:?} {flag}: default stated {n} times: {desc}"));
+            }
+            let ranged = desc.contains("..=") || desc.contains('≤');
+            if flag == "--links" && !ranged {
+                bad.push(format!("{path:?} --links shows no range: {desc}"));
+            }
+            if flag == "--link-length" && !desc.contains(", m") {
+                bad.push(format!("{path:?} --link-length has no unit: {desc}"));
+            }
+            if ["--mass", "--length"].contains(&flag.as_str()) {
+                bad.push(format!("{path:?} {flag}: use --mass-link / --link-length"));
+            }
+        }
+    }
+    assert!(flags > 150, "only {flags} options read");
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
+#[test]
+fn png_outputs_refuse_other_extensions() {
+    let cases: [&[&str]; 4] = [
+        &["field", "--cpu", "--res", "16", "--png", "a.jpg"],
+        &[
+            "simulate",
+            "kinematic",
+            "--gait=a1=cos(t)",
+            "--gait=a2=sin(t)",
+        ],
+        &["simulate", "dynamic", "--gait=a1=cos(t)"],
+        &["compare", "a.png", "b.png", "--diff", "a.jpg"],
+    ];
+    let d = std::env::temp_dir().join(format!("snakephase-pngext-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    for args in cases {
+        let mut c = bin();
+        c.current_dir(&d).args(args);
+        if args[0] == "simulate" {
+            c.args(["--t-end", "1", "--png", "a.jpg"]);
+        }
+        let o = c.output().unwrap();
+        assert_usage_error(&o, "must end in .png", &format!("{args:?}"));
+    }
+    assert!(std::fs::read_dir(&d).unwrap().next().is_none());
     let _ = std::fs::remove_dir_all(&d);
 }

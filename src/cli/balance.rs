@@ -14,7 +14,7 @@ use super::usage;
 /// Arguments of `snakephase balance`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Number of links m.
+    /// Number of links m (3..=32).
     #[arg(long, default_value_t = 3)]
     pub links: usize,
     /// Input offset A1, rad.

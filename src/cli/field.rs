@@ -46,7 +46,7 @@ pub struct Args {
     /// Display scaling v -> atan(k v)/k.
     #[arg(long, value_name = "K")]
     pub arctan: Option<f64>,
-    /// Link length R.
+    /// Link length R, m (the unit of the positions x, y).
     #[arg(long, default_value_t = LINK_LENGTH)]
     pub link_length: f64,
     /// GPU precision (f64 needs an adapter with SHADER_F64).

@@ -19,6 +19,9 @@ use snakephase::gpu::{Backend, Context};
 
 /// Arguments of `snakephase figures`.
 #[derive(Debug, clap::Args)]
+#[command(override_usage = "snakephase figures [OPTIONS] <IDS>...\n       \
+    snakephase figures [OPTIONS] --all\n       \
+    snakephase figures --list")]
 pub struct Args {
     /// Figure ids (`fig04`, `supp-fig1`); see `--list`.
     pub ids: Vec<String>,

@@ -60,7 +60,7 @@ pub enum Command {
     Serpentine(serpentine::Args),
     /// Simulate the robot (kinematic model of §3 or dynamic model of §4) and
     /// write its trajectory.
-    Simulate(simulate::Args),
+    Simulate(Box<simulate::Args>),
     /// Amplitude or frequency sweeps of the dynamic model (Table 1, Figs 20–22), to CSV.
     Sweep(sweep::Args),
     /// Harmonic balance of the passive joints (§4.2, eq 20) and Fig 14-style phase maps.
@@ -86,7 +86,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Field(a) => field::run(a),
         Command::Serpentine(a) => serpentine::run(a),
-        Command::Simulate(a) => simulate::run(a),
+        Command::Simulate(a) => simulate::run(*a),
         Command::Sweep(a) => sweep::run(a),
         Command::Balance(a) => balance::run(a),
         Command::Orbit(a) => orbit::run(a),

@@ -20,7 +20,7 @@ use super::usage;
     after a1. An orbit is stable when every Floquet multiplier has modulus below 1."
 )]
 pub struct Args {
-    /// Number of links m.
+    /// Number of links m (3..=32).
     #[arg(long, default_value_t = 3)]
     pub links: usize,
     /// Input offset A1, rad.

@@ -40,7 +40,7 @@ pub enum What {
 /// Arguments of `serpentine delta`.
 #[derive(Debug, clap::Args)]
 pub struct DeltaArgs {
-    /// Link counts LO:HI (inclusive) or one N; N ≥ 3.
+    /// Link counts LO:HI (inclusive) or one N; 3 ≤ N ≤ 10000.
     #[arg(long, default_value = "3:100")]
     pub links: String,
     /// Write N,delta_exact,delta_taylor2,delta_taylor4,delta_asym,err_taylor2,err_taylor4,err_asym.
@@ -51,11 +51,21 @@ pub struct DeltaArgs {
 /// Arguments of `serpentine pd`.
 #[derive(Debug, clap::Args)]
 pub struct PdArgs {
-    /// Link mass m, kg.
-    #[arg(long, default_value_t = 0.2)]
+    /// Link mass m, kg (`--mass` also accepted).
+    #[arg(
+        long = "mass-link",
+        alias = "mass",
+        value_name = "MASS_LINK",
+        default_value_t = 0.2
+    )]
     pub mass: f64,
-    /// Link length L, m (I = mL²/12).
-    #[arg(long, default_value_t = 0.1)]
+    /// Link length L, m; I = mL²/12 (`--length` also accepted).
+    #[arg(
+        long = "link-length",
+        alias = "length",
+        value_name = "LINK_LENGTH",
+        default_value_t = 0.1
+    )]
     pub length: f64,
     /// Proportional gain k_p, N·m/rad.
     #[arg(long, default_value_t = 1.0)]
@@ -66,17 +76,19 @@ pub struct PdArgs {
     /// Commanded amplitude α, rad.
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub alpha: f64,
-    /// Commanded frequency ω, rad/s.
+    /// Commanded angular frequency ω, rad/s (= 2π × frequency in Hz).
     #[arg(long, default_value_t = 10.0)]
     pub omega: f64,
     /// Phase offset ε, rad.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub epsilon: f64,
-    /// Simulated time, s (default: 14 time constants of the transient plus
-    /// three drive periods, over which the steady state is fitted).
+    /// Simulated time, s; when not given, 14 time constants of the
+    /// transient plus three drive periods (over which the steady state is
+    /// fitted).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// RK4 step, s (default: resolves the drive and the fastest mode).
+    /// RK4 step, s; when not given, one that resolves the drive and the
+    /// fastest mode.
     #[arg(long)]
     pub dt: Option<f64>,
     /// Write t,phi,phi_steady,phi_ref.
@@ -93,7 +105,7 @@ pub struct LinkageArgs {
     /// Sinusoid wavelength λ.
     #[arg(long, default_value_t = 4.0)]
     pub wavelength: f64,
-    /// Link counts LO:HI (inclusive) or one N; N ≥ 2.
+    /// Link counts LO:HI (inclusive) or one N; 2 ≤ N ≤ 4096.
     #[arg(long, default_value = "2:256")]
     pub links: String,
     /// inscribed (joints on the curve) or tangent (total length = arc length).
@@ -117,14 +129,24 @@ pub struct FrictionArgs {
     /// the body of N ≥ 18 coils through itself, which nothing here forbids).
     #[arg(long, default_value_t = 0.2, allow_hyphen_values = true)]
     pub alpha: f64,
-    /// Frequency ω, rad/s.
+    /// Angular frequency ω, rad/s (= 2π × frequency in Hz).
     #[arg(long, default_value_t = 1.0)]
     pub omega: f64,
-    /// Link length L, m.
-    #[arg(long, default_value_t = 0.14)]
+    /// Link length L, m (`--length` also accepted).
+    #[arg(
+        long = "link-length",
+        alias = "length",
+        value_name = "LINK_LENGTH",
+        default_value_t = 0.14
+    )]
     pub length: f64,
-    /// Link mass m, kg (0 = quasi-static model).
-    #[arg(long, default_value_t = 1.0)]
+    /// Link mass m, kg; 0 = quasi-static model (`--mass` also accepted).
+    #[arg(
+        long = "mass-link",
+        alias = "mass",
+        value_name = "MASS_LINK",
+        default_value_t = 1.0
+    )]
     pub mass: f64,
     /// Tangential viscous coefficient c_t, N·s/m.
     #[arg(long, default_value_t = 1.0)]

@@ -39,8 +39,16 @@ pub struct Args {
 pub enum Model {
     /// Kinematic model (§3): two commanded joints, the passive joints follow
     /// from the constraints.
+    #[command(
+        override_usage = "snakephase simulate kinematic --gait <aK=EXPR> --gait <aK=EXPR> --t-end <T_END> [OPTIONS]\n       \
+        snakephase simulate kinematic --config <FILE> [OPTIONS]"
+    )]
     Kinematic(KinematicArgs),
     /// Dynamic model (§4): one commanded joint, springs and dampers.
+    #[command(
+        override_usage = "snakephase simulate dynamic --gait <aK=EXPR> --t-end <T_END> [OPTIONS]\n       \
+        snakephase simulate dynamic --config <FILE> [OPTIONS]"
+    )]
     Dynamic(super::simulate_dynamic::DynamicArgs),
 }
 
@@ -283,7 +291,7 @@ pub struct KinematicArgs {
     /// passive joints not given start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
     pub init: Vec<String>,
-    #[arg(long, help = with_default("Link length R", LINK_LENGTH))]
+    #[arg(long, help = with_default("Link length R, m (the unit of the positions x, y)", LINK_LENGTH))]
     pub link_length: Option<f64>,
     #[arg(long, help = with_default("Singular-configuration event: |det/det_0| threshold", DEFAULT_DET_TOL))]
     pub det_tol: Option<f64>,

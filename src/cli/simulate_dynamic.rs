@@ -52,6 +52,14 @@ pub struct DynamicArgs {
     #[command(flatten)]
     #[serde(flatten)]
     pub run: RunArgs,
+    /// Joint rates (rad/s) in the CSV: always there for the dynamic model;
+    /// accepted so that a kinematic command line runs unchanged.
+    #[arg(long)]
+    pub rates: bool,
+    /// `.npy` output, shape (samples, 4 + (m−1) + 3m): t, x, y, θ, every
+    /// joint angle, then (x, y, θ) of every link centre in the world frame.
+    #[arg(long, value_name = "FILE")]
+    pub npy: Option<PathBuf>,
     /// Print stage times.
     #[arg(long)]
     #[serde(skip)]
@@ -59,8 +67,9 @@ pub struct DynamicArgs {
 }
 
 impl_merge!(DynamicArgs {
-    opt: links, baumgarte;
+    opt: links, baumgarte, npy;
     list: gait, init;
+    switch: rates;
     nested: robot, run;
     own: config, timing;
 });
@@ -133,7 +142,7 @@ impl DynamicConfig {
             csv: a.run.csv,
             rates: true,
             summary: a.run.summary,
-            npy: None,
+            npy: a.npy,
             drawing: a.run.draw.drawing()?,
         };
         // Every output path is checked before any work.

@@ -32,10 +32,11 @@ pub struct Args {
 pub enum Kind {
     /// Sweep the input amplitude at a fixed frequency (Fig 20, Table 1 top).
     Amplitude {
-        /// Amplitudes in degrees: `a,b,c` or `FROM:TO:COUNT` (inclusive).
+        /// Amplitudes B1 in degrees (balance and orbit take rad): `a,b,c` or
+        /// `FROM:TO:COUNT` (inclusive).
         #[arg(long, allow_hyphen_values = true)]
         amplitudes_deg: String,
-        #[arg(long, help = with_default("Input frequency, Hz", FREQUENCY_HZ))]
+        #[arg(long, help = with_default("Input frequency f, Hz (ω = 2πf rad/s, as balance and orbit take it)", FREQUENCY_HZ))]
         frequency_hz: Option<f64>,
         /// Common options.
         #[command(flatten)]
@@ -43,10 +44,11 @@ pub enum Kind {
     },
     /// Sweep the input frequency at a fixed amplitude (Fig 21, Table 1 bottom).
     Frequency {
-        /// Frequencies in Hz: `a,b,c` or `FROM:TO:COUNT` (inclusive).
+        /// Frequencies f in Hz (ω = 2πf rad/s, as balance and orbit take it):
+        /// `a,b,c` or `FROM:TO:COUNT` (inclusive).
         #[arg(long)]
         frequencies_hz: String,
-        #[arg(long, allow_hyphen_values = true, help = with_default("Input amplitude, degrees", AMPLITUDE_DEG))]
+        #[arg(long, allow_hyphen_values = true, help = with_default("Input amplitude B1, degrees", AMPLITUDE_DEG))]
         amplitude_deg: Option<f64>,
         /// Common options.
         #[command(flatten)]
@@ -57,7 +59,7 @@ pub enum Kind {
 /// Options shared by both sweeps.
 #[derive(Debug, clap::Args)]
 pub struct Common {
-    /// Number of links m.
+    /// Number of links m (3..=32).
     #[arg(long, default_value_t = 3)]
     pub links: usize,
     /// Input offset, degrees.
@@ -77,7 +79,7 @@ pub struct Common {
     /// Relative tolerance of the integrator.
     #[arg(long, default_value = "1e-8")]
     pub rtol: f64,
-    /// CSV output (required).
+    /// CSV output.
     #[arg(long, value_name = "FILE")]
     pub csv: PathBuf,
     /// Print the wall time.

@@ -31,7 +31,7 @@ pub struct SimOutputs {
     pub rates: bool,
     /// JSON summary.
     pub summary: Option<PathBuf>,
-    /// `.npy` array (kinematic runs only): see [`kinematic_npy`].
+    /// `.npy` array: see [`kinematic_npy`].
     pub npy: Option<PathBuf>,
     /// The run figure (PNG, SVG) and animation (GIF), and how they are drawn.
     pub drawing: Drawing,
@@ -363,6 +363,9 @@ impl DynamicJob {
         }
         if let Some(p) = &out.csv {
             set.stage(p, &export::trajectory_csv(&run.trajectory, true))?;
+        }
+        if let Some(p) = &out.npy {
+            set.stage(p, &kinematic_npy(self.model.snake(), &run.trajectory)?)?;
         }
         if let Some(p) = &out.summary {
             set.stage(p, &json_bytes(&self.summary(run)?)?)?;
