@@ -67,7 +67,16 @@ fn one_figure_writes_png_data_and_gallery() {
     assert!(d.join("fig04_dA_theta.csv").exists());
     let html = std::fs::read_to_string(d.join("index.html")).unwrap();
     assert!(html.contains("<img src=\"fig04.png\""), "{html:.300}");
-    assert!(html.contains("dA_x &gt; 0 everywhere"));
+    assert!(html.contains("dA<sub>x</sub> &gt; 0 everywhere"), "{html}");
+    assert!(
+        html.contains("<a href=\"#fig04\">fig04</a>"),
+        "no summary link"
+    );
+    assert!(html.contains("snakephase figures fig04 --res 48 --scale 0.5 --quick --backend vulkan"));
+    assert!(
+        html.contains("<td>adapter</td><td>lavapipe (Vulkan)</td>"),
+        "{html}"
+    );
     assert!(html.contains("PASS"));
     assert!(
         stdout.contains("fig04") && stdout.contains("ok"),

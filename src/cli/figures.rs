@@ -13,7 +13,7 @@ use anyhow::{Context as _, Result};
 
 use super::parse::BackendArg;
 use super::usage;
-use snakephase::export::{OutputKind, OutputSet};
+use snakephase::export::{OutputKind, OutputSet, Provenance};
 use snakephase::figures::{self, Entry, Env, FigureOutput, Options};
 use snakephase::gpu::{Backend, Context};
 
@@ -61,6 +61,9 @@ pub struct Config {
     pub options: Options,
     /// Backend.
     pub backend: Backend,
+    /// The backend as given (`vulkan`, `gl`, `auto`), for the commands that
+    /// rebuild a figure.
+    pub backend_name: String,
     /// Whether a failed claim makes the command fail.
     pub strict: bool,
 }
@@ -105,9 +108,12 @@ impl Args {
             return Err(usage(format!("--scale {} is outside 0.25..=4", self.scale)));
         }
         let backend = self.backend.into();
+        let backend_name = clap::ValueEnum::to_possible_value(&self.backend)
+            .map_or_else(|| "auto".to_string(), |v| v.get_name().to_string());
         Ok(Config {
             entries,
             out_dir: self.out_dir.clone(),
+            backend_name,
             options: Options {
                 res: self.res,
                 scale: self.scale,
@@ -176,8 +182,10 @@ fn build_one(ctx: &Context, cfg: &Config, e: &Entry, set: &mut OutputSet) -> Res
 /// Usage errors for bad input; GPU, build and I/O failures otherwise.
 pub fn run(args: Args) -> Result<()> {
     if args.list {
-        for e in figures::catalogue() {
-            println!("{:<10} {}", e.id, e.title);
+        let cat = figures::catalogue();
+        let w = cat.iter().map(|e| e.id.chars().count()).max().unwrap_or(0);
+        for e in cat {
+            println!("{:<w$}  {}", e.id, e.title);
         }
         return Ok(());
     }
@@ -198,7 +206,10 @@ pub fn run(args: Args) -> Result<()> {
     }
     bar.finish_and_clear();
     let index = cfg.out_dir.join("index.html");
-    set.stage(&index, gallery_html(&done, &cfg).as_bytes())?;
+    set.stage(
+        &index,
+        gallery_html(&done, &cfg, &ctx.provenance()).as_bytes(),
+    )?;
     set.commit()?;
     print!("{}", summary_table(&done));
     let failed = done
@@ -275,17 +286,53 @@ fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn gallery_html(done: &[Done], cfg: &Config) -> String {
+/// Figure text markup (`α_{i+2}`, `dA_θ`, `x^2`: see
+/// `snakephase::figure::text::parse_markup`) as escaped HTML with
+/// `<sub>`/`<sup>`.
+fn markup_html(s: &str) -> String {
+    use snakephase::figure::text::{parse_markup, Shift};
     let mut h = String::new();
-    h.push_str(
+    for run in parse_markup(s) {
+        let text = esc(&run.text);
+        match run.shift {
+            Shift::Normal => h.push_str(&text),
+            Shift::Sub => {
+                let _ = write!(h, "<sub>{text}</sub>");
+            }
+            Shift::Sup => {
+                let _ = write!(h, "<sup>{text}</sup>");
+            }
+        }
+    }
+    h
+}
+
+/// The command that rebuilds one figure exactly as this run did.
+fn regenerate_command(id: &str, cfg: &Config) -> String {
+    format!(
+        "snakephase figures {id} --res {} --scale {}{} --backend {}",
+        cfg.options.res,
+        cfg.options.scale,
+        if cfg.options.quick { " --quick" } else { "" },
+        cfg.backend_name
+    )
+}
+
+const GALLERY_STYLE: &str = "body{font-family:sans-serif;max-width:1150px;margin:1em auto;color:#222}\
+     figure{border:1px solid #ccc;margin:1.5em 0;padding:.8em}\
+     img{max-width:100%;height:auto}\
+     .ok{color:#1a7f37}.fail{color:#c62828;font-weight:bold}\
+     table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ddd;padding:2px 6px;text-align:left}\
+     td.num{text-align:right}code{background:#f4f4f4;padding:0 3px}";
+
+/// The head of the gallery: what was run, where, and a summary table
+/// (figure, title, claims passed/failed, build time) linking to each figure.
+fn gallery_head(done: &[Done], cfg: &Config, prov: &Provenance) -> String {
+    let mut h = String::new();
+    let _ = writeln!(
+        h,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
-         <title>snakephase figures</title><style>\
-         body{font-family:sans-serif;max-width:1150px;margin:1em auto;color:#222}\
-         figure{border:1px solid #ccc;margin:1.5em 0;padding:.8em}\
-         img{max-width:100%;height:auto}\
-         .ok{color:#1a7f37}.fail{color:#c62828;font-weight:bold}\
-         table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ddd;padding:2px 6px}\
-         </style></head><body>\n",
+         <title>snakephase figures</title><style>{GALLERY_STYLE}</style></head><body>"
     );
     let failed = done
         .iter()
@@ -303,44 +350,178 @@ fn gallery_html(done: &[Done], cfg: &Config) -> String {
         failed,
         esc(&snakephase::export::command_line())
     );
+    h.push_str("<table id=\"provenance\"><tr><th colspan=\"2\">provenance</th></tr>");
+    for (k, v) in prov.metadata_pairs() {
+        let _ = write!(h, "<tr><td>{}</td><td>{}</td></tr>", esc(&k), esc(&v));
+    }
+    h.push_str(
+        "</table>\n<h2>Summary</h2><table id=\"summary\"><tr><th>figure</th>\
+        <th>title</th><th>claims</th><th>time (s)</th></tr>\n",
+    );
     for d in done {
         let id = d.entry.id;
+        let pass = d.out.claims.iter().filter(|c| c.passed).count();
+        let fail = d.out.claims.len() - pass;
+        let claims = match (pass, fail) {
+            (0, 0) => "—".to_string(),
+            (p, 0) => format!("<span class=\"ok\">{p} pass</span>"),
+            (p, f) => format!("<span class=\"fail\">{f} FAIL</span>, {p} pass"),
+        };
         let _ = writeln!(
             h,
-            "<figure id=\"{id}\"><h2>{id}: {}</h2><img src=\"{id}.png\" alt=\"{id}\">\
-             <figcaption><p>{}</p>",
-            esc(d.entry.title),
-            esc(&d.out.caption)
+            "<tr><td><a href=\"#{id}\">{id}</a></td><td>{}</td><td>{claims}</td>\
+             <td class=\"num\">{:.2}</td></tr>",
+            markup_html(d.entry.title),
+            d.secs
         );
-        h.push_str("<ul>");
-        for c in &d.out.claims {
-            let (cls, st) = if c.passed {
-                ("ok", "PASS")
-            } else {
-                ("fail", "FAIL")
-            };
-            let _ = write!(
-                h,
-                "<li><span class=\"{cls}\">{st}</span> <code>{}</code> {} — measured: {}</li>",
-                esc(c.id),
-                esc(&c.statement),
-                esc(&c.measured)
-            );
+    }
+    h.push_str("</table>\n");
+    h
+}
+
+/// One figure's section: image, caption, claims, parameters, data files,
+/// the command that rebuilds it and its build time.
+fn gallery_figure(d: &Done, cfg: &Config) -> String {
+    let mut h = String::new();
+    let id = d.entry.id;
+    let _ = writeln!(
+        h,
+        "<figure id=\"{id}\"><h2>{id}: {}</h2><img src=\"{id}.png\" alt=\"{id}\">\
+         <figcaption><p>{}</p>",
+        markup_html(d.entry.title),
+        markup_html(&d.out.caption)
+    );
+    h.push_str("<ul>");
+    for c in &d.out.claims {
+        let (cls, st) = if c.passed {
+            ("ok", "PASS")
+        } else {
+            ("fail", "FAIL")
+        };
+        let _ = write!(
+            h,
+            "<li><span class=\"{cls}\">{st}</span> <code>{}</code> {} — measured: {}</li>",
+            esc(c.id),
+            markup_html(&c.statement),
+            markup_html(&c.measured)
+        );
+    }
+    h.push_str("</ul><table><tr><th>parameter</th><th>value</th></tr>");
+    for (k, v) in &d.out.params {
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{}</td></tr>",
+            markup_html(k),
+            markup_html(v)
+        );
+    }
+    h.push_str("</table>");
+    if !d.out.data.is_empty() {
+        h.push_str("<p>data: ");
+        for f in &d.out.data {
+            let _ = write!(h, "<a href=\"{0}\">{0}</a> ", esc(&f.name));
         }
-        h.push_str("</ul><table><tr><th>parameter</th><th>value</th></tr>");
-        for (k, v) in &d.out.params {
-            let _ = write!(h, "<tr><td>{}</td><td>{}</td></tr>", esc(k), esc(v));
-        }
-        h.push_str("</table>");
-        if !d.out.data.is_empty() {
-            h.push_str("<p>data: ");
-            for f in &d.out.data {
-                let _ = write!(h, "<a href=\"{0}\">{0}</a> ", esc(&f.name));
-            }
-            h.push_str("</p>");
-        }
-        let _ = writeln!(h, "<p>built in {:.2} s</p></figcaption></figure>", d.secs);
+        h.push_str("</p>");
+    }
+    let _ = writeln!(
+        h,
+        "<p>regenerate: <code class=\"regen\">{}</code></p>\
+         <p>built in {:.2} s</p></figcaption></figure>",
+        esc(&regenerate_command(id, cfg)),
+        d.secs
+    );
+    h
+}
+
+/// The `index.html` gallery: [`gallery_head`], then every figure.
+fn gallery_html(done: &[Done], cfg: &Config, prov: &Provenance) -> String {
+    let mut h = gallery_head(done, cfg, prov);
+    for d in done {
+        h.push_str(&gallery_figure(d, cfg));
     }
     h.push_str("</body></html>\n");
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use snakephase::figure::Figure;
+    use snakephase::figures::Claim;
+
+    fn never(_: &Env, _: &Options) -> Result<FigureOutput> {
+        anyhow::bail!("not built in tests")
+    }
+
+    fn done(id: &'static str, claims: Vec<Claim>, secs: f64) -> Done {
+        Done {
+            entry: Entry {
+                id,
+                title: "α_{2} against dA_θ",
+                build: never,
+            },
+            out: FigureOutput::new(Figure::new(10, 10), "x^2 and α_{i+2}").claims(claims),
+            secs,
+        }
+    }
+
+    #[test]
+    fn summary_columns_align_for_long_ids() {
+        let rows = [
+            done("fig04", vec![Claim::new("a", "s", "m", true)], 1.5),
+            done(
+                "supp-friction-very-long-id",
+                vec![
+                    Claim::new("a-much-longer-claim-id", "s", "m", false),
+                    Claim::new("b", "s", "m", true),
+                ],
+                123.456,
+            ),
+            done("fig05", Vec::new(), 0.25),
+        ];
+        let table = summary_table(&rows);
+        eprintln!("{table}");
+        let lines: Vec<&str> = table.lines().collect();
+        let status_at = lines[0].find("status").unwrap();
+        let time_end = lines[0].find("time").unwrap() + "time".len();
+        for l in &lines[1..] {
+            // The status cell starts under its header; a time cell, where the
+            // row has one, ends under the header's end.
+            let cell = l[status_at..].split(' ').next().unwrap_or_default();
+            assert!(["ok", "FAIL", "-"].contains(&cell), "{table}");
+            let time = &l[status_at + 6..time_end];
+            assert!(time.trim().is_empty() || time.ends_with('s'), "{table}");
+        }
+    }
+
+    #[test]
+    fn gallery_marks_up_scripts_and_links_each_figure() {
+        let cfg = Config {
+            entries: Vec::new(),
+            out_dir: PathBuf::from("out"),
+            options: Options {
+                res: 64,
+                scale: 0.5,
+                quick: true,
+            },
+            backend: Backend::Vulkan,
+            backend_name: "vulkan".into(),
+            strict: false,
+        };
+        let rows = [done("fig04", vec![Claim::new("a", "s", "m", false)], 1.0)];
+        let mut prov = Provenance::build();
+        prov.adapter = Some("lavapipe (Vulkan)".into());
+        let h = gallery_html(&rows, &cfg, &prov);
+        assert!(h.contains("α<sub>2</sub> against dA<sub>θ</sub>"), "{h}");
+        assert!(h.contains("x<sup>2</sup>"), "{h}");
+        assert!(h.contains("<a href=\"#fig04\">fig04</a>"), "{h}");
+        assert!(h.contains("1 FAIL"), "{h}");
+        assert!(
+            h.contains("snakephase figures fig04 --res 64 --scale 0.5 --quick --backend vulkan")
+        );
+        assert!(
+            h.contains("<td>adapter</td><td>lavapipe (Vulkan)</td>"),
+            "{h}"
+        );
+    }
 }
