@@ -247,31 +247,29 @@ fn summary_table(done: &[Done]) -> String {
         &|d| d.out.claims.iter().map(|c| c.id.chars().count()).collect(),
         "claim",
     );
+    let wt = wide(&|d| vec![format!("{:.2}s", d.secs).len()], "time").max(7);
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<wf$} {:<wc$} {:<6} {:>7}  statement — measured",
+        "{:<wf$} {:<wc$} {:<6} {:>wt$}  statement — measured",
         "figure", "claim", "status", "time"
     );
     for d in done {
+        let secs = format!("{:.2}s", d.secs);
         if d.out.claims.is_empty() {
             let _ = writeln!(
                 s,
-                "{:<wf$} {:<wc$} {:<6} {:>6.2}s  (no claim)",
-                d.entry.id, "-", "-", d.secs
+                "{:<wf$} {:<wc$} {:<6} {secs:>wt$}  (no claim)",
+                d.entry.id, "-", "-"
             );
         }
         for (k, c) in d.out.claims.iter().enumerate() {
-            let time = if k == 0 {
-                format!("{:.2}s", d.secs)
-            } else {
-                String::new()
-            };
+            let time = if k == 0 { secs.as_str() } else { "" };
             let status = if c.passed { "ok" } else { "FAIL" };
             let _ = writeln!(
                 s,
-                "{:<wf$} {:<wc$} {:<6} {:>7}  {} — {}",
-                d.entry.id, c.id, status, time, c.statement, c.measured
+                "{:<wf$} {:<wc$} {:<6} {time:>wt$}  {} — {}",
+                d.entry.id, c.id, status, c.statement, c.measured
             );
         }
     }
@@ -475,7 +473,7 @@ mod tests {
                     Claim::new("a-much-longer-claim-id", "s", "m", false),
                     Claim::new("b", "s", "m", true),
                 ],
-                123.456,
+                12345.678,
             ),
             done("fig05", Vec::new(), 0.25),
         ];
