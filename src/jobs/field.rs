@@ -335,13 +335,17 @@ pub fn run(
         &mut stages,
     )?;
     if let Some(p) = &outputs.summary {
+        // The adapter that computed or drew the fields, where one did.
+        let prov = ctx
+            .or(own.as_ref())
+            .map_or_else(export::Provenance::build, Context::provenance);
         let v: Vec<serde_json::Value> = numbers.iter().map(|(_, n)| n.to_json()).collect();
         let doc = serde_json::json!({
             "components": job.components.iter().map(|c| c.name()).collect::<Vec<_>>(),
             "grid": {"x": [job.grid.x.lo, job.grid.x.hi, job.grid.x.n], "y": [job.grid.y.lo, job.grid.y.hi, job.grid.y.n]},
             "loops": v,
             "command_line": export::command_line(),
-            "provenance": export::Provenance::build().with_precision(export::precision_of(&fields)).to_json(),
+            "provenance": prov.with_precision(export::precision_of(&fields)).to_json(),
         });
         let bytes = serde_json::to_vec_pretty(&doc).context("encoding the summary")?;
         files.push((p.clone(), bytes));
