@@ -76,6 +76,7 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
         &["--component", "dJ_1"],
         &["--component", "J_7"],
         &["--arctan", "-1"],
+        &["--npy-scaled", "s.npy"],
         &["--res", "4096", "--memory-budget-mib", "1", "--no-tiling"],
         &["--precision", "f64", "--backend", "gl"],
         &["--backend", "metal2"],
@@ -146,10 +147,73 @@ fn default_output_goes_to_out() {
     assert_eq!(
         f,
         vec![
+            "out/field_dA_x.json".to_string(),
             "out/field_dA_x.npy".to_string(),
-            "out/field_dA_x.png".to_string()
+            "out/field_dA_x.png".to_string(),
+            "out/field_dA_x_mask.npy".to_string(),
         ]
     );
+}
+
+/// `--npy` stores the values even with `--arctan`, `--npy-scaled` the
+/// display values; the mask says which points are valid (masked values are
+/// 0, never NaN) and the sidecar rebuilds the axes.
+#[test]
+fn npy_stores_values_with_mask_and_sidecar() {
+    let d = workdir("honest");
+    run_ok(bin().current_dir(&d).args([
+        "field",
+        "--cpu",
+        "--res",
+        "21x11",
+        "--range=-2:2,-1:1",
+        "--arctan",
+        "5",
+        "--npy",
+        "v.npy",
+        "--npy-scaled",
+        "s.npy",
+    ]));
+    let read = |n: &str| -> Vec<f64> {
+        let bytes = std::fs::read(d.join(n)).unwrap();
+        npyz::NpyFile::new(&bytes[..])
+            .unwrap()
+            .into_vec::<f64>()
+            .unwrap()
+    };
+    let (v, s) = (read("v.npy"), read("s.npy"));
+    let mask_bytes = std::fs::read(d.join("v_mask.npy")).unwrap();
+    let mask_file = npyz::NpyFile::new(&mask_bytes[..]).unwrap();
+    assert_eq!(mask_file.shape(), &[11, 21]);
+    let mask: Vec<u8> = mask_file.into_vec::<u8>().unwrap();
+    assert!(
+        mask.contains(&0),
+        "the singular line α1 = α2 crosses the grid"
+    );
+    assert!(mask.iter().any(|&m| m == 1));
+    let mut larger = 0;
+    for ((a, b), m) in v.iter().zip(&s).zip(&mask) {
+        assert!(a.is_finite() && b.is_finite());
+        if *m == 0 {
+            assert_eq!(*a, 0.0);
+        } else {
+            assert!(((5.0 * a).atan() / 5.0 - b).abs() < 1e-12, "{a} {b}");
+            larger += usize::from(a.abs() > b.abs() + 1e-9);
+        }
+    }
+    assert!(larger > 0, "the values are not the scaled ones");
+    let side: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("v.json")).unwrap()).unwrap();
+    assert_eq!(side["x"]["n"], 21);
+    assert_eq!(side["y"]["lo"], -1.0);
+    assert_eq!(side["y"]["hi"], 1.0);
+    assert_eq!(side["commanded"][1], "a2");
+    assert_eq!(side["component"], "dA_x");
+    assert_eq!(side["mask"], "v_mask.npy");
+    assert!(side["scaling"].is_null());
+    let side: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("s.json")).unwrap()).unwrap();
+    assert_eq!(side["scaling"]["k"], 5.0);
 }
 
 #[test]

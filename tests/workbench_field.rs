@@ -222,7 +222,18 @@ fn npy_of_several_components_names_its_files() {
     );
     let text = String::from_utf8_lossy(&out.stdout);
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines, ["f_dA_x.npy", "f_dA_theta.npy"], "{text}");
+    assert_eq!(
+        lines,
+        [
+            "f_dA_x.npy",
+            "f_dA_x_mask.npy",
+            "f_dA_x.json",
+            "f_dA_theta.npy",
+            "f_dA_theta_mask.npy",
+            "f_dA_theta.json"
+        ],
+        "{text}"
+    );
     for l in lines {
         assert!(dir.join(l).exists(), "{l}");
     }

@@ -67,9 +67,18 @@ pub struct Args {
     /// Refuse to tile: a grid over the budget is an error.
     #[arg(long)]
     pub no_tiling: bool,
-    /// Write the values as a NumPy .npy array (shape (ny, nx) or (ny, nx, 2)).
+    /// Write the values (never the --arctan display scaling) as a NumPy .npy
+    /// array, shape (ny, nx) or (ny, nx, 2), float32 or float64 as computed;
+    /// masked points hold 0. Beside FILE.npy go FILE_mask.npy (uint8, shape
+    /// (ny, nx): 1 = valid, 0 = masked) and FILE.json (the grid: ranges,
+    /// resolution, commanded pair, slices, component, precision, adapter).
+    /// With several components FILE.npy becomes FILE_<component>.npy and the
+    /// files written are named on stdout.
     #[arg(long, value_name = "FILE")]
     pub npy: Option<PathBuf>,
+    /// As --npy, with the displayed values atan(k v)/k (needs --arctan).
+    #[arg(long, value_name = "FILE")]
+    pub npy_scaled: Option<PathBuf>,
     /// Write the figure as a PNG: one panel per component, side by side.
     #[arg(long, value_name = "FILE")]
     pub png: Option<PathBuf>,
@@ -382,6 +391,11 @@ impl Args {
                 )))
             }
         };
+        if self.npy_scaled.is_some() && arctan.is_none() {
+            return Err(usage(
+                "--npy-scaled writes the --arctan display values; no --arctan was given",
+            ));
+        }
         let engine = if self.cpu {
             Engine::Cpu
         } else {
@@ -440,6 +454,7 @@ impl Args {
             job,
             outputs: FieldOutputs {
                 npy: self.npy.clone(),
+                npy_scaled: self.npy_scaled.clone(),
                 png: self.png.clone(),
                 svg: self.svg.clone(),
                 figure: FieldPanelOptions {
@@ -466,12 +481,8 @@ pub fn run(args: Args) -> Result<()> {
     let cfg = args.to_config()?;
     let report = job::run(&cfg.job, &cfg.outputs, cfg.backend, None)?;
     // Several components under one --npy name: say which files they went to.
-    if args.npy.is_some() && report.fields.len() > 1 {
-        for p in report
-            .written
-            .iter()
-            .filter(|p| p.extension().is_some_and(|e| e == "npy"))
-        {
+    if report.fields.len() > 1 {
+        for p in &report.arrays {
             println!("{}", p.display());
         }
     }

@@ -12,7 +12,7 @@ use anyhow::{Context as _, Result};
 use super::loops::{loop_numbers, GaitLoop, LoopNumbers};
 use super::{InputError, Stages};
 use crate::export::{self, OutputError, OutputKind, OutputSet};
-use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeGrid};
+use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeGrid, Values};
 use crate::figure::Figure;
 use crate::figure::{Layer, Legend, Polyline, Rgba};
 use crate::figures::kit::fields::{field_figure, FieldPanelOptions};
@@ -134,8 +134,14 @@ impl FieldJob {
 /// `out/field_<components>.png`.
 #[derive(Debug, Clone, Default)]
 pub struct FieldOutputs {
-    /// `.npy` target; with several components `name.npy` becomes `name_<component>.npy`.
+    /// `.npy` target of the field's values (never a display scaling); with
+    /// several components `name.npy` becomes `name_<component>.npy`. Each
+    /// array comes with `name_mask.npy` (uint8, 1 = valid; masked values
+    /// are stored as 0) and the sidecar `name.json` ([`sidecar_json`]).
     pub npy: Option<PathBuf>,
+    /// `.npy` target of the displayed values atan(k v)/k (needs an
+    /// arctan scaling), named, masked and described as [`Self::npy`].
+    pub npy_scaled: Option<PathBuf>,
     /// PNG target of the figure.
     pub png: Option<PathBuf>,
     /// SVG target of the same figure.
@@ -152,7 +158,27 @@ pub struct FieldOutputs {
 
 impl FieldOutputs {
     fn none_given(&self) -> bool {
-        self.npy.is_none() && self.png.is_none() && self.svg.is_none() && self.summary.is_none()
+        self.npy.is_none()
+            && self.npy_scaled.is_none()
+            && self.png.is_none()
+            && self.svg.is_none()
+            && self.summary.is_none()
+    }
+
+    /// The value arrays of component `c` (several components: `many`), each
+    /// with whether it holds the display scaling.
+    fn arrays_of(&self, c: Component, many: bool) -> Vec<(PathBuf, bool)> {
+        let mut out = Vec::new();
+        if let Some(p) = &self.npy {
+            out.push((per_component(p, c, many), false));
+        }
+        if let Some(p) = &self.npy_scaled {
+            out.push((per_component(p, c, many), true));
+        }
+        if self.none_given() {
+            out.push((default_path(&format!("field_{}.npy", c.name())), false));
+        }
+        out
     }
 
     /// Checks every file a run with `components` will write, before any
@@ -163,16 +189,18 @@ impl FieldOutputs {
     /// [`export::OutputError`] (bad input).
     pub fn plan(&self, components: &[Component]) -> Result<OutputSet, OutputError> {
         const NPY: OutputKind = OutputKind::new("--npy", "npy");
+        const NPY_SCALED: OutputKind = OutputKind::new("--npy-scaled", "npy");
         const PNG: OutputKind = OutputKind::new("--png", "png");
         const SVG: OutputKind = OutputKind::new("--svg", "svg");
         let mut set = OutputSet::new();
         let many = components.len() > 1;
         for &c in components {
-            if let Some(p) = &self.npy {
-                set.plan(&per_component(p, c, many), NPY)?;
-            }
-            if self.none_given() {
-                set.plan(&default_path(&format!("field_{}.npy", c.name())), NPY)?;
+            for (p, scaled) in self.arrays_of(c, many) {
+                let kind = if scaled { NPY_SCALED } else { NPY };
+                let [values, mask, sidecar] = array_files(&p);
+                set.plan(&values, kind)?;
+                set.plan(&mask, kind)?;
+                set.plan(&sidecar, OutputKind::any(kind.what))?;
             }
         }
         if let Some(p) = &self.png {
@@ -188,6 +216,20 @@ impl FieldOutputs {
         }
         Ok(set)
     }
+}
+
+/// The three files of one stored array `name.npy`: the values, the mask
+/// `name_mask.npy` and the sidecar `name.json`.
+fn array_files(p: &Path) -> [PathBuf; 3] {
+    let stem = p
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    [
+        p.to_path_buf(),
+        p.with_file_name(format!("{stem}_mask.npy")),
+        p.with_extension("json"),
+    ]
 }
 
 /// Where a run that names no output writes.
@@ -210,6 +252,8 @@ pub struct FieldReport {
     pub adapter: Option<String>,
     /// The files written, in order.
     pub written: Vec<PathBuf>,
+    /// The files of `--npy` / `--npy-scaled` (values, mask, sidecar), in order.
+    pub arrays: Vec<PathBuf>,
     /// Stage times.
     pub stages: Stages,
     /// The numbers of every overlaid loop.
@@ -291,10 +335,12 @@ fn per_component(path: &Path, c: Component, many: bool) -> PathBuf {
     path.with_file_name(format!("{stem}_{}.{ext}", c.name()))
 }
 
-/// Runs a `field` job: evaluates, builds the figure when one is written,
-/// renders and encodes it, and writes every file atomically. A GPU context
-/// is made on `backend` only when the engine or the PNG needs one and `ctx`
-/// is `None`; one context serves both compute and rendering.
+/// Runs a `field` job: evaluates the values (a display scaling is applied
+/// afterwards, to the figure and `--npy-scaled` only), builds the figure
+/// when one is written, renders and encodes it, and writes every file
+/// atomically. A GPU context is made on `backend` only when the engine or
+/// the PNG needs one and `ctx` is `None`; one context serves both compute
+/// and rendering.
 ///
 /// # Errors
 /// [`InputError`] for an adapter without f64 or a component the grid cannot
@@ -309,17 +355,21 @@ pub fn run(
     let mut set = outputs.plan(&job.components).map_err(InputError::of)?;
     let mut own: Option<Context> = None;
     let mut adapter = None;
+    let raw_job = FieldJob {
+        arctan: None,
+        ..job.clone()
+    };
     let fields = match job.engine {
         Engine::Cpu => {
             let t = Instant::now();
-            let f = job.evaluate_cpu().map_err(InputError::of)?;
+            let f = raw_job.evaluate_cpu().map_err(InputError::of)?;
             stages.push("compute (cpu)", t.elapsed());
             f
         }
         Engine::Gpu(precision) => {
             let c = context(ctx, &mut own, backend, &mut stages)?;
             adapter = Some(c.describe());
-            job.evaluate_gpu_timed(c, precision, &mut stages)?
+            raw_job.evaluate_gpu_timed(c, precision, &mut stages)?
         }
     };
     let t = Instant::now();
@@ -327,13 +377,26 @@ pub fn run(
     if !outputs.loops.is_empty() {
         stages.push("loops", t.elapsed());
     }
-    let mut files = encode_outputs(
-        &fields,
+    let prov = Provenance {
+        engine: job.engine,
+        adapter: adapter.as_deref(),
+    };
+    let t = Instant::now();
+    let mut files = array_outputs(&fields, job.arctan, outputs, &prov)?;
+    let arrays: Vec<PathBuf> = if outputs.npy.is_some() || outputs.npy_scaled.is_some() {
+        files.iter().map(|(p, _)| p.clone()).collect()
+    } else {
+        Vec::new()
+    };
+    stages.push("encode arrays", t.elapsed());
+    let shown: Vec<Field> = fields.iter().map(|f| scaled(f, job.arctan)).collect();
+    files.extend(encode_outputs(
+        &shown,
         outputs,
         &numbers,
         |stages| context(ctx, &mut own, backend, stages),
         &mut stages,
-    )?;
+    )?);
     if let Some(p) = &outputs.summary {
         let v: Vec<serde_json::Value> = numbers.iter().map(|(_, n)| n.to_json()).collect();
         let doc = serde_json::json!({
@@ -355,9 +418,123 @@ pub fn run(
         fields,
         adapter,
         written,
+        arrays,
         stages,
         loops: numbers.into_iter().map(|(_, n)| n).collect(),
     })
+}
+
+/// `f` with the display scaling v ↦ atan(k v)/k applied to every valid
+/// value (a copy; `None`: unchanged).
+fn scaled(f: &Field, arctan: Option<Arctan>) -> Field {
+    let Some(k) = arctan else {
+        return f.clone();
+    };
+    let values = match &f.values {
+        Values::F32(v) => Values::F32(v.iter().map(|&x| k.apply(f64::from(x)) as f32).collect()),
+        Values::F64(v) => Values::F64(v.iter().map(|&x| k.apply(x)).collect()),
+    };
+    Field {
+        arctan: Some(k),
+        values,
+        ..f.clone()
+    }
+}
+
+/// Where and how a run's fields were computed, for the sidecars.
+struct Provenance<'a> {
+    engine: Engine,
+    adapter: Option<&'a str>,
+}
+
+/// The sidecar of a stored field: everything a reader needs to rebuild the
+/// axes and know what the array holds. Keys: `values` and `mask` (file
+/// names), `component`, `shape` ([ny, nx] or [ny, nx, 2]: row iy is α_j,
+/// column ix is α_i), `x` and `y` ({`joint`, `lo`, `hi`, `n`}, rad: point
+/// k at lo + k (hi − lo)/(n − 1)), `commanded`, `slices` (each other
+/// joint's value at a grid point, rad, as `c0 + ci·α_i + cj·α_j`),
+/// `scaling` (null, or {`kind`: "atan(k v)/k", `k`}), `precision`
+/// ("f32"/"f64"), `engine` ("gpu"/"cpu"), `adapter`, `masked_fraction`,
+/// `links`, `link_length`, `command_line`.
+#[must_use]
+pub fn sidecar_json(
+    f: &Field,
+    files: &[PathBuf; 3],
+    engine: Engine,
+    adapter: Option<&str>,
+) -> serde_json::Value {
+    let g = &f.grid;
+    let name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().into_owned());
+    let axis = |joint: crate::model::Joint, a: &field::Axis| serde_json::json!({"joint": format!("a{}", joint.number()), "lo": a.lo, "hi": a.hi, "n": a.n});
+    let slices: serde_json::Map<String, serde_json::Value> = g
+        .slices
+        .iter()
+        .enumerate()
+        .filter_map(|(l, sl)| match sl {
+            field::Slice::Commanded => None,
+            field::Slice::Affine { c0, ci, cj } => Some((
+                format!("a{}", l + 1),
+                serde_json::json!({"c0": c0, "ci": ci, "cj": cj}),
+            )),
+        })
+        .collect();
+    let mut shape = vec![f.ny(), f.nx()];
+    if f.channels() == 2 {
+        shape.push(2);
+    }
+    serde_json::json!({
+        "values": name(&files[0]),
+        "mask": name(&files[1]),
+        "mask_doc": "uint8, shape [ny, nx]: 1 = valid, 0 = masked (singular or not finite; the value there is 0)",
+        "component": f.component.name(),
+        "shape": shape,
+        "x": axis(g.commanded.first, &g.x),
+        "y": axis(g.commanded.second, &g.y),
+        "commanded": [format!("a{}", g.commanded.first.number()), format!("a{}", g.commanded.second.number())],
+        "slices": slices,
+        "scaling": f.arctan.map(|k| serde_json::json!({"kind": "atan(k v)/k", "k": k.0})),
+        "precision": match f.precision() { Precision::F32 => "f32", Precision::F64 => "f64" },
+        "engine": match engine { Engine::Cpu => "cpu", Engine::Gpu(_) => "gpu" },
+        "adapter": adapter,
+        "masked_fraction": 1.0 - f.valid_fraction(),
+        "links": g.snake.links(),
+        "link_length": g.snake.link_length(),
+        "command_line": export::command_line(),
+    })
+}
+
+/// The stored arrays of every field, each as values, mask and sidecar.
+fn array_outputs(
+    fields: &[Field],
+    arctan: Option<Arctan>,
+    outputs: &FieldOutputs,
+    prov: &Provenance<'_>,
+) -> Result<Vec<(PathBuf, Vec<u8>)>> {
+    let many = fields.len() > 1;
+    let mut files = Vec::new();
+    for f in fields {
+        for (p, want_scaled) in outputs.arrays_of(f.component, many) {
+            let stored = if want_scaled {
+                scaled(f, arctan)
+            } else {
+                f.clone()
+            };
+            let names = array_files(&p);
+            let mask: Vec<u8> = f.valid.iter().map(|&v| u8::from(v)).collect();
+            let doc = sidecar_json(&stored, &names, prov.engine, prov.adapter);
+            let [values, mask_path, sidecar] = names;
+            files.push((values, export::field_npy(&stored)?));
+            files.push((
+                mask_path,
+                export::encode_npy(&[f.ny() as u64, f.nx() as u64], &mask)?,
+            ));
+            files.push((
+                sidecar,
+                serde_json::to_vec_pretty(&doc).context("encoding the sidecar")?,
+            ));
+        }
+    }
+    Ok(files)
 }
 
 /// The given context, or one made (once) on `backend` and kept in `own`.
@@ -379,8 +556,8 @@ fn context<'a>(
     own.as_ref().context("GPU context")
 }
 
-/// The bytes of every output file, in write order: `.npy` arrays, the PNG,
-/// the SVG. `ctx` supplies the render context when a PNG is written.
+/// The bytes of the figure files, in write order: the PNG, the SVG.
+/// `ctx` supplies the render context when a PNG is written.
 fn encode_outputs<'c>(
     fields: &[Field],
     outputs: &FieldOutputs,
@@ -388,21 +565,8 @@ fn encode_outputs<'c>(
     ctx: impl FnOnce(&mut Stages) -> Result<&'c Context>,
     stages: &mut Stages,
 ) -> Result<Vec<(PathBuf, Vec<u8>)>> {
-    let none_given = outputs.none_given();
-    let want_png = outputs.png.is_some() || none_given;
-    let many = fields.len() > 1;
+    let want_png = outputs.png.is_some() || outputs.none_given();
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    let t = Instant::now();
-    for f in fields {
-        if let Some(p) = &outputs.npy {
-            files.push((per_component(p, f.component, many), export::field_npy(f)?));
-        }
-        if none_given {
-            let p = default_path(&format!("field_{}.npy", f.component.name()));
-            files.push((p, export::field_npy(f)?));
-        }
-    }
-    let npy_time = t.elapsed();
     if !want_png && outputs.svg.is_none() {
         return Ok(files);
     }
@@ -423,7 +587,7 @@ fn encode_outputs<'c>(
             default_png(&components)
         });
         files.push((path, bytes));
-        stages.push("encode", t.elapsed() + npy_time);
+        stages.push("encode", t.elapsed());
     }
     if let Some(p) = &outputs.svg {
         let t = Instant::now();
@@ -454,16 +618,10 @@ fn measure_loops(
     } else {
         None
     };
-    // Stokes values integrate the field's values, never a display scaling.
-    let raw: Vec<Field> = fields
-        .iter()
-        .map(|f| match f.arctan {
-            Some(_) => field::cpu::evaluate(grid, f.component, None).map_err(InputError::of),
-            None => Ok(f.clone()),
-        })
-        .collect::<Result<_>>()?;
+    // The fields hold values, never a display scaling.
+    let raw = fields;
     Ok(loops
         .iter()
-        .map(|lp| (lp.clone(), loop_numbers(grid, &raw, det.as_ref(), lp)))
+        .map(|lp| (lp.clone(), loop_numbers(grid, raw, det.as_ref(), lp)))
         .collect())
 }
