@@ -77,6 +77,8 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
         &["--component", "J_7"],
         &["--arctan", "-1"],
         &["--npy-scaled", "s.npy"],
+        &["--vmin", "1", "--vmax", "-1"],
+        &["--vmax", "nan"],
         &["--res", "4096", "--memory-budget-mib", "1", "--no-tiling"],
         &["--precision", "f64", "--backend", "gl"],
         &["--backend", "metal2"],

@@ -170,6 +170,55 @@ fn trajectory_loop_matches_its_gait() {
     assert!(d < 1e-3, "{g} {t}");
 }
 
+/// Several loops: gaits grouped in order (a `;` pair, then two flags) and
+/// two trajectories, each with its legend entry and summary entry.
+#[test]
+fn several_loops_each_get_an_entry() {
+    let dir = tmp("several");
+    let sim = bin()
+        .current_dir(&dir)
+        .args(["simulate", "kinematic", "--t-end", "6.3"])
+        .args(["--gait", "a1=1+0.5*cos(t)", "--gait", "a2=-1+0.5*sin(t)"])
+        .args(["--csv", "run.csv"])
+        .output()
+        .unwrap();
+    assert!(sim.status.success());
+    std::fs::copy(dir.join("run.csv"), dir.join("again.csv")).unwrap();
+    let out = field(
+        &dir,
+        &[
+            "--res",
+            "128",
+            "--gait",
+            "a1=0.8+0.3*cos(t);a2=-0.8+0.3*sin(t)",
+            "--gait",
+            "a1=1+0.5*cos(t)",
+            "--gait",
+            "a2=-1+0.5*sin(t)",
+            "--trajectory",
+            "run.csv",
+            "--trajectory",
+            "again.csv",
+            "--summary",
+            "s.json",
+            "--png",
+            "f.png",
+        ],
+    );
+    let s = summary_of(&out, &dir);
+    let labels: Vec<&str> = s["loops"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels, ["gait 1", "gait 2", "run.csv", "again.csv"]);
+    let bvi = |k: usize| s["loops"][k]["bvi"][0].as_f64().unwrap();
+    assert!((bvi(1) - bvi(2)).abs() < 1e-3, "{s}");
+    assert!(bvi(1) > bvi(0), "the larger loop goes further");
+    assert!(dir.join("f.png").exists());
+}
+
 #[test]
 fn bad_loops_are_usage_errors_and_write_nothing() {
     let dir = tmp("bad");
@@ -178,7 +227,7 @@ fn bad_loops_are_usage_errors_and_write_nothing() {
         "t,x,y,theta\n0,0,0,0\n1,0,0,0\n2,0,0,0\n",
     )
     .unwrap();
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
         (
             &["--trajectory", "bad.csv", "--summary", "s.json"],
             "no column a1",
@@ -197,6 +246,10 @@ fn bad_loops_are_usage_errors_and_write_nothing() {
             "not commanded",
         ),
         (&["--gait", "a1=cos(t)", "--summary", "s.json"], "--gait"),
+        (
+            &["--gait", "a1=cos(t);a1=sin(t)", "--summary", "s.json"],
+            "two gaits",
+        ),
         (&["--period", "2", "--summary", "s.json"], "--period"),
     ];
     for (args, needle) in cases {

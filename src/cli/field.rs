@@ -9,7 +9,7 @@ use anyhow::Result;
 use snakephase::expr::Expr;
 use snakephase::field::{Arctan, Axis, Component, ShapeGrid, Slice};
 use snakephase::figure::Colormap;
-use snakephase::figures::kit::fields::{sinusoid_loop, FieldPanelOptions};
+use snakephase::figures::kit::fields::{sinusoid_loop, ColourLimits, FieldPanelOptions};
 use snakephase::gait::{parse_gait, JointInput};
 use snakephase::gpu::Backend;
 use snakephase::jobs::field::{self as job, Engine, FieldJob, FieldOutputs};
@@ -46,6 +46,19 @@ pub struct Args {
     /// Display scaling v -> atan(k v)/k.
     #[arg(long, value_name = "K")]
     pub arctan: Option<f64>,
+    /// Without --arctan the colour limits of the heat maps are the P-th and
+    /// (100 − P)-th percentiles of the valid points (symmetric about 0 for
+    /// signed fields); the colour bar's label says "(clipped)" where values
+    /// lie outside. 0 shows the full range.
+    #[arg(long, default_value_t = 10.0, value_name = "P")]
+    pub percentile: f64,
+    /// Lower colour limit of the heat maps (the field's units), overriding
+    /// the percentile.
+    #[arg(long, allow_hyphen_values = true)]
+    pub vmin: Option<f64>,
+    /// Upper colour limit of the heat maps (see --vmin).
+    #[arg(long, allow_hyphen_values = true)]
+    pub vmax: Option<f64>,
     /// Link length R.
     #[arg(long, default_value_t = LINK_LENGTH)]
     pub link_length: f64,
@@ -100,8 +113,12 @@ pub struct Args {
     )]
     pub gait_loop: Option<String>,
     /// Gait of a commanded joint, `aK=EXPR` in t (seconds), as in
-    /// `simulate --gait`; one per commanded joint: the loop they trace over
-    /// one --period is drawn and measured.
+    /// `simulate --gait`; the loop a pair traces over one --period is drawn
+    /// and measured. Repeatable for several loops: gaits are taken in order
+    /// and grouped into loops, each complete once it has a gait for both
+    /// commanded joints (`--gait a1=E1 --gait a2=E2 --gait a1=E3 --gait
+    /// a2=E4` is two loops); one value may hold a loop's pair as
+    /// `'a1=E1;a2=E2'`.
     #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
     pub gait: Vec<String>,
     /// Period of the --gait loop, s (default 2*pi).
@@ -184,14 +201,25 @@ pub fn parse_loop(s: &str) -> Result<Vec<[f64; 2]>> {
 /// Points of a loop over one period (fine enough for the BVI to 1e-5).
 const LOOP_POINTS: usize = 2048;
 
-/// The loop of two gaits `aK=EXPR` of the commanded joints over `period`.
+/// The loops of the gaits `aK=EXPR` of the commanded joints over `period`.
+/// Each `--gait` value holds one gait or several separated by `;`; taken in
+/// order, they are grouped into loops: a loop is complete as soon as it has
+/// a gait for each commanded joint. One loop is labelled "gait", several
+/// "gait 1", "gait 2", ….
 ///
 /// # Errors
 /// A usage error for a malformed gait, a gait of a non-commanded joint, a
-/// missing or repeated one, or values that are not finite.
-fn gait_loop(snake: &Snake, cmd: Commanded, gaits: &[String], period: f64) -> Result<GaitLoop> {
+/// loop with two gaits of one joint or one left incomplete, or values that
+/// are not finite.
+fn gait_loops(
+    snake: &Snake,
+    cmd: Commanded,
+    gaits: &[String],
+    period: f64,
+) -> Result<Vec<GaitLoop>> {
+    let mut loops = Vec::new();
     let mut slots: [Option<snakephase::gait::ExprInput>; 2] = [None, None];
-    for g in gaits {
+    for g in gaits.iter().flat_map(|g| g.split(';')).map(str::trim) {
         let spec = parse_gait(g).map_err(usage)?;
         let joint = snake.joint(spec.joint).map_err(usage)?;
         let k = if joint == cmd.first {
@@ -205,27 +233,39 @@ fn gait_loop(snake: &Snake, cmd: Commanded, gaits: &[String], period: f64) -> Re
             )));
         };
         if slots[k].is_some() {
-            return Err(usage(format!("--gait: two gaits for {joint}")));
+            return Err(usage(format!(
+                "--gait: two gaits for {joint} in loop {} (give {} and {} for each loop, in order)",
+                loops.len() + 1,
+                cmd.first,
+                cmd.second
+            )));
         }
         spec.input.check_finite(0.0, period, 1025).map_err(usage)?;
         slots[k] = Some(spec.input);
+        if let [Some(gi), Some(gj)] = &slots {
+            let points = (0..=LOOP_POINTS)
+                .map(|k| {
+                    let t = period * k as f64 / LOOP_POINTS as f64;
+                    [gi.at(t).angle_rad, gj.at(t).angle_rad]
+                })
+                .collect();
+            loops.push(GaitLoop {
+                label: format!("gait {}", loops.len() + 1),
+                points,
+            });
+            slots = [None, None];
+        }
     }
-    let [Some(gi), Some(gj)] = slots else {
+    if slots.iter().any(Option::is_some) || loops.is_empty() {
         return Err(usage(format!(
-            "--gait needs one gait for each commanded joint ({} and {})",
+            "--gait needs one gait for each commanded joint ({} and {}) in every loop",
             cmd.first, cmd.second
         )));
-    };
-    let points = (0..=LOOP_POINTS)
-        .map(|k| {
-            let t = period * k as f64 / LOOP_POINTS as f64;
-            [gi.at(t).angle_rad, gj.at(t).angle_rad]
-        })
-        .collect();
-    Ok(GaitLoop {
-        label: "gait".into(),
-        points,
-    })
+    }
+    if let [one] = loops.as_mut_slice() {
+        one.label = "gait".into();
+    }
+    Ok(loops)
 }
 
 /// The commanded columns of a trajectory CSV as a loop.
@@ -391,6 +431,17 @@ impl Args {
                 )))
             }
         };
+        for (name, v) in [("vmin", self.vmin), ("vmax", self.vmax)] {
+            if v.is_some_and(|v| !v.is_finite()) {
+                return Err(usage(format!("--{name} must be a finite number")));
+            }
+        }
+        super::parse::finite_in("percentile", self.percentile, 0.0, 49.0)?;
+        if let (Some(lo), Some(hi)) = (self.vmin, self.vmax) {
+            if lo >= hi {
+                return Err(usage(format!("--vmin {lo} must be below --vmax {hi}")));
+            }
+        }
         if self.npy_scaled.is_some() && arctan.is_none() {
             return Err(usage(
                 "--npy-scaled writes the --arctan display values; no --arctan was given",
@@ -416,7 +467,7 @@ impl Args {
         }
         if !self.gait.is_empty() {
             let period = positive("period", self.period.unwrap_or(std::f64::consts::TAU))?;
-            loops.push(gait_loop(&snake, commanded, &self.gait, period)?);
+            loops.extend(gait_loops(&snake, commanded, &self.gait, period)?);
         } else if self.period.is_some() {
             return Err(usage(
                 "--period sets the period of --gait loops; no --gait was given",
@@ -462,6 +513,11 @@ impl Args {
                     quiver: self.quiver,
                     gait_loop: None,
                     colormap,
+                },
+                limits: ColourLimits {
+                    quantile: Some(self.percentile / 100.0),
+                    vmin: self.vmin,
+                    vmax: self.vmax,
                 },
                 scale: self.scale,
                 loops,

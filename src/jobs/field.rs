@@ -15,7 +15,9 @@ use crate::export::{self, OutputError, OutputKind, OutputSet};
 use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeGrid, Values};
 use crate::figure::Figure;
 use crate::figure::{Layer, Legend, Polyline, Rgba};
-use crate::figures::kit::fields::{field_figure, FieldPanelOptions};
+use crate::figures::kit::fields::{
+    field_figure, with_colour_limits, ColourLimits, FieldPanelOptions,
+};
 use crate::figures::kit::run::caption_panel;
 use crate::gpu::{self, Backend, Context};
 
@@ -148,6 +150,9 @@ pub struct FieldOutputs {
     pub svg: Option<PathBuf>,
     /// What the figure draws.
     pub figure: FieldPanelOptions,
+    /// Colour limits of the heat maps: [`figure_of`] uses robust limits
+    /// (1st–99th percentiles) for fields shown without a display scaling.
+    pub limits: ColourLimits,
     /// Device pixels per figure pixel.
     pub scale: f32,
     /// Closed loops drawn over every panel (with a legend) and measured.
@@ -268,17 +273,33 @@ const LOOP_COLOURS: [Rgba; 4] = [
     Rgba::rgb(140, 60, 170),
 ];
 
+/// Default quantile of the robust colour limits of fields shown without a
+/// display scaling: the 10th and 90th percentiles. The curl grows like the
+/// inverse square of the distance to the singular line, so its tails are
+/// heavy: on the default 3-link 512² grid of dA_x the median |value| is
+/// 0.56, the 90th percentile 14 and the 99th 1160; limits at the 1st and
+/// 99th percentiles leave all but the singular line one colour.
+pub const ROBUST_QUANTILE: f64 = 0.10;
+
 /// The figure of `fields` (one panel each) with the run's provenance
-/// (command line and component names as metadata); every loop over every
-/// panel with a legend entry, and under the panels a caption line per loop.
+/// (command line and component names as metadata); colour limits `limits`
+/// (robust ones where no field has a display scaling: at
+/// `limits.quantile`, [`ROBUST_QUANTILE`] when that is `None`); every loop over every panel with a legend entry,
+/// and under the panels a caption line per loop.
 #[must_use]
 pub fn figure_of(
     fields: &[Field],
     options: &FieldPanelOptions,
+    limits: ColourLimits,
     scale: f32,
     loops: &[(GaitLoop, LoopNumbers)],
 ) -> Figure {
-    let mut fig = field_figure(fields, options)
+    let unscaled = fields.iter().all(|f| f.arctan.is_none());
+    let limits = ColourLimits {
+        quantile: unscaled.then(|| limits.quantile.unwrap_or(ROBUST_QUANTILE)),
+        ..limits
+    };
+    let mut fig = with_colour_limits(field_figure(fields, options), limits)
         .scale(scale)
         .meta("Comment", export::command_line());
     if !loops.is_empty() {
@@ -572,7 +593,13 @@ fn encode_outputs<'c>(
     }
     // The figure (contours, quiver, colour ranges) only when one is written.
     let t = Instant::now();
-    let figure = figure_of(fields, &outputs.figure, outputs.scale, loops);
+    let figure = figure_of(
+        fields,
+        &outputs.figure,
+        outputs.limits,
+        outputs.scale,
+        loops,
+    );
     stages.push("figure", t.elapsed());
     if want_png {
         let c = ctx(stages)?;

@@ -263,6 +263,60 @@ pub fn quantile_contours(mut fig: Figure, n: usize) -> Figure {
     fig
 }
 
+/// Colour limits of the heat maps of a field figure.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ColourLimits {
+    /// Robust limits: the q and 1 − q quantiles of the valid values
+    /// (q = 0.01: the 1st and 99th percentiles), symmetric about 0 when
+    /// they straddle it; `None`: the panel's own range.
+    pub quantile: Option<f64>,
+    /// Lower limit (the field's units), overriding the one found.
+    pub vmin: Option<f64>,
+    /// Upper limit (the field's units), overriding the one found.
+    pub vmax: Option<f64>,
+}
+
+/// `fig` with the colour limits `lim` on every heat map (its contours over
+/// the same range); where valid values lie outside the limits the colour
+/// bar's label ends in "(clipped)".
+#[must_use]
+pub fn with_colour_limits(mut fig: Figure, lim: ColourLimits) -> Figure {
+    if lim == ColourLimits::default() {
+        return fig;
+    }
+    for p in &mut fig.panels {
+        let mut range = None;
+        for l in &mut p.layers {
+            if let Layer::Heatmap(h) = l {
+                let found = lim
+                    .quantile
+                    .and_then(|q| super::run::robust_range(&h.grid, q))
+                    .map_or_else(|| h.resolved_range(), |(r, _)| r);
+                let (lo, hi) = (lim.vmin.unwrap_or(found.0), lim.vmax.unwrap_or(found.1));
+                h.range = ValueRange::Fixed(lo, hi);
+                let (lo, hi) = h.resolved_range();
+                let clipped = h.grid.range().is_some_and(|(a, b)| {
+                    let tol = 1e-6 * (hi - lo);
+                    f64::from(a) < lo - tol || f64::from(b) > hi + tol
+                });
+                range = Some(((lo, hi), clipped));
+            }
+        }
+        let Some(((lo, hi), clipped)) = range else {
+            continue;
+        };
+        for l in &mut p.layers {
+            if let Layer::Contours(c) = l {
+                c.range = Some((lo, hi));
+            }
+        }
+        if let (true, Some(cb)) = (clipped, p.colorbar.as_mut()) {
+            cb.label.push_str(" (clipped)");
+        }
+    }
+    fig
+}
+
 /// `fig` with each heat map of non-negative data on a sequential colormap
 /// over [0, max], so the colour bar shows only values that occur.
 #[must_use]
