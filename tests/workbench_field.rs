@@ -84,6 +84,11 @@ fn bvi_equals_stokes_for_loops_clear_of_the_singular_line() {
         );
         assert!(st_th.abs() < 1e-4, "{st_th}");
         assert!(bvi_x.abs() > 0.1);
+        // The corrected estimate adds the rotation effect: the same θ row
+        // (exact in both), an x row near the BVI's.
+        let cbvi = |k: usize| l["cbvi"][k].as_f64().unwrap();
+        assert!((cbvi(2) - st_th).abs() < 1e-4, "{l}");
+        assert!((cbvi(0) - bvi_x).abs() < 0.1 * bvi_x.abs(), "{l}");
         assert!(l["area"].as_f64().unwrap() > 0.0, "counter-clockwise");
         assert!(l["warning"].is_null());
     }
@@ -113,6 +118,7 @@ fn a_loop_across_the_singular_line_has_no_stokes_value() {
     let s = summary(&dir);
     let l = &s["loops"][0];
     assert!(l["stokes"]["dA_x"].is_null() && l["stokes"]["dA_theta"].is_null());
+    assert!(l["cbvi"].is_null());
     assert!(l["bvi"][0].is_f64());
     assert!(
         (l["area"].as_f64().unwrap() + std::f64::consts::PI).abs() < 1e-3,

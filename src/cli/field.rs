@@ -130,6 +130,9 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub trajectory: Vec<PathBuf>,
     /// JSON file with each loop's numbers: `bvi` [x, y, θ] (eq 10, ∮ −A·db),
+    /// `cbvi` [x, y, θ] (the corrected estimate: the integral of the total
+    /// Lie bracket D(−A) over the enclosed region, null where the loop
+    /// meets a singular configuration),
     /// `stokes` per curl component (eq 11: its integral over the enclosed
     /// region on the grid, signed by orientation; null where the loop meets
     /// a singular configuration), the enclosed signed `area` and the

@@ -11,7 +11,7 @@
 //! are rejected (§3.3 of Dear et al., IJRR 2020: such a loop encloses two
 //! regions).
 
-use super::{cpu, Axis, BodyRow, Component, FieldError, ShapeGrid, Slice};
+use super::{cpu, Axis, BodyRow, Component, Field, FieldError, ShapeGrid, Slice};
 use crate::model::{Commanded, Joint, Snake};
 
 /// Which height function to integrate.
@@ -115,30 +115,9 @@ pub fn area_integral(
         .map(|&r| cpu::evaluate(&grid, height.component(r), None))
         .collect::<Result<_, _>>()?;
     let det = cpu::evaluate(&grid, Component::Det, None)?;
-    let mut region_sign = 0.0;
-    let mut out = [0.0; 3];
-    for iy in 0..n {
-        for ix in 0..n {
-            let p = [xa.at(ix), ya.at(iy)];
-            let w = winding(loop_rad, p);
-            if w == 0 {
-                continue;
-            }
-            let singular = FieldError::SingularInside {
-                a_i: p[0],
-                a_j: p[1],
-            };
-            // A sign change of det inside the region is a singular line.
-            let sg = det.get(ix, iy, 0).map_or(0.0, f64::signum);
-            if sg == 0.0 || region_sign * sg < 0.0 {
-                return Err(singular);
-            }
-            region_sign = sg;
-            for (r, f) in fields.iter().enumerate() {
-                out[r] += f64::from(w) * f.get(ix, iy, 0).ok_or(singular.clone())? * hx * hy;
-            }
-        }
-    }
+    let refs: Vec<&Field> = fields.iter().collect();
+    let (sums, region_sign) = integrate_signed(&refs, &det, loop_rad, 1)?;
+    let out = [sums[0], sums[1], sums[2]];
     check_loop(snake, cmd, loop_rad, others, region_sign)?;
     Ok(out)
 }
@@ -174,4 +153,164 @@ fn check_loop(
         sign = det.signum();
     }
     Ok(())
+}
+
+/// Shoelace area of the closed polyline `lp` (rad², counter-clockwise
+/// positive).
+#[must_use]
+pub fn signed_area(lp: &[[f64; 2]]) -> f64 {
+    let n = lp.len();
+    0.5 * (0..n)
+        .map(|k| {
+            let (a, b) = (lp[k], lp[(k + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+}
+
+/// Where the closed polyline crosses the line y = `y` (x, ±1: +1 upward),
+/// sorted by x. The winding number about (x₀, y) is the sum of the signs
+/// of the crossings right of x₀ ([`winding_at`]).
+fn crossings(lp: &[[f64; 2]], y: f64) -> Vec<(f64, i32)> {
+    let n = lp.len();
+    let mut out = Vec::new();
+    for k in 0..n {
+        let (a, b) = (lp[k], lp[(k + 1) % n]);
+        let dir = if a[1] <= y && b[1] > y {
+            1
+        } else if b[1] <= y && a[1] > y {
+            -1
+        } else {
+            continue;
+        };
+        out.push((a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]), dir));
+    }
+    out.sort_by(|u, v| u.0.total_cmp(&v.0));
+    out
+}
+
+fn winding_at(cr: &[(f64, i32)], x: f64) -> i32 {
+    let k = cr.partition_point(|c| c.0 <= x);
+    cr[k..].iter().map(|c| c.1).sum()
+}
+
+/// Bilinear value of channel 0 of `f` at (x, y); `None` next to a masked
+/// point.
+fn bilinear(f: &Field, x: f64, y: f64) -> Option<f64> {
+    let g = &f.grid;
+    let fx = ((x - g.x.lo) / g.x.step()).clamp(0.0, (g.x.n - 1) as f64);
+    let fy = ((y - g.y.lo) / g.y.step()).clamp(0.0, (g.y.n - 1) as f64);
+    let (i0, j0) = (fx.floor() as usize, fy.floor() as usize);
+    let (i1, j1) = ((i0 + 1).min(g.x.n - 1), (j0 + 1).min(g.y.n - 1));
+    let (u, v) = (fx - i0 as f64, fy - j0 as f64);
+    let q = |i, j| f.get(i, j, 0);
+    Some(
+        (1.0 - v) * ((1.0 - u) * q(i0, j0)? + u * q(i1, j0)?)
+            + v * ((1.0 - u) * q(i0, j1)? + u * q(i1, j1)?),
+    )
+}
+
+/// ∬ w f over the region the closed polyline `lp` (rad) encloses, for each
+/// of `fields` (channel 0, evaluated on `det`'s grid), each grid node
+/// standing for the cell around it and weighted by the winding number w
+/// about the node (counter-clockwise positive). With `sub` > 1 the cells
+/// the loop passes through are split into `sub`² parts valued bilinearly
+/// (the boundary error falls from O(h) to O(h/sub)); `sub` = 1 is plain
+/// node quadrature. `det` (the det field on the same grid) must keep one
+/// sign inside.
+///
+/// # Errors
+/// [`FieldError::Loop`] for fields on another grid or fewer than three
+/// points; [`FieldError::SingularInside`] at the first node inside the
+/// loop that is masked or where det changes sign.
+pub fn integrate(
+    fields: &[&Field],
+    det: &Field,
+    lp: &[[f64; 2]],
+    sub: usize,
+) -> Result<Vec<f64>, FieldError> {
+    integrate_signed(fields, det, lp, sub).map(|(v, _)| v)
+}
+
+/// [`integrate`], and the sign of det inside (0 for an empty region).
+fn integrate_signed(
+    fields: &[&Field],
+    det: &Field,
+    lp: &[[f64; 2]],
+    sub: usize,
+) -> Result<(Vec<f64>, f64), FieldError> {
+    let g = &det.grid;
+    if lp.len() < 3 {
+        return Err(FieldError::Loop("needs a loop of at least 3 points"));
+    }
+    if fields.iter().any(|f| f.grid.x != g.x || f.grid.y != g.y) {
+        return Err(FieldError::Loop("needs every field on one grid"));
+    }
+    let sub = sub.max(1);
+    let (hx, hy) = (g.x.step(), g.y.step());
+    let singular = |a_i: f64, a_j: f64| FieldError::SingularInside { a_i, a_j };
+    let mut sign = 0.0;
+    let mut total = vec![0.0; fields.len()];
+    let mut part = vec![0.0; fields.len()];
+    let sub_y = |yc: f64, s: usize| yc - 0.5 * hy + (s as f64 + 0.5) * hy / sub as f64;
+    for iy in 0..g.y.n {
+        let yc = g.y.at(iy);
+        let centre = crossings(lp, yc);
+        let rows: Vec<Vec<(f64, i32)>> = if sub > 1 {
+            (0..sub).map(|s| crossings(lp, sub_y(yc, s))).collect()
+        } else {
+            Vec::new()
+        };
+        if centre.is_empty() && rows.iter().all(Vec::is_empty) {
+            continue;
+        }
+        for ix in 0..g.x.n {
+            let xc = g.x.at(ix);
+            let (x0, x1) = (xc - 0.5 * hx, xc + 0.5 * hx);
+            let touched = rows.iter().any(|r| {
+                let k = r.partition_point(|c| c.0 < x0);
+                k < r.len() && r[k].0 <= x1
+            });
+            part.iter_mut().for_each(|p| *p = 0.0);
+            if touched {
+                let mut inside = false;
+                for (k, r) in rows.iter().enumerate() {
+                    let y = sub_y(yc, k);
+                    for c in 0..sub {
+                        let x = x0 + (c as f64 + 0.5) * hx / sub as f64;
+                        let w = winding_at(r, x);
+                        if w == 0 {
+                            continue;
+                        }
+                        inside = true;
+                        for (p, f) in part.iter_mut().zip(fields) {
+                            *p += f64::from(w) * bilinear(f, x, y).ok_or_else(|| singular(x, y))?;
+                        }
+                    }
+                }
+                if !inside {
+                    continue;
+                }
+                let cell = hx * hy / (sub * sub) as f64;
+                part.iter_mut().for_each(|p| *p *= cell);
+            } else {
+                let w = winding_at(&centre, xc);
+                if w == 0 {
+                    continue;
+                }
+                for (p, f) in part.iter_mut().zip(fields) {
+                    *p = f64::from(w) * f.get(ix, iy, 0).ok_or_else(|| singular(xc, yc))? * hx * hy;
+                }
+            }
+            let d = det.get(ix, iy, 0).map_or(0.0, f64::signum);
+            if d == 0.0 || sign * d < 0.0 {
+                return Err(singular(xc, yc));
+            }
+            sign = d;
+            for (t, p) in total.iter_mut().zip(&part) {
+                *t += p;
+            }
+        }
+    }
+    Ok((total, sign))
 }

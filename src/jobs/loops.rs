@@ -1,14 +1,15 @@
 //! The numbers of a closed loop in the commanded plane of a field run: the
 //! body-velocity integral ∮ X·db (eq 10, X = −A), the Stokes estimate
 //! ∬ dX over the region the loop encloses (eq 11) for each evaluated curl
-//! component, on the run's own grid, the enclosed signed area and the
-//! smallest |det| along the loop. A loop that meets a singular
+//! component, on the run's own grid, the corrected estimate ∬ DX (the total
+//! Lie bracket), the enclosed signed area and the smallest |det| along the
+//! loop; the area integrals are [`crate::field::area`]'s. A loop that meets a singular
 //! configuration gets no Stokes value (eq 11 does not hold there).
 
 use serde_json::{json, Value};
 
 use crate::analysis::bvi;
-use crate::field::{Component, Field, ShapeGrid, Slice};
+use crate::field::{area, cpu, Axis, BodyRow, Component, Field, FieldError, ShapeGrid, Slice};
 use crate::figures::kit::labels::component_label;
 
 /// A closed loop of commanded angles (α_i, α_j), rad; the last point joins
@@ -28,6 +29,11 @@ pub struct LoopNumbers {
     pub label: String,
     /// ∮ −A·db (x, y, θ), or `None` where the loop meets a singular point.
     pub bvi: Option<[f64; 3]>,
+    /// The corrected estimate (x, y, θ): ∬ w D(−A) over the enclosed
+    /// region, D(−A) = d(−A) + [X₁, X₂] the total Lie bracket (it adds the
+    /// leading effect of the body frame's rotation during the loop); `None`
+    /// where the loop meets a singular configuration.
+    pub cbvi: Option<[f64; 3]>,
     /// For each evaluated curl component, ∬ w dX over the grid (w the
     /// winding number: counter-clockwise positive); `None`: not defined.
     pub stokes: Vec<(Component, Option<f64>)>,
@@ -40,7 +46,7 @@ pub struct LoopNumbers {
 }
 
 impl LoopNumbers {
-    /// As JSON: `label`, `bvi`, `stokes` {component: value or null},
+    /// As JSON: `label`, `bvi`, `cbvi`, `stokes` {component: value or null},
     /// `area`, `min_abs_det`, `warning`.
     #[must_use]
     pub fn to_json(&self) -> Value {
@@ -52,6 +58,7 @@ impl LoopNumbers {
         json!({
             "label": self.label,
             "bvi": self.bvi,
+            "cbvi": self.cbvi,
             "stokes": stokes,
             "area": self.area,
             "min_abs_det": self.min_det,
@@ -62,10 +69,13 @@ impl LoopNumbers {
     /// One caption line (markup).
     #[must_use]
     pub fn caption(&self) -> String {
-        let bvi = self.bvi.map_or_else(
-            || "not defined".into(),
-            |[x, y, t]| format!("({x:+.4}, {y:+.4}, {t:+.4})"),
-        );
+        let triple = |v: Option<[f64; 3]>| {
+            v.map_or_else(
+                || "not defined".into(),
+                |[x, y, t]| format!("({x:+.4}, {y:+.4}, {t:+.4})"),
+            )
+        };
+        let (bvi, cbvi) = (triple(self.bvi), triple(self.cbvi));
         let stokes: Vec<String> = self
             .stokes
             .iter()
@@ -75,7 +85,7 @@ impl LoopNumbers {
             })
             .collect();
         format!(
-            "{}: BVI (x, y, θ) = {bvi}; Stokes {}; area {:+.4} rad²; min |det| {:.3}",
+            "{}: BVI (x, y, θ) = {bvi}; cBVI {cbvi}; Stokes {}; area {:+.4} rad²; min |det| {:.3}",
             self.label,
             if stokes.is_empty() {
                 "no curl component evaluated".to_string()
@@ -88,122 +98,45 @@ impl LoopNumbers {
     }
 }
 
-/// Shoelace area of a closed polyline, counter-clockwise positive.
-fn signed_area(p: &[[f64; 2]]) -> f64 {
-    let n = p.len();
-    0.5 * (0..n)
-        .map(|k| {
-            let (a, b) = (p[k], p[(k + 1) % n]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum::<f64>()
-}
-
-/// Where the closed polyline crosses the line y = `y` (x, ±1: +1 upward),
-/// sorted by x. The winding number about (x₀, y) is the sum of the signs
-/// of the crossings right of x₀.
-fn crossings(p: &[[f64; 2]], y: f64) -> Vec<(f64, i32)> {
-    let n = p.len();
-    let mut out = Vec::new();
-    for k in 0..n {
-        let (a, b) = (p[k], p[(k + 1) % n]);
-        let dir = if a[1] <= y && b[1] > y {
-            1
-        } else if b[1] <= y && a[1] > y {
-            -1
-        } else {
-            continue;
-        };
-        out.push((a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]), dir));
-    }
-    out.sort_by(|u, v| u.0.total_cmp(&v.0));
-    out
-}
-
-fn winding_at(cr: &[(f64, i32)], x: f64) -> i32 {
-    let k = cr.partition_point(|c| c.0 <= x);
-    cr[k..].iter().map(|c| c.1).sum()
-}
-
-/// Bilinear value of channel 0 of `f` at (x, y); `None` outside the grid
-/// or next to a masked point.
-fn bilinear(f: &Field, x: f64, y: f64) -> Option<f64> {
-    let g = &f.grid;
-    let fx = ((x - g.x.lo) / g.x.step()).clamp(0.0, (g.x.n - 1) as f64);
-    let fy = ((y - g.y.lo) / g.y.step()).clamp(0.0, (g.y.n - 1) as f64);
-    let (i0, j0) = (fx.floor() as usize, fy.floor() as usize);
-    let (i1, j1) = ((i0 + 1).min(g.x.n - 1), (j0 + 1).min(g.y.n - 1));
-    let (u, v) = (fx - i0 as f64, fy - j0 as f64);
-    let q = |i, j| f.get(i, j, 0);
-    Some(
-        (1.0 - v) * ((1.0 - u) * q(i0, j0)? + u * q(i1, j0)?)
-            + v * ((1.0 - u) * q(i0, j1)? + u * q(i1, j1)?),
-    )
-}
-
 /// Sub-rows and sub-columns of a grid cell the loop passes through.
 const SUB: usize = 16;
 
-/// ∬ w f over the grid, each node standing for the cell around it; cells
-/// the loop passes through are split into SUB² parts valued bilinearly.
-/// `det` (the det field on the same grid) must keep one sign inside.
-fn stokes_on_grid(f: &Field, det: &Field, p: &[[f64; 2]]) -> Result<f64, String> {
-    let g = &f.grid;
-    let (hx, hy) = (g.x.step(), g.y.step());
-    let singular = |x: f64, y: f64| {
-        format!("the loop encloses a singular configuration near ({x:.3}, {y:.3}) rad")
-    };
-    let mut sign = 0.0;
-    let mut total = 0.0;
-    for iy in 0..g.y.n {
-        let yc = g.y.at(iy);
-        let rows: Vec<Vec<(f64, i32)>> = (0..SUB)
-            .map(|s| crossings(p, yc - 0.5 * hy + (s as f64 + 0.5) * hy / SUB as f64))
-            .collect();
-        if rows.iter().all(Vec::is_empty) {
-            continue;
+/// The text of a loop's singular-configuration error.
+fn singular_text(e: &FieldError) -> String {
+    match e {
+        FieldError::SingularInside { a_i, a_j } => {
+            format!("the loop encloses a singular configuration near ({a_i:.3}, {a_j:.3}) rad")
         }
-        for ix in 0..g.x.n {
-            let xc = g.x.at(ix);
-            let (x0, x1) = (xc - 0.5 * hx, xc + 0.5 * hx);
-            let touched = rows.iter().any(|r| {
-                let k = r.partition_point(|c| c.0 < x0);
-                k < r.len() && r[k].0 <= x1
-            });
-            let part = if touched {
-                let mut s = 0.0;
-                let mut inside = false;
-                for (k, r) in rows.iter().enumerate() {
-                    let y = yc - 0.5 * hy + (k as f64 + 0.5) * hy / SUB as f64;
-                    for c in 0..SUB {
-                        let x = x0 + (c as f64 + 0.5) * hx / SUB as f64;
-                        let w = winding_at(r, x);
-                        if w != 0 {
-                            inside = true;
-                            s += f64::from(w) * bilinear(f, x, y).ok_or_else(|| singular(x, y))?;
-                        }
-                    }
-                }
-                if !inside {
-                    continue;
-                }
-                s * hx * hy / (SUB * SUB) as f64
-            } else {
-                let w = winding_at(&rows[SUB / 2], xc);
-                if w == 0 {
-                    continue;
-                }
-                f64::from(w) * f.get(ix, iy, 0).ok_or_else(|| singular(xc, yc))? * hx * hy
-            };
-            let d = det.get(ix, iy, 0).map_or(0.0, f64::signum);
-            if d == 0.0 || sign * d < 0.0 {
-                return Err(singular(xc, yc));
-            }
-            sign = d;
-            total += part;
-        }
+        other => other.to_string(),
     }
-    Ok(total)
+}
+
+/// The corrected estimate ∬ w D(−A) over the region `lp` encloses
+/// ([`area::integrate`]): the total Lie bracket rows and det evaluated on
+/// the CPU over the loop's bounding box (one cell of margin) at the step of
+/// `grid`, with its slices.
+///
+/// # Errors
+/// [`FieldError`] for a loop that encloses a singular configuration.
+fn corrected_on(grid: &ShapeGrid, lp: &[[f64; 2]]) -> Result<[f64; 3], FieldError> {
+    let axis = |c: usize, a: &Axis| {
+        let lo = lp.iter().map(|p| p[c]).fold(f64::INFINITY, f64::min) - a.step();
+        let hi = lp.iter().map(|p| p[c]).fold(f64::NEG_INFINITY, f64::max) + a.step();
+        let n = (((hi - lo) / a.step()).ceil() as usize + 1).clamp(16, 1024);
+        Axis::new(lo, hi, n)
+    };
+    let g = ShapeGrid {
+        x: axis(0, &grid.x)?,
+        y: axis(1, &grid.y)?,
+        ..grid.clone()
+    };
+    let rows: Vec<Field> = [BodyRow::X, BodyRow::Y, BodyRow::Theta]
+        .iter()
+        .map(|&r| cpu::evaluate(&g, Component::TotalDA(r), None))
+        .collect::<Result<_, _>>()?;
+    let det = cpu::evaluate(&g, Component::Det, None)?;
+    let v = area::integrate(&rows.iter().collect::<Vec<_>>(), &det, lp, SUB)?;
+    Ok([v[0], v[1], v[2]])
 }
 
 /// The numbers of `lp` on `grid`: `fields` are the run's evaluated
@@ -258,24 +191,34 @@ pub fn loop_numbers(
     if outside && warning.is_none() {
         warning = Some("the loop leaves the grid; widen --range".into());
     }
-    let stokes = fields
+    let curl: Vec<&Field> = fields
         .iter()
         .filter(|f| matches!(f.component, Component::DA(_) | Component::DJ(_)))
-        .map(|f| {
-            let v = match (&warning, det) {
-                (None, Some(det)) => stokes_on_grid(f, det, &lp.points)
-                    .map_err(|e| warning = Some(e))
-                    .ok(),
-                _ => None,
-            };
-            (f.component, v)
-        })
         .collect();
+    let values = match (&warning, det) {
+        (None, Some(det)) => area::integrate(&curl, det, &lp.points, SUB)
+            .map_err(|e| warning = Some(singular_text(&e)))
+            .ok(),
+        _ => None,
+    };
+    let stokes = curl
+        .iter()
+        .enumerate()
+        .map(|(k, f)| (f.component, values.as_ref().map(|v| v[k])))
+        .collect();
+    let cbvi = if warning.is_none() {
+        corrected_on(grid, &lp.points)
+            .map_err(|e| warning = Some(singular_text(&e)))
+            .ok()
+    } else {
+        None
+    };
     LoopNumbers {
         label: lp.label.clone(),
         bvi,
+        cbvi,
         stokes,
-        area: signed_area(&lp.points),
+        area: area::signed_area(&lp.points),
         min_det: if min_det.is_finite() { min_det } else { 0.0 },
         warning,
     }
