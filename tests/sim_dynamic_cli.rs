@@ -53,6 +53,11 @@ fn fig13_run_writes_csv_and_summary() {
     assert_eq!(s["model"], "dynamic");
     assert_eq!(s["ending"]["kind"], "completed");
     assert!(s["constraint_residual"].as_f64().unwrap() < 1e-7);
+    let c = &s["cycles"][0];
+    // This loop of α1–α2 encloses the singular line α1 = α2: the corrected
+    // estimate (an area integral) is not defined, the BVI is.
+    assert!(c["bvi"][0].is_f64() && c["cbvi"].is_null(), "{c}");
+    assert!(s["estimates"].as_str().unwrap().contains("a1-a2"));
 }
 
 #[test]

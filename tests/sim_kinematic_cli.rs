@@ -38,6 +38,45 @@ const FIG6: [&str; 10] = [
     "a2=0.3*cos(t+pi/6)-0.4",
 ];
 
+/// 3 links, a small loop clear of the singular line: per cycle the
+/// corrected estimate (total Lie bracket) is closer to the simulated
+/// displacement than the body-velocity integral, which leaves out the
+/// body frame's rotation during the cycle.
+#[test]
+fn cbvi_is_closer_than_bvi_for_a_small_loop() {
+    let d = tmp("cbvi");
+    let js = d.join("s.json");
+    run_ok(
+        bin()
+            .args(["simulate", "kinematic", "--t-end", "12.6"])
+            .args([
+                "--gait",
+                "a1=0.8+0.25*cos(t)",
+                "--gait",
+                "a2=-0.8+0.25*sin(t)",
+            ])
+            .arg("--summary")
+            .arg(&js),
+    );
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&js).unwrap()).unwrap();
+    let cycles = s["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 2);
+    for c in cycles {
+        let v = |k: &str| -> Vec<f64> {
+            c[k].as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        let (d, b, cb) = (v("displacement_body"), v("bvi"), v("cbvi"));
+        let err = |e: &[f64]| (0..3).map(|k| (e[k] - d[k]).powi(2)).sum::<f64>().sqrt();
+        assert!(err(&cb) < err(&b), "disp {d:?} bvi {b:?} cbvi {cb:?}");
+        assert_eq!(c["closer"], "cbvi");
+    }
+    assert!(s["estimates"].as_str().unwrap().contains("cbvi"));
+}
+
 #[test]
 fn writes_csv_npy_and_summary() {
     let d = tmp("ok");

@@ -78,7 +78,10 @@ pub struct RunArgs {
     #[arg(long, help = with_default(
         "Gait period for the per-cycle summary, s (dynamic: a single sinusoid's 2*pi/omega)", "2*pi"))]
     pub period: Option<f64>,
-    /// JSON summary: ending, displacement per cycle, constraint residual.
+    /// JSON summary: ending, constraint residual and per cycle the simulated
+    /// displacement beside the body-velocity integral `bvi` (eq 10) and the
+    /// corrected estimate `cbvi` (total Lie bracket) of the commanded pair's
+    /// loop (dynamic runs: the a1-a2 loop; see the `estimates` note).
     #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
     /// Trajectory CSV: `t,x,y,theta,a1..a{m-1}` (s, link lengths, rad), then

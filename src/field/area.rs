@@ -87,6 +87,24 @@ pub fn area_integral(
     n: usize,
     height: Height,
 ) -> Result<[f64; 3], FieldError> {
+    area_integral_refined(snake, cmd, loop_rad, others, n, height, 1)
+}
+
+/// [`area_integral`] with the cells the loop passes through split into
+/// `sub`² parts valued bilinearly ([`integrate`]): the boundary error falls
+/// from O(h) to O(h/sub).
+///
+/// # Errors
+/// As [`area_integral`].
+pub fn area_integral_refined(
+    snake: &Snake,
+    cmd: Commanded,
+    loop_rad: &[[f64; 2]],
+    others: &[(usize, f64)],
+    n: usize,
+    height: Height,
+    sub: usize,
+) -> Result<[f64; 3], FieldError> {
     if loop_rad.len() < 3 || n < 8 {
         return Err(FieldError::Loop(
             "needs a loop of at least 3 points and at least 8 cells per axis",
@@ -116,7 +134,7 @@ pub fn area_integral(
         .collect::<Result<_, _>>()?;
     let det = cpu::evaluate(&grid, Component::Det, None)?;
     let refs: Vec<&Field> = fields.iter().collect();
-    let (sums, region_sign) = integrate_signed(&refs, &det, loop_rad, 1)?;
+    let (sums, region_sign) = integrate_signed(&refs, &det, loop_rad, sub)?;
     let out = [sums[0], sums[1], sums[2]];
     check_loop(snake, cmd, loop_rad, others, region_sign)?;
     Ok(out)

@@ -73,24 +73,104 @@ impl SimOutputs {
     }
 }
 
-/// The per-cycle table of a summary: start time (s), net displacement in
-/// the body frame at the cycle's start, mean speed, the joints' mismatch
-/// after one period (rad), and the body-velocity integral (eq 10) when the
-/// run has one (`with_bvi`).
-fn cycles_json(cycles: &[steady::Cycle], with_bvi: bool) -> Vec<Value> {
+/// What the per-cycle estimates of a summary approximate, as its
+/// `estimates` entry says.
+const ESTIMATES_NOTE: &str = "per cycle: displacement_body is simulated; bvi is the body-velocity integral (eq 10) of the kinematic connection of the commanded pair along the cycle's path; cbvi is the corrected estimate, the integral of the total Lie bracket D(-A) over the region the pair's loop encloses with the other joints held at their mean over the cycle";
+
+/// The note on a dynamic run's estimates.
+const DYNAMIC_NOTE: &str = "dynamic run: both estimates take the kinematic connection of the pair a1-a2 as if both were commanded: the passive joints a3.. enter bvi only through their values along the path (their own rates are left out) and cbvi at their mean over the cycle; momentum is not modelled";
+
+/// Cells per axis of a cycle's corrected estimate.
+const CBVI_CELLS: usize = 128;
+/// Sub-cells per axis of the cells the loop passes through.
+const CBVI_SUB: usize = 8;
+
+/// The BVI and the corrected estimate of every cycle for the loop of the
+/// joints `pair` (0-based): the BVI from ζ where the run carries it,
+/// otherwise along the cycle's samples; `None` where the loop meets a
+/// singular configuration.
+fn cycle_estimates(
+    snake: &Snake,
+    pair: (usize, usize),
+    tr: &Trajectory,
+    cycles: &[steady::Cycle],
+    period_secs: f64,
+) -> Vec<(Option<[f64; 3]>, Option<[f64; 3]>)> {
+    let Ok(cmd) = crate::model::Commanded::new(snake, pair.0 + 1, pair.1 + 1) else {
+        return vec![(None, None); cycles.len()];
+    };
     cycles
         .iter()
         .map(|c| {
-            let mut row = json!({
+            let from = tr.t_secs.partition_point(|&t| t < c.t_start_secs - 1e-9);
+            let to = tr
+                .t_secs
+                .partition_point(|&t| t <= c.t_start_secs + period_secs + 1e-9);
+            let range = from..to.max(from);
+            let step = range.len().div_ceil(2000).max(1);
+            let path: Vec<Vec<f64>> = tr.b_rad[range.clone()]
+                .iter()
+                .step_by(step)
+                .cloned()
+                .collect();
+            let plane: Vec<[f64; 2]> = path.iter().map(|b| [b[pair.0], b[pair.1]]).collect();
+            let slices: Vec<(usize, f64)> = (0..snake.joints())
+                .filter(|&j| j != pair.0 && j != pair.1)
+                .map(|j| {
+                    (
+                        j,
+                        path.iter().map(|b| b[j]).sum::<f64>() / path.len().max(1) as f64,
+                    )
+                })
+                .collect();
+            let bvi = c
+                .bvi
+                .or_else(|| crate::analysis::bvi::loop_integral(snake, cmd, &path).ok());
+            let cbvi = crate::field::area::area_integral_refined(
+                snake,
+                cmd,
+                &plane,
+                &slices,
+                CBVI_CELLS,
+                crate::field::area::Height::Total,
+                CBVI_SUB,
+            )
+            .ok();
+            (bvi, cbvi)
+        })
+        .collect()
+}
+
+/// The estimate of `est` closer to `d` (Euclidean over x, y, θ), if both exist.
+fn closer(d: [f64; 3], bvi: Option<[f64; 3]>, cbvi: Option<[f64; 3]>) -> Value {
+    let dist = |e: [f64; 3]| (0..3).map(|k| (e[k] - d[k]).powi(2)).sum::<f64>().sqrt();
+    match (bvi, cbvi) {
+        (Some(b), Some(c)) => json!(if dist(c) < dist(b) { "cbvi" } else { "bvi" }),
+        _ => Value::Null,
+    }
+}
+
+/// The per-cycle table of a summary: start time (s), net displacement in
+/// the body frame at the cycle's start (R, R, rad), mean speed, the
+/// joints' mismatch after one period (rad), and the estimates of
+/// [`cycle_estimates`] (`bvi`, `cbvi`, and which is `closer`).
+fn cycles_json(
+    cycles: &[steady::Cycle],
+    estimates: &[(Option<[f64; 3]>, Option<[f64; 3]>)],
+) -> Vec<Value> {
+    cycles
+        .iter()
+        .zip(estimates)
+        .map(|(c, &(bvi, cbvi))| {
+            json!({
                 "t_start": c.t_start_secs,
                 "displacement_body": c.displacement_body,
                 "mean_speed": c.mean_speed,
                 "joint_mismatch_rad": c.joint_mismatch_rad,
-            });
-            if with_bvi {
-                row["bvi"] = json!(c.bvi);
-            }
-            row
+                "bvi": bvi,
+                "cbvi": cbvi,
+                "closer": closer(c.displacement_body, bvi, cbvi),
+            })
         })
         .collect()
 }
@@ -141,8 +221,10 @@ impl KinematicJob {
         let cycles =
             steady::cycles(tr, Some(&run.zeta), self.period_secs).map_err(InputError::of)?;
         let steady_from = steady::steady_from(&cycles, 1e-3);
-        let per_cycle = cycles_json(&cycles, true);
         let cmd = self.setup.commanded;
+        let pair = (cmd.first.index(), cmd.second.index());
+        let est = cycle_estimates(&self.setup.snake, pair, tr, &cycles, self.period_secs);
+        let per_cycle = cycles_json(&cycles, &est);
         Ok(json!({
             "model": "kinematic",
             "links": self.setup.snake.links(),
@@ -154,6 +236,7 @@ impl KinematicJob {
             "constraint_residual": tr.constraint_residual,
             "period": self.period_secs,
             "steady_from_cycle": steady_from,
+            "estimates": ESTIMATES_NOTE,
             "cycles": per_cycle,
             "stats": stats_json(tr),
             "command_line": export::command_line(),
@@ -305,7 +388,8 @@ impl DynamicJob {
     pub fn summary(&self, run: &DynamicRun) -> Result<Value> {
         let tr = &run.trajectory;
         let cycles = steady::cycles(tr, None, self.period_secs).map_err(InputError::of)?;
-        let per_cycle = cycles_json(&cycles, false);
+        let est = cycle_estimates(self.model.snake(), (0, 1), tr, &cycles, self.period_secs);
+        let per_cycle = cycles_json(&cycles, &est);
         let p = self.model.params();
         Ok(json!({
             "model": "dynamic",
@@ -324,6 +408,7 @@ impl DynamicJob {
             "constraint_residual": tr.constraint_residual,
             "rank_deficient_evals": run.rank_deficient_evals,
             "period": self.period_secs,
+            "estimates": format!("{ESTIMATES_NOTE}; {DYNAMIC_NOTE}"),
             "cycles": per_cycle,
             "stats": stats_json(tr),
             "command_line": export::command_line(),
