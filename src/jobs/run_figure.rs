@@ -16,7 +16,7 @@ use super::{InputError, Stages};
 use crate::analysis::{bvi, steady, stokes};
 use crate::export;
 use crate::field::{Axis, BodyRow, Component, Field, Precision, ShapeGrid, Slice};
-use crate::figure::Figure;
+use crate::figure::{Figure, ScalarGrid};
 use crate::figures::kit::fields::channel_grid;
 use crate::figures::kit::labels::{component_label, joint_label};
 use crate::figures::kit::run::{
@@ -325,7 +325,8 @@ pub fn frame_samples(tr: &Trajectory, frames: usize) -> Vec<usize> {
 }
 
 /// Renders the animation of `plot` on `ctx`: `frames` frames of
-/// `size` px; `progress(done, total)` after each.
+/// `size` px, rendered in order and quantised in parallel a chunk at a
+/// time; `progress(done, total)` after each frame is rendered.
 ///
 /// # Errors
 /// Render and encoding failures.
@@ -338,13 +339,58 @@ pub fn animate(
     let (w, h) = d.gif_size;
     let mut gif = GifWriter::new(w, h, d.fps)?;
     let ks = frame_samples(plot.trajectory, d.frames);
-    for (f, &k) in ks.iter().enumerate() {
-        let fig = frame_figure(plot, k, w, h);
-        let img = crate::render::render_rgba(ctx, &fig)?;
-        gif.push(&img)?;
-        progress(f + 1, ks.len());
+    // A frame's shape panel is a fraction of its height: a height map
+    // finer than the frame only costs colour mapping on every frame.
+    let plot = &RunPlot {
+        height: plot
+            .height
+            .as_ref()
+            .map(|m| coarser(m, (h as usize / 2).max(64))),
+        ..plot.clone()
+    };
+    // Frames are rendered in order and their palettes quantised in
+    // parallel, a chunk at a time (bounded memory).
+    let chunk = 4 * rayon::current_num_threads().max(1);
+    let mut done = 0;
+    for part in ks.chunks(chunk) {
+        let mut imgs = Vec::with_capacity(part.len());
+        for &k in part {
+            imgs.push(crate::render::render_rgba(
+                ctx,
+                &frame_figure(plot, k, w, h),
+            )?);
+            done += 1;
+            progress(done, ks.len());
+        }
+        gif.push_all(&imgs)?;
     }
     Ok(gif.finish()?)
+}
+
+/// `m` with its grid sampled down (nearest point) to at most `n` points per
+/// axis; unchanged when it is no finer.
+#[must_use]
+pub fn coarser(m: &HeightMap, n: usize) -> HeightMap {
+    let g = &m.grid;
+    if g.nx <= n && g.ny <= n {
+        return m.clone();
+    }
+    let (nx, ny) = (g.nx.min(n), g.ny.min(n));
+    let pick = |k: usize, of: usize, to: usize| (k * (of - 1)) / (to - 1).max(1);
+    let mut values = Vec::with_capacity(nx * ny);
+    let mut valid = Vec::with_capacity(nx * ny);
+    for iy in 0..ny {
+        let sy = pick(iy, g.ny, ny);
+        for ix in 0..nx {
+            let p = sy * g.nx + pick(ix, g.nx, nx);
+            values.push(g.values[p]);
+            valid.push(g.valid[p]);
+        }
+    }
+    HeightMap {
+        grid: Arc::new(ScalarGrid::new(g.x, g.y, nx, ny, values, valid)),
+        ..m.clone()
+    }
 }
 
 /// Everything drawn of one run.

@@ -4,6 +4,10 @@
 
 use super::{Image, RenderError};
 
+/// NeuQuant sampling factor of the palettes (1 slowest and best, 30
+/// fastest): 10 gives a good palette at a tenth of the slowest cost.
+const SPEED: i32 = 10;
+
 /// An animated GIF being assembled in memory, `width × height` px.
 pub struct GifWriter {
     encoder: gif::Encoder<Vec<u8>>,
@@ -43,19 +47,40 @@ impl GifWriter {
     /// # Errors
     /// [`RenderError::Encode`] for a frame of another size or an encoder failure.
     pub fn push(&mut self, img: &Image) -> Result<(), RenderError> {
-        if img.width != u32::from(self.width) || img.height != u32::from(self.height) {
+        self.push_all(std::slice::from_ref(img))
+    }
+
+    /// Appends frames in order, their palettes quantised in parallel.
+    ///
+    /// # Errors
+    /// [`RenderError::Encode`] for a frame of another size or an encoder failure.
+    pub fn push_all(&mut self, imgs: &[Image]) -> Result<(), RenderError> {
+        use rayon::prelude::*;
+        if let Some(img) = imgs
+            .iter()
+            .find(|i| i.width != u32::from(self.width) || i.height != u32::from(self.height))
+        {
             return Err(RenderError::Encode(format!(
                 "frame {}x{} px in a {}x{} px GIF",
                 img.width, img.height, self.width, self.height
             )));
         }
-        let mut rgba = img.rgba.clone();
-        // Speed 10: a good palette at a tenth of the slowest quantiser's cost.
-        let mut frame = gif::Frame::from_rgba_speed(self.width, self.height, &mut rgba, 10);
-        frame.delay = self.delay_cs;
-        self.encoder
-            .write_frame(&frame)
-            .map_err(|e| RenderError::Encode(e.to_string()))
+        let (w, h, delay) = (self.width, self.height, self.delay_cs);
+        let frames: Vec<gif::Frame<'static>> = imgs
+            .par_iter()
+            .map(|img| {
+                let mut rgba = img.rgba.clone();
+                let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, SPEED);
+                frame.delay = delay;
+                frame
+            })
+            .collect();
+        for frame in &frames {
+            self.encoder
+                .write_frame(frame)
+                .map_err(|e| RenderError::Encode(e.to_string()))?;
+        }
+        Ok(())
     }
 
     /// The finished file's bytes.

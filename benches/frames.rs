@@ -1,0 +1,66 @@
+//! Criterion benches of the animation of a run: building one frame's
+//! figure, rendering it (lavapipe) and quantising its palette, for a
+//! 5-link kinematic run with a 256² height map at 640×360 px.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use snakephase::figures::kit::run::frame_figure;
+use snakephase::gait::parse_gait;
+use snakephase::gpu::{Backend, Context};
+use snakephase::jobs::run_figure::{cycle_numbers, height_map, plot, Drawing};
+use snakephase::jobs::simulate::KinematicJob;
+use snakephase::model::{Commanded, Snake};
+use snakephase::render::gif::GifWriter;
+use snakephase::sim::integrator::Options;
+use snakephase::sim::kinematic::{CommandInput, KinematicSetup};
+
+fn benches(c: &mut Criterion) {
+    let snake = Snake::new(5, 1.0).expect("snake");
+    let cmd = Commanded::new(&snake, 1, 2).expect("joints");
+    let input =
+        |g: &str| CommandInput::Open(std::sync::Arc::new(parse_gait(g).expect("gait").input));
+    let setup = KinematicSetup::new(
+        snake,
+        cmd,
+        [input("a1=0.6+0.4*cos(t)"), input("a2=-0.6+0.4*sin(t)")],
+        vec![0.1, 0.0],
+    );
+    let job = KinematicJob {
+        setup,
+        t_end_secs: 40.0,
+        options: Options::default(),
+        period_secs: std::f64::consts::TAU,
+    };
+    let run = job.run().expect("run");
+    let commanded = job.commanded();
+    let view = job.view(&run, &commanded);
+    let d = Drawing::default();
+    let numbers = cycle_numbers(&view).expect("numbers");
+    let ctx = Context::new(Backend::Vulkan).expect("lavapipe");
+    let height = height_map(&view, &numbers.slices, d.height, d.res, &ctx).expect("height");
+    let p = plot(&view, &d, &numbers, Some(height));
+    let (w, h) = d.gif_size;
+    let k = run.trajectory.len() / 2;
+    c.bench_function("frame figure 640x360", |b| {
+        b.iter(|| frame_figure(&p, k, w, h))
+    });
+    let fig = frame_figure(&p, k, w, h);
+    c.bench_function("frame render+readback 640x360 (lavapipe)", |b| {
+        b.iter(|| snakephase::render::render_rgba(&ctx, &fig).expect("render"))
+    });
+    let img = snakephase::render::render_rgba(&ctx, &fig).expect("render");
+    let imgs = vec![img; 8];
+    c.bench_function("gif quantise+encode 8 frames 640x360", |b| {
+        b.iter(|| {
+            let mut g = GifWriter::new(w, h, 20).expect("gif");
+            g.push_all(&imgs).expect("frames");
+            g.finish().expect("finish")
+        })
+    });
+}
+
+criterion_group! {
+    name = frames;
+    config = Criterion::default().sample_size(10);
+    targets = benches
+}
+criterion_main!(frames);
