@@ -192,7 +192,7 @@ fn npy_stores_values_with_mask_and_sidecar() {
         mask.contains(&0),
         "the singular line α1 = α2 crosses the grid"
     );
-    assert!(mask.iter().any(|&m| m == 1));
+    assert!(mask.contains(&1));
     let mut larger = 0;
     for ((a, b), m) in v.iter().zip(&s).zip(&mask) {
         assert!(a.is_finite() && b.is_finite());

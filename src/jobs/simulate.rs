@@ -85,6 +85,10 @@ const CBVI_CELLS: usize = 128;
 /// Sub-cells per axis of the cells the loop passes through.
 const CBVI_SUB: usize = 8;
 
+/// A cycle's BVI and corrected estimate (x, y, θ; R, R, rad), `None` where
+/// not defined.
+type Estimates = (Option<[f64; 3]>, Option<[f64; 3]>);
+
 /// The BVI and the corrected estimate of every cycle for the loop of the
 /// joints `pair` (0-based): the BVI from ζ where the run carries it,
 /// otherwise along the cycle's samples; `None` where the loop meets a
@@ -95,7 +99,7 @@ fn cycle_estimates(
     tr: &Trajectory,
     cycles: &[steady::Cycle],
     period_secs: f64,
-) -> Vec<(Option<[f64; 3]>, Option<[f64; 3]>)> {
+) -> Vec<Estimates> {
     let Ok(cmd) = crate::model::Commanded::new(snake, pair.0 + 1, pair.1 + 1) else {
         return vec![(None, None); cycles.len()];
     };
@@ -154,10 +158,7 @@ fn closer(d: [f64; 3], bvi: Option<[f64; 3]>, cbvi: Option<[f64; 3]>) -> Value {
 /// the body frame at the cycle's start (R, R, rad), mean speed, the
 /// joints' mismatch after one period (rad), and the estimates of
 /// [`cycle_estimates`] (`bvi`, `cbvi`, and which is `closer`).
-fn cycles_json(
-    cycles: &[steady::Cycle],
-    estimates: &[(Option<[f64; 3]>, Option<[f64; 3]>)],
-) -> Vec<Value> {
+fn cycles_json(cycles: &[steady::Cycle], estimates: &[Estimates]) -> Vec<Value> {
     cycles
         .iter()
         .zip(estimates)
