@@ -212,6 +212,28 @@ fn caption_numbers_bvi_matches_stokes() {
     assert!(b[0].abs() > 0.1, "{b:?}");
 }
 
+/// The run figure's Stokes estimate (curl rows from the GPU field pass)
+/// equals the CPU one of `cycle_numbers`.
+#[test]
+fn drawn_stokes_matches_the_cpu_estimate() {
+    let (snake, run) = kinematic_run();
+    let cmd = [0, 1];
+    let v = kinematic_view(snake, &run, &cmd);
+    let cpu = cycle_numbers(&v).unwrap().stokes.unwrap();
+    let d = Drawing {
+        svg: Some("unused.svg".into()),
+        res: 32,
+        backend: Backend::Vulkan,
+        ..Drawing::default()
+    };
+    let mut stages = snakephase::jobs::Stages::default();
+    let drawn = snakephase::jobs::run_figure::draw(&v, &d, &|_, _| {}, &mut stages).unwrap();
+    let gpu = drawn.numbers.stokes.unwrap();
+    for r in 0..3 {
+        assert!((cpu[r] - gpu[r]).abs() < 1e-5, "cpu {cpu:?} gpu {gpu:?}");
+    }
+}
+
 const GAITS: [&str; 4] = [
     "--gait",
     "a1=0.6+0.4*cos(t)",

@@ -141,8 +141,12 @@ pub fn area_integral_refined(
 }
 
 /// The loop itself must not touch a singular configuration: det keeps the
-/// sign `sign` of the enclosed region (or of the first vertex) along it.
-fn check_loop(
+/// sign `sign` of the enclosed region (or, with 0, of the first vertex)
+/// along it; `others` as in [`area_integral`].
+///
+/// # Errors
+/// [`FieldError::SingularInside`] at the first vertex where it does not.
+pub fn check_loop(
     snake: &Snake,
     cmd: Commanded,
     loop_rad: &[[f64; 2]],

@@ -15,7 +15,7 @@ use super::field::FieldJob;
 use super::{InputError, Stages};
 use crate::analysis::{bvi, steady, stokes};
 use crate::export;
-use crate::field::{Axis, BodyRow, Component, Field, Precision, ShapeGrid, Slice};
+use crate::field::{area, Axis, BodyRow, Component, Field, Precision, ShapeGrid, Slice};
 use crate::figure::{Figure, ScalarGrid};
 use crate::figures::kit::fields::channel_grid;
 use crate::figures::kit::labels::{component_label, joint_label};
@@ -135,11 +135,24 @@ fn last_cycle(tr: &Trajectory, period_secs: f64) -> std::ops::Range<usize> {
     from..tr.len()
 }
 
-/// The last cycle's displacement, BVI and Stokes estimate.
+/// Cells per axis of the Stokes estimate's grid over the loop's box.
+const STOKES_CELLS: usize = 256;
+
+/// The last cycle's displacement, BVI and Stokes estimate (on the CPU,
+/// [`STOKES_CELLS`]² cells over the loop's box).
 ///
 /// # Errors
 /// [`InputError`] for a period the trajectory cannot be cut into.
 pub fn cycle_numbers(v: &RunView<'_>) -> Result<CycleNumbers> {
+    let (mut n, plane) = cycle_numbers_without_stokes(v)?;
+    let cmd = Commanded::new(&v.snake, v.pair.0 + 1, v.pair.1 + 1).map_err(InputError::of)?;
+    n.stokes = stokes::area_integral(&v.snake, cmd, &plane, &n.slices, STOKES_CELLS).ok();
+    Ok(n)
+}
+
+/// The last cycle's numbers with no Stokes estimate yet, and the cycle's
+/// loop in the plane of the pair (rad).
+fn cycle_numbers_without_stokes(v: &RunView<'_>) -> Result<(CycleNumbers, Vec<[f64; 2]>)> {
     let tr = v.trajectory;
     let cycles = steady::cycles(tr, v.zeta, v.period_secs).map_err(InputError::of)?;
     let range = last_cycle(tr, v.period_secs);
@@ -160,12 +173,61 @@ pub fn cycle_numbers(v: &RunView<'_>) -> Result<CycleNumbers> {
         .cloned()
         .collect();
     let plane: Vec<[f64; 2]> = path.iter().map(|b| [b[v.pair.0], b[v.pair.1]]).collect();
-    Ok(CycleNumbers {
+    let numbers = CycleNumbers {
         displacement: cycles.last().map(|c| c.displacement_body),
         bvi: bvi::loop_integral(&v.snake, cmd, &path).ok(),
-        stokes: stokes::area_integral(&v.snake, cmd, &plane, &slices, 256).ok(),
+        stokes: None,
         slices,
-    })
+    };
+    Ok((numbers, plane))
+}
+
+/// The Stokes estimate of [`cycle_numbers`] with the three curl rows and
+/// det evaluated in one f32 field pass on `ctx` (the same cell-centre grid
+/// over the loop's box and the same quadrature, [`area::integrate`]);
+/// `None` where the loop meets a singular configuration.
+///
+/// # Errors
+/// GPU failures.
+fn stokes_gpu(
+    v: &RunView<'_>,
+    numbers: &CycleNumbers,
+    plane: &[[f64; 2]],
+    ctx: &Context,
+) -> Result<Option<[f64; 3]>> {
+    let n = STOKES_CELLS;
+    let lo = |c: usize| plane.iter().map(|p| p[c]).fold(f64::INFINITY, f64::min);
+    let hi = |c: usize| plane.iter().map(|p| p[c]).fold(f64::NEG_INFINITY, f64::max);
+    let axis = |c: usize| {
+        let h = (hi(c) - lo(c)) / n as f64;
+        Axis::new(lo(c) + 0.5 * h, hi(c) - 0.5 * h, n).ok()
+    };
+    let (Some(x), Some(y)) = (axis(0), axis(1)) else {
+        return Ok(None);
+    };
+    let cmd = Commanded::new(&v.snake, v.pair.0 + 1, v.pair.1 + 1).map_err(InputError::of)?;
+    let mut grid = ShapeGrid::new(v.snake, cmd, x, y);
+    for &(j, a) in &numbers.slices {
+        let joint = Joint::new(j + 1).map_err(InputError::of)?;
+        grid = grid
+            .with_slice(joint, Slice::constant(a))
+            .map_err(InputError::of)?;
+    }
+    if area::check_loop(&v.snake, cmd, plane, &numbers.slices, 0.0).is_err() {
+        return Ok(None);
+    }
+    let mut components: Vec<Component> = [BodyRow::X, BodyRow::Y, BodyRow::Theta]
+        .map(Component::DA)
+        .to_vec();
+    components.push(Component::Det);
+    let fields = FieldJob::gpu(grid, components, Precision::F32, 8 << 20)
+        .evaluate_gpu(ctx, Precision::F32)?;
+    let [fx, fy, ft, det] = fields.as_slice() else {
+        return Ok(None);
+    };
+    Ok(area::integrate(&[fx, fy, ft], det, plane, 1)
+        .ok()
+        .map(|s| [s[0], s[1], s[2]]))
 }
 
 fn triple(v: Option<[f64; 3]>) -> String {
@@ -415,11 +477,14 @@ pub fn draw(
     stages: &mut Stages,
 ) -> Result<Drawn> {
     let t = Instant::now();
-    let numbers = cycle_numbers(v)?;
+    let (mut numbers, plane) = cycle_numbers_without_stokes(v)?;
     stages.push("numbers", t.elapsed());
     let t = Instant::now();
     let ctx = Context::new(d.backend)?;
     stages.push("adapter init", t.elapsed());
+    let t = Instant::now();
+    numbers.stokes = stokes_gpu(v, &numbers, &plane, &ctx)?;
+    stages.push("stokes", t.elapsed());
     let t = Instant::now();
     let height = height_map(v, &numbers.slices, d.height, d.res, &ctx)?;
     stages.push("height map", t.elapsed());
