@@ -84,6 +84,11 @@ fn bvi_equals_stokes_for_loops_clear_of_the_singular_line() {
         );
         assert!(st_th.abs() < 1e-4, "{st_th}");
         assert!(bvi_x.abs() > 0.1);
+        // The corrected estimate adds the rotation effect: the same θ row
+        // (exact in both), an x row near the BVI's.
+        let cbvi = |k: usize| l["cbvi"][k].as_f64().unwrap();
+        assert!((cbvi(2) - st_th).abs() < 1e-4, "{l}");
+        assert!((cbvi(0) - bvi_x).abs() < 0.1 * bvi_x.abs(), "{l}");
         assert!(l["area"].as_f64().unwrap() > 0.0, "counter-clockwise");
         assert!(l["warning"].is_null());
     }
@@ -113,6 +118,7 @@ fn a_loop_across_the_singular_line_has_no_stokes_value() {
     let s = summary(&dir);
     let l = &s["loops"][0];
     assert!(l["stokes"]["dA_x"].is_null() && l["stokes"]["dA_theta"].is_null());
+    assert!(l["cbvi"].is_null());
     assert!(l["bvi"][0].is_f64());
     assert!(
         (l["area"].as_f64().unwrap() + std::f64::consts::PI).abs() < 1e-3,
@@ -170,6 +176,55 @@ fn trajectory_loop_matches_its_gait() {
     assert!(d < 1e-3, "{g} {t}");
 }
 
+/// Several loops: gaits grouped in order (a `;` pair, then two flags) and
+/// two trajectories, each with its legend entry and summary entry.
+#[test]
+fn several_loops_each_get_an_entry() {
+    let dir = tmp("several");
+    let sim = bin()
+        .current_dir(&dir)
+        .args(["simulate", "kinematic", "--t-end", "6.3"])
+        .args(["--gait", "a1=1+0.5*cos(t)", "--gait", "a2=-1+0.5*sin(t)"])
+        .args(["--csv", "run.csv"])
+        .output()
+        .unwrap();
+    assert!(sim.status.success());
+    std::fs::copy(dir.join("run.csv"), dir.join("again.csv")).unwrap();
+    let out = field(
+        &dir,
+        &[
+            "--res",
+            "128",
+            "--gait",
+            "a1=0.8+0.3*cos(t);a2=-0.8+0.3*sin(t)",
+            "--gait",
+            "a1=1+0.5*cos(t)",
+            "--gait",
+            "a2=-1+0.5*sin(t)",
+            "--trajectory",
+            "run.csv",
+            "--trajectory",
+            "again.csv",
+            "--summary",
+            "s.json",
+            "--png",
+            "f.png",
+        ],
+    );
+    let s = summary_of(&out, &dir);
+    let labels: Vec<&str> = s["loops"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels, ["gait 1", "gait 2", "run.csv", "again.csv"]);
+    let bvi = |k: usize| s["loops"][k]["bvi"][0].as_f64().unwrap();
+    assert!((bvi(1) - bvi(2)).abs() < 1e-3, "{s}");
+    assert!(bvi(1) > bvi(0), "the larger loop goes further");
+    assert!(dir.join("f.png").exists());
+}
+
 #[test]
 fn bad_loops_are_usage_errors_and_write_nothing() {
     let dir = tmp("bad");
@@ -178,7 +233,7 @@ fn bad_loops_are_usage_errors_and_write_nothing() {
         "t,x,y,theta\n0,0,0,0\n1,0,0,0\n2,0,0,0\n",
     )
     .unwrap();
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
         (
             &["--trajectory", "bad.csv", "--summary", "s.json"],
             "no column a1",
@@ -197,6 +252,10 @@ fn bad_loops_are_usage_errors_and_write_nothing() {
             "not commanded",
         ),
         (&["--gait", "a1=cos(t)", "--summary", "s.json"], "--gait"),
+        (
+            &["--gait", "a1=cos(t);a1=sin(t)", "--summary", "s.json"],
+            "two gaits",
+        ),
         (&["--period", "2", "--summary", "s.json"], "--period"),
     ];
     for (args, needle) in cases {
@@ -222,7 +281,18 @@ fn npy_of_several_components_names_its_files() {
     );
     let text = String::from_utf8_lossy(&out.stdout);
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines, ["f_dA_x.npy", "f_dA_theta.npy"], "{text}");
+    assert_eq!(
+        lines,
+        [
+            "f_dA_x.npy",
+            "f_dA_x_mask.npy",
+            "f_dA_x.json",
+            "f_dA_theta.npy",
+            "f_dA_theta_mask.npy",
+            "f_dA_theta.json"
+        ],
+        "{text}"
+    );
     for l in lines {
         assert!(dir.join(l).exists(), "{l}");
     }
