@@ -7,7 +7,7 @@
 mod closed_forms;
 
 use closed_forms::{passive_after_adjacent, passive_between, three_link_neg_a};
-use snakephase::model::{Commanded, Snake};
+use snakephase::model::{Commanded, ConnectionCurl, ModelError, Snake};
 
 /// Small deterministic generator so the random configurations are the same
 /// on every run.
@@ -371,4 +371,108 @@ fn total_curl_adds_the_column_bracket() {
     assert_eq!(t[2], c.d_neg_a[2]);
     assert!((t[1] - (a[2][0] * a[0][1] - a[2][1] * a[0][0])).abs() < 1e-15);
     assert!(t[1].abs() > 0.1);
+}
+
+/// Largest |a − b| over the entries of two connections with curls,
+/// relative to the largest |entry| of `b` of the same kind (connection,
+/// Jacobian, curls; at least 1) and to 1 for the determinant.
+fn curl_diff(a: &ConnectionCurl, b: &ConnectionCurl) -> f64 {
+    let (ca, cb) = (&a.connection, &b.connection);
+    assert_eq!(ca.passive, cb.passive);
+    let mut pairs: Vec<(f64, f64)> = Vec::new();
+    for r in 0..3 {
+        for c in 0..2 {
+            pairs.push((ca.neg_a[r][c], cb.neg_a[r][c]));
+        }
+    }
+    for (ja, jb) in ca.jac.iter().zip(&cb.jac) {
+        pairs.push((ja[0], jb[0]));
+        pairs.push((ja[1], jb[1]));
+    }
+    let mut worst = 0.0f64;
+    for (x, y) in [
+        (&a.d_neg_a[..], &b.d_neg_a[..]),
+        (&a.d_jac[..], &b.d_jac[..]),
+    ] {
+        let scale = y.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+        for (u, v) in x.iter().zip(y) {
+            worst = worst.max((u - v).abs() / scale);
+        }
+    }
+    let scale = pairs.iter().fold(1.0f64, |s, &(_, y)| s.max(y.abs()));
+    pairs.iter().map(|&(x, y)| (x - y).abs() / scale).fold(
+        worst.max((ca.det_normalized - cb.det_normalized).abs()),
+        f64::max,
+    )
+}
+
+/// The chained O(m) solve against the dense m×m LU for m = 3..32, random
+/// shapes and link lengths, and every commanded pair up to m = 9 (adjacent,
+/// non-adjacent, either order), a spread of pairs above: connection,
+/// Jacobian and curls agree to ~1e-13 of their largest entry for m ≤ 16 and
+/// ~1e-11 above (where the solutions reach hundreds and the systems are
+/// ill-conditioned), the normalised determinant to the same relative
+/// accuracy, and both flag the same singular points.
+#[test]
+fn chained_solve_matches_dense_lu() {
+    let mut rng = Rng(0x5eed_c4a1);
+    let mut worst = 0.0f64;
+    let mut compared = 0;
+    for m in 3..=32 {
+        let r = rng.uniform(0.2, 2.0);
+        let snake = Snake::new(m, r).unwrap();
+        let mut pairs = Vec::new();
+        for i in 1..m {
+            for j in 1..m {
+                if i != j && (m <= 9 || (i * 7 + j * 3 + m) % 23 == 0 || (i, j) == (1, m - 1)) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        let shapes = if m <= 9 { 3 } else { 8 };
+        for (i, j) in pairs {
+            let cmd = Commanded::new(&snake, i, j).unwrap();
+            for _ in 0..shapes {
+                // Long robots curled at random have Hadamard ratios far
+                // below 1e-14; gentler random shapes keep them measurable.
+                let spread = if m <= 9 { 1.0 } else { 0.5 };
+                let b: Vec<f64> = rng.angles(m - 1).iter().map(|a| a * spread).collect();
+                let (fast, dense) = (
+                    snake.connection_curl(cmd, &b),
+                    snake.connection_curl_dense(cmd, &b),
+                );
+                match (fast, dense) {
+                    (Ok(f), Ok(d)) => {
+                        let e = curl_diff(&f, &d);
+                        let det = d.connection.det_normalized;
+                        let det_rel = (f.connection.det_normalized - det).abs() / det.abs();
+                        assert!(
+                            e < 1e-10 && det_rel < 1e-10,
+                            "m {m} ({i},{j}) at {b:?}: {e:.3e}, det {det_rel:.3e}\n{f:?}\n{d:?}"
+                        );
+                        worst = worst.max(e);
+                        compared += 1;
+                    }
+                    (Err(_), Err(_)) => {}
+                    (f, d) => {
+                        let det = |x: &Result<ConnectionCurl, ModelError>| match x {
+                            Ok(c) => c.connection.det_normalized,
+                            Err(ModelError::Singular { det_normalized }) => *det_normalized,
+                            Err(e) => panic!("{e}"),
+                        };
+                        // Only at the singularity threshold may the two differ.
+                        assert!(
+                            det(&d).abs() < 1e-9,
+                            "m {m} ({i},{j}) at {b:?}: {f:?} vs {d:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("chained vs dense: worst {worst:.2e} over {compared} configurations");
+    assert!(
+        worst < 1e-10 && compared > 3000,
+        "worst {worst:.2e}, {compared} compared"
+    );
 }

@@ -22,6 +22,7 @@
 //! and the closed forms of eqs 9, 12, 13 (in the integration tests) are
 //! tests of it.
 
+use super::chain::{residuals, Chain};
 use super::dual::{Dual2, Scalar};
 use super::{Commanded, ModelError, Snake};
 
@@ -277,9 +278,9 @@ impl ConnectionCurl {
     }
 }
 
-/// The factorised, solved constraint system at one configuration, built
-/// from plain values or duals (`T`).
-struct Solved<T> {
+/// The dense reference solve: the row-normalised m×m system factorised by
+/// the partial-pivot [`Lu`] (O(m³)); the test oracle of the chained solve.
+struct Dense<T> {
     geo: Geometry<T>,
     passive: Vec<usize>,
     scale: Vec<f64>,
@@ -288,7 +289,7 @@ struct Solved<T> {
     x1: Vec<f64>,
 }
 
-impl<T: Scalar> Solved<T> {
+impl<T: Scalar> Dense<T> {
     /// Entry (k, col) of M = [ω_ξ | ω_b[:, passive]].
     fn entry(&self, k: usize, col: usize) -> T {
         if col < 3 {
@@ -301,16 +302,7 @@ impl<T: Scalar> Solved<T> {
     /// Builds, row-normalises, factorises and solves M X = −ω_b[:, c].
     fn new(snake: &Snake, cmd: Commanded, b_rad: &[f64]) -> Result<Self, ModelError> {
         let m = snake.links();
-        if b_rad.len() != m - 1 {
-            return Err(ModelError::WrongJointCount {
-                expected: m - 1,
-                got: b_rad.len(),
-            });
-        }
-        let geo = Geometry::<T>::new(snake.link_length(), Some(cmd), b_rad);
-        let passive: Vec<usize> = (0..m - 1)
-            .filter(|&l| l != cmd.first.index() && l != cmd.second.index())
-            .collect();
+        let (geo, passive) = geometry::<T>(snake, cmd, b_rad)?;
         let mut solved = Self {
             geo,
             passive,
@@ -362,7 +354,7 @@ impl<T: Scalar> Solved<T> {
     }
 }
 
-impl Solved<Dual2> {
+impl Dense<Dual2> {
     /// ∂_i of column 2 minus ∂_j of column 1, in one solve (linearity):
     /// curl = M⁻¹ S[(∂_i rhs₂ − ∂_i M · X₂) − (∂_j rhs₁ − ∂_j M · X₁)].
     /// Differencing before the solve avoids cancelling two large solved
@@ -384,9 +376,96 @@ impl Solved<Dual2> {
     }
 }
 
+/// The chained O(m) solve (see `super::chain`) at one configuration, built
+/// from plain values or duals (`T`).
+struct Solved<T> {
+    geo: Geometry<T>,
+    passive: Vec<usize>,
+    chain: Chain,
+    /// Per commanded column: ξ and every joint's rate.
+    cols: [([f64; 3], Vec<f64>); 2],
+}
+
+/// Checks the joint count and builds the geometry for `cmd`.
+fn geometry<T: Scalar>(
+    snake: &Snake,
+    cmd: Commanded,
+    b_rad: &[f64],
+) -> Result<(Geometry<T>, Vec<usize>), ModelError> {
+    let m = snake.links();
+    if b_rad.len() != m - 1 {
+        return Err(ModelError::WrongJointCount {
+            expected: m - 1,
+            got: b_rad.len(),
+        });
+    }
+    let geo = Geometry::<T>::new(snake.link_length(), Some(cmd), b_rad);
+    let passive = (0..m - 1)
+        .filter(|&l| l != cmd.first.index() && l != cmd.second.index())
+        .collect();
+    Ok((geo, passive))
+}
+
+impl<T: Scalar> Solved<T> {
+    fn new(snake: &Snake, cmd: Commanded, b_rad: &[f64]) -> Result<Self, ModelError> {
+        let (geo, passive) = geometry::<T>(snake, cmd, b_rad)?;
+        let (chain, cols) = Chain::new(&geo, cmd.first.index(), cmd.second.index());
+        // NaN pivots count as singular too.
+        let p = chain.min_pivot();
+        if p.is_nan() || p < SINGULAR_TOL_F64 {
+            return Err(ModelError::Singular {
+                det_normalized: chain.det(),
+            });
+        }
+        Ok(Self {
+            geo,
+            passive,
+            chain,
+            cols,
+        })
+    }
+
+    /// Entry r of a solution: ξ for r < 3, else passive joint r − 3.
+    fn pick(&self, (xi, rates): &([f64; 3], Vec<f64>), r: usize) -> f64 {
+        if r < 3 {
+            xi[r]
+        } else {
+            rates[self.passive[r - 3]]
+        }
+    }
+
+    fn connection(&self) -> Connection {
+        let [c0, c1] = &self.cols;
+        Connection {
+            neg_a: [0, 1, 2].map(|r| [c0.0[r], c1.0[r]]),
+            passive: self.passive.clone(),
+            jac: self.passive.iter().map(|&l| [c0.1[l], c1.1[l]]).collect(),
+            det_normalized: self.chain.det(),
+        }
+    }
+}
+
+impl Solved<Dual2> {
+    /// ∂_i of column 2 minus ∂_j of column 1, in one solve (linearity):
+    /// curl = M⁻¹[(∂_i rhs₂ − ∂_i M · X₂) − (∂_j rhs₁ − ∂_j M · X₁)], the
+    /// right-hand side being the derivative parts of the rows applied to
+    /// each column's full solution. Differencing before the solve avoids
+    /// cancelling two large solved columns, which matters in f32.
+    fn curl(&self) -> Vec<f64> {
+        let [(xi0, y0), (xi1, y1)] = &self.cols;
+        let r0 = residuals(&self.geo, *xi0, y0);
+        let r1 = residuals(&self.geo, *xi1, y1);
+        let w: Vec<f64> = r0.iter().zip(&r1).map(|(a, b)| a.dj - b.di).collect();
+        let z = self.chain.solve(&self.geo, &w);
+        (0..3 + self.passive.len())
+            .map(|r| self.pick(&z, r))
+            .collect()
+    }
+}
+
 impl Snake {
     /// The local connection −A and passive Jacobian J at `b_rad` (eq 4),
-    /// from the general m×m solve.
+    /// from the chained O(m) solve.
     ///
     /// # Errors
     /// [`ModelError::Singular`] when the constraint system loses rank, and
@@ -406,6 +485,37 @@ impl Snake {
         b_rad: &[f64],
     ) -> Result<ConnectionCurl, ModelError> {
         let solved = Solved::<Dual2>::new(self, cmd, b_rad)?;
+        let curl = solved.curl();
+        Ok(ConnectionCurl {
+            connection: solved.connection(),
+            d_neg_a: [curl[0], curl[1], curl[2]],
+            d_jac: curl[3..].to_vec(),
+        })
+    }
+
+    /// [`Snake::connection`] from the dense row-normalised m×m LU (O(m³)):
+    /// the reference the chained solve is tested against.
+    ///
+    /// # Errors
+    /// As [`Snake::connection`].
+    pub fn connection_dense(
+        &self,
+        cmd: Commanded,
+        b_rad: &[f64],
+    ) -> Result<Connection, ModelError> {
+        Dense::<f64>::new(self, cmd, b_rad).map(|s| s.connection())
+    }
+
+    /// [`Snake::connection_curl`] from the dense LU (the reference).
+    ///
+    /// # Errors
+    /// As [`Snake::connection`].
+    pub fn connection_curl_dense(
+        &self,
+        cmd: Commanded,
+        b_rad: &[f64],
+    ) -> Result<ConnectionCurl, ModelError> {
+        let solved = Dense::<Dual2>::new(self, cmd, b_rad)?;
         let curl = solved.curl(cmd);
         Ok(ConnectionCurl {
             connection: solved.connection(),

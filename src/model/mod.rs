@@ -3,6 +3,7 @@
 //! 15–20). The paper's closed forms (eqs 9, 12, 13) test the general solve
 //! from `tests/common/closed_forms.rs`. Knows nothing of grids or figures.
 
+mod chain;
 pub mod dual;
 pub mod dynamics;
 pub mod kinematics;
