@@ -51,3 +51,26 @@ fn every_shader_validates() {
         }
     }
 }
+
+/// The generated per-point solve grows linearly in the number of links (the
+/// chained solve; a dense LU grew like m³): doubling m from 16 to 32 at
+/// most a bit more than doubles the source, for every output kind.
+#[test]
+fn generated_solve_grows_linearly_in_m() {
+    use snakephase::gpu::field_codegen::{eval_point, Output};
+    for out in [
+        Output::Row(3),
+        Output::Curl(0),
+        Output::Total(1),
+        Output::Det,
+    ] {
+        let (s16, s32) = (
+            eval_point(16, 0, 5, out).len(),
+            eval_point(32, 0, 5, out).len(),
+        );
+        assert!(
+            s32 * 10 < s16 * 22,
+            "{out:?}: {s16} B at m = 16, {s32} B at m = 32"
+        );
+    }
+}

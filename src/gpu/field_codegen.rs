@@ -1,19 +1,20 @@
 //! Straight-line WGSL for the per-point solve of `shaders/field_pass.wgsl`.
 //!
 //! The field pass emits the whole solve for one (m, commanded pair,
-//! component) with every matrix entry a named scalar:
-//! geometry of eq 2 as duals, the entries of eq 3 that are not structurally
-//! zero, the row-normalised partial-pivot LU as a compare-and-swap sweep
-//! (the pivot partial pivoting picks), and the substitutions, in exactly the
-//! order of operations of the CPU twin (`model::kinematics::Lu`). Software
-//! adapters (lavapipe, llvmpipe) keep private arrays in memory and index them
-//! per lane; named scalars stay in registers: against a loop version with
-//! private arrays this ran 3.3× (m = 3) and 11.6× (m = 8) faster on lavapipe,
-//! and the loop version compiled slower (shader compilers unroll the
-//! constant-bound loops; llvmpipe/GL took 400 s at m = 16). Cold compile of
-//! the generated code on lavapipe: 0.6 s at m = 8, 4.5 s at m = 16, 73 s at
-//! m = 32 (Mesa caches compiled shaders on disk after the first run).
-//! Hand-written because no crate generates WGSL of this shape.
+//! component) with every quantity a named scalar: geometry of eq 2 as
+//! duals, then the chained O(m) solve of the CPU twin (`model::chain`) in
+//! exactly its order of operations: row norms from running second moments,
+//! the forward sweep that writes each passive rate as an affine function of
+//! the body twist ξ, the row-normalised 3×3 Schur complement factorised by
+//! partial pivoting as a compare-and-swap sweep, and, for the curls, the
+//! dual residual sweep and a second forward sweep with the same factors.
+//! The code grows linearly in m (a dense m×m LU grew like m³: 1.4 MB of
+//! WGSL and a 73 s cold compile on lavapipe at m = 32). Software adapters
+//! (lavapipe, llvmpipe) keep private arrays in memory and index them per
+//! lane; named scalars stay in registers: against a loop version with
+//! private arrays straight-line code ran 3.3× (m = 3) and 11.6× (m = 8)
+//! faster on lavapipe. Hand-written because no crate generates WGSL of this
+//! shape.
 
 use std::fmt::Write as _;
 
@@ -80,93 +81,142 @@ fn link_geometry(s: &mut String, m: usize, ci: usize, cj: usize) {
     }
 }
 
-/// The row-normalised constraint system of eq 3: rows e{k}_{c} of M (the
-/// three body columns, then the passive joints), right-hand sides r0/r1
-/// for the commanded joints, and their normalised copies a{k}_{c}, b0/b1_{k}.
-/// Returns which entries of M are structurally nonzero.
-fn constraint_system(
-    s: &mut String,
-    m: usize,
-    ci: usize,
-    cj: usize,
-    passive: &[usize],
-) -> Vec<Vec<bool>> {
-    let w = |s: &mut String, line: String| {
-        s.push_str("    ");
-        s.push_str(&line);
-        s.push('\n');
-    };
-    // ω_b[k, l] as an expression, None where structurally zero (l ≥ k).
-    let omega_b = |k: usize, l: usize| -> Option<String> {
-        (l < k).then(|| format!("(dmul(ux{k}, px{k} - qx{l}) + dmul(uy{k}, py{k} - qy{l}))"))
-    };
-    let mut nonzero = vec![vec![false; m]; m];
-    for k in 0..m {
-        w(s, format!("let e{k}_0 = -uy{k};"));
-        w(s, format!("let e{k}_1 = ux{k};"));
-        w(
-            s,
-            format!("let e{k}_2 = dmul(ux{k}, px{k}) + dmul(uy{k}, py{k});"),
-        );
-        nonzero[k][0] = true;
-        nonzero[k][1] = true;
-        nonzero[k][2] = true;
-        for (q, &l) in passive.iter().enumerate() {
-            if let Some(e) = omega_b(k, l) {
-                w(s, format!("let e{k}_{} = {e};", q + 3));
-                nonzero[k][q + 3] = true;
-            }
-        }
-        for (r, l) in [(0, ci), (1, cj)] {
-            match omega_b(k, l) {
-                Some(e) => w(s, format!("let r{r}_{k} = -{e};")),
-                None => w(s, format!("let r{r}_{k} = dual(0.0, 0.0, 0.0);")),
-            }
-        }
-        let sum = (0..m)
-            .filter(|&c| nonzero[k][c])
-            .map(|c| format!("e{k}_{c}.x * e{k}_{c}.x"))
-            .collect::<Vec<_>>()
-            .join(" + ");
-        w(s, format!("let s{k} = 1.0 / sqrt({sum});"));
-        for c in 0..m {
-            if nonzero[k][c] {
-                w(s, format!("var a{k}_{c}: real = e{k}_{c}.x * s{k};"));
-            } else {
-                w(s, format!("var a{k}_{c}: real = 0.0;"));
-            }
-        }
-        w(s, format!("var b0_{k}: real = r0_{k}.x * s{k};"));
-        w(s, format!("var b1_{k}: real = r1_{k}.x * s{k};"));
-    }
-    nonzero
+/// Emits one indented line.
+fn w(s: &mut String, line: &str) {
+    s.push_str("    ");
+    s.push_str(line);
+    s.push('\n');
 }
 
-/// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
-/// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
-/// 0-based commanded joints `ci`, `cj`.
-#[must_use]
-pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
-    let mut s = String::with_capacity(64 * m * m * m);
-    let passive: Vec<usize> = (0..m - 1).filter(|&l| l != ci && l != cj).collect();
-    let w = |s: &mut String, line: String| {
-        s.push_str("    ");
-        s.push_str(&line);
-        s.push('\n');
-    };
-    s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
-    link_geometry(&mut s, m, ci, cj);
-    let nonzero = constraint_system(&mut s, m, ci, cj, &passive);
-    let curl = matches!(out, Output::Curl(_) | Output::Total(_));
-    w(&mut s, "var det: real = 1.0;".into());
-    w(&mut s, "var minp: real = 0.0;".into());
-    for col in 0..m {
-        for r in col + 1..m {
-            if curl {
-                w(&mut s, format!("var sw{col}_{r} = false;"));
+/// Row norms of M from running second moments (as `chain::row_scales`):
+/// per link k the shift hx/hy{k} = p_k − p_{k−1}, for passive joint k−1 the
+/// arm ax/ay{k} = p_k − q_{k−1} and pivot piv{k} = u_k · arm, the row's
+/// ω_ξ values e{k}_0..2 and its scale sc{k} = 1/‖row k‖.
+fn row_scales(s: &mut String, m: usize, passive: &[bool]) {
+    w(s, "var txx: real = 0.0;");
+    w(s, "var txy: real = 0.0;");
+    w(s, "var tyy: real = 0.0;");
+    w(s, "var ex: real = 0.0;");
+    w(s, "var ey: real = 0.0;");
+    w(s, "var cnt: real = 0.0;");
+    for k in 0..m {
+        if k > 0 {
+            let l = k - 1;
+            w(s, &format!("let hx{k} = px{k}.x - px{l}.x;"));
+            w(s, &format!("let hy{k} = py{k}.x - py{l}.x;"));
+            w(s, &format!("let ax{k} = px{k}.x - qx{l}.x;"));
+            w(s, &format!("let ay{k} = py{k}.x - qy{l}.x;"));
+            w(
+                s,
+                &format!("txx = txx + (2.0 * hx{k} * ex + cnt * hx{k} * hx{k});"),
+            );
+            w(
+                s,
+                &format!("txy = txy + (hx{k} * ey + ex * hy{k} + cnt * hx{k} * hy{k});"),
+            );
+            w(
+                s,
+                &format!("tyy = tyy + (2.0 * hy{k} * ey + cnt * hy{k} * hy{k});"),
+            );
+            w(s, &format!("ex = ex + cnt * hx{k};"));
+            w(s, &format!("ey = ey + cnt * hy{k};"));
+            if passive[l] {
+                w(s, &format!("txx = txx + ax{k} * ax{k};"));
+                w(s, &format!("txy = txy + ax{k} * ay{k};"));
+                w(s, &format!("tyy = tyy + ay{k} * ay{k};"));
+                w(s, &format!("ex = ex + ax{k};"));
+                w(s, &format!("ey = ey + ay{k};"));
+                w(s, "cnt = cnt + 1.0;");
+                w(
+                    s,
+                    &format!("let piv{k} = ux{k}.x * ax{k} + uy{k}.x * ay{k};"),
+                );
+            }
+        }
+        w(s, &format!("let e{k}_0 = -uy{k}.x;"));
+        w(s, &format!("let e{k}_1 = ux{k}.x;"));
+        w(
+            s,
+            &format!("let e{k}_2 = ux{k}.x * px{k}.x + uy{k}.x * py{k}.x;"),
+        );
+        w(
+            s,
+            &format!(
+                "let sc{k} = 1.0 / sqrt(e{k}_0 * e{k}_0 + e{k}_1 * e{k}_1 + e{k}_2 * e{k}_2 \
+                 + (ux{k}.x * ux{k}.x * txx + 2.0 * ux{k}.x * uy{k}.x * txy + uy{k}.x * uy{k}.x * tyy));"
+            ),
+        );
+    }
+}
+
+/// The forward sweep of `chain::sweep` over the five columns (ξ_x, ξ_y,
+/// ξ_θ, commanded column 0, commanded column 1): passive rates y{l}_{n},
+/// and the three Schur rows sr{r}_{n}.
+fn forward_sweep(s: &mut String, m: usize, ci: usize, cj: usize, passive: &[bool]) {
+    for n in 0..5 {
+        w(s, &format!("var dx{n}: real = 0.0;"));
+        w(s, &format!("var dy{n}: real = 0.0;"));
+        w(s, &format!("var ys{n}: real = 0.0;"));
+    }
+    let inj = |k: usize, n: usize| -> Option<String> { (n < 3).then(|| format!("e{k}_{n}")) };
+    for n in 0..5 {
+        let v = inj(0, n).unwrap_or_else(|| "0.0".into());
+        w(s, &format!("let sr0_{n}: real = {v};"));
+    }
+    let mut next = 1;
+    for k in 1..m {
+        let l = k - 1;
+        for n in 0..5 {
+            w(s, &format!("dx{n} = dx{n} + hx{k} * ys{n};"));
+            w(s, &format!("dy{n} = dy{n} + hy{k} * ys{n};"));
+        }
+        let sum = |n: usize| match inj(k, n) {
+            Some(e) => format!("{e} + ux{k}.x * dx{n} + uy{k}.x * dy{n}"),
+            None => format!("ux{k}.x * dx{n} + uy{k}.x * dy{n}"),
+        };
+        if passive[l] {
+            for n in 0..5 {
+                w(s, &format!("let y{l}_{n} = -({}) / piv{k};", sum(n)));
+                w(s, &format!("dx{n} = dx{n} + ax{k} * y{l}_{n};"));
+                w(s, &format!("dy{n} = dy{n} + ay{k} * y{l}_{n};"));
+                w(s, &format!("ys{n} = ys{n} + y{l}_{n};"));
+            }
+        } else {
+            // A commanded joint: rate 1 in its own column, 0 elsewhere.
+            let n = if l == ci { 3 } else { 4 };
+            debug_assert!(l == ci || l == cj);
+            w(s, &format!("dx{n} = dx{n} + ax{k};"));
+            w(s, &format!("dy{n} = dy{n} + ay{k};"));
+            w(s, &format!("ys{n} = ys{n} + 1.0;"));
+            for n in 0..5 {
+                w(s, &format!("let sr{next}_{n} = {};", sum(n)));
+            }
+            next += 1;
+        }
+    }
+}
+
+/// Normalises the Schur rows (links `rows`) into a{r}_{c} with right-hand
+/// sides b0_{r}, b1_{r}, then the 3×3 partial-pivot LU as in `Lu::new`
+/// (recording swaps in sw{col}_{r} when `record`), det and minp including
+/// the passive pivots, and the row-permutation sign.
+fn schur_lu(s: &mut String, m: usize, rows: [usize; 3], passive: &[bool], record: bool) {
+    for (r, k) in rows.iter().enumerate() {
+        for c in 0..3 {
+            w(s, &format!("var a{r}_{c}: real = sr{r}_{c} * sc{k};"));
+        }
+        w(s, &format!("var b0_{r}: real = -sr{r}_3 * sc{k};"));
+        w(s, &format!("var b1_{r}: real = -sr{r}_4 * sc{k};"));
+    }
+    w(s, "var det: real = 1.0;");
+    w(s, "var minp: real = 0.0;");
+    for col in 0..3 {
+        for r in col + 1..3 {
+            if record {
+                w(s, &format!("var sw{col}_{r} = false;"));
             }
             let mut body = String::new();
-            for c in 0..m {
+            for c in 0..3 {
                 let _ = write!(
                     body,
                     "let t{c} = a{col}_{c}; a{col}_{c} = a{r}_{c}; a{r}_{c} = t{c}; "
@@ -176,115 +226,216 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
                 body,
                 "let u0 = b0_{col}; b0_{col} = b0_{r}; b0_{r} = u0; let u1 = b1_{col}; b1_{col} = b1_{r}; b1_{r} = u1; det = -det;"
             );
-            if curl {
+            if record {
                 let _ = write!(body, " sw{col}_{r} = true;");
             }
             w(
-                &mut s,
-                format!("if (abs(a{r}_{col}) > abs(a{col}_{col})) {{ {body} }}"),
+                s,
+                &format!("if (abs(a{r}_{col}) > abs(a{col}_{col})) {{ {body} }}"),
             );
         }
-        w(&mut s, format!("let d{col} = a{col}_{col};"));
-        w(&mut s, format!("det = det * d{col};"));
+        w(s, &format!("let d{col} = a{col}_{col};"));
+        w(s, &format!("det = det * d{col};"));
         if col == 0 {
-            w(&mut s, "minp = abs(d0);".into());
+            w(s, "minp = abs(d0);");
         } else {
-            w(&mut s, format!("minp = min(minp, abs(d{col}));"));
+            w(s, &format!("minp = min(minp, abs(d{col}));"));
         }
         // A zero pivot skips its elimination, as the CPU twin does: the
         // point is singular, and dividing by it would turn det into NaN.
-        if col + 1 < m {
-            w(&mut s, format!("if (d{col} != 0.0) {{"));
-        }
-        for r in col + 1..m {
-            // The multiplier lives where the eliminated entry was (as in the
-            // CPU's in-place LU), so later row swaps carry it along.
-            w(&mut s, format!("a{r}_{col} = a{r}_{col} / d{col};"));
-            for c in col + 1..m {
-                w(
-                    &mut s,
-                    format!("a{r}_{c} = a{r}_{c} - a{r}_{col} * a{col}_{c};"),
-                );
+        if col < 2 {
+            w(s, &format!("if (d{col} != 0.0) {{"));
+            for r in col + 1..3 {
+                w(s, &format!("a{r}_{col} = a{r}_{col} / d{col};"));
+                for c in col + 1..3 {
+                    w(
+                        s,
+                        &format!("a{r}_{c} = a{r}_{c} - a{r}_{col} * a{col}_{c};"),
+                    );
+                }
             }
-        }
-        if col + 1 < m {
-            w(&mut s, "}".into());
+            w(s, "}");
         }
     }
-    // Forward then back substitution on a right-hand side named `{v}{k}`,
-    // the same order of operations as `Lu::solve`.
-    let substitute = |s: &mut String, v: &str| {
-        for r in 0..m {
-            for c in 0..r {
-                w(s, format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
-            }
+    for k in 1..m {
+        if passive[k - 1] {
+            w(s, &format!("let pk{k} = piv{k} * sc{k};"));
+            w(s, &format!("det = det * pk{k};"));
+            w(s, &format!("minp = min(minp, abs(pk{k}));"));
         }
-        for r in (0..m).rev() {
-            for c in r + 1..m {
-                w(s, format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
-            }
-            w(s, format!("{v}{r} = {v}{r} / a{r}_{r};"));
+    }
+    if (rows[1] + rows[2]) % 2 == 0 {
+        // Sign of moving rows lo + 1 and hi + 1 to positions 1 and 2.
+        w(s, "det = -det;");
+    }
+}
+
+/// Forward then back substitution of the 3×3 LU on `{v}{0..3}` (as
+/// `Lu::solve`).
+fn substitute(s: &mut String, v: &str) {
+    for r in 0..3 {
+        for c in 0..r {
+            w(s, &format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
+        }
+    }
+    for r in (0..3).rev() {
+        for c in r + 1..3 {
+            w(s, &format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
+        }
+        w(s, &format!("{v}{r} = {v}{r} / a{r}_{r};"));
+    }
+}
+
+/// Joint l's rate in a solution: ξ in `{xi}0..2`, g from columns 0..3 of
+/// the forward sweep, f from `f` (`chain::Chain::finish`).
+fn rate(l: usize, xi: &str, f: &str) -> String {
+    format!("(y{l}_0 * {xi}0 + y{l}_1 * {xi}1 + y{l}_2 * {xi}2 + {f})")
+}
+
+/// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
+/// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
+/// 0-based commanded joints `ci`, `cj`.
+#[must_use]
+pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
+    let mut s = String::with_capacity(4096 * m);
+    let passive: Vec<bool> = (0..m - 1).map(|l| l != ci && l != cj).collect();
+    let order: Vec<usize> = (0..m - 1).filter(|&l| passive[l]).collect();
+    let rows = [0, ci.min(cj) + 1, ci.max(cj) + 1];
+    let curl = matches!(out, Output::Curl(_) | Output::Total(_));
+    s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
+    link_geometry(&mut s, m, ci, cj);
+    row_scales(&mut s, m, &passive);
+    forward_sweep(&mut s, m, ci, cj, &passive);
+    schur_lu(&mut s, m, rows, &passive, curl);
+    if out == Output::Det {
+        w(&mut s, "return vec4<real>(det, 0.0, det, minp);");
+        s.push_str("}\n");
+        return s;
+    }
+    substitute(&mut s, "b0_");
+    substitute(&mut s, "b1_");
+    // Row r of a solution: ξ for r < 3, else passive joint r − 3.
+    let pick = |r: usize, xi: &str, f: &dyn Fn(usize) -> String| -> String {
+        if r < 3 {
+            format!("{xi}{r}")
+        } else {
+            let l = order[r - 3];
+            rate(l, xi, &f(l))
         }
     };
     match out {
-        Output::Det => {
-            w(&mut s, "return vec4<real>(det, 0.0, det, minp);".into());
-        }
         Output::Row(row) => {
-            substitute(&mut s, "b0_");
-            substitute(&mut s, "b1_");
+            let v0 = pick(row, "b0_", &|l| format!("y{l}_3"));
+            let v1 = pick(row, "b1_", &|l| format!("y{l}_4"));
             w(
                 &mut s,
-                format!("return vec4<real>(b0_{row}, b1_{row}, det, minp);"),
+                &format!("return vec4<real>({v0}, {v1}, det, minp);"),
             );
         }
         Output::Curl(row) | Output::Total(row) => {
-            substitute(&mut s, "b0_");
-            substitute(&mut s, "b1_");
-            curl_solve(&mut s, m, &nonzero);
-            substitute(&mut s, "w");
+            residual_sweep(&mut s, m, ci, &passive);
+            curl_sweep(&mut s, m, rows, &passive);
+            let v = pick(row, "z", &|l| format!("f{l}"));
             let value = match out {
                 // [X₁, X₂] in the order of operations of `se2_bracket`.
-                Output::Total(0) => "w0 + (b1_2 * b0_1 - b0_2 * b1_1)".to_string(),
-                Output::Total(1) => "w1 + (b0_2 * b1_0 - b1_2 * b0_0)".to_string(),
-                _ => format!("w{row}"),
+                Output::Total(0) => format!("{v} + (b1_2 * b0_1 - b0_2 * b1_1)"),
+                Output::Total(1) => format!("{v} + (b0_2 * b1_0 - b1_2 * b0_0)"),
+                _ => v,
             };
             w(
                 &mut s,
-                format!("return vec4<real>({value}, 0.0, det, minp);"),
+                &format!("return vec4<real>({value}, 0.0, det, minp);"),
             );
         }
+        Output::Det => {}
     }
     s.push_str("}\n");
     s
 }
 
-/// The right-hand side of the curl solve, w{k} = S[(∂_i rhs₂ − ∂_i M · X₂)
-/// − (∂_j rhs₁ − ∂_j M · X₁)] (as `Solved::curl` on the CPU), permuted by
-/// the recorded row swaps sw{col}_{r} of the LU.
-fn curl_solve(s: &mut String, m: usize, nonzero: &[Vec<bool>]) {
-    let w = |s: &mut String, line: String| {
-        s.push_str("    ");
-        s.push_str(&line);
-        s.push('\n');
-    };
+/// The curl right-hand side w{k} = ∂_j ρ⁽⁰⁾_k − ∂_i ρ⁽¹⁾_k from the dual
+/// residuals ρ_k = ω_ξ[k] · ξ + Σ_{l<k} ω_b[k, l] y_l of both solved
+/// columns (as `chain::residuals`).
+fn residual_sweep(s: &mut String, m: usize, ci: usize, passive: &[bool]) {
+    for c in 0..2 {
+        w(s, &format!("var rdx{c} = dual(0.0, 0.0, 0.0);"));
+        w(s, &format!("var rdy{c} = dual(0.0, 0.0, 0.0);"));
+        w(s, &format!("var rys{c}: real = 0.0;"));
+    }
     for k in 0..m {
-        let mut s1 = format!("r1_{k}.y");
-        let mut s0 = format!("r0_{k}.z");
-        for c in 0..m {
-            if nonzero[k][c] {
-                let _ = write!(s1, " - e{k}_{c}.y * b1_{c}");
-                let _ = write!(s0, " - e{k}_{c}.z * b0_{c}");
+        if k > 0 {
+            let l = k - 1;
+            for c in 0..2 {
+                let y = if passive[l] {
+                    Some(rate(l, &format!("b{c}_"), &format!("y{l}_{}", 3 + c)))
+                } else if (l == ci) == (c == 0) {
+                    None // rate 1
+                } else {
+                    Some("0.0".to_string())
+                };
+                let y = y.unwrap_or_else(|| "1.0".into());
+                w(s, &format!("let ry{c}_{l}: real = {y};"));
+                for (d, p, q) in [("rdx", "px", "qx"), ("rdy", "py", "qy")] {
+                    w(
+                        s,
+                        &format!(
+                            "{d}{c} = {d}{c} + ({p}{k} - {p}{l}) * rys{c} + ({p}{k} - {q}{l}) * ry{c}_{l};"
+                        ),
+                    );
+                }
+                w(s, &format!("rys{c} = rys{c} + ry{c}_{l};"));
             }
         }
-        w(s, format!("var w{k}: real = (({s1}) - ({s0})) * s{k};"));
-    }
-    for col in 0..m {
-        for r in col + 1..m {
+        w(
+            s,
+            &format!("let re{k} = dmul(ux{k}, px{k}) + dmul(uy{k}, py{k});"),
+        );
+        for c in 0..2 {
             w(
                 s,
-                format!("if (sw{col}_{r}) {{ let t = w{col}; w{col} = w{r}; w{r} = t; }}"),
+                &format!(
+                    "let rho{c}_{k} = -uy{k} * b{c}_0 + ux{k} * b{c}_1 + re{k} * b{c}_2 + dmul(ux{k}, rdx{c}) + dmul(uy{k}, rdy{c});"
+                ),
+            );
+        }
+        w(s, &format!("let w{k} = rho0_{k}.z - rho1_{k}.y;"));
+    }
+}
+
+/// The second forward sweep (one column, right-hand side w, commanded rates
+/// zero) with the factors of the first: constants f{l}, the Schur right-hand
+/// side z0..2 permuted by the recorded swaps, and its substitution.
+fn curl_sweep(s: &mut String, m: usize, rows: [usize; 3], passive: &[bool]) {
+    w(s, "var zdx: real = 0.0;");
+    w(s, "var zdy: real = 0.0;");
+    w(s, "var zys: real = 0.0;");
+    w(s, "let zr0 = -w0;");
+    let mut next = 1;
+    for k in 1..m {
+        let l = k - 1;
+        w(s, &format!("zdx = zdx + hx{k} * zys;"));
+        w(s, &format!("zdy = zdy + hy{k} * zys;"));
+        let sum = format!("-w{k} + ux{k}.x * zdx + uy{k}.x * zdy");
+        if passive[l] {
+            w(s, &format!("let f{l} = -({sum}) / piv{k};"));
+            w(s, &format!("zdx = zdx + ax{k} * f{l};"));
+            w(s, &format!("zdy = zdy + ay{k} * f{l};"));
+            w(s, &format!("zys = zys + f{l};"));
+        } else {
+            w(s, &format!("let zr{next} = {sum};"));
+            next += 1;
+        }
+    }
+    for (r, k) in rows.iter().enumerate() {
+        w(s, &format!("var z{r}: real = -zr{r} * sc{k};"));
+    }
+    for col in 0..3 {
+        for r in col + 1..3 {
+            w(
+                s,
+                &format!("if (sw{col}_{r}) {{ let t = z{col}; z{col} = z{r}; z{r} = t; }}"),
             );
         }
     }
+    substitute(s, "z");
 }
