@@ -264,7 +264,7 @@ fn schur_lu(s: &mut String, m: usize, rows: [usize; 3], passive: &[bool], record
             w(s, &format!("minp = min(minp, abs(pk{k}));"));
         }
     }
-    if (rows[1] + rows[2]) % 2 == 0 {
+    if (rows[1] + rows[2]).is_multiple_of(2) {
         // Sign of moving rows lo + 1 and hi + 1 to positions 1 and 2.
         w(s, "det = -det;");
     }

@@ -41,6 +41,9 @@ fn omega_xi<T: Scalar>(geo: &Geometry<T>, k: usize) -> [f64; 3] {
     [-u[1], u[0], u[0] * p[0] + u[1] * p[1]]
 }
 
+/// One solved column: the body twist ξ and every joint's rate.
+pub(crate) type Column = ([f64; 3], Vec<f64>);
+
 /// The factorised chain at one configuration: what a solve for any
 /// right-hand side reuses.
 #[derive(Clone, Debug)]
@@ -157,11 +160,7 @@ impl Chain {
     /// Factorises the chain and solves the two commanded columns
     /// (ḃ_ci = 1, ḃ_cj = 0 and ḃ_ci = 0, ḃ_cj = 1) with w = 0. Returns the
     /// chain and, per column, (ξ, every joint's rate).
-    pub(crate) fn new<T: Scalar>(
-        geo: &Geometry<T>,
-        ci: usize,
-        cj: usize,
-    ) -> (Self, [([f64; 3], Vec<f64>); 2]) {
+    pub(crate) fn new<T: Scalar>(geo: &Geometry<T>, ci: usize, cj: usize) -> (Self, [Column; 2]) {
         let m = geo.links();
         let (lo, hi) = (ci.min(cj), ci.max(cj));
         let rows = [0, lo + 1, hi + 1];
@@ -215,7 +214,7 @@ impl Chain {
 
     /// ξ from the normalised Schur right-hand side, then every joint's rate
     /// g_l · ξ + f_l.
-    fn finish(&self, rhs: &[f64], f: &[f64]) -> ([f64; 3], Vec<f64>) {
+    fn finish(&self, rhs: &[f64], f: &[f64]) -> Column {
         let x = self.schur.solve(rhs);
         let xi = [x[0], x[1], x[2]];
         let rates = self
@@ -239,7 +238,7 @@ impl Chain {
     }
 
     /// Solves M x = w (commanded rates zero): ξ and every joint's rate.
-    pub(crate) fn solve<T: Scalar>(&self, geo: &Geometry<T>, w: &[f64]) -> ([f64; 3], Vec<f64>) {
+    pub(crate) fn solve<T: Scalar>(&self, geo: &Geometry<T>, w: &[f64]) -> Column {
         let mut y = vec![[0.0; 1]; geo.links() - 1];
         let schur = sweep(geo, (self.ci, self.cj), |k| [-w[k]], [[0.0]; 2], &mut y);
         let rhs: Vec<f64> = (0..3).map(|r| -schur[r][0] * self.scale3[r]).collect();

@@ -22,7 +22,7 @@
 //! and the closed forms of eqs 9, 12, 13 (in the integration tests) are
 //! tests of it.
 
-use super::chain::{residuals, Chain};
+use super::chain::{residuals, Chain, Column};
 use super::dual::{Dual2, Scalar};
 use super::{Commanded, ModelError, Snake};
 
@@ -383,7 +383,7 @@ struct Solved<T> {
     passive: Vec<usize>,
     chain: Chain,
     /// Per commanded column: ξ and every joint's rate.
-    cols: [([f64; 3], Vec<f64>); 2],
+    cols: [Column; 2],
 }
 
 /// Checks the joint count and builds the geometry for `cmd`.
@@ -426,7 +426,7 @@ impl<T: Scalar> Solved<T> {
     }
 
     /// Entry r of a solution: ξ for r < 3, else passive joint r − 3.
-    fn pick(&self, (xi, rates): &([f64; 3], Vec<f64>), r: usize) -> f64 {
+    fn pick(&self, (xi, rates): &Column, r: usize) -> f64 {
         if r < 3 {
             xi[r]
         } else {
