@@ -9,7 +9,8 @@
 //! partial pivoting as a compare-and-swap sweep, and, for the curls, the
 //! dual residual sweep and a second forward sweep with the same factors.
 //! The code grows linearly in m (a dense m×m LU grew like m³: 1.4 MB of
-//! WGSL and a 73 s cold compile on lavapipe at m = 32). Software adapters
+//! WGSL and a 73 s cold compile on lavapipe at m = 32). Up to
+//! eight links the dense LU code of `field_codegen_dense` is used instead. Software adapters
 //! (lavapipe, llvmpipe) keep private arrays in memory and index them per
 //! lane; named scalars stay in registers: against a loop version with
 //! private arrays straight-line code ran 3.3× (m = 3) and 11.6× (m = 8)
@@ -36,7 +37,7 @@ pub enum Output {
 /// (α_i, α_j): per link k its direction (ux, uy), start point (px, py),
 /// absolute angle phi and joint point (qx, qy); joint l's angle is α_i or
 /// α_j when commanded, else its affine slice from `prm`.
-fn link_geometry(s: &mut String, m: usize, ci: usize, cj: usize) {
+pub(crate) fn link_geometry(s: &mut String, m: usize, ci: usize, cj: usize) {
     let w = |s: &mut String, line: String| {
         s.push_str("    ");
         s.push_str(&line);
@@ -294,9 +295,14 @@ fn rate(l: usize, xi: &str, f: &str) -> String {
 
 /// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
 /// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
-/// 0-based commanded joints `ci`, `cj`.
+/// 0-based commanded joints `ci`, `cj`: the dense LU code up to eight links
+/// (where it is as short, and its pivots are the singularity mask the
+/// figures were drawn with), the chained solve above.
 #[must_use]
 pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
+    if m <= super::field_codegen_dense::DENSE_MAX_LINKS {
+        return super::field_codegen_dense::eval_point(m, ci, cj, out);
+    }
     let mut s = String::with_capacity(4096 * m);
     let passive: Vec<bool> = (0..m - 1).map(|l| l != ci && l != cj).collect();
     let order: Vec<usize> = (0..m - 1).filter(|&l| passive[l]).collect();

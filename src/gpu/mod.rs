@@ -5,6 +5,7 @@ pub mod context;
 
 pub use context::{adapter_label, enumerate_adapters, AdapterReport, Backend, Context, GpuError};
 pub mod field_codegen;
+mod field_codegen_dense;
 pub mod field_pass;
 pub mod readback;
 

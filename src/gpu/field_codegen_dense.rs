@@ -1,0 +1,224 @@
+//! Straight-line WGSL for the per-point solve of small robots (m ≤
+//! [`DENSE_MAX_LINKS`]): the row-normalised m×m partial-pivot LU of the
+//! dense reference solve (`Snake::connection_dense`), every matrix entry a
+//! named scalar, pivoting as a compare-and-swap sweep, the same order of
+//! operations as `model::kinematics::Lu`. At these sizes the dense code is
+//! about as long as the chained one (`super::field_codegen`) and compiles in
+//! under a second, and it keeps the singularity mask of the row-normalised
+//! LU pivots exactly.
+
+use std::fmt::Write as _;
+
+use super::field_codegen::{link_geometry, Output};
+
+/// Largest robot whose field pass uses the dense LU code.
+pub(crate) const DENSE_MAX_LINKS: usize = 8;
+
+/// The row-normalised constraint system of eq 3: rows e{k}_{c} of M (the
+/// three body columns, then the passive joints), right-hand sides r0/r1
+/// for the commanded joints, and their normalised copies a{k}_{c}, b0/b1_{k}.
+/// Returns which entries of M are structurally nonzero.
+fn constraint_system(
+    s: &mut String,
+    m: usize,
+    ci: usize,
+    cj: usize,
+    passive: &[usize],
+) -> Vec<Vec<bool>> {
+    let w = |s: &mut String, line: String| {
+        s.push_str("    ");
+        s.push_str(&line);
+        s.push('\n');
+    };
+    // ω_b[k, l] as an expression, None where structurally zero (l ≥ k).
+    let omega_b = |k: usize, l: usize| -> Option<String> {
+        (l < k).then(|| format!("(dmul(ux{k}, px{k} - qx{l}) + dmul(uy{k}, py{k} - qy{l}))"))
+    };
+    let mut nonzero = vec![vec![false; m]; m];
+    for k in 0..m {
+        w(s, format!("let e{k}_0 = -uy{k};"));
+        w(s, format!("let e{k}_1 = ux{k};"));
+        w(
+            s,
+            format!("let e{k}_2 = dmul(ux{k}, px{k}) + dmul(uy{k}, py{k});"),
+        );
+        nonzero[k][0] = true;
+        nonzero[k][1] = true;
+        nonzero[k][2] = true;
+        for (q, &l) in passive.iter().enumerate() {
+            if let Some(e) = omega_b(k, l) {
+                w(s, format!("let e{k}_{} = {e};", q + 3));
+                nonzero[k][q + 3] = true;
+            }
+        }
+        for (r, l) in [(0, ci), (1, cj)] {
+            match omega_b(k, l) {
+                Some(e) => w(s, format!("let r{r}_{k} = -{e};")),
+                None => w(s, format!("let r{r}_{k} = dual(0.0, 0.0, 0.0);")),
+            }
+        }
+        let sum = (0..m)
+            .filter(|&c| nonzero[k][c])
+            .map(|c| format!("e{k}_{c}.x * e{k}_{c}.x"))
+            .collect::<Vec<_>>()
+            .join(" + ");
+        w(s, format!("let s{k} = 1.0 / sqrt({sum});"));
+        for c in 0..m {
+            if nonzero[k][c] {
+                w(s, format!("var a{k}_{c}: real = e{k}_{c}.x * s{k};"));
+            } else {
+                w(s, format!("var a{k}_{c}: real = 0.0;"));
+            }
+        }
+        w(s, format!("var b0_{k}: real = r0_{k}.x * s{k};"));
+        w(s, format!("var b1_{k}: real = r1_{k}.x * s{k};"));
+    }
+    nonzero
+}
+
+/// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
+/// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
+/// 0-based commanded joints `ci`, `cj`.
+#[must_use]
+pub(crate) fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
+    let mut s = String::with_capacity(64 * m * m * m);
+    let passive: Vec<usize> = (0..m - 1).filter(|&l| l != ci && l != cj).collect();
+    let w = |s: &mut String, line: String| {
+        s.push_str("    ");
+        s.push_str(&line);
+        s.push('\n');
+    };
+    s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
+    link_geometry(&mut s, m, ci, cj);
+    let nonzero = constraint_system(&mut s, m, ci, cj, &passive);
+    let curl = matches!(out, Output::Curl(_) | Output::Total(_));
+    w(&mut s, "var det: real = 1.0;".into());
+    w(&mut s, "var minp: real = 0.0;".into());
+    for col in 0..m {
+        for r in col + 1..m {
+            if curl {
+                w(&mut s, format!("var sw{col}_{r} = false;"));
+            }
+            let mut body = String::new();
+            for c in 0..m {
+                let _ = write!(
+                    body,
+                    "let t{c} = a{col}_{c}; a{col}_{c} = a{r}_{c}; a{r}_{c} = t{c}; "
+                );
+            }
+            let _ = write!(
+                body,
+                "let u0 = b0_{col}; b0_{col} = b0_{r}; b0_{r} = u0; let u1 = b1_{col}; b1_{col} = b1_{r}; b1_{r} = u1; det = -det;"
+            );
+            if curl {
+                let _ = write!(body, " sw{col}_{r} = true;");
+            }
+            w(
+                &mut s,
+                format!("if (abs(a{r}_{col}) > abs(a{col}_{col})) {{ {body} }}"),
+            );
+        }
+        w(&mut s, format!("let d{col} = a{col}_{col};"));
+        w(&mut s, format!("det = det * d{col};"));
+        if col == 0 {
+            w(&mut s, "minp = abs(d0);".into());
+        } else {
+            w(&mut s, format!("minp = min(minp, abs(d{col}));"));
+        }
+        // A zero pivot skips its elimination, as the CPU twin does: the
+        // point is singular, and dividing by it would turn det into NaN.
+        if col + 1 < m {
+            w(&mut s, format!("if (d{col} != 0.0) {{"));
+        }
+        for r in col + 1..m {
+            // The multiplier lives where the eliminated entry was (as in the
+            // CPU's in-place LU), so later row swaps carry it along.
+            w(&mut s, format!("a{r}_{col} = a{r}_{col} / d{col};"));
+            for c in col + 1..m {
+                w(
+                    &mut s,
+                    format!("a{r}_{c} = a{r}_{c} - a{r}_{col} * a{col}_{c};"),
+                );
+            }
+        }
+        if col + 1 < m {
+            w(&mut s, "}".into());
+        }
+    }
+    // Forward then back substitution on a right-hand side named `{v}{k}`,
+    // the same order of operations as `Lu::solve`.
+    let substitute = |s: &mut String, v: &str| {
+        for r in 0..m {
+            for c in 0..r {
+                w(s, format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
+            }
+        }
+        for r in (0..m).rev() {
+            for c in r + 1..m {
+                w(s, format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
+            }
+            w(s, format!("{v}{r} = {v}{r} / a{r}_{r};"));
+        }
+    };
+    match out {
+        Output::Det => {
+            w(&mut s, "return vec4<real>(det, 0.0, det, minp);".into());
+        }
+        Output::Row(row) => {
+            substitute(&mut s, "b0_");
+            substitute(&mut s, "b1_");
+            w(
+                &mut s,
+                format!("return vec4<real>(b0_{row}, b1_{row}, det, minp);"),
+            );
+        }
+        Output::Curl(row) | Output::Total(row) => {
+            substitute(&mut s, "b0_");
+            substitute(&mut s, "b1_");
+            curl_solve(&mut s, m, &nonzero);
+            substitute(&mut s, "w");
+            let value = match out {
+                // [X₁, X₂] in the order of operations of `se2_bracket`.
+                Output::Total(0) => "w0 + (b1_2 * b0_1 - b0_2 * b1_1)".to_string(),
+                Output::Total(1) => "w1 + (b0_2 * b1_0 - b1_2 * b0_0)".to_string(),
+                _ => format!("w{row}"),
+            };
+            w(
+                &mut s,
+                format!("return vec4<real>({value}, 0.0, det, minp);"),
+            );
+        }
+    }
+    s.push_str("}\n");
+    s
+}
+
+/// The right-hand side of the curl solve, w{k} = S[(∂_i rhs₂ − ∂_i M · X₂)
+/// − (∂_j rhs₁ − ∂_j M · X₁)] (as `Solved::curl` on the CPU), permuted by
+/// the recorded row swaps sw{col}_{r} of the LU.
+fn curl_solve(s: &mut String, m: usize, nonzero: &[Vec<bool>]) {
+    let w = |s: &mut String, line: String| {
+        s.push_str("    ");
+        s.push_str(&line);
+        s.push('\n');
+    };
+    for k in 0..m {
+        let mut s1 = format!("r1_{k}.y");
+        let mut s0 = format!("r0_{k}.z");
+        for c in 0..m {
+            if nonzero[k][c] {
+                let _ = write!(s1, " - e{k}_{c}.y * b1_{c}");
+                let _ = write!(s0, " - e{k}_{c}.z * b0_{c}");
+            }
+        }
+        w(s, format!("var w{k}: real = (({s1}) - ({s0})) * s{k};"));
+    }
+    for col in 0..m {
+        for r in col + 1..m {
+            w(
+                s,
+                format!("if (sw{col}_{r}) {{ let t = w{col}; w{col} = w{r}; w{r} = t; }}"),
+            );
+        }
+    }
+}
