@@ -58,3 +58,33 @@ fn balance_bad_input_exits_2_without_files() {
         assert!(!map.exists());
     }
 }
+
+#[test]
+fn balance_json_carries_every_solution_with_its_stability() {
+    let dir = std::env::temp_dir().join(format!("snakephase-balance-st-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("b.json");
+    let out = run_ok(
+        bin()
+            .args(["balance", "--amplitude", "0.3", "--omega", "0.3", "--json"])
+            .arg(&json),
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("# solution 1: stable"), "{text}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let sols = v["solutions"].as_array().unwrap();
+    assert!(!sols.is_empty());
+    let st = &sols[0]["stability"];
+    assert_eq!(st["verdict"], "stable", "{st}");
+    let mu = st["floquet"][0]["modulus"].as_f64().unwrap();
+    assert!(mu > 0.0 && mu < 1.0, "{mu}");
+    // A bad output path is refused before any work, nothing written.
+    let out = bin()
+        .args(["balance", "--json"])
+        .arg(dir.join("b.txt"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dir.join("b.txt").exists());
+}

@@ -130,8 +130,8 @@ fn job(a: &Args) -> Result<BalanceJob> {
 /// solve; I/O failures.
 pub fn run(a: Args) -> Result<()> {
     let job = job(&a)?;
-    job.run()?;
-    let checked = job.solutions()?;
+    let report = job.run()?;
+    let checked = &report.solutions;
     println!("# phase = lag of the passive joint behind a1 (rad, (-pi, pi]; > 0: later); seconds = phase/omega");
     for (k, c) in checked.iter().enumerate() {
         println!("# solution {}: {}", k + 1, c.verdict());

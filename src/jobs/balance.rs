@@ -2,17 +2,17 @@
 //! α1 = A1 + B1 cos ωt, and phase maps over (B1, ω) like Fig 14. Phase is a
 //! LAG: α_p ≈ A_p + M cos(ωt − φ), φ > 0 means α_p peaks after α1.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::Result;
+use anyhow::{Context as _, Result};
 use serde_json::{json, Value};
 
 use super::InputError;
 use crate::analysis::harmonic_balance::{
     self, BalanceInput, BalanceOptions, BalanceSolution, PhaseCell,
 };
-use crate::analysis::orbit::{shoot, start_from_balance, Orbit, ShootOptions};
-use crate::export::{self, Table};
+use crate::analysis::orbit::{shoot, start_from_balance, Orbit, OrbitProblem, ShootOptions};
+use crate::export::{self, OutputError, OutputKind, OutputSet, Table};
 use crate::jobs::orbit as orbit_job;
 use crate::model::dynamics::DynamicModel;
 use crate::numerics::wrap_angle;
@@ -87,11 +87,102 @@ impl CheckedSolution {
     }
 }
 
+/// Most distinct balance solutions a run looks for.
+pub const MAX_SOLUTIONS: usize = 8;
+
+/// What a `balance` run found and wrote.
+#[derive(Debug)]
+pub struct BalanceReport {
+    /// Every distinct balance solution with its stability, the solver's
+    /// own (symmetric-guess) solution first.
+    pub solutions: Vec<CheckedSolution>,
+    /// The files written.
+    pub written: Vec<PathBuf>,
+}
+
+/// Fails when any of `values` is NaN or infinite: a non-finite result is
+/// never written (JSON would silently turn it into `null`).
+fn ensure_finite(path: &Path, what: &str, values: &[f64]) -> Result<()> {
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        anyhow::bail!(
+            "{}: `{what}` is {v}: a non-finite result is not written",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// The unknowns of the mirror image −α(t + T/2) of a balance solution
+/// (per joint A, B_1..B_N, C_1..C_N): A ↦ −A, harmonic k ↦ (−1)^{k+1}·k-th.
+/// A solution of the same balance when the input is half-wave
+/// antisymmetric (A_1 = 0) and the springs rest at 0.
+fn mirror_unknowns(unknowns: &[f64], harmonics: usize) -> Vec<f64> {
+    let per = 2 * harmonics + 1;
+    unknowns
+        .iter()
+        .enumerate()
+        .map(|(i, v)| match i % per {
+            0 => -v,
+            r => {
+                let k = if r <= harmonics { r } else { r - harmonics };
+                if k % 2 == 1 {
+                    *v
+                } else {
+                    -v
+                }
+            }
+        })
+        .collect()
+}
+
 impl BalanceJob {
+    /// Checks every output path before any work (file names, folders, the
+    /// `.json` extension, no two outputs on one file).
+    ///
+    /// # Errors
+    /// [`OutputError`] (bad input).
+    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+        let mut set = OutputSet::new();
+        if let Some(p) = &self.json {
+            set.plan(p, OutputKind::new("--json", "json"))?;
+        }
+        if let Some(m) = &self.map {
+            set.plan(&m.csv, OutputKind::any("--map-csv"))?;
+        }
+        Ok(set)
+    }
+
+    /// The warm starts tried after the solver's own guesses: passive
+    /// offsets moved by ±[`crate::jobs::orbit::ASYMMETRIC_OFFSET_RAD`]
+    /// (A_2 ≠ A_1), and the mirror image of `first` when the input has no
+    /// offset.
+    fn warm_starts(&self, first: &BalanceSolution) -> Vec<Vec<f64>> {
+        let per = 2 * self.options.harmonics + 1;
+        let mut starts: Vec<Vec<f64>> = [
+            orbit_job::ASYMMETRIC_OFFSET_RAD,
+            -orbit_job::ASYMMETRIC_OFFSET_RAD,
+        ]
+        .iter()
+        .map(|d| {
+            let mut warm = first.unknowns.clone();
+            for p in 0..first.joints.len() {
+                if let Some(v) = warm.get_mut(p * per) {
+                    *v += d;
+                }
+            }
+            warm
+        })
+        .collect();
+        if self.input.offset_rad == 0.0 {
+            starts.push(mirror_unknowns(&first.unknowns, self.options.harmonics));
+        }
+        starts
+    }
+
     /// Every distinct balance solution for the input: from the solver's
-    /// own (symmetric) guesses and from asymmetric warm starts (passive
-    /// offsets ±[`crate::jobs::orbit::ASYMMETRIC_OFFSET_RAD`]), each with
-    /// its stability from shooting (section t = 0).
+    /// own (symmetric) guesses and from asymmetric and mirror warm starts
+    /// (see [`Self::warm_starts`]), each with its stability from the
+    /// monodromy matrix of shooting from it (section t = 0), as `orbit`.
     ///
     /// # Errors
     /// [`InputError`] when no solve converges.
@@ -99,28 +190,23 @@ impl BalanceJob {
         let mut md = self.model.clone();
         let first = harmonic_balance::solve(&mut md, self.input, &self.options, None)
             .map_err(InputError::of)?;
-        let per = 2 * self.options.harmonics + 1;
         let mut sols = vec![first.clone()];
-        for d in [
-            orbit_job::ASYMMETRIC_OFFSET_RAD,
-            -orbit_job::ASYMMETRIC_OFFSET_RAD,
-        ] {
-            let mut warm = first.unknowns.clone();
-            for p in 0..first.joints.len() {
-                if let Some(v) = warm.get_mut(p * per) {
-                    *v += d;
+        let mut pending = self.warm_starts(&first);
+        while let Some(warm) = pending.pop().filter(|_| sols.len() < MAX_SOLUTIONS) {
+            let Ok(s) = harmonic_balance::solve(&mut md, self.input, &self.options, Some(&warm))
+            else {
+                continue;
+            };
+            let same = |a: &BalanceSolution| {
+                (a.joints[0].offset_rad - s.joints[0].offset_rad).abs() < 1e-4
+                    && wrap_angle(a.joints[0].phase_lag_rad - s.joints[0].phase_lag_rad).abs()
+                        < 1e-4
+            };
+            if !sols.iter().any(same) {
+                if self.input.offset_rad == 0.0 {
+                    pending.push(mirror_unknowns(&s.unknowns, self.options.harmonics));
                 }
-            }
-            if let Ok(s) = harmonic_balance::solve(&mut md, self.input, &self.options, Some(&warm))
-            {
-                let same = |a: &BalanceSolution| {
-                    (a.joints[0].offset_rad - s.joints[0].offset_rad).abs() < 1e-4
-                        && wrap_angle(a.joints[0].phase_lag_rad - s.joints[0].phase_lag_rad).abs()
-                            < 1e-4
-                };
-                if !sols.iter().any(same) {
-                    sols.push(s);
-                }
+                sols.push(s);
             }
         }
         let job = orbit_job::OrbitJob {
@@ -134,23 +220,7 @@ impl BalanceJob {
         Ok(sols
             .into_iter()
             .map(|solution| {
-                let start = start_from_balance(&solution, self.input.omega, 0.0);
-                let stability = match shoot(&pb, &start, &ShootOptions::default()) {
-                    Ok(o) => {
-                        let j = &solution.joints[0];
-                        let dl = wrap_angle(o.lag_rad - j.phase_lag_rad).abs();
-                        let doff = (o.joints[0].offset_rad - j.offset_rad).abs();
-                        if dl < SAME_ORBIT_RAD && doff < SAME_ORBIT_RAD {
-                            Stability::Orbit(o)
-                        } else {
-                            Stability::Spurious(format!(
-                                "shooting from it converged to another orbit, lag {:.4} rad, offset {:.4} rad",
-                                o.lag_rad, o.joints[0].offset_rad
-                            ))
-                        }
-                    }
-                    Err(e) => Stability::Spurious(format!("shooting from it failed: {e}")),
-                };
+                let stability = stability_of(&pb, &solution, self.input.omega);
                 CheckedSolution {
                     solution,
                     stability,
@@ -159,51 +229,136 @@ impl BalanceJob {
             .collect())
     }
 
-    /// Solves the single input and writes the JSON and the phase map asked for.
+    /// Solves the input (every solution, with its stability) and writes the
+    /// JSON and the phase map asked for, all or nothing: every path is
+    /// checked before any work, and a non-finite number writes nothing.
     ///
     /// # Errors
-    /// [`InputError`] when the single solve does not converge; I/O failures.
-    pub fn run(&self) -> Result<BalanceSolution> {
-        let mut model = self.model.clone();
-        let sol = harmonic_balance::solve(&mut model, self.input, &self.options, None)
-            .map_err(InputError::of)?;
+    /// [`InputError`] for a bad output path or when the solve does not
+    /// converge; a non-finite result; I/O failures.
+    pub fn run(&self) -> Result<BalanceReport> {
+        let mut set = self.plan().map_err(InputError::of)?;
+        let solutions = self.solutions()?;
         if let Some(p) = &self.json {
-            export::write_json(p, &self.solution_json(&sol))?;
+            let v = self.solutions_json(p, &solutions)?;
+            let text = serde_json::to_vec_pretty(&v).context("encoding JSON")?;
+            set.stage(p, &text)?;
         }
         if let Some(map) = &self.map {
             let cells = harmonic_balance::phase_map(
-                &model,
+                &self.model,
                 self.input.offset_rad,
                 &map.amplitudes_rad,
                 &map.omegas,
                 &self.options,
             );
-            export::write_atomic(&map.csv, &phase_map_csv(&cells))?;
+            set.stage(&map.csv, &phase_map_csv(&cells))?;
         }
-        Ok(sol)
+        let written = set.commit()?;
+        Ok(BalanceReport { solutions, written })
+    }
+
+    /// The JSON of a run: the input, the first solution's fields at the top
+    /// level (as a single solve), and every solution with its stability.
+    ///
+    /// # Errors
+    /// A non-finite number (named with `path`).
+    pub fn solutions_json(&self, path: &Path, sols: &[CheckedSolution]) -> Result<Value> {
+        let first = sols
+            .first()
+            .ok_or_else(|| anyhow::anyhow!("no balance solution"))?;
+        let mut v = self.solution_json(path, &first.solution)?;
+        let all: Vec<Value> = sols
+            .iter()
+            .map(|c| {
+                let mut s = self.solution_json(path, &c.solution)?;
+                s["stability"] = stability_json(path, &c.stability)?;
+                for k in ["phase_convention", "input", "harmonics", "command_line"] {
+                    if let Some(o) = s.as_object_mut() {
+                        o.remove(k);
+                    }
+                }
+                Ok(s)
+            })
+            .collect::<Result<_>>()?;
+        v["solutions"] = Value::Array(all);
+        Ok(v)
     }
 
     /// The JSON of a single solve.
-    #[must_use]
-    pub fn solution_json(&self, sol: &BalanceSolution) -> Value {
+    ///
+    /// # Errors
+    /// A non-finite number (named with `path`).
+    pub fn solution_json(&self, path: &Path, sol: &BalanceSolution) -> Result<Value> {
+        ensure_finite(path, "residual", &[sol.residual])?;
         let joints: Vec<_> = sol
             .joints
             .iter()
             .map(|j| {
-                json!({
+                let scalars = [j.offset_rad, j.magnitude_rad, j.phase_lag_rad, j.phase_lag_secs];
+                ensure_finite(path, &j.joint.to_string(), &scalars)?;
+                ensure_finite(path, &j.joint.to_string(), &j.cos_rad)?;
+                ensure_finite(path, &j.joint.to_string(), &j.sin_rad)?;
+                Ok(json!({
                     "joint": j.joint.to_string(), "A": j.offset_rad, "B": j.cos_rad, "C": j.sin_rad,
                     "magnitude": j.magnitude_rad, "phase_lag_rad": j.phase_lag_rad, "phase_lag_s": j.phase_lag_secs,
-                })
+                }))
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let i = self.input;
-        json!({
+        Ok(json!({
             "phase_convention": PHASE_CONVENTION,
             "input": {"A1": i.offset_rad, "B1": i.amplitude_rad, "omega": i.omega},
             "harmonics": self.options.harmonics, "residual": sol.residual, "iterations": sol.iterations,
             "joints": joints, "command_line": export::command_line(),
-        })
+        }))
     }
+}
+
+/// Shoots from a balance solution (section t = 0) and judges it: the
+/// orbit's Floquet multipliers when shooting lands within
+/// [`SAME_ORBIT_RAD`] of the solution, spurious otherwise.
+fn stability_of(pb: &OrbitProblem, solution: &BalanceSolution, omega: f64) -> Stability {
+    let start = start_from_balance(solution, omega, 0.0);
+    match shoot(pb, &start, &ShootOptions::default()) {
+        Ok(o) => {
+            let j = &solution.joints[0];
+            let dl = wrap_angle(o.lag_rad - j.phase_lag_rad).abs();
+            let doff = (o.joints[0].offset_rad - j.offset_rad).abs();
+            if dl < SAME_ORBIT_RAD && doff < SAME_ORBIT_RAD {
+                Stability::Orbit(o)
+            } else {
+                Stability::Spurious(format!(
+                    "shooting from it converged to another orbit, lag {:.4} rad, offset {:.4} rad",
+                    o.lag_rad, o.joints[0].offset_rad
+                ))
+            }
+        }
+        Err(e) => Stability::Spurious(format!("shooting from it failed: {e}")),
+    }
+}
+
+/// The stability of one solution as JSON: `stable`, the Floquet
+/// multipliers (re, im, modulus) and the shot orbit's lag and residual, or
+/// `spurious` with the reason.
+fn stability_json(path: &Path, s: &Stability) -> Result<Value> {
+    Ok(match s {
+        Stability::Orbit(o) => {
+            let mut nums: Vec<f64> = o
+                .floquet
+                .iter()
+                .flat_map(|m| [m.re, m.im, m.modulus])
+                .collect();
+            nums.extend([o.lag_rad, o.residual]);
+            ensure_finite(path, "floquet", &nums)?;
+            json!({
+                "verdict": if o.stable { "stable" } else { "unstable" },
+                "stable": o.stable, "floquet": o.floquet,
+                "orbit_lag_rad": o.lag_rad, "orbit_residual": o.residual,
+            })
+        }
+        Stability::Spurious(why) => json!({"verdict": "spurious", "stable": false, "reason": why}),
+    })
 }
 
 /// The table of a single solve, one row per passive joint: offset,
