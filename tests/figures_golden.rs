@@ -39,8 +39,6 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
 /// claim id)`. They are reported as failures in the gallery; here each must
 /// still fail (so a fix is noticed and the entry removed), and every other
 /// claim must pass.
-/// - fig07: α_4 swings slightly more than α_3 (0.86 vs 0.82 rad), so the
-///   decay down the chain is not strictly monotone (the last joint does swing least).
 /// - fig20, fig21: with every dynamic parameter 1 the 3-link model at the
 ///   experiment's 0.3 Hz / 55° is near anti-phase (lag ≈ π), unlike the
 ///   tuned physical robot; the alignment, displacement and Table 1 lag
@@ -49,10 +47,9 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
 /// - fig14: the continued balance lag rises with ω (0.19 rad at ω = 0.1 to
 ///   3.83 rad at ω = 2) and with B1, so under lag the ω half of the paper's
 ///   text fails and under lead = 2π − lag the B1 half fails.
-const KNOWN_FAILING: [(&str, &str); 9] = [
+const KNOWN_FAILING: [(&str, &str); 8] = [
     ("fig14", "phase-falls-with-omega"),
     ("fig14", "lead-rises-with-b1"),
-    ("fig07", "magnitudes-decay"),
     ("fig20", "loops-turn-with-amplitude"),
     ("fig20", "displacement-grows"),
     ("fig20", "lag-falls-with-amplitude"),

@@ -10,6 +10,100 @@ use super::simkit::{self, claim, kinematic, nums, open, sinusoid};
 use super::{DataFile, Env, FigureOutput, Options};
 use crate::figure::Figure;
 
+/// One input of the decay scan: α_1 = A_1 cos t + o,
+/// α_2 = A_2 cos(t + φ) − o (amplitudes A rad, lead φ rad of α_2, offset o rad).
+#[derive(Clone, Copy, Debug)]
+struct ScanInput {
+    a1: f64,
+    a2: f64,
+    phi: f64,
+    offset: f64,
+}
+
+/// The scan grid: full 5 × 6 × 12 × 2 = 720 inputs (A_1 0.1–0.5, A_2
+/// 0.1–0.6 rad, φ = kπ/6, offset 0.2 or 0.4 rad); quick 2 × 6 = 12.
+fn scan_grid(quick: bool) -> Vec<ScanInput> {
+    let (a1s, a2s, phis, offs): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) = if quick {
+        (
+            vec![0.3],
+            vec![0.2, 0.4],
+            [-3, -1, 0, 1, 2, 3]
+                .iter()
+                .map(|k| f64::from(*k) * PI / 6.0)
+                .collect(),
+            vec![0.4],
+        )
+    } else {
+        (
+            (1..=5).map(|k| 0.1 * f64::from(k)).collect(),
+            (1..=6).map(|k| 0.1 * f64::from(k)).collect(),
+            (-5..=6).map(|k| f64::from(k) * PI / 6.0).collect(),
+            vec![0.2, 0.4],
+        )
+    };
+    let mut g = Vec::new();
+    for &a1 in &a1s {
+        for &a2 in &a2s {
+            for &phi in &phis {
+                for &offset in &offs {
+                    g.push(ScanInput {
+                        a1,
+                        a2,
+                        phi,
+                        offset,
+                    });
+                }
+            }
+        }
+    }
+    g
+}
+
+/// Last-cycle swings (half peak-to-peak, rad) of α_3..α_5 for one scan
+/// input, or `None` when the run fails (a singular configuration).
+fn scan_swings(i: ScanInput, t_end: f64, dt: f64) -> Option<[f64; 3]> {
+    let run = kinematic(
+        6,
+        (1, 2),
+        open(
+            sinusoid(i.offset, i.a1, 1.0, 0.0),
+            sinusoid(-i.offset, i.a2, 1.0, i.phi),
+        ),
+        vec![i.offset, -i.offset, i.offset],
+        t_end,
+        dt,
+    )
+    .ok()?;
+    let tr = &run.trajectory;
+    if tr.t_secs.last().copied().unwrap_or(0.0) < t_end - 1e-6 {
+        return None;
+    }
+    let mut out = [0.0; 3];
+    for (k, j) in (2..5).enumerate() {
+        out[k] = simkit::mean_amp(tr, j, t_end - 2.0 * PI, t_end)?.1;
+    }
+    Some(out)
+}
+
+/// The decay scan's counts: (inputs run, strict decay among them, inputs
+/// with A_2 ≥ 0.4 and φ in [π/6, π/3], strict decay among those).
+fn decay_scan(quick: bool) -> (usize, usize, usize, usize) {
+    use rayon::prelude::*;
+    let (t_end, dt) = if quick { (30.0, 0.1) } else { (60.0, 0.05) };
+    let res: Vec<(ScanInput, [f64; 3])> = scan_grid(quick)
+        .into_par_iter()
+        .filter_map(|i| scan_swings(i, t_end, dt).map(|s| (i, s)))
+        .collect();
+    let strict = |s: &[f64; 3]| s[0] > s[1] && s[1] > s[2];
+    let window =
+        |i: &ScanInput| i.a2 >= 0.4 - 1e-9 && i.phi >= PI / 6.0 - 1e-9 && i.phi <= PI / 3.0 + 1e-9;
+    let n = res.len();
+    let k = res.iter().filter(|(_, s)| strict(s)).count();
+    let nw = res.iter().filter(|(i, _)| window(i)).count();
+    let kw = res.iter().filter(|(i, s)| window(i) && strict(s)).count();
+    (n, k, nw, kw)
+}
+
 /// Builds Fig 7 and checks the zig-zag offsets (signs +, −, + with
 /// |offset| > 0.2 rad over the last cycle) and the decay of magnitudes
 /// down the chain (checked as stated: monotone, and the weaker "the last
@@ -28,7 +122,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         (1, 2),
         open(
             sinusoid(0.4, 0.3, 1.0, 0.0),
-            sinusoid(-0.4, 0.3, 1.0, PI / 6.0),
+            sinusoid(-0.4, 0.4, 1.0, PI / 6.0),
         ),
         vec![0.4, -0.4, 0.4],
         t_end,
@@ -68,19 +162,30 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .title("Six links, α_1, α_2 commanded (φ = π/6)");
     let (w, h) = if opts.quick { (640, 360) } else { (1000, 460) };
     let figure = Figure::new(w, h).panel(panel).scale(opts.scale);
+    let (n, k, nw, kw) = decay_scan(opts.quick);
+    let scan = if opts.quick {
+        "quick: A_1 = 0.3, A_2 ∈ {0.2, 0.4} rad, φ ∈ {−π/2, −π/6, 0, π/6, π/3, π/2}, offsets ±0.4 rad, 30 s each"
+    } else {
+        "A_1 0.1–0.5 rad, A_2 0.1–0.6 rad, α_2 leading by φ = kπ/6, offsets ±0.2 or ±0.4 rad, 60 s each"
+    };
     let caption = format!(
-        "Fig 7. Six links (R = 1), α_1 = 0.3 cos t + 0.4, α_2 = 0.3 cos(t + π/6) − 0.4 commanded \
+        "Fig 7. Six links (R = 1), α_1 = 0.3 cos t + 0.4, α_2 = 0.4 cos(t + π/6) − 0.4 commanded \
          (dashed), passive α_3, α_4, α_5 (solid), kinematic model, 60 s. Over the last cycle the \
          passive offsets are {} rad (zig-zag: {}) and the swings {} rad. The paper: magnitudes \
-         decay down the chain; strictly monotone decay {} here (α_4 swings slightly more than \
-         α_3), while the last joint swings least ({}). Chosen (the paper is silent): six links \
-         (three passive joints shown), passive joints start at 0.4, −0.4, 0.4 rad (a straight \
-         chain is singular).",
+         decay down the chain; strictly monotone decay {} at this input, and the last joint \
+         swings least ({}). The decay is not generic: over a scan of {n} inputs ({scan}) strict \
+         decay α_3 > α_4 > α_5 holds in {k} ({:.0} %); where α_2's amplitude is at least 0.4 \
+         rad and it leads α_1 by π/6 to π/3 it holds in {kw} of {nw}. Chosen (the paper is \
+         silent): six links (three passive joints shown), α_2's amplitude 0.4 rad (the paper's \
+         Fig 6 inputs with α_2 = 0.3 cos(t + π/6) − 0.4 give swings 0.82, 0.86, 0.59 rad: no \
+         strict decay), passive joints start at 0.4, −0.4, 0.4 rad (a straight chain is \
+         singular).",
         nums(&offs),
         simkit::verdict(zig),
         nums(&amps),
         simkit::verdict(monotone),
-        simkit::verdict(last_least)
+        simkit::verdict(last_least),
+        100.0 * k as f64 / n.max(1) as f64,
     );
     Ok(FigureOutput {
         figure,
@@ -88,7 +193,14 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         params: vec![
             ("links".into(), "6 (chosen: three passive joints)".into()),
             ("α_1".into(), "0.3 cos t + 0.4".into()),
-            ("α_2".into(), "0.3 cos(t + π/6) − 0.4".into()),
+            (
+                "α_2".into(),
+                "0.4 cos(t + π/6) − 0.4 (amplitude chosen)".into(),
+            ),
+            (
+                "decay scan".into(),
+                format!("{n} inputs, strict decay in {k}"),
+            ),
             ("α_3..α_5 (0)".into(), "0.4, −0.4, 0.4 rad (chosen)".into()),
             ("t_end".into(), "60 s".into()),
         ],

@@ -23,7 +23,7 @@ use crate::analysis::orbit::{
     SteadyOptions,
 };
 use crate::figure::{
-    Anchor, Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba, TextLabel,
+    Anchor, Figure, Layer, Legend, MarkerShape, Markers, Panel, PlotAxis, Polyline, Rgba, TextLabel,
 };
 use crate::gait::Sinusoid;
 use crate::model::dynamics::{DynamicModel, DynamicParams};
@@ -33,6 +33,10 @@ use crate::numerics::wrap_angle;
 /// Agreement asked of the stable balance branch and the steady states
 /// found by shooting (rad).
 pub const AGREE_RAD: f64 = 1e-3;
+
+/// A steady state whose α2 offset is below this (rad) is the symmetric
+/// orbit; above it, one of a symmetry-broken mirror pair.
+pub const SYMMETRIC_OFFSET_RAD: f64 = 1e-3;
 
 /// N = 3 is used where it agrees with N = 7 to this (rad).
 pub const N_AGREE_RAD: f64 = 1e-3;
@@ -165,19 +169,19 @@ fn curve(xs: &[f64], at: impl Fn(f64) -> (f64, f64)) -> Result<Vec<CurvePoint>> 
 
 /// Polylines of the curve: stable runs solid, unstable runs dashed, each
 /// label once.
-fn branch_layers(c: &[CurvePoint]) -> Vec<Layer> {
+fn branch_layers(c: &[(f64, f64, Option<bool>)]) -> Vec<Layer> {
     let mut layers = Vec::new();
     let (mut labelled_s, mut labelled_u) = (false, false);
     let mut k = 0;
     while k < c.len() {
-        let st = c[k].stable;
+        let st = c[k].2;
         let mut e = k;
-        while e + 1 < c.len() && c[e + 1].stable == st {
+        while e + 1 < c.len() && c[e + 1].2 == st {
             e += 1;
         }
         // Join to the next run's first point so the curve stays connected.
         let end = (e + 1).min(c.len() - 1);
-        let pts: Vec<[f64; 2]> = c[k..=end].iter().map(|p| [p.x, p.lag]).collect();
+        let pts: Vec<[f64; 2]> = c[k..=end].iter().map(|p| [p.0, p.1]).collect();
         let line = match st {
             Some(true) => {
                 let l = Polyline::new(pts).color(Rgba::PALETTE[0]).width(2.2);
@@ -207,20 +211,82 @@ fn branch_layers(c: &[CurvePoint]) -> Vec<Layer> {
     layers
 }
 
-/// Where the curve's stability changes from stable to unstable: x by
-/// linear interpolation of the leading multiplier to |μ| = 1.
-fn stability_loss(c: &[CurvePoint]) -> Option<f64> {
-    c.windows(2).find_map(|w| {
-        (w[0].stable == Some(true) && w[1].stable == Some(false)).then(|| {
-            let (m0, m1) = (w[0].mu, w[1].mu);
-            let f = if (m1 - m0).abs() > 1e-12 {
-                ((1.0 - m0) / (m1 - m0)).clamp(0.0, 1.0)
-            } else {
-                0.5
-            };
-            w[0].x + f * (w[1].x - w[0].x)
-        })
-    })
+/// The located loss of stability of a curve: where the leading Floquet
+/// multiplier of the symmetric orbit crosses |μ| = 1.
+#[derive(Clone, Copy, Debug)]
+struct Fork {
+    /// x (ω or B1) of the crossing.
+    x: f64,
+    /// Continued balance lag there (rad).
+    lag: f64,
+    /// Width of the final bracket in x.
+    bracket: f64,
+}
+
+/// Bracket width to which the loss of stability is bisected (in x).
+pub const FORK_TOL: f64 = 1e-4;
+
+/// Where the curve's stability changes from stable to unstable: bisection
+/// on the sign of |μ|_max − 1 of the orbit seeded by the balance solution
+/// (warm-started from the stable end of the bracket), to [`FORK_TOL`].
+fn stability_loss(c: &[CurvePoint], at: &impl Fn(f64) -> (f64, f64)) -> Result<Option<Fork>> {
+    let Some(w) = c
+        .windows(2)
+        .find(|w| w[0].stable == Some(true) && w[1].stable == Some(false))
+    else {
+        return Ok(None);
+    };
+    let (mut lo, mut hi) = (w[0].x, w[1].x);
+    let (mut lag_lo, mut lag_hi) = (w[0].lag, w[1].lag);
+    let mut warm = w[0].sol.unknowns.clone();
+    let opts = BalanceOptions {
+        harmonics: w[0].n,
+        ..BalanceOptions::default()
+    };
+    let mut md = model()?;
+    while hi - lo > FORK_TOL {
+        let mid = 0.5 * (lo + hi);
+        let (b1, om) = at(mid);
+        let input = BalanceInput {
+            offset_rad: 0.0,
+            amplitude_rad: b1,
+            omega: om,
+        };
+        let sol = solve(&mut md, input, &opts, Some(&warm))?;
+        let lag = lag_lo + wrap_angle(sol.joints[0].phase_lag_rad - lag_lo);
+        let stable = seeded_orbit(b1, om, &sol)?.is_some_and(|o| o.stable);
+        if stable {
+            (lo, lag_lo) = (mid, lag);
+            warm = sol.unknowns;
+        } else {
+            (hi, lag_hi) = (mid, lag);
+        }
+    }
+    Ok(Some(Fork {
+        x: 0.5 * (lo + hi),
+        lag: 0.5 * (lag_lo + lag_hi),
+        bracket: hi - lo,
+    }))
+}
+
+/// The curve with the located fork inserted twice (the end of the stable
+/// run and the start of the unstable one), so the line style changes there.
+fn with_fork(c: &[CurvePoint], fork: Option<Fork>) -> Vec<(f64, f64, Option<bool>)> {
+    let mut out = Vec::with_capacity(c.len() + 2);
+    for p in c {
+        if let Some(f) = fork {
+            if out
+                .last()
+                .is_some_and(|l: &(f64, f64, Option<bool>)| l.0 < f.x)
+                && p.x >= f.x
+            {
+                out.push((f.x, f.lag, Some(true)));
+                out.push((f.x, f.lag, Some(false)));
+            }
+        }
+        out.push((p.x, p.lag, p.stable));
+    }
+    out
 }
 
 /// Lag of the curve at `x` by linear interpolation.
@@ -239,6 +305,8 @@ fn interp(c: &[CurvePoint], x: f64) -> (f64, Option<bool>) {
 /// One panel's data: the curve, the steady states and the CSV rows.
 struct PanelData {
     curve: Vec<CurvePoint>,
+    /// The located loss of stability, if the curve loses it.
+    fork: Option<Fork>,
     /// (x, continued lag, lag, offset) of each stable orbit at a point.
     steady: Vec<[f64; 4]>,
     /// Largest |lag_orbit − lag_balance| where the branch is stable.
@@ -263,8 +331,10 @@ fn panel_data(xs: &[f64], sim_xs: &[f64], at: impl Fn(f64) -> (f64, f64)) -> Res
             steady.push([x, cont, o.lag_rad, o.joints[0].offset_rad]);
         }
     }
+    let fork = stability_loss(&c, &at)?;
     Ok(PanelData {
         curve: c,
+        fork,
         steady,
         worst,
         compared,
@@ -277,12 +347,11 @@ fn lin(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The two panels (one lag axis for both), the pitchfork ω if the ω curve
-/// loses stability, and the CSV of curves and steady states.
+/// The two panels (one lag axis for both) and the CSV of curves and steady states.
 fn draw(
     specs: &[(&str, &str, Vec<f64>); 2],
     data: &[PanelData],
-) -> (Vec<Panel>, Option<f64>, crate::export::Table) {
+) -> (Vec<Panel>, crate::export::Table) {
     let mut csv = crate::export::Table::new(&[
         "sweep",
         "x",
@@ -308,7 +377,6 @@ fn draw(
     let pad = 0.08 * (hi - lo).max(0.5);
     let (ylo, yhi) = (lo - pad, hi + 2.5 * pad);
     let mut panels = Vec::new();
-    let mut pitchfork = None;
     for (k, ((sweep, label, _), d)) in specs.iter().zip(data).enumerate() {
         for p in &d.curve {
             csv.row([
@@ -318,6 +386,18 @@ fn draw(
                 p.n.to_string(),
                 p.stable.map_or("spurious".into(), |s| s.to_string()),
                 p.mu.to_string(),
+                String::new(),
+                String::new(),
+            ]);
+        }
+        if let Some(f) = d.fork {
+            csv.row([
+                format!("{sweep}_fork"),
+                f.x.to_string(),
+                f.lag.to_string(),
+                String::new(),
+                "fork".into(),
+                "1".into(),
                 String::new(),
                 String::new(),
             ]);
@@ -334,10 +414,22 @@ fn draw(
                 s[3].to_string(),
             ]);
         }
-        let mut marks = Markers::new(d.steady.iter().map(|s| [s[0], s[1]]).collect());
+        let pick = |sym: bool| -> Vec<[f64; 2]> {
+            d.steady
+                .iter()
+                .filter(|s| (s[3].abs() < SYMMETRIC_OFFSET_RAD) == sym)
+                .map(|s| [s[0], s[1]])
+                .collect()
+        };
+        let mut marks = Markers::new(pick(true));
         marks.color = Rgba::PALETTE[3];
         marks.size = 8.0;
-        marks.label = Some("steady state (stable orbit, shooting)".into());
+        marks.label = Some("steady state, symmetric orbit".into());
+        let mut pair = Markers::new(pick(false));
+        pair.color = Rgba::PALETTE[2];
+        pair.shape = MarkerShape::Square;
+        pair.size = 9.0;
+        pair.label = Some("steady state, mirror pair (α_2 offset ≠ 0)".into());
         let title = if k == 0 {
             "α_1 = B_1 cos(0.3t)"
         } else {
@@ -348,15 +440,14 @@ fn draw(
             PlotAxis::new("lag of α_2 behind α_1 (rad)").range(ylo, yhi),
         )
         .title(title);
-        for l in branch_layers(&d.curve) {
+        for l in branch_layers(&with_fork(&d.curve, d.fork)) {
             panel = panel.layer(l);
         }
         panel = panel.layer(Layer::Markers(marks));
-        if let Some(xp) = stability_loss(&d.curve) {
-            if k == 1 {
-                pitchfork = Some(xp);
-            }
-            let (yp, _) = interp(&d.curve, xp);
+        if !pair.points.is_empty() {
+            panel = panel.layer(Layer::Markers(pair));
+        }
+        if let Some(Fork { x: xp, lag: yp, .. }) = d.fork {
             panel = panel
                 .layer(Layer::Polyline(
                     Polyline::new(vec![[xp, ylo], [xp, yhi]])
@@ -366,7 +457,7 @@ fn draw(
                 ))
                 .layer(Layer::Text(TextLabel {
                     pos: [xp, yp],
-                    text: format!("pitchfork ω ≈ {xp:.2}  "),
+                    text: format!("pitchfork ω ≈ {xp:.3}  "),
                     size: 11.0,
                     color: Rgba::DARK,
                     anchor: Anchor::Right,
@@ -374,7 +465,7 @@ fn draw(
         }
         panels.push(panel.legend(Legend::UpperLeft).at(0, k));
     }
-    (panels, pitchfork, csv)
+    (panels, csv)
 }
 
 /// Builds Fig 14.
@@ -393,7 +484,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
         let sim_xs = lin(xs[1], xs[xs.len() - 2], n_sim);
         data.push(panel_data(xs, &sim_xs, at)?);
     }
-    let (panels, pitchfork, csv) = draw(&specs, &data);
+    let (panels, csv) = draw(&specs, &data);
     let mut figure = Figure::new(1000, 420)
         .grid(1, 2)
         .title("Fig 14: lag of α_2 against B_1 and ω (stable solid, unstable dashed)");
@@ -441,9 +532,41 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             passed: compared > 0 && worst < AGREE_RAD,
         },
     ];
-    let fork = pitchfork.map_or("not within the range".to_string(), |x| {
-        format!("at ω ≈ {x:.3}")
-    });
+    let fork = data[1]
+        .fork
+        .map_or("nowhere in the range".to_string(), |f| {
+            format!(
+                "at ω = {:.4} rad/s (bisection on the sign of |μ|max − 1 to a bracket of {:.1e} rad/s; a \
+             multiplier crosses +1: a symmetry-breaking pitchfork)",
+                f.x, f.bracket
+            )
+        });
+    let pair: Vec<&[f64; 4]> = data[1]
+        .steady
+        .iter()
+        .filter(|s| s[3].abs() >= SYMMETRIC_OFFSET_RAD)
+        .collect();
+    let pair_text = if pair.is_empty() {
+        "no asymmetric steady state was found at the simulated points".to_string()
+    } else {
+        let off = pair.iter().map(|s| s[3].abs()).fold(0.0, f64::max);
+        let (l0, l1) = pair
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                (a.min(s[2]), b.max(s[2]))
+            });
+        let lags = if l1 - l0 < 1e-3 {
+            fmt_num(l0)
+        } else {
+            format!("{}…{}", fmt_num(l0), fmt_num(l1))
+        };
+        format!(
+            "beyond it the steady states found are a mirror pair (squares, drawn over each \
+             other: equal lag) with α2 offset ±{} rad and lag {lags} rad (wrapped), off the \
+             symmetric branch",
+            fmt_num(off)
+        )
+    };
     let n7 = data
         .iter()
         .flat_map(|d| d.curve.iter())
@@ -458,11 +581,9 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
              chosen), both on one lag axis. Lines: harmonic balance (eq 20), N = 3 where it agrees \
              with N = 7 to {N_AGREE_RAD} rad, else N = 7 ({n7} of {} points); solid where the \
              periodic orbit it seeds is stable (every Floquet multiplier inside the unit circle), \
-             dashed where unstable. Dots: every stable periodic orbit (true steady state) found by \
+             dashed where unstable. Markers: every stable periodic orbit (true steady state) found by \
              shooting from the balance solution and from the state 8 periods after rest. The \
-             symmetric orbit loses stability {fork} (a multiplier crosses +1: a symmetry-breaking \
-             pitchfork); beyond it the steady states are a mirror pair with α2 offset ±0.24 rad \
-             and lag near −3.11 rad, off the symmetric branch. The paper's text (phase increases \
+             symmetric orbit loses stability {fork}; {pair_text}. The paper's text (phase increases \
              with input magnitude and as the frequency decreases) holds under lag for B1 \
              (lag {} → {} rad) but not for ω (continued lag {} → {} rad from ω = 0.1 to 2: it \
              rises with ω); under lead = 2π − lag the ω half holds and the B1 half fails. No one \
