@@ -88,3 +88,57 @@ fn balance_json_carries_every_solution_with_its_stability() {
     assert_eq!(out.status.code(), Some(2));
     assert!(!dir.join("b.txt").exists());
 }
+
+/// `snakephase fit` (the least squares of steady-state phase shifts) shares
+/// this binary.
+#[test]
+fn fit_bad_input_exits_2_without_files() {
+    let dir = std::env::temp_dir().join(format!("snakephase-fit-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (empty, cfg) = (dir.join("empty.csv"), dir.join("fit.toml"));
+    std::fs::write(&empty, "amplitude_deg,frequency_hz,phase_shift_s\n").unwrap();
+    for bad in [
+        vec!["--data".to_string(), empty.display().to_string()],
+        vec!["--spring-fit".into(), "-1:10:0.5".into()],
+        vec!["--damping-fit".into(), "0.1:0.01:0.05".into()],
+    ] {
+        let out = bin()
+            .arg("fit")
+            .args(&bad)
+            .arg("--config-out")
+            .arg(&cfg)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!cfg.exists());
+    }
+}
+
+#[test]
+fn fit_writes_a_config_that_simulate_reads() {
+    let dir = std::env::temp_dir().join(format!("snakephase-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (data, cfg) = (dir.join("d.csv"), dir.join("fit.toml"));
+    std::fs::write(
+        &data,
+        "amplitude_deg,frequency_hz,phase_shift_s\n30,0.3,1.4\n",
+    )
+    .unwrap();
+    let out = run_ok(
+        bin()
+            .args(["fit", "--max-iter", "1", "--max-cycles", "6", "--data"])
+            .arg(&data)
+            .arg("--config-out")
+            .arg(&cfg),
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("RMS residual"), "{text}");
+    assert!(cfg.exists());
+    run_ok(
+        bin()
+            .args(["simulate", "dynamic", "--t-end", "0.5", "--config"])
+            .arg(&cfg),
+    );
+}

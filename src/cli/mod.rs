@@ -9,6 +9,7 @@ pub mod compare;
 pub mod config;
 pub mod field;
 pub mod figures;
+pub mod fit;
 pub mod info;
 pub mod optimize;
 pub mod orbit;
@@ -67,6 +68,8 @@ pub enum Command {
     Balance(balance::Args),
     /// Periodic orbits of the dynamic model by shooting, with Floquet stability.
     Orbit(orbit::Args),
+    /// Fit springs and dampers to measured steady-state phase shifts (Table 1).
+    Fit(fit::Args),
     /// Every simulated figure of the paper and supplement, each checked against its claim.
     Figures(figures::Args),
     /// Optimise a Fourier gait on the simulated passive-joint kinematics.
@@ -90,6 +93,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Balance(a) => balance::run(a),
         Command::Orbit(a) => orbit::run(a),
+        Command::Fit(a) => fit::run(a),
         Command::Figures(a) => figures::run(a),
         Command::Optimize(a) => optimize::run(a),
         Command::Info(a) => info::run(a),

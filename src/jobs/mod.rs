@@ -11,10 +11,12 @@
 //! - [`optimize`]: gait optimisation and its best-gait config file.
 //! - [`balance`]: harmonic balance of the passive joints and phase maps.
 //! - [`orbit`]: periodic orbits by shooting, with Floquet stability.
+//! - [`fit`]: springs and dampers fitted to measured phase shifts.
 //! - [`serpentine`]: the serpentine supplement's tables.
 
 pub mod balance;
 pub mod field;
+pub mod fit;
 pub mod loops;
 pub mod optimize;
 pub mod orbit;
