@@ -39,22 +39,22 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
 /// claim id)`. They are reported as failures in the gallery; here each must
 /// still fail (so a fix is noticed and the entry removed), and every other
 /// claim must pass.
-/// - fig20, fig21: with every dynamic parameter 1 the 3-link model at the
-///   experiment's 0.3 Hz / 55° is near anti-phase (lag ≈ π), unlike the
-///   tuned physical robot; the alignment, displacement and Table 1 lag
-///   trends of the experiment do not appear at these values.
-/// - fig22: at 0.1 Hz the loop alignment falls slightly with amplitude.
+/// - fig20: the physically scaled robot with the spring and damper fitted
+///   to Table 1 reproduces the frequency trends (fig21) but not the
+///   amplitude ones: its lag rises with amplitude (0.88 s at 20° to 1.00 s
+///   at 70°; measured 1.43 s at 30° to 0.74 s), its loops turn toward the
+///   −α_1–α_2 diagonal and its displacement per cycle falls.
+/// - fig22: at 0.1 Hz the loop alignment falls with amplitude (ρ 0.80 at
+///   20° to 0.25 at 70°), as in fig20.
 /// - fig14: the continued balance lag rises with ω (0.19 rad at ω = 0.1 to
 ///   3.83 rad at ω = 2) and with B1, so under lag the ω half of the paper's
 ///   text fails and under lead = 2π − lag the B1 half fails.
-const KNOWN_FAILING: [(&str, &str); 8] = [
+const KNOWN_FAILING: [(&str, &str); 6] = [
     ("fig14", "phase-falls-with-omega"),
     ("fig14", "lead-rises-with-b1"),
     ("fig20", "loops-turn-with-amplitude"),
     ("fig20", "displacement-grows"),
     ("fig20", "lag-falls-with-amplitude"),
-    ("fig21", "loops-turn-with-frequency"),
-    ("fig21", "anti-alignment-slower"),
     ("fig22", "amplitude-sweep-turns"),
 ];
 

@@ -165,6 +165,8 @@ pub fn run(a: Args) -> Result<()> {
         fit.iterations,
         if fit.converged {
             ""
+        } else if fit.iterations < a.max_iter {
+            " (stopped: no step decreased the residual further, a local minimum)"
         } else {
             " (iteration cap reached: best point so far)"
         }

@@ -42,7 +42,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let loops = sweepfig::loops_panel(&runs, |p| format!("{:.0}°", p.amplitude_rad.to_degrees()))
         .title("Shape space: last period, 20° light to 70° dark")
         .at(0, 0);
-    let paths = sweepfig::paths_panel(&runs, 1.5)
+    let paths = sweepfig::paths_panel(&runs, 0.3)
         .title("Workspace: link 1, runs offset along y, reoriented along x")
         .at(1, 0);
     let (w, h) = if opts.quick { (512, 512) } else { (900, 900) };
@@ -61,7 +61,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         claim(
             "displacement-grows",
             "Larger amplitudes give a higher displacement per cycle",
-            format!("net displacement per cycle = {} length units (increasing required)", nums(&dpc)),
+            format!("net displacement per cycle = {} m (increasing required)", nums(&dpc)),
             disp_ok,
         ),
         claim(
@@ -72,11 +72,11 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         ),
     ];
     let caption = format!(
-        "Fig 20 (simulation analogue of the experiment). Three links, dynamic model with all \
-         parameters 1, α_1 = A cos(2π·0.3 t) from rest, A = 20°..70°, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
+        "Fig 20 (simulation analogue of the experiment). Three links, dynamic model of the physically scaled robot (link length \
+         0.2 m; masses chosen; spring and damper fitted by `snakephase fit` to Table 1's phase shifts, see fig21), α_1 = A cos(2π·0.3 t) from rest, A = 20°..70°, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
          Top: last-period α_1–α_2 loops. Bottom: link-1 paths, initial heading along x, offset \
-         1.5 length units apart, each path reoriented so its net displacement runs along +x. Loop alignment {} ; displacement per cycle {} ; lag {}. Table 1 columns in \
-         fig20_table1.csv (the simulator's length unit per second and length unit instead of cm/s and cm). {}",
+         0.3 m apart, each path reoriented so its net displacement runs along +x. Loop alignment {} ; displacement per cycle {} ; lag {}. Table 1 columns in \
+         fig20_table1.csv (m/s and m instead of cm/s and cm). {}",
         simkit::verdict(align_ok),
         simkit::verdict(disp_ok),
         simkit::verdict(lag_ok),
@@ -86,7 +86,11 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         figure,
         caption,
         params: vec![
-            ("links".into(), "3 (dynamic, all parameters 1)".into()),
+            (
+                "links".into(),
+                "3 (dynamic, link 0.2 m, fitted spring 0.01284 N·m/rad, damper 0.006733 N·m·s/rad)"
+                    .into(),
+            ),
             ("amplitudes".into(), "20, 30, 40, 50, 60, 70°".into()),
             ("frequency".into(), "0.3 Hz".into()),
             (

@@ -43,7 +43,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             &runs,
         ))
         .at(0, 0);
-    let paths = sweepfig::paths_panel(&runs, 1.5)
+    let paths = sweepfig::paths_panel(&runs, 0.3)
         .title("Workspace: link 1, runs offset along y, reoriented along x")
         .at(1, 0);
     let (w, h) = if opts.quick { (512, 512) } else { (900, 900) };
@@ -66,7 +66,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             "anti-alignment-slower",
             "Anti-alignment produces markedly less displacement per cycle than alignment",
             format!(
-                "net displacement per cycle = {} length units (1 Hz below half of 0.2 Hz required)",
+                "net displacement per cycle = {} m (1 Hz below half of 0.2 Hz required)",
                 nums(&dpc)
             ),
             disp_ok,
@@ -82,11 +82,11 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         ),
     ];
     let caption = format!(
-        "Fig 21 (simulation analogue of the experiment). Three links, dynamic model with all \
-         parameters 1, α_1 = 55° cos 2πft from rest, f = 0.2..1 Hz, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
+        "Fig 21 (simulation analogue of the experiment). Three links, dynamic model of the physically scaled robot (link length \
+         0.2 m; masses chosen; spring and damper fitted by `snakephase fit` to Table 1's phase shifts, see fig21), α_1 = 55° cos 2πft from rest, f = 0.2..1 Hz, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
          Top: last-period α_1–α_2 loops. Bottom: link-1 paths, initial heading along x, offset \
-         1.5 length units apart, each path reoriented so its net displacement runs along +x. Anti-alignment with frequency {}; displacement drop {}; lag {}. Table 1 \
-         columns in fig21_table1.csv (the simulator's length unit per second and length unit). {}",
+         0.3 m apart, each path reoriented so its net displacement runs along +x. Anti-alignment with frequency {}; displacement drop {}; lag {}. Table 1 \
+         columns in fig21_table1.csv (m/s and m). {}",
         simkit::verdict(align_ok),
         simkit::verdict(disp_ok),
         simkit::verdict(lag_ok),
@@ -96,7 +96,11 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         figure,
         caption,
         params: vec![
-            ("links".into(), "3 (dynamic, all parameters 1)".into()),
+            (
+                "links".into(),
+                "3 (dynamic, link 0.2 m, fitted spring 0.01284 N·m/rad, damper 0.006733 N·m·s/rad)"
+                    .into(),
+            ),
             ("frequencies".into(), "0.2, 0.4, 0.6, 0.8, 1 Hz".into()),
             ("amplitude".into(), "55°".into()),
             (

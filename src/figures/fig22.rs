@@ -75,7 +75,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         ),
     ];
     let caption = format!(
-        "Fig 22. Simulated sweeps, three links, dynamic model with all parameters 1, from rest, \
+        "Fig 22. Simulated sweeps, three links, dynamic model of the physically scaled robot (link 0.2 m, fitted spring and damper), from rest, \
          each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below), last period drawn. Top: A = 20°..70° at {AMP_SWEEP_HZ} Hz; \
          bottom: f = 0.05..0.3 Hz at {FREQ_SWEEP_DEG}° (values chosen: the paper's are not given). \
          Amplitude trend {}; frequency trend {}. Amplitude runs: {}. Frequency runs: {}.",
@@ -88,7 +88,11 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         figure,
         caption,
         params: vec![
-            ("links".into(), "3 (dynamic, all parameters 1)".into()),
+            (
+                "links".into(),
+                "3 (dynamic, link 0.2 m, fitted spring 0.01284 N·m/rad, damper 0.006733 N·m·s/rad)"
+                    .into(),
+            ),
             (
                 "amplitude sweep".into(),
                 format!("20..70° at {AMP_SWEEP_HZ} Hz (chosen)"),

@@ -1,5 +1,7 @@
 //! Shared machinery of the sweep figures (Figs 20–22, Table 1): a 3-link
-//! dynamic robot (all parameters 1) driven at α_1 = A cos 2πft from rest,
+//! dynamic robot, physically scaled ([`fitted_model`]: link length 0.2 m,
+//! the spring and damper fitted to Table 1's phase shifts), driven at
+//! α_1 = A cos 2πft from rest,
 //! one run per point, each to its steady state. The Table 1 columns come
 //! from [`crate::analysis::sweep`] (its definitions of speed, displacement
 //! and phase), and the drawn loops and paths are the same runs' kept
@@ -9,7 +11,6 @@
 
 use anyhow::Context as _;
 
-use super::simkit;
 use crate::analysis::sweep::{self, PointStatus, Sweep, SweepPoint, SweepResult};
 use crate::figure::{Colormap, Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
 use crate::sim::integrator::Options as SimOptions;
@@ -34,6 +35,39 @@ impl SweptRun {
     pub fn folded(&self) -> bool {
         matches!(self.result.status, PointStatus::Folded { .. })
     }
+}
+
+/// Link length of the physical robot, m (Dear et al., IJRR 2020: three
+/// links about 24 inches long in all).
+pub const LINK_LENGTH_M: f64 = 0.2;
+/// Link mass (kg), joint mass (kg) and link inertia (kg·m²) of the
+/// physically scaled robot: chosen (the paper gives none), a 0.1 kg link,
+/// a 0.05 kg servo, a uniform rod's m L²/12. The defaults of `snakephase fit`.
+pub const MASSES: (f64, f64, f64) = (0.1, 0.05, 3.3e-4);
+/// Spring (N·m/rad) and damper (N·m·s/rad) on every joint, fitted by
+/// `snakephase fit` (defaults: Table 1's seven phase shifts, RMS residual
+/// 0.250 s; the run stops at a local minimum after 13 iterations).
+pub const FITTED: (f64, f64) = (0.012_840, 0.006_733);
+
+/// The physically scaled 3-link robot with the fitted spring and damper,
+/// α_1 commanded.
+///
+/// # Errors
+/// Model failures (none for these constants).
+pub fn fitted_model() -> anyhow::Result<crate::model::dynamics::DynamicModel> {
+    let snake = crate::model::Snake::new(3, LINK_LENGTH_M)?;
+    let params = crate::model::dynamics::DynamicParams {
+        mass_link_kg: MASSES.0,
+        mass_joint_kg: MASSES.1,
+        inertia_kg_m2: MASSES.2,
+        spring_nm_per_rad: vec![FITTED.0; 2],
+        damping_nms_per_rad: vec![FITTED.1; 2],
+    };
+    Ok(crate::model::dynamics::DynamicModel::new(
+        snake,
+        params,
+        crate::model::Joint::new(1)?,
+    )?)
 }
 
 /// Cap of periods per run in the full-size figures.
@@ -85,7 +119,7 @@ pub fn run(
     max_cycles: usize,
     samples_per_cycle: usize,
 ) -> anyhow::Result<(Vec<SweptRun>, String)> {
-    let model = simkit::unit_model(3, None)?;
+    let model = fitted_model()?;
     let sw = Sweep {
         model,
         offset_rad: 0.0,
@@ -140,7 +174,7 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
         .flat_map(|t| t.b_rad.iter().map(|b| b[0].abs()))
         .fold(0.1f64, f64::max);
     let mut p = Panel::new(
-        PlotAxis::new("α_1 (rad)").range(-1.05 * reach, 2.0 * reach),
+        PlotAxis::new("α_1 (rad)").range(-1.05 * reach, 2.8 * reach),
         PlotAxis::new("α_2 (rad)"),
     );
     let n = runs.len();
@@ -164,8 +198,7 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
     p.legend(Legend::UpperRight)
 }
 
-/// The workspace panel: each run's path of link 1 in the simulator's
-/// length unit, started at (0, k·gap) and reoriented so that its net
+/// The workspace panel: each run's path of link 1 in metres, started at (0, k·gap) and reoriented so that its net
 /// displacement (from the first sample to the last, i.e. the direction the
 /// second link is dragged along) points along +x (the paper places the
 /// runs "at regular intervals" and reorients them); folded runs are left
@@ -174,10 +207,7 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
 pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
     // Not equal-aspect: the offset runs span far more y than x, and an
     // equal-aspect panel became a narrow strip with colliding x tick labels.
-    let mut p = Panel::new(
-        PlotAxis::new("x (length unit)"),
-        PlotAxis::new("y (length unit), runs offset"),
-    );
+    let mut p = Panel::new(PlotAxis::new("x (m)"), PlotAxis::new("y (m), runs offset"));
     let n = runs.len();
     for (k, r) in runs.iter().enumerate() {
         let Some(tr) = r.result.trajectory.as_ref() else {
@@ -218,7 +248,7 @@ pub fn summary(runs: &[SweptRun]) -> String {
                 _ => "NOT settled",
             };
             format!(
-                "{a:.0}°/{f} Hz ({settled} after {} periods): v = {:.3}/s, d = {:.2}, lag = {:.3} s ({:.2} rad), ρ = {:.2}",
+                "{a:.0}°/{f} Hz ({settled} after {} periods): v = {:.4} m/s, d = {:.3} m, lag = {:.3} s ({:.2} rad), ρ = {:.2}",
                 r.result.periods,
                 r.result.mean_forward_speed,
                 r.result.net_displacement,
