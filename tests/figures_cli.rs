@@ -102,11 +102,11 @@ fn strict_exits_0_when_every_claim_holds_and_1_when_one_fails() {
     let (code, stdout, stderr) = strict_run("fig04");
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("dax-positive"), "{stdout}");
-    // fig07's decay down the chain is on the known-failing list of the golden test.
-    let (code, stdout, stderr) = strict_run("fig07");
+    // fig20's displacement trend is on the known-failing list of the golden test.
+    let (code, stdout, stderr) = strict_run("fig20");
     assert_eq!(code, Some(1), "{stdout}\n{stderr}");
     assert!(
-        stdout.contains("magnitudes-decay") && stdout.contains("FAIL"),
+        stdout.contains("displacement-grows") && stdout.contains("FAIL"),
         "{stdout}"
     );
     assert!(stderr.contains("--strict"), "{stderr}");
@@ -114,7 +114,7 @@ fn strict_exits_0_when_every_claim_holds_and_1_when_one_fails() {
     let header = stdout.lines().next().unwrap_or_default();
     let row = stdout
         .lines()
-        .find(|l| l.contains("magnitudes-decay"))
+        .find(|l| l.contains("displacement-grows"))
         .unwrap_or_default();
     assert_eq!(header.find("status"), row.find("FAIL"), "{stdout}");
 }
