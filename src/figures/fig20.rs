@@ -43,7 +43,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .title("Shape space: last period, 20° light to 70° dark")
         .at(0, 0);
     let paths = sweepfig::paths_panel(&runs, 0.3)
-        .title("Workspace: link 1, runs offset along y, reoriented along x")
+        .title("Workspace: link 1, last 10 periods, net motion along x")
         .at(1, 0);
     let (w, h) = if opts.quick { (512, 512) } else { (900, 900) };
     let figure = Figure::new(w, h)
@@ -74,7 +74,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let caption = format!(
         "Fig 20 (simulation analogue of the experiment). Three links, dynamic model of the physically scaled robot (link length \
          0.2 m; masses chosen; spring and damper fitted by `snakephase fit` to Table 1's phase shifts, see fig21), α_1 = A cos(2π·0.3 t) from rest, A = 20°..70°, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
-         Top: last-period α_1–α_2 loops. Bottom: link-1 paths, initial heading along x, offset \
+         Top: last-period α_1–α_2 loops. Bottom: link-1 paths over the last 10 periods (steady state), offset \
          0.3 m apart, each path reoriented so its net displacement runs along +x. Loop alignment {} ; displacement per cycle {} ; lag {}. Table 1 columns in \
          fig20_table1.csv (m/s and m instead of cm/s and cm). {}",
         simkit::verdict(align_ok),

@@ -198,7 +198,11 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
     p.legend(Legend::UpperRight)
 }
 
-/// The workspace panel: each run's path of link 1 in metres, started at (0, k·gap) and reoriented so that its net
+/// Periods of each run drawn in the workspace panel (its last ones).
+pub const PATH_PERIODS: f64 = 10.0;
+
+/// The workspace panel: the last [`PATH_PERIODS`] periods of each run's
+/// path of link 1 in metres, started at (0, k·gap) and reoriented so that its net
 /// displacement (from the first sample to the last, i.e. the direction the
 /// second link is dragged along) points along +x (the paper places the
 /// runs "at regular intervals" and reorients them); folded runs are left
@@ -213,11 +217,16 @@ pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
         let Some(tr) = r.result.trajectory.as_ref() else {
             continue;
         };
-        let (g0, g1) = (tr.g_world[0], tr.g_world[tr.len() - 1]);
+        // The last PATH_PERIODS periods (at steady state), so every run is
+        // drawn over the same number of periods whatever it took to settle.
+        let t_end = tr.t_secs.last().copied().unwrap_or(0.0);
+        let from = tr
+            .t_secs
+            .partition_point(|&t| t < t_end - PATH_PERIODS / r.point.frequency_hz - 1e-9);
+        let (g0, g1) = (tr.g_world[from], tr.g_world[tr.len() - 1]);
         let heading = (g1[1] - g0[1]).atan2(g1[0] - g0[0]);
         let (sn, cs) = heading.sin_cos();
-        let pts: Vec<[f64; 2]> = tr
-            .g_world
+        let pts: Vec<[f64; 2]> = tr.g_world[from..]
             .iter()
             .map(|g| {
                 let (dx, dy) = (g[0] - g0[0], g[1] - g0[1]);
