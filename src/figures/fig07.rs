@@ -85,12 +85,16 @@ fn scan_swings(i: ScanInput, t_end: f64, dt: f64) -> Option<[f64; 3]> {
     Some(out)
 }
 
-/// The decay scan's counts: (inputs run, strict decay among them, inputs
-/// with A_2 ≥ 0.4 and φ in [π/6, π/3], strict decay among those).
-fn decay_scan(quick: bool) -> (usize, usize, usize, usize) {
+/// The decay scan's counts: (inputs scanned, inputs that ran the full time
+/// (the others stopped at a singular or locked configuration), strict decay
+/// among them, those with A_2 ≥ 0.4 and φ in [π/6, π/3], strict decay
+/// among those).
+fn decay_scan(quick: bool) -> (usize, usize, usize, usize, usize) {
     use rayon::prelude::*;
     let (t_end, dt) = if quick { (30.0, 0.1) } else { (60.0, 0.05) };
-    let res: Vec<(ScanInput, [f64; 3])> = scan_grid(quick)
+    let grid = scan_grid(quick);
+    let total = grid.len();
+    let res: Vec<(ScanInput, [f64; 3])> = grid
         .into_par_iter()
         .filter_map(|i| scan_swings(i, t_end, dt).map(|s| (i, s)))
         .collect();
@@ -101,7 +105,7 @@ fn decay_scan(quick: bool) -> (usize, usize, usize, usize) {
     let k = res.iter().filter(|(_, s)| strict(s)).count();
     let nw = res.iter().filter(|(i, _)| window(i)).count();
     let kw = res.iter().filter(|(i, s)| window(i) && strict(s)).count();
-    (n, k, nw, kw)
+    (total, n, k, nw, kw)
 }
 
 /// Builds Fig 7 and checks the zig-zag offsets (signs +, −, + with
@@ -162,7 +166,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .title("Six links, α_1, α_2 commanded (φ = π/6)");
     let (w, h) = if opts.quick { (640, 360) } else { (1000, 460) };
     let figure = Figure::new(w, h).panel(panel).scale(opts.scale);
-    let (n, k, nw, kw) = decay_scan(opts.quick);
+    let (total, n, k, nw, kw) = decay_scan(opts.quick);
     let scan = if opts.quick {
         "quick: A_1 = 0.3, A_2 ∈ {0.2, 0.4} rad, φ ∈ {−π/2, −π/6, 0, π/6, π/3, π/2}, offsets ±0.4 rad, 30 s each"
     } else {
@@ -173,8 +177,9 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
          (dashed), passive α_3, α_4, α_5 (solid), kinematic model, 60 s. Over the last cycle the \
          passive offsets are {} rad (zig-zag: {}) and the swings {} rad. The paper: magnitudes \
          decay down the chain; strictly monotone decay {} at this input, and the last joint \
-         swings least ({}). The decay is not generic: over a scan of {n} inputs ({scan}) strict \
-         decay α_3 > α_4 > α_5 holds in {k} ({:.0} %); where α_2's amplitude is at least 0.4 \
+         swings least ({}). The decay is not generic: of a scan of {total} inputs ({scan}), {n} \
+         ran the full time (the others stopped at a singular or locked configuration), and \
+         among those strict decay α_3 > α_4 > α_5 holds in {k} ({:.0} %); where α_2's amplitude is at least 0.4 \
          rad and it leads α_1 by π/6 to π/3 it holds in {kw} of {nw}. Chosen (the paper is \
          silent): six links (three passive joints shown), α_2's amplitude 0.4 rad (the paper's \
          Fig 6 inputs with α_2 = 0.3 cos(t + π/6) − 0.4 give swings 0.82, 0.86, 0.59 rad: no \
