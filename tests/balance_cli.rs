@@ -58,3 +58,87 @@ fn balance_bad_input_exits_2_without_files() {
         assert!(!map.exists());
     }
 }
+
+#[test]
+fn balance_json_carries_every_solution_with_its_stability() {
+    let dir = std::env::temp_dir().join(format!("snakephase-balance-st-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("b.json");
+    let out = run_ok(
+        bin()
+            .args(["balance", "--amplitude", "0.3", "--omega", "0.3", "--json"])
+            .arg(&json),
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("# solution 1: stable"), "{text}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let sols = v["solutions"].as_array().unwrap();
+    assert!(!sols.is_empty());
+    let st = &sols[0]["stability"];
+    assert_eq!(st["verdict"], "stable", "{st}");
+    let mu = st["floquet"][0]["modulus"].as_f64().unwrap();
+    assert!(mu > 0.0 && mu < 1.0, "{mu}");
+    // A bad output path is refused before any work, nothing written.
+    let out = bin()
+        .args(["balance", "--json"])
+        .arg(dir.join("b.txt"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dir.join("b.txt").exists());
+}
+
+/// `snakephase fit` (the least squares of steady-state phase shifts) shares
+/// this binary.
+#[test]
+fn fit_bad_input_exits_2_without_files() {
+    let dir = std::env::temp_dir().join(format!("snakephase-fit-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (empty, cfg) = (dir.join("empty.csv"), dir.join("fit.toml"));
+    std::fs::write(&empty, "amplitude_deg,frequency_hz,phase_shift_s\n").unwrap();
+    for bad in [
+        vec!["--data".to_string(), empty.display().to_string()],
+        vec!["--spring-fit".into(), "-1:10:0.5".into()],
+        vec!["--damping-fit".into(), "0.1:0.01:0.05".into()],
+    ] {
+        let out = bin()
+            .arg("fit")
+            .args(&bad)
+            .arg("--config-out")
+            .arg(&cfg)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!cfg.exists());
+    }
+}
+
+#[test]
+fn fit_writes_a_config_that_simulate_reads() {
+    let dir = std::env::temp_dir().join(format!("snakephase-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (data, cfg) = (dir.join("d.csv"), dir.join("fit.toml"));
+    std::fs::write(
+        &data,
+        "amplitude_deg,frequency_hz,phase_shift_s\n30,0.3,1.4\n",
+    )
+    .unwrap();
+    let out = run_ok(
+        bin()
+            .args(["fit", "--max-iter", "1", "--max-cycles", "6", "--data"])
+            .arg(&data)
+            .arg("--config-out")
+            .arg(&cfg),
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("RMS residual"), "{text}");
+    assert!(cfg.exists());
+    run_ok(
+        bin()
+            .args(["simulate", "dynamic", "--t-end", "0.5", "--config"])
+            .arg(&cfg),
+    );
+}
