@@ -13,7 +13,7 @@ use snakephase::optimize::{
     MAX_HARMONICS,
 };
 
-use super::parse::{parse_init, JointPair};
+use super::parse::{parse_init, with_default, BackendArg, JointPair};
 use super::robot_args::{DynamicRobotArgs, LINK_LENGTH};
 use super::usage;
 
@@ -31,7 +31,7 @@ pub enum Model {
     /// Kinematic model (§3): two commanded joints, each a Fourier series.
     Kinematic(KinematicArgs),
     /// Dynamic model (§4): α1 commanded, a Fourier series of frequency ω;
-    /// maximises the mean speed.
+    /// maximises the mean speed unless --objective says otherwise.
     Dynamic(DynamicArgs),
 }
 
@@ -59,14 +59,23 @@ pub struct DynamicArgs {
     /// Measured cycles C.
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
+    /// What to maximise.
+    #[arg(long, value_enum, default_value = "speed")]
+    pub objective: ObjectiveArg,
+    /// Initial angle of a passive joint, `aK=VALUE` (rad); others start at 0.
+    #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
+    pub init: Vec<String>,
     /// Budget, seed and outputs.
     #[command(flatten)]
     pub search: SearchArgs,
 }
 
-/// What the kinematic optimisation maximises, per measured cycle.
+/// What the optimisation maximises, per measured cycle.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 pub enum ObjectiveArg {
+    /// |Δ(x, y)| per unit time (link lengths per second; dynamic model only:
+    /// the kinematic gait's period is fixed at 2π s).
+    Speed,
     /// |Δ(x, y)| in link 1's frame (link lengths).
     Displacement,
     /// Signed Δx, body frame (link lengths).
@@ -86,6 +95,8 @@ pub struct KinematicArgs {
     /// The two commanded joints i,j (1-based).
     #[arg(long, value_name = "I,J")]
     pub commanded: JointPair,
+    #[arg(long, allow_hyphen_values = true, help = with_default("Link length R", LINK_LENGTH))]
+    pub link_length: Option<f64>,
     /// Initial angle of a passive joint, `aK=VALUE` (rad); others start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
     pub init: Vec<String>,
@@ -129,7 +140,7 @@ pub fn run(args: Args) -> Result<()> {
 /// # Errors
 /// A usage error naming the first problem.
 pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
-    let snake = Snake::new(a.links, LINK_LENGTH).map_err(usage)?;
+    let snake = Snake::new(a.links, a.link_length.unwrap_or(LINK_LENGTH)).map_err(usage)?;
     let (i, j) = a.commanded.numbers();
     if i == j {
         return Err(usage(OptimizeError::RepeatedJoint(i)));
@@ -153,10 +164,10 @@ pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
         p.passive_init_rad[pos] = v;
     }
     p.objective = match a.objective {
-        ObjectiveArg::Displacement => Objective::Displacement,
-        ObjectiveArg::X => Objective::X,
-        ObjectiveArg::Y => Objective::Y,
-        ObjectiveArg::Rotation => Objective::Rotation,
+        ObjectiveArg::Speed => return Err(usage(
+            "--objective speed: the kinematic gait's period is fixed at 2*pi s; use displacement",
+        )),
+        o => objective(o),
     };
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
@@ -175,10 +186,33 @@ pub fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
         return Err(usage(format!("--omega must be positive, got {}", a.omega)));
     }
     let mut p = DynamicProblem::new(model, a.omega, a.harmonics, a.amplitude_max);
+    let c = p.model.commanded();
+    for t in &a.init {
+        let (k, v) = parse_init(t, "a2=0.2")?;
+        let joint = p.model.snake().joint(k).map_err(usage)?;
+        if joint == c {
+            return Err(usage(format!(
+                "--init {joint}: the joint is commanded; its gait sets it"
+            )));
+        }
+        p.joints_init_rad[joint.index()] = v;
+    }
+    p.objective = objective(a.objective);
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
     p.validate().map_err(usage)?;
     finish(Problem::Dynamic(Box::new(p)), a.search)
+}
+
+/// The objective of an [`ObjectiveArg`].
+fn objective(o: ObjectiveArg) -> Objective {
+    match o {
+        ObjectiveArg::Speed => Objective::Speed,
+        ObjectiveArg::Displacement => Objective::Displacement,
+        ObjectiveArg::X => Objective::X,
+        ObjectiveArg::Y => Objective::Y,
+        ObjectiveArg::Rotation => Objective::Rotation,
+    }
 }
 
 /// The search's budget, seed and outputs, shared by both models.
@@ -197,6 +231,14 @@ pub struct SearchArgs {
     /// Objective per iteration (.csv).
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
+    /// The optimum's figure (.png): its loop over the height function d(−A)
+    /// and over D(−A) of the objective's row, the convergence of the search
+    /// and the workspace path.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// GPU backend of the figure; WGPU_BACKEND when not given.
+    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true)]
+    pub backend: Option<BackendArg>,
 }
 
 /// The job of a checked problem, its outputs planned.
@@ -206,6 +248,8 @@ fn finish(problem: Problem, search: SearchArgs) -> Result<OptimizeJob> {
         seed,
         out,
         log,
+        png,
+        backend,
     } = search;
     if budget == 0 {
         return Err(usage("--budget must be at least 1"));
@@ -220,6 +264,8 @@ fn finish(problem: Problem, search: SearchArgs) -> Result<OptimizeJob> {
         settings,
         out,
         log,
+        png,
+        backend: backend.unwrap_or(BackendArg::Auto).into(),
     };
     job.plan().map_err(usage)?;
     Ok(job)
@@ -240,6 +286,9 @@ fn run_job(job: OptimizeJob) -> Result<()> {
     bar.finish_and_clear();
     let res = res?;
     job.write(&res)?;
+    if let Some(p) = &job.png {
+        println!("figure: {}", p.display());
+    }
     println!("optimum: {}", res.evaluation.value);
     println!("single-harmonic start: {}", res.start.value);
     match res.ratio {

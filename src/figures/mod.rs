@@ -35,6 +35,7 @@ pub mod fig21;
 pub mod fig22;
 pub mod fig23;
 pub mod fig24;
+pub mod opt_fig;
 pub mod sweepfig;
 
 /// [`kit::sim`] under the name the steady-state figure modules import.
@@ -203,6 +204,7 @@ pub fn catalogue() -> Vec<Entry> {
         e("fig22", "Simulated sweeps at tuned values", fig22::build),
         e("fig23", "Offset ramp, 4 links", fig23::build),
         e("fig24", "Navigation around an obstacle", fig24::build),
+        e("opt-fig", "Optimised gaits beside Figs 6 and 15", opt_fig::build),
     ];
     v.sort_by_key(|x| order_key(x.id));
     v

@@ -1,19 +1,34 @@
 //! Gait optimisation on the kinematic (§3) and dynamic (§4) models of Dear
 //! et al., IJRR 2020: runs [`crate::optimize`] and writes the best gait as
 //! a `simulate kinematic|dynamic --config` TOML file and, optionally, the
-//! per-iteration log as CSV.
+//! per-iteration log as CSV and the optimum's figure as PNG (its loop over
+//! the height functions d(−A) and D(−A), the convergence of the search and
+//! the workspace path).
 
 use std::f64::consts::TAU;
 use std::path::PathBuf;
+use std::sync::Arc;
 
-use anyhow::Result;
+use anyhow::{Context as _, Result};
 
+use super::field::FieldJob;
+use super::run_figure::{cycle_numbers, height_grid, height_of, CycleNumbers, RunView};
 use super::InputError;
-use crate::export::{OutputKind, OutputSet, Table};
-use crate::optimize::{
-    optimize_dynamic, optimize_kinematic, DynamicProblem, KinematicProblem, OptimizeError,
-    OptimizeResult, Progress, SearchSettings,
+use crate::export::{self, OutputKind, OutputSet, Table};
+use crate::field::area::corrected_displacement;
+use crate::field::{BodyRow, Component, Field, Precision};
+use crate::figure::{
+    Contours, Figure, Layer, Legend, Levels, MarkerShape, Markers, Panel, PlotAxis, Polyline, Rgba,
 };
+use crate::figures::kit::fields::channel_grid;
+use crate::figures::kit::run::{caption_panel, loop_panel, workspace_panel, HeightMap, RunPlot};
+use crate::gpu::{Backend, Context};
+use crate::model::{Commanded, Snake};
+use crate::optimize::{
+    optimize_dynamic, optimize_kinematic, DynamicProblem, Evaluation, FourierGait,
+    KinematicProblem, Objective, OptimizeError, OptimizeResult, Progress, SearchSettings, Stage,
+};
+use crate::sim::Trajectory;
 
 /// A problem of either model.
 #[derive(Debug, Clone)]
@@ -35,6 +50,10 @@ pub struct OptimizeJob {
     pub out: PathBuf,
     /// Per-iteration log (`.csv`).
     pub log: Option<PathBuf>,
+    /// The optimum's figure (`.png`), see [`optimum_figure`].
+    pub png: Option<PathBuf>,
+    /// GPU backend of the figure.
+    pub backend: Backend,
 }
 
 impl OptimizeJob {
@@ -47,6 +66,9 @@ impl OptimizeJob {
         set.plan(&self.out, OutputKind::new("--out", "toml"))?;
         if let Some(p) = &self.log {
             set.plan(p, OutputKind::new("--log", "csv"))?;
+        }
+        if let Some(p) = &self.png {
+            set.plan(p, OutputKind::new("--png", "png"))?;
         }
         Ok(set)
     }
@@ -67,12 +89,22 @@ impl OptimizeJob {
         })
     }
 
-    /// Stages and commits the files of a result.
+    /// Stages and commits the files of a result; the figure is simulated,
+    /// evaluated and rendered first, so a failure there writes nothing.
     ///
     /// # Errors
-    /// I/O failures (nothing is left behind).
+    /// Simulation, GPU and render failures of the figure; I/O failures
+    /// (nothing is left behind).
     pub fn write(&self, res: &OptimizeResult) -> Result<Vec<PathBuf>> {
         let mut set = self.plan()?;
+        if let Some(p) = &self.png {
+            let run = replay(&self.problem, &res.gaits)?;
+            let ctx = Context::new(self.backend)?;
+            let fig = optimum_figure(&run, res, &FigureSettings::default(), &ctx)?
+                .meta("Comment", export::command_line());
+            let img = crate::render::render_rgba(&ctx, &fig)?;
+            set.stage(p, &crate::render::encode(&fig, &img)?)?;
+        }
         let text = match &self.problem {
             Problem::Kinematic(p) => best_toml(p, res),
             Problem::Dynamic(p) => best_dynamic_toml(p, res),
@@ -85,10 +117,18 @@ impl OptimizeJob {
     }
 }
 
-/// The per-iteration log: `iteration,evaluations,best,mean,feasible`.
+/// The per-iteration log: `iteration,evaluations,best,mean,feasible,stage`
+/// (stage `scan`, `swarm` or `refine`).
 #[must_use]
 pub fn log_table(res: &OptimizeResult) -> Table {
-    let mut t = Table::new(&["iteration", "evaluations", "best", "mean", "feasible"]);
+    let mut t = Table::new(&[
+        "iteration",
+        "evaluations",
+        "best",
+        "mean",
+        "feasible",
+        "stage",
+    ]);
     for l in &res.log {
         t.row([
             l.iteration.to_string(),
@@ -96,6 +136,7 @@ pub fn log_table(res: &OptimizeResult) -> Table {
             l.best.to_string(),
             l.mean.to_string(),
             l.feasible.to_string(),
+            l.stage.name().to_string(),
         ]);
     }
     t
@@ -198,4 +239,373 @@ pub fn best_dynamic_toml(p: &DynamicProblem, res: &OptimizeResult) -> String {
     s.push_str(&format!("rtol = {:?}\n", p.options.rtol));
     s.push_str(&format!("atol = {:?}\n", p.options.atol));
     s
+}
+
+/// The optimum simulated again for drawing: the run its evaluation scored.
+#[derive(Debug, Clone)]
+pub struct OptimumRun {
+    /// The robot.
+    pub snake: Snake,
+    /// The samples.
+    pub trajectory: Trajectory,
+    /// Body-velocity integral ζ(t) per sample (kinematic runs).
+    pub zeta: Option<Vec<[f64; 3]>>,
+    /// Commanded joints, 0-based.
+    pub commanded: Vec<usize>,
+    /// Joints of the shape-space loop, 0-based (x, y).
+    pub pair: (usize, usize),
+    /// Gait period (s).
+    pub period_secs: f64,
+    /// What the problem maximises.
+    pub objective: Objective,
+    /// The margin D on |det| (kinematic problems).
+    pub det_min: Option<f64>,
+}
+
+impl OptimumRun {
+    /// The run as the run-figure helpers take it.
+    #[must_use]
+    pub fn view(&self) -> RunView<'_> {
+        RunView {
+            snake: self.snake,
+            trajectory: &self.trajectory,
+            zeta: self.zeta.as_deref(),
+            commanded: &self.commanded,
+            pair: self.pair,
+            period_secs: self.period_secs,
+        }
+    }
+}
+
+/// Simulates `gaits` (one per commanded joint) on `problem` as its
+/// objective does: (W + C) periods, a kinematic run with the margin event.
+///
+/// # Errors
+/// Simulation failures; a gait count that does not match the problem.
+pub fn replay(problem: &Problem, gaits: &[FourierGait]) -> Result<OptimumRun> {
+    match (problem, gaits) {
+        (Problem::Kinematic(p), [a, b]) => {
+            let gs = [a.clone(), b.clone()];
+            let run = p
+                .run(&gs, p.margin_det_tol(p.start_det(&gs)))
+                .context("simulating the optimum")?;
+            let c = p.commanded;
+            Ok(OptimumRun {
+                snake: p.snake,
+                trajectory: run.trajectory,
+                zeta: Some(run.zeta),
+                commanded: vec![c.first.index(), c.second.index()],
+                pair: (c.first.index(), c.second.index()),
+                period_secs: TAU,
+                objective: p.objective,
+                det_min: Some(p.det_min),
+            })
+        }
+        (Problem::Dynamic(p), [g]) => {
+            let run = p.run(g).context("simulating the optimum")?;
+            let c = p.model.commanded().index();
+            // The loop of the commanded joint against its first neighbour.
+            let pair = if c == 0 { (0, 1) } else { (c - 1, c) };
+            Ok(OptimumRun {
+                snake: *p.model.snake(),
+                trajectory: run.trajectory,
+                zeta: None,
+                commanded: vec![c],
+                pair,
+                period_secs: p.period_secs(),
+                objective: p.objective,
+                det_min: None,
+            })
+        }
+        _ => anyhow::bail!("{} gaits for the problem", gaits.len()),
+    }
+}
+
+/// The body row the objective is about: x, y or θ; for the displacement
+/// and speed objectives the larger of the optimum's mean |Δx|, |Δy|.
+#[must_use]
+pub fn objective_row(objective: Objective, e: &Evaluation) -> BodyRow {
+    match objective {
+        Objective::X => BodyRow::X,
+        Objective::Y => BodyRow::Y,
+        Objective::Rotation => BodyRow::Theta,
+        Objective::Displacement | Objective::Speed => {
+            if e.y.abs() > e.x.abs() {
+                BodyRow::Y
+            } else {
+                BodyRow::X
+            }
+        }
+    }
+}
+
+/// Size of the optimum's figure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FigureSettings {
+    /// Height-map points per axis.
+    pub res: usize,
+    /// Figure size, logical px.
+    pub size: (u32, u32),
+}
+
+impl Default for FigureSettings {
+    /// 256² height maps, 1500 × 900 px.
+    fn default() -> Self {
+        Self {
+            res: 256,
+            size: (1500, 900),
+        }
+    }
+}
+
+/// The height maps of an optimum's loop, on the loop's box at the other
+/// joints' last-cycle means: d(−A) and D(−A) of `row` and det.
+pub struct LoopFields {
+    /// d(−A) of the row (the Stokes height, eq 11).
+    pub curl: Field,
+    /// D(−A) = d(−A) + [X₁, X₂] of the row (the corrected estimate's height).
+    pub total: Field,
+    /// The row-normalised determinant over the same grid.
+    pub det: Field,
+}
+
+/// Evaluates the [`LoopFields`] of `run` (f32 field pass on `ctx`).
+///
+/// # Errors
+/// GPU failures; [`InputError`] for a grid the fields cannot be given on.
+pub fn loop_fields(
+    run: &OptimumRun,
+    numbers: &CycleNumbers,
+    row: BodyRow,
+    res: usize,
+    ctx: &Context,
+) -> Result<LoopFields> {
+    let grid = height_grid(&run.view(), &numbers.slices, Component::DA(row), res)?;
+    let comps = vec![Component::DA(row), Component::TotalDA(row), Component::Det];
+    let mut f = FieldJob::gpu(grid, comps, Precision::F32, 16 << 20)
+        .evaluate_gpu(ctx, Precision::F32)?
+        .into_iter();
+    match (f.next(), f.next(), f.next()) {
+        (Some(curl), Some(total), Some(det)) => Ok(LoopFields { curl, total, det }),
+        _ => anyhow::bail!("the field pass returned fewer fields than asked for"),
+    }
+}
+
+/// The singular set det = 0 (solid) and the margin |det| = D (dashed) of a
+/// det field as contour layers.
+#[must_use]
+pub fn det_contours(det: &Field, det_min: Option<f64>) -> Vec<Layer> {
+    let grid = Arc::new(channel_grid(det, 0));
+    let mut zero = Contours::new(grid.clone(), Levels::Given(vec![0.0]));
+    zero.color = Rgba::DARK;
+    zero.width = 1.8;
+    let mut out = vec![Layer::Contours(zero)];
+    if let Some(d) = det_min {
+        let mut m = Contours::new(grid, Levels::Given(vec![-d, d]));
+        m.color = Rgba::rgb(90, 90, 90);
+        m.width = 1.0;
+        m.negative_dashed = false;
+        out.push(Layer::Contours(m));
+    }
+    out
+}
+
+/// Best value so far against simulations, one point per batch (feasible
+/// best values only), coloured by stage, with the best single-harmonic
+/// start as a dashed line.
+#[must_use]
+pub fn convergence_panel(res: &OptimizeResult, ylabel: &str) -> Panel {
+    let floor = -crate::optimize::objective::PENALTY;
+    let pts = |stage: Option<Stage>| -> Vec<[f64; 2]> {
+        res.log
+            .iter()
+            .filter(|l| l.best > floor && stage.is_none_or(|s| l.stage == s))
+            .map(|l| [l.evaluations as f64, l.best])
+            .collect()
+    };
+    let mut panel = Panel::new(PlotAxis::new("simulations"), PlotAxis::new(ylabel))
+        .title("Convergence (best so far)")
+        .legend(Legend::LowerRight);
+    panel = panel.layer(Layer::Polyline(
+        Polyline::new(pts(None)).color(Rgba::DARK).width(1.4),
+    ));
+    for (k, stage) in [Stage::Scan, Stage::Swarm, Stage::Refine]
+        .into_iter()
+        .enumerate()
+    {
+        let p = pts(Some(stage));
+        if p.is_empty() {
+            continue;
+        }
+        panel = panel.layer(Layer::Markers(Markers {
+            points: p,
+            shape: MarkerShape::Circle,
+            size: 4.0,
+            color: Rgba::PALETTE[k],
+            label: Some(stage.name().to_string()),
+        }));
+    }
+    let x1 = res.evaluations as f64;
+    if res.start.feasible {
+        panel = panel.layer(Layer::Polyline(
+            Polyline::new(vec![[0.0, res.start.value], [x1, res.start.value]])
+                .color(Rgba::PALETTE[3])
+                .width(1.2)
+                .dash(6.0, 4.0)
+                .label("single-harmonic start"),
+        ));
+    }
+    panel
+}
+
+/// A height map as drawn under a loop, its colour-bar label with units.
+fn height(field: &Field, row: BodyRow) -> HeightMap {
+    let mut h = height_of(field);
+    let unit = if row == BodyRow::Theta {
+        "1/rad"
+    } else {
+        "R/rad²"
+    };
+    let name = crate::figures::kit::labels::component_label(field.component);
+    h.label = if h.label.contains("clipped") {
+        format!("{name} ({unit}, clipped)")
+    } else {
+        format!("{name} ({unit})")
+    };
+    h
+}
+
+/// The optimum's figure: its loop over d(−A) and over D(−A) of the
+/// objective's row with the singular set det = 0 and the margin |det| = D
+/// (at the other joints' last-cycle means), the workspace path, the
+/// convergence curve and the per-cycle numbers (simulation, body-velocity
+/// integral of eq 10, Stokes estimate of eq 11, corrected estimate).
+///
+/// # Errors
+/// GPU failures; [`InputError`] for a run the figure cannot be drawn of.
+pub fn optimum_figure(
+    run: &OptimumRun,
+    res: &OptimizeResult,
+    fs: &FigureSettings,
+    ctx: &Context,
+) -> Result<Figure> {
+    let view = run.view();
+    let numbers = cycle_numbers(&view)?;
+    let row = objective_row(run.objective, &res.evaluation);
+    let fields = loop_fields(run, &numbers, row, fs.res, ctx)?;
+    let corrected = loop_corrected(run, &numbers);
+    let plot = |field: &Field| RunPlot {
+        snake: run.snake,
+        trajectory: &run.trajectory,
+        commanded: run.commanded.clone(),
+        pair: run.pair,
+        height: Some(height(field, row)),
+        period_secs: run.period_secs,
+        snapshots: 5,
+        caption: Vec::new(),
+    };
+    let contours = det_contours(&fields.det, run.det_min);
+    let curl = loop_panel(&plot(&fields.curl), None)
+        .layers(contours.clone())
+        .title(format!("Optimum over d(−A)_{}", row_name(row)));
+    let total = loop_panel(&plot(&fields.total), None)
+        .layers(contours)
+        .title(format!("Optimum over D(−A)_{}", row_name(row)));
+    let work = workspace_panel(&plot(&fields.total), None);
+    let conv = convergence_panel(res, &objective_label(run.objective));
+    let lines = caption_lines(run, res, &numbers, corrected);
+    let (w, h) = fs.size;
+    let mut fig = Figure::new(w, h).grid(5, 3);
+    fig.font_size = 12.0;
+    Ok(fig
+        .panel(curl.at(0, 0).span(3, 1))
+        .panel(total.at(0, 1).span(3, 1))
+        .panel(work.at(0, 2).span(3, 1))
+        .panel(conv.at(3, 0).span(2, 2))
+        .panel(caption_panel(&lines, 12.0).at(3, 2).span(2, 1)))
+}
+
+/// The corrected estimate ∬ D(−A) of the last cycle's loop at the other
+/// joints' means; `None` where the loop meets a singular configuration.
+#[must_use]
+pub fn loop_corrected(run: &OptimumRun, numbers: &CycleNumbers) -> Option<[f64; 3]> {
+    let tr = &run.trajectory;
+    let t_last = tr.t_secs.last().copied().unwrap_or(0.0);
+    let from = tr.t_secs.partition_point(|&t| t < t_last - run.period_secs);
+    let plane: Vec<[f64; 2]> = tr.b_rad[from..]
+        .iter()
+        .map(|b| [b[run.pair.0], b[run.pair.1]])
+        .collect();
+    let cmd = Commanded::new(&run.snake, run.pair.0 + 1, run.pair.1 + 1).ok()?;
+    corrected_displacement(&run.snake, cmd, &plane, &numbers.slices, 256).ok()
+}
+
+/// A body row's subscript: x, y, θ.
+fn row_name(r: BodyRow) -> &'static str {
+    match r {
+        BodyRow::X => "x",
+        BodyRow::Y => "y",
+        BodyRow::Theta => "θ",
+    }
+}
+
+/// The objective's axis label with its unit.
+fn objective_label(o: Objective) -> String {
+    match o {
+        Objective::Displacement => "|Δ(x, y)| per cycle (R)".into(),
+        Objective::X => "Δx per cycle (R)".into(),
+        Objective::Y => "Δy per cycle (R)".into(),
+        Objective::Rotation => "Δθ per cycle (rad)".into(),
+        Objective::Speed => "mean speed (R/s)".into(),
+    }
+}
+
+/// |(x, y)| of a per-cycle triple, or "–".
+fn planar(v: Option<[f64; 3]>) -> String {
+    v.map_or_else(
+        || "not defined".into(),
+        |d| format!("{:.4}", d[0].hypot(d[1])),
+    )
+}
+
+/// The caption lines of the optimum's figure.
+fn caption_lines(
+    run: &OptimumRun,
+    res: &OptimizeResult,
+    n: &CycleNumbers,
+    corrected: Option<[f64; 3]>,
+) -> Vec<String> {
+    let e = &res.evaluation;
+    let ratio = res
+        .ratio
+        .map_or_else(|| "none".into(), |r| format!("{r:.3}"));
+    let mut lines = vec![
+        format!(
+            "Optimum {:.4}, start {:.4}, ratio {ratio}",
+            e.value, res.start.value
+        ),
+        format!("{} simulations", res.evaluations),
+        format!("|Δ(x, y)| per cycle (R), mean of C:  {:.4}", e.displacement),
+        format!("last cycle: simulation {}", planar(n.displacement)),
+        format!("  BVI (eq 10) {}", planar(n.bvi)),
+        format!("  Stokes (eq 11) {}", planar(n.stokes)),
+        format!("  corrected (∬ D(−A)) {}", planar(corrected)),
+        format!("Δθ per cycle {:.4} rad", e.rotation),
+    ];
+    if let Some(d) = e.min_det {
+        lines.push(format!(
+            "min |det| {d:.2e} (margin {:.1e})",
+            run.det_min.unwrap_or(0.0)
+        ));
+    }
+    if !n.slices.is_empty() {
+        let s: Vec<String> = n
+            .slices
+            .iter()
+            .map(|&(j, a)| format!("α_{{{}}} = {a:.3}", j + 1))
+            .collect();
+        lines.push(format!("maps at {} rad (means)", s.join(", ")));
+    }
+    lines.push("det = 0 solid, |det| = D grey".into());
+    lines
 }

@@ -7,8 +7,9 @@
 //!   joint, bounded by |α(t)| ≤ B (scaled down on a dense sampling);
 //! - [`objective`]: W warm-up and C measured cycles, scored by the mean
 //!   per-cycle displacement, signed components, rotation or speed;
-//!   kinematic runs must keep |det / det_0| of the constraint matrix above
-//!   a margin D (a smooth exterior penalty just inside it); infeasible runs
+//!   kinematic runs must keep |det| of the row-normalised constraint matrix
+//!   above a margin D (a terminal event of the simulation; a smooth exterior
+//!   penalty just inside it); infeasible runs
 //!   get a finite penalty and a flag;
 //! - [`search`]: a scan of single-harmonic ellipses, particle swarm
 //!   optimisation (argmin) seeded with the best ellipses, then a (1 + λ)
@@ -28,6 +29,7 @@ pub use objective::{
 };
 pub use search::{
     optimize_dynamic, optimize_kinematic, IterationLog, OptimizeResult, Progress, SearchSettings,
+    Stage,
 };
 
 /// Errors of a gait optimisation.

@@ -10,10 +10,10 @@ use crate::analysis::steady::cycles;
 use crate::gait::JointInput;
 use crate::model::dynamics::DynamicModel;
 use crate::model::{Commanded, Snake};
-use crate::sim::dynamic::{DynamicSim, DEFAULT_FOLD_MARGIN_RAD};
+use crate::sim::dynamic::{DynamicRun, DynamicSim, DEFAULT_FOLD_MARGIN_RAD};
 use crate::sim::integrator::Options;
 use crate::sim::kinematic::{
-    simulate, CommandInput, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL,
+    simulate, CommandInput, KinematicRun, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL,
 };
 use crate::sim::{Ending, SimError, Trajectory};
 
@@ -40,14 +40,10 @@ pub const DEFAULT_DET_MIN: f64 = 5e-3;
 /// whose smallest sampled |det| is r < D (units of the objective).
 pub const MARGIN_WEIGHT: f64 = 10.0;
 
-/// Guard factor on the sampled margin: a feasible run's smallest sampled
-/// |det| is at least D · `SAMPLE_GUARD`, so that dips between output samples
-/// (spaced 2π/64 s) stay above D.
-pub const SAMPLE_GUARD: f64 = 1.1;
-
-/// The simulation's hard singular event sits at |det| = D · `HARD_FRACTION`, so that
-/// runs a little inside the margin complete and are scored with the smooth
-/// penalty instead of a flat one.
+/// The simulation's hard singular event inside the margin sits at |det| =
+/// D · `HARD_FRACTION`: a gait that crosses the margin event is run again
+/// to this floor, so that runs a little inside the margin complete and are
+/// scored with the smooth penalty instead of a flat one.
 pub const HARD_FRACTION: f64 = 0.5;
 
 /// What to maximise, averaged over the C measured cycles.
@@ -209,8 +205,8 @@ pub struct KinematicProblem {
     /// What to maximise.
     pub objective: Objective,
     /// Feasibility margin D on |det| of the row-normalised constraint
-    /// matrix: a feasible run keeps |det| ≥ D · [`SAMPLE_GUARD`] at every
-    /// output sample (0 < D < 1). Absolute rather than relative to the
+    /// matrix: a feasible run keeps |det| ≥ D all along (a terminal event
+    /// of the simulation; 0 < D < 1). Absolute rather than relative to the
     /// start: a start close to the singular set has a tiny det_0.
     pub det_min: f64,
     /// Floor of the simulation's hard singular event on |det / det_0|; the
@@ -305,6 +301,14 @@ impl KinematicProblem {
     }
 
     /// Simulates (W + C) periods of the two gaits and scores the last C.
+    ///
+    /// The margin D is a terminal event of the simulation (|det| = D, the
+    /// singular event at det_tol = D / |det_0|), located on the
+    /// integrator's dense output like the lock events, not checked on the
+    /// output samples. A run that completes is feasible. One stopped by the
+    /// margin event (or starting inside it) is run again with the hard
+    /// floor D · [`HARD_FRACTION`] and, if it completes, scored with the
+    /// smooth exterior penalty of its smallest sampled |det|.
     #[must_use]
     pub fn evaluate(&self, gaits: &[FourierGait; 2]) -> Evaluation {
         if gaits
@@ -313,10 +317,61 @@ impl KinematicProblem {
         {
             return Evaluation::infeasible(0.0);
         }
-        let det0 = self.det_at(&self.initial_angles(gaits));
+        let det0 = self.start_det(gaits);
+        let t_end = self.t_end_secs();
+        if det0 > self.det_min {
+            match self.run(gaits, self.margin_det_tol(det0)) {
+                Ok(run) if !matches!(run.trajectory.ending, Ending::Singular { .. }) => {
+                    let mut e = self.score_run(&run.trajectory);
+                    if e.feasible {
+                        e.min_det = Some(self.min_det(&run.trajectory));
+                    }
+                    return e;
+                }
+                Ok(_) => {}
+                Err(e) => return Evaluation::infeasible(error_time(&e) / t_end),
+            }
+        }
         if det0 <= self.det_min * HARD_FRACTION {
             return Evaluation::infeasible(0.0);
         }
+        match self.run(gaits, self.hard_det_tol(det0)) {
+            Ok(run) => {
+                let e = self.score_run(&run.trajectory);
+                if e.feasible {
+                    self.inside_margin(e, &run.trajectory)
+                } else {
+                    e
+                }
+            }
+            Err(e) => Evaluation::infeasible(error_time(&e) / t_end),
+        }
+    }
+
+    /// (W + C) · 2π (s): the length of an evaluated run.
+    #[must_use]
+    pub fn t_end_secs(&self) -> f64 {
+        (self.warmup_cycles + self.measured_cycles) as f64 * TAU
+    }
+
+    /// The scored part of a run of [`Self::t_end_secs`].
+    fn score_run(&self, traj: &Trajectory) -> Evaluation {
+        score(
+            traj,
+            self.t_end_secs(),
+            TAU,
+            self.measured_cycles,
+            self.objective,
+        )
+    }
+
+    /// Simulates (W + C) periods of the two gaits with the singular event
+    /// at |det / det_0| = `det_tol` (the run [`Self::evaluate`] scores, for
+    /// plots and checks).
+    ///
+    /// # Errors
+    /// Simulation failures (a singular or locked start, integrator errors).
+    pub fn run(&self, gaits: &[FourierGait; 2], det_tol: f64) -> Result<KinematicRun, SimError> {
         let inputs = gaits
             .clone()
             .map(|g| CommandInput::Open(Arc::new(g) as Arc<dyn JointInput>));
@@ -326,26 +381,22 @@ impl KinematicProblem {
             inputs,
             self.passive_init_rad.clone(),
         );
-        setup.det_tol = self.hard_det_tol(det0);
+        setup.det_tol = det_tol;
         setup.lock_tol = self.lock_tol;
-        let t_end = (self.warmup_cycles + self.measured_cycles) as f64 * TAU;
-        match simulate(setup, t_end, &self.options) {
-            Ok(run) => {
-                let e = score(
-                    &run.trajectory,
-                    t_end,
-                    TAU,
-                    self.measured_cycles,
-                    self.objective,
-                );
-                if e.feasible {
-                    self.with_margin(e, &run.trajectory)
-                } else {
-                    e
-                }
-            }
-            Err(e) => Evaluation::infeasible(error_time(&e) / t_end),
-        }
+        simulate(setup, self.t_end_secs(), &self.options)
+    }
+
+    /// The event threshold on |det / det_0| of the margin D for gaits
+    /// starting at |det| = `det0` (D / `det0`, at least `det_tol`).
+    #[must_use]
+    pub fn margin_det_tol(&self, det0: f64) -> f64 {
+        self.det_tol.max(self.det_min / det0)
+    }
+
+    /// |det| of the row-normalised constraint matrix at the gaits' start.
+    #[must_use]
+    pub fn start_det(&self, gaits: &[FourierGait; 2]) -> f64 {
+        self.det_at(&self.initial_angles(gaits))
     }
 
     /// Every joint angle at t = 0 (rad): the gaits' and the passive ones.
@@ -391,19 +442,15 @@ impl KinematicProblem {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// A completed run checked against the margin: feasible when its
-    /// smallest sampled |det| is r ≥ D' = D · [`SAMPLE_GUARD`], otherwise
-    /// infeasible with the value lowered by `MARGIN_WEIGHT`·((D' − r)/D')²
-    /// (smooth at r = D').
-    fn with_margin(&self, mut e: Evaluation, traj: &Trajectory) -> Evaluation {
+    /// A completed run that crossed the margin event: infeasible, its
+    /// value lowered by `MARGIN_WEIGHT`·((D − r)/D)² with r the smaller of
+    /// its smallest sampled |det| and D (smooth at r = D).
+    fn inside_margin(&self, mut e: Evaluation, traj: &Trajectory) -> Evaluation {
         let r = self.min_det(traj);
         e.min_det = Some(r);
-        let req = self.det_min * SAMPLE_GUARD;
-        if r < req {
-            let d = (req - r) / req;
-            e.feasible = false;
-            e.value -= MARGIN_WEIGHT * d * d;
-        }
+        e.feasible = false;
+        let d = (self.det_min - r.min(self.det_min)) / self.det_min;
+        e.value -= MARGIN_WEIGHT * d * d;
         e
     }
 }
@@ -504,23 +551,41 @@ impl DynamicProblem {
         if gait.max_abs() > self.bound_rad * (1.0 + 1e-9) {
             return Evaluation::infeasible(0.0);
         }
-        let period = TAU / self.omega;
-        let t_end = (self.warmup_cycles + self.measured_cycles) as f64 * period;
-        let mut sim = DynamicSim::new(self.model.clone(), Arc::new(gait.clone()));
-        sim.fold_margin_rad = self.fold_margin_rad;
-        let run = sim
-            .initial_state(0.0, [0.0; 3], &self.joints_init_rad)
-            .and_then(|y0| sim.run(0.0, &y0, t_end, &self.options));
-        match run {
+        let t_end = self.t_end_secs();
+        match self.run(gait) {
             Ok(r) => score(
                 &r.trajectory,
                 t_end,
-                period,
+                self.period_secs(),
                 self.measured_cycles,
                 self.objective,
             ),
             Err(e) => Evaluation::infeasible(error_time(&e) / t_end),
         }
+    }
+
+    /// Gait period 2π/ω (s).
+    #[must_use]
+    pub fn period_secs(&self) -> f64 {
+        TAU / self.omega
+    }
+
+    /// (W + C) periods (s): the length of an evaluated run.
+    #[must_use]
+    pub fn t_end_secs(&self) -> f64 {
+        (self.warmup_cycles + self.measured_cycles) as f64 * self.period_secs()
+    }
+
+    /// Simulates (W + C) periods of the gait from the problem's initial
+    /// angles (the run [`Self::evaluate`] scores, for plots and checks).
+    ///
+    /// # Errors
+    /// Simulation failures.
+    pub fn run(&self, gait: &FourierGait) -> Result<DynamicRun, SimError> {
+        let mut sim = DynamicSim::new(self.model.clone(), Arc::new(gait.clone()));
+        sim.fold_margin_rad = self.fold_margin_rad;
+        let y0 = sim.initial_state(0.0, [0.0; 3], &self.joints_init_rad)?;
+        sim.run(0.0, &y0, self.t_end_secs(), &self.options)
     }
 }
 

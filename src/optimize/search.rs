@@ -85,11 +85,36 @@ pub struct Progress {
     pub best: f64,
 }
 
+/// The part of the search a batch of simulations belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// The scan of single-harmonic ellipses.
+    Scan,
+    /// Particle swarm optimisation (its first population included).
+    Swarm,
+    /// The (1 + λ) evolution strategy's local refinement.
+    Refine,
+}
+
+impl Stage {
+    /// Lower-case name, as the log's `stage` column writes it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Scan => "scan",
+            Self::Swarm => "swarm",
+            Self::Refine => "refine",
+        }
+    }
+}
+
 /// One line of the per-iteration log.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IterationLog {
     /// Batch number (see [`Progress::iteration`]).
     pub iteration: usize,
+    /// The part of the search the batch belongs to.
+    pub stage: Stage,
     /// Simulations so far.
     pub evaluations: usize,
     /// Best value so far.
@@ -238,7 +263,7 @@ struct Engine<'a, S: Scorer> {
 }
 
 impl<S: Scorer> Engine<'_, S> {
-    fn batch(&self, xs: &[&Vec<f64>]) -> Vec<Evaluation> {
+    fn batch(&self, xs: &[&Vec<f64>], stage: Stage) -> Vec<Evaluation> {
         let runs: Vec<(Vec<FourierGait>, Evaluation)> = xs
             .par_iter()
             .map(|p| {
@@ -273,6 +298,7 @@ impl<S: Scorer> Engine<'_, S> {
         let best = t.best.as_ref().map_or(f64::NEG_INFINITY, |b| b.1.value);
         let line = IterationLog {
             iteration: t.iteration,
+            stage,
             evaluations: t.evaluations,
             best,
             mean,
@@ -298,7 +324,7 @@ impl<S: Scorer> CostFunction for Cost<'_, '_, S> {
     type Output = f64;
 
     fn cost(&self, param: &Vec<f64>) -> Result<f64, ArgminError> {
-        Ok(-self.0.batch(&[param])[0].value)
+        Ok(-self.0.batch(&[param], Stage::Swarm)[0].value)
     }
 
     fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, ArgminError>
@@ -308,7 +334,12 @@ impl<S: Scorer> CostFunction for Cost<'_, '_, S> {
         Self: SyncAlias,
     {
         let xs: Vec<&Vec<f64>> = params.iter().map(std::borrow::Borrow::borrow).collect();
-        Ok(self.0.batch(&xs).into_iter().map(|e| -e.value).collect())
+        Ok(self
+            .0
+            .batch(&xs, Stage::Swarm)
+            .into_iter()
+            .map(|e| -e.value)
+            .collect())
     }
 }
 
@@ -402,7 +433,7 @@ fn run_search<S: Scorer>(
     let scan = scorer.scan(settings.scan_amplitudes);
     check_budget(settings, scan.len())?;
     let scan_refs: Vec<&Vec<f64>> = scan.iter().collect();
-    let scan_eval = engine.batch(&scan_refs);
+    let scan_eval = engine.batch(&scan_refs, Stage::Scan);
     let (k0, start) = scan_eval
         .iter()
         .enumerate()
@@ -488,7 +519,7 @@ fn swarm<S: Scorer>(
         .collect();
     if !positions.is_empty() {
         let refs: Vec<&Vec<f64>> = positions.iter().collect();
-        let evals = engine.batch(&refs);
+        let evals = engine.batch(&refs, Stage::Swarm);
         for (p, e) in positions.into_iter().zip(&evals) {
             let v = velocity(&mut rng);
             particles.push(Particle::new(p, -e.value, v));
@@ -583,7 +614,7 @@ fn evolve<S: Scorer>(
             })
             .collect();
         let refs: Vec<&Vec<f64>> = kids.iter().collect();
-        let evals = engine.batch(&refs);
+        let evals = engine.batch(&refs, Stage::Refine);
         let best = evals
             .iter()
             .enumerate()
