@@ -9,7 +9,7 @@ use std::path::PathBuf;
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::{assert_usage_error, bin, run_ok};
+use cli::{assert_usage_error, bin, bin_lavapipe, run_ok};
 
 /// Runs `simulate MODEL --config best --t-end T --summary summary`.
 fn simulate_config(model: &str, best: &std::path::Path, t_end: f64, summary: &std::path::Path) {
@@ -61,13 +61,17 @@ fn best_gait_file_reproduces_the_objective() {
     let d = tmp("ok");
     let best = d.join("best.toml");
     let log = d.join("log.csv");
-    let out = bin()
+    let png = d.join("opt.png");
+    let out = bin_lavapipe()
         .args(BASE)
         .args(["--cycles", "2", "--budget", "200", "--seed", "3"])
+        .args(["--link-length", "1", "--backend", "vulkan"])
         .arg("--out")
         .arg(&best)
         .arg("--log")
         .arg(&log)
+        .arg("--png")
+        .arg(&png)
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout).to_string();
@@ -82,8 +86,13 @@ fn best_gait_file_reproduces_the_objective() {
     eprintln!("{stdout}");
     assert!(optimum >= start && (ratio - optimum / start).abs() < 1e-12);
     let text = std::fs::read_to_string(&log).unwrap();
-    assert!(text.starts_with("iteration,evaluations,best,mean,feasible"));
+    assert!(text.starts_with("iteration,evaluations,best,mean,feasible,stage"));
     assert!(text.lines().count() > 2);
+    for stage in ["scan", "refine"] {
+        assert!(text.contains(&format!(",{stage}\n")), "{stage} in {text}");
+    }
+    let img = std::fs::read(&png).unwrap();
+    assert!(img.starts_with(b"\x89PNG"), "a PNG");
     let summary = d.join("s.json");
     simulate_config("kinematic", &best, 3.0 * TAU, &summary);
     let s: serde_json::Value =
@@ -126,6 +135,9 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
     bad(&["--budget", "0"], "budget");
     bad(&["--budget", "10"], "budget");
     bad(&["--det-min", "1.5"], "margin");
+    bad(&["--objective", "speed"], "period");
+    bad(&["--link-length", "-1"], "");
+    bad(&["--png", "figure.jpg"], "--png");
 }
 
 #[test]
@@ -145,8 +157,9 @@ fn all_infeasible_exits_1_and_writes_nothing() {
     assert!(!best.exists());
 }
 
-/// `optimize dynamic`: a small search writes a `simulate dynamic --config`
-/// file that runs, and reports a positive speed.
+/// `optimize dynamic`: a small search for the signed Δx objective from a
+/// given passive start writes a `simulate dynamic --config` file that
+/// runs; the commanded joint's start is rejected.
 #[test]
 fn dynamic_best_gait_file_runs() {
     let d = tmp("dyn");
@@ -170,6 +183,10 @@ fn dynamic_best_gait_file_runs() {
             "1",
             "--damping",
             "1",
+            "--objective",
+            "x",
+            "--init",
+            "a2=0.1",
         ])
         .arg("--out")
         .arg(&best)
@@ -181,8 +198,19 @@ fn dynamic_best_gait_file_runs() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(printed(&stdout, "optimum") > 0.0);
+    assert!(printed(&stdout, "optimum") >= printed(&stdout, "single-harmonic start"));
+    let text = std::fs::read_to_string(&best).unwrap();
+    assert!(text.contains("init = [\"a2=0.1\"]"), "{text}");
+    assert!(text.contains("X objective"), "{text}");
     let summary = d.join("s.json");
     simulate_config("dynamic", &best, 2.0 * TAU, &summary);
     assert!(summary.exists());
+    let out = bin()
+        .args(["optimize", "dynamic", "--links", "3", "--omega", "1"])
+        .args(["--amplitude-max", "0.5", "--init", "a1=0.2"])
+        .arg("--out")
+        .arg(d.join("never.toml"))
+        .output()
+        .unwrap();
+    assert_usage_error(&out, "commanded", "--init a1");
 }

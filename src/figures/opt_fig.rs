@@ -11,7 +11,7 @@ use std::sync::Arc;
 use anyhow::{Context as _, Result};
 
 use super::kit::sim::{claim, verdict};
-use super::{eval_fields, fmt_num, Claim, Env, FigureOutput, Options};
+use super::{eval_fields, fmt_num, squashed, Claim, Env, FigureOutput, Options};
 use crate::analysis::bvi::loop_integral;
 use crate::field::area::corrected_displacement;
 use crate::field::{Axis, BodyRow, Component, ShapeGrid, Slice};
@@ -20,9 +20,10 @@ use crate::figures::kit::run::robust_range;
 use crate::jobs::optimize::{convergence_panel, det_contours};
 use crate::model::{Commanded, Snake};
 use crate::optimize::{
-    optimize_kinematic, Evaluation, FourierGait, KinematicProblem, OptimizeResult, SearchSettings,
+    optimize_kinematic, Evaluation, FourierGait, KinematicProblem, Objective, OptimizeResult,
+    SearchSettings,
 };
-use crate::sim::Trajectory;
+use crate::sim::{Ending, Trajectory};
 
 /// One robot: its problem, the paper's gait and what was measured.
 struct Case {
@@ -41,6 +42,10 @@ struct Case {
     /// Whether det changes sign along the paper gait's samples (it
     /// crosses the singular set).
     paper_crosses: bool,
+    /// Mean |Δ(x, y)| per measured cycle of the paper gait's plain run
+    /// (singular event at the default |det / det_0|), margin or not; `None`
+    /// when that run ended early.
+    paper_plain: Option<f64>,
 }
 
 /// α = o + A cos(t + φ) as a Fourier gait of N harmonics.
@@ -123,9 +128,10 @@ fn case(
     {
         let (path, plane) = last_loop(tr);
         estimates[k][0] = loop_integral(&snake, cmd, &path).ok().map(planar);
-        estimates[k][1] = corrected_displacement(&snake, cmd, &plane, &slices(tr, links), 256)
-            .ok()
-            .map(planar);
+        estimates[k][1] =
+            corrected_displacement(&snake, cmd, &plane, &slices(tr, snake.joints()), 256)
+                .ok()
+                .map(planar);
     }
     let signs: Vec<f64> = paper_run
         .trajectory
@@ -134,6 +140,14 @@ fn case(
         .filter_map(|b| snake.connection(cmd, b).ok().map(|c| c.det_normalized))
         .collect();
     let paper_crosses = signs.windows(2).any(|w| w[0] * w[1] <= 0.0);
+    let plain = Evaluation::from_trajectory(
+        &paper_run.trajectory,
+        TAU,
+        p.measured_cycles,
+        Objective::Displacement,
+    );
+    let paper_plain = (paper_run.trajectory.ending == Ending::Completed && plain.feasible)
+        .then_some(plain.displacement);
     Ok(Case {
         name: format!("{links} links"),
         paper_name,
@@ -143,6 +157,7 @@ fn case(
         runs: [opt_run.trajectory, paper_run.trajectory],
         estimates,
         paper_crosses,
+        paper_plain,
     })
 }
 
@@ -168,17 +183,19 @@ fn loops_panel(env: &Env, opts: &Options, c: &Case) -> Result<Panel> {
     let (Some(total), Some(det)) = (fields.first(), fields.get(1)) else {
         anyhow::bail!("the field pass returned fewer fields than asked for");
     };
-    let heat_grid = Arc::new(crate::figures::kit::fields::channel_grid(total, 0));
-    let ((lo, hi), clipped) = robust_range(&heat_grid, 0.05).unwrap_or(((-1.0, 1.0), false));
-    let label = if clipped {
-        "DA_x (R/rad², clipped)"
-    } else {
-        "DA_x (R/rad²)"
-    };
+    // atan(k·v)/k keeps the sign structure visible beside the singular band.
+    let shown = squashed(total);
+    let heat_grid = Arc::new(crate::figures::kit::fields::channel_grid(&shown, 0));
+    let ((lo, hi), _) = robust_range(&heat_grid, 0.0).unwrap_or(((-1.0, 1.0), false));
+    let label = shown.arctan.map_or_else(
+        || "DA_x (R/rad²)".to_string(),
+        |k| format!("atan({0}·DA_x)/{0} (R/rad²)", fmt_num(k.0)),
+    );
+    let m = lo.abs().max(hi.abs());
     let heat = Heatmap::new(
         heat_grid,
         crate::figure::Colormap::RED_BLUE,
-        ValueRange::Fixed(lo, hi),
+        ValueRange::Fixed(-m, m),
     );
     let mut panel = Panel::new(PlotAxis::new("α_{1} (rad)"), PlotAxis::new("α_{2} (rad)"))
         .equal_aspect()
@@ -242,7 +259,7 @@ fn numbers(c: &Case) -> String {
         opt_num(o[1]),
         opt_num(c.result.evaluation.min_det),
         c.paper_name,
-        fmt_num(c.paper.displacement),
+        opt_num(c.paper_plain),
         if c.paper.feasible {
             "keeps the margin"
         } else {
@@ -280,7 +297,7 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     let mut fig = Figure::new(1500, 1000)
         .grid(2, 3)
         .title("Optimised gaits (kinematic model) beside the paper's");
-    fig.font_size = 13.0;
+    fig.font_size = 15.0;
     for (r, c) in [&three, &four].into_iter().enumerate() {
         fig = fig
             .panel(loops_panel(env, opts, c)?.at(r, 0))
@@ -299,8 +316,8 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
          maximising the mean |Δ(x, y)| per cycle over C = {} cycles after W = {} warm-up cycles, \
          keeping |det| ≥ D = {} (a simulation event), by a scan of single-harmonic ellipses, a \
          particle swarm and a (1 + λ) evolution strategy ({} simulations, seed 0). Left: the last \
-         cycle's loops over D(−A)_x (passive joints at the optimum's means), det = 0 dark, \
-         |det| = D grey. Middle: link 1's paths. Right: best value against simulations, the \
+         cycle's loops over D(−A)_x (passive joints at the optimum's means), det = 0 orange, \
+         |det| = D purple. Middle: link 1's paths. Right: best value against simulations, the \
          best single-harmonic start dashed. {}. {}. Claims: 4-link optimum beats Fig 6 ({}), \
          3-link optimum keeps the margin where Fig 15's gait does not ({}).",
         four.problem.measured_cycles,
@@ -381,7 +398,8 @@ fn gaits_csv(cases: &[&Case]) -> Vec<u8> {
             c.paper_name.to_string(),
             "a1,a2".into(),
             String::new(),
-            c.paper.displacement.to_string(),
+            c.paper_plain
+                .map_or_else(|| "nan".into(), |d| d.to_string()),
             c.paper.feasible.to_string(),
         ]);
     }

@@ -359,29 +359,47 @@ impl Default for FigureSettings {
 }
 
 /// The height maps of an optimum's loop, on the loop's box at the other
-/// joints' last-cycle means: d(−A) and D(−A) of `row` and det.
+/// joints' last-cycle means: a height function d(−A), D(−A) of the
+/// objective's row and det.
 pub struct LoopFields {
-    /// d(−A) of the row (the Stokes height, eq 11).
+    /// d(−A) of [`curl_row`] (the Stokes height, eq 11).
     pub curl: Field,
-    /// D(−A) = d(−A) + [X₁, X₂] of the row (the corrected estimate's height).
+    /// D(−A) = d(−A) + [X₁, X₂] of [`objective_row`] (the corrected
+    /// estimate's height).
     pub total: Field,
     /// The row-normalised determinant over the same grid.
     pub det: Field,
 }
 
-/// Evaluates the [`LoopFields`] of `run` (f32 field pass on `ctx`).
+/// The row of the height function d(−A) under the loop: y and θ for those
+/// objectives, x (forward) otherwise.
+#[must_use]
+pub fn curl_row(objective: Objective) -> BodyRow {
+    match objective {
+        Objective::Y => BodyRow::Y,
+        Objective::Rotation => BodyRow::Theta,
+        _ => BodyRow::X,
+    }
+}
+
+/// Evaluates the [`LoopFields`] of `run` (f32 field pass on `ctx`): d(−A)
+/// of `curl` and D(−A) of `total`.
 ///
 /// # Errors
 /// GPU failures; [`InputError`] for a grid the fields cannot be given on.
 pub fn loop_fields(
     run: &OptimumRun,
     numbers: &CycleNumbers,
-    row: BodyRow,
+    (curl, total): (BodyRow, BodyRow),
     res: usize,
     ctx: &Context,
 ) -> Result<LoopFields> {
-    let grid = height_grid(&run.view(), &numbers.slices, Component::DA(row), res)?;
-    let comps = vec![Component::DA(row), Component::TotalDA(row), Component::Det];
+    let grid = height_grid(&run.view(), &numbers.slices, Component::DA(curl), res)?;
+    let comps = vec![
+        Component::DA(curl),
+        Component::TotalDA(total),
+        Component::Det,
+    ];
     let mut f = FieldJob::gpu(grid, comps, Precision::F32, 16 << 20)
         .evaluate_gpu(ctx, Precision::F32)?
         .into_iter();
@@ -391,19 +409,19 @@ pub fn loop_fields(
     }
 }
 
-/// The singular set det = 0 (solid) and the margin |det| = D (dashed) of a
-/// det field as contour layers.
+/// The singular set det = 0 (orange) and the margin |det| = D (purple) of
+/// a det field as contour layers.
 #[must_use]
 pub fn det_contours(det: &Field, det_min: Option<f64>) -> Vec<Layer> {
     let grid = Arc::new(channel_grid(det, 0));
     let mut zero = Contours::new(grid.clone(), Levels::Given(vec![0.0]));
-    zero.color = Rgba::DARK;
-    zero.width = 1.8;
+    zero.color = Rgba::PALETTE[1];
+    zero.width = 2.0;
     let mut out = vec![Layer::Contours(zero)];
     if let Some(d) = det_min {
         let mut m = Contours::new(grid, Levels::Given(vec![-d, d]));
-        m.color = Rgba::rgb(90, 90, 90);
-        m.width = 1.0;
+        m.color = Rgba::PALETTE[4];
+        m.width = 1.2;
         m.negative_dashed = false;
         out.push(Layer::Contours(m));
     }
@@ -425,7 +443,7 @@ pub fn convergence_panel(res: &OptimizeResult, ylabel: &str) -> Panel {
     };
     let mut panel = Panel::new(PlotAxis::new("simulations"), PlotAxis::new(ylabel))
         .title("Convergence (best so far)")
-        .legend(Legend::LowerRight);
+        .legend(Legend::UpperLeft);
     panel = panel.layer(Layer::Polyline(
         Polyline::new(pts(None)).color(Rgba::DARK).width(1.4),
     ));
@@ -459,8 +477,12 @@ pub fn convergence_panel(res: &OptimizeResult, ylabel: &str) -> Panel {
 }
 
 /// A height map as drawn under a loop, its colour-bar label with units.
+/// The colour range is symmetric about 0 so that the diverging colours show
+/// the sign of the height.
 fn height(field: &Field, row: BodyRow) -> HeightMap {
     let mut h = height_of(field);
+    let m = h.range.0.abs().max(h.range.1.abs());
+    h.range = (-m, m);
     let unit = if row == BodyRow::Theta {
         "1/rad"
     } else {
@@ -492,9 +514,10 @@ pub fn optimum_figure(
     let view = run.view();
     let numbers = cycle_numbers(&view)?;
     let row = objective_row(run.objective, &res.evaluation);
-    let fields = loop_fields(run, &numbers, row, fs.res, ctx)?;
+    let crow = curl_row(run.objective);
+    let fields = loop_fields(run, &numbers, (crow, row), fs.res, ctx)?;
     let corrected = loop_corrected(run, &numbers);
-    let plot = |field: &Field| RunPlot {
+    let plot = |field: &Field, row: BodyRow| RunPlot {
         snake: run.snake,
         trajectory: &run.trajectory,
         commanded: run.commanded.clone(),
@@ -505,13 +528,13 @@ pub fn optimum_figure(
         caption: Vec::new(),
     };
     let contours = det_contours(&fields.det, run.det_min);
-    let curl = loop_panel(&plot(&fields.curl), None)
+    let curl = loop_panel(&plot(&fields.curl, crow), None)
         .layers(contours.clone())
-        .title(format!("Optimum over d(−A)_{}", row_name(row)));
-    let total = loop_panel(&plot(&fields.total), None)
+        .title(format!("Optimum over d(−A)_{}", row_name(crow)));
+    let total = loop_panel(&plot(&fields.total, row), None)
         .layers(contours)
         .title(format!("Optimum over D(−A)_{}", row_name(row)));
-    let work = workspace_panel(&plot(&fields.total), None);
+    let work = workspace_panel(&plot(&fields.total, row), None);
     let conv = convergence_panel(res, &objective_label(run.objective));
     let lines = caption_lines(run, res, &numbers, corrected);
     let (w, h) = fs.size;
@@ -589,7 +612,7 @@ fn caption_lines(
         format!("last cycle: simulation {}", planar(n.displacement)),
         format!("  BVI (eq 10) {}", planar(n.bvi)),
         format!("  Stokes (eq 11) {}", planar(n.stokes)),
-        format!("  corrected (∬ D(−A)) {}", planar(corrected)),
+        format!("  corrected (area integral of D(−A)) {}", planar(corrected)),
         format!("Δθ per cycle {:.4} rad", e.rotation),
     ];
     if let Some(d) = e.min_det {
@@ -606,6 +629,6 @@ fn caption_lines(
             .collect();
         lines.push(format!("maps at {} rad (means)", s.join(", ")));
     }
-    lines.push("det = 0 solid, |det| = D grey".into());
+    lines.push("det = 0 orange, |det| = D purple".into());
     lines
 }
