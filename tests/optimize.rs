@@ -50,14 +50,18 @@ fn offset_ellipse(o: f64, a: f64, phi: f64) -> [FourierGait; 2] {
     ]
 }
 
-/// The margin D = DEFAULT_DET_MIN separates the gaits: measured smallest
-/// |det| of the full-amplitude centred ellipses and of the scan's
-/// offset ellipses α₁ = ±B/2 + 0.45 B cos t, α₂ = ∓B/2 + 0.45 B cos(t + φ).
+/// The margin D = DEFAULT_DET_MIN separates the gaits: with a negligible
+/// margin (1e-7) no full-amplitude centred ellipse α₁ = B cos t,
+/// α₂ = B cos(t + φ) is feasible: each either stops at the singular event
+/// or completes only by crossing the singular set within one integrator
+/// step (det changes sign between samples; flagged, min |det| 0), while the
+/// scan's offset ellipses α₁ = ±B/2 + 0.45 B cos t, α₂ = ∓B/2 + 0.45 B cos(t + φ)
+/// keep |det| > D at φ = 2π/3.
 #[test]
 fn margin_keeps_offset_ellipses_and_drops_knife_edges() {
     let mut p = problem(4);
     p.det_min = 1e-7;
-    let mut best_centred = (f64::NEG_INFINITY, 0.0);
+    let mut crossings = 0;
     for k in 0..24 {
         let phi = TAU * k as f64 / 24.0;
         let e = p.evaluate(&ellipse(B, phi));
@@ -67,18 +71,16 @@ fn margin_keeps_offset_ellipses_and_drops_knife_edges() {
             "phi {k:2}/24: centred {:.5} feasible {} min det {:?}; offset+ {:.5} {} {:?}; offset- {:.5} {} {:?}",
             e.value, e.feasible, e.min_det, o.value, o.feasible, o.min_det, o2.value, o2.feasible, o2.min_det
         );
-        if e.feasible {
-            assert!(e.min_det.unwrap() < 0.5 * DEFAULT_DET_MIN, "centred {k}");
-            if e.value > best_centred.0 {
-                best_centred = (e.value, e.min_det.unwrap());
-            }
+        assert!(!e.feasible, "centred {k}");
+        if e.min_det == Some(0.0) {
+            crossings += 1;
         }
         if k == 8 {
             assert!(o.min_det.unwrap() > DEFAULT_DET_MIN && o.value > 1.0);
         }
     }
-    eprintln!("best centred ellipse (value, min |det|) {best_centred:?}");
-    assert!(best_centred.0 > 4.0);
+    eprintln!("centred ellipses completing across the singular set: {crossings}");
+    assert!(crossings > 0);
 }
 
 /// Mean over the last C cycles of the planar displacement per cycle.
@@ -93,7 +95,8 @@ fn displacement_of(run: &snakephase::sim::kinematic::KinematicRun, c: usize) -> 
 
 /// m = 4, commanded (1, 2), B = 0.7, N = 3, W = 4, C = 6, margin D: the
 /// optimiser improves on its own start; no full-amplitude centred ellipse
-/// α₁ = B cos t, α₂ = B cos(t + φ) (24 phases) keeps the margin, and the
+/// α₁ = B cos t, α₂ = B cos(t + φ) (24 phases) keeps the margin (none is
+/// even free of the singular set, see above), and the
 /// optimum beats the best single-harmonic ellipse that does (centred at
 /// amplitude B, offset ±B/2 at 0.45 B) by ≥ 5 %; the optimum
 /// completes without an event inside the bound with |det / det_0| ≥ D all

@@ -583,7 +583,7 @@ fn objective_label(o: Objective) -> String {
     }
 }
 
-/// |(x, y)| of a per-cycle triple, or "–".
+/// |(x, y)| of a per-cycle triple, or "not defined".
 fn planar(v: Option<[f64; 3]>) -> String {
     v.map_or_else(
         || "not defined".into(),

@@ -30,10 +30,12 @@ pub const SAMPLES_PER_PERIOD: usize = 64;
 /// Default feasibility margin D on |det| of the row-normalised constraint
 /// matrix (its Hadamard ratio, 0 on the singular set, at most 1) along the
 /// whole run. Measured at m = 4, commanded (1, 2), B = 0.7: the
-/// full-amplitude centred ellipses that complete hug the singular set
-/// α₁ = α₂ with min |det| 5·10⁻⁴ … 2.5·10⁻³ (their displacement blows up),
-/// while the scan's offset ellipses keep 3.7·10⁻³ … 3.8·10⁻², the best of
-/// them 7.6·10⁻³; D = 5·10⁻³ lies between, a factor 2 above the knife edges.
+/// full-amplitude centred ellipses that complete under the plain singular
+/// event show a sampled min |det| of 5·10⁻⁴ … 2.5·10⁻³ but cross the
+/// singular set α₁ = α₂ within one integrator step (det changes sign
+/// between samples; their displacement blows up), while the scan's offset
+/// ellipses keep 3.7·10⁻³ … 3.8·10⁻², the best of them 7.6·10⁻³; D = 5·10⁻³
+/// lies between.
 pub const DEFAULT_DET_MIN: f64 = 5e-3;
 
 /// Weight of the exterior penalty −`MARGIN_WEIGHT`·((D − r)/D)² of a run
@@ -303,9 +305,13 @@ impl KinematicProblem {
     /// Simulates (W + C) periods of the two gaits and scores the last C.
     ///
     /// The margin D is a terminal event of the simulation (|det| = D, the
-    /// singular event at det_tol = D / |det_0|), located on the
-    /// integrator's dense output like the lock events, not checked on the
-    /// output samples. A run that completes is feasible. One stopped by the
+    /// singular event at det_tol = D / |det_0|), checked at every
+    /// integrator step and located on its dense output like the lock
+    /// events, not checked on the output samples. A run that completes is
+    /// feasible unless det changes sign between two output samples (the
+    /// event function |det| / |det_0| − tol does not change sign at step
+    /// ends when the singular set is crossed within one step; such a run
+    /// gets the full margin penalty `MARGIN_WEIGHT`). One stopped by the
     /// margin event (or starting inside it) is run again with the hard
     /// floor D · [`HARD_FRACTION`] and, if it completes, scored with the
     /// smooth exterior penalty of its smallest sampled |det|.
@@ -323,7 +329,11 @@ impl KinematicProblem {
             match self.run(gaits, self.margin_det_tol(det0)) {
                 Ok(run) if !matches!(run.trajectory.ending, Ending::Singular { .. }) => {
                     let mut e = self.score_run(&run.trajectory);
-                    if e.feasible {
+                    if e.feasible && self.crosses(&run.trajectory) {
+                        e.min_det = Some(0.0);
+                        e.feasible = false;
+                        e.value -= MARGIN_WEIGHT;
+                    } else if e.feasible {
                         e.min_det = Some(self.min_det(&run.trajectory));
                     }
                     return e;
@@ -430,6 +440,27 @@ impl KinematicProblem {
             Err(crate::model::ModelError::Singular { det_normalized }) => det_normalized.abs(),
             Err(_) => 0.0,
         }
+    }
+
+    /// Whether the signed det of the row-normalised constraint matrix
+    /// changes sign (or vanishes) between samples of a trajectory: the run
+    /// crossed the singular set.
+    #[must_use]
+    pub fn crosses(&self, traj: &Trajectory) -> bool {
+        let det = |b: &[f64]| match self.snake.connection(self.commanded, b) {
+            Ok(c) => c.det_normalized,
+            Err(crate::model::ModelError::Singular { det_normalized }) => det_normalized,
+            Err(_) => 0.0,
+        };
+        let mut prev: Option<f64> = None;
+        for b in &traj.b_rad {
+            let d = det(b);
+            if d == 0.0 || prev.is_some_and(|p| p * d < 0.0) {
+                return true;
+            }
+            prev = Some(d);
+        }
+        false
     }
 
     /// Smallest |det| of the row-normalised constraint matrix over the
