@@ -629,6 +629,10 @@ fn caption_lines(
             .collect();
         lines.push(format!("maps at {} rad (means)", s.join(", ")));
     }
-    lines.push("det = 0 orange, |det| = D purple".into());
+    lines.push(if run.det_min.is_some() {
+        "det = 0 orange, |det| = D purple".into()
+    } else {
+        "det = 0 orange (the pair's kinematic singular set)".into()
+    });
     lines
 }
