@@ -1,7 +1,9 @@
 //! Gait optimisation benchmarks. `objective`: simulations per second of the
 //! kinematic objective (W = 4 warm-up + C = 6 measured cycles, rtol 1e-8) at
 //! m = 4 and m = 8 on the offset ellipse α₁ = 0.35 + 0.3 cos t,
-//! α₂ = −0.35 + 0.3 cos(t + π/2). `search`: one optimisation at the default
+//! α₂ = −0.35 + 0.3 cos(t + π/2); at m = 8 with the margin D = 1e-9, since
+//! the row-normalised |det| of an 8-link robot is far below the default D
+//! everywhere (every start would be rejected without a simulation). `search`: one optimisation at the default
 //! budget for m = 4, N = 3, B = 0.7.
 
 use std::f64::consts::PI;
@@ -36,9 +38,12 @@ fn objective(c: &mut Criterion) {
     g.sample_size(20);
     g.throughput(Throughput::Elements(1));
     for links in [4usize, 8] {
-        let (Some(p), Some(gs)) = (problem(links), gaits()) else {
+        let (Some(mut p), Some(gs)) = (problem(links), gaits()) else {
             continue;
         };
+        if links > 4 {
+            p.det_min = 1e-9;
+        }
         let e = p.evaluate(&gs);
         eprintln!(
             "objective m = {links}: feasible {} value {}",
