@@ -1,11 +1,12 @@
-//! Every figure of the catalogue (`snakephase::figures::catalogue`, so
-//! figures registered later are covered automatically) built in quick mode
-//! at reduced size: computed on lavapipe (Vulkan, f64 fields) and on
-//! llvmpipe (GL, f32 fields), every claim must pass on both, and the
-//! Vulkan-built figure is rendered on both backends and compared with its
-//! golden `tests/golden/figures_<id>.png` by NVIDIA FLIP
-//! (`tests/common/golden.rs`; `SNAKEPHASE_UPDATE_GOLDEN=1` rewrites,
-//! `SNAKEPHASE_FIGURES=fig05,fig16` checks only those figures).
+//! Every figure of the catalogue (`snakephase::figures::catalogue`), one
+//! test per figure so a failure names it (`catalogue_is_covered` fails
+//! when a figure is registered without its test): built in quick mode on
+//! lavapipe (Vulkan, f64 fields) and on llvmpipe (GL, f32 fields), every
+//! claim must pass on both, and the Vulkan-built figure is rendered on both
+//! backends at reduced size and compared with its golden
+//! `tests/golden/figures_<id>.png` by NVIDIA FLIP (`tests/common/golden.rs`;
+//! `SNAKEPHASE_UPDATE_GOLDEN=1` rewrites; `cargo test --test
+//! figures_golden fig05` runs one).
 
 mod common;
 
@@ -67,48 +68,45 @@ fn known_failing(figure: &str, claim: &str) -> bool {
         .any(|&(f, c)| f == figure && c == claim)
 }
 
-#[test]
-fn every_figure_matches_its_golden_and_passes_its_claims_on_both_backends() {
+/// Builds figure `id` on both backends, checks its claims and its golden;
+/// panics with every failure.
+fn check_figure(id: &str) {
+    let Some(e) = catalogue().into_iter().find(|e| e.id == id) else {
+        panic!("{id} is not in the catalogue");
+    };
     let mut failures = Vec::new();
     let vk = context(Backend::Vulkan);
     let gl = context(Backend::Gl);
-    // `SNAKEPHASE_FIGURES=fig05,fig16` restricts the run to those ids (to
-    // regenerate or inspect a few goldens); unset, every figure is checked.
-    let only = std::env::var("SNAKEPHASE_FIGURES").ok();
-    let wanted = |id: &str| {
-        only.as_deref()
-            .is_none_or(|o| o.split(',').any(|w| w == id))
-    };
-    for e in catalogue().into_iter().filter(|e| wanted(e.id)) {
-        // Claims on both backends (the GL build computes fields in f32).
-        for (backend, ctx) in [("vulkan", &vk), ("gl", &gl)] {
-            match (e.build)(&Env { ctx }, &QUICK) {
-                Ok(out) => {
-                    for c in &out.claims {
-                        let known = known_failing(e.id, c.id);
-                        if c.passed == known {
-                            failures.push(format!(
-                                "{} on {backend}: claim {} {} (listed as known failing: {known}): {} ({})",
-                                e.id,
-                                c.id,
-                                if c.passed { "passed" } else { "failed" },
-                                c.statement,
-                                c.measured
-                            ));
-                        }
+    let mut built = None;
+    // Claims on both backends (the GL build computes fields in f32).
+    for (backend, ctx) in [("vulkan", &vk), ("gl", &gl)] {
+        match (e.build)(&Env { ctx }, &QUICK) {
+            Ok(out) => {
+                for c in &out.claims {
+                    let known = known_failing(e.id, c.id);
+                    if c.passed == known {
+                        failures.push(format!(
+                            "{} on {backend}: claim {} {} (listed as known failing: {known}): {} ({})",
+                            e.id,
+                            c.id,
+                            if c.passed { "passed" } else { "failed" },
+                            c.statement,
+                            c.measured
+                        ));
                     }
-                    assert!(!out.caption.is_empty(), "{} has no caption", e.id);
-                    assert!(!out.claims.is_empty(), "{} checks no claim", e.id);
                 }
-                Err(err) => failures.push(format!("{} on {backend}: build failed: {err:#}", e.id)),
+                assert!(!out.caption.is_empty(), "{} has no caption", e.id);
+                assert!(!out.claims.is_empty(), "{} checks no claim", e.id);
+                if backend == "vulkan" {
+                    built = Some(out.figure);
+                }
             }
+            Err(err) => failures.push(format!("{} on {backend}: build failed: {err:#}", e.id)),
         }
-        let out = match (e.build)(&Env { ctx: &vk }, &QUICK) {
-            Ok(o) => o,
-            Err(_) => continue,
-        };
-        let s = golden_scale(&out.figure);
-        let fig = out.figure.scale(s);
+    }
+    if let Some(figure) = built {
+        let s = golden_scale(&figure);
+        let fig = figure.scale(s);
         let name = format!("figures_{}", e.id.replace('-', "_"));
         if let Err(p) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             check(&name, &fig, LIMITS);
@@ -122,4 +120,56 @@ fn every_figure_matches_its_golden_and_passes_its_claims_on_both_backends() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// One `#[test]` per figure id (the test name is the id with `-` as `_`).
+macro_rules! figure_tests {
+    ($($name:ident => $id:literal),* $(,)?) => {
+        $(
+            #[test]
+            fn $name() {
+                check_figure($id);
+            }
+        )*
+        /// The ids that have a test above.
+        const TESTED: &[&str] = &[$($id),*];
+    };
+}
+
+figure_tests! {
+    fig04 => "fig04",
+    fig05 => "fig05",
+    fig06 => "fig06",
+    fig07 => "fig07",
+    fig08 => "fig08",
+    fig09 => "fig09",
+    fig10 => "fig10",
+    fig11 => "fig11",
+    fig12 => "fig12",
+    fig13 => "fig13",
+    fig14 => "fig14",
+    fig15 => "fig15",
+    fig16 => "fig16",
+    fig20 => "fig20",
+    fig21 => "fig21",
+    fig22 => "fig22",
+    fig23 => "fig23",
+    fig24 => "fig24",
+    supp_fig1 => "supp-fig1",
+    supp_friction => "supp-friction",
+    supp_linkage => "supp-linkage",
+}
+
+/// Every catalogue figure has its test (add it to `figure_tests!`).
+#[test]
+fn catalogue_is_covered() {
+    let missing: Vec<&str> = catalogue()
+        .into_iter()
+        .map(|e| e.id)
+        .filter(|id| !TESTED.contains(id))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "figures without a golden test: {missing:?}"
+    );
 }

@@ -281,3 +281,77 @@ fn golden_text_greek_subscripts() {
     fig.font_size = 11.0;
     check("text_greek_subscripts", &fig, LIMITS);
 }
+
+/// The SVG of a figure rasterised by resvg (the bundled font loaded, as the
+/// SVG embeds it; resvg reads no `@font-face`).
+fn svg_raster(fig: &Figure) -> snakephase::render::Image {
+    let svg = snakephase::render::svg::to_svg(fig);
+    let mut opt = resvg::usvg::Options::default();
+    opt.fontdb_mut()
+        .load_font_data(snakephase::figure::text::FONT_BYTES.to_vec());
+    let tree = resvg::usvg::Tree::from_str(&svg, &opt).expect("the SVG parses");
+    let (w, h) = fig.pixel_size();
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h).expect("non-empty");
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pixmap.as_mut(),
+    );
+    // The background is opaque, so premultiplied RGBA is plain RGBA.
+    snakephase::render::Image {
+        width: w,
+        height: h,
+        rgba: pixmap.data().to_vec(),
+    }
+}
+
+/// The SVG export draws what the PNG draws, text at the same size: the
+/// heat-map figure's SVG rasterised by resvg against its lavapipe PNG.
+/// Measured: mean 0.041, p99 0.42 (anti-aliasing of contour lines and
+/// glyph edges, and the dashed diagonal, which resvg and the shader dash
+/// differently); the same figure with its text 16 % larger (as the SVG
+/// drew it when the PNG took the font size as ascent−descent height) gives
+/// mean 0.21, p99 0.99. The limits, mean 0.08 and p99 0.70, leave 2× over
+/// the first and sit 2.6× under the second.
+#[test]
+fn svg_rasterised_matches_the_png() {
+    let fig = heightmap_figure(true);
+    let ctx = common::golden::context(snakephase::gpu::Backend::Vulkan);
+    let png = snakephase::render::render_rgba(&ctx, &fig).unwrap();
+    let svg = svg_raster(&fig);
+    let mut big = fig.clone();
+    big.font_size *= 1.164;
+    let svg_big = svg_raster(&big);
+    let limits = Thresholds {
+        mean: 0.08,
+        percentile: 0.99,
+        at_percentile: 0.70,
+    };
+    let same = snakephase::render::compare::compare(&png, &svg, limits).unwrap();
+    let wrong = snakephase::render::compare::compare(&png, &svg_big, limits).unwrap();
+    eprintln!(
+        "SVG vs PNG: mean {:.4}, p99 {:.4}; 16 % larger text: mean {:.4}, p99 {:.4}",
+        same.mean, same.at_percentile, wrong.mean, wrong.at_percentile
+    );
+    if let Ok(dir) = std::env::var("SNAKEPHASE_SVG_RASTER_DIR") {
+        let dir = std::path::PathBuf::from(dir);
+        for (name, img) in [
+            ("png", &png),
+            ("svg", &svg),
+            (
+                "difference",
+                &snakephase::render::Image {
+                    width: png.width,
+                    height: png.height,
+                    rgba: same.difference_rgba.clone(),
+                },
+            ),
+        ] {
+            let bytes =
+                snakephase::export::encode_png(img.width, img.height, &img.rgba, &[]).unwrap();
+            std::fs::write(dir.join(format!("svg_vs_png-{name}.png")), bytes).unwrap();
+        }
+    }
+    assert!(same.within, "SVG raster differs from the PNG");
+    assert!(!wrong.within, "a 16 % text size error goes unnoticed");
+}

@@ -35,6 +35,15 @@ pub struct Args {
     /// Pixel scale of the PNGs (0.25..=4).
     #[arg(long, default_value_t = 1.0)]
     pub scale: f32,
+    /// Figure width in inches (0.5..=40; text stays 10 pt, the panels get the room).
+    #[arg(long)]
+    pub width_in: Option<f32>,
+    /// Figure height in inches (0.5..=40).
+    #[arg(long)]
+    pub height_in: Option<f32>,
+    /// Print resolution in px per inch (25..=1200; replaces --scale, 100 dpi = scale 1).
+    #[arg(long)]
+    pub dpi: Option<f32>,
     /// Reduced sizes and durations (as the golden tests use).
     #[arg(long)]
     pub quick: bool,
@@ -58,6 +67,8 @@ pub struct Config {
     pub backend: Backend,
     /// Whether a failed claim makes the command fail.
     pub strict: bool,
+    /// Width and height (in) and resolution (px per inch) asked for.
+    pub size: (Option<f32>, Option<f32>, Option<f32>),
 }
 
 impl Args {
@@ -99,8 +110,18 @@ impl Args {
         if !self.scale.is_finite() || !(0.25..=4.0).contains(&self.scale) {
             return Err(usage(format!("--scale {} is outside 0.25..=4", self.scale)));
         }
+        for (flag, v, lo, hi) in [
+            ("--width-in", self.width_in, 0.5, 40.0),
+            ("--height-in", self.height_in, 0.5, 40.0),
+            ("--dpi", self.dpi, 25.0, 1200.0),
+        ] {
+            if let Some(v) = v.filter(|v| !(v.is_finite() && (lo..=hi).contains(v))) {
+                return Err(usage(format!("{flag} {v} is outside {lo}..={hi}")));
+            }
+        }
         let backend = self.backend.into();
         Ok(Config {
+            size: (self.width_in, self.height_in, self.dpi),
             entries,
             out_dir: self.out_dir.clone(),
             options: Options {
@@ -147,6 +168,8 @@ pub fn run(args: Args) -> Result<()> {
         let t = Instant::now();
         let mut out = (e.build)(&env, &cfg.options).with_context(|| format!("figure {}", e.id))?;
         out.figure = out.figure.scale(cfg.options.scale);
+        let (w_in, h_in, dpi) = cfg.size;
+        out.figure = out.figure.sized(w_in, h_in, dpi);
         out.figure = out
             .figure
             .meta("Title", format!("{} — {}", e.id, e.title))

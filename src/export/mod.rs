@@ -100,11 +100,34 @@ pub fn encode_png(
     rgba: &[u8],
     text: &[(&str, String)],
 ) -> Result<Vec<u8>> {
+    encode_png_dpi(width, height, rgba, text, None)
+}
+
+/// [`encode_png`] with, when `dpi` is given, a `pHYs` chunk of that
+/// resolution (px per inch, stored as px per metre).
+///
+/// # Errors
+/// Encoder failures.
+pub fn encode_png_dpi(
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+    text: &[(&str, String)],
+    dpi: Option<f32>,
+) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, width, height);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
+        if let Some(dpi) = dpi.filter(|d| d.is_finite() && *d > 0.0) {
+            let ppm = (f64::from(dpi) / 0.0254).round() as u32;
+            enc.set_pixel_dims(Some(png::PixelDimensions {
+                xppu: ppm,
+                yppu: ppm,
+                unit: png::Unit::Meter,
+            }));
+        }
         enc.add_text_chunk(
             "Software".into(),
             format!("snakephase {}", env!("CARGO_PKG_VERSION")),

@@ -8,6 +8,12 @@ pub enum Ticks {
     Auto,
     /// Multiples of π/2 (or π/4 on short ranges), labelled −π, −π/2, 0, π/2, π.
     Pi,
+    /// Whole numbers only (counts: links, cycles, iterations), nice steps
+    /// of at least 1.
+    Integer,
+    /// A log scale: the data are log₁₀ values, ticks at decades (and 2, 5
+    /// × 10^k on short ranges) labelled with the values themselves.
+    Log10,
     /// Given positions and labels.
     Given(Vec<(f64, String)>),
     /// No ticks.
@@ -49,6 +55,18 @@ impl PlotAxis {
     #[must_use]
     pub fn pi_ticks(mut self) -> Self {
         self.ticks = Ticks::Pi;
+        self
+    }
+    /// Ticks at whole numbers only (count axes).
+    #[must_use]
+    pub fn integer_ticks(mut self) -> Self {
+        self.ticks = Ticks::Integer;
+        self
+    }
+    /// A log scale: the axis's data are log₁₀ of the values shown.
+    #[must_use]
+    pub fn log10(mut self) -> Self {
+        self.ticks = Ticks::Log10;
         self
     }
     /// Grid lines.

@@ -142,6 +142,10 @@ pub struct Polyline {
     pub arrows: usize,
     /// A filled marker at the first point.
     pub start_marker: bool,
+    /// Arrowheads point along the net direction of travel (the chord over
+    /// the arrow's share of the path) instead of the local tangent: for
+    /// workspace paths that oscillate about their course.
+    pub net_arrows: bool,
     /// Legend entry.
     pub label: Option<String>,
 }
@@ -157,8 +161,17 @@ impl Polyline {
             dash: None,
             arrows: 0,
             start_marker: false,
+            net_arrows: false,
             label: None,
         }
+    }
+    /// `n` arrowheads along the net direction of travel (see
+    /// [`Self::net_arrows`]).
+    #[must_use]
+    pub fn net_arrows(mut self, n: usize) -> Self {
+        self.arrows = n;
+        self.net_arrows = true;
+        self
     }
     /// Sets the colour.
     #[must_use]

@@ -109,7 +109,9 @@ pub struct Figure {
     pub grid: (usize, usize),
     /// Panels.
     pub panels: Vec<Panel>,
-    /// Base font size, logical px (tick labels; labels and titles are larger).
+    /// Base font size: the em of tick labels and legend entries, logical px
+    /// (axis labels and titles are larger). The default is 10 pt at 100
+    /// logical px per inch ([`crate::figure::text::DEFAULT_FONT_EM`]).
     pub font_size: f32,
     /// Extra PNG text chunks / SVG metadata (key, value): the command line
     /// or configuration that made the figure.
@@ -128,7 +130,7 @@ impl Figure {
             title: None,
             grid: (1, 1),
             panels: Vec::new(),
-            font_size: 12.0,
+            font_size: crate::figure::text::DEFAULT_FONT_EM,
             metadata: Vec::new(),
         }
     }
@@ -160,6 +162,35 @@ impl Figure {
     #[must_use]
     pub fn meta(mut self, key: impl Into<String>, value: impl Into<String>) -> Self {
         self.metadata.push((key.into(), value.into()));
+        self
+    }
+    /// The print resolution, device px per inch: a logical px is 1/100 in
+    /// ([`crate::figure::text::LOGICAL_DPI`]), so 100 × the scale.
+    #[must_use]
+    pub fn dpi(&self) -> f32 {
+        self.scale * crate::figure::text::LOGICAL_DPI
+    }
+    /// The figure laid out at `width_in × height_in` inches and rendered at
+    /// `dpi` device px per inch (fonts stay 10 pt: text keeps its printed
+    /// size and the panels get the room). `None` keeps that part as it is.
+    #[must_use]
+    pub fn sized(
+        mut self,
+        width_in: Option<f32>,
+        height_in: Option<f32>,
+        dpi: Option<f32>,
+    ) -> Self {
+        let logical =
+            |inches: f32| (inches * crate::figure::text::LOGICAL_DPI).round().max(1.0) as u32;
+        if let Some(w) = width_in.filter(|w| w.is_finite() && *w > 0.0) {
+            self.width = logical(w);
+        }
+        if let Some(h) = height_in.filter(|h| h.is_finite() && *h > 0.0) {
+            self.height = logical(h);
+        }
+        if let Some(d) = dpi.filter(|d| d.is_finite() && *d > 0.0) {
+            self.scale = d / crate::figure::text::LOGICAL_DPI;
+        }
         self
     }
     /// Output size in device pixels.

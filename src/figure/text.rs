@@ -5,7 +5,7 @@
 
 use std::sync::OnceLock;
 
-use ab_glyph::{Font as _, FontRef, GlyphId, ScaleFont as _};
+use ab_glyph::{Font as _, FontRef, GlyphId, PxScale, ScaleFont as _};
 
 /// The embedded font file: DejaVu Sans subset to Latin-1, Greek, arrows,
 /// super/subscript digits and common math symbols (61 KB).
@@ -20,6 +20,26 @@ pub const SCRIPT_SCALE: f32 = 0.7;
 pub const SUB_DROP: f32 = 0.22;
 /// A superscript's baseline rise, in units of the base size.
 pub const SUP_RISE: f32 = 0.38;
+
+/// Logical pixels per inch of a figure: a figure `w` logical px wide is
+/// `w / 100` in wide, as matplotlib's default 100 dpi.
+pub const LOGICAL_DPI: f32 = 100.0;
+
+/// The default base font size: 10 pt (matplotlib's default) at
+/// [`LOGICAL_DPI`], as an em in logical px (13.9 px).
+pub const DEFAULT_FONT_EM: f32 = 10.0 * LOGICAL_DPI / 72.0;
+
+/// The ab_glyph scale that draws an em of `em_px` px. ab_glyph's
+/// `PxScale` is the ascent−descent height, 1.164 em for DejaVu Sans, so a
+/// `PxScale` of the em size would draw text 14 % smaller than CSS, SVG and
+/// matplotlib at the same nominal size.
+#[must_use]
+pub fn em_scale(em_px: f32) -> PxScale {
+    let ratio = font()
+        .and_then(|f| f.units_per_em().map(|u| f.height_unscaled() / u))
+        .unwrap_or(1.0);
+    PxScale::from(em_px * ratio)
+}
 
 /// The parsed embedded font. It is checked by a unit test, so it cannot
 /// fail at run time; `None` would only mean a corrupted build.
@@ -126,7 +146,7 @@ pub struct LineLayout {
     pub descent: f32,
 }
 
-/// Lays out one line of markup at `size_px`, with kerning. Characters the
+/// Lays out one line of markup with an em of `size_px` px, with kerning. Characters the
 /// font lacks are drawn as its `.notdef` box.
 #[must_use]
 pub fn layout_line(markup: &str, size_px: f32) -> LineLayout {
@@ -138,7 +158,7 @@ pub fn layout_line(markup: &str, size_px: f32) -> LineLayout {
             descent: 0.0,
         };
     };
-    let base = font.as_scaled(size_px);
+    let base = font.as_scaled(em_scale(size_px));
     let mut glyphs = Vec::new();
     let mut pen = 0.0f32;
     let mut prev: Option<(GlyphId, f32)> = None;
@@ -148,7 +168,7 @@ pub fn layout_line(markup: &str, size_px: f32) -> LineLayout {
             Shift::Sub => (size_px * SCRIPT_SCALE, size_px * SUB_DROP),
             Shift::Sup => (size_px * SCRIPT_SCALE, -size_px * SUP_RISE),
         };
-        let sf = font.as_scaled(size);
+        let sf = font.as_scaled(em_scale(size));
         for c in run.text.chars() {
             let id = font.glyph_id(c);
             if let Some((p, psize)) = prev {
@@ -174,7 +194,8 @@ pub fn layout_line(markup: &str, size_px: f32) -> LineLayout {
     }
 }
 
-/// The cap height of the font at `size_px` (height of "H"), for centring
+/// The cap height of the font at an em of `size_px` (height of "H", 0.729
+/// em in DejaVu Sans), for centring
 /// text vertically on a point.
 #[must_use]
 pub fn cap_height(size_px: f32) -> f32 {
@@ -211,6 +232,15 @@ mod tests {
         assert_eq!(r[3].text, " a_b");
         assert_eq!(plain("α_1"), "α1");
         assert_eq!(parse_markup("x_").len(), 1);
+    }
+
+    #[test]
+    fn size_is_the_em_as_in_css_and_matplotlib() {
+        // DejaVu Sans: "M" advances 0.863 em; at a 100 px em it is 86.3 px
+        // wide, as a browser draws `font-size: 100px`.
+        let l = layout_line("M", 100.0);
+        assert!((l.width - 86.3).abs() < 0.2, "{}", l.width);
+        assert!((DEFAULT_FONT_EM - 13.89).abs() < 0.01);
     }
 
     #[test]

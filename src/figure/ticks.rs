@@ -51,6 +51,71 @@ pub fn nice(lo: f64, hi: f64, target: usize) -> Vec<Tick> {
         .collect()
 }
 
+/// Like [`nice`], but never a step under 1: ticks at whole numbers, for
+/// count axes.
+#[must_use]
+pub fn integers(lo: f64, hi: f64, target: usize) -> Vec<Tick> {
+    let t = nice(lo, hi, target);
+    let whole = t.windows(2).all(|w| {
+        let step = w[1].0 - w[0].0;
+        step >= 1.0 - 1e-9 && (step - step.round()).abs() < 1e-9
+    });
+    if whole && t.first().is_none_or(|f| (f.0 - f.0.round()).abs() < 1e-9) {
+        return t;
+    }
+    let (first, last) = ((lo - 1e-9).ceil(), (hi + 1e-9).floor());
+    if !(first.is_finite() && last.is_finite()) || last < first || last - first >= MAX_TICKS as f64
+    {
+        return Vec::new();
+    }
+    // Whole and at most `MAX_TICKS` apart.
+    (first as i64..=last as i64)
+        .map(|k| (k as f64, format_number(k as f64, 0)))
+        .collect()
+}
+
+/// Ticks of a log-scale axis whose data are log₁₀ values, over [lo, hi]
+/// (log₁₀ units): each decade k labelled 10^k; where fewer than three
+/// decades show, also 2 and 5 × 10^k, labelled as plain numbers between
+/// 0.01 and 1000.
+#[must_use]
+pub fn log10_decades(lo: f64, hi: f64) -> Vec<Tick> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) || hi - lo > MAX_TICKS as f64 {
+        return Vec::new();
+    }
+    let (k0, k1) = ((lo - 1.0).floor() as i64, (hi + 1.0).ceil() as i64);
+    let inside = |v: f64| v >= lo - 1e-9 && v <= hi + 1e-9;
+    let decades: Vec<i64> = (k0..=k1).filter(|&k| inside(k as f64)).collect();
+    let sup = |k: i64| {
+        if k < 0 {
+            format!("10^{{−{}}}", -k)
+        } else {
+            format!("10^{{{k}}}")
+        }
+    };
+    if decades.len() >= 3 {
+        return decades.into_iter().map(|k| (k as f64, sup(k))).collect();
+    }
+    let mut t = Vec::new();
+    for k in k0..=k1 {
+        for m in [1.0f64, 2.0, 5.0] {
+            let v = k as f64 + m.log10();
+            if !inside(v) {
+                continue;
+            }
+            let label = if (-2..=2).contains(&k) {
+                format_number(m * 10f64.powi(k as i32), (-k).max(0) as usize)
+            } else if m == 1.0 {
+                sup(k)
+            } else {
+                format!("{m}×{}", sup(k))
+            };
+            t.push((v, label));
+        }
+    }
+    t
+}
+
 /// `v` as `m×10^e` markup-free text (`2.5e6`, `−1e-7`, `0`), for ticks whose
 /// step is too large or too small for fixed decimals.
 #[must_use]
@@ -188,6 +253,23 @@ mod tests {
         assert_eq!(t[2].1, "0.050");
         assert_eq!(nice(-0.1, 0.1, 4)[0].1, "−0.10");
         assert_eq!(format_number(-0.0001, 2), "0.00");
+    }
+
+    #[test]
+    fn integer_ticks_are_whole() {
+        let v: Vec<String> = integers(0.8, 4.2, 8).into_iter().map(|t| t.1).collect();
+        assert_eq!(v, vec!["1", "2", "3", "4"]);
+        let v: Vec<f64> = integers(0.0, 100.0, 5).into_iter().map(|t| t.0).collect();
+        assert_eq!(v, vec![0.0, 25.0, 50.0, 75.0, 100.0]);
+        assert!(integers(0.2, 0.8, 5).is_empty());
+    }
+
+    #[test]
+    fn log_ticks_are_decades_or_one_two_five() {
+        let l: Vec<String> = log10_decades(-3.2, 0.1).into_iter().map(|t| t.1).collect();
+        assert_eq!(l, vec!["10^{−3}", "10^{−2}", "10^{−1}", "10^{0}"]);
+        let l: Vec<String> = log10_decades(0.25, 1.6).into_iter().map(|t| t.1).collect();
+        assert_eq!(l, vec!["2", "5", "10", "20"]);
     }
 
     #[test]

@@ -182,7 +182,7 @@ fn layout(
     dots.size = 4.0;
     dots.color = Rgba::PALETTE[3];
     let turning = Panel::new(
-        PlotAxis::new("cycle"),
+        PlotAxis::new("cycle").integer_ticks(),
         PlotAxis::new("Δθ per cycle (rad)").grid(),
     )
     .layer(Layer::Polyline(reference_line(
@@ -197,32 +197,35 @@ fn layout(
     let series = |f: &dyn Fn(usize) -> f64, c: Rgba, label: &str| {
         Layer::Polyline(Polyline::new(per_cycle(f)).color(c).width(1.8).label(label))
     };
-    let harmonic = Panel::new(PlotAxis::new("cycle"), PlotAxis::new("α_2 (rad)").grid())
-        .layer(Layer::Polyline(reference_line(
-            0.0,
-            n + 1.0,
-            ctrl.target_offset_rad,
-            Rgba::PALETTE[1],
-        )))
-        .layer(Layer::Polyline(reference_line(
-            0.0,
-            n + 1.0,
-            ctrl.target_magnitude_rad,
-            Rgba::PALETTE[0],
-        )))
-        .layer(series(
-            &|k| records[k].offset_a2_rad,
-            Rgba::PALETTE[1],
-            "offset",
-        ))
-        .layer(series(
-            &|k| records[k].magnitude_a2_rad,
-            Rgba::PALETTE[0],
-            "magnitude",
-        ))
-        .legend(Legend::UpperRight)
-        .title("α_2 against the targets (dashed)")
-        .at(1, 1);
+    let harmonic = Panel::new(
+        PlotAxis::new("cycle").integer_ticks(),
+        PlotAxis::new("α_2 (rad)").grid(),
+    )
+    .layer(Layer::Polyline(reference_line(
+        0.0,
+        n + 1.0,
+        ctrl.target_offset_rad,
+        Rgba::PALETTE[1],
+    )))
+    .layer(Layer::Polyline(reference_line(
+        0.0,
+        n + 1.0,
+        ctrl.target_magnitude_rad,
+        Rgba::PALETTE[0],
+    )))
+    .layer(series(
+        &|k| records[k].offset_a2_rad,
+        Rgba::PALETTE[1],
+        "offset",
+    ))
+    .layer(series(
+        &|k| records[k].magnitude_a2_rad,
+        Rgba::PALETTE[0],
+        "magnitude",
+    ))
+    .legend(Legend::UpperRight)
+    .title("α_2 against the targets (dashed)")
+    .at(1, 1);
     // Head room above the curves for the legend.
     let (lo, hi) = records
         .iter()
@@ -233,9 +236,7 @@ fn layout(
     if lo < hi {
         harmonic.y.range = Some((lo - 0.05 * (hi - lo), hi + 0.45 * (hi - lo)));
     }
-    let path = simkit::workspace_panel(tr, Rgba::PALETTE[2])
-        .title("path of link 1")
-        .at(1, 2);
+    let path = path_panel(tr, &early, &late);
     let (w, h) = if opts.quick { (900, 600) } else { (1350, 860) };
     Figure::new(w, h)
         .title("Fig 16: the stabilising controller")
@@ -247,6 +248,35 @@ fn layout(
         .panel(harmonic)
         .panel(path)
         .scale(opts.scale)
+}
+
+/// The path of link 1: the whole run thin and light, the first (orange)
+/// and last (blue) cycle on top with arrows along their net direction, so
+/// the change of turning shows without 80 overdrawn cycles.
+fn path_panel(tr: &Trajectory, early: &Trajectory, late: &Trajectory) -> Panel {
+    let xy = |w: &Trajectory| -> Vec<[f64; 2]> { w.g_world.iter().map(|g| [g[0], g[1]]).collect() };
+    let cycle = |w: &Trajectory, c: Rgba, label: &str| {
+        Layer::Polyline(
+            Polyline::new(xy(w))
+                .color(c)
+                .width(2.2)
+                .net_arrows(1)
+                .start_marker()
+                .label(label),
+        )
+    };
+    Panel::new(PlotAxis::new("x (R)"), PlotAxis::new("y (R)"))
+        .equal_aspect()
+        .layer(Layer::Polyline(
+            Polyline::new(xy(tr))
+                .color(Rgba::rgb(200, 200, 200))
+                .width(1.0),
+        ))
+        .layer(cycle(early, Rgba::PALETTE[1], "first cycle"))
+        .layer(cycle(late, Rgba::PALETTE[0], "last cycle"))
+        .legend(Legend::UpperRight)
+        .title("path of link 1")
+        .at(1, 2)
 }
 
 /// One row per cycle: start time, command, α_2's harmonic, α_3's offset

@@ -44,16 +44,19 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let mut marks = Markers::new(sim);
     marks.label = Some("simulated optimum".into());
     marks.color = Rgba::PALETTE[0];
-    let panel = Panel::new(PlotAxis::new("N (links)"), PlotAxis::new("δ (rad)"))
-        .title("speed-maximising δ")
-        .layer(Layer::Markers(marks))
-        .layer(Layer::Polyline(
-            Polyline::new(closed)
-                .color(Rgba::PALETTE[3])
-                .width(2.0)
-                .label("δ_{opt}(N), closed form"),
-        ))
-        .legend(Legend::UpperRight);
+    let panel = Panel::new(
+        PlotAxis::new("N (links)").integer_ticks(),
+        PlotAxis::new("δ (rad)"),
+    )
+    .title("speed-maximising δ")
+    .layer(Layer::Markers(marks))
+    .layer(Layer::Polyline(
+        Polyline::new(closed)
+            .color(Rgba::PALETTE[3])
+            .width(2.0)
+            .label("δ_{opt}(N), closed form"),
+    ))
+    .legend(Legend::UpperRight);
     let figure = Figure::new(640, 440)
         .panel(panel)
         .title("Friction snake vs δ_{opt}");

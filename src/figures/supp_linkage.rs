@@ -36,22 +36,25 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let mut marks = Markers::new(pts);
     marks.label = Some("area error".into());
     marks.color = Rgba::PALETTE[0];
-    let panel = Panel::new(PlotAxis::new("log₁₀ N"), PlotAxis::new("log₁₀ area error"))
-        .title("N-link linkage vs sinusoid")
-        .layer(Layer::Markers(marks))
-        .layer(Layer::Polyline(
-            Polyline::new(fit)
-                .color(Rgba::PALETTE[3])
-                .width(2.0)
-                .label(format!("fit, slope {}", fmt_num(slope))),
-        ))
-        .layer(Layer::Polyline(
-            Polyline::new(bound)
-                .color(Rgba::PALETTE[2])
-                .width(1.5)
-                .label("supplement lower bound"),
-        ))
-        .legend(Legend::UpperRight);
+    let panel = Panel::new(
+        PlotAxis::new("N (links)").log10().grid(),
+        PlotAxis::new("area error (length²)").log10().grid(),
+    )
+    .title("N-link linkage vs sinusoid")
+    .layer(Layer::Markers(marks))
+    .layer(Layer::Polyline(
+        Polyline::new(fit)
+            .color(Rgba::PALETTE[3])
+            .width(2.0)
+            .label(format!("fit, slope {}", fmt_num(slope))),
+    ))
+    .layer(Layer::Polyline(
+        Polyline::new(bound)
+            .color(Rgba::PALETTE[2])
+            .width(1.5)
+            .label("supplement lower bound"),
+    ))
+    .legend(Legend::UpperRight);
     let figure = Figure::new(640, 440)
         .panel(panel)
         .title("Supplement Sec. III");

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use ab_glyph::{point, Font as _, GlyphId};
 
 use crate::figure::layout::{Item, Scene};
-use crate::figure::text::{font, layout_line};
+use crate::figure::text::{em_scale, font, layout_line};
 use crate::figure::Anchor;
 
 /// Key of a rasterised glyph: id and size in 1/64 px.
@@ -84,7 +84,7 @@ impl GlyphAtlas {
         };
         let mut bitmaps = Vec::new();
         for (&k, &size) in &keys {
-            let glyph = GlyphId(k.0).with_scale_and_position(size, point(0.0, 0.0));
+            let glyph = GlyphId(k.0).with_scale_and_position(em_scale(size), point(0.0, 0.0));
             if let Some(og) = font.outline_glyph(glyph) {
                 let b = og.px_bounds();
                 let (w, h) = (b.width() as u32, b.height() as u32);

@@ -80,7 +80,8 @@ pub fn render_rgba(ctx: &Context, figure: &Figure) -> Result<Image, RenderError>
 }
 
 /// PNG bytes of rendered pixels, with `Software` (snakephase version) and
-/// the figure's metadata as text chunks.
+/// the figure's metadata as text chunks, and its resolution
+/// ([`Figure::dpi`]) as `pHYs`.
 ///
 /// # Errors
 /// [`RenderError::Encode`].
@@ -94,7 +95,7 @@ pub fn encode(figure: &Figure, img: &Image) -> Result<Vec<u8>, RenderError> {
             env!("CARGO_PKG_VERSION").to_string(),
         )))
         .collect();
-    crate::export::encode_png(img.width, img.height, &img.rgba, &text)
+    crate::export::encode_png_dpi(img.width, img.height, &img.rgba, &text, Some(figure.dpi()))
         .map_err(|e| RenderError::Encode(format!("{e:#}")))
 }
 

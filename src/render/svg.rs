@@ -2,12 +2,16 @@
 //! discs and triangles, real `<text>` (subscripts as `<tspan>`s with a
 //! baseline shift), heat maps and colorbars embedded as base64 PNG images
 //! coloured on the CPU by [`Colormap::eval`], the twin of the shader's
-//! lookup. Meant for papers.
+//! lookup. The bundled font is embedded as a base64 `@font-face`, so the
+//! text has the PNG's face and size (`font-size` is the em, as the PNG's
+//! text size) in any viewer. Meant for papers.
 
 use std::fmt::Write as _;
 
 use crate::figure::layout::{layout, Cap, Item, Rect, Scene};
-use crate::figure::text::{parse_markup, Shift, FONT_FAMILY, SCRIPT_SCALE, SUB_DROP, SUP_RISE};
+use crate::figure::text::{
+    parse_markup, Shift, FONT_BYTES, FONT_FAMILY, SCRIPT_SCALE, SUB_DROP, SUP_RISE,
+};
 use crate::figure::{Anchor, Colormap, Figure, Rgba, ScalarGrid};
 
 /// The SVG document of a figure (device-pixel units, so `--scale` changes
@@ -17,6 +21,10 @@ pub fn to_svg(figure: &Figure) -> String {
     let scene = layout(figure);
     scene_to_svg(&scene, &figure.metadata)
 }
+
+/// The family name of the embedded `@font-face` (the bundled DejaVu Sans
+/// subset), tried before the system's fonts.
+pub const EMBEDDED_FAMILY: &str = "snakephase DejaVu Sans";
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -61,6 +69,13 @@ pub fn scene_to_svg(scene: &Scene, metadata: &[(String, String)]) -> String {
         let _ = write!(o, "\n{}: {}", esc(k), esc(v));
     }
     let _ = writeln!(o, "</metadata>");
+    if scene.items.iter().any(|i| matches!(i, Item::Text { .. })) {
+        let _ = writeln!(
+            o,
+            "<defs><style>@font-face {{ font-family: \"{EMBEDDED_FAMILY}\"; src: url(data:font/ttf;base64,{}) format(\"truetype\"); }}</style></defs>",
+            base64(FONT_BYTES)
+        );
+    }
     let _ = writeln!(
         o,
         "<rect width=\"{w}\" height=\"{h}\" {}/>",
@@ -334,7 +349,7 @@ fn text_svg(
     };
     let _ = write!(
         o,
-        "<text x=\"{}\" y=\"{}\" font-family=\"{FONT_FAMILY}\" font-size=\"{}\" text-anchor=\"{ta}\" {}{rot}>",
+        "<text x=\"{}\" y=\"{}\" font-family=\"'{EMBEDDED_FAMILY}', {FONT_FAMILY}\" font-size=\"{}\" text-anchor=\"{ta}\" {}{rot}>",
         f(pos[0]),
         f(pos[1]),
         f(size),

@@ -108,9 +108,78 @@ pub(super) fn resolve_ticks(t: &Ticks, r: (f64, f64), target: usize) -> Vec<Tick
                 ticks::nice(r.0, r.1, target)
             }
         }
+        Ticks::Integer => ticks::integers(r.0, r.1, target),
+        Ticks::Log10 => ticks::log10_decades(r.0, r.1),
         Ticks::Given(v) => v.iter().filter(|(x, _)| inside(*x)).cloned().collect(),
         Ticks::None => Vec::new(),
     }
+}
+
+/// Whether tick labels `t` along an axis of `len` px over range `r` keep a
+/// gap of at least one em between neighbours: along x their widths, along
+/// y their line height (1.4 em).
+fn labels_fit(t: &[Tick], r: (f64, f64), len: f32, along_x: bool, m: &Metrics) -> bool {
+    let per = len / (r.1 - r.0) as f32;
+    t.windows(2).all(|w| {
+        let d = ((w[1].0 - w[0].0) as f32 * per).abs();
+        let need = if along_x {
+            0.5 * (text_width(&w[0].1, m.tick_font) + text_width(&w[1].1, m.tick_font))
+                + m.tick_font
+        } else {
+            1.4 * m.tick_font
+        };
+        d >= need
+    })
+}
+
+/// The ticks of an axis of `len` px over range `r`: about one per
+/// [`Metrics::tick_spacing`], fewer until their labels do not crowd
+/// (automatic and integer ticks ask for fewer, π and given ticks keep
+/// every second, third, … one, keeping 0).
+pub(super) fn fitted_ticks(
+    t: &Ticks,
+    r: (f64, f64),
+    len: f32,
+    along_x: bool,
+    m: &Metrics,
+) -> Vec<Tick> {
+    let mut target = m.tick_target(len);
+    let mut ticks = resolve_ticks(t, r, target);
+    while matches!(t, Ticks::Auto | Ticks::Integer)
+        && target > 2
+        && !labels_fit(&ticks, r, len, along_x, m)
+    {
+        target -= 1;
+        ticks = resolve_ticks(t, r, target);
+    }
+    thinned(ticks, r, len, along_x, m)
+}
+
+/// `t` thinned to every `k`-th tick (keeping the one at 0, else the
+/// first) for the smallest `k` whose labels fit; `t` when they already do.
+pub(super) fn thinned(
+    t: Vec<Tick>,
+    r: (f64, f64),
+    len: f32,
+    along_x: bool,
+    m: &Metrics,
+) -> Vec<Tick> {
+    if labels_fit(&t, r, len, along_x, m) {
+        return t;
+    }
+    let anchor = t.iter().position(|x| x.0.abs() < 1e-12).unwrap_or(0);
+    for k in 2..t.len().max(2) {
+        let sub: Vec<Tick> = t
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i.abs_diff(anchor) % k == 0)
+            .map(|(_, x)| x.clone())
+            .collect();
+        if labels_fit(&sub, r, len, along_x, m) {
+            return sub;
+        }
+    }
+    t.get(anchor).cloned().into_iter().collect()
 }
 
 /// Space between a panel's cell and its plot rectangle, device px.
@@ -121,6 +190,13 @@ pub(super) struct Margins {
     bottom: f32,
     /// Width of the widest y tick label.
     pub(super) ytick_w: f32,
+}
+
+impl Margins {
+    /// The top and bottom margins together.
+    pub(super) fn vertical(&self) -> f32 {
+        self.top + self.bottom
+    }
 }
 
 impl Margins {

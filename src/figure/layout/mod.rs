@@ -228,13 +228,18 @@ pub fn layout(fig: &Figure) -> Scene {
 /// labels and title, legend, colorbar (back to front).
 fn layout_panel(p: &Panel, cell: Rect, m: &Metrics, items: &mut Vec<Item>) {
     let (xr, yr) = axes::ranges(p);
-    let xt = axes::resolve_ticks(&p.x.ticks, xr, m.tick_target(cell.w()));
-    let yt = axes::resolve_ticks(&p.y.ticks, yr, m.tick_target(cell.h()));
     let cbar = colorbar::Spec::of(p, m.tick_target(cell.h()));
+    // The plot height before y ticks are known: the vertical margins do
+    // not depend on them.
+    let v_len = cell.h() - axes::Margins::of(p, &[], cbar.as_ref(), m).vertical();
+    let yt = axes::fitted_ticks(&p.y.ticks, yr, v_len, false, m);
     let margins = axes::Margins::of(p, &yt, cbar.as_ref(), m);
     let Some(plot) = axes::plot_rect(p, cell, &margins, xr, yr) else {
         return;
     };
+    // Equal aspect may shorten the plot: thin (never widen) the y labels.
+    let yt = axes::thinned(yt, yr, plot.h(), false, m);
+    let xt = axes::fitted_ticks(&p.x.ticks, xr, plot.w(), true, m);
     let xf = Xf { plot, x: xr, y: yr };
     axes::grid_lines(p, &xf, &xt, &yt, m, items);
     for l in &p.layers {

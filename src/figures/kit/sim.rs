@@ -172,7 +172,7 @@ pub fn workspace_panel(tr: &Trajectory, color: Rgba) -> Panel {
             Polyline::new(pts)
                 .color(color)
                 .width(1.8)
-                .arrows(3)
+                .net_arrows(3)
                 .start_marker(),
         ))
 }

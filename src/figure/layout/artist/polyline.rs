@@ -23,7 +23,23 @@ pub(super) fn items(pl: &Polyline, xf: &Xf, m: &Metrics, clip: Option<Rect>, out
         let head = (6.0 * width).max(m.path_head_min);
         for k in 0..pl.arrows {
             let at = (k as f32 + 0.5) / pl.arrows as f32 * len;
-            if let Some((p, d)) = along(&pts, at) {
+            let net = |(p, d): ([f32; 2], [f32; 2])| {
+                // Chord over the arrow's share of the path, centred on it.
+                let half = 0.5 * len / pl.arrows as f32;
+                match (
+                    along(&pts, (at - half).max(0.0)),
+                    along(&pts, (at + half).min(len)),
+                ) {
+                    (Some((a, _)), Some((b, _))) => {
+                        let c = [b[0] - a[0], b[1] - a[1]];
+                        let n = c[0].hypot(c[1]);
+                        (p, if n > 1e-3 { [c[0] / n, c[1] / n] } else { d })
+                    }
+                    _ => (p, d),
+                }
+            };
+            let placed = along(&pts, at).map(|pd| if pl.net_arrows { net(pd) } else { pd });
+            if let Some((p, d)) = placed {
                 let tip = [p[0] + d[0] * head * 0.5, p[1] + d[1] * head * 0.5];
                 out.push(arrowhead(tip, d, head, pl.color, clip));
             }
