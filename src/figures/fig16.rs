@@ -226,16 +226,6 @@ fn layout(
     .legend(Legend::UpperRight)
     .title("α_2 against the targets (dashed)")
     .at(1, 1);
-    // Head room above the curves for the legend.
-    let (lo, hi) = records
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-            (a.min(r.offset_a2_rad), b.max(r.magnitude_a2_rad))
-        });
-    let mut harmonic = harmonic;
-    if lo < hi {
-        harmonic.y.range = Some((lo - 0.05 * (hi - lo), hi + 0.45 * (hi - lo)));
-    }
     let path = path_panel(tr, &early, &late);
     let (w, h) = if opts.quick { (900, 600) } else { (1350, 860) };
     Figure::new(w, h)

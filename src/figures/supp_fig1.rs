@@ -27,16 +27,19 @@ pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
     let mut marks = Markers::new(exact.clone());
     marks.label = Some("δ_{opt} exact".into());
     marks.color = Rgba::PALETTE[0];
-    let panel = Panel::new(PlotAxis::new("N (links)"), PlotAxis::new("δ (rad)"))
-        .title("δ_{opt}(N)")
-        .layer(Layer::Markers(marks))
-        .layer(Layer::Polyline(
-            Polyline::new(approx)
-                .color(Rgba::PALETTE[3])
-                .width(2.0)
-                .label("4.10/N + 2.15/N²"),
-        ))
-        .legend(Legend::UpperRight);
+    let panel = Panel::new(
+        PlotAxis::new("N (links)").integer_ticks(),
+        PlotAxis::new("δ (rad)"),
+    )
+    .title("δ_{opt}(N)")
+    .layer(Layer::Markers(marks))
+    .layer(Layer::Polyline(
+        Polyline::new(approx)
+            .color(Rgba::PALETTE[3])
+            .width(2.0)
+            .label("4.10/N + 2.15/N²"),
+    ))
+    .legend(Legend::UpperRight);
     let figure = Figure::new(640, 440).panel(panel).title("Supplement Fig 1");
     let [_, _, (err, at)] = max_errors(&rows);
     let claim = Claim::new(

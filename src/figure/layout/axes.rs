@@ -391,17 +391,36 @@ pub(super) fn frame_and_ticks(
 
 /// The x label under the tick labels, the y label (rotated) left of them,
 /// and the title above the plot.
-pub(super) fn labels(p: &Panel, plot: Rect, ytick_w: f32, m: &Metrics, items: &mut Vec<Item>) {
+/// Labels and titles wider than `room` px get a smaller font (at least
+/// 0.6 × `size`) so that they fit their cell.
+pub(super) fn labels(
+    p: &Panel,
+    plot: Rect,
+    cell: Rect,
+    ytick_w: f32,
+    m: &Metrics,
+    items: &mut Vec<Item>,
+) {
     let f = m.frame;
     let dark = Rgba::DARK;
-    let text = |pos, text: &String, size, rotated| Item::Text {
-        pos,
-        text: text.clone(),
-        size,
-        color: dark,
-        anchor: Anchor::Center,
-        rotated,
+    let text = |pos, text: &String, size: f32, rotated, room: f32| {
+        let w = text_width(text, size);
+        let size = if w > room && w > 0.0 {
+            size * (room / w).max(0.6)
+        } else {
+            size
+        };
+        Item::Text {
+            pos,
+            text: text.clone(),
+            size,
+            color: dark,
+            anchor: Anchor::Center,
+            rotated,
+        }
     };
+    let room_x = cell.w() - 2.0 * m.pad;
+    let room_y = cell.h() - 2.0 * m.pad;
     if !p.x.label.is_empty() {
         let y =
             plot.y1 + f + m.tick_len + m.tick_label_gap + m.tick_font * 1.25 + m.label_font * 1.0;
@@ -410,6 +429,7 @@ pub(super) fn labels(p: &Panel, plot: Rect, ytick_w: f32, m: &Metrics, items: &m
             &p.x.label,
             m.label_font,
             false,
+            room_x,
         ));
     }
     if !p.y.label.is_empty() {
@@ -421,10 +441,20 @@ pub(super) fn labels(p: &Panel, plot: Rect, ytick_w: f32, m: &Metrics, items: &m
             &p.y.label,
             m.label_font,
             true,
+            room_y,
         ));
     }
     if let Some(t) = &p.title {
         let y = plot.y0 - f - m.title_font * 0.55;
-        items.push(text([0.5 * (plot.x0 + plot.x1), y], t, m.title_font, false));
+        // Centred on the plot, so its room is twice the nearer cell edge.
+        let mid = 0.5 * (plot.x0 + plot.x1);
+        let room = 2.0 * (mid - cell.x0).min(cell.x1 - mid) - 2.0 * m.pad;
+        items.push(text(
+            [mid, y],
+            t,
+            m.title_font,
+            false,
+            room.max(room_x * 0.5),
+        ));
     }
 }

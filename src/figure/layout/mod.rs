@@ -18,7 +18,7 @@ use std::sync::Arc;
 pub use geometry::dashes;
 pub use metrics::Metrics;
 
-use super::{Anchor, Colormap, Figure, Panel, Rgba, ScalarGrid};
+use super::{Anchor, Aspect, Colormap, Figure, Panel, Rgba, ScalarGrid};
 
 /// An axis-aligned rectangle in device pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -225,34 +225,65 @@ pub fn layout(fig: &Figure) -> Scene {
 }
 
 /// One panel in its grid cell: grid lines, layers, frame and ticks, axis
-/// labels and title, legend, colorbar (back to front).
+/// labels and title, legend, colorbar (back to front). When the legend
+/// would hide data in every corner and the y range is automatic, the panel
+/// is laid out again with head room above the data for it.
 fn layout_panel(p: &Panel, cell: Rect, m: &Metrics, items: &mut Vec<Item>) {
+    let start = items.len();
     let (xr, yr) = axes::ranges(p);
+    if let Some(roomier) = place_panel(p, cell, m, (xr, yr), true, items) {
+        items.truncate(start);
+        place_panel(p, cell, m, (xr, roomier), false, items);
+    }
+}
+
+/// [`layout_panel`] over ranges `(xr, yr)`; returns a y range with head
+/// room for the legend when `retry` and the legend hides data.
+fn place_panel(
+    p: &Panel,
+    cell: Rect,
+    m: &Metrics,
+    (xr, yr): ((f64, f64), (f64, f64)),
+    retry: bool,
+    items: &mut Vec<Item>,
+) -> Option<(f64, f64)> {
     let cbar = colorbar::Spec::of(p, m.tick_target(cell.h()));
     // The plot height before y ticks are known: the vertical margins do
     // not depend on them.
     let v_len = cell.h() - axes::Margins::of(p, &[], cbar.as_ref(), m).vertical();
     let yt = axes::fitted_ticks(&p.y.ticks, yr, v_len, false, m);
     let margins = axes::Margins::of(p, &yt, cbar.as_ref(), m);
-    let Some(plot) = axes::plot_rect(p, cell, &margins, xr, yr) else {
-        return;
-    };
+    let plot = axes::plot_rect(p, cell, &margins, xr, yr)?;
     // Equal aspect may shorten the plot: thin (never widen) the y labels.
     let yt = axes::thinned(yt, yr, plot.h(), false, m);
     let xt = axes::fitted_ticks(&p.x.ticks, xr, plot.w(), true, m);
     let xf = Xf { plot, x: xr, y: yr };
     axes::grid_lines(p, &xf, &xt, &yt, m, items);
+    let first = items.len();
     for l in &p.layers {
         artist::layer_items(l, &xf, m, Some(plot), items);
     }
+    let drawn = first..items.len();
     axes::frame_and_ticks(&xf, &xt, &yt, m, items);
-    axes::labels(p, plot, margins.ytick_w, m, items);
+    axes::labels(p, plot, cell, margins.ytick_w, m, items);
+    let mut roomier = None;
     if let Some(pos) = p.legend {
-        legend::items(p, pos, plot, m, items);
+        let data = items[drawn].to_vec();
+        let (hidden, band) = legend::items(p, pos, plot, m, &data, items);
+        let free = plot.h() - band;
+        if retry
+            && hidden > 0
+            && p.y.range.is_none()
+            && p.aspect == Aspect::Auto
+            && free > 0.4 * plot.h()
+        {
+            roomier = Some((yr.0, yr.0 + (yr.1 - yr.0) * f64::from(plot.h() / free)));
+        }
     }
     if let Some(cb) = cbar {
         cb.items(p, plot, m, items);
     }
+    roomier
 }
 
 /// The four frame rectangles of width `f` just outside `r` (top and bottom

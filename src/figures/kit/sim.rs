@@ -110,18 +110,8 @@ pub fn joint_series(tr: &Trajectory, joints: &[usize], commanded: &[usize]) -> P
         }
         p = p.layer(Layer::Polyline(line));
     }
-    // Head room above the data for the legend.
-    let (lo, hi) = tr
-        .b_rad
-        .iter()
-        .flat_map(|b| joints.iter().map(move |&k| b[k - 1]))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if lo.is_finite() && hi > lo {
-        let pad = 0.06 * (hi - lo);
-        p.y.range = Some((lo - pad, hi + 0.12 * (hi - lo) * joints.len() as f64 + pad));
-    }
+    // The layout leaves head room above the data when the legend would
+    // hide it.
     p.legend(Legend::UpperRight)
 }
 
