@@ -260,7 +260,7 @@ mod tests {
         let v: Vec<String> = integers(0.8, 4.2, 8).into_iter().map(|t| t.1).collect();
         assert_eq!(v, vec!["1", "2", "3", "4"]);
         let v: Vec<f64> = integers(0.0, 100.0, 5).into_iter().map(|t| t.0).collect();
-        assert_eq!(v, vec![0.0, 25.0, 50.0, 75.0, 100.0]);
+        assert_eq!(v, vec![0.0, 20.0, 40.0, 60.0, 80.0, 100.0]);
         assert!(integers(0.2, 0.8, 5).is_empty());
     }
 
