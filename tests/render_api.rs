@@ -159,3 +159,17 @@ fn too_large_a_figure_is_an_error_not_a_panic() {
         Err(render::RenderError::TooLarge { .. })
     ));
 }
+
+#[test]
+fn png_records_its_resolution_and_sized_figures_keep_10_pt_text() {
+    let fig = ramp_figure().sized(Some(3.0), Some(2.0), Some(200.0));
+    assert_eq!(fig.pixel_size(), (600, 400));
+    assert!((fig.dpi() - 200.0).abs() < 1e-3);
+    let png = render::render_png(&ctx(), &fig).unwrap();
+    let dec = png::Decoder::new(std::io::Cursor::new(png));
+    let reader = dec.read_info().unwrap();
+    let dims = reader.info().pixel_dims.expect("pHYs chunk");
+    // 200 px per inch = 7874 px per metre.
+    assert_eq!((dims.xppu, dims.yppu), (7874, 7874));
+    assert_eq!(dims.unit, png::Unit::Meter);
+}

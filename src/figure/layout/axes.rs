@@ -458,3 +458,25 @@ pub(super) fn labels(
         ));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Neighbouring x tick labels of a narrow panel keep a gap; π ticks
+    /// keep 0 when thinned.
+    #[test]
+    fn narrow_panels_get_fewer_ticks_that_do_not_overlap() {
+        let m = Metrics::new(crate::figure::text::DEFAULT_FONT_EM, 1.0);
+        let r = (0.0, 12_345.678);
+        let t = fitted_ticks(&Ticks::Auto, r, 120.0, true, &m);
+        assert!(t.len() >= 2 && labels_fit(&t, r, 120.0, true, &m), "{t:?}");
+        let wide = fitted_ticks(&Ticks::Auto, r, 800.0, true, &m);
+        assert!(wide.len() > t.len());
+        let pi = std::f64::consts::PI;
+        let t = fitted_ticks(&Ticks::Pi, (-pi, pi), 90.0, true, &m);
+        assert!(t.iter().any(|x| x.1 == "0") && labels_fit(&t, (-pi, pi), 90.0, true, &m));
+        let t = fitted_ticks(&Ticks::Integer, (0.5, 3.5), 300.0, true, &m);
+        assert!(t.iter().all(|x| x.0.fract() == 0.0), "{t:?}");
+    }
+}
