@@ -59,7 +59,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .title("α_3 shapes α_2 (eq 14)")
         .at(0, 0);
     let loops = simkit::loops_panel(tr, 1, 2, 2 * CYCLES)
-        .title("α_1–α_2 loops (orange early, blue late)")
+        .title("α_1–α_2: orange early, blue late")
         .at(0, 1)
         .span(2, 1);
     let fiber = simkit::workspace_panel(tr, Rgba::PALETTE[2])
