@@ -23,13 +23,15 @@ fn workdir(name: &str) -> PathBuf {
 fn bad_input_is_one_line_exit_2_and_writes_nothing() {
     let d = workdir("bad");
     let out_dir = d.join("figs");
-    let cases: [&[&str]; 6] = [
+    let cases: [&[&str]; 8] = [
         &["figures", "fig99"],
         &["figures", "fig04", "nope"],
         &["figures"],
         &["figures", "fig04", "--res", "3"],
         &["figures", "fig04", "--scale", "nan"],
         &["figures", "fig04", "--backend", "metal"],
+        &["figures", "fig04", "--dpi", "5"],
+        &["figures", "fig04", "--width-in", "0"],
     ];
     for args in cases {
         let o = bin()
@@ -53,6 +55,7 @@ fn one_figure_writes_png_data_and_gallery() {
         .args([
             "figures", "fig04", "--res", "48", "--scale", "0.5", "--quick",
         ])
+        .args(["--width-in", "4", "--height-in", "3", "--dpi", "50"])
         .args(["--backend", "vulkan", "--out-dir"])
         .arg(&d)
         .output()
@@ -61,6 +64,9 @@ fn one_figure_writes_png_data_and_gallery() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let png = std::fs::read(d.join("fig04.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    // 4 × 3 in at 50 dpi: the IHDR width and height (big endian).
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    assert_eq!((be(&png[16..20]), be(&png[20..24])), (200, 150));
     let csv = std::fs::read_to_string(d.join("fig04_dA_x.csv")).unwrap();
     assert!(csv.starts_with("a1,a2,dA_x\n"), "{csv:.40}");
     assert!(csv.lines().count() > 48 * 40, "too few rows");
