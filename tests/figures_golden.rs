@@ -4,7 +4,8 @@
 //! lavapipe (Vulkan, f64 fields) and on llvmpipe (GL, f32 fields), every
 //! claim must pass on both, and the Vulkan-built figure is rendered on both
 //! backends at reduced size and compared with its golden
-//! `tests/golden/figures_<id>.png` by NVIDIA FLIP (`tests/common/golden.rs`;
+//! `tests/golden/figures_<id>.png` by NVIDIA FLIP, and the same quick data
+//! laid out at the published size with `figures_<id>_published.png` (`tests/common/golden.rs`;
 //! `SNAKEPHASE_UPDATE_GOLDEN=1` rewrites; `cargo test --test
 //! figures_golden fig05` runs one).
 
@@ -28,6 +29,14 @@ const QUICK: Options = Options {
     res: 64,
     scale: 0.5,
     quick: true,
+    published_layout: false,
+};
+
+/// Quick data laid out at the published size (the published runs are too
+/// slow for a debug test; the layout depends on the size only).
+const PUBLISHED: Options = Options {
+    published_layout: true,
+    ..QUICK
 };
 
 /// The scale that keeps a figure within 512 px per side (at most 0.5).
@@ -104,10 +113,21 @@ fn check_figure(id: &str) {
             Err(err) => failures.push(format!("{} on {backend}: build failed: {err:#}", e.id)),
         }
     }
-    if let Some(figure) = built {
+    let published = match (e.build)(&Env { ctx: &vk }, &PUBLISHED) {
+        Ok(out) => Some(out.figure),
+        Err(err) => {
+            failures.push(format!("{} published layout: build failed: {err:#}", e.id));
+            None
+        }
+    };
+    let base = format!("figures_{}", e.id.replace('-', "_"));
+    for (name, figure) in [
+        (base.clone(), built),
+        (format!("{base}_published"), published),
+    ] {
+        let Some(figure) = figure else { continue };
         let s = golden_scale(&figure);
         let fig = figure.scale(s);
-        let name = format!("figures_{}", e.id.replace('-', "_"));
         if let Err(p) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             check(&name, &fig, LIMITS);
         })) {
@@ -116,7 +136,7 @@ fn check_figure(id: &str) {
                 .cloned()
                 .or_else(|| p.downcast_ref::<&str>().map(|s| (*s).to_string()))
                 .unwrap_or_default();
-            failures.push(format!("{}: {msg}", e.id));
+            failures.push(format!("{name}: {msg}"));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

@@ -128,6 +128,7 @@ impl Args {
                 res: self.res,
                 scale: self.scale,
                 quick: self.quick,
+                published_layout: false,
             },
             backend,
             strict: self.strict,

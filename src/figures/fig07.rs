@@ -66,7 +66,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     ];
     let panel = simkit::joint_series(tr, &[1, 2, 3, 4, 5], &[1, 2])
         .title("Six links, α_1, α_2 commanded (φ = π/6)");
-    let (w, h) = if opts.quick { (640, 360) } else { (1000, 460) };
+    let (w, h) = opts.size((640, 360), (1000, 460));
     let figure = Figure::new(w, h).panel(panel).scale(opts.scale);
     let caption = format!(
         "Fig 7. Six links (R = 1), α_1 = 0.3 cos t + 0.4, α_2 = 0.3 cos(t + π/6) − 0.4 commanded \

@@ -97,7 +97,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             (a.min(p[1]), c.max(p[1]))
         });
     close.y.range = Some((lo - 0.6, hi + 1.6));
-    let (w, h) = if opts.quick { (640, 300) } else { (1100, 420) };
+    let (w, h) = opts.size((640, 300), (1100, 420));
     let figure = Figure::new(w, h)
         .grid(1, 2)
         .panel(row.at(0, 0))

@@ -65,7 +65,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let fiber = simkit::workspace_panel(tr, Rgba::PALETTE[2])
         .title("Fiber trajectory of link 1")
         .at(1, 0);
-    let (w, h) = if opts.quick { (640, 480) } else { (1100, 760) };
+    let (w, h) = opts.size((640, 480), (1100, 760));
     let figure = Figure::new(w, h)
         .grid(2, 2)
         .panel(series)

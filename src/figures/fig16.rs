@@ -227,7 +227,7 @@ fn layout(
     .title("α_2 against the targets (dashed)")
     .at(1, 1);
     let path = path_panel(tr, &early, &late);
-    let (w, h) = if opts.quick { (900, 600) } else { (1350, 860) };
+    let (w, h) = opts.size((900, 600), (1350, 860));
     Figure::new(w, h)
         .title("Fig 16: the stabilising controller")
         .grid(2, 3)

@@ -46,7 +46,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let paths = sweepfig::paths_panel(&runs, 1.5)
         .title("Workspace: link 1, runs offset along y, reoriented along x")
         .at(1, 0);
-    let (w, h) = if opts.quick { (512, 512) } else { (900, 900) };
+    let (w, h) = opts.size((512, 512), (900, 900));
     let figure = Figure::new(w, h)
         .grid(2, 1)
         .panel(loops)

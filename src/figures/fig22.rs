@@ -54,7 +54,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             "Frequency sweep at {FREQ_SWEEP_DEG}°, 0.05 Hz light to 0.3 Hz dark"
         ))
         .at(1, 0);
-    let (w, h) = if opts.quick { (420, 512) } else { (620, 1000) };
+    let (w, h) = opts.size((420, 512), (620, 1000));
     let figure = Figure::new(w, h)
         .grid(2, 1)
         .panel(top)

@@ -60,7 +60,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let path = simkit::workspace_panel(tr, Rgba::PALETTE[2])
         .title("Workspace: link 1")
         .at(1, 0);
-    let (w, h) = if opts.quick { (420, 512) } else { (620, 1000) };
+    let (w, h) = opts.size((420, 512), (620, 1000));
     let figure = Figure::new(w, h)
         .grid(2, 1)
         .panel(loops)

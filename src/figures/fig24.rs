@@ -116,7 +116,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             .collect();
         ws = ws.layer(Layer::Polyline(Polyline::new(p).color(c).width(2.0)));
     }
-    let (w, h) = if opts.quick { (512, 400) } else { (1100, 760) };
+    let (w, h) = opts.size((512, 400), (1100, 760));
     let mut figure = Figure::new(w, h).grid(2, 3).scale(opts.scale);
     for p in top {
         figure = figure.panel(p);

@@ -49,6 +49,22 @@ pub struct Options {
     pub scale: f32,
     /// Reduced sizes and durations, for golden tests.
     pub quick: bool,
+    /// Lay quick figures out at their published size all the same (golden
+    /// tests of the published layout from quick data).
+    pub published_layout: bool,
+}
+
+impl Options {
+    /// The figure size in logical px: `quick` in quick mode (unless
+    /// [`Self::published_layout`]), else `published`.
+    #[must_use]
+    pub fn size(&self, quick: (u32, u32), published: (u32, u32)) -> (u32, u32) {
+        if self.quick && !self.published_layout {
+            quick
+        } else {
+            published
+        }
+    }
 }
 
 impl Default for Options {
@@ -57,6 +73,7 @@ impl Default for Options {
             res: 256,
             scale: 1.0,
             quick: false,
+            published_layout: false,
         }
     }
 }

@@ -189,7 +189,7 @@ pub fn claim(
 /// 640×480 px in quick mode, 900×680 px otherwise.
 #[must_use]
 pub fn stacked(top: Panel, bottom: Panel, opts: &Options) -> Figure {
-    let (w, h) = if opts.quick { (640, 480) } else { (900, 680) };
+    let (w, h) = opts.size((640, 480), (900, 680));
     Figure::new(w, h)
         .grid(2, 1)
         .panel(top.at(0, 0))
