@@ -113,7 +113,10 @@ fn check_figure(id: &str) {
             Err(err) => failures.push(format!("{} on {backend}: build failed: {err:#}", e.id)),
         }
     }
+    let quick_size = built.as_ref().map(|f| (f.width, f.height));
     let published = match (e.build)(&Env { ctx: &vk }, &PUBLISHED) {
+        // A figure whose size does not depend on quick mode has one golden.
+        Ok(out) if Some((out.figure.width, out.figure.height)) == quick_size => None,
         Ok(out) => Some(out.figure),
         Err(err) => {
             failures.push(format!("{} published layout: build failed: {err:#}", e.id));
