@@ -164,7 +164,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     ];
     let panel = simkit::joint_series(tr, &[1, 2, 3, 4, 5], &[1, 2])
         .title("Six links, α_1, α_2 commanded (φ = π/6)");
-    let (w, h) = if opts.quick { (640, 360) } else { (1000, 460) };
+    let (w, h) = opts.size((640, 360), (1000, 460));
     let figure = Figure::new(w, h).panel(panel).scale(opts.scale);
     let (total, n, k, nw, kw) = decay_scan(opts.quick);
     let scan = if opts.quick {

@@ -81,7 +81,7 @@ pub fn render_rgba(ctx: &Context, figure: &Figure) -> Result<Image, RenderError>
 
 /// PNG bytes of rendered pixels, with `Software` (snakephase version), the
 /// figure's metadata and the build's provenance (version, commit) as text
-/// chunks.
+/// chunks, and its resolution ([`Figure::dpi`]) as `pHYs`.
 ///
 /// # Errors
 /// [`RenderError::Encode`].
@@ -106,7 +106,7 @@ pub fn encode_with(
         .map(|(k, v)| (k.as_str(), v.clone()))
         .chain(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))
         .collect();
-    crate::export::encode_png(img.width, img.height, &img.rgba, &text)
+    crate::export::encode_png_dpi(img.width, img.height, &img.rgba, &text, Some(figure.dpi()))
         .map_err(|e| RenderError::Encode(format!("{e:#}")))
 }
 

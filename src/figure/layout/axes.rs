@@ -108,9 +108,78 @@ pub(super) fn resolve_ticks(t: &Ticks, r: (f64, f64), target: usize) -> Vec<Tick
                 ticks::nice(r.0, r.1, target)
             }
         }
+        Ticks::Integer => ticks::integers(r.0, r.1, target),
+        Ticks::Log10 => ticks::log10_decades(r.0, r.1),
         Ticks::Given(v) => v.iter().filter(|(x, _)| inside(*x)).cloned().collect(),
         Ticks::None => Vec::new(),
     }
+}
+
+/// Whether tick labels `t` along an axis of `len` px over range `r` keep a
+/// gap of at least one em between neighbours: along x their widths, along
+/// y their line height (1.4 em).
+fn labels_fit(t: &[Tick], r: (f64, f64), len: f32, along_x: bool, m: &Metrics) -> bool {
+    let per = len / (r.1 - r.0) as f32;
+    t.windows(2).all(|w| {
+        let d = ((w[1].0 - w[0].0) as f32 * per).abs();
+        let need = if along_x {
+            0.5 * (text_width(&w[0].1, m.tick_font) + text_width(&w[1].1, m.tick_font))
+                + m.tick_font
+        } else {
+            1.4 * m.tick_font
+        };
+        d >= need
+    })
+}
+
+/// The ticks of an axis of `len` px over range `r`: about one per
+/// [`Metrics::tick_spacing`], fewer until their labels do not crowd
+/// (automatic and integer ticks ask for fewer, π and given ticks keep
+/// every second, third, … one, keeping 0).
+pub(super) fn fitted_ticks(
+    t: &Ticks,
+    r: (f64, f64),
+    len: f32,
+    along_x: bool,
+    m: &Metrics,
+) -> Vec<Tick> {
+    let mut target = m.tick_target(len);
+    let mut ticks = resolve_ticks(t, r, target);
+    while matches!(t, Ticks::Auto | Ticks::Integer)
+        && target > 2
+        && !labels_fit(&ticks, r, len, along_x, m)
+    {
+        target -= 1;
+        ticks = resolve_ticks(t, r, target);
+    }
+    thinned(ticks, r, len, along_x, m)
+}
+
+/// `t` thinned to every `k`-th tick (keeping the one at 0, else the
+/// first) for the smallest `k` whose labels fit; `t` when they already do.
+pub(super) fn thinned(
+    t: Vec<Tick>,
+    r: (f64, f64),
+    len: f32,
+    along_x: bool,
+    m: &Metrics,
+) -> Vec<Tick> {
+    if labels_fit(&t, r, len, along_x, m) {
+        return t;
+    }
+    let anchor = t.iter().position(|x| x.0.abs() < 1e-12).unwrap_or(0);
+    for k in 2..t.len().max(2) {
+        let sub: Vec<Tick> = t
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i.abs_diff(anchor) % k == 0)
+            .map(|(_, x)| x.clone())
+            .collect();
+        if labels_fit(&sub, r, len, along_x, m) {
+            return sub;
+        }
+    }
+    t.get(anchor).cloned().into_iter().collect()
 }
 
 /// Space between a panel's cell and its plot rectangle, device px.
@@ -121,6 +190,13 @@ pub(super) struct Margins {
     bottom: f32,
     /// Width of the widest y tick label.
     pub(super) ytick_w: f32,
+}
+
+impl Margins {
+    /// The top and bottom margins together.
+    pub(super) fn vertical(&self) -> f32 {
+        self.top + self.bottom
+    }
 }
 
 impl Margins {
@@ -315,17 +391,36 @@ pub(super) fn frame_and_ticks(
 
 /// The x label under the tick labels, the y label (rotated) left of them,
 /// and the title above the plot.
-pub(super) fn labels(p: &Panel, plot: Rect, ytick_w: f32, m: &Metrics, items: &mut Vec<Item>) {
+/// Labels and titles wider than `room` px get a smaller font (at least
+/// 0.6 × `size`) so that they fit their cell.
+pub(super) fn labels(
+    p: &Panel,
+    plot: Rect,
+    cell: Rect,
+    ytick_w: f32,
+    m: &Metrics,
+    items: &mut Vec<Item>,
+) {
     let f = m.frame;
     let dark = Rgba::DARK;
-    let text = |pos, text: &String, size, rotated| Item::Text {
-        pos,
-        text: text.clone(),
-        size,
-        color: dark,
-        anchor: Anchor::Center,
-        rotated,
+    let text = |pos, text: &String, size: f32, rotated, room: f32| {
+        let w = text_width(text, size);
+        let size = if w > room && w > 0.0 {
+            size * (room / w).max(0.6)
+        } else {
+            size
+        };
+        Item::Text {
+            pos,
+            text: text.clone(),
+            size,
+            color: dark,
+            anchor: Anchor::Center,
+            rotated,
+        }
     };
+    let room_x = cell.w() - 2.0 * m.pad;
+    let room_y = cell.h() - 2.0 * m.pad;
     if !p.x.label.is_empty() {
         let y =
             plot.y1 + f + m.tick_len + m.tick_label_gap + m.tick_font * 1.25 + m.label_font * 1.0;
@@ -334,6 +429,7 @@ pub(super) fn labels(p: &Panel, plot: Rect, ytick_w: f32, m: &Metrics, items: &m
             &p.x.label,
             m.label_font,
             false,
+            room_x,
         ));
     }
     if !p.y.label.is_empty() {
@@ -345,10 +441,42 @@ pub(super) fn labels(p: &Panel, plot: Rect, ytick_w: f32, m: &Metrics, items: &m
             &p.y.label,
             m.label_font,
             true,
+            room_y,
         ));
     }
     if let Some(t) = &p.title {
         let y = plot.y0 - f - m.title_font * 0.55;
-        items.push(text([0.5 * (plot.x0 + plot.x1), y], t, m.title_font, false));
+        // Centred on the plot, so its room is twice the nearer cell edge.
+        let mid = 0.5 * (plot.x0 + plot.x1);
+        let room = 2.0 * (mid - cell.x0).min(cell.x1 - mid) - 2.0 * m.pad;
+        items.push(text(
+            [mid, y],
+            t,
+            m.title_font,
+            false,
+            room.max(room_x * 0.5),
+        ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Neighbouring x tick labels of a narrow panel keep a gap; π ticks
+    /// keep 0 when thinned.
+    #[test]
+    fn narrow_panels_get_fewer_ticks_that_do_not_overlap() {
+        let m = Metrics::new(crate::figure::text::DEFAULT_FONT_EM, 1.0);
+        let r = (0.0, 12_345.678);
+        let t = fitted_ticks(&Ticks::Auto, r, 120.0, true, &m);
+        assert!(t.len() >= 2 && labels_fit(&t, r, 120.0, true, &m), "{t:?}");
+        let wide = fitted_ticks(&Ticks::Auto, r, 800.0, true, &m);
+        assert!(wide.len() > t.len());
+        let pi = std::f64::consts::PI;
+        let t = fitted_ticks(&Ticks::Pi, (-pi, pi), 90.0, true, &m);
+        assert!(t.iter().any(|x| x.1 == "0") && labels_fit(&t, (-pi, pi), 90.0, true, &m));
+        let t = fitted_ticks(&Ticks::Integer, (0.5, 3.5), 300.0, true, &m);
+        assert!(t.iter().all(|x| x.0.fract() == 0.0), "{t:?}");
     }
 }

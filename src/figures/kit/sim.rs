@@ -110,18 +110,8 @@ pub fn joint_series(tr: &Trajectory, joints: &[usize], commanded: &[usize]) -> P
         }
         p = p.layer(Layer::Polyline(line));
     }
-    // Head room above the data for the legend.
-    let (lo, hi) = tr
-        .b_rad
-        .iter()
-        .flat_map(|b| joints.iter().map(move |&k| b[k - 1]))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if lo.is_finite() && hi > lo {
-        let pad = 0.06 * (hi - lo);
-        p.y.range = Some((lo - pad, hi + 0.12 * (hi - lo) * joints.len() as f64 + pad));
-    }
+    // The layout leaves head room above the data when the legend would
+    // hide it.
     p.legend(Legend::UpperRight)
 }
 
@@ -172,7 +162,7 @@ pub fn workspace_panel(tr: &Trajectory, color: Rgba) -> Panel {
             Polyline::new(pts)
                 .color(color)
                 .width(1.8)
-                .arrows(3)
+                .net_arrows(3)
                 .start_marker(),
         ))
 }
@@ -199,7 +189,7 @@ pub fn claim(
 /// 640×480 px in quick mode, 900×680 px otherwise.
 #[must_use]
 pub fn stacked(top: Panel, bottom: Panel, opts: &Options) -> Figure {
-    let (w, h) = if opts.quick { (640, 480) } else { (900, 680) };
+    let (w, h) = opts.size((640, 480), (900, 680));
     Figure::new(w, h)
         .grid(2, 1)
         .panel(top.at(0, 0))
