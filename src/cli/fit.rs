@@ -25,7 +25,7 @@ const INERTIA_KG_M2: f64 = 3.3e-4;
 /// Arguments of `snakephase fit`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Number of links m.
+    /// Number of links m (3..=32).
     #[arg(long, default_value_t = 3)]
     pub links: usize,
     /// Measured data, CSV with header `amplitude_deg,frequency_hz,phase_shift_s`

@@ -95,7 +95,7 @@ pub struct KinematicArgs {
     /// The two commanded joints i,j (1-based).
     #[arg(long, value_name = "I,J")]
     pub commanded: JointPair,
-    #[arg(long, allow_hyphen_values = true, help = with_default("Link length R", LINK_LENGTH))]
+    #[arg(long, allow_hyphen_values = true, help = with_default("Link length R, m (the unit of the positions x, y)", LINK_LENGTH))]
     pub link_length: Option<f64>,
     /// Initial angle of a passive joint, `aK=VALUE` (rad); others start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]

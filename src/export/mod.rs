@@ -71,11 +71,21 @@ pub fn check_finite_csv(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 }
 
 /// Keys whose `null` a summary schema uses for "not defined" rather than
-/// for a number: a loop's `bvi` and `warning`, and every entry of its
-/// `stokes` table (`jobs::loops`); a kinematic run's `steady_from_cycle`
-/// (never steady). Any other `null` is a NaN or infinity that serde_json
-/// turned into `null`.
-const NULLABLE_KEYS: &[&str] = &["bvi", "warning", "steady_from_cycle"];
+/// for a number: a loop's `bvi`, `cbvi` and `warning`, and every entry of
+/// its `stokes` table (`jobs::loops`); a run's per-cycle `bvi`, `cbvi` and
+/// `closer` (an estimate not defined for that cycle's loop); a kinematic
+/// run's `steady_from_cycle` (never steady); a field sidecar's `scaling`
+/// (none) and `adapter` (the CPU engine). Any other `null` is a NaN or
+/// infinity that serde_json turned into `null`.
+const NULLABLE_KEYS: &[&str] = &[
+    "bvi",
+    "cbvi",
+    "closer",
+    "warning",
+    "steady_from_cycle",
+    "scaling",
+    "adapter",
+];
 
 /// Keys whose object members may each be `null` (see [`NULLABLE_KEYS`]).
 const NULLABLE_TABLES: &[&str] = &["stokes"];
