@@ -178,6 +178,7 @@ figure_tests! {
     supp_fig1 => "supp-fig1",
     supp_friction => "supp-friction",
     supp_linkage => "supp-linkage",
+    opt_fig => "opt-fig",
 }
 
 /// Every catalogue figure has its test (add it to `figure_tests!`).

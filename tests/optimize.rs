@@ -52,9 +52,10 @@ fn offset_ellipse(o: f64, a: f64, phi: f64) -> [FourierGait; 2] {
 
 /// The margin D = DEFAULT_DET_MIN separates the gaits: with a negligible
 /// margin (1e-7) no full-amplitude centred ellipse α₁ = B cos t,
-/// α₂ = B cos(t + φ) is feasible: each either stops at the singular event
-/// or completes only by crossing the singular set within one integrator
-/// step (det changes sign between samples; flagged, min |det| 0), while the
+/// α₂ = B cos(t + φ) is feasible: each stops at the singular event — also
+/// those that cross the singular set within one integrator step, which the
+/// signed event function det / det_0 − tol catches (with |det| alone 7 of
+/// the 24 completed across it, their displacement blown up), while the
 /// scan's offset ellipses α₁ = ±B/2 + 0.45 B cos t, α₂ = ∓B/2 + 0.45 B cos(t + φ)
 /// keep |det| > D at φ = 2π/3.
 #[test]
@@ -80,7 +81,7 @@ fn margin_keeps_offset_ellipses_and_drops_knife_edges() {
         }
     }
     eprintln!("centred ellipses completing across the singular set: {crossings}");
-    assert!(crossings > 0);
+    assert_eq!(crossings, 0, "a run crossed the singular set unnoticed");
 }
 
 /// Mean over the last C cycles of the planar displacement per cycle.

@@ -308,10 +308,10 @@ impl KinematicProblem {
     /// singular event at det_tol = D / |det_0|), checked at every
     /// integrator step and located on its dense output like the lock
     /// events, not checked on the output samples. A run that completes is
-    /// feasible unless det changes sign between two output samples (the
-    /// event function |det| / |det_0| − tol does not change sign at step
-    /// ends when the singular set is crossed within one step; such a run
-    /// gets the full margin penalty `MARGIN_WEIGHT`). One stopped by the
+    /// feasible unless det changes sign between two output samples (a
+    /// second guard: the signed event function det / det_0 − tol catches a
+    /// crossing of the singular set within one step; such a run gets the
+    /// full margin penalty `MARGIN_WEIGHT`). One stopped by the
     /// margin event (or starting inside it) is run again with the hard
     /// floor D · [`HARD_FRACTION`] and, if it completes, scored with the
     /// smooth exterior penalty of its smallest sampled |det|.

@@ -106,7 +106,9 @@ pub struct KinematicSystem {
     feedback_slots: Vec<usize>,
     b: Vec<f64>,
     grad: Vec<f64>,
-    /// |det_normalized| at the initial configuration.
+    /// det_normalized at the initial configuration, signed: the event
+    /// function det / det_0 − tol also changes sign where a step crosses
+    /// the singular set (det changing sign) within one step.
     det0: f64,
     /// Rates of the open-loop commanded joints at the last `fill_angles`.
     open_rates: [f64; 2],
@@ -200,7 +202,7 @@ impl KinematicSystem {
         }
         sys.fill_angles(0.0, &y0);
         sys.det0 = match sys.setup.snake.connection(sys.setup.commanded, &sys.b) {
-            Ok(c) => c.det_normalized.abs(),
+            Ok(c) => c.det_normalized,
             Err(ModelError::Singular { det_normalized }) => {
                 return Err(SimError::Setup(format!(
                     "the initial configuration is singular (normalised det {det_normalized:.3e})"
@@ -358,7 +360,9 @@ impl System for KinematicSystem {
             Err(ModelError::Singular { det_normalized }) => det_normalized,
             Err(e) => return Err(e.into()),
         };
-        g[0] = det.abs() / self.det0 - self.setup.det_tol;
+        // Signed: |det| alone has no sign change where det passes through 0
+        // between two step ends, and such a crossing would go unnoticed.
+        g[0] = det / self.det0 - self.setup.det_tol;
         for (k, &p) in self.passive.iter().enumerate() {
             g[1 + k] = (PI - wrap_angle(self.b[p]).abs()) - self.setup.lock_tol;
         }
