@@ -103,6 +103,15 @@ fn check_figure(id: &str) {
                 }
                 assert!(!out.caption.is_empty(), "{} has no caption", e.id);
                 assert!(!out.claims.is_empty(), "{} checks no claim", e.id);
+                // The data files a figure writes hold finite numbers only.
+                for d in out.data.iter().filter(|d| d.name.ends_with(".csv")) {
+                    if let Err(err) = snakephase::export::check_finite_csv(
+                        std::path::Path::new(&d.name),
+                        &d.bytes,
+                    ) {
+                        failures.push(format!("{} on {backend}: {err}", e.id));
+                    }
+                }
                 if backend == "vulkan" {
                     built = Some(out.figure);
                 }

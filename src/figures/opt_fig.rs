@@ -371,7 +371,9 @@ fn claims(three: &Case, four: &Case) -> Vec<Claim> {
     ]
 }
 
-/// `links,gait,joint,expression,displacement,feasible` per gait.
+/// `links,gait,joint,expression,displacement,feasible` per gait; the
+/// displacement cell is empty where it is not defined (the paper's gait
+/// stops at the singular set or breaks the margin).
 fn gaits_csv(cases: &[&Case]) -> Vec<u8> {
     let mut t = crate::export::Table::new(&[
         "links",
@@ -399,7 +401,7 @@ fn gaits_csv(cases: &[&Case]) -> Vec<u8> {
             "a1,a2".into(),
             String::new(),
             c.paper_plain
-                .map_or_else(|| "nan".into(), |d| d.to_string()),
+                .map_or_else(String::new, |d| d.to_string()),
             c.paper.feasible.to_string(),
         ]);
     }
