@@ -44,7 +44,7 @@ pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
     let [_, _, (err, at)] = max_errors(&rows);
     let claim = Claim::new(
         "asymptotic-within-bound",
-        "4.10/N + 2.15/N² is within 2.75 % of δ_opt for N = 3..30",
+        "4.10/N + 2.15/N² is within 2.75 % of δ_{opt} for N = 3..30",
         format!("max relative error {} % at N = {at}", fmt_num(100.0 * err)),
         err <= BOUND,
     );
@@ -56,7 +56,7 @@ pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
     }
     Ok(FigureOutput::new(
         figure,
-        "Optimal phase step δ_opt between neighbouring joints of the serpentine \
+        "Optimal phase step δ_{opt} between neighbouring joints of the serpentine \
                   (supplement), exact root (dots) against the large-N form 4.10/N + 2.15/N² \
                   (line), N = 3..30. Claim: the approximation is within 2.75 % over that range.",
     )

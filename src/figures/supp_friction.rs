@@ -63,7 +63,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let claims = vec![
         Claim::new(
             "optimum-matches",
-            "at small amplitude the simulated speed-maximising δ is δ_opt(N) (within 2 %)",
+            "at small amplitude the simulated speed-maximising δ is δ_{opt}(N) (within 2 %)",
             format!(
                 "largest relative gap {} % over N = {lo}..{hi}",
                 fmt_num(100.0 * worst)
@@ -72,7 +72,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
         ),
         Claim::new(
             "near-best-speed",
-            "δ_opt(N) gives nearly the best speed (≥ 94 % of the simulated maximum)",
+            "δ_{opt}(N) gives nearly the best speed (≥ 94 % of the simulated maximum)",
             format!("worst speed ratio {}", fmt_num(min_ratio)),
             min_ratio >= 0.94,
         ),
@@ -92,7 +92,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             "Planar N-link snake with viscous anisotropic ground friction (c_t = {ct}, c_n = {cn}, links \
              {length} m, {mass} kg) under lateral undulation φ_i = α sin(ωt + (i−1)δ), α = {alpha} rad, ω = \
              {omega} rad/s (chosen). Dots: the δ of the fastest forward speed in simulation; line: the \
-             closed-form δ_opt(N). Claim: they agree at small amplitude; at larger α or c_n/c_t the simulated \
-             optimum falls below δ_opt, since the closed form comes from a model linearised in the amplitude."
+             closed-form δ_{{opt}}(N). Claim: they agree at small amplitude; at larger α or c_n/c_t the simulated \
+             optimum falls below δ_{{opt}}, since the closed form comes from a model linearised in the amplitude."
         )).param("α (rad)", fmt_num(alpha)).param("ω (rad/s)", fmt_num(omega)).param("c_t, c_n", format!("{ct}, {cn}")).param("N", format!("{lo}..{hi}")).claims(claims).data("supp-friction.csv", csv.into_bytes()))
 }
