@@ -400,8 +400,7 @@ fn gaits_csv(cases: &[&Case]) -> Vec<u8> {
             c.paper_name.to_string(),
             "a1,a2".into(),
             String::new(),
-            c.paper_plain
-                .map_or_else(String::new, |d| d.to_string()),
+            c.paper_plain.map_or_else(String::new, |d| d.to_string()),
             c.paper.feasible.to_string(),
         ]);
     }
