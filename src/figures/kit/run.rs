@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use super::labels::joint_label;
 use super::robot::{robot_row, snapshot};
+use crate::figure::text::layout_line;
 use crate::figure::{
     Anchor, Colorbar, Colormap, Figure, Heatmap, Layer, Legend, MarkerShape, Markers, Panel,
     PlotAxis, Polyline, Rgba, ScalarGrid, TextLabel, Ticks, ValueRange,
@@ -339,6 +340,46 @@ fn workspace_bounds(p: &RunPlot<'_>) -> ([f64; 2], [f64; 2]) {
     ([lo[0] - pad, lo[1] - pad], [hi[0] + pad, hi[1] + pad])
 }
 
+/// Caption lines wrapped so that none is wider than `width_px` logical px at
+/// an em of `font_px` px: a line too wide breaks first at its item gaps
+/// (three spaces), then at single spaces; continuation lines are indented
+/// by two spaces. A single word wider than the room stays whole.
+#[must_use]
+pub fn wrap_caption(lines: &[String], font_px: f32, width_px: f32) -> Vec<String> {
+    let fits = |s: &str| layout_line(s, font_px).width <= width_px;
+    let mut out = Vec::new();
+    for line in lines {
+        let first = out.len();
+        let mut cur = String::new();
+        // Pieces: whole items where they fit, else the item's words.
+        for item in line.split("   ") {
+            let words: Vec<&str> = if fits(&format!("  {item}")) {
+                vec![item]
+            } else {
+                item.split(' ').collect()
+            };
+            let mut gap = "   ";
+            for w in words {
+                let lead = if out.len() > first { "  " } else { "" };
+                let next = if cur.is_empty() {
+                    format!("{lead}{w}")
+                } else {
+                    format!("{cur}{gap}{w}")
+                };
+                if cur.is_empty() || fits(&next) {
+                    cur = next;
+                } else {
+                    out.push(std::mem::take(&mut cur));
+                    cur = format!("  {w}");
+                }
+                gap = " ";
+            }
+        }
+        out.push(cur);
+    }
+    out
+}
+
 /// A framed text box of caption lines (no ticks, no axis labels).
 #[must_use]
 pub fn caption_panel(lines: &[String], font_px: f32) -> Panel {
@@ -371,7 +412,10 @@ pub fn run_figure(p: &RunPlot<'_>, width: u32, height: u32) -> Figure {
 /// [`run_figure`] with base font size `font_px` (logical px).
 #[must_use]
 pub fn run_figure_sized(p: &RunPlot<'_>, width: u32, height: u32, font_px: f32) -> Figure {
-    let caption = caption_panel(&p.caption, font_px + 1.0);
+    // The caption spans the figure's width; its frame and the figure's
+    // margins take about a tenth of it.
+    let lines = wrap_caption(&p.caption, font_px + 1.0, 0.9 * width as f32 - 12.0);
+    let caption = caption_panel(&lines, font_px + 1.0);
     if width < 900 {
         let mut fig = Figure::new(width, height).grid(7, 2);
         fig.font_size = font_px;
