@@ -8,7 +8,7 @@ use anyhow::Context as _;
 
 use super::kit::sim::{self as simkit, claim, kinematic, open, sinusoid};
 use super::{fmt_num, Env, FigureOutput, Options};
-use crate::figure::{Layer, Markers, Panel, Rgba};
+use crate::figure::{Anchor, Layer, Legend, Markers, Panel, Polyline, Rgba, TextLabel};
 use crate::sim::{Ending, Trajectory};
 
 /// α_3(0) (rad): the paper says only that α_3 "starts out very close to π".
@@ -105,7 +105,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let caption = format!(
         "Fig 6. Four links (R = 1), α_1 = 0.3 cos t + 0.4 and α_2 = 0.3 cos(t + φ) − 0.4 commanded \
          (dashed), passive α_3 (solid), kinematic model (eq 7), 40 s. Top: φ = 4π/3 (α_2 lags): \
-         α_3 is drawn to π (dashed line) and the run stops at the lock event ({}, red disc). Bottom: φ = π/6 (α_2 leads): \
+         α_3 is drawn to π (dashed line) and the run stops at the lock event ({}, red line and disc). Bottom: φ = π/6 (α_2 leads): \
          α_3 is first drawn toward π, then swings by {} rad. Chosen (the paper is silent): \
          α_3(0) = {A3_INIT} rad, lock tolerance 1e-3 rad. Claims: lag locks ({}), lead oscillates ({}).",
         tl.ending.kind(),
@@ -125,17 +125,39 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .data("fig06_lead.csv", simkit::trajectory_csv(tr)))
 }
 
-/// The lag panel with the reference line α = π (dashed) and, when the run
-/// ended in a lock event, a red disc on α_3 at the event.
+/// The lag panel with the reference line α = π (dashed grey) and, when the
+/// run ended in a lock event, a vertical red line at the event time, s,
+/// labelled with it, and a red disc on α_3 there. The legend sits at the
+/// lower right, in the empty time after the event, clear of the π line.
 fn mark_lock(p: Panel, tl: &Trajectory, t_end: f64) -> Panel {
     let pi = simkit::reference_line(0.0, t_end, PI, Rgba::rgb(90, 90, 90)).label("α = π");
-    let p = p.layer(Layer::Polyline(pi));
+    let p = p.layer(Layer::Polyline(pi)).legend(Legend::LowerRight);
     let (Ending::Locked { t_secs, .. }, Some(b)) = (tl.ending, tl.b_rad.last()) else {
         return p;
     };
+    let lo = tl
+        .b_rad
+        .iter()
+        .flatten()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        .min(0.0);
+    let red = Rgba::PALETTE[3];
+    let line = Polyline::new(vec![[t_secs, lo], [t_secs, PI]])
+        .color(red)
+        .width(1.4)
+        .dash(5.0, 3.0);
+    let label = TextLabel {
+        pos: [t_secs + 0.015 * t_end, PI - 0.7],
+        text: format!("lock, t = {t_secs:.2} s"),
+        size: crate::figure::text::DEFAULT_FONT_EM,
+        color: red,
+        anchor: Anchor::Left,
+    };
     let mut m = Markers::new(vec![[t_secs, b[2]]]);
     m.size = 10.0;
-    m.color = Rgba::PALETTE[3];
-    m.label = Some(format!("lock, t = {} s", fmt_num(t_secs)));
-    p.layer(Layer::Markers(m))
+    m.color = red;
+    p.layer(Layer::Polyline(line))
+        .layer(Layer::Markers(m))
+        .layer(Layer::Text(label))
 }
