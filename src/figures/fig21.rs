@@ -6,7 +6,7 @@ use super::simkit::{self, claim, nums};
 use super::sweepfig;
 use super::{DataFile, Env, FigureOutput, Options};
 use crate::analysis::sweep::SweepPoint;
-use crate::figure::Figure;
+use crate::figure::{Figure, Layer};
 
 /// Builds Fig 21 and checks the paper's statements: with rising frequency
 /// the loops become anti-aligned with the α_1–α_2 diagonal (ρ decreases)
@@ -43,9 +43,16 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             &runs,
         ))
         .at(0, 0);
-    let paths = sweepfig::paths_panel(&runs, 0.3)
+    let mut paths = sweepfig::paths_panel(&runs, 0.3)
         .title("Workspace: link 1, last 10 periods, net motion along x")
         .at(1, 0);
+    // Arrowheads along each path's net direction of travel (the wiggles
+    // within a period run back and forth).
+    for l in &mut paths.layers {
+        if let Layer::Polyline(line) = l {
+            *line = line.clone().net_arrows(3);
+        }
+    }
     let (w, h) = opts.size((512, 512), (900, 900));
     let figure = Figure::new(w, h)
         .grid(2, 1)
@@ -85,7 +92,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         "Fig 21 (simulation analogue of the experiment). Three links, dynamic model of the physically scaled robot (link length \
          0.2 m; masses chosen; spring and damper fitted by `snakephase fit` to Table 1's phase shifts, see fig21), α_1 = 55° cos 2πft from rest, f = 0.2..1 Hz, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
          Top: last-period α_1–α_2 loops. Bottom: link-1 paths over the last 10 periods (steady state), offset \
-         0.3 m apart, each path reoriented so its net displacement runs along +x. Anti-alignment with frequency {}; displacement drop {}; lag {}. Table 1 \
+         0.3 m apart, each path reoriented so its net displacement runs along +x (arrowheads: net direction of travel). Anti-alignment with frequency {}; displacement drop {}; lag {}. Table 1 \
          columns in fig21_table1.csv (m/s and m). {}",
         simkit::verdict(align_ok),
         simkit::verdict(disp_ok),
