@@ -4,7 +4,7 @@
 
 use super::simkit::{self, claim, nums};
 use super::sweepfig;
-use super::{DataFile, Env, FigureOutput, Options};
+use super::{fmt_num, DataFile, Env, FigureOutput, Options};
 use crate::analysis::sweep::SweepPoint;
 use crate::figure::Figure;
 
@@ -74,11 +74,15 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             freq_ok,
         ),
     ];
+    let gap = closing_gap(&ra).max(closing_gap(&rf));
     let caption = format!(
         "Fig 22. Simulated sweeps, three links, dynamic model of the physically scaled robot (link 0.2 m, fitted spring and damper), from rest, \
          each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below), last period drawn. Top: A = 20°..70° at {AMP_SWEEP_HZ} Hz; \
          bottom: f = 0.05..0.3 Hz at {FREQ_SWEEP_DEG}° (values chosen: the paper's are not given). \
+         Every drawn loop is a whole steady period: it closes to within {} rad. The large-amplitude \
+         loops cross themselves, and at α_1 = ±A, where α_1 turns, they turn back sharply, which can look like an open end. \
          Amplitude trend {}; frequency trend {}. Amplitude runs: {}. Frequency runs: {}.",
+        fmt_num(gap),
         simkit::verdict(amp_ok),
         simkit::verdict(freq_ok),
         sweepfig::summary(&ra),
@@ -114,4 +118,24 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             },
         ],
     })
+}
+
+/// The largest distance (rad, max norm over the joints) between the first
+/// and last sample of the drawn last period of the runs: 0 for a closed
+/// loop.
+fn closing_gap(runs: &[sweepfig::SweptRun]) -> f64 {
+    runs.iter()
+        .filter_map(|r| {
+            let tr = r.result.trajectory.as_ref()?;
+            let t_end = *tr.t_secs.last()?;
+            let period = 1.0 / r.point.frequency_hz;
+            let from = tr.t_secs.partition_point(|&t| t < t_end - period - 1e-9);
+            let (a, b) = (tr.b_rad.get(from)?, tr.b_rad.last()?);
+            Some(
+                a.iter()
+                    .zip(b)
+                    .fold(0.0f64, |m, (x, y)| m.max((x - y).abs())),
+            )
+        })
+        .fold(0.0, f64::max)
 }
