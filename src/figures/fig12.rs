@@ -102,8 +102,8 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
         figure,
         format!(
             "The x row of the local connection (ξ_x = −A_x · α̇, eq 4) of the 3-link robot with \
-             unit links as arrows over α1, α2 in [−π/2, π/2] ({n}×{n} samples; the key above gives \
-             the magnitude drawn 0.9 grid spacings long; arrows clipped near the singular line α1 = α2, dashed blue), with a trajectory (red, chosen: \
+             unit links as arrows over α1, α2 in [−π/2, π/2] ({n}×{n} samples; the key above is an \
+             arrow of the stated magnitude at the same scale, the 90th-percentile magnitude being 0.9 grid spacings long; arrows clipped near the singular line α1 = α2, dashed blue), with a trajectory (red, chosen: \
              α1 = {CROSSING_RAD} + s, α2 = {CROSSING_RAD} − s + 0.4 s²) crossing the line with \
              α̇1 = −α̇2. Claim: there the field is perpendicular to the path, so the crossing adds \
              nothing unbounded to the line integral."
@@ -115,8 +115,9 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     .data("fig12_crossing.csv", rows.into_bytes()))
 }
 
-/// A key above the arrows: one arrow of the reference magnitude (the one
-/// drawn 0.9 grid spacings long, [`Quiver::scaled`]) labelled with it, in a
+/// A key above the arrows: one arrow of a round magnitude (R/rad) at or
+/// below the reference one (the one drawn 0.9 grid spacings long,
+/// [`Quiver::scaled`]), drawn to the same scale and labelled with it, in a
 /// strip added above the shape-space window.
 fn add_quiver_key(p: &mut Panel) {
     let Some(q) = p.layers.iter().find_map(|l| match l {
@@ -135,15 +136,40 @@ fn add_quiver_key(p: &mut Panel) {
     let x = -half + 0.6 * q.spacing[0];
     p.x.range = Some((-half - 0.1, half + 0.1));
     p.y.range = Some((-half - 0.1, half + 0.5));
-    let mut key = Quiver::new(vec![([x, y], [reference, 0.0])], q.spacing);
+    // A round value at most the reference, drawn to the field's scale: a
+    // lone arrow is drawn 0.9 of its quiver's spacing long, so the key's
+    // spacing is the field's scaled by value / reference.
+    let value = nice_floor(reference);
+    let f = value / reference;
+    // Two significant digits (a round value has at most two).
+    let digits = (1.0 - value.log10().floor()).max(0.0) as usize;
+    let mut key = Quiver::new(
+        vec![([x, y], [value, 0.0])],
+        [q.spacing[0] * f, q.spacing[1] * f],
+    );
     key.color = q.color;
     key.width = q.width;
     p.layers.push(Layer::Quiver(key));
     p.layers.push(Layer::Text(TextLabel {
         pos: [x + 0.6 * q.spacing[0], y],
-        text: format!("|A_x| = {} R/rad", fmt_num(reference)),
+        text: format!("|A_x| = {value:.digits$} R/rad"),
         size: 11.0,
         color: Rgba::BLACK,
         anchor: Anchor::Left,
     }));
+}
+
+/// The largest of 1, 2, 2.5, 5 × 10^k not above `v` (`v` itself when it is
+/// not a positive finite number).
+fn nice_floor(v: f64) -> f64 {
+    if !(v.is_finite() && v > 0.0) {
+        return v;
+    }
+    let e = 10f64.powf(v.log10().floor());
+    let m = v / e;
+    let step = [5.0, 2.5, 2.0, 1.0]
+        .into_iter()
+        .find(|&s| s <= m + 1e-12)
+        .unwrap_or(1.0);
+    step * e
 }
