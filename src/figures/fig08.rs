@@ -7,7 +7,7 @@ use anyhow::Context as _;
 
 use super::kit::sim::{self as simkit, claim, kinematic, nums, open, sinusoid};
 use super::{fmt_num, Env, FigureOutput, Options};
-use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
+use crate::figure::{Anchor, Figure, Layer, Markers, Panel, PlotAxis, Polyline, Rgba, TextLabel};
 use crate::figures::kit::robot::{robot_row, snapshot};
 use crate::model::Snake;
 
@@ -86,16 +86,16 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         ))
         .layer(Layer::Robot(
             snapshot(snake, &b, [0.0; 3]).commanded(vec![1, 2]),
-        ))
-        .layers(joint_legend())
-        .legend(Legend::UpperLeft);
-    // Room above the robot for the legend.
-    let (lo, hi) = snake
-        .link_poses_body(&b)
+        ));
+    // Room above the robot for the key.
+    let body = snake.link_poses_body(&b);
+    let (lo, hi) = body
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), p| {
             (a.min(p[1]), c.max(p[1]))
         });
+    let left = body.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min) - 0.5;
+    close = close.layers(joint_key([left, hi + 1.2], 0.45));
     close.y.range = Some((lo - 0.6, hi + 1.6));
     let (w, h) = opts.size((640, 300), (1100, 420));
     let figure = Figure::new(w, h)
@@ -143,18 +143,33 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         .data("fig08.csv", simkit::trajectory_csv(tr)))
 }
 
-/// Legend entries (no points) for the robot's joint discs: commanded
-/// joints orange, passive joints light grey with a dark rim.
-fn joint_legend() -> [Layer; 2] {
-    let entry = |color: Rgba, label: &str| {
-        let mut m = Markers::new(Vec::new());
+/// A key to the robot's joint discs at `at` (data units, R), rows `dy`
+/// apart: a commanded joint (orange, larger) and a passive joint (light
+/// grey), each drawn as the robot draws it, a dark rim under the fill.
+fn joint_key(at: [f64; 2], dy: f64) -> Vec<Layer> {
+    let disc = |p: [f64; 2], size: f32, color: Rgba| {
+        let mut m = Markers::new(vec![p]);
+        m.size = size;
         m.color = color;
-        m.size = 8.0;
-        m.label = Some(label.into());
         Layer::Markers(m)
     };
-    [
-        entry(Rgba::rgb(230, 90, 20), "commanded joint (α_1, α_2)"),
-        entry(Rgba::rgb(170, 170, 170), "passive joint (α_3, α_4)"),
-    ]
+    let rim = Rgba::rgb(20, 20, 20);
+    let rows = [
+        (Rgba::rgb(230, 90, 20), 1.35, "commanded joint (α_1, α_2)"),
+        (Rgba::rgb(235, 235, 235), 1.0, "passive joint (α_3, α_4)"),
+    ];
+    let mut out = Vec::new();
+    for (k, (fill, grow, text)) in rows.into_iter().enumerate() {
+        let p = [at[0], at[1] - dy * k as f64];
+        out.push(disc(p, 9.0 * grow, rim));
+        out.push(disc(p, 9.0 * grow - 3.0, fill));
+        out.push(Layer::Text(TextLabel {
+            pos: [at[0] + 0.25, p[1]],
+            text: text.into(),
+            size: crate::figure::text::DEFAULT_FONT_EM,
+            color: Rgba::DARK,
+            anchor: Anchor::Left,
+        }));
+    }
+    out
 }
