@@ -195,6 +195,29 @@ fn gif_has_the_requested_frames() {
     assert_eq!(gif_frames(&bytes), (24, (160, 96)));
 }
 
+/// Caption lines too wide for the box are wrapped at their item gaps first,
+/// every piece fits, and no text is lost.
+#[test]
+fn caption_lines_wrap_to_the_box() {
+    use snakephase::figure::text::layout_line;
+    use snakephase::figures::kit::run::wrap_caption;
+    let line = "Body-velocity integral (eq 10): (-0.4659, +0.0000, -0.0000)   Stokes (eq 11): (-0.4659, +0.0000, +0.0000)".to_string();
+    let width = layout_line(&line, 9.0).width;
+    let out = wrap_caption(std::slice::from_ref(&line), 9.0, 0.75 * width);
+    assert_eq!(out.len(), 2, "{out:?}");
+    assert!(out[1].trim_start().starts_with("Stokes"), "{out:?}");
+    for l in &out {
+        assert!(layout_line(l, 9.0).width <= 0.75 * width, "{l}");
+    }
+    let words = |s: &str| s.split_whitespace().map(str::to_string).collect::<Vec<_>>();
+    assert_eq!(words(&out.join(" ")), words(&line));
+    // A line that fits is kept as it is.
+    assert_eq!(
+        wrap_caption(std::slice::from_ref(&line), 9.0, width + 1.0),
+        vec![line]
+    );
+}
+
 /// The last cycle's BVI (eq 10) equals its Stokes estimate (eq 11) for a
 /// 3-link loop clear of the singular line.
 #[test]
