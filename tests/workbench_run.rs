@@ -16,7 +16,7 @@ use snakephase::figures::kit::run::{frame_figure, run_figure_sized, RunPlot};
 use snakephase::gait::{JointInput, Sinusoid};
 use snakephase::gpu::Backend;
 use snakephase::jobs::run_figure::{
-    animate, cycle_numbers, height_grid, height_of, plot, Drawing, RunView,
+    animate, coarser, cycle_numbers, frame_samples, height_grid, height_of, plot, Drawing, RunView,
 };
 use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Commanded, Joint, Snake};
@@ -193,6 +193,52 @@ fn gif_has_the_requested_frames() {
     .unwrap();
     assert_eq!(calls.get(), 24);
     assert_eq!(gif_frames(&bytes), (24, (160, 96)));
+    // The last frame as shown (frames composited) is the rendered frame up
+    // to the palette's error.
+    let shown = last_frame_shown(&bytes);
+    let k = *frame_samples(&run.trajectory, 24).last().unwrap();
+    let coarse = RunPlot {
+        height: p.height.as_ref().map(|m| coarser(m, 64)),
+        ..p.clone()
+    };
+    let want = snakephase::render::render_rgba(&ctx, &frame_figure(&coarse, k, 160, 96)).unwrap();
+    let mut err: Vec<u8> = shown
+        .iter()
+        .zip(&want.rgba)
+        .map(|(a, b)| a.abs_diff(*b))
+        .collect();
+    err.sort_unstable();
+    let mean = err.iter().map(|&e| f64::from(e)).sum::<f64>() / err.len() as f64;
+    let p99 = err[err.len() * 99 / 100];
+    eprintln!("gif palette error: mean {mean:.3}, 99th percentile {p99}");
+    assert!(
+        mean < 3.0 && p99 <= 24,
+        "mean {mean}, 99th percentile {p99}"
+    );
+}
+
+/// The RGBA pixels shown after the last frame of a GIF (frames composited
+/// over the kept previous ones).
+fn last_frame_shown(bytes: &[u8]) -> Vec<u8> {
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts.read_info(std::io::Cursor::new(bytes)).unwrap();
+    let w = usize::from(dec.width());
+    let mut screen = vec![0u8; w * usize::from(dec.height()) * 4];
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        let (l, t, fw) = (
+            usize::from(f.left),
+            usize::from(f.top),
+            usize::from(f.width),
+        );
+        for (i, px) in f.buffer.chunks_exact(4).enumerate() {
+            if px[3] != 0 {
+                let at = 4 * ((t + i / fw) * w + l + i % fw);
+                screen[at..at + 4].copy_from_slice(px);
+            }
+        }
+    }
+    screen
 }
 
 /// The last cycle's BVI (eq 10) equals its Stokes estimate (eq 11) for a
