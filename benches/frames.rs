@@ -1,5 +1,5 @@
 //! Criterion benches of the animation of a run: building one frame's
-//! figure, rendering it (lavapipe) and quantising its palette, for a
+//! figure, rendering it (lavapipe) and encoding consecutive frames, for a
 //! 5-link kinematic run with a 256² height map at 640×360 px.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -47,9 +47,15 @@ fn benches(c: &mut Criterion) {
     c.bench_function("frame render+readback 640x360 (lavapipe)", |b| {
         b.iter(|| snakephase::render::render_rgba(&ctx, &fig).expect("render"))
     });
-    let img = snakephase::render::render_rgba(&ctx, &fig).expect("render");
-    let imgs = vec![img; 8];
-    c.bench_function("gif quantise+encode 8 frames 640x360", |b| {
+    // Eight consecutive frames: the encoder stores what changed between them.
+    let n = run.trajectory.len();
+    let imgs: Vec<_> = (0..8)
+        .map(|f| {
+            let fig = frame_figure(&p, (n / 2 + f * n / 240).min(n - 1), w, h);
+            snakephase::render::render_rgba(&ctx, &fig).expect("render")
+        })
+        .collect();
+    c.bench_function("gif palette+encode 8 frames 640x360", |b| {
         b.iter(|| {
             let mut g = GifWriter::new(w, h, 20).expect("gif");
             g.push_all(&imgs).expect("frames");

@@ -386,8 +386,21 @@ pub fn frame_samples(tr: &Trajectory, frames: usize) -> Vec<usize> {
         .collect()
 }
 
+/// Time spent in each stage of an animation, seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AnimationTimes {
+    /// Building the frames' figures and laying them out.
+    pub layout_secs: f64,
+    /// Uploads, render passes and waiting for them.
+    pub render_secs: f64,
+    /// Copying the frames out of the GPU.
+    pub readback_secs: f64,
+    /// Palette, palette mapping and LZW compression.
+    pub encode_secs: f64,
+}
+
 /// Renders the animation of `plot` on `ctx`: `frames` frames of
-/// `size` px, rendered in order and quantised in parallel a chunk at a
+/// `size` px, rendered in order and encoded in parallel a chunk at a
 /// time; `progress(done, total)` after each frame is rendered.
 ///
 /// # Errors
@@ -398,6 +411,19 @@ pub fn animate(
     ctx: &Context,
     progress: &dyn Fn(usize, usize),
 ) -> Result<Vec<u8>> {
+    animate_timed(plot, d, ctx, progress).map(|(bytes, _)| bytes)
+}
+
+/// [`animate`] with the time spent in each stage.
+///
+/// # Errors
+/// Render and encoding failures.
+pub fn animate_timed(
+    plot: &RunPlot<'_>,
+    d: &Drawing,
+    ctx: &Context,
+    progress: &dyn Fn(usize, usize),
+) -> Result<(Vec<u8>, AnimationTimes)> {
     let (w, h) = d.gif_size;
     let mut gif = GifWriter::new(w, h, d.fps)?;
     let ks = frame_samples(plot.trajectory, d.frames);
@@ -410,23 +436,33 @@ pub fn animate(
             .map(|m| coarser(m, (h as usize / 2).max(64))),
         ..plot.clone()
     };
-    // Frames are rendered in order and their palettes quantised in
-    // parallel, a chunk at a time (bounded memory).
+    // Frames are rendered in order and encoded in parallel, a chunk at a
+    // time (bounded memory).
     let chunk = 4 * rayon::current_num_threads().max(1);
+    let mut times = AnimationTimes::default();
     let mut done = 0;
     for part in ks.chunks(chunk) {
         let mut imgs = Vec::with_capacity(part.len());
         for &k in part {
-            imgs.push(crate::render::render_rgba(
-                ctx,
-                &frame_figure(plot, k, w, h),
-            )?);
+            let t = Instant::now();
+            let fig = frame_figure(plot, k, w, h);
+            times.layout_secs += t.elapsed().as_secs_f64();
+            let (img, rt) = crate::render::render_rgba_timed(ctx, &fig)?;
+            times.layout_secs += rt.layout_secs;
+            times.render_secs += rt.render_secs;
+            times.readback_secs += rt.readback_secs;
+            imgs.push(img);
             done += 1;
             progress(done, ks.len());
         }
+        let t = Instant::now();
         gif.push_all(&imgs)?;
+        times.encode_secs += t.elapsed().as_secs_f64();
     }
-    Ok(gif.finish()?)
+    let t = Instant::now();
+    let bytes = gif.finish()?;
+    times.encode_secs += t.elapsed().as_secs_f64();
+    Ok((bytes, times))
 }
 
 /// `m` with its grid sampled down (nearest point) to at most `n` points per
@@ -510,8 +546,13 @@ pub fn draw(
     }
     if let Some(p) = &d.gif {
         let t = Instant::now();
-        files.push((p.clone(), animate(&plot, d, &ctx, progress)?));
+        let (bytes, times) = animate_timed(&plot, d, &ctx, progress)?;
+        files.push((p.clone(), bytes));
         stages.push("gif", t.elapsed());
+        stages.push_secs("gif layout", times.layout_secs);
+        stages.push_secs("gif render", times.render_secs);
+        stages.push_secs("gif readback", times.readback_secs);
+        stages.push_secs("gif encode", times.encode_secs);
     }
     Ok(Drawn { files, numbers })
 }
