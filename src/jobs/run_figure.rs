@@ -436,10 +436,47 @@ pub fn animate_timed(
             .map(|m| coarser(m, (h as usize / 2).max(64))),
         ..plot.clone()
     };
-    // Frames are rendered in order and encoded in parallel, a chunk at a
-    // time (bounded memory).
-    let chunk = 4 * rayon::current_num_threads().max(1);
+    // Frames are rendered in order on this thread while the chunk before
+    // is encoded (in parallel) on another; at most two chunks wait.
     let mut times = AnimationTimes::default();
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<crate::render::Image>>(1);
+    let encoded = std::thread::scope(|scope| {
+        let encoder = scope.spawn(move || -> Result<(Vec<u8>, f64)> {
+            let mut secs = 0.0;
+            for imgs in rx {
+                let t = Instant::now();
+                gif.push_all(&imgs)?;
+                secs += t.elapsed().as_secs_f64();
+            }
+            let t = Instant::now();
+            let bytes = gif.finish()?;
+            Ok((bytes, secs + t.elapsed().as_secs_f64()))
+        });
+        let rendered = render_frames(plot, &ks, (w, h), ctx, progress, &mut times, &tx);
+        drop(tx);
+        let encoded = encoder
+            .join()
+            .map_err(|_| anyhow::anyhow!("the GIF encoder thread panicked"))?;
+        rendered.and(encoded)
+    });
+    let (bytes, encode_secs) = encoded?;
+    times.encode_secs = encode_secs;
+    Ok((bytes, times))
+}
+
+/// Renders the frames of samples `ks` in chunks of four per worker
+/// thread, each chunk sent to `tx` (stops early when the receiver is
+/// gone); adds the layout, render and readback times to `times`.
+fn render_frames(
+    plot: &RunPlot<'_>,
+    ks: &[usize],
+    (w, h): (u32, u32),
+    ctx: &Context,
+    progress: &dyn Fn(usize, usize),
+    times: &mut AnimationTimes,
+    tx: &std::sync::mpsc::SyncSender<Vec<crate::render::Image>>,
+) -> Result<()> {
+    let chunk = 4 * rayon::current_num_threads().max(1);
     let mut done = 0;
     for part in ks.chunks(chunk) {
         let mut imgs = Vec::with_capacity(part.len());
@@ -455,14 +492,12 @@ pub fn animate_timed(
             done += 1;
             progress(done, ks.len());
         }
-        let t = Instant::now();
-        gif.push_all(&imgs)?;
-        times.encode_secs += t.elapsed().as_secs_f64();
+        if tx.send(imgs).is_err() {
+            // The encoder stopped on an error, which its result carries.
+            break;
+        }
     }
-    let t = Instant::now();
-    let bytes = gif.finish()?;
-    times.encode_secs += t.elapsed().as_secs_f64();
-    Ok((bytes, times))
+    Ok(())
 }
 
 /// `m` with its grid sampled down (nearest point) to at most `n` points per
