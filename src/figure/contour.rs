@@ -2,8 +2,11 @@
 //! coordinates. Cells with a masked corner are skipped (the line stops at
 //! the mask); saddle cells are resolved by the cell-centre average.
 //! Segments are joined into polylines through shared cell-edge crossings.
+//! All levels are extracted in one pass over the grid, rows in parallel.
 
 use std::collections::HashMap;
+
+use rayon::prelude::*;
 
 use super::ScalarGrid;
 
@@ -11,99 +14,192 @@ use super::ScalarGrid;
 /// (ix, iy) to (ix+1, iy), +1 for the vertical edge from (ix, iy) to (ix, iy+1).
 type EdgeId = usize;
 
+/// A segment between two edge crossings of one cell.
+type Segment = (EdgeId, EdgeId);
+
+/// Grid rows per parallel task of the cell pass.
+const ROWS_PER_TASK: usize = 16;
+
 /// Iso-lines of `grid` at `level`, each an open or closed polyline (a closed
 /// one repeats its first point at the end).
 #[must_use]
 pub fn contour(grid: &ScalarGrid, level: f64) -> Vec<Vec<[f64; 2]>> {
+    contour_levels(grid, &[level]).pop().unwrap_or_default()
+}
+
+/// Iso-lines of `grid` at every one of `levels`, in the order given: entry k
+/// holds the polylines of `levels[k]`, the same as [`contour`] at that level.
+#[must_use]
+pub fn contour_levels(grid: &ScalarGrid, levels: &[f64]) -> Vec<Vec<Vec<[f64; 2]>>> {
     let (nx, ny) = (grid.nx, grid.ny);
-    if nx < 2 || ny < 2 {
-        return Vec::new();
+    if nx < 2 || ny < 2 || levels.is_empty() {
+        return vec![Vec::new(); levels.len()];
     }
-    let lv = level as f32;
-    let v = |ix: usize, iy: usize| grid.values[iy * nx + ix];
-    let hx = (grid.x.1 - grid.x.0) / (nx - 1) as f64;
-    let hy = (grid.y.1 - grid.y.0) / (ny - 1) as f64;
-    // Point where an edge crosses the level.
-    let point = |e: EdgeId| -> [f64; 2] {
-        let p = e / 2;
-        let (ix, iy) = (p % nx, p / nx);
-        let a = f64::from(v(ix, iy));
-        let (jx, jy) = if e.is_multiple_of(2) {
-            (ix + 1, iy)
-        } else {
-            (ix, iy + 1)
-        };
-        let b = f64::from(v(jx, jy));
-        let t = if (b - a).abs() > 0.0 {
-            ((level - a) / (b - a)).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        let x = grid.x.0 + (ix as f64 + t * (jx - ix) as f64) * hx;
-        let y = grid.y.0 + (iy as f64 + t * (jy - iy) as f64) * hy;
-        [x, y]
-    };
-    let mut segs: Vec<(EdgeId, EdgeId)> = Vec::new();
-    let (vals, valid) = (&grid.values[..], &grid.valid[..]);
-    for iy in 0..ny - 1 {
-        let (r0, r1) = (iy * nx, (iy + 1) * nx);
-        for ix in 0..nx - 1 {
-            let (i00, i10, i01, i11) = (r0 + ix, r0 + ix + 1, r1 + ix, r1 + ix + 1);
-            let (a, b, c, d) = (vals[i00], vals[i10], vals[i11], vals[i01]);
-            let case = usize::from(a >= lv)
-                | usize::from(b >= lv) << 1
-                | usize::from(c >= lv) << 2
-                | usize::from(d >= lv) << 3;
-            if case == 0 || case == 15 {
-                continue;
+    let lv: Vec<f32> = levels.iter().map(|&l| l as f32).collect();
+    // Level indices in ascending f32 order, for the range search.
+    // A NaN level crosses no cell (every `corner >= NaN` is false).
+    let mut order: Vec<usize> = (0..lv.len()).filter(|&k| !lv[k].is_nan()).collect();
+    order.sort_by(|&i, &j| lv[i].total_cmp(&lv[j]));
+    let sorted: Vec<f32> = order.iter().map(|&k| lv[k]).collect();
+    let tasks: Vec<Vec<Vec<Segment>>> = (0..ny - 1)
+        .step_by(ROWS_PER_TASK)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|iy0| {
+            let mut segs = vec![Vec::new(); lv.len()];
+            for iy in iy0..(iy0 + ROWS_PER_TASK).min(ny - 1) {
+                row_segments(grid, iy, &lv, &order, &sorted, &mut segs);
             }
-            if !(valid[i00] && valid[i10] && valid[i01] && valid[i11]) {
-                continue;
-            }
-            let bottom = 2 * (iy * nx + ix);
-            let top = 2 * ((iy + 1) * nx + ix);
-            let left = 2 * (iy * nx + ix) + 1;
-            let right = 2 * (iy * nx + ix + 1) + 1;
-            let centre_high = (a + b + c + d) * 0.25 >= lv;
-            match case {
-                1 | 14 => segs.push((left, bottom)),
-                2 | 13 => segs.push((bottom, right)),
-                3 | 12 => segs.push((left, right)),
-                4 | 11 => segs.push((right, top)),
-                6 | 9 => segs.push((bottom, top)),
-                7 | 8 => segs.push((left, top)),
-                5 => {
-                    // a and c high.
-                    if centre_high {
-                        segs.push((left, top));
-                        segs.push((bottom, right));
-                    } else {
-                        segs.push((left, bottom));
-                        segs.push((right, top));
-                    }
-                }
-                10 => {
-                    // b and d high.
-                    if centre_high {
-                        segs.push((left, bottom));
-                        segs.push((right, top));
-                    } else {
-                        segs.push((left, top));
-                        segs.push((bottom, right));
-                    }
-                }
-                _ => {}
-            }
+            segs
+        })
+        .collect();
+    // Concatenate per level in row order: the segment order of a per-level pass.
+    let mut per_level: Vec<Vec<Segment>> = vec![Vec::new(); lv.len()];
+    for task in tasks {
+        for (all, part) in per_level.iter_mut().zip(task) {
+            all.extend(part);
         }
     }
-    join(&segs)
-        .into_iter()
-        .map(|ids| ids.into_iter().map(point).collect())
+    per_level
+        .par_iter()
+        .zip(levels.par_iter())
+        .map(|(segs, &level)| {
+            join(segs)
+                .into_iter()
+                .map(|ids| ids.into_iter().map(|e| crossing(grid, level, e)).collect())
+                .collect()
+        })
         .collect()
 }
 
+/// Point in data coordinates where edge `e` crosses `level`.
+fn crossing(grid: &ScalarGrid, level: f64, e: EdgeId) -> [f64; 2] {
+    let nx = grid.nx;
+    let hx = (grid.x.1 - grid.x.0) / (nx - 1) as f64;
+    let hy = (grid.y.1 - grid.y.0) / (grid.ny - 1) as f64;
+    let v = |ix: usize, iy: usize| grid.values[iy * nx + ix];
+    let p = e / 2;
+    let (ix, iy) = (p % nx, p / nx);
+    let a = f64::from(v(ix, iy));
+    let (jx, jy) = if e.is_multiple_of(2) {
+        (ix + 1, iy)
+    } else {
+        (ix, iy + 1)
+    };
+    let b = f64::from(v(jx, jy));
+    let t = if (b - a).abs() > 0.0 {
+        ((level - a) / (b - a)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let x = grid.x.0 + (ix as f64 + t * (jx - ix) as f64) * hx;
+    let y = grid.y.0 + (iy as f64 + t * (jy - iy) as f64) * hy;
+    [x, y]
+}
+
+/// Appends the segments of the cells of row `iy` (between grid rows iy and
+/// iy + 1) to `segs[k]` for every level `lv[k]` that crosses them. `order`
+/// lists the level indices by ascending value and `sorted` their values.
+fn row_segments(
+    grid: &ScalarGrid,
+    iy: usize,
+    lv: &[f32],
+    order: &[usize],
+    sorted: &[f32],
+    segs: &mut [Vec<Segment>],
+) {
+    let nx = grid.nx;
+    let (vals, valid) = (&grid.values[..], &grid.valid[..]);
+    let (r0, r1) = (iy * nx, (iy + 1) * nx);
+    for ix in 0..nx - 1 {
+        let (i00, i10, i01, i11) = (r0 + ix, r0 + ix + 1, r1 + ix, r1 + ix + 1);
+        if !(valid[i00] && valid[i10] && valid[i01] && valid[i11]) {
+            continue;
+        }
+        let (a, b, c, d) = (vals[i00], vals[i10], vals[i11], vals[i01]);
+        let corners = [a, b, c, d];
+        // A level crosses the cell iff min < level <= max (case not 0 or 15);
+        // with a NaN corner every level is tried.
+        let (lo, hi) = if corners.iter().any(|x| x.is_nan()) {
+            (0, sorted.len())
+        } else {
+            let min = a.min(b).min(c).min(d);
+            let max = a.max(b).max(c).max(d);
+            (
+                sorted.partition_point(|&l| l <= min),
+                sorted.partition_point(|&l| l <= max),
+            )
+        };
+        if lo >= hi {
+            continue;
+        }
+        let edges = CellEdges {
+            bottom: 2 * (iy * nx + ix),
+            top: 2 * ((iy + 1) * nx + ix),
+            left: 2 * (iy * nx + ix) + 1,
+            right: 2 * (iy * nx + ix + 1) + 1,
+        };
+        for &k in &order[lo..hi] {
+            cell_segments(corners, lv[k], &edges, &mut segs[k]);
+        }
+    }
+}
+
+/// Edge crossing ids of one cell's four edges.
+struct CellEdges {
+    bottom: EdgeId,
+    top: EdgeId,
+    left: EdgeId,
+    right: EdgeId,
+}
+
+/// Appends the marching-squares segments of a cell with corner values
+/// `[a, b, c, d]` (counter-clockwise from (ix, iy)) at level `lv`.
+fn cell_segments([a, b, c, d]: [f32; 4], lv: f32, e: &CellEdges, segs: &mut Vec<Segment>) {
+    let case = usize::from(a >= lv)
+        | usize::from(b >= lv) << 1
+        | usize::from(c >= lv) << 2
+        | usize::from(d >= lv) << 3;
+    let CellEdges {
+        bottom,
+        top,
+        left,
+        right,
+    } = *e;
+    let centre_high = (a + b + c + d) * 0.25 >= lv;
+    match case {
+        1 | 14 => segs.push((left, bottom)),
+        2 | 13 => segs.push((bottom, right)),
+        3 | 12 => segs.push((left, right)),
+        4 | 11 => segs.push((right, top)),
+        6 | 9 => segs.push((bottom, top)),
+        7 | 8 => segs.push((left, top)),
+        5 => {
+            // a and c high.
+            if centre_high {
+                segs.push((left, top));
+                segs.push((bottom, right));
+            } else {
+                segs.push((left, bottom));
+                segs.push((right, top));
+            }
+        }
+        10 => {
+            // b and d high.
+            if centre_high {
+                segs.push((left, bottom));
+                segs.push((right, top));
+            } else {
+                segs.push((left, top));
+                segs.push((bottom, right));
+            }
+        }
+        _ => {}
+    }
+}
+
 /// Joins segments sharing an edge crossing into chains of crossings.
-fn join(segs: &[(EdgeId, EdgeId)]) -> Vec<Vec<EdgeId>> {
+fn join(segs: &[Segment]) -> Vec<Vec<EdgeId>> {
     let mut at: HashMap<EdgeId, Vec<usize>> = HashMap::with_capacity(segs.len() * 2);
     for (k, &(a, b)) in segs.iter().enumerate() {
         at.entry(a).or_default().push(k);
@@ -160,6 +256,72 @@ mod tests {
             let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
             assert!((r - 0.5).abs() < 2e-3, "r = {r}");
         }
+    }
+
+    /// The per-level pass: every valid cell at one level, row by row.
+    fn per_level_reference(grid: &ScalarGrid, level: f64) -> Vec<Vec<[f64; 2]>> {
+        let (nx, ny) = (grid.nx, grid.ny);
+        let mut segs = Vec::new();
+        for iy in 0..ny - 1 {
+            for ix in 0..nx - 1 {
+                let (i00, i10) = (iy * nx + ix, iy * nx + ix + 1);
+                let (i01, i11) = (i00 + nx, i10 + nx);
+                if [i00, i10, i01, i11].iter().all(|&i| grid.valid[i]) {
+                    let v = &grid.values;
+                    let edges = CellEdges {
+                        bottom: 2 * i00,
+                        top: 2 * i01,
+                        left: 2 * i00 + 1,
+                        right: 2 * i10 + 1,
+                    };
+                    let corners = [v[i00], v[i10], v[i11], v[i01]];
+                    cell_segments(corners, level as f32, &edges, &mut segs);
+                }
+            }
+        }
+        join(&segs)
+            .into_iter()
+            .map(|ids| ids.into_iter().map(|e| crossing(grid, level, e)).collect())
+            .collect()
+    }
+
+    #[test]
+    fn one_pass_equals_per_level_on_random_field() {
+        // Linear congruential noise on a coarse grid (many saddles), values
+        // snapped to 1/8 so that levels tie with corners, some points masked
+        // and a few valid NaN corners.
+        let (nx, ny) = (67, 45);
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut values = Vec::with_capacity(nx * ny);
+        let mut valid = Vec::with_capacity(nx * ny);
+        for _ in 0..nx * ny {
+            let r = next();
+            let (v, ok) = match r {
+                r if r < 0.03 => (0.0, false),
+                r if r < 0.04 => (f32::NAN, true),
+                _ => (((next() * 2.0 - 1.0) * 8.0).round() as f32 / 8.0, true),
+            };
+            values.push(v);
+            valid.push(ok);
+        }
+        let g = ScalarGrid::new((-1.0, 2.0), (0.5, 1.5), nx, ny, values, valid);
+        let levels = [0.25, -0.5, 0.0, 0.3, 0.25, f64::NAN, -0.9, 0.875, 2.0];
+        let all = contour_levels(&g, &levels);
+        assert_eq!(all.len(), levels.len());
+        let mut total = 0;
+        for (lines, &lv) in all.iter().zip(&levels) {
+            let reference = per_level_reference(&g, lv);
+            assert_eq!(lines, &reference, "level {lv}");
+            assert_eq!(lines, &contour(&g, lv), "level {lv}");
+            total += lines.len();
+        }
+        assert!(total > 100, "the field has many lines: {total}");
     }
 
     #[test]
