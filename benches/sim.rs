@@ -2,6 +2,9 @@
 //! steps per second of the kinematic model (§3) at m = 3, 8, 32, on the
 //! Fig 6/7 gait (α1 = 0.3 cos t + 0.4, α2 = 0.3 cos(t + π/6) − 0.4, passive
 //! joints starting in a ±0.4 zig-zag), rtol 1e-8, atol 1e-10, to t = 40 s.
+//! `connection`: one constraint solve of the right-hand side at the same
+//! zig-zag, allocating ([`Snake::connection`]) against reused buffers
+//! ([`Snake::connection_with`]).
 
 use std::f64::consts::PI;
 use std::hint::black_box;
@@ -9,7 +12,7 @@ use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use snakephase::gait::{JointInput, Sinusoid};
-use snakephase::model::{Commanded, Snake};
+use snakephase::model::{Commanded, ConnectionWork, Snake};
 use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{simulate, CommandInput, KinematicSetup};
 
@@ -62,5 +65,38 @@ fn kinematic(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, kinematic);
+fn connection(c: &mut Criterion) {
+    let mut g = c.benchmark_group("connection");
+    for links in [3usize, 8, 32] {
+        let (Ok(snake), b) = (
+            Snake::new(links, 1.0),
+            (0..links - 1)
+                .map(|k| if k % 2 == 0 { 0.4 } else { -0.4 })
+                .collect::<Vec<f64>>(),
+        ) else {
+            continue;
+        };
+        let Ok(cmd) = Commanded::new(&snake, 1, 2) else {
+            continue;
+        };
+        g.bench_function(format!("m{links}_allocating"), |bch| {
+            bch.iter(|| {
+                snake
+                    .connection(cmd, black_box(&b))
+                    .map(|c| c.det_normalized)
+            })
+        });
+        let mut work = ConnectionWork::default();
+        g.bench_function(format!("m{links}_reused"), |bch| {
+            bch.iter(|| {
+                snake
+                    .connection_with(cmd, black_box(&b), &mut work)
+                    .map(|c| c.det_normalized)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, kinematic, connection);
 criterion_main!(benches);

@@ -7,7 +7,7 @@
 mod closed_forms;
 
 use closed_forms::{passive_after_adjacent, passive_between, three_link_neg_a};
-use snakephase::model::{Commanded, ConnectionCurl, ModelError, Snake};
+use snakephase::model::{Commanded, ConnectionCurl, ConnectionWork, ModelError, Snake};
 
 /// Small deterministic generator so the random configurations are the same
 /// on every run.
@@ -325,6 +325,34 @@ fn plain_and_dual_paths_agree_bitwise() {
                 c.map(|c| c.connection)
             ),
         }
+    }
+}
+
+/// The reused-buffer solve gives bit for bit the allocating one, with one
+/// work area carried across link counts, commanded pairs and singular or
+/// wrong-length inputs.
+#[test]
+fn reused_buffers_agree_bitwise() {
+    let mut rng = Rng(4242);
+    let mut work = ConnectionWork::default();
+    for (links, i, j) in [(3, 1, 2), (7, 2, 4), (12, 1, 11), (5, 4, 2)] {
+        let snake = Snake::new(links, 0.8).unwrap();
+        let cmd = Commanded::new(&snake, i, j).unwrap();
+        for k in 0..100 {
+            let b = if k == 0 {
+                vec![0.0; links - 1]
+            } else {
+                rng.angles(links - 1)
+            };
+            let fresh = snake.connection(cmd, &b);
+            let reused = snake.connection_with(cmd, &b, &mut work).cloned();
+            assert_eq!(fresh, reused, "m = {links} at {b:?}");
+        }
+        let short = vec![0.1; links - 2];
+        assert_eq!(
+            snake.connection(cmd, &short),
+            snake.connection_with(cmd, &short, &mut work).cloned()
+        );
     }
 }
 

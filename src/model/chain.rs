@@ -113,12 +113,18 @@ fn sweep<T: Scalar, const N: usize>(
     schur
 }
 
-/// Per link k, 1/‖row k of M‖ (0 for a zero row) and, for k ≥ 1 with joint
-/// k−1 passive, its pivot ω_b[k, k−1].
-fn row_scales<T: Scalar>(geo: &Geometry<T>, (ci, cj): (usize, usize)) -> (Vec<f64>, Vec<f64>) {
+/// Per link k, 1/‖row k of M‖ (0 for a zero row) into `scale` and, for
+/// k ≥ 1 with joint k−1 passive, its pivot ω_b[k, k−1] into `pivot` (else 0).
+fn row_scales<T: Scalar>(
+    geo: &Geometry<T>,
+    (ci, cj): (usize, usize),
+    scale: &mut Vec<f64>,
+    pivot: &mut Vec<f64>,
+) {
     let m = geo.links();
-    let mut scale = Vec::with_capacity(m);
-    let mut pivot = vec![0.0; m];
+    scale.clear();
+    pivot.clear();
+    pivot.resize(m, 0.0);
     // T = [[txx, txy], [txy, tyy]], E = Σ (p_k − q_l), count over passive l < k.
     let (mut txx, mut txy, mut tyy) = (0.0, 0.0, 0.0);
     let mut e = [0.0; 2];
@@ -153,7 +159,19 @@ fn row_scales<T: Scalar>(geo: &Geometry<T>, (ci, cj): (usize, usize)) -> (Vec<f6
         let norm = norm2.sqrt();
         scale.push(if norm > 0.0 { 1.0 / norm } else { 0.0 });
     }
-    (scale, pivot)
+}
+
+/// Buffers of a chain factorisation reused from one configuration to the
+/// next: row scales, pivots, sweep rows, the 3×3 Schur matrix and the
+/// solve's right-hand side and result.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ChainWork {
+    scale: Vec<f64>,
+    pivot: Vec<f64>,
+    y: Vec<[f64; 5]>,
+    a: Vec<f64>,
+    f: Vec<f64>,
+    x: Vec<f64>,
 }
 
 impl Chain {
@@ -161,11 +179,40 @@ impl Chain {
     /// (ḃ_ci = 1, ḃ_cj = 0 and ḃ_ci = 0, ḃ_cj = 1) with w = 0. Returns the
     /// chain and, per column, (ξ, every joint's rate).
     pub(crate) fn new<T: Scalar>(geo: &Geometry<T>, ci: usize, cj: usize) -> (Self, [Column; 2]) {
+        let mut chain = Self::empty();
+        let mut cols = [([0.0; 3], Vec::new()), ([0.0; 3], Vec::new())];
+        chain.refill(geo, (ci, cj), &mut ChainWork::default(), &mut cols);
+        (chain, cols)
+    }
+
+    /// A chain of no links, to be [`Chain::refill`]ed.
+    pub(crate) fn empty() -> Self {
+        Self {
+            ci: 0,
+            cj: 0,
+            g: Vec::new(),
+            scale3: [0.0; 3],
+            schur: Lu::new(0, Vec::new()),
+            det: 0.0,
+            min_pivot: 0.0,
+        }
+    }
+
+    /// [`Chain::new`] into this chain's, `work`'s and `cols`' buffers.
+    pub(crate) fn refill<T: Scalar>(
+        &mut self,
+        geo: &Geometry<T>,
+        (ci, cj): (usize, usize),
+        work: &mut ChainWork,
+        cols: &mut [Column; 2],
+    ) {
         let m = geo.links();
         let (lo, hi) = (ci.min(cj), ci.max(cj));
         let rows = [0, lo + 1, hi + 1];
-        let (scale, pivot) = row_scales(geo, (ci, cj));
-        let mut y = vec![[0.0; 5]; m - 1];
+        row_scales(geo, (ci, cj), &mut work.scale, &mut work.pivot);
+        let (scale, pivot) = (&work.scale, &work.pivot);
+        work.y.clear();
+        work.y.resize(m - 1, [0.0; 5]);
         let schur = sweep(
             geo,
             (ci, cj),
@@ -174,16 +221,16 @@ impl Chain {
                 [w[0], w[1], w[2], 0.0, 0.0]
             },
             [[0.0, 0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0]],
-            &mut y,
+            &mut work.y,
         );
         let scale3 = rows.map(|k| scale[k]);
-        let mut a = Vec::with_capacity(9);
+        work.a.clear();
         for (r, row) in schur.iter().enumerate() {
-            a.extend(row[..3].iter().map(|v| v * scale3[r]));
+            work.a.extend(row[..3].iter().map(|v| v * scale3[r]));
         }
-        let lu = Lu::new(3, a);
-        let mut det = lu.det();
-        let mut min_pivot = lu.min_pivot();
+        self.schur.refactor(3, &work.a);
+        let mut det = self.schur.det();
+        let mut min_pivot = self.schur.min_pivot();
         for k in 1..m {
             if k - 1 != ci && k - 1 != cj {
                 let pk = pivot[k] * scale[k];
@@ -195,35 +242,41 @@ impl Chain {
             // Sign of moving rows lo + 1 and hi + 1 to positions 1 and 2.
             det = -det;
         }
-        let chain = Self {
-            ci,
-            cj,
-            g: y.iter().map(|v| [v[0], v[1], v[2]]).collect(),
-            scale3,
-            schur: lu,
-            det,
-            min_pivot,
-        };
-        let cols = [3, 4].map(|n| {
-            let rhs: Vec<f64> = (0..3).map(|r| -schur[r][n] * scale3[r]).collect();
-            let f: Vec<f64> = y.iter().map(|v| v[n]).collect();
-            chain.finish(&rhs, &f)
-        });
-        (chain, cols)
+        self.ci = ci;
+        self.cj = cj;
+        self.g.clear();
+        self.g.extend(work.y.iter().map(|v| [v[0], v[1], v[2]]));
+        self.scale3 = scale3;
+        self.det = det;
+        self.min_pivot = min_pivot;
+        for (n, col) in [3, 4].into_iter().zip(cols.iter_mut()) {
+            let rhs = [0, 1, 2].map(|r| -schur[r][n] * scale3[r]);
+            work.f.clear();
+            work.f.extend(work.y.iter().map(|v| v[n]));
+            self.finish_into(&rhs, &work.f, &mut work.x, col);
+        }
     }
 
     /// ξ from the normalised Schur right-hand side, then every joint's rate
     /// g_l · ξ + f_l.
     fn finish(&self, rhs: &[f64], f: &[f64]) -> Column {
-        let x = self.schur.solve(rhs);
+        let mut col = ([0.0; 3], Vec::with_capacity(f.len()));
+        self.finish_into(rhs, f, &mut Vec::with_capacity(3), &mut col);
+        col
+    }
+
+    /// [`Chain::finish`] into `col`, with `x` as the Schur solve's buffer.
+    fn finish_into(&self, rhs: &[f64], f: &[f64], x: &mut Vec<f64>, col: &mut Column) {
+        self.schur.solve_into(rhs, x);
         let xi = [x[0], x[1], x[2]];
-        let rates = self
-            .g
-            .iter()
-            .zip(f)
-            .map(|(g, f)| g[0] * xi[0] + g[1] * xi[1] + g[2] * xi[2] + f)
-            .collect();
-        (xi, rates)
+        col.0 = xi;
+        col.1.clear();
+        col.1.extend(
+            self.g
+                .iter()
+                .zip(f)
+                .map(|(g, f)| g[0] * xi[0] + g[1] * xi[1] + g[2] * xi[2] + f),
+        );
     }
 
     /// Normalised determinant of M (the Hadamard ratio).

@@ -22,7 +22,7 @@
 //! and the closed forms of eqs 9, 12, 13 (in the integration tests) are
 //! tests of it.
 
-use super::chain::{residuals, Chain, Column};
+use super::chain::{residuals, Chain, ChainWork, Column};
 use super::dual::{Dual2, Scalar};
 use super::{Commanded, ModelError, Snake};
 
@@ -62,10 +62,22 @@ impl<T: Scalar> Geometry<T> {
     #[must_use]
     pub fn new(link_length: f64, cmd: Option<Commanded>, b_rad: &[f64]) -> Self {
         let m = b_rad.len() + 1;
+        let mut geo = Self {
+            dir: Vec::with_capacity(m),
+            centre: Vec::with_capacity(m),
+            joint: Vec::with_capacity(m - 1),
+        };
+        geo.fill(link_length, cmd, b_rad);
+        geo
+    }
+
+    /// [`Geometry::new`] into this geometry's buffers.
+    pub(crate) fn fill(&mut self, link_length: f64, cmd: Option<Commanded>, b_rad: &[f64]) {
         let half = 0.5 * link_length;
-        let mut dir = Vec::with_capacity(m);
-        let mut centre = Vec::with_capacity(m);
-        let mut joint = Vec::with_capacity(m - 1);
+        let Self { dir, centre, joint } = self;
+        dir.clear();
+        centre.clear();
+        joint.clear();
         let mut phi = T::constant(0.0);
         let mut p = [T::constant(0.0); 2];
         let (s, c) = phi.sin_cos();
@@ -87,7 +99,6 @@ impl<T: Scalar> Geometry<T> {
             dir.push(u);
             centre.push(p);
         }
-        Self { dir, centre, joint }
     }
 
     /// Number of links.
@@ -153,8 +164,31 @@ impl Lu {
     /// Factorises `a` (row-major, n×n). Never fails: a zero pivot gives
     /// det = 0, which the caller checks before solving.
     #[must_use]
-    pub fn new(n: usize, mut a: Vec<f64>) -> Self {
-        let mut perm: Vec<usize> = (0..n).collect();
+    pub fn new(n: usize, a: Vec<f64>) -> Self {
+        let mut lu = Self {
+            n,
+            lu: a,
+            perm: (0..n).collect(),
+            det: 1.0,
+            min_pivot: f64::INFINITY,
+        };
+        lu.factor();
+        lu
+    }
+
+    /// [`Lu::new`] of `a` (row-major, n×n) into this factorisation's buffers.
+    pub(crate) fn refactor(&mut self, n: usize, a: &[f64]) {
+        self.n = n;
+        self.lu.clear();
+        self.lu.extend_from_slice(a);
+        self.perm.clear();
+        self.perm.extend(0..n);
+        self.factor();
+    }
+
+    /// Factorises `self.lu` in place (identity `perm` on entry).
+    fn factor(&mut self) {
+        let (n, a, perm) = (self.n, &mut self.lu, &mut self.perm);
         let mut det = 1.0;
         let mut min_pivot = f64::INFINITY;
         for col in 0..n {
@@ -183,13 +217,8 @@ impl Lu {
                 }
             }
         }
-        Self {
-            n,
-            lu: a,
-            perm,
-            det,
-            min_pivot,
-        }
+        self.det = det;
+        self.min_pivot = min_pivot;
     }
 
     /// Smallest |pivot|: the singularity test (see [`SINGULAR_TOL_F64`]).
@@ -207,8 +236,16 @@ impl Lu {
     /// Solves A x = b for one right-hand side.
     #[must_use]
     pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut x = Vec::with_capacity(self.n);
+        self.solve_into(b, &mut x);
+        x
+    }
+
+    /// [`Lu::solve`] into `x` (resized to n).
+    pub(crate) fn solve_into(&self, b: &[f64], x: &mut Vec<f64>) {
         let n = self.n;
-        let mut x: Vec<f64> = self.perm.iter().map(|&p| b[p]).collect();
+        x.clear();
+        x.extend(self.perm.iter().map(|&p| b[p]));
         for r in 0..n {
             let mut s = x[r];
             for c in 0..r {
@@ -223,7 +260,6 @@ impl Lu {
             }
             x[r] = s / self.lu[r * n + r];
         }
-        x
     }
 }
 
@@ -463,7 +499,82 @@ impl Solved<Dual2> {
     }
 }
 
+/// Buffers of the chained solve reused by [`Snake::connection_with`] from
+/// one configuration to the next, so that a repeated evaluation (an ODE
+/// right-hand side) allocates nothing once they have grown to size.
+#[derive(Clone, Debug)]
+pub struct ConnectionWork {
+    geo: Geometry<f64>,
+    chain: Chain,
+    work: ChainWork,
+    cols: [Column; 2],
+    conn: Connection,
+}
+
+impl Default for ConnectionWork {
+    fn default() -> Self {
+        Self {
+            geo: Geometry {
+                dir: Vec::new(),
+                centre: Vec::new(),
+                joint: Vec::new(),
+            },
+            chain: Chain::empty(),
+            work: ChainWork::default(),
+            cols: [([0.0; 3], Vec::new()), ([0.0; 3], Vec::new())],
+            conn: Connection {
+                neg_a: [[0.0; 2]; 3],
+                passive: Vec::new(),
+                jac: Vec::new(),
+                det_normalized: 0.0,
+            },
+        }
+    }
+}
+
 impl Snake {
+    /// [`Snake::connection`] computed in `work`'s buffers: the same values,
+    /// without allocating once `work` has been used at this link count.
+    ///
+    /// # Errors
+    /// As [`Snake::connection`].
+    pub fn connection_with<'w>(
+        &self,
+        cmd: Commanded,
+        b_rad: &[f64],
+        work: &'w mut ConnectionWork,
+    ) -> Result<&'w Connection, ModelError> {
+        let m = self.links();
+        if b_rad.len() != m - 1 {
+            return Err(ModelError::WrongJointCount {
+                expected: m - 1,
+                got: b_rad.len(),
+            });
+        }
+        let (ci, cj) = (cmd.first.index(), cmd.second.index());
+        work.geo.fill(self.link_length(), Some(cmd), b_rad);
+        work.chain
+            .refill(&work.geo, (ci, cj), &mut work.work, &mut work.cols);
+        // NaN pivots count as singular too.
+        let p = work.chain.min_pivot();
+        if p.is_nan() || p < SINGULAR_TOL_F64 {
+            return Err(ModelError::Singular {
+                det_normalized: work.chain.det(),
+            });
+        }
+        let [c0, c1] = &work.cols;
+        let conn = &mut work.conn;
+        conn.neg_a = [0, 1, 2].map(|r| [c0.0[r], c1.0[r]]);
+        conn.passive.clear();
+        conn.passive
+            .extend((0..m - 1).filter(|&l| l != ci && l != cj));
+        conn.jac.clear();
+        conn.jac
+            .extend(conn.passive.iter().map(|&l| [c0.1[l], c1.1[l]]));
+        conn.det_normalized = work.chain.det();
+        Ok(&work.conn)
+    }
+
     /// The local connection −A and passive Jacobian J at `b_rad` (eq 4),
     /// from the chained O(m) solve.
     ///

@@ -28,7 +28,9 @@ use std::sync::Arc;
 use super::integrator::{integrate, Options, Stats, System};
 use super::{Ending, SimError, Trajectory};
 use crate::gait::{FeedbackLaw, JointInput};
-use crate::model::{kinematics::pfaffian, Commanded, Connection, ModelError, Snake};
+use crate::model::{
+    kinematics::pfaffian, Commanded, Connection, ConnectionWork, ModelError, Snake,
+};
 use crate::numerics::wrap_angle;
 
 /// Default event threshold on |det / det_0| of the row-normalised constraint
@@ -112,6 +114,9 @@ pub struct KinematicSystem {
     det0: f64,
     /// Rates of the open-loop commanded joints at the last `fill_angles`.
     open_rates: [f64; 2],
+    /// Buffers of the connection solve, reused by every right-hand side
+    /// and event evaluation.
+    work: ConnectionWork,
 }
 
 /// Everything the model says at one (t, y).
@@ -177,6 +182,7 @@ impl KinematicSystem {
             grad: vec![0.0; m1],
             det0: 1.0,
             open_rates: [0.0; 2],
+            work: ConnectionWork::default(),
         };
         let mut y0 = Vec::with_capacity(sys.dim());
         y0.extend_from_slice(&sys.setup.g0_world);
@@ -326,27 +332,67 @@ impl KinematicSystem {
     }
 }
 
+impl KinematicSystem {
+    /// The right-hand side after `fill_angles` at (t, y), the connection
+    /// solved in `work`: what [`Eval`] holds, written straight into `dydt`.
+    fn rhs_in(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dydt: &mut [f64],
+        work: &mut ConnectionWork,
+    ) -> Result<(), SimError> {
+        let conn = match self
+            .setup
+            .snake
+            .connection_with(self.setup.commanded, &self.b, work)
+        {
+            Ok(c) => c,
+            Err(ModelError::Singular { det_normalized }) => {
+                return Err(SimError::Singular {
+                    t_secs: t,
+                    det: det_normalized,
+                })
+            }
+            Err(e) => return Err(e.into()),
+        };
+        let u = self.commanded_rates(t, conn)?;
+        let xi = [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1]);
+        let (s, c) = y[2].sin_cos();
+        dydt[0] = c * xi[0] - s * xi[1];
+        dydt[1] = s * xi[0] + c * xi[1];
+        dydt[2] = xi[2];
+        dydt[3..6].copy_from_slice(&xi);
+        for (k, row) in conn.jac.iter().enumerate() {
+            dydt[JOINTS_AT + k] = row[0] * u[0] + row[1] * u[1];
+        }
+        let np = self.passive.len();
+        for (k, &s) in self.feedback_slots.iter().enumerate() {
+            dydt[JOINTS_AT + np + k] = u[s];
+        }
+        Ok(())
+    }
+}
+
 impl System for KinematicSystem {
     fn dim(&self) -> usize {
         JOINTS_AT + self.passive.len() + self.feedback_slots.len()
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), SimError> {
-        let e = self.evaluate(t, y)?;
-        let (s, c) = y[2].sin_cos();
-        let xi = e.xi_body;
-        dydt[0] = c * xi[0] - s * xi[1];
-        dydt[1] = s * xi[0] + c * xi[1];
-        dydt[2] = xi[2];
-        dydt[3..6].copy_from_slice(&xi);
-        for (k, &p) in self.passive.iter().enumerate() {
-            dydt[JOINTS_AT + k] = e.b_rate[p];
+        self.fill_angles(t, y);
+        if self.b.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                t_secs: t,
+                what: "joint angle".into(),
+            });
         }
-        let np = self.passive.len();
-        for (k, &s) in self.feedback_slots.iter().enumerate() {
-            dydt[JOINTS_AT + np + k] = e.b_rate[self.slot_joint(s)];
-        }
-        Ok(())
+        // The buffers move out for the solve so that the connection they
+        // hold can be read while `self` computes the commanded rates.
+        let mut work = std::mem::take(&mut self.work);
+        let out = self.rhs_in(t, y, dydt, &mut work);
+        self.work = work;
+        out
     }
 
     fn n_events(&self) -> usize {
@@ -355,11 +401,16 @@ impl System for KinematicSystem {
 
     fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SimError> {
         self.fill_angles(t, y);
-        let det = match self.setup.snake.connection(self.setup.commanded, &self.b) {
-            Ok(c) => c.det_normalized,
-            Err(ModelError::Singular { det_normalized }) => det_normalized,
-            Err(e) => return Err(e.into()),
-        };
+        let det =
+            match self
+                .setup
+                .snake
+                .connection_with(self.setup.commanded, &self.b, &mut self.work)
+            {
+                Ok(c) => c.det_normalized,
+                Err(ModelError::Singular { det_normalized }) => det_normalized,
+                Err(e) => return Err(e.into()),
+            };
         // Signed: |det| alone has no sign change where det passes through 0
         // between two step ends, and such a crossing would go unnoticed.
         g[0] = det / self.det0 - self.setup.det_tol;
