@@ -11,7 +11,7 @@
 //! quadrature times over one period, the general numerical dynamics give
 //! - the m wheel constraints ω_ξ(b) ξ + ω_b(b) ḃ = 0 (eq 3), and
 //! - the equation of motion (eqs 17–18) projected on the null vector n of
-//!   [W; e_1ᵀ]: nᵀ(M q̈ + c − f) = 0 ([`DynamicModel::eom_lhs`]); n
+//!   [W; e_1ᵀ]: nᵀ(M q̈ + c − f) = 0 (`DynamicModel::eom_lhs`); n
 //!   annihilates the constraint forces Wᵀλ and the input torque, so this is
 //!   eq 19 for α_2 (up to a nonzero factor), with no multipliers left.
 //!

@@ -93,7 +93,7 @@ const NULLABLE_TABLES: &[&str] = &["stokes"];
 /// Checks a JSON summary for non-finite numbers. JSON has no NaN or
 /// infinity and serde_json writes them as `null`, so a `null` anywhere but
 /// at the few keys whose schema means "not defined" by it
-/// ([`NULLABLE_KEYS`], members of [`NULLABLE_TABLES`]) is refused.
+/// (`NULLABLE_KEYS`, members of `NULLABLE_TABLES`) is refused.
 ///
 /// # Errors
 /// [`OutputError::NonFiniteJson`] naming the first such place.

@@ -65,7 +65,7 @@ pub enum Levels {
     Given(Vec<f64>),
 }
 
-/// Iso-lines of a scalar grid (marching squares, [`contour`]).
+/// Iso-lines of a scalar grid (marching squares, `contour`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Contours {
     /// The values.

@@ -195,7 +195,7 @@ pub struct Entry {
 
 /// Every figure, in paper order (supplement last). Registration is one line
 /// per figure, `e("fig04", "title", fig04::build),`, in any order: the list
-/// is sorted by [`order_key`].
+/// is sorted by `order_key`.
 #[must_use]
 #[rustfmt::skip]
 pub fn catalogue() -> Vec<Entry> {

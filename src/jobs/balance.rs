@@ -181,7 +181,7 @@ impl BalanceJob {
 
     /// Every distinct balance solution for the input: from the solver's
     /// own (symmetric) guesses and from asymmetric and mirror warm starts
-    /// (see [`Self::warm_starts`]), each with its stability from the
+    /// (see `Self::warm_starts`), each with its stability from the
     /// monodromy matrix of shooting from it (section t = 0), as `orbit`.
     ///
     /// # Errors

@@ -2,7 +2,7 @@
 //! measured phase shifts: the steady-state lag of α_2 behind α_1 (s) of
 //! every data point ([`crate::analysis::sweep::run_point`], each run to its
 //! steady state) against the measured one, by Levenberg–Marquardt
-//! ([`crate::numerics::lm`], iterations capped).
+//! (`crate::numerics::lm`, iterations capped).
 //!
 //! The unknowns are one spring k (N·m/rad) and one damper d (N·m·s/rad)
 //! shared by every joint; masses, inertia and the link length stay as

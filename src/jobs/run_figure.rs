@@ -139,7 +139,7 @@ fn last_cycle(tr: &Trajectory, period_secs: f64) -> std::ops::Range<usize> {
 const STOKES_CELLS: usize = 256;
 
 /// The last cycle's displacement, BVI and Stokes estimate (on the CPU,
-/// [`STOKES_CELLS`]² cells over the loop's box).
+/// `STOKES_CELLS`² cells over the loop's box).
 ///
 /// # Errors
 /// [`InputError`] for a period the trajectory cannot be cut into.

@@ -8,7 +8,7 @@
 //!
 //! Row k of the Pfaffian form ω_ξ ξ + ω_b ḃ = 0 (eq 3) is the no-slip condition
 //! of the wheel at p_k:
-//! - ω_ξ[k] = (−sin φ_k, cos φ_k, u_k · p_k),
+//! - ω_ξ\[k\] = (−sin φ_k, cos φ_k, u_k · p_k),
 //! - ω_b[k, l] = u_k · (p_k − q_l) for l < k, 0 otherwise
 //!   (turning joint l moves p_k by ⊥(p_k − q_l)).
 //!

@@ -1,5 +1,5 @@
 //! A planar N-link snake on anisotropic viscous ground friction under
-//! lateral undulation, after Liljebäck et al. (ref [5] of the supplement),
+//! lateral undulation, after Liljebäck et al. (ref \[5\] of the supplement),
 //! used to test δ_opt(N) in a physical simulation.
 //!
 //! Links 1..N of length L and mass m (inertia mL²/12 about the centre);

@@ -11,7 +11,7 @@
 //! - [`linkage`]: the area error of an N-link convex linkage fitted to a
 //!   half-period sinusoid (Sec. III);
 //! - [`friction`]: a planar N-link snake on anisotropic viscous ground
-//!   friction under lateral undulation (Liljebäck et al., ref [5] of the
+//!   friction under lateral undulation (Liljebäck et al., ref \[5\] of the
 //!   supplement), used to test δ_opt and to recover the wheeled snake as
 //!   c_n/c_t → ∞;
 //!

@@ -129,7 +129,7 @@ impl DynamicSim {
     /// The initial state at `t0`: joint angles `b0_rad` (m − 1 entries; the
     /// commanded one is replaced by the input's value), pose `g0_world`, and
     /// velocities from an impulsive start (the least-kinetic-energy q̇ with
-    /// the input's rate, [`DynamicModel::project_velocity`]).
+    /// the input's rate, `DynamicModel::project_velocity`).
     ///
     /// # Errors
     /// Wrong lengths or a model failure.

@@ -1,8 +1,8 @@
 //! Layout: turns a [`Figure`] into a [`Scene`] of device-pixel primitives
 //! (y down, origin top left). [`layout`] places panels in the figure grid;
-//! for each panel [`axes`] fits ranges, ticks and margins and draws frame,
-//! ticks and labels, one artist per layer kind ([`artist`]) draws the
-//! layers, and [`colorbar`] and [`legend`] add theirs. Every size comes
+//! for each panel `axes` fits ranges, ticks and margins and draws frame,
+//! ticks and labels, one artist per layer kind (`artist`) draws the
+//! layers, and `colorbar` and `legend` add theirs. Every size comes
 //! from one [`Metrics`]. Both the GPU renderer and the SVG exporter draw
 //! only what is in the scene.
 

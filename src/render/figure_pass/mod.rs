@@ -3,7 +3,7 @@
 //! into an Rgba8Unorm texture (a format and path that lavapipe and
 //! llvmpipe/GLES both support: no storage textures, no MSAA, no filtering
 //! of float textures — field and atlas are read with `textureLoad`).
-//! [`draw`] turns the scene into vertices and batches, [`upload`] makes the
+//! `draw` turns the scene into vertices and batches, `upload` makes the
 //! textures, `gpu::readback` copies the result out. The pipeline is built
 //! once per [`Context`] ([`FigurePass::of`]).
 
