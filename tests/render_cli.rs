@@ -62,6 +62,12 @@ fn two_components_make_one_two_panel_figure_with_svg_and_timing() {
         "titles dA_x and dA_θ"
     );
     assert!(s.matches("<image").count() >= 2);
+    // The SVG names the adapter that computed and drew the figure.
+    let meta = &s[s.find("<metadata>").unwrap()..s.find("</metadata>").unwrap()];
+    assert!(
+        meta.contains("adapter") && meta.contains("(Vulkan)"),
+        "{meta}"
+    );
 }
 
 #[test]

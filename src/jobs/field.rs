@@ -606,6 +606,7 @@ fn encode_outputs<'c>(
         loops,
     );
     stages.push("figure", t.elapsed());
+    let mut provenance = export::Provenance::build().with_precision(export::precision_of(fields));
     if want_png {
         let c = ctx(stages)?;
         let (img, times) = crate::render::render_rgba_timed(c, &figure)?;
@@ -613,8 +614,8 @@ fn encode_outputs<'c>(
         stages.push_secs("render", times.render_secs);
         stages.push_secs("readback", times.readback_secs);
         let t = Instant::now();
-        let prov = c.provenance().with_precision(export::precision_of(fields));
-        let bytes = crate::render::encode_with(&figure, &img, &prov)?;
+        provenance = c.provenance().with_precision(export::precision_of(fields));
+        let bytes = crate::render::encode_with(&figure, &img, &provenance)?;
         let path = outputs.png.clone().unwrap_or_else(|| {
             let components: Vec<Component> = fields.iter().map(|f| f.component).collect();
             default_png(&components)
@@ -624,7 +625,8 @@ fn encode_outputs<'c>(
     }
     if let Some(p) = &outputs.svg {
         let t = Instant::now();
-        files.push((p.clone(), crate::render::svg::to_svg(&figure).into_bytes()));
+        let svg = crate::render::svg::to_svg_with(&figure, &provenance);
+        files.push((p.clone(), svg.into_bytes()));
         stages.push("svg", t.elapsed());
     }
     Ok(files)

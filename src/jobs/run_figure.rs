@@ -575,7 +575,8 @@ pub fn draw(
         }
         if let Some(p) = &d.svg {
             let t = Instant::now();
-            files.push((p.clone(), crate::render::svg::to_svg(&fig).into_bytes()));
+            let svg = crate::render::svg::to_svg_with(&fig, &ctx.provenance());
+            files.push((p.clone(), svg.into_bytes()));
             stages.push("svg", t.elapsed());
         }
     }

@@ -15,11 +15,21 @@ use crate::figure::text::{
 use crate::figure::{Anchor, Colormap, Figure, Rgba, ScalarGrid};
 
 /// The SVG document of a figure (device-pixel units, so `--scale` changes
-/// the nominal size only).
+/// the nominal size only), with the build's provenance (version, commit)
+/// in its `<metadata>`.
 #[must_use]
 pub fn to_svg(figure: &Figure) -> String {
+    to_svg_with(figure, &crate::export::Provenance::build())
+}
+
+/// [`to_svg`] with `provenance` (adapter, backend, driver, precision where
+/// known) after the figure's own metadata.
+#[must_use]
+pub fn to_svg_with(figure: &Figure, provenance: &crate::export::Provenance) -> String {
     let scene = layout(figure);
-    scene_to_svg(&scene, &figure.metadata)
+    let mut meta = figure.metadata.clone();
+    meta.extend(provenance.metadata_pairs());
+    scene_to_svg(&scene, &meta)
 }
 
 /// The family name of the embedded `@font-face` (the bundled DejaVu Sans
