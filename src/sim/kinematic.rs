@@ -269,16 +269,11 @@ impl KinematicSystem {
                 what: "joint angle".into(),
             });
         }
-        let conn = match self.setup.snake.connection(self.setup.commanded, &self.b) {
-            Ok(c) => c,
-            Err(ModelError::Singular { det_normalized }) => {
-                return Err(SimError::Singular {
-                    t_secs: t,
-                    det: det_normalized,
-                })
-            }
-            Err(e) => return Err(e.into()),
-        };
+        let conn = self
+            .setup
+            .snake
+            .connection(self.setup.commanded, &self.b)
+            .map_err(singular_at(t))?;
         let u = self.commanded_rates(t, &conn)?;
         let mut b_rate = vec![0.0; self.b.len()];
         b_rate[self.slot_joint(0)] = u[0];
@@ -342,20 +337,11 @@ impl KinematicSystem {
         dydt: &mut [f64],
         work: &mut ConnectionWork,
     ) -> Result<(), SimError> {
-        let conn = match self
+        let conn = self
             .setup
             .snake
             .connection_with(self.setup.commanded, &self.b, work)
-        {
-            Ok(c) => c,
-            Err(ModelError::Singular { det_normalized }) => {
-                return Err(SimError::Singular {
-                    t_secs: t,
-                    det: det_normalized,
-                })
-            }
-            Err(e) => return Err(e.into()),
-        };
+            .map_err(singular_at(t))?;
         let u = self.commanded_rates(t, conn)?;
         let xi = [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1]);
         let (s, c) = y[2].sin_cos();
@@ -418,6 +404,18 @@ impl System for KinematicSystem {
             g[1 + k] = (PI - wrap_angle(self.b[p]).abs()) - self.setup.lock_tol;
         }
         Ok(())
+    }
+}
+
+/// A model error at time `t` (s) as a simulation error: a singular
+/// configuration becomes the singular event at `t`.
+fn singular_at(t: f64) -> impl Fn(ModelError) -> SimError {
+    move |e| match e {
+        ModelError::Singular { det_normalized } => SimError::Singular {
+            t_secs: t,
+            det: det_normalized,
+        },
+        e => e.into(),
     }
 }
 
