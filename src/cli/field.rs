@@ -394,28 +394,8 @@ impl Args {
         super::parse::count_in("contours", self.contours, 0, super::parse::MAX_CONTOURS)?;
         let x = Axis::new(xlo, xhi, nx).map_err(usage)?;
         let y = Axis::new(ylo, yhi, ny).map_err(usage)?;
-        let mut grid = ShapeGrid::new(snake, commanded, x, y);
-        for s in &self.set {
-            let (name, expr) = s
-                .split_once('=')
-                .ok_or_else(|| usage(format!("--set '{s}' must be aK=VALUE")))?;
-            let name = name.trim();
-            let k: usize = name
-                .strip_prefix('a')
-                .and_then(|n| n.parse().ok())
-                .ok_or_else(|| {
-                    usage(format!("--set '{s}': '{name}' is not a joint name like a3"))
-                })?;
-            let joint = snake.joint(k).map_err(usage)?;
-            if commanded.contains(joint) {
-                return Err(usage(format!(
-                    "--set '{s}': {joint} is commanded, so it is a grid axis and cannot be set"
-                )));
-            }
-            let slice =
-                Slice::parse(expr, commanded).map_err(|e| usage(format!("--set '{s}': {e}")))?;
-            grid = grid.with_slice(joint, slice).map_err(usage)?;
-        }
+        let grid =
+            self.grid_with_slices(&snake, commanded, ShapeGrid::new(snake, commanded, x, y))?;
         let components = self
             .component
             .split(',')
@@ -425,31 +405,7 @@ impl Args {
                 Ok(c)
             })
             .collect::<Result<Vec<_>>>()?;
-        let arctan = match self.arctan {
-            None => None,
-            Some(k) if k.is_finite() && k > 0.0 => Some(Arctan(k)),
-            Some(k) => {
-                return Err(usage(format!(
-                    "--arctan must be a positive number, got {k}"
-                )))
-            }
-        };
-        for (name, v) in [("vmin", self.vmin), ("vmax", self.vmax)] {
-            if v.is_some_and(|v| !v.is_finite()) {
-                return Err(usage(format!("--{name} must be a finite number")));
-            }
-        }
-        super::parse::finite_in("percentile", self.percentile, 0.0, 49.0)?;
-        if let (Some(lo), Some(hi)) = (self.vmin, self.vmax) {
-            if lo >= hi {
-                return Err(usage(format!("--vmin {lo} must be below --vmax {hi}")));
-            }
-        }
-        if self.npy_scaled.is_some() && arctan.is_none() {
-            return Err(usage(
-                "--npy-scaled writes the --arctan display values; no --arctan was given",
-            ));
-        }
+        let arctan = self.display_scaling()?;
         let engine = if self.cpu {
             Engine::Cpu
         } else {
@@ -461,24 +417,7 @@ impl Args {
             .map(Colormap::parse)
             .transpose()
             .map_err(usage)?;
-        let mut loops = Vec::new();
-        if let Some(l) = self.gait_loop.as_deref() {
-            loops.push(GaitLoop {
-                label: "loop".into(),
-                points: parse_loop(l)?,
-            });
-        }
-        if !self.gait.is_empty() {
-            let period = positive("period", self.period.unwrap_or(std::f64::consts::TAU))?;
-            loops.extend(gait_loops(&snake, commanded, &self.gait, period)?);
-        } else if self.period.is_some() {
-            return Err(usage(
-                "--period sets the period of --gait loops; no --gait was given",
-            ));
-        }
-        for p in &self.trajectory {
-            loops.push(trajectory_loop(p, commanded)?);
-        }
+        let loops = self.loops(&snake, commanded)?;
         if self.quiver && !components.iter().any(|c| c.channels() == 2) {
             return Err(usage(
                 "--quiver draws vector components (A_x, A_y, A_theta, J_k); none was asked for",
@@ -528,6 +467,91 @@ impl Args {
             },
             backend: self.backend.into(),
         })
+    }
+    /// The grid with each `--set aK=EXPR` slice of a joint off the axes.
+    fn grid_with_slices(
+        &self,
+        snake: &Snake,
+        commanded: Commanded,
+        mut grid: ShapeGrid,
+    ) -> Result<ShapeGrid> {
+        for s in &self.set {
+            let (name, expr) = s
+                .split_once('=')
+                .ok_or_else(|| usage(format!("--set '{s}' must be aK=VALUE")))?;
+            let name = name.trim();
+            let k: usize = name
+                .strip_prefix('a')
+                .and_then(|n| n.parse().ok())
+                .ok_or_else(|| {
+                    usage(format!("--set '{s}': '{name}' is not a joint name like a3"))
+                })?;
+            let joint = snake.joint(k).map_err(usage)?;
+            if commanded.contains(joint) {
+                return Err(usage(format!(
+                    "--set '{s}': {joint} is commanded, so it is a grid axis and cannot be set"
+                )));
+            }
+            let slice =
+                Slice::parse(expr, commanded).map_err(|e| usage(format!("--set '{s}': {e}")))?;
+            grid = grid.with_slice(joint, slice).map_err(usage)?;
+        }
+        Ok(grid)
+    }
+
+    /// The arctan display scaling, after checking it and the colour limits
+    /// (`--vmin/--vmax/--percentile`, `--npy-scaled`).
+    fn display_scaling(&self) -> Result<Option<Arctan>> {
+        let arctan = match self.arctan {
+            None => None,
+            Some(k) if k.is_finite() && k > 0.0 => Some(Arctan(k)),
+            Some(k) => {
+                return Err(usage(format!(
+                    "--arctan must be a positive number, got {k}"
+                )))
+            }
+        };
+        for (name, v) in [("vmin", self.vmin), ("vmax", self.vmax)] {
+            if v.is_some_and(|v| !v.is_finite()) {
+                return Err(usage(format!("--{name} must be a finite number")));
+            }
+        }
+        super::parse::finite_in("percentile", self.percentile, 0.0, 49.0)?;
+        if let (Some(lo), Some(hi)) = (self.vmin, self.vmax) {
+            if lo >= hi {
+                return Err(usage(format!("--vmin {lo} must be below --vmax {hi}")));
+            }
+        }
+        if self.npy_scaled.is_some() && arctan.is_none() {
+            return Err(usage(
+                "--npy-scaled writes the --arctan display values; no --arctan was given",
+            ));
+        }
+        Ok(arctan)
+    }
+
+    /// The overlaid loops: `--loop`, the `--gait` loops, the `--trajectory`
+    /// files, in that order.
+    fn loops(&self, snake: &Snake, commanded: Commanded) -> Result<Vec<GaitLoop>> {
+        let mut loops = Vec::new();
+        if let Some(l) = self.gait_loop.as_deref() {
+            loops.push(GaitLoop {
+                label: "loop".into(),
+                points: parse_loop(l)?,
+            });
+        }
+        if !self.gait.is_empty() {
+            let period = positive("period", self.period.unwrap_or(std::f64::consts::TAU))?;
+            loops.extend(gait_loops(snake, commanded, &self.gait, period)?);
+        } else if self.period.is_some() {
+            return Err(usage(
+                "--period sets the period of --gait loops; no --gait was given",
+            ));
+        }
+        for p in &self.trajectory {
+            loops.push(trajectory_loop(p, commanded)?);
+        }
+        Ok(loops)
     }
 }
 
