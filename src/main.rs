@@ -47,3 +47,14 @@ fn main() -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// clap's own consistency checks over every (deferred) subcommand.
+    #[test]
+    fn command_line_is_consistent() {
+        super::cli::Cli::command().debug_assert();
+    }
+}

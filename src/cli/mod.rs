@@ -50,8 +50,10 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// Subcommands.
+/// Subcommands. Each one's arguments are built only when it is the one
+/// invoked (`defer`): the whole tree cost a millisecond of start-up.
 #[derive(Debug, Subcommand)]
+#[command(defer = true)]
 pub enum Command {
     /// Evaluate a shape-space field (connection, height function, Jacobian
     /// exterior derivative) over a grid, on the GPU or the CPU.

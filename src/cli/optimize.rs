@@ -27,6 +27,7 @@ pub struct Args {
 
 /// The models.
 #[derive(Debug, clap::Subcommand)]
+#[command(defer = true)]
 pub enum Model {
     /// Kinematic model (§3): two commanded joints, each a Fourier series.
     Kinematic(KinematicArgs),

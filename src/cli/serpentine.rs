@@ -26,6 +26,7 @@ pub struct Args {
 
 /// The serpentine subcommands.
 #[derive(Debug, clap::Subcommand)]
+#[command(defer = true)]
 pub enum What {
     /// δ_opt(N) (maximiser of k_δ, eq 2) against its three approximations.
     Delta(DeltaArgs),

@@ -36,6 +36,7 @@ pub struct Args {
 
 /// The simulation models.
 #[derive(Debug, clap::Subcommand)]
+#[command(defer = true)]
 pub enum Model {
     /// Kinematic model (§3): two commanded joints, the passive joints follow
     /// from the constraints.

@@ -29,6 +29,7 @@ pub struct Args {
 
 /// The sweeps.
 #[derive(Debug, clap::Subcommand)]
+#[command(defer = true)]
 pub enum Kind {
     /// Sweep the input amplitude at a fixed frequency (Fig 20, Table 1 top).
     Amplitude {
