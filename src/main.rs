@@ -22,10 +22,7 @@ fn main() -> ExitCode {
                 eprint!("{}", e.render());
                 return ExitCode::from(2);
             }
-            // One line: clap's first line is the error itself.
-            let text = e.to_string();
-            let line = text.lines().next().unwrap_or("error: invalid arguments");
-            eprintln!("{line}");
+            eprintln!("{}", one_line(&e.to_string()));
             return ExitCode::from(2);
         }
     };
@@ -48,9 +45,41 @@ fn main() -> ExitCode {
     }
 }
 
+/// clap's error as one line: its first paragraph (the error, and for a
+/// missing argument the indented list of what is missing), lines joined.
+fn one_line(text: &str) -> String {
+    let joined = text
+        .lines()
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join(" ");
+    if joined.is_empty() {
+        "error: invalid arguments".into()
+    } else {
+        joined
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use clap::CommandFactory;
+
+    #[test]
+    fn a_missing_argument_is_named_on_the_one_line() {
+        let text = "error: the following required arguments were not provided:\n  \
+                    --commanded <I,J>\n\nUsage: snakephase optimize kinematic\n";
+        assert_eq!(
+            super::one_line(text),
+            "error: the following required arguments were not provided: --commanded <I,J>"
+        );
+        assert_eq!(super::one_line(""), "error: invalid arguments");
+        use clap::Parser;
+        let e = super::cli::Cli::try_parse_from(["snakephase", "optimize", "kinematic"])
+            .expect_err("--commanded is required");
+        let line = super::one_line(&e.to_string());
+        assert!(line.contains("--commanded"), "{line}");
+    }
 
     /// clap's own consistency checks over every (deferred) subcommand.
     #[test]
