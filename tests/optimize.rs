@@ -300,3 +300,27 @@ fn validation_errors() {
     assert!(FourierGait::new(0.0, vec![], vec![], 1.0).is_err());
     assert!(FourierGait::new(0.0, vec![0.0; 9], vec![0.0; 9], 1.0).is_err());
 }
+
+/// The default margin keeps its meaning on longer robots: equal to
+/// DEFAULT_DET_MIN on the 4-link calibration problem, and scaled with the
+/// robot's typical |det| (which falls about tenfold per link), so that a
+/// 6-link robot's shapes are not all inside it.
+#[test]
+fn default_margin_scales_with_the_robot() {
+    let p4 = problem(4);
+    assert_eq!(p4.scaled_det_min(), DEFAULT_DET_MIN);
+    let mut p6 = problem(6);
+    p6.passive_init_rad = vec![0.5, -0.5, 0.5];
+    let d6 = p6.scaled_det_min();
+    let typical = p6.typical_det();
+    eprintln!("m = 6: typical |det| {typical:.3e}, margin {d6:.3e}");
+    assert!(d6 < DEFAULT_DET_MIN / 20.0 && d6 > 0.0, "{d6}");
+    assert!(d6 < typical, "the margin lies below the typical shape");
+    // The same start gait is feasible under the scaled margin and not
+    // under the 4-link one.
+    let g = offset_ellipse(0.5 * B, 0.45 * B, TAU / 3.0);
+    p6.det_min = d6;
+    assert!(p6.evaluate(&g).feasible);
+    p6.det_min = DEFAULT_DET_MIN;
+    assert!(!p6.evaluate(&g).feasible);
+}

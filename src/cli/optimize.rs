@@ -9,8 +9,7 @@ use anyhow::Result;
 use snakephase::jobs::optimize::{OptimizeJob, Problem};
 use snakephase::model::{Commanded, Snake};
 use snakephase::optimize::{
-    DynamicProblem, KinematicProblem, Objective, OptimizeError, SearchSettings, DEFAULT_DET_MIN,
-    MAX_HARMONICS,
+    DynamicProblem, KinematicProblem, Objective, OptimizeError, SearchSettings, MAX_HARMONICS,
 };
 
 use super::parse::{parse_init, with_default, BackendArg, JointPair};
@@ -116,9 +115,12 @@ pub struct KinematicArgs {
     /// Measured cycles C.
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
-    /// Margin D on |det| of the row-normalised constraint matrix along the run.
-    #[arg(long, default_value_t = DEFAULT_DET_MIN, allow_hyphen_values = true)]
-    pub det_min: f64,
+    /// Margin D on |det| of the row-normalised constraint matrix along the
+    /// run. Default: 5e-3 on the 4-link robot (commanded 1,2, amplitude
+    /// 0.7, a3 = 0), scaled for another robot or start by its median |det|
+    /// over the commanded square (|det| falls about tenfold per link).
+    #[arg(long, allow_hyphen_values = true)]
+    pub det_min: Option<f64>,
     /// Budget, seed and outputs.
     #[command(flatten)]
     pub search: SearchArgs,
@@ -172,7 +174,8 @@ pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
     };
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
-    p.det_min = a.det_min;
+    p.validate().map_err(usage)?;
+    p.det_min = a.det_min.unwrap_or_else(|| p.scaled_det_min());
     p.validate().map_err(usage)?;
     finish(Problem::Kinematic(p), a.search)
 }

@@ -35,8 +35,13 @@ pub const SAMPLES_PER_PERIOD: usize = 64;
 /// singular set α₁ = α₂ within one integrator step (det changes sign
 /// between samples; their displacement blows up), while the scan's offset
 /// ellipses keep 3.7·10⁻³ … 3.8·10⁻², the best of them 7.6·10⁻³; D = 5·10⁻³
-/// lies between.
+/// lies between. For other robots and starts,
+/// [`KinematicProblem::scaled_det_min`] carries it over.
 pub const DEFAULT_DET_MIN: f64 = 5e-3;
+
+/// Side of the grid over the commanded square [−B, B]² on which
+/// [`KinematicProblem::typical_det`] takes its median.
+const TYPICAL_DET_GRID: usize = 9;
 
 /// Weight of the exterior penalty −`MARGIN_WEIGHT`·((D − r)/D)² of a run
 /// whose smallest sampled |det| is r < D (units of the objective).
@@ -222,7 +227,8 @@ pub struct KinematicProblem {
 
 impl KinematicProblem {
     /// A problem with passive joints starting at 0, W = 4, C = 6, the
-    /// displacement objective, margin [`DEFAULT_DET_MIN`], default event
+    /// displacement objective, margin [`DEFAULT_DET_MIN`] (calibrated at
+    /// m = 4; see [`scaled_det_min`](Self::scaled_det_min)), default event
     /// thresholds and integrator
     /// tolerances, and [`SAMPLES_PER_PERIOD`] samples per period.
     #[must_use]
@@ -250,6 +256,46 @@ impl KinematicProblem {
     #[must_use]
     pub fn params_per_joint(&self) -> usize {
         2 * self.harmonics + 1
+    }
+
+    /// The scale of |det| for this robot and start: its median over a
+    /// 9 × 9 grid of the commanded square [−B, B]², the passive joints at
+    /// their initial angles. The row-normalised determinant is a product
+    /// of one factor per link, so it falls about tenfold per link added
+    /// (median 4.8·10⁻² at m = 4, 5.9·10⁻⁴ at m = 6, 2.5·10⁻⁶ at m = 8 on
+    /// a ±0.5 rad zigzag start).
+    #[must_use]
+    pub fn typical_det(&self) -> f64 {
+        let n = TYPICAL_DET_GRID;
+        let at = |k: usize| self.bound_rad * (2.0 * k as f64 / (n - 1) as f64 - 1.0);
+        let mut dets = Vec::with_capacity(n * n);
+        for u in 0..n {
+            for v in 0..n {
+                dets.push(self.det_at(&self.angles_at(at(u), at(v))));
+            }
+        }
+        dets.sort_by(f64::total_cmp);
+        dets[dets.len() / 2]
+    }
+
+    /// [`DEFAULT_DET_MIN`] carried over to this robot and start: the
+    /// default margin was calibrated on the 4-link robot, commanded (1, 2),
+    /// B = 0.7, a₃ = 0, and is scaled here by the ratio of this problem's
+    /// [`typical_det`](Self::typical_det) to that one's, so that it keeps
+    /// the same distance from the singular set relative to how well
+    /// conditioned the robot is (at m ≥ 6 the absolute 5·10⁻³ lies above
+    /// almost every shape). Equal to [`DEFAULT_DET_MIN`] on the
+    /// calibration problem; at most 0.5.
+    #[must_use]
+    pub fn scaled_det_min(&self) -> f64 {
+        let Ok(snake) = Snake::new(4, self.snake.link_length()) else {
+            return DEFAULT_DET_MIN;
+        };
+        let Ok(commanded) = Commanded::new(&snake, 1, 2) else {
+            return DEFAULT_DET_MIN;
+        };
+        let reference = Self::new(snake, commanded, 1, 0.7).typical_det();
+        (DEFAULT_DET_MIN * self.typical_det() / reference).min(0.5)
     }
 
     /// Checks the problem.
@@ -411,13 +457,19 @@ impl KinematicProblem {
 
     /// Every joint angle at t = 0 (rad): the gaits' and the passive ones.
     fn initial_angles(&self, gaits: &[FourierGait; 2]) -> Vec<f64> {
+        self.angles_at(gaits[0].angle(0.0), gaits[1].angle(0.0))
+    }
+
+    /// Every joint angle (rad): the commanded pair at (`first`, `second`),
+    /// the passive joints at their initial angles.
+    fn angles_at(&self, first: f64, second: f64) -> Vec<f64> {
         let mut b = vec![0.0; self.snake.joints()];
         let mut passive = self.passive_init_rad.iter();
         for (i, v) in b.iter_mut().enumerate() {
             if i == self.commanded.first.index() {
-                *v = gaits[0].angle(0.0);
+                *v = first;
             } else if i == self.commanded.second.index() {
-                *v = gaits[1].angle(0.0);
+                *v = second;
             } else {
                 *v = passive.next().copied().unwrap_or(0.0);
             }
