@@ -15,6 +15,7 @@
 //!
 //! Other tables go through [`Table`]: a header row, then rows of cells.
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use anyhow::{Context as _, Result};
@@ -334,21 +335,98 @@ pub fn trajectory_csv(tr: &Trajectory, rates: bool) -> Vec<u8> {
     t.into_bytes()
 }
 
-/// `.npy` bytes of a field: float32 or float64 as computed, shape (ny, nx)
-/// or (ny, nx, 2). Masked points are written as 0 (the mask is not NaN:
-/// write `det` beside it to see where the system is singular).
-///
-/// # Errors
-/// Encoder failures.
-pub fn field_npy(f: &Field) -> Result<Vec<u8>> {
+/// The header of a `.npy` file (NumPy format 1.0, little endian, C order)
+/// holding `shape` elements of dtype `descr` (`<f4`, `<f8`, `|u1`): magic,
+/// version, length and the dict padded with spaces and a newline so the data
+/// starts at a multiple of 64 bytes. Byte for byte what [`encode_npy`] writes
+/// in front of the data.
+#[must_use]
+pub fn npy_header(descr: &str, shape: &[u64]) -> Vec<u8> {
+    use std::fmt::Write as _;
+    let mut dict = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': (");
+    for n in shape {
+        let _ = write!(dict, "{n}, ");
+    }
+    dict.push_str("), }");
+    // Magic (6), version (2) and the u16 length (2) come before the dict.
+    let before = 10;
+    let pad = 63 - (dict.len() + before) % 64;
+    let mut out = Vec::with_capacity(before + dict.len() + pad + 1);
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    let len = dict.len() + pad + 1;
+    out.extend_from_slice(&(len as u16).to_le_bytes());
+    out.extend_from_slice(dict.as_bytes());
+    out.resize(out.len() + pad, b' ');
+    out.push(b'\n');
+    out
+}
+
+/// The shape of a field's value array: (ny, nx) or (ny, nx, 2).
+fn field_shape(f: &Field) -> Vec<u64> {
     let mut shape = vec![f.ny() as u64, f.nx() as u64];
     if f.channels() == 2 {
         shape.push(2);
     }
+    shape
+}
+
+/// `.npy` file of a field as its header and its data, the values' own
+/// bytes (borrowed on little-endian machines): float32 or float64 as computed, shape (ny, nx) or
+/// (ny, nx, 2). Masked points are written as 0 (the mask is not NaN: write
+/// `det` beside it to see where the system is singular).
+#[must_use]
+pub fn field_npy_parts(f: &Field) -> (Vec<u8>, Cow<'_, [u8]>) {
+    let shape = field_shape(f);
     match &f.values {
-        Values::F32(v) => encode_npy(&shape, v),
-        Values::F64(v) => encode_npy(&shape, v),
+        Values::F32(v) => (npy_header("<f4", &shape), little_endian(v)),
+        Values::F64(v) => (npy_header("<f8", &shape), little_endian(v)),
     }
+}
+
+/// The little-endian bytes of `v`: its own memory where that is the
+/// machine's order.
+fn little_endian<T: bytemuck::Pod + LeBytes>(v: &[T]) -> Cow<'_, [u8]> {
+    if cfg!(target_endian = "little") {
+        Cow::Borrowed(bytemuck::cast_slice(v))
+    } else {
+        Cow::Owned(v.iter().flat_map(|x| x.le_bytes()).collect())
+    }
+}
+
+/// Little-endian bytes of one float.
+trait LeBytes {
+    /// The value's bytes, least significant first.
+    fn le_bytes(&self) -> Vec<u8>;
+}
+
+impl LeBytes for f32 {
+    fn le_bytes(&self) -> Vec<u8> {
+        self.to_le_bytes().to_vec()
+    }
+}
+
+impl LeBytes for f64 {
+    fn le_bytes(&self) -> Vec<u8> {
+        self.to_le_bytes().to_vec()
+    }
+}
+
+/// `.npy` bytes of a field ([`field_npy_parts`] in one buffer).
+///
+/// # Errors
+/// None today; kept fallible like [`encode_npy`].
+pub fn field_npy(f: &Field) -> Result<Vec<u8>> {
+    let (mut bytes, data) = field_npy_parts(f);
+    bytes.extend_from_slice(&data);
+    Ok(bytes)
+}
+
+/// `.npy` bytes of a field's mask: uint8, shape (ny, nx), 1 = valid.
+#[must_use]
+pub fn mask_npy(f: &Field) -> Vec<u8> {
+    let mut out = npy_header("|u1", &[f.ny() as u64, f.nx() as u64]);
+    out.extend(f.valid.iter().map(|&v| u8::from(v)));
+    out
 }
 
 /// Pretty-printed JSON of `value`, written atomically to `path`; a value
@@ -366,6 +444,26 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn npy_header_is_the_encoders() {
+        for shape in [vec![0u64], vec![3], vec![2, 5], vec![7, 11, 2], vec![2048, 2048]] {
+            let n = shape.iter().product::<u64>() as usize;
+            let f: Vec<f32> = (0..n).map(|k| k as f32 * 0.5).collect();
+            let d: Vec<f64> = (0..n).map(|k| k as f64 * 0.25).collect();
+            let u: Vec<u8> = (0..n).map(|k| (k % 2) as u8).collect();
+            for (descr, full, data) in [
+                ("<f4", encode_npy(&shape, &f).unwrap(), bytemuck::cast_slice::<f32, u8>(&f)),
+                ("<f8", encode_npy(&shape, &d).unwrap(), bytemuck::cast_slice::<f64, u8>(&d)),
+                ("|u1", encode_npy(&shape, &u).unwrap(), &u[..]),
+            ] {
+                let mut ours = npy_header(descr, &shape);
+                assert_eq!(ours.len() % 64, 0, "{descr} {shape:?}");
+                ours.extend_from_slice(data);
+                assert!(ours == full, "{descr} {shape:?}");
+            }
+        }
+    }
 
     #[test]
     fn non_finite_cells_are_refused() {

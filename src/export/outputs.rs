@@ -306,6 +306,16 @@ impl OutputSet {
     /// An unplanned path, a non-finite table cell, or any I/O failure, with
     /// the path in the message.
     pub fn stage(&mut self, path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+        self.stage_parts(path, &[bytes])
+    }
+
+    /// [`Self::stage`] for a file given as consecutive parts (a header and
+    /// data borrowed from where they were computed), written in order
+    /// without joining them first.
+    ///
+    /// # Errors
+    /// As [`Self::stage`].
+    pub fn stage_parts(&mut self, path: &Path, parts: &[&[u8]]) -> anyhow::Result<()> {
         use anyhow::Context as _;
         anyhow::ensure!(
             self.is_planned(path),
@@ -318,11 +328,19 @@ impl OutputSet {
             .find(|(p, _)| p == path)
             .map_or("", |(_, w)| *w);
         let has_ext = |x: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(x));
-        if what.contains("csv") || has_ext("csv") {
-            super::check_finite_csv(path, bytes)?;
-        }
-        if what.contains("json") || what.contains("summary") || has_ext("json") {
-            super::check_finite_json_bytes(path, bytes)?;
+        let csv = what.contains("csv") || has_ext("csv");
+        let json = what.contains("json") || what.contains("summary") || has_ext("json");
+        if csv || json {
+            let bytes: std::borrow::Cow<'_, [u8]> = match parts {
+                [one] => std::borrow::Cow::Borrowed(one),
+                _ => std::borrow::Cow::Owned(parts.concat()),
+            };
+            if csv {
+                super::check_finite_csv(path, &bytes)?;
+            }
+            if json {
+                super::check_finite_json_bytes(path, &bytes)?;
+            }
         }
         let dir = folder_of(path);
         let created = create_folders(dir)
@@ -330,7 +348,8 @@ impl OutputSet {
         self.created.extend(created);
         remove_stale_temps(dir);
         let tmp = temp_path(path);
-        let res = std::fs::File::create(&tmp).and_then(|mut f| f.write_all(bytes));
+        let res = std::fs::File::create(&tmp)
+            .and_then(|mut f| parts.iter().try_for_each(|p| f.write_all(p)));
         if let Err(e) = res {
             let _ = std::fs::remove_file(&tmp);
             return Err(e).with_context(|| format!("cannot write {}", path.display()));

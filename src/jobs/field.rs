@@ -4,6 +4,7 @@
 //! The figure catalogue evaluates its maps through [`FieldJob::evaluate_gpu`]
 //! on its own context.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -403,14 +404,15 @@ pub fn run(
         adapter: adapter.as_deref(),
     };
     let t = Instant::now();
-    let mut files = array_outputs(&fields, job.arctan, outputs, &prov)?;
+    let staged = stage_arrays(&mut set, &fields, job.arctan, outputs, &prov)?;
     let arrays: Vec<PathBuf> = if outputs.npy.is_some() || outputs.npy_scaled.is_some() {
-        files.iter().map(|(p, _)| p.clone()).collect()
+        staged
     } else {
         Vec::new()
     };
     stages.push("encode arrays", t.elapsed());
     let shown: Vec<Field> = fields.iter().map(|f| scaled(f, job.arctan)).collect();
+    let mut files = Vec::new();
     files.extend(encode_outputs(
         &shown,
         outputs,
@@ -529,38 +531,37 @@ pub fn sidecar_json(
     })
 }
 
-/// The stored arrays of every field, each as values, mask and sidecar.
-fn array_outputs(
+/// Stages the stored arrays of every field, each as values, mask and
+/// sidecar (the values straight from the field's memory, behind their
+/// `.npy` header), and returns their paths in order.
+fn stage_arrays(
+    set: &mut OutputSet,
     fields: &[Field],
     arctan: Option<Arctan>,
     outputs: &FieldOutputs,
     prov: &Provenance<'_>,
-) -> Result<Vec<(PathBuf, Vec<u8>)>> {
+) -> Result<Vec<PathBuf>> {
     let many = fields.len() > 1;
-    let mut files = Vec::new();
+    let mut staged = Vec::new();
     for f in fields {
         for (p, want_scaled) in outputs.arrays_of(f.component, many) {
             let stored = if want_scaled {
-                scaled(f, arctan)
+                Cow::Owned(scaled(f, arctan))
             } else {
-                f.clone()
+                Cow::Borrowed(f)
             };
             let names = array_files(&p);
-            let mask: Vec<u8> = f.valid.iter().map(|&v| u8::from(v)).collect();
             let doc = sidecar_json(&stored, &names, prov.engine, prov.adapter);
-            let [values, mask_path, sidecar] = names;
-            files.push((values, export::field_npy(&stored)?));
-            files.push((
-                mask_path,
-                export::encode_npy(&[f.ny() as u64, f.nx() as u64], &mask)?,
-            ));
-            files.push((
-                sidecar,
-                serde_json::to_vec_pretty(&doc).context("encoding the sidecar")?,
-            ));
+            let [values, mask, sidecar] = names;
+            let (header, data) = export::field_npy_parts(&stored);
+            set.stage_parts(&values, &[&header, &data])?;
+            set.stage(&mask, &export::mask_npy(f))?;
+            let doc = serde_json::to_vec_pretty(&doc).context("encoding the sidecar")?;
+            set.stage(&sidecar, &doc)?;
+            staged.extend([values, mask, sidecar]);
         }
     }
-    Ok(files)
+    Ok(staged)
 }
 
 /// The given context, or one made (once) on `backend` and kept in `own`.
