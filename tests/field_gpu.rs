@@ -366,3 +366,45 @@ fn singular_point_is_finite_and_masked_like_the_cpu() {
         }
     }
 }
+
+/// Several components from one pass (one solve per point, tiles in flight
+/// two at a time, a partial last tile) hold what each evaluated alone
+/// holds: the same masks and the same values up to rounding, on the dense
+/// (m = 3) and the chained (m = 9) solve.
+#[test]
+fn components_together_match_each_alone() {
+    let values = |f: &Field| -> Vec<f64> {
+        match &f.values {
+            snakephase::field::Values::F32(v) => v.iter().map(|&x| f64::from(x)).collect(),
+            snakephase::field::Values::F64(v) => v.clone(),
+        }
+    };
+    for backend in test_backends() {
+        let ctx = Context::new(backend).unwrap_or_else(|e| panic!("{backend:?}: {e}"));
+        for (m, names) in [
+            (3, &["dA_x", "A_y", "det", "DA_theta", "dA_theta"][..]),
+            (9, &["dA_theta", "J_4", "dJ_4", "det", "A_x"][..]),
+        ] {
+            let g = grid(m, 1, 2, 30);
+            let cs: Vec<Component> = names.iter().map(|n| Component::parse(n).unwrap()).collect();
+            let pass = FieldPass::new(&ctx, Precision::F32, m).unwrap();
+            // A few hundred points per tile: several tiles, the last one partial.
+            let together = pass
+                .evaluate_many(&ctx, &g, &cs, Some(Arctan(3.0)), 16 << 10)
+                .unwrap();
+            assert_eq!(together.len(), cs.len());
+            for (f, &c) in together.iter().zip(&cs) {
+                let alone = pass.evaluate(&ctx, &g, c, Some(Arctan(3.0)), 1 << 20).unwrap();
+                assert_eq!(f.component, c);
+                assert_eq!(f.valid, alone.valid, "{backend:?} m={m} {}", c.name());
+                for (a, b) in values(f).iter().zip(values(&alone)) {
+                    assert!(
+                        (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
+                        "{backend:?} m={m} {}: {a} vs {b}",
+                        c.name()
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,4 +1,5 @@
-//! Straight-line WGSL for the per-point solve of `shaders/field_pass.wgsl`.
+//! Straight-line WGSL for the per-point solve of `shaders/field_pass.wgsl`
+//! and the stores of its outputs.
 //!
 //! The field pass emits the whole solve for one (m, commanded pair,
 //! component) with every quantity a named scalar: geometry of eq 2 as
@@ -19,7 +20,7 @@
 
 use std::fmt::Write as _;
 
-/// What the generated `eval_point` returns in `.x` (and `.y`).
+/// One value the generated `eval_store` stores per grid point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Output {
     /// Row `row` of X in both columns.
@@ -293,33 +294,91 @@ fn rate(l: usize, xi: &str, f: &str) -> String {
     format!("(y{l}_0 * {xi}0 + y{l}_1 * {xi}1 + y{l}_2 * {xi}2 + {f})")
 }
 
-/// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
-/// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
-/// 0-based commanded joints `ci`, `cj`: the dense LU code up to eight links
-/// (where it is as short, and its pivots are the singularity mask the
-/// figures were drawn with), the chained solve above.
+impl Output {
+    /// Values per grid point: 2 for a row of X (both columns), else 1.
+    #[must_use]
+    pub fn channels(self) -> usize {
+        match self {
+            Self::Row(_) => 2,
+            _ => 1,
+        }
+    }
+
+    /// Whether this output needs the solve (everything but the
+    /// determinant).
+    fn solves(self) -> bool {
+        self != Self::Det
+    }
+
+    /// Whether this output needs the curl solve.
+    fn curls(self) -> bool {
+        matches!(self, Self::Curl(_) | Self::Total(_))
+    }
+}
+
+/// Emits the stores of every output (`store_one` / `store_two` of
+/// `shaders/field_pass.wgsl`): output k's values at channel offset
+/// `base` (the channels of the outputs before it), masked where the
+/// smallest pivot is below the tolerance (not for the determinant) or a
+/// value is not finite. `values(o)` gives the expressions of output o.
+pub(crate) fn stores(s: &mut String, outs: &[Output], values: &dyn Fn(Output) -> Vec<String>) {
+    w(s, "let regular = minp >= prm[PRM_SINGULAR_TOL];");
+    let mut base = 0;
+    for (k, &o) in outs.iter().enumerate() {
+        let regular = if o == Output::Det { "true" } else { "regular" };
+        let v = values(o);
+        match v.as_slice() {
+            [a, b] => w(
+                s,
+                &format!("store_two({k}u, {base}u, local, {a}, {b}, {regular});"),
+            ),
+            [a] => w(
+                s,
+                &format!("store_one({k}u, {base}u, local, {a}, {regular});"),
+            ),
+            _ => unreachable!("one or two values per output"),
+        }
+        base += o.channels();
+    }
+}
+
+/// `fn eval_store(local: u32, ai: real, aj: real)` for one output
+/// ([`eval_store`] of `[out]`).
 #[must_use]
 pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
+    eval_store(m, ci, cj, &[out])
+}
+
+/// `fn eval_store(local: u32, ai: real, aj: real)`: the solve at (α_i, α_j)
+/// done once for an m-link robot with 0-based commanded joints `ci`, `cj`,
+/// then every output of `outs` stored for tile point `local` ([`stores`]):
+/// the dense LU code up to eight links (where it is as short, and its
+/// pivots are the singularity mask the figures were drawn with), the
+/// chained solve above.
+#[must_use]
+pub fn eval_store(m: usize, ci: usize, cj: usize, outs: &[Output]) -> String {
     if m <= super::field_codegen_dense::DENSE_MAX_LINKS {
-        return super::field_codegen_dense::eval_point(m, ci, cj, out);
+        return super::field_codegen_dense::eval_store(m, ci, cj, outs);
     }
     let mut s = String::with_capacity(4096 * m);
     let passive: Vec<bool> = (0..m - 1).map(|l| l != ci && l != cj).collect();
     let order: Vec<usize> = (0..m - 1).filter(|&l| passive[l]).collect();
     let rows = [0, ci.min(cj) + 1, ci.max(cj) + 1];
-    let curl = matches!(out, Output::Curl(_) | Output::Total(_));
-    s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
+    let solve = outs.iter().any(|o| o.solves());
+    let curl = outs.iter().any(|o| o.curls());
+    s.push_str("fn eval_store(local: u32, ai: real, aj: real) {\n");
     link_geometry(&mut s, m, ci, cj);
     row_scales(&mut s, m, &passive);
     forward_sweep(&mut s, m, ci, cj, &passive);
     schur_lu(&mut s, m, rows, &passive, curl);
-    if out == Output::Det {
-        w(&mut s, "return vec4<real>(det, 0.0, det, minp);");
-        s.push_str("}\n");
-        return s;
+    if solve {
+        substitute(&mut s, "b0_");
+        substitute(&mut s, "b1_");
     }
-    substitute(&mut s, "b0_");
-    substitute(&mut s, "b1_");
+    if curl {
+        residual_sweep(&mut s, m, ci, &passive);
+        curl_sweep(&mut s, m, rows, &passive);
+    }
     // Row r of a solution: ξ for r < 3, else passive joint r − 3.
     let pick = |r: usize, xi: &str, f: &dyn Fn(usize) -> String| -> String {
         if r < 3 {
@@ -329,32 +388,25 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
             rate(l, xi, &f(l))
         }
     };
-    match out {
-        Output::Row(row) => {
-            let v0 = pick(row, "b0_", &|l| format!("y{l}_3"));
-            let v1 = pick(row, "b1_", &|l| format!("y{l}_4"));
-            w(
-                &mut s,
-                &format!("return vec4<real>({v0}, {v1}, det, minp);"),
-            );
+    let values = |o: Output| -> Vec<String> {
+        match o {
+            Output::Det => vec!["det".into()],
+            Output::Row(row) => vec![
+                pick(row, "b0_", &|l| format!("y{l}_3")),
+                pick(row, "b1_", &|l| format!("y{l}_4")),
+            ],
+            Output::Curl(row) | Output::Total(row) => {
+                let v = pick(row, "z", &|l| format!("f{l}"));
+                vec![match o {
+                    // [X₁, X₂] in the order of operations of `se2_bracket`.
+                    Output::Total(0) => format!("{v} + (b1_2 * b0_1 - b0_2 * b1_1)"),
+                    Output::Total(1) => format!("{v} + (b0_2 * b1_0 - b1_2 * b0_0)"),
+                    _ => v,
+                }]
+            }
         }
-        Output::Curl(row) | Output::Total(row) => {
-            residual_sweep(&mut s, m, ci, &passive);
-            curl_sweep(&mut s, m, rows, &passive);
-            let v = pick(row, "z", &|l| format!("f{l}"));
-            let value = match out {
-                // [X₁, X₂] in the order of operations of `se2_bracket`.
-                Output::Total(0) => format!("{v} + (b1_2 * b0_1 - b0_2 * b1_1)"),
-                Output::Total(1) => format!("{v} + (b0_2 * b1_0 - b1_2 * b0_0)"),
-                _ => v,
-            };
-            w(
-                &mut s,
-                &format!("return vec4<real>({value}, 0.0, det, minp);"),
-            );
-        }
-        Output::Det => {}
-    }
+    };
+    stores(&mut s, outs, &values);
     s.push_str("}\n");
     s
 }

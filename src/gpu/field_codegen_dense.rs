@@ -9,7 +9,7 @@
 
 use std::fmt::Write as _;
 
-use super::field_codegen::{link_geometry, Output};
+use super::field_codegen::{link_geometry, stores, Output};
 
 /// Largest robot whose field pass uses the dense LU code.
 pub(crate) const DENSE_MAX_LINKS: usize = 8;
@@ -76,11 +76,11 @@ fn constraint_system(
     nonzero
 }
 
-/// `fn eval_point(ai: real, aj: real) -> vec4<real>` returning
-/// (value 0, value 1, det, smallest |pivot|) for an m-link robot with
-/// 0-based commanded joints `ci`, `cj`.
+/// `fn eval_store(local: u32, ai: real, aj: real)` for an m-link robot
+/// with 0-based commanded joints `ci`, `cj`: the solve once, then every
+/// output of `outs` stored (`super::field_codegen::stores`).
 #[must_use]
-pub(crate) fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
+pub(crate) fn eval_store(m: usize, ci: usize, cj: usize, outs: &[Output]) -> String {
     let mut s = String::with_capacity(64 * m * m * m);
     let passive: Vec<usize> = (0..m - 1).filter(|&l| l != ci && l != cj).collect();
     let w = |s: &mut String, line: String| {
@@ -88,10 +88,11 @@ pub(crate) fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String 
         s.push_str(&line);
         s.push('\n');
     };
-    s.push_str("fn eval_point(ai: real, aj: real) -> vec4<real> {\n");
+    s.push_str("fn eval_store(local: u32, ai: real, aj: real) {\n");
     link_geometry(&mut s, m, ci, cj);
     let nonzero = constraint_system(&mut s, m, ci, cj, &passive);
-    let curl = matches!(out, Output::Curl(_) | Output::Total(_));
+    let curl = outs.iter().any(|o| matches!(o, Output::Curl(_) | Output::Total(_)));
+    let solve = outs.iter().any(|&o| o != Output::Det);
     w(&mut s, "var det: real = 1.0;".into());
     w(&mut s, "var minp: real = 0.0;".into());
     for col in 0..m {
@@ -160,35 +161,25 @@ pub(crate) fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String 
             w(s, format!("{v}{r} = {v}{r} / a{r}_{r};"));
         }
     };
-    match out {
-        Output::Det => {
-            w(&mut s, "return vec4<real>(det, 0.0, det, minp);".into());
-        }
-        Output::Row(row) => {
-            substitute(&mut s, "b0_");
-            substitute(&mut s, "b1_");
-            w(
-                &mut s,
-                format!("return vec4<real>(b0_{row}, b1_{row}, det, minp);"),
-            );
-        }
-        Output::Curl(row) | Output::Total(row) => {
-            substitute(&mut s, "b0_");
-            substitute(&mut s, "b1_");
-            curl_solve(&mut s, m, &nonzero);
-            substitute(&mut s, "w");
-            let value = match out {
-                // [X₁, X₂] in the order of operations of `se2_bracket`.
-                Output::Total(0) => "w0 + (b1_2 * b0_1 - b0_2 * b1_1)".to_string(),
-                Output::Total(1) => "w1 + (b0_2 * b1_0 - b1_2 * b0_0)".to_string(),
-                _ => format!("w{row}"),
-            };
-            w(
-                &mut s,
-                format!("return vec4<real>({value}, 0.0, det, minp);"),
-            );
-        }
+    if solve {
+        substitute(&mut s, "b0_");
+        substitute(&mut s, "b1_");
     }
+    if curl {
+        curl_solve(&mut s, m, &nonzero);
+        substitute(&mut s, "w");
+    }
+    let values = |o: Output| -> Vec<String> {
+        match o {
+            Output::Det => vec!["det".into()],
+            Output::Row(row) => vec![format!("b0_{row}"), format!("b1_{row}")],
+            // [X₁, X₂] in the order of operations of `se2_bracket`.
+            Output::Total(0) => vec!["w0 + (b1_2 * b0_1 - b0_2 * b1_1)".into()],
+            Output::Total(1) => vec!["w1 + (b0_2 * b1_0 - b1_2 * b0_0)".into()],
+            Output::Curl(row) | Output::Total(row) => vec![format!("w{row}")],
+        }
+    };
+    stores(&mut s, outs, &values);
     s.push_str("}\n");
     s
 }

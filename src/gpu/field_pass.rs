@@ -1,6 +1,9 @@
-//! The field compute pass: evaluates one [`Component`] over a [`ShapeGrid`]
-//! in `shaders/field_pass.wgsl`, in f32 or f64, in tiles that fit a memory
-//! budget. CPU twin: [`crate::field::cpu`].
+//! The field compute pass: evaluates one or more [`Component`]s over a
+//! [`ShapeGrid`] from one per-point solve in `shaders/field_pass.wgsl`, in
+//! f32 or f64, in tiles that fit a memory budget; while the adapter computes
+//! one tile the previous one is read back. CPU twin: [`crate::field::cpu`].
+
+use std::collections::VecDeque;
 
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
@@ -14,7 +17,7 @@ const FIELD_WGSL: &str = include_str!("../../shaders/field_pass.wgsl");
 const TRIG_F32: &str = include_str!("../../shaders/shared/trig_f32.wgsl");
 const TRIG_F64: &str = include_str!("../../shaders/shared/trig_f64.wgsl");
 
-/// Invocations per workgroup (matches `@workgroup_size` in the shader).
+/// Invocations per workgroup (`WG` in the shader's prelude).
 const WORKGROUP: u32 = 64;
 
 fn prelude(precision: Precision, links: usize) -> String {
@@ -22,12 +25,11 @@ fn prelude(precision: Precision, links: usize) -> String {
         Precision::F32 => ("alias real = f32;\n", TRIG_F32),
         Precision::F64 => ("alias real = f64;\n", TRIG_F64),
     };
-    format!("{alias}const M: u32 = {links}u;\n{trig}\n")
+    format!("{alias}const M: u32 = {links}u;\nconst WG: u32 = {WORKGROUP}u;\n{trig}\n")
 }
 
-/// The WGSL program for one robot, commanded pair (0-based) and output: the
-/// prelude (`real`, `const M`, trigonometry), the generated `eval_point`,
-/// and `field_pass.wgsl`.
+/// The WGSL program for one robot, commanded pair (0-based) and output
+/// ([`shader_source_many`] of `[out]`).
 #[must_use]
 pub fn shader_source(
     precision: Precision,
@@ -36,10 +38,25 @@ pub fn shader_source(
     cj: usize,
     out: Output,
 ) -> String {
+    shader_source_many(precision, links, ci, cj, &[out])
+}
+
+/// The WGSL program for one robot, commanded pair (0-based) and outputs,
+/// all stored from one solve per point: the prelude (`real`, `const M`,
+/// `const WG`, trigonometry), the generated `eval_store`, and
+/// `field_pass.wgsl`.
+#[must_use]
+pub fn shader_source_many(
+    precision: Precision,
+    links: usize,
+    ci: usize,
+    cj: usize,
+    outs: &[Output],
+) -> String {
     format!(
         "{}{}\n{FIELD_WGSL}",
         prelude(precision, links),
-        field_codegen::eval_point(links, ci, cj, out)
+        field_codegen::eval_store(links, ci, cj, outs)
     )
 }
 
@@ -75,25 +92,11 @@ pub mod prm {
     }
 }
 
-/// Component codes, the `C_*` constants of `shaders/field_pass.wgsl`:
-/// two columns of a row of X (−A or J).
-pub const C_A: u32 = 0;
-/// The curl of a row of X (dA or dJ).
-pub const C_CURL: u32 = 1;
-/// The row-normalised determinant.
-pub const C_DET: u32 = 2;
-/// The total Lie bracket D(−A) of a body row.
-pub const C_TOTAL: u32 = 3;
-
 /// Mirrors `struct Params` in `shaders/field_pass.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct ParamsRaw {
     links: u32,
-    ci: u32,
-    cj: u32,
-    code: u32,
-    row: u32,
     nx: u32,
     offset: u32,
     count: u32,
@@ -102,22 +105,22 @@ struct ParamsRaw {
     _pad: [u32; 2],
 }
 
-/// What the shader computes: (code, row of X).
-fn component_code(grid: &ShapeGrid, c: Component) -> Result<(u32, u32), FieldError> {
+/// What the shader stores for `c` on this grid.
+fn output_of(grid: &ShapeGrid, c: Component) -> Result<Output, FieldError> {
     grid.check_component(c)?;
-    let passive_row = |j: crate::model::Joint| -> u32 {
+    let passive_row = |j: crate::model::Joint| -> usize {
         let before = (0..j.index())
             .filter(|&l| l != grid.commanded.first.index() && l != grid.commanded.second.index())
             .count();
-        3 + before as u32
+        3 + before
     };
     Ok(match c {
-        Component::A(r) => (C_A, r.index() as u32),
-        Component::DA(r) => (C_CURL, r.index() as u32),
-        Component::TotalDA(r) => (C_TOTAL, r.index() as u32),
-        Component::J(j) => (C_A, passive_row(j)),
-        Component::DJ(j) => (C_CURL, passive_row(j)),
-        Component::Det => (C_DET, 0),
+        Component::A(r) => Output::Row(r.index()),
+        Component::DA(r) => Output::Curl(r.index()),
+        Component::TotalDA(r) => Output::Total(r.index()),
+        Component::J(j) => Output::Row(passive_row(j)),
+        Component::DJ(j) => Output::Curl(passive_row(j)),
+        Component::Det => Output::Det,
     })
 }
 
@@ -143,11 +146,12 @@ pub fn bytes_needed(points: usize, c: Component, p: Precision) -> u64 {
 
 /// The field pass for one precision and number of links. Build once,
 /// evaluate many grids of that robot: one pipeline per commanded pair and
-/// output, compiled on first use and cached.
+/// list of outputs, compiled on first use and cached.
 #[derive(Debug)]
 pub struct FieldPass {
-    pipelines:
-        std::sync::Mutex<std::collections::HashMap<(usize, usize, Output), wgpu::ComputePipeline>>,
+    pipelines: std::sync::Mutex<
+        std::collections::HashMap<(usize, usize, Vec<Output>), wgpu::ComputePipeline>,
+    >,
     layout: wgpu::BindGroupLayout,
     precision: Precision,
     links: usize,
@@ -228,22 +232,15 @@ impl FieldPass {
         Ok(pipeline)
     }
 
-    /// The pipeline for this grid and component.
+    /// The pipeline for this grid and outputs.
     fn pipeline(
         &self,
         ctx: &Context,
         grid: &ShapeGrid,
-        code: u32,
-        row: u32,
+        outs: &[Output],
     ) -> Result<wgpu::ComputePipeline, GpuError> {
         let (ci, cj) = (grid.commanded.first.index(), grid.commanded.second.index());
-        let out = match code {
-            C_A => Output::Row(row as usize),
-            C_CURL => Output::Curl(row as usize),
-            C_TOTAL => Output::Total(row as usize),
-            _ => Output::Det,
-        };
-        let key = (ci, cj, out);
+        let key = (ci, cj, outs.to_vec());
         let mut cache = self
             .pipelines
             .lock()
@@ -251,7 +248,8 @@ impl FieldPass {
         if let Some(p) = cache.get(&key) {
             return Ok(p.clone());
         }
-        let p = self.compile(ctx, &shader_source(self.precision, self.links, ci, cj, out))?;
+        let source = shader_source_many(self.precision, self.links, ci, cj, outs);
+        let p = self.compile(ctx, &source)?;
         cache.insert(key, p.clone());
         Ok(p)
     }
@@ -262,17 +260,18 @@ impl FieldPass {
         self.precision
     }
 
-    /// Largest number of points one dispatch takes within `budget_bytes` and
-    /// the device limits.
-    fn tile_points(&self, ctx: &Context, c: Component, budget_bytes: u64) -> u64 {
-        let per = bytes_per_point(c, self.precision);
-        let value_bytes = c.channels() as u64 * real_size(self.precision);
+    /// Largest number of points one dispatch of `outs` takes within
+    /// `budget_bytes` and the device limits.
+    fn tile_points(&self, ctx: &Context, outs: &[Output], budget_bytes: u64) -> u64 {
+        let rs = real_size(self.precision);
+        let channels: u64 = outs.iter().map(|o| o.channels() as u64).sum();
+        let per = 2 * (channels * rs + 4 * outs.len() as u64);
         let by_budget = (budget_bytes / per).max(1);
         let max_binding = ctx
             .limits
             .max_storage_buffer_binding_size
             .min(ctx.limits.max_buffer_size);
-        let by_binding = max_binding / value_bytes;
+        let by_binding = (max_binding / (channels * rs)).min(max_binding / (4 * outs.len() as u64));
         let max_wg = u64::from(ctx.limits.max_compute_workgroups_per_dimension);
         let by_dispatch = max_wg * max_wg * u64::from(WORKGROUP);
         by_budget
@@ -315,11 +314,10 @@ impl FieldPass {
     }
 
     /// Evaluates `c` over `grid`, in tiles of at most `budget_bytes` of GPU
-    /// memory.
+    /// memory ([`Self::evaluate_many`] of one component).
     ///
     /// # Errors
-    /// [`GpuError::Operation`] for device failures; a component that needs a
-    /// passive joint the grid lacks is reported as such.
+    /// As [`Self::evaluate_many`].
     pub fn evaluate(
         &self,
         ctx: &Context,
@@ -328,6 +326,28 @@ impl FieldPass {
         arctan: Option<Arctan>,
         budget_bytes: u64,
     ) -> Result<Field, GpuError> {
+        let mut fields = self.evaluate_many(ctx, grid, &[c], arctan, budget_bytes)?;
+        fields
+            .pop()
+            .ok_or_else(|| GpuError::Operation("field pass returned no field".into()))
+    }
+
+    /// Evaluates every component of `cs` over `grid` from one solve per
+    /// point (one pipeline, one dispatch per tile), in tiles of at most
+    /// `budget_bytes` of GPU memory per dispatch; two tiles are in flight,
+    /// so one is read back while the next is computed.
+    ///
+    /// # Errors
+    /// [`GpuError::Operation`] for device failures; a component that needs a
+    /// passive joint the grid lacks is reported as such.
+    pub fn evaluate_many(
+        &self,
+        ctx: &Context,
+        grid: &ShapeGrid,
+        cs: &[Component],
+        arctan: Option<Arctan>,
+        budget_bytes: u64,
+    ) -> Result<Vec<Field>, GpuError> {
         if grid.snake.links() != self.links {
             return Err(GpuError::Operation(format!(
                 "field pass built for {} links, grid has {}",
@@ -335,33 +355,189 @@ impl FieldPass {
                 grid.snake.links()
             )));
         }
-        let (code, row) =
-            component_code(grid, c).map_err(|e| GpuError::Operation(e.to_string()))?;
-        let pipeline = self.pipeline(ctx, grid, code, row)?;
-        let device = &ctx.device;
+        if cs.is_empty() {
+            return Ok(Vec::new());
+        }
+        let outs = cs
+            .iter()
+            .map(|&c| output_of(grid, c))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| GpuError::Operation(e.to_string()))?;
+        let pipeline = self.pipeline(ctx, grid, &outs)?;
         let points = grid.points() as u64;
-        let ch = c.channels() as u64;
-        let rs = real_size(self.precision);
-        let prm_bytes = self.param_bytes(grid, arctan);
-        let prm_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("field params"),
-            contents: &prm_bytes,
-            usage: wgpu::BufferUsages::STORAGE,
-        });
-        let tile = self.tile_points(ctx, c, budget_bytes).min(points);
-        let vals_buf = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("field values"),
-            size: tile * ch * rs,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let mask_buf = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("field mask"),
-            size: tile * 4,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let uni_buf = device.create_buffer(&wgpu::BufferDescriptor {
+        let tile = self.tile_points(ctx, &outs, budget_bytes).min(points);
+        let layout = TileLayout::new(&outs, real_size(self.precision));
+        let prm_buf = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("field params"),
+                contents: &self.param_bytes(grid, arctan),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        let n_slots = if tile < points { 2 } else { 1 };
+        let slots: Vec<TileSlot> = (0..n_slots)
+            .map(|_| TileSlot::new(ctx, &self.layout, &prm_buf, &layout, tile))
+            .collect();
+        let mut out: Vec<(Values, Vec<bool>)> = cs
+            .iter()
+            .map(|c| {
+                let n = points as usize * c.channels();
+                let values = match self.precision {
+                    Precision::F32 => Values::F32(vec![0.0; n]),
+                    Precision::F64 => Values::F64(vec![0.0; n]),
+                };
+                (values, vec![false; points as usize])
+            })
+            .collect();
+        let max_wg = ctx.limits.max_compute_workgroups_per_dimension;
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut in_flight: VecDeque<(usize, u64, u64, wgpu::SubmissionIndex)> = VecDeque::new();
+        let mut offset = 0u64;
+        let mut next_slot = 0;
+        while offset < points || !in_flight.is_empty() {
+            if offset < points && in_flight.len() < slots.len() {
+                let count = tile.min(points - offset);
+                let groups = count.div_ceil(u64::from(WORKGROUP)) as u32;
+                let gx = groups.min(max_wg);
+                let raw = ParamsRaw {
+                    links: grid.snake.links() as u32,
+                    nx: grid.x.n as u32,
+                    offset: offset as u32,
+                    count: count as u32,
+                    use_arctan: u32::from(arctan.is_some()),
+                    row_stride: gx * WORKGROUP,
+                    _pad: [0; 2],
+                };
+                let slot = &slots[next_slot];
+                let index = slot.submit(ctx, &pipeline, &raw, (gx, groups.div_ceil(gx)), &layout);
+                in_flight.push_back((next_slot, offset, count, index));
+                next_slot = (next_slot + 1) % slots.len();
+                offset += count;
+                continue;
+            }
+            let Some((k, at, count, index)) = in_flight.pop_front() else {
+                break;
+            };
+            let len = layout.bytes(count);
+            slots[k].staging.read_with(ctx, len, index, |bytes| {
+                layout.unpack(bytes, at as usize, count as usize, &mut out);
+            })?;
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Operation(format!("field pass: {e}")));
+        }
+        Ok(cs
+            .iter()
+            .zip(out)
+            .map(|(&c, (values, valid))| Field {
+                grid: grid.clone(),
+                component: c,
+                arctan,
+                values,
+                valid,
+            })
+            .collect())
+    }
+}
+
+/// Where the outputs of one tile of `count` points lie in its buffers (and
+/// in the staging buffer, values then masks): output k's values at
+/// `base_k · count` reals (base_k: the channels of the outputs before it),
+/// its mask at `k · count` u32 after all values.
+struct TileLayout {
+    /// (channel base, channels) per output.
+    outputs: Vec<(usize, usize)>,
+    /// Channels of all outputs.
+    channels: usize,
+    /// Bytes per real.
+    real: usize,
+}
+
+impl TileLayout {
+    fn new(outs: &[Output], real: u64) -> Self {
+        let mut base = 0;
+        let outputs = outs
+            .iter()
+            .map(|o| {
+                let b = base;
+                base += o.channels();
+                (b, o.channels())
+            })
+            .collect();
+        Self {
+            outputs,
+            channels: base,
+            real: real as usize,
+        }
+    }
+
+    /// Value bytes of a tile of `count` points.
+    fn value_bytes(&self, count: u64) -> u64 {
+        count * (self.channels * self.real) as u64
+    }
+
+    /// Mask bytes of a tile of `count` points.
+    fn mask_bytes(&self, count: u64) -> u64 {
+        count * 4 * self.outputs.len() as u64
+    }
+
+    /// Staging bytes of a tile of `count` points.
+    fn bytes(&self, count: u64) -> u64 {
+        self.value_bytes(count) + self.mask_bytes(count)
+    }
+
+    /// Copies a read-back tile (points `at..at + count`) into the fields'
+    /// values and masks; every invalid point holds the CPU's fill, 0, in
+    /// all its channels, whatever the shader left there.
+    fn unpack(&self, bytes: &[u8], at: usize, count: usize, out: &mut [(Values, Vec<bool>)]) {
+        let (vals, masks) = bytes.split_at(self.value_bytes(count as u64) as usize);
+        for (k, (&(base, ch), (values, valid))) in self.outputs.iter().zip(out).enumerate() {
+            let src = &vals[base * count * self.real..(base + ch) * count * self.real];
+            let range = at * ch..(at + count) * ch;
+            match values {
+                Values::F32(v) => bytemuck::cast_slice_mut(&mut v[range]).copy_from_slice(src),
+                Values::F64(v) => bytemuck::cast_slice_mut(&mut v[range]).copy_from_slice(src),
+            }
+            let mask = &masks[k * count * 4..(k + 1) * count * 4];
+            for (d, m) in valid[at..at + count].iter_mut().zip(mask.chunks_exact(4)) {
+                *d = m != [0, 0, 0, 0];
+            }
+            fill_masked(values, valid, ch, at..at + count);
+        }
+    }
+}
+
+/// One tile's device buffers: values and masks (bindings 2 and 3),
+/// uniforms, their bind group, and the staging buffer they are read back
+/// through.
+struct TileSlot {
+    vals: wgpu::Buffer,
+    mask: wgpu::Buffer,
+    uniforms: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+    staging: readback::Staging,
+}
+
+impl TileSlot {
+    fn new(
+        ctx: &Context,
+        bind_layout: &wgpu::BindGroupLayout,
+        prm: &wgpu::Buffer,
+        layout: &TileLayout,
+        tile: u64,
+    ) -> Self {
+        let device = &ctx.device;
+        let storage = |label: &str, size: u64| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            })
+        };
+        let vals = storage("field values", layout.value_bytes(tile));
+        let mask = storage("field mask", layout.mask_bytes(tile));
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("field uniforms"),
             size: std::mem::size_of::<ParamsRaw>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
@@ -369,117 +545,79 @@ impl FieldPass {
         });
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("field"),
-            layout: &self.layout,
+            layout: bind_layout,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: uni_buf.as_entire_binding(),
+                    resource: uniforms.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: prm_buf.as_entire_binding(),
+                    resource: prm.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: vals_buf.as_entire_binding(),
+                    resource: vals.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
-                    resource: mask_buf.as_entire_binding(),
+                    resource: mask.as_entire_binding(),
                 },
             ],
         });
-        let staging = readback::Staging::new(ctx, "field readback", tile * (ch * rs + 4));
-        let n_vals = (points * ch) as usize;
-        let mut out_f32 = Vec::new();
-        let mut out_f64 = Vec::new();
-        match self.precision {
-            Precision::F32 => out_f32.reserve_exact(n_vals),
-            Precision::F64 => out_f64.reserve_exact(n_vals),
+        let staging = readback::Staging::new(ctx, "field readback", layout.bytes(tile));
+        Self {
+            vals,
+            mask,
+            uniforms,
+            bind,
+            staging,
         }
-        let mut valid = Vec::with_capacity(points as usize);
-        let max_wg = ctx.limits.max_compute_workgroups_per_dimension;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let mut offset = 0u64;
-        while offset < points {
-            let count = tile.min(points - offset);
-            let groups = count.div_ceil(u64::from(WORKGROUP)) as u32;
-            let gx = groups.min(max_wg);
-            let gy = groups.div_ceil(gx);
-            let raw = ParamsRaw {
-                links: grid.snake.links() as u32,
-                ci: grid.commanded.first.index() as u32,
-                cj: grid.commanded.second.index() as u32,
-                code,
-                row,
-                nx: grid.x.n as u32,
-                offset: offset as u32,
-                count: count as u32,
-                use_arctan: u32::from(arctan.is_some()),
-                row_stride: gx * WORKGROUP,
-                _pad: [0; 2],
-            };
-            ctx.queue
-                .write_buffer(&uni_buf, 0, bytemuck::bytes_of(&raw));
-            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+    }
+
+    /// Dispatches one tile (`groups` workgroups in x and y) and the copy of
+    /// its results to the staging buffer.
+    fn submit(
+        &self,
+        ctx: &Context,
+        pipeline: &wgpu::ComputePipeline,
+        raw: &ParamsRaw,
+        groups: (u32, u32),
+        layout: &TileLayout,
+    ) -> wgpu::SubmissionIndex {
+        ctx.queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(raw));
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("field"),
             });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("field"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bind, &[]);
-                pass.dispatch_workgroups(gx, gy, 1);
-            }
-            let vbytes = count * ch * rs;
-            staging.copy_buffer(&mut enc, &vals_buf, 0, vbytes);
-            staging.copy_buffer(&mut enc, &mask_buf, vbytes, count * 4);
-            ctx.queue.submit([enc.finish()]);
-            let bytes = staging.read(ctx, vbytes + count * 4)?;
-            let (v, m) = bytes.split_at(vbytes as usize);
-            match self.precision {
-                Precision::F32 => {
-                    out_f32.extend_from_slice(&bytemuck::pod_collect_to_vec::<u8, f32>(v))
-                }
-                Precision::F64 => {
-                    out_f64.extend_from_slice(&bytemuck::pod_collect_to_vec::<u8, f64>(v))
-                }
-            }
-            valid.extend(
-                bytemuck::pod_collect_to_vec::<u8, u32>(m)
-                    .iter()
-                    .map(|&f| f != 0),
-            );
-            offset += count;
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("field"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.dispatch_workgroups(groups.0, groups.1, 1);
         }
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Operation(format!("field pass: {e}")));
-        }
-        let mut values = match self.precision {
-            Precision::F32 => Values::F32(out_f32),
-            Precision::F64 => Values::F64(out_f64),
-        };
-        fill_masked(&mut values, &valid, ch as usize);
-        Ok(Field {
-            grid: grid.clone(),
-            component: c,
-            arctan,
-            values,
-            valid,
-        })
+        let count = u64::from(raw.count);
+        let vbytes = layout.value_bytes(count);
+        self.staging.copy_buffer(&mut enc, &self.vals, 0, vbytes);
+        self.staging
+            .copy_buffer(&mut enc, &self.mask, vbytes, layout.mask_bytes(count));
+        ctx.queue.submit([enc.finish()])
     }
 }
 
-/// Masked means masked: every invalid point holds the CPU's fill, 0, in
-/// all its `ch` channels, whatever the shader left there.
-fn fill_masked(values: &mut Values, valid: &[bool], ch: usize) {
-    for (p, _) in valid.iter().enumerate().filter(|(_, &ok)| !ok) {
-        let range = p * ch..(p + 1) * ch;
+/// Masked means masked: every invalid point of `range` holds the CPU's
+/// fill, 0, in all its `ch` channels.
+fn fill_masked(values: &mut Values, valid: &[bool], ch: usize, range: std::ops::Range<usize>) {
+    for p in range.filter(|&p| !valid[p]) {
+        let r = p * ch..(p + 1) * ch;
         match values {
-            Values::F32(v) => v[range].fill(0.0),
-            Values::F64(v) => v[range].fill(0.0),
+            Values::F32(v) => v[r].fill(0.0),
+            Values::F64(v) => v[r].fill(0.0),
         }
     }
 }

@@ -83,6 +83,44 @@ impl Staging {
     pub fn read(&self, ctx: &Context, len: u64) -> Result<Vec<u8>, GpuError> {
         ctx.map_and_read_range(&self.buffer, len)
     }
+
+    /// Maps the first `len` bytes once submission `after` (the one holding
+    /// the copies) has completed, hands the mapped bytes to `f` (no copy
+    /// out), and unmaps. Later submissions keep running meanwhile.
+    ///
+    /// # Errors
+    /// [`GpuError::Operation`] if mapping fails or the device is lost.
+    pub fn read_with<R>(
+        &self,
+        ctx: &Context,
+        len: u64,
+        after: wgpu::SubmissionIndex,
+        f: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, GpuError> {
+        let slice = self.buffer.slice(..len);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            // The receiver lives until recv() below returns.
+            let _ = tx.send(r);
+        });
+        ctx.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(after),
+                timeout: None,
+            })
+            .map_err(|e| GpuError::Operation(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| GpuError::Operation(e.to_string()))?
+            .map_err(|e| GpuError::Operation(e.to_string()))?;
+        let out = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Operation(e.to_string()))?;
+            f(&view)
+        };
+        self.buffer.unmap();
+        Ok(out)
+    }
 }
 
 /// The pixels of a `width × height` texture with `bytes_per_texel` bytes

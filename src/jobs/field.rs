@@ -64,25 +64,28 @@ impl FieldJob {
         }
     }
 
-    /// Checks that every component fits the budget in one dispatch, for runs
-    /// that refuse to tile. CPU jobs always fit.
+    /// Checks that all components (evaluated together, one dispatch) fit
+    /// the budget in one dispatch, for runs that refuse to tile. CPU jobs
+    /// always fit.
     ///
     /// # Errors
-    /// [`FieldError::OverBudget`] for the first component that does not.
+    /// [`FieldError::OverBudget`] when they do not.
     pub fn check_untiled(&self) -> Result<(), FieldError> {
         let Engine::Gpu(precision) = self.engine else {
             return Ok(());
         };
-        for &c in &self.components {
-            let need = gpu::field_pass::bytes_needed(self.grid.points(), c, precision);
-            if need > self.budget_bytes {
-                return Err(FieldError::OverBudget {
-                    nx: self.grid.x.n,
-                    ny: self.grid.y.n,
-                    need_mib: need.div_ceil(1 << 20),
-                    budget_mib: self.budget_bytes >> 20,
-                });
-            }
+        let need: u64 = self
+            .components
+            .iter()
+            .map(|&c| gpu::field_pass::bytes_needed(self.grid.points(), c, precision))
+            .sum();
+        if need > self.budget_bytes {
+            return Err(FieldError::OverBudget {
+                nx: self.grid.x.n,
+                ny: self.grid.y.n,
+                need_mib: need.div_ceil(1 << 20),
+                budget_mib: self.budget_bytes >> 20,
+            });
         }
         Ok(())
     }
@@ -122,11 +125,13 @@ impl FieldJob {
         let pass = gpu::field_pass::FieldPass::new(ctx, precision, self.grid.snake.links())?;
         stages.push("pipeline", t.elapsed());
         let t = Instant::now();
-        let fields = self
-            .components
-            .iter()
-            .map(|&c| pass.evaluate(ctx, &self.grid, c, self.arctan, self.budget_bytes))
-            .collect::<Result<Vec<_>, _>>()?;
+        let fields = pass.evaluate_many(
+            ctx,
+            &self.grid,
+            &self.components,
+            self.arctan,
+            self.budget_bytes,
+        )?;
         stages.push("compute", t.elapsed());
         Ok(fields)
     }
