@@ -10,13 +10,13 @@
 
 struct Params {
     links: u32,       // == M (kept for layout and checks)
-    nx: u32,
-    offset: u32,      // first point of this tile (row-major index)
-    count: u32,       // points in this tile
+    nx: u32,          // points per grid row
+    row0: u32,        // first grid row of this tile
+    count: u32,       // points in this tile (whole rows)
     use_arctan: u32,
-    row_stride: u32,  // invocations per dispatch row (workgroups_x * WG)
     _pad0: u32,
     _pad1: u32,
+    _pad2: u32,
 };
 
 @group(0) @binding(0) var<uniform> u: Params;
@@ -78,13 +78,14 @@ fn store_two(k: u32, base: u32, local: u32, v0: real, v1: real, regular: bool) {
     out_valid[k * u.count + local] = select(0u, 1u, ok);
 }
 
+// One invocation per point: x along the grid row, y the row of the tile
+// (no integer division per point).
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let local = gid.x + gid.y * u.row_stride;
-    if (local >= u.count) { return; }
-    let idx = u.offset + local;
-    let ix = idx % u.nx;
-    let iy = idx / u.nx;
+    let ix = gid.x;
+    if (ix >= u.nx) { return; }
+    let local = gid.y * u.nx + ix;
+    let iy = u.row0 + gid.y;
     let ai = prm[PRM_X_LO] + real(ix) * prm[PRM_X_STEP];
     let aj = prm[PRM_Y_LO] + real(iy) * prm[PRM_Y_STEP];
     eval_store(local, ai, aj);

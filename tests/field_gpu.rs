@@ -394,7 +394,9 @@ fn components_together_match_each_alone() {
                 .unwrap();
             assert_eq!(together.len(), cs.len());
             for (f, &c) in together.iter().zip(&cs) {
-                let alone = pass.evaluate(&ctx, &g, c, Some(Arctan(3.0)), 1 << 20).unwrap();
+                let alone = pass
+                    .evaluate(&ctx, &g, c, Some(Arctan(3.0)), 1 << 20)
+                    .unwrap();
                 assert_eq!(f.component, c);
                 assert_eq!(f.valid, alone.valid, "{backend:?} m={m} {}", c.name());
                 for (a, b) in values(f).iter().zip(values(&alone)) {

@@ -424,9 +424,17 @@ pub fn field_npy(f: &Field) -> Result<Vec<u8>> {
 /// `.npy` bytes of a field's mask: uint8, shape (ny, nx), 1 = valid.
 #[must_use]
 pub fn mask_npy(f: &Field) -> Vec<u8> {
-    let mut out = npy_header("|u1", &[f.ny() as u64, f.nx() as u64]);
-    out.extend(f.valid.iter().map(|&v| u8::from(v)));
+    let (mut out, data) = mask_npy_parts(f);
+    out.extend_from_slice(data);
     out
+}
+
+/// `.npy` file of a field's mask ([`mask_npy`]) as its header and the
+/// mask's own bytes (a `bool` is one byte, 0 or 1).
+#[must_use]
+pub fn mask_npy_parts(f: &Field) -> (Vec<u8>, &[u8]) {
+    let header = npy_header("|u1", &[f.ny() as u64, f.nx() as u64]);
+    (header, bytemuck::cast_slice::<bool, u8>(&f.valid))
 }
 
 /// Pretty-printed JSON of `value`, written atomically to `path`; a value
@@ -447,14 +455,28 @@ mod tests {
 
     #[test]
     fn npy_header_is_the_encoders() {
-        for shape in [vec![0u64], vec![3], vec![2, 5], vec![7, 11, 2], vec![2048, 2048]] {
+        for shape in [
+            vec![0u64],
+            vec![3],
+            vec![2, 5],
+            vec![7, 11, 2],
+            vec![2048, 2048],
+        ] {
             let n = shape.iter().product::<u64>() as usize;
             let f: Vec<f32> = (0..n).map(|k| k as f32 * 0.5).collect();
             let d: Vec<f64> = (0..n).map(|k| k as f64 * 0.25).collect();
             let u: Vec<u8> = (0..n).map(|k| (k % 2) as u8).collect();
             for (descr, full, data) in [
-                ("<f4", encode_npy(&shape, &f).unwrap(), bytemuck::cast_slice::<f32, u8>(&f)),
-                ("<f8", encode_npy(&shape, &d).unwrap(), bytemuck::cast_slice::<f64, u8>(&d)),
+                (
+                    "<f4",
+                    encode_npy(&shape, &f).unwrap(),
+                    bytemuck::cast_slice::<f32, u8>(&f),
+                ),
+                (
+                    "<f8",
+                    encode_npy(&shape, &d).unwrap(),
+                    bytemuck::cast_slice::<f64, u8>(&d),
+                ),
                 ("|u1", encode_npy(&shape, &u).unwrap(), &u[..]),
             ] {
                 let mut ours = npy_header(descr, &shape);

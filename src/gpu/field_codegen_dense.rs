@@ -91,7 +91,9 @@ pub(crate) fn eval_store(m: usize, ci: usize, cj: usize, outs: &[Output]) -> Str
     s.push_str("fn eval_store(local: u32, ai: real, aj: real) {\n");
     link_geometry(&mut s, m, ci, cj);
     let nonzero = constraint_system(&mut s, m, ci, cj, &passive);
-    let curl = outs.iter().any(|o| matches!(o, Output::Curl(_) | Output::Total(_)));
+    let curl = outs
+        .iter()
+        .any(|o| matches!(o, Output::Curl(_) | Output::Total(_)));
     let solve = outs.iter().any(|&o| o != Output::Det);
     w(&mut s, "var det: real = 1.0;".into());
     w(&mut s, "var minp: real = 0.0;".into());

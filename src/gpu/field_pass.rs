@@ -17,8 +17,14 @@ const FIELD_WGSL: &str = include_str!("../../shaders/field_pass.wgsl");
 const TRIG_F32: &str = include_str!("../../shaders/shared/trig_f32.wgsl");
 const TRIG_F64: &str = include_str!("../../shaders/shared/trig_f64.wgsl");
 
-/// Invocations per workgroup (`WG` in the shader's prelude).
+/// Invocations per workgroup (`WG` in the shader's prelude), along a grid
+/// row.
 const WORKGROUP: u32 = 64;
+
+/// Most points per tile on a CPU adapter (lavapipe, llvmpipe): a tile's
+/// buffers, two tiles in flight, then stay in the caches (1 MiB a tile for
+/// one f32 value per point) instead of touching fresh memory.
+const CPU_TILE_POINTS: u64 = 1 << 16;
 
 fn prelude(precision: Precision, links: usize) -> String {
     let (alias, trig) = match precision {
@@ -98,11 +104,10 @@ pub mod prm {
 struct ParamsRaw {
     links: u32,
     nx: u32,
-    offset: u32,
+    row0: u32,
     count: u32,
     use_arctan: u32,
-    row_stride: u32,
-    _pad: [u32; 2],
+    _pad: [u32; 3],
 }
 
 /// What the shader stores for `c` on this grid.
@@ -272,12 +277,19 @@ impl FieldPass {
             .max_storage_buffer_binding_size
             .min(ctx.limits.max_buffer_size);
         let by_binding = (max_binding / (channels * rs)).min(max_binding / (4 * outs.len() as u64));
+        by_budget.min(by_binding)
+    }
+
+    /// Grid rows of `nx` points one dispatch takes: [`Self::tile_points`],
+    /// on a CPU adapter at most [`CPU_TILE_POINTS`], at least one row, at
+    /// most one workgroup row per row of the dispatch.
+    fn tile_rows(&self, ctx: &Context, outs: &[Output], budget_bytes: u64, nx: u64) -> u64 {
+        let mut points = self.tile_points(ctx, outs, budget_bytes);
+        if ctx.info.device_type == wgpu::DeviceType::Cpu {
+            points = points.min(CPU_TILE_POINTS);
+        }
         let max_wg = u64::from(ctx.limits.max_compute_workgroups_per_dimension);
-        let by_dispatch = max_wg * max_wg * u64::from(WORKGROUP);
-        by_budget
-            .min(by_binding)
-            .min(by_dispatch)
-            .max(u64::from(WORKGROUP))
+        (points / nx).clamp(1, max_wg)
     }
 
     /// The `prm` storage array (layout [`prm`]) of `grid`, as bytes of
@@ -363,9 +375,17 @@ impl FieldPass {
             .map(|&c| output_of(grid, c))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| GpuError::Operation(e.to_string()))?;
-        let pipeline = self.pipeline(ctx, grid, &outs)?;
-        let points = grid.points() as u64;
-        let tile = self.tile_points(ctx, &outs, budget_bytes).min(points);
+        let (nx, ny) = (grid.x.n as u64, grid.y.n as u64);
+        let max_wg = ctx.limits.max_compute_workgroups_per_dimension;
+        let gx = nx.div_ceil(u64::from(WORKGROUP));
+        if gx > u64::from(max_wg) {
+            return Err(GpuError::Operation(format!(
+                "a grid row of {nx} points needs {gx} workgroups, the adapter allows {max_wg}"
+            )));
+        }
+        let points = nx * ny;
+        let tile_rows = self.tile_rows(ctx, &outs, budget_bytes, nx).min(ny);
+        let tile = tile_rows * nx;
         let layout = TileLayout::new(&outs, real_size(self.precision));
         let prm_buf = ctx
             .device
@@ -374,45 +394,40 @@ impl FieldPass {
                 contents: &self.param_bytes(grid, arctan),
                 usage: wgpu::BufferUsages::STORAGE,
             });
-        let n_slots = if tile < points { 2 } else { 1 };
+        let n_slots = if tile_rows < ny { 2 } else { 1 };
         let slots: Vec<TileSlot> = (0..n_slots)
             .map(|_| TileSlot::new(ctx, &self.layout, &prm_buf, &layout, tile))
             .collect();
-        let mut out: Vec<(Values, Vec<bool>)> = cs
-            .iter()
-            .map(|c| {
-                let n = points as usize * c.channels();
-                let values = match self.precision {
-                    Precision::F32 => Values::F32(vec![0.0; n]),
-                    Precision::F64 => Values::F64(vec![0.0; n]),
-                };
-                (values, vec![false; points as usize])
-            })
-            .collect();
-        let max_wg = ctx.limits.max_compute_workgroups_per_dimension;
+        // The output arrays' pages are touched on a second thread while the
+        // shader compiles (or loads from the driver's cache) here.
+        let (pipeline, out) = std::thread::scope(|scope| {
+            let arrays = scope.spawn(|| output_arrays(cs, self.precision, points as usize));
+            let pipeline = self.pipeline(ctx, grid, &outs);
+            (pipeline, arrays.join())
+        });
+        let pipeline = pipeline?;
+        let mut out =
+            out.map_err(|_| GpuError::Operation("allocating the field arrays failed".into()))?;
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut in_flight: VecDeque<(usize, u64, u64, wgpu::SubmissionIndex)> = VecDeque::new();
-        let mut offset = 0u64;
+        let mut row0 = 0u64;
         let mut next_slot = 0;
-        while offset < points || !in_flight.is_empty() {
-            if offset < points && in_flight.len() < slots.len() {
-                let count = tile.min(points - offset);
-                let groups = count.div_ceil(u64::from(WORKGROUP)) as u32;
-                let gx = groups.min(max_wg);
+        while row0 < ny || !in_flight.is_empty() {
+            if row0 < ny && in_flight.len() < slots.len() {
+                let rows = tile_rows.min(ny - row0);
                 let raw = ParamsRaw {
                     links: grid.snake.links() as u32,
-                    nx: grid.x.n as u32,
-                    offset: offset as u32,
-                    count: count as u32,
+                    nx: nx as u32,
+                    row0: row0 as u32,
+                    count: (rows * nx) as u32,
                     use_arctan: u32::from(arctan.is_some()),
-                    row_stride: gx * WORKGROUP,
-                    _pad: [0; 2],
+                    _pad: [0; 3],
                 };
                 let slot = &slots[next_slot];
-                let index = slot.submit(ctx, &pipeline, &raw, (gx, groups.div_ceil(gx)), &layout);
-                in_flight.push_back((next_slot, offset, count, index));
+                let index = slot.submit(ctx, &pipeline, &raw, (gx as u32, rows as u32), &layout);
+                in_flight.push_back((next_slot, row0 * nx, rows * nx, index));
                 next_slot = (next_slot + 1) % slots.len();
-                offset += count;
+                row0 += rows;
                 continue;
             }
             let Some((k, at, count, index)) = in_flight.pop_front() else {
@@ -438,6 +453,34 @@ impl FieldPass {
             })
             .collect())
     }
+}
+
+/// Zeroed values (`points × channels` per component) and masks of every
+/// component, each page of them written once, so that its page fault is
+/// taken now and not while tiles are read back.
+fn output_arrays(
+    cs: &[Component],
+    precision: Precision,
+    points: usize,
+) -> Vec<(Values, Vec<bool>)> {
+    fn touched<T: Copy + Default>(n: usize) -> Vec<T> {
+        let mut v = vec![T::default(); n];
+        let page = (4096 / std::mem::size_of::<T>()).max(1);
+        for x in v.iter_mut().step_by(page) {
+            *x = std::hint::black_box(T::default());
+        }
+        v
+    }
+    cs.iter()
+        .map(|c| {
+            let n = points * c.channels();
+            let values = match precision {
+                Precision::F32 => Values::F32(touched(n)),
+                Precision::F64 => Values::F64(touched(n)),
+            };
+            (values, touched(points))
+        })
+        .collect()
 }
 
 /// Where the outputs of one tile of `count` points lie in its buffers (and

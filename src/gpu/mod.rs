@@ -40,7 +40,12 @@ pub fn shader_sources() -> Vec<(String, String, bool)> {
         }
     }
     // Several outputs from one solve, as `field --component a,b` runs them.
-    let outs = [Output::Curl(0), Output::Row(1), Output::Det, Output::Total(2)];
+    let outs = [
+        Output::Curl(0),
+        Output::Row(1),
+        Output::Det,
+        Output::Total(2),
+    ];
     for (links, ci, cj) in [(3, 0, 1), (12, 2, 5)] {
         for (p, name, f64) in precisions {
             sources.push((

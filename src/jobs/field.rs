@@ -560,7 +560,8 @@ fn stage_arrays(
             let [values, mask, sidecar] = names;
             let (header, data) = export::field_npy_parts(&stored);
             set.stage_parts(&values, &[&header, &data])?;
-            set.stage(&mask, &export::mask_npy(f))?;
+            let (header, data) = export::mask_npy_parts(f);
+            set.stage_parts(&mask, &[&header, data])?;
             let doc = serde_json::to_vec_pretty(&doc).context("encoding the sidecar")?;
             set.stage(&sidecar, &doc)?;
             staged.extend([values, mask, sidecar]);
