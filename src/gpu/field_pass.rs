@@ -149,14 +149,16 @@ pub fn bytes_needed(points: usize, c: Component, p: Precision) -> u64 {
     points as u64 * bytes_per_point(c, p)
 }
 
+/// A compiled field pipeline's key: the commanded pair (0-based) and the
+/// outputs it stores.
+type PipelineKey = (usize, usize, Vec<Output>);
+
 /// The field pass for one precision and number of links. Build once,
 /// evaluate many grids of that robot: one pipeline per commanded pair and
 /// list of outputs, compiled on first use and cached.
 #[derive(Debug)]
 pub struct FieldPass {
-    pipelines: std::sync::Mutex<
-        std::collections::HashMap<(usize, usize, Vec<Output>), wgpu::ComputePipeline>,
-    >,
+    pipelines: std::sync::Mutex<std::collections::HashMap<PipelineKey, wgpu::ComputePipeline>>,
     layout: wgpu::BindGroupLayout,
     precision: Precision,
     links: usize,
