@@ -1,7 +1,9 @@
 //! Field engine throughput: Mpts/s of dA_x at 512² and 2048², m = 3 and 8,
 //! for the GPU pass in f32 (lavapipe and llvmpipe) and f64 (lavapipe) and the
-//! CPU twin. Run: `cargo bench --bench field`. Criterion's "thrpt" line is
-//! the throughput in grid points per second.
+//! CPU twin; and the compute of the two-component Fig 4 figure (dA_x and
+//! dA_theta, m = 3, 1024², f32) as one pass and as two. Run: `cargo bench
+//! --bench field`. Criterion's "thrpt" line is the throughput in grid
+//! points per second.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use snakephase::field::{cpu, Axis, Component, Precision, ShapeGrid, Slice};
@@ -60,6 +62,33 @@ fn bench(c: &mut Criterion) {
             }
         }
     }
+    group.finish();
+    two_components(c, budget);
+}
+
+/// dA_x and dA_theta over the Fig 4 grid: one pass storing both against one
+/// pass per component (the pipelines compiled before timing).
+fn two_components(c: &mut Criterion, budget: u64) {
+    let cs = [
+        Component::parse("dA_x").unwrap(),
+        Component::parse("dA_theta").unwrap(),
+    ];
+    let g = grid(3, 1024);
+    let mut group = c.benchmark_group("field_fig4_dA_x_dA_theta");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements((1024 * 1024) as u64));
+    let ctx = Context::new(Backend::Vulkan).expect("adapter");
+    let pass = FieldPass::new(&ctx, Precision::F32, 3).expect("pipeline");
+    group.bench_function("lavapipe_f32_one_pass", |b| {
+        b.iter(|| pass.evaluate_many(&ctx, &g, &cs, None, budget).unwrap())
+    });
+    group.bench_function("lavapipe_f32_pass_per_component", |b| {
+        b.iter(|| {
+            cs.iter()
+                .map(|&c| pass.evaluate(&ctx, &g, c, None, budget).unwrap())
+                .collect::<Vec<_>>()
+        })
+    });
     group.finish();
 }
 
