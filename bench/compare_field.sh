@@ -14,11 +14,5 @@ for m in 3 8; do
     -n "snakephase lavapipe m=$m" "$bin field --links $m --res $res --component dA_x --backend vulkan --npy $out/a.npy" \
     -n "snakephase llvmpipe m=$m" "$bin field --links $m --res $res --component dA_x --backend gl --npy $out/b.npy" \
     -n "snakephase cpu m=$m" "$bin field --links $m --res $res --component dA_x --cpu --npy $out/c.npy"
-  python3 - "$out/m$m.json" <<'PY'
-import json, sys
-r = json.load(open(sys.argv[1]))["results"]
-base = r[0]["median"]
-for x in r:
-    print(f'{x["command"]:28s} median {x["median"]:8.3f} s   numpy/this = {base / x["median"]:7.1f}x')
-PY
+  python3 bench/ratios.py "$out/m$m.json"
 done

@@ -13,12 +13,6 @@ out=$(mktemp -d)
 hyperfine -N --warmup 2 --runs "$runs" --export-json "$out/fig4.json" \
   -n "matplotlib" "python3 bench/matplotlib_fig4.py $out/mpl.png --res 1024" \
   -n "snakephase $backend" "$bin field --links 3 --commanded 1,2 --component dA_x,dA_theta --range=-2.5:2.5 --res 1024 --arctan 10 --contours 7 --backend $backend --png $out/sp.png"
-python3 - "$out/fig4.json" <<'PY'
-import json, sys
-r = json.load(open(sys.argv[1]))["results"]
-base = r[0]["median"]
-for x in r:
-    print(f'{x["command"]:22s} median {x["median"]:7.3f} s   matplotlib/this = {base / x["median"]:6.2f}x')
-PY
+python3 bench/ratios.py "$out/fig4.json"
 "$bin" field --links 3 --commanded 1,2 --component dA_x,dA_theta --range=-2.5:2.5 --res 1024 \
   --arctan 10 --contours 7 --backend "$backend" --png "$out/sp.png" --timing
