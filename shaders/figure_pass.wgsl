@@ -126,12 +126,16 @@ fn field_sample(q: vec2<f32>) -> vec2<f32> {
     return textureLoad(field_tex, n, 0).xy;
 }
 
-@fragment
-fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+// The colour of primitive kind `kind` at the fragment: rgb and coverage.
+// Every `fs_*` entry point below passes its kind as a constant, so each
+// kind's pipeline holds only its own branch (a software rasteriser runs
+// every branch of a switch it cannot resolve, for every fragment);
+// `fs_main` dispatches on the vertex's kind.
+fn shade(in: VertexOut, kind: u32) -> vec4<f32> {
     let p = in.clip.xy;
     var cov = 1.0;
     var rgb = in.color.rgb;
-    switch in.kind {
+    switch kind {
         case KIND_RECT: {
             cov = box_coverage(p, in.a);
         }
@@ -171,4 +175,44 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
         }
     }
     return vec4<f32>(rgb, in.color.a * cov);
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    return shade(in, in.kind);
+}
+
+@fragment
+fn fs_rect(in: VertexOut) -> @location(0) vec4<f32> {
+    return shade(in, KIND_RECT);
+}
+
+@fragment
+fn fs_segment(in: VertexOut) -> @location(0) vec4<f32> {
+    return shade(in, KIND_SEGMENT);
+}
+
+@fragment
+fn fs_disc(in: VertexOut) -> @location(0) vec4<f32> {
+    return shade(in, KIND_DISC);
+}
+
+@fragment
+fn fs_triangle(in: VertexOut) -> @location(0) vec4<f32> {
+    return shade(in, KIND_TRIANGLE);
+}
+
+@fragment
+fn fs_glyph(in: VertexOut) -> @location(0) vec4<f32> {
+    return shade(in, KIND_GLYPH);
+}
+
+@fragment
+fn fs_heatmap(in: VertexOut) -> @location(0) vec4<f32> {
+    return shade(in, KIND_HEATMAP);
+}
+
+@fragment
+fn fs_colorbar(in: VertexOut) -> @location(0) vec4<f32> {
+    return shade(in, KIND_COLORBAR);
 }

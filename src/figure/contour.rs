@@ -4,8 +4,6 @@
 //! Segments are joined into polylines through shared cell-edge crossings.
 //! All levels are extracted in one pass over the grid, rows in parallel.
 
-use std::collections::HashMap;
-
 use rayon::prelude::*;
 
 use super::ScalarGrid;
@@ -198,17 +196,54 @@ fn cell_segments([a, b, c, d]: [f32; 4], lv: f32, e: &CellEdges, segs: &mut Vec<
     }
 }
 
-/// Joins segments sharing an edge crossing into chains of crossings.
+/// No neighbour: the end of a chain.
+const NONE: u32 = u32::MAX;
+
+/// Joins segments sharing an edge crossing into chains of crossings. A
+/// crossing lies on one cell edge, which at most two cells share, and a
+/// cell's segments touch distinct edges: so each crossing ends at most two
+/// segments, and the neighbour across each end of a segment is found by
+/// sorting the (crossing, segment) pairs once (no hashing).
 fn join(segs: &[Segment]) -> Vec<Vec<EdgeId>> {
-    let mut at: HashMap<EdgeId, Vec<usize>> = HashMap::with_capacity(segs.len() * 2);
-    for (k, &(a, b)) in segs.iter().enumerate() {
-        at.entry(a).or_default().push(k);
-        at.entry(b).or_default().push(k);
+    // Segment ids fit u32: a grid has fewer than 2³² crossings in practice;
+    // beyond that, fall back to the unsorted walk below with no links.
+    let Ok(count) = u32::try_from(segs.len()) else {
+        return segs.iter().map(|&(a, b)| vec![a, b]).collect();
+    };
+    let mut ends: Vec<(EdgeId, u32)> = Vec::with_capacity(2 * segs.len());
+    for (k, &(a, b)) in (0..count).zip(segs) {
+        ends.push((a, k));
+        ends.push((b, k));
     }
+    ends.sort_unstable();
+    // next[2k] is the other segment at segs[k].0, next[2k + 1] at segs[k].1.
+    let mut next = vec![NONE; 2 * segs.len()];
+    let mut link = |k: u32, e: EdgeId, other: u32| {
+        let s = segs[k as usize];
+        let slot = 2 * k as usize + usize::from(s.0 != e);
+        next[slot] = other;
+    };
+    for w in ends.chunk_by(|x, y| x.0 == y.0) {
+        if let [(e, k), (_, j)] = *w {
+            link(k, e, j);
+            link(j, e, k);
+        }
+    }
+    let other_end = |k: usize, e: EdgeId| if segs[k].0 == e { segs[k].1 } else { segs[k].0 };
+    let neighbour = |k: usize, e: EdgeId| {
+        let slot = 2 * k + usize::from(segs[k].0 != e);
+        (next[slot] != NONE).then(|| next[slot] as usize)
+    };
     let mut used = vec![false; segs.len()];
-    let other = |k: usize, e: EdgeId| if segs[k].0 == e { segs[k].1 } else { segs[k].0 };
-    let next_unused = |e: EdgeId, used: &[bool]| -> Option<usize> {
-        at.get(&e)?.iter().copied().find(|&k| !used[k])
+    // Walks from segment k out through its end e while the neighbour there
+    // is unused, pushing each new far end.
+    let walk = |mut k: usize, mut e: EdgeId, used: &mut [bool], out: &mut Vec<EdgeId>| {
+        while let Some(j) = neighbour(k, e).filter(|&j| !used[j]) {
+            used[j] = true;
+            e = other_end(j, e);
+            out.push(e);
+            k = j;
+        }
     };
     let mut out = Vec::new();
     for start in 0..segs.len() {
@@ -219,19 +254,9 @@ fn join(segs: &[Segment]) -> Vec<Vec<EdgeId>> {
         let (a, b) = segs[start];
         // Walk forward from b, then backward from a.
         let mut fwd = vec![a, b];
-        let mut e = b;
-        while let Some(k) = next_unused(e, &used) {
-            used[k] = true;
-            e = other(k, e);
-            fwd.push(e);
-        }
+        walk(start, b, &mut used, &mut fwd);
         let mut back = Vec::new();
-        let mut e = a;
-        while let Some(k) = next_unused(e, &used) {
-            used[k] = true;
-            e = other(k, e);
-            back.push(e);
-        }
+        walk(start, a, &mut used, &mut back);
         back.reverse();
         back.extend(fwd);
         out.push(back);

@@ -70,19 +70,43 @@ impl ScalarGrid {
         Self::new(x, y, nx, ny, values, valid)
     }
 
-    /// Smallest and largest valid value.
+    /// Smallest and largest valid value (NaN values are skipped; a grid
+    /// whose valid values are all NaN gives (NaN, NaN)).
     #[must_use]
     pub fn range(&self) -> Option<(f32, f32)> {
-        let mut out: Option<(f32, f32)> = None;
-        for (v, ok) in self.values.iter().zip(&self.valid) {
-            if *ok {
-                out = Some(match out {
-                    None => (*v, *v),
-                    Some((lo, hi)) => (lo.min(*v), hi.max(*v)),
-                });
+        // Sixteen independent lanes of branch-free min/max: one pass at
+        // memory speed (a 1024² grid in well under a millisecond).
+        const LANES: usize = 16;
+        let mut lo = [f32::INFINITY; LANES];
+        let mut hi = [f32::NEG_INFINITY; LANES];
+        let mut any = false;
+        let values = self.values.chunks_exact(LANES);
+        let valid = self.valid.chunks_exact(LANES);
+        let (rest_v, rest_ok) = (values.remainder(), valid.remainder());
+        for (v, ok) in values.zip(valid) {
+            for j in 0..LANES {
+                let x = if ok[j] { v[j] } else { f32::NAN };
+                lo[j] = lo[j].min(x);
+                hi[j] = hi[j].max(x);
+                any |= ok[j];
             }
         }
-        out
+        for (&x, &ok) in rest_v.iter().zip(rest_ok) {
+            let x = if ok { x } else { f32::NAN };
+            lo[0] = lo[0].min(x);
+            hi[0] = hi[0].max(x);
+            any |= ok;
+        }
+        if !any {
+            return None;
+        }
+        let lo = lo.into_iter().fold(f32::INFINITY, f32::min);
+        let hi = hi.into_iter().fold(f32::NEG_INFINITY, f32::max);
+        if lo > hi {
+            // Every valid value is NaN.
+            return Some((f32::NAN, f32::NAN));
+        }
+        Some((lo, hi))
     }
 }
 
@@ -95,4 +119,59 @@ pub enum ValueRange {
     Data,
     /// A given [lo, hi].
     Fixed(f64, f64),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plain fold over valid values that [`ScalarGrid::range`] speeds up.
+    fn reference_range(g: &ScalarGrid) -> Option<(f32, f32)> {
+        let mut out: Option<(f32, f32)> = None;
+        for (v, ok) in g.values.iter().zip(&g.valid) {
+            if *ok {
+                out = Some(match out {
+                    None => (*v, *v),
+                    Some((lo, hi)) => (lo.min(*v), hi.max(*v)),
+                });
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn range_matches_the_plain_fold_with_masks_nans_and_remainders() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for n in [1usize, 5, 16, 17, 33, 1000] {
+            let mut values = Vec::new();
+            let mut valid = Vec::new();
+            for _ in 0..n {
+                let r = next();
+                values.push(match r % 11 {
+                    0 => f32::NAN,
+                    _ => ((r >> 16) % 2001) as f32 / 10.0 - 100.0,
+                });
+                valid.push(r % 5 != 0);
+            }
+            let g = ScalarGrid::new((0.0, 1.0), (0.0, 1.0), n, 1, values, valid);
+            assert_eq!(g.range(), reference_range(&g), "n = {n}");
+        }
+        let none = ScalarGrid::new((0.0, 1.0), (0.0, 1.0), 3, 1, vec![1.0; 3], vec![false; 3]);
+        assert_eq!(none.range(), None);
+        let nans = ScalarGrid::new(
+            (0.0, 1.0),
+            (0.0, 1.0),
+            2,
+            1,
+            vec![f32::NAN; 2],
+            vec![true; 2],
+        );
+        assert!(nans.range().is_some_and(|(a, b)| a.is_nan() && b.is_nan()));
+    }
 }

@@ -451,21 +451,39 @@ pub fn run(
 }
 
 /// `f` with the display scaling v ↦ atan(k v)/k applied to every valid
-/// value (a copy; `None`: unchanged).
+/// value (a copy; `None`: unchanged). Masked points hold 0 before and after
+/// (atan 0 = 0). The values are mapped in parallel in one pass, in f64 as
+/// [`Arctan::apply`] does.
 fn scaled(f: &Field, arctan: Option<Arctan>) -> Field {
+    use rayon::prelude::*;
     let Some(k) = arctan else {
         return f.clone();
     };
     let values = match &f.values {
-        Values::F32(v) => Values::F32(v.iter().map(|&x| k.apply(f64::from(x)) as f32).collect()),
-        Values::F64(v) => Values::F64(v.iter().map(|&x| k.apply(x)).collect()),
+        Values::F32(v) => Values::F32(
+            v.par_iter()
+                .with_min_len(SCALE_CHUNK)
+                .map(|&x| k.apply(f64::from(x)) as f32)
+                .collect(),
+        ),
+        Values::F64(v) => Values::F64(
+            v.par_iter()
+                .with_min_len(SCALE_CHUNK)
+                .map(|&x| k.apply(x))
+                .collect(),
+        ),
     };
     Field {
+        grid: f.grid.clone(),
+        component: f.component,
         arctan: Some(k),
         values,
-        ..f.clone()
+        valid: f.valid.clone(),
     }
 }
+
+/// Values per parallel task of [`scaled`].
+const SCALE_CHUNK: usize = 1 << 14;
 
 /// Where and how a run's fields were computed, for the sidecars.
 struct Provenance<'a> {

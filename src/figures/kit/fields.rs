@@ -4,8 +4,10 @@
 
 use std::sync::Arc;
 
+use rayon::prelude::*;
+
 use super::labels::{component_label, joint_label};
-use crate::field::{Component, Field};
+use crate::field::{Component, Field, Values};
 use crate::figure::{
     ticks, Colorbar, Colormap, Contours, Figure, Heatmap, Layer, Levels, Panel, PlotAxis, Polyline,
     Quiver, Rgba, ScalarGrid, Ticks, ValueRange,
@@ -148,31 +150,46 @@ pub fn magnitude_grid(field: &Field) -> ScalarGrid {
     grid_of(field, |v| v.iter().map(|c| c * c).sum::<f64>().sqrt())
 }
 
+/// Grid points per parallel task of [`grid_of`].
+const GRID_CHUNK: usize = 1 << 14;
+
 /// `f` of every point's channels; points with a masked or non-finite
-/// result are masked.
-fn grid_of(field: &Field, f: impl Fn(&[f64]) -> f64) -> ScalarGrid {
+/// result are masked. One parallel pass over the stored values.
+fn grid_of(field: &Field, f: impl Fn(&[f64]) -> f64 + Sync) -> ScalarGrid {
     let (nx, ny, ch) = (field.nx(), field.ny(), field.channels());
-    let mut values = vec![0f32; nx * ny];
-    let mut valid = vec![false; nx * ny];
-    let mut buf = vec![0.0; ch];
-    for iy in 0..ny {
-        for ix in 0..nx {
-            let mut ok = true;
-            for (c, b) in buf.iter_mut().enumerate() {
-                match field.get(ix, iy, c) {
-                    Some(v) => *b = v,
-                    None => ok = false,
-                }
-            }
-            if ok {
-                let v = f(&buf) as f32;
-                if v.is_finite() {
-                    values[iy * nx + ix] = v;
-                    valid[iy * nx + ix] = true;
-                }
-            }
+    let n = nx * ny;
+    let mut values = vec![0f32; n];
+    let mut valid = vec![false; n];
+    // Channels 1..=2 fit a fixed buffer; `ch` is 1 or 2.
+    let point = |p: usize, buf: &mut [f64; 2]| -> Option<f32> {
+        if !field.valid[p] {
+            return None;
         }
-    }
+        let b = &mut buf[..ch.min(2)];
+        match &field.values {
+            Values::F32(v) => {
+                for (c, x) in b.iter_mut().enumerate() {
+                    *x = f64::from(v[p * ch + c]);
+                }
+            }
+            Values::F64(v) => b.copy_from_slice(&v[p * ch..p * ch + b.len()]),
+        }
+        let v = f(b) as f32;
+        v.is_finite().then_some(v)
+    };
+    values
+        .par_chunks_mut(GRID_CHUNK)
+        .zip(valid.par_chunks_mut(GRID_CHUNK))
+        .enumerate()
+        .for_each(|(k, (vs, oks))| {
+            let mut buf = [0.0; 2];
+            for (j, (v, ok)) in vs.iter_mut().zip(oks.iter_mut()).enumerate() {
+                if let Some(x) = point(k * GRID_CHUNK + j, &mut buf) {
+                    *v = x;
+                    *ok = true;
+                }
+            }
+        });
     ScalarGrid::new(
         (field.grid.x.lo, field.grid.x.hi),
         (field.grid.y.lo, field.grid.y.hi),

@@ -1,6 +1,6 @@
 //! Draw data of a scene: one vertex quad per primitive (six vertices),
-//! grouped into batches that share a field texture and a scissor
-//! rectangle. Pure CPU work; one builder per display item.
+//! grouped into batches that share a primitive kind, a field texture and a
+//! scissor rectangle. Pure CPU work; one builder per display item.
 
 use std::sync::Arc;
 
@@ -28,6 +28,24 @@ pub(super) enum Kind {
     Heatmap = 5,
     /// A colorbar: the colormap along uv.y.
     Colorbar = 6,
+}
+
+impl Kind {
+    /// Number of kinds.
+    pub(super) const COUNT: usize = 7;
+
+    /// The fragment entry point of this kind's pipeline.
+    pub(super) fn entry_point(self) -> &'static str {
+        match self {
+            Self::Rect => "fs_rect",
+            Self::Segment => "fs_segment",
+            Self::Disc => "fs_disc",
+            Self::Triangle => "fs_triangle",
+            Self::Glyph => "fs_glyph",
+            Self::Heatmap => "fs_heatmap",
+            Self::Colorbar => "fs_colorbar",
+        }
+    }
 }
 
 /// The two per-primitive parameter vectors `a`, `b` of `VertexIn`, named
@@ -101,9 +119,12 @@ pub(super) struct Vertex {
     b: [f32; 4],
 }
 
-/// A run of vertices drawn with one field bind group and one scissor.
+/// A run of vertices of one primitive kind drawn with one field bind
+/// group and one scissor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Batch {
+    /// The primitive kind (its pipeline).
+    pub(super) kind: Kind,
     /// Field bind group: 0 for none, k + 1 for `DrawData::fields[k]`.
     pub(super) field: usize,
     /// Scissor rectangle, device px; `None`: the whole target.
@@ -146,11 +167,12 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    fn start(&mut self, field: usize, clip: Option<Rect>) {
+    fn start(&mut self, kind: Kind, field: usize, clip: Option<Rect>) {
         let first = self.data.vertices.len() as u32;
         match self.data.batches.last_mut() {
-            Some(b) if b.field == field && b.clip == clip => {}
+            Some(b) if b.kind == kind && b.field == field && b.clip == clip => {}
             _ => self.data.batches.push(Batch {
+                kind,
                 field,
                 clip,
                 first,
@@ -237,7 +259,7 @@ impl Builder<'_> {
             } => self.disc(*center, *radius, *color, *clip),
             Item::Triangle { pts, color, clip } => self.triangle(*pts, *color, *clip),
             Item::Rect { rect, color, clip } => {
-                self.start(self.field, *clip);
+                self.start(Kind::Rect, self.field, *clip);
                 self.box_quad(*rect, Kind::Rect, *color, Params::rect(*rect));
             }
             Item::Text {
@@ -262,7 +284,7 @@ impl Builder<'_> {
         v: (f32, f32),
     ) {
         let field = self.field_index(grid);
-        self.start(field, None);
+        self.start(Kind::Heatmap, field, None);
         let row = self.lut_row(colormap);
         // Texture rows run upward in the data; v.0 is the top edge.
         // Node indices of a decimated texture (see `upload::field_texels`).
@@ -278,7 +300,7 @@ impl Builder<'_> {
     }
 
     fn colorbar(&mut self, rect: Rect, colormap: Colormap) {
-        self.start(self.field, None);
+        self.start(Kind::Colorbar, self.field, None);
         let row = self.lut_row(colormap);
         let uv = [[0.0, 1.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]];
         let p = Params::colorbar(row);
@@ -294,7 +316,7 @@ impl Builder<'_> {
         cap: Cap,
         clip: Option<Rect>,
     ) {
-        self.start(self.field, clip);
+        self.start(Kind::Segment, self.field, clip);
         let parts = match dash {
             Some((on, off)) => dashes(points, on, off),
             None => vec![points.to_vec()],
@@ -330,7 +352,7 @@ impl Builder<'_> {
     }
 
     fn disc(&mut self, center: [f32; 2], radius: f32, color: Rgba, clip: Option<Rect>) {
-        self.start(self.field, clip);
+        self.start(Kind::Disc, self.field, clip);
         let r = Rect {
             x0: center[0] - radius,
             y0: center[1] - radius,
@@ -341,7 +363,7 @@ impl Builder<'_> {
     }
 
     fn triangle(&mut self, pts: [[f32; 2]; 3], color: Rgba, clip: Option<Rect>) {
-        self.start(self.field, clip);
+        self.start(Kind::Triangle, self.field, clip);
         let r = Rect {
             x0: pts.iter().map(|p| p[0]).fold(f32::INFINITY, f32::min),
             y0: pts.iter().map(|p| p[1]).fold(f32::INFINITY, f32::min),
@@ -360,7 +382,7 @@ impl Builder<'_> {
         anchor: Anchor,
         rotated: bool,
     ) {
-        self.start(self.field, None);
+        self.start(Kind::Glyph, self.field, None);
         for q in self.atlas.quads(pos, text, size, anchor, rotated) {
             let (w, h) = (q.slot.w as f32, q.slot.h as f32);
             let (sx, sy) = (q.slot.x as f32, q.slot.y as f32);

@@ -1,11 +1,14 @@
-//! The figure render pass (`shaders/figure_pass.wgsl`): one pipeline that
-//! draws every primitive of a [`Scene`] as an analytically anti-aliased quad
-//! into an Rgba8Unorm texture (a format and path that lavapipe and
+//! The figure render pass (`shaders/figure_pass.wgsl`): draws every
+//! primitive of a [`Scene`] as an analytically anti-aliased quad, with one
+//! pipeline per primitive kind (each fragment shader holds only its kind's
+//! coverage: a software rasteriser would run every branch of a shared
+//! one for every fragment), into an Rgba8Unorm texture (a format and path that lavapipe and
 //! llvmpipe/GLES both support: no storage textures, no MSAA, no filtering
 //! of float textures — field and atlas are read with `textureLoad`).
 //! `draw` turns the scene into vertices and batches, `upload` makes the
-//! textures, `gpu::readback` copies the result out. The pipeline is built
-//! once per [`Context`] ([`FigurePass::of`]).
+//! textures, `gpu::readback` copies the result out. The pass is made once
+//! per [`Context`] ([`FigurePass::of`]) and builds each kind's pipeline on
+//! its first use.
 
 mod draw;
 mod upload;
@@ -18,7 +21,7 @@ use super::RenderError;
 use crate::figure::layout::{Rect, Scene};
 use crate::figure::{Colormap, Rgba};
 use crate::gpu::{readback, Context, GpuError};
-use draw::{Batch, DrawData, Vertex};
+use draw::{Batch, DrawData, Kind, Vertex};
 
 const FIGURE_WGSL: &str = include_str!("../../../shaders/figure_pass.wgsl");
 const COLORMAP_WGSL: &str = include_str!("../../../shaders/shared/colormap.wgsl");
@@ -64,10 +67,13 @@ pub struct RenderTimes {
     pub readback_secs: f64,
 }
 
-/// The figure pass: pipeline and layouts, built once per context.
+/// The figure pass: shader module and layouts, made once per context, and
+/// one pipeline per primitive kind, each built on first use.
 #[derive(Debug)]
 pub struct FigurePass {
-    pipeline: wgpu::RenderPipeline,
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; Kind::COUNT],
     globals_layout: wgpu::BindGroupLayout,
     field_layout: wgpu::BindGroupLayout,
 }
@@ -86,7 +92,7 @@ fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl FigurePass {
-    /// Builds the pipeline.
+    /// Makes the shader module and layouts (no pipeline yet).
     #[must_use]
     pub fn new(ctx: &Context) -> Self {
         let device = &ctx.device;
@@ -120,43 +126,55 @@ impl FigurePass {
             bind_group_layouts: &[Some(&globals_layout), Some(&field_layout)],
             immediate_size: 0,
         });
-        let attrs = wgpu::vertex_attr_array![
-            0 => Float32x2, 1 => Float32x2, 2 => Uint32, 3 => Unorm8x4, 4 => Float32x4, 5 => Float32x4
-        ];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("figure_pass"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<Vertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attrs,
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: TARGET_FORMAT,
-                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
         Self {
-            pipeline,
+            module,
+            layout,
+            pipelines: Default::default(),
             globals_layout,
             field_layout,
         }
+    }
+
+    /// The pipeline of primitive kind `kind` (fragment entry point
+    /// [`Kind::entry_point`]), built on first use.
+    fn pipeline(&self, ctx: &Context, kind: Kind) -> &wgpu::RenderPipeline {
+        self.pipelines[kind as usize].get_or_init(|| self.build_pipeline(ctx, kind))
+    }
+
+    fn build_pipeline(&self, ctx: &Context, kind: Kind) -> wgpu::RenderPipeline {
+        let attrs = wgpu::vertex_attr_array![
+            0 => Float32x2, 1 => Float32x2, 2 => Uint32, 3 => Unorm8x4, 4 => Float32x4, 5 => Float32x4
+        ];
+        ctx.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(kind.entry_point()),
+                layout: Some(&self.layout),
+                vertex: wgpu::VertexState {
+                    module: &self.module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &attrs,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.module,
+                    entry_point: Some(kind.entry_point()),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: TARGET_FORMAT,
+                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
     }
 
     /// The pass of `ctx`, built on first use and cached in the context.
@@ -395,13 +413,17 @@ impl FigurePass {
         let Some(vbuf) = &vbuf else {
             return;
         };
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &groups.globals, &[]);
         pass.set_vertex_buffer(0, vbuf.slice(..));
+        let mut current = None;
         for b in &data.batches {
             let Some((x0, y0, x1, y1)) = scissor(b, w, h) else {
                 continue;
             };
+            if current != Some(b.kind) {
+                pass.set_pipeline(self.pipeline(ctx, b.kind));
+                current = Some(b.kind);
+            }
             pass.set_bind_group(1, &groups.fields[b.field], &[]);
             pass.set_scissor_rect(x0, y0, x1 - x0, y1 - y0);
             pass.draw(b.first..b.first + b.count, 0..1);

@@ -62,18 +62,23 @@ pub(super) fn empty_field_texture(ctx: &Context) -> wgpu::TextureView {
 }
 
 /// (value, valid) texels of a grid, decimated by whole strides when it
-/// exceeds the device's texture limit `max` on a side.
+/// exceeds the device's texture limit `max` on a side; rows in parallel.
 pub(super) fn field_texels(g: &ScalarGrid, max: u32) -> (u32, u32, Vec<f32>) {
+    use rayon::prelude::*;
     let stride = |n: usize| n.div_ceil(max as usize).max(1);
     let (sx, sy) = (stride(g.nx), stride(g.ny));
     let (w, h) = (g.nx.div_ceil(sx), g.ny.div_ceil(sy));
-    let mut out = Vec::with_capacity(w * h * 2);
-    for iy in (0..g.ny).step_by(sy) {
-        for ix in (0..g.nx).step_by(sx) {
-            let i = iy * g.nx + ix;
-            out.push(g.values[i]);
-            out.push(if g.valid[i] { 1.0 } else { 0.0 });
-        }
-    }
+    let mut out = vec![0f32; w * h * 2];
+    out.par_chunks_mut(2 * w)
+        .with_min_len(16)
+        .enumerate()
+        .for_each(|(r, row)| {
+            let base = r * sy * g.nx;
+            for (c, texel) in row.chunks_exact_mut(2).enumerate() {
+                let i = base + c * sx;
+                texel[0] = g.values[i];
+                texel[1] = if g.valid[i] { 1.0 } else { 0.0 };
+            }
+        });
     (w as u32, h as u32, out)
 }
