@@ -1,21 +1,23 @@
 // The figure pass: every primitive of a laid-out figure (figure::layout::Scene)
 // as a screen-space quad whose fragment computes its own analytic coverage:
 // axis-aligned boxes by area, lines and discs by distance, triangles by edge
-// distance, glyphs from the coverage atlas, heat maps by sampling the field
-// texture and colouring it through `colormap()` (shaders/shared/colormap.wgsl,
-// joined in front of this file). Pixel coordinates: origin top left, y down.
+// distance, glyphs from the coverage atlas, heat maps from their image (each
+// resampled to device pixels and coloured on the CPU:
+// src/render/figure_pass/heat.rs), colorbars through `colormap()`
+// (shaders/shared/colormap.wgsl, joined in front of this file). Pixel
+// coordinates: origin top left, y down.
 
 struct Globals {
     size_px: vec2<f32>,
     _pad: vec2<f32>,
-    masked_color: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(0) @binding(1) var atlas: texture_2d<f32>;
 @group(0) @binding(2) var colormap_lut: texture_2d<f32>;
-// (value, valid) per grid node, row 0 = the bottom row of the data.
-@group(1) @binding(0) var field_tex: texture_2d<f32>;
+// A heat map's RGBA8 image, one texel per device pixel from its top-left
+// pixel (a.xy of the heat-map quad).
+@group(1) @binding(0) var heat_tex: texture_2d<f32>;
 
 // Primitive kinds (mirror `Kind` in `src/render/figure_pass/draw.rs`).
 const KIND_RECT: u32 = 0u;
@@ -33,8 +35,7 @@ const KIND_COLORBAR: u32 = 6u;
 //   KIND_DISC      a = (centre x, centre y, radius, _)
 //   KIND_TRIANGLE  a = (p0.x, p0.y, p1.x, p1.y), b = (p2.x, p2.y, _, _)
 //   KIND_GLYPH     none (uv is the atlas texel)
-//   KIND_HEATMAP   a = (value at t = 0, value at t = 1, LUT row, _),
-//                  b = (|du/dx|, |dv/dy|, _, _) (uv is the fractional node index)
+//   KIND_HEATMAP   a = (left column, top row, _, _) of its image, device px
 //   KIND_COLORBAR  a = (_, _, LUT row, _) (uv.y is t)
 struct VertexIn {
     @location(0) pos: vec2<f32>,
@@ -107,35 +108,14 @@ fn triangle_coverage(p: vec2<f32>, p0: vec2<f32>, p1: vec2<f32>, p2: vec2<f32>) 
     return clamp(d + 0.5, 0.0, 1.0);
 }
 
-// One sample of the field at fractional node index q: bilinear where the
-// four neighbours are valid, else the nearest node, else masked (w = 0).
-fn field_sample(q: vec2<f32>) -> vec2<f32> {
-    let dims = vec2<i32>(textureDimensions(field_tex));
-    let qc = clamp(q, vec2<f32>(0.0), vec2<f32>(dims - vec2<i32>(1)));
-    let i0 = min(vec2<i32>(floor(qc)), dims - vec2<i32>(2));
-    let f = qc - vec2<f32>(i0);
-    let s00 = textureLoad(field_tex, i0, 0).xy;
-    let s10 = textureLoad(field_tex, i0 + vec2<i32>(1, 0), 0).xy;
-    let s01 = textureLoad(field_tex, i0 + vec2<i32>(0, 1), 0).xy;
-    let s11 = textureLoad(field_tex, i0 + vec2<i32>(1, 1), 0).xy;
-    if (s00.y > 0.5 && s10.y > 0.5 && s01.y > 0.5 && s11.y > 0.5) {
-        let v = mix(mix(s00.x, s10.x, f.x), mix(s01.x, s11.x, f.x), f.y);
-        return vec2<f32>(v, 1.0);
-    }
-    let n = vec2<i32>(floor(qc + vec2<f32>(0.5)));
-    return textureLoad(field_tex, n, 0).xy;
-}
-
-// The colour of primitive kind `kind` at the fragment: rgb and coverage.
-// Every `fs_*` entry point below passes its kind as a constant, so each
-// kind's pipeline holds only its own branch (a software rasteriser runs
-// every branch of a switch it cannot resolve, for every fragment);
-// `fs_main` dispatches on the vertex's kind.
-fn shade(in: VertexOut, kind: u32) -> vec4<f32> {
+// Every branch stays cheap: a software rasteriser runs each branch of this
+// switch for every fragment, whatever its kind.
+@fragment
+fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let p = in.clip.xy;
     var cov = 1.0;
     var rgb = in.color.rgb;
-    switch kind {
+    switch in.kind {
         case KIND_RECT: {
             cov = box_coverage(p, in.a);
         }
@@ -152,20 +132,10 @@ fn shade(in: VertexOut, kind: u32) -> vec4<f32> {
             cov = textureLoad(atlas, vec2<i32>(floor(in.uv)), 0).r;
         }
         case KIND_HEATMAP: {
-            // a = (lo, hi, lut row, _), b = (du/dx, dv/dy, _, _): a 2x2
-            // supersample over the pixel's footprint in the grid.
-            var acc = vec3<f32>(0.0);
-            for (var k = 0; k < 4; k = k + 1) {
-                let o = vec2<f32>(f32(k % 2) - 0.5, f32(k / 2) - 0.5) * 0.5 * in.b.xy;
-                let s = field_sample(in.uv + o);
-                if (s.y > 0.5) {
-                    let t = (s.x - in.a.x) / (in.a.y - in.a.x);
-                    acc = acc + colormap(i32(in.a.z), t).rgb;
-                } else {
-                    acc = acc + globals.masked_color.rgb;
-                }
-            }
-            rgb = acc * 0.25;
+            // The quad covers exactly the image's pixels.
+            let last = vec2<i32>(textureDimensions(heat_tex)) - vec2<i32>(1);
+            let texel = clamp(vec2<i32>(floor(p)) - vec2<i32>(in.a.xy), vec2<i32>(0), last);
+            rgb = textureLoad(heat_tex, texel, 0).rgb;
         }
         case KIND_COLORBAR: {
             rgb = colormap(i32(in.a.z), in.uv.y).rgb;
@@ -175,44 +145,4 @@ fn shade(in: VertexOut, kind: u32) -> vec4<f32> {
         }
     }
     return vec4<f32>(rgb, in.color.a * cov);
-}
-
-@fragment
-fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
-    return shade(in, in.kind);
-}
-
-@fragment
-fn fs_rect(in: VertexOut) -> @location(0) vec4<f32> {
-    return shade(in, KIND_RECT);
-}
-
-@fragment
-fn fs_segment(in: VertexOut) -> @location(0) vec4<f32> {
-    return shade(in, KIND_SEGMENT);
-}
-
-@fragment
-fn fs_disc(in: VertexOut) -> @location(0) vec4<f32> {
-    return shade(in, KIND_DISC);
-}
-
-@fragment
-fn fs_triangle(in: VertexOut) -> @location(0) vec4<f32> {
-    return shade(in, KIND_TRIANGLE);
-}
-
-@fragment
-fn fs_glyph(in: VertexOut) -> @location(0) vec4<f32> {
-    return shade(in, KIND_GLYPH);
-}
-
-@fragment
-fn fs_heatmap(in: VertexOut) -> @location(0) vec4<f32> {
-    return shade(in, KIND_HEATMAP);
-}
-
-@fragment
-fn fs_colorbar(in: VertexOut) -> @location(0) vec4<f32> {
-    return shade(in, KIND_COLORBAR);
 }

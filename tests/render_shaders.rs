@@ -11,19 +11,10 @@ fn figure_pass_shader_validates_and_translates_to_gles() {
     let info = Validator::new(ValidationFlags::all(), Capabilities::empty())
         .validate(&module)
         .expect("module validates without extra capabilities");
-    let fragments = [
-        "fs_main",
-        "fs_rect",
-        "fs_segment",
-        "fs_disc",
-        "fs_triangle",
-        "fs_glyph",
-        "fs_heatmap",
-        "fs_colorbar",
-    ];
-    let stages = std::iter::once((naga::ShaderStage::Vertex, "vs_main"))
-        .chain(fragments.map(|f| (naga::ShaderStage::Fragment, f)));
-    for (stage, entry) in stages {
+    for (stage, entry) in [
+        (naga::ShaderStage::Vertex, "vs_main"),
+        (naga::ShaderStage::Fragment, "fs_main"),
+    ] {
         let mut out = String::new();
         let options = glsl::Options {
             version: glsl::Version::Embedded {

@@ -209,10 +209,13 @@ pub fn encode_png_dpi(
         let mut enc = png::Encoder::new(&mut out, width, height);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
-        // zlib level 3 with per-row adaptive filters: on the 1100×470 Fig 4
-        // figure about 3× faster than level 6 at 11 % more bytes.
+        // zlib level 3 on unfiltered rows: rendered figures are flat fills
+        // (background, frames, text) and smooth heat maps, which deflate
+        // matches as repeats better than as filtered residuals. On the
+        // 1100×470 Fig 4 figure: 152 kB in 16 ms against 207 kB in 23 ms
+        // with per-row adaptive filters (benches/figure.rs).
         enc.set_deflate_compression(png::DeflateCompression::Level(3));
-        enc.set_filter(png::Filter::Adaptive);
+        enc.set_filter(png::Filter::NoFilter);
         if let Some(dpi) = dpi.filter(|d| d.is_finite() && *d > 0.0) {
             let ppm = (f64::from(dpi) / 0.0254).round() as u32;
             enc.set_pixel_dims(Some(png::PixelDimensions {

@@ -33,12 +33,20 @@ pub fn contour_levels(grid: &ScalarGrid, levels: &[f64]) -> Vec<Vec<Vec<[f64; 2]
     if nx < 2 || ny < 2 || levels.is_empty() {
         return vec![Vec::new(); levels.len()];
     }
+    if levels.len() > MAX_BANDS {
+        // Each level's lines are independent of the others.
+        return levels
+            .chunks(MAX_BANDS)
+            .flat_map(|part| contour_levels(grid, part))
+            .collect();
+    }
     let lv: Vec<f32> = levels.iter().map(|&l| l as f32).collect();
     // Level indices in ascending f32 order, for the range search.
     // A NaN level crosses no cell (every `corner >= NaN` is false).
     let mut order: Vec<usize> = (0..lv.len()).filter(|&k| !lv[k].is_nan()).collect();
     order.sort_by(|&i, &j| lv[i].total_cmp(&lv[j]));
     let sorted: Vec<f32> = order.iter().map(|&k| lv[k]).collect();
+    let bands = node_bands(grid, &sorted);
     let tasks: Vec<Vec<Vec<Segment>>> = (0..ny - 1)
         .step_by(ROWS_PER_TASK)
         .collect::<Vec<_>>()
@@ -46,7 +54,7 @@ pub fn contour_levels(grid: &ScalarGrid, levels: &[f64]) -> Vec<Vec<Vec<[f64; 2]
         .map(|iy0| {
             let mut segs = vec![Vec::new(); lv.len()];
             for iy in iy0..(iy0 + ROWS_PER_TASK).min(ny - 1) {
-                row_segments(grid, iy, &lv, &order, &sorted, &mut segs);
+                row_segments(grid, &bands, iy, &lv, &order, &mut segs);
             }
             segs
         })
@@ -95,42 +103,82 @@ fn crossing(grid: &ScalarGrid, level: f64, e: EdgeId) -> [f64; 2] {
     [x, y]
 }
 
+/// Most levels of one banded pass (a band index is a `u16` below the two
+/// markers).
+const MAX_BANDS: usize = (u16::MAX - 2) as usize;
+
+/// Band of a masked node.
+const BAND_MASKED: u16 = u16::MAX;
+
+/// Band of a valid NaN node (every level is tried on its cells).
+const BAND_NAN: u16 = u16::MAX - 1;
+
+/// The band of every node: how many of the `sorted` levels lie at or below
+/// its value ([`BAND_MASKED`], [`BAND_NAN`] for those). The band of a
+/// cell's smallest corner is the smallest of its corners' bands, and so for
+/// the largest: the levels crossing a cell (min < level <= max) are the
+/// sorted levels from the smallest corner band up to the largest.
+fn node_bands(grid: &ScalarGrid, sorted: &[f32]) -> Vec<u16> {
+    const CHUNK: usize = 1 << 14;
+    let mut bands = vec![0u16; grid.values.len()];
+    bands
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(k, out)| {
+            let base = k * CHUNK;
+            for (j, b) in out.iter_mut().enumerate() {
+                let (v, ok) = (grid.values[base + j], grid.valid[base + j]);
+                *b = if !ok {
+                    BAND_MASKED
+                } else if v.is_nan() {
+                    BAND_NAN
+                } else {
+                    // At most MAX_BANDS levels: fits below the markers.
+                    sorted.partition_point(|&l| l <= v) as u16
+                };
+            }
+        });
+    bands
+}
+
 /// Appends the segments of the cells of row `iy` (between grid rows iy and
 /// iy + 1) to `segs[k]` for every level `lv[k]` that crosses them. `order`
-/// lists the level indices by ascending value and `sorted` their values.
+/// lists the level indices by ascending value and `bands` holds each
+/// node's band ([`node_bands`]).
 fn row_segments(
     grid: &ScalarGrid,
+    bands: &[u16],
     iy: usize,
     lv: &[f32],
     order: &[usize],
-    sorted: &[f32],
     segs: &mut [Vec<Segment>],
 ) {
     let nx = grid.nx;
-    let (vals, valid) = (&grid.values[..], &grid.valid[..]);
+    let vals = &grid.values[..];
     let (r0, r1) = (iy * nx, (iy + 1) * nx);
     for ix in 0..nx - 1 {
         let (i00, i10, i01, i11) = (r0 + ix, r0 + ix + 1, r1 + ix, r1 + ix + 1);
-        if !(valid[i00] && valid[i10] && valid[i01] && valid[i11]) {
+        let (b00, b10, b01, b11) = (bands[i00], bands[i10], bands[i01], bands[i11]);
+        // Most cells lie inside one band: no level crosses them.
+        if b00 == b10 && b00 == b01 && b00 == b11 && b00 != BAND_NAN {
             continue;
         }
-        let (a, b, c, d) = (vals[i00], vals[i10], vals[i11], vals[i01]);
-        let corners = [a, b, c, d];
+        let hi = b00.max(b10).max(b01).max(b11);
+        if hi == BAND_MASKED {
+            continue;
+        }
         // A level crosses the cell iff min < level <= max (case not 0 or 15);
         // with a NaN corner every level is tried.
-        let (lo, hi) = if corners.iter().any(|x| x.is_nan()) {
-            (0, sorted.len())
+        let (lo, hi) = if hi == BAND_NAN {
+            (0, order.len())
         } else {
-            let min = a.min(b).min(c).min(d);
-            let max = a.max(b).max(c).max(d);
-            (
-                sorted.partition_point(|&l| l <= min),
-                sorted.partition_point(|&l| l <= max),
-            )
+            (usize::from(b00.min(b10).min(b01).min(b11)), usize::from(hi))
         };
         if lo >= hi {
             continue;
         }
+        let (a, b, c, d) = (vals[i00], vals[i10], vals[i11], vals[i01]);
+        let corners = [a, b, c, d];
         let edges = CellEdges {
             bottom: 2 * (iy * nx + ix),
             top: 2 * ((iy + 1) * nx + ix),

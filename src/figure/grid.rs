@@ -83,26 +83,27 @@ impl ScalarGrid {
         let values = self.values.chunks_exact(LANES);
         let valid = self.valid.chunks_exact(LANES);
         let (rest_v, rest_ok) = (values.remainder(), valid.remainder());
+        // Comparisons are false for NaN, so NaN values never enter a lane.
         for (v, ok) in values.zip(valid) {
             for j in 0..LANES {
-                let x = if ok[j] { v[j] } else { f32::NAN };
-                lo[j] = lo[j].min(x);
-                hi[j] = hi[j].max(x);
-                any |= ok[j];
+                let (x, m) = (v[j], ok[j]);
+                lo[j] = if m && x < lo[j] { x } else { lo[j] };
+                hi[j] = if m && x > hi[j] { x } else { hi[j] };
+                any |= m;
             }
         }
-        for (&x, &ok) in rest_v.iter().zip(rest_ok) {
-            let x = if ok { x } else { f32::NAN };
-            lo[0] = lo[0].min(x);
-            hi[0] = hi[0].max(x);
-            any |= ok;
+        for (&x, &m) in rest_v.iter().zip(rest_ok) {
+            lo[0] = if m && x < lo[0] { x } else { lo[0] };
+            hi[0] = if m && x > hi[0] { x } else { hi[0] };
+            any |= m;
         }
         if !any {
             return None;
         }
         let lo = lo.into_iter().fold(f32::INFINITY, f32::min);
         let hi = hi.into_iter().fold(f32::NEG_INFINITY, f32::max);
-        if lo > hi {
+        // Only NaN seen: no lane moved (+∞ and −∞ alone set one side).
+        if lo == f32::INFINITY && hi == f32::NEG_INFINITY {
             // Every valid value is NaN.
             return Some((f32::NAN, f32::NAN));
         }

@@ -1,12 +1,13 @@
 //! Draw data of a scene: one vertex quad per primitive (six vertices),
-//! grouped into batches that share a primitive kind, a field texture and a
-//! scissor rectangle. Pure CPU work; one builder per display item.
+//! grouped into batches that share an image texture and a scissor
+//! rectangle. Pure CPU work; one builder per display item.
 
 use std::sync::Arc;
 
 use bytemuck::{Pod, Zeroable};
 
 use super::super::glyph_atlas::GlyphAtlas;
+use super::heat::{self, HeatImage, Placement};
 use crate::figure::layout::{dashes, Cap, Item, Rect, Scene};
 use crate::figure::{Anchor, Colormap, Rgba, ScalarGrid};
 
@@ -24,28 +25,10 @@ pub(super) enum Kind {
     Triangle = 3,
     /// A glyph from the coverage atlas.
     Glyph = 4,
-    /// A heat map sampled from the field texture.
+    /// A heat map: its image, resampled to device pixels ([`heat`]).
     Heatmap = 5,
     /// A colorbar: the colormap along uv.y.
     Colorbar = 6,
-}
-
-impl Kind {
-    /// Number of kinds.
-    pub(super) const COUNT: usize = 7;
-
-    /// The fragment entry point of this kind's pipeline.
-    pub(super) fn entry_point(self) -> &'static str {
-        match self {
-            Self::Rect => "fs_rect",
-            Self::Segment => "fs_segment",
-            Self::Disc => "fs_disc",
-            Self::Triangle => "fs_triangle",
-            Self::Glyph => "fs_glyph",
-            Self::Heatmap => "fs_heatmap",
-            Self::Colorbar => "fs_colorbar",
-        }
-    }
 }
 
 /// The two per-primitive parameter vectors `a`, `b` of `VertexIn`, named
@@ -85,12 +68,11 @@ impl Params {
             b: [p[2][0], p[2][1], 0.0, 0.0],
         }
     }
-    /// Heat map: a = (value at t = 0, value at t = 1, LUT row, _),
-    /// b = (|du/dx|, |dv/dy|, _, _), the pixel footprint in nodes.
-    fn heatmap(range: (f32, f32), lut_row: f32, du: f32, dv: f32) -> Self {
+    /// Heat map: a = (left column, top row, _, _) of its image, device px.
+    fn heatmap(img: &HeatImage) -> Self {
         Self {
-            a: [range.0, range.1, lut_row, 0.0],
-            b: [du, dv, 0.0, 0.0],
+            a: [img.x0 as f32, img.y0 as f32, 0.0, 0.0],
+            b: [0.0; 4],
         }
     }
     /// Colorbar: a = (_, _, LUT row, _).
@@ -119,13 +101,10 @@ pub(super) struct Vertex {
     b: [f32; 4],
 }
 
-/// A run of vertices of one primitive kind drawn with one field bind
-/// group and one scissor.
+/// A run of vertices drawn with one image bind group and one scissor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Batch {
-    /// The primitive kind (its pipeline).
-    pub(super) kind: Kind,
-    /// Field bind group: 0 for none, k + 1 for `DrawData::fields[k]`.
+    /// Image bind group: 0 for none, k + 1 for `DrawData::images[k]`.
     pub(super) field: usize,
     /// Scissor rectangle, device px; `None`: the whole target.
     pub(super) clip: Option<Rect>,
@@ -135,12 +114,12 @@ pub(super) struct Batch {
     pub(super) count: u32,
 }
 
-/// Vertices and batches of a scene, plus the heat-map grids and colormaps
+/// Vertices and batches of a scene, plus the heat-map images and colormaps
 /// they refer to (the colormaps are the rows of the LUT texture).
 pub(super) struct DrawData {
     pub(super) vertices: Vec<Vertex>,
     pub(super) batches: Vec<Batch>,
-    pub(super) fields: Vec<Arc<ScalarGrid>>,
+    pub(super) images: Vec<HeatImage>,
     pub(super) colormaps: Vec<Colormap>,
 }
 
@@ -163,16 +142,16 @@ struct Builder<'a> {
     data: DrawData,
     field: usize,
     atlas: &'a GlyphAtlas,
-    max_texture: u32,
+    /// The target, device px.
+    size: (u32, u32),
 }
 
 impl Builder<'_> {
-    fn start(&mut self, kind: Kind, field: usize, clip: Option<Rect>) {
+    fn start(&mut self, field: usize, clip: Option<Rect>) {
         let first = self.data.vertices.len() as u32;
         match self.data.batches.last_mut() {
-            Some(b) if b.kind == kind && b.field == field && b.clip == clip => {}
+            Some(b) if b.field == field && b.clip == clip => {}
             _ => self.data.batches.push(Batch {
-                kind,
                 field,
                 clip,
                 first,
@@ -219,19 +198,6 @@ impl Builder<'_> {
         }
     }
 
-    /// The field bind group of a grid, adding the grid on first use.
-    fn field_index(&mut self, grid: &Arc<ScalarGrid>) -> usize {
-        let fields = &mut self.data.fields;
-        let idx = fields
-            .iter()
-            .position(|g| Arc::ptr_eq(g, grid))
-            .unwrap_or_else(|| {
-                fields.push(grid.clone());
-                fields.len() - 1
-            });
-        idx + 1
-    }
-
     fn item(&mut self, item: &Item) {
         match item {
             Item::Heatmap {
@@ -259,7 +225,7 @@ impl Builder<'_> {
             } => self.disc(*center, *radius, *color, *clip),
             Item::Triangle { pts, color, clip } => self.triangle(*pts, *color, *clip),
             Item::Rect { rect, color, clip } => {
-                self.start(Kind::Rect, self.field, *clip);
+                self.start(self.field, *clip);
                 self.box_quad(*rect, Kind::Rect, *color, Params::rect(*rect));
             }
             Item::Text {
@@ -283,24 +249,26 @@ impl Builder<'_> {
         u: (f32, f32),
         v: (f32, f32),
     ) {
-        let field = self.field_index(grid);
-        self.start(Kind::Heatmap, field, None);
-        let row = self.lut_row(colormap);
-        // Texture rows run upward in the data; v.0 is the top edge.
-        // Node indices of a decimated texture (see `upload::field_texels`).
-        let max = self.max_texture as usize;
-        let sx = grid.nx.div_ceil(max).max(1) as f32;
-        let sy = grid.ny.div_ceil(max).max(1) as f32;
-        let (u, v) = ((u.0 / sx, u.1 / sx), (v.0 / sy, v.1 / sy));
-        let du = (u.1 - u.0) / rect.w().max(1e-3);
-        let dv = (v.0 - v.1) / rect.h().max(1e-3);
-        let uv = [[u.0, v.0], [u.1, v.0], [u.1, v.1], [u.0, v.1]];
-        let p = Params::heatmap(range, row, du.abs(), dv.abs());
-        self.quad(corners(rect), uv, Kind::Heatmap, Rgba::WHITE, p);
+        let at = Placement { rect, u, v };
+        let Some(img) = heat::resample(grid, colormap, range, at, self.size) else {
+            return;
+        };
+        // A quad over exactly the image's pixels.
+        let (x0, y0) = (img.x0 as f32, img.y0 as f32);
+        let r = Rect {
+            x0,
+            y0,
+            x1: x0 + img.width as f32,
+            y1: y0 + img.height as f32,
+        };
+        let p = Params::heatmap(&img);
+        self.data.images.push(img);
+        self.start(self.data.images.len(), None);
+        self.quad(corners(r), [[0.0; 2]; 4], Kind::Heatmap, Rgba::WHITE, p);
     }
 
     fn colorbar(&mut self, rect: Rect, colormap: Colormap) {
-        self.start(Kind::Colorbar, self.field, None);
+        self.start(self.field, None);
         let row = self.lut_row(colormap);
         let uv = [[0.0, 1.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]];
         let p = Params::colorbar(row);
@@ -316,7 +284,7 @@ impl Builder<'_> {
         cap: Cap,
         clip: Option<Rect>,
     ) {
-        self.start(Kind::Segment, self.field, clip);
+        self.start(self.field, clip);
         let parts = match dash {
             Some((on, off)) => dashes(points, on, off),
             None => vec![points.to_vec()],
@@ -352,7 +320,7 @@ impl Builder<'_> {
     }
 
     fn disc(&mut self, center: [f32; 2], radius: f32, color: Rgba, clip: Option<Rect>) {
-        self.start(Kind::Disc, self.field, clip);
+        self.start(self.field, clip);
         let r = Rect {
             x0: center[0] - radius,
             y0: center[1] - radius,
@@ -363,7 +331,7 @@ impl Builder<'_> {
     }
 
     fn triangle(&mut self, pts: [[f32; 2]; 3], color: Rgba, clip: Option<Rect>) {
-        self.start(Kind::Triangle, self.field, clip);
+        self.start(self.field, clip);
         let r = Rect {
             x0: pts.iter().map(|p| p[0]).fold(f32::INFINITY, f32::min),
             y0: pts.iter().map(|p| p[1]).fold(f32::INFINITY, f32::min),
@@ -382,7 +350,7 @@ impl Builder<'_> {
         anchor: Anchor,
         rotated: bool,
     ) {
-        self.start(Kind::Glyph, self.field, None);
+        self.start(self.field, None);
         for q in self.atlas.quads(pos, text, size, anchor, rotated) {
             let (w, h) = (q.slot.w as f32, q.slot.h as f32);
             let (sx, sy) = (q.slot.x as f32, q.slot.y as f32);
@@ -410,19 +378,19 @@ impl Builder<'_> {
 }
 
 impl DrawData {
-    /// The draw data of `scene`, with glyphs from `atlas` and heat-map
-    /// node indices for textures of at most `max_texture` px per side.
-    pub(super) fn build(scene: &Scene, atlas: &GlyphAtlas, max_texture: u32) -> Self {
+    /// The draw data of `scene`, with glyphs from `atlas` and each heat
+    /// map resampled to the scene's pixels.
+    pub(super) fn build(scene: &Scene, atlas: &GlyphAtlas) -> Self {
         let mut bld = Builder {
             data: Self {
                 vertices: Vec::new(),
                 batches: Vec::new(),
-                fields: Vec::new(),
+                images: Vec::new(),
                 colormaps: Vec::new(),
             },
             field: 0,
             atlas,
-            max_texture,
+            size: (scene.width, scene.height),
         };
         for item in &scene.items {
             bld.item(item);

@@ -1,16 +1,20 @@
-//! The figure render pass (`shaders/figure_pass.wgsl`): draws every
-//! primitive of a [`Scene`] as an analytically anti-aliased quad, with one
-//! pipeline per primitive kind (each fragment shader holds only its kind's
-//! coverage: a software rasteriser would run every branch of a shared
-//! one for every fragment), into an Rgba8Unorm texture (a format and path that lavapipe and
-//! llvmpipe/GLES both support: no storage textures, no MSAA, no filtering
-//! of float textures — field and atlas are read with `textureLoad`).
-//! `draw` turns the scene into vertices and batches, `upload` makes the
-//! textures, `gpu::readback` copies the result out. The pass is made once
-//! per [`Context`] ([`FigurePass::of`]) and builds each kind's pipeline on
-//! its first use.
+//! The figure render pass (`shaders/figure_pass.wgsl`): one pipeline that
+//! draws every primitive of a [`Scene`] as an analytically anti-aliased quad
+//! into an Rgba8Unorm texture (a format and path
+//! that lavapipe and llvmpipe/GLES both support: no storage textures, no
+//! MSAA, no texture filtering — images and atlas are read with
+//! `textureLoad`). `draw` turns the scene into vertices and batches (heat
+//! maps resampled to device pixels on the CPU by `heat`), `upload` makes the
+//! textures, `gpu::readback` copies the result out. The pipeline is built
+//! once per [`Context`] ([`FigurePass::of`]).
+//!
+//! A software rasteriser runs every branch of the fragment shader's switch
+//! for every fragment, so each kind's branch is kept cheap (no texture
+//! sampling loops: heat maps arrive as pixel images); then one pipeline,
+//! compiled once, is faster than a pipeline per kind.
 
 mod draw;
+mod heat;
 mod upload;
 
 use bytemuck::{Pod, Zeroable};
@@ -19,9 +23,10 @@ use wgpu::util::DeviceExt;
 use super::glyph_atlas::GlyphAtlas;
 use super::RenderError;
 use crate::figure::layout::{Rect, Scene};
-use crate::figure::{Colormap, Rgba};
+use crate::figure::Colormap;
 use crate::gpu::{readback, Context, GpuError};
-use draw::{Batch, DrawData, Kind, Vertex};
+use draw::{Batch, DrawData, Vertex};
+use heat::HeatImage;
 
 const FIGURE_WGSL: &str = include_str!("../../../shaders/figure_pass.wgsl");
 const COLORMAP_WGSL: &str = include_str!("../../../shaders/shared/colormap.wgsl");
@@ -41,7 +46,6 @@ pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 struct GlobalsRaw {
     size_px: [f32; 2],
     _pad: [f32; 2],
-    masked_color: [f32; 4],
 }
 
 /// Rgba8 pixels of a rendered figure, rows top to bottom.
@@ -67,13 +71,10 @@ pub struct RenderTimes {
     pub readback_secs: f64,
 }
 
-/// The figure pass: shader module and layouts, made once per context, and
-/// one pipeline per primitive kind, each built on first use.
+/// The figure pass: pipeline and layouts, built once per context.
 #[derive(Debug)]
 pub struct FigurePass {
-    module: wgpu::ShaderModule,
-    layout: wgpu::PipelineLayout,
-    pipelines: [std::sync::OnceLock<wgpu::RenderPipeline>; Kind::COUNT],
+    pipeline: wgpu::RenderPipeline,
     globals_layout: wgpu::BindGroupLayout,
     field_layout: wgpu::BindGroupLayout,
 }
@@ -92,7 +93,7 @@ fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl FigurePass {
-    /// Makes the shader module and layouts (no pipeline yet).
+    /// Builds the pipeline.
     #[must_use]
     pub fn new(ctx: &Context) -> Self {
         let device = &ctx.device;
@@ -126,55 +127,12 @@ impl FigurePass {
             bind_group_layouts: &[Some(&globals_layout), Some(&field_layout)],
             immediate_size: 0,
         });
+        let pipeline = build_pipeline(ctx, &module, &layout);
         Self {
-            module,
-            layout,
-            pipelines: Default::default(),
+            pipeline,
             globals_layout,
             field_layout,
         }
-    }
-
-    /// The pipeline of primitive kind `kind` (fragment entry point
-    /// [`Kind::entry_point`]), built on first use.
-    fn pipeline(&self, ctx: &Context, kind: Kind) -> &wgpu::RenderPipeline {
-        self.pipelines[kind as usize].get_or_init(|| self.build_pipeline(ctx, kind))
-    }
-
-    fn build_pipeline(&self, ctx: &Context, kind: Kind) -> wgpu::RenderPipeline {
-        let attrs = wgpu::vertex_attr_array![
-            0 => Float32x2, 1 => Float32x2, 2 => Uint32, 3 => Unorm8x4, 4 => Float32x4, 5 => Float32x4
-        ];
-        ctx.device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(kind.entry_point()),
-                layout: Some(&self.layout),
-                vertex: wgpu::VertexState {
-                    module: &self.module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Vertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &attrs,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &self.module,
-                    entry_point: Some(kind.entry_point()),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: TARGET_FORMAT,
-                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
     }
 
     /// The pass of `ctx`, built on first use and cached in the context.
@@ -208,20 +166,15 @@ impl FigurePass {
         let vertex_limit = ctx.limits.max_buffer_size.min(i32::MAX as u64);
         check_vertex_bytes(scene.items.len() as u64 * 6, vertex_limit)?;
         let atlas = GlyphAtlas::build(scene, max);
-        let data = DrawData::build(scene, &atlas, max);
+        let data = DrawData::build(scene, &atlas);
         check_vertex_bytes(data.vertices.len() as u64, vertex_limit)?;
-        let field_texels: Vec<_> = data
-            .fields
-            .iter()
-            .map(|g| upload::field_texels(g, max))
-            .collect();
         let mut times = RenderTimes {
             layout_secs: t0.elapsed().as_secs_f64(),
             ..RenderTimes::default()
         };
         let t1 = std::time::Instant::now();
         let globals_bg = self.globals(ctx, &atlas, &data.colormaps, (w, h));
-        let field_bgs = self.field_bind_groups(ctx, &field_texels);
+        let field_bgs = self.image_bind_groups(ctx, &data.images);
         let target = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("figure"),
             size: wgpu::Extent3d {
@@ -296,16 +249,9 @@ impl FigurePass {
             &lut,
             4,
         );
-        let m = Rgba::MASKED.0;
         let globals = GlobalsRaw {
             size_px: [w as f32, h as f32],
             _pad: [0.0; 2],
-            masked_color: [
-                f32::from(m[0]) / 255.0,
-                f32::from(m[1]) / 255.0,
-                f32::from(m[2]) / 255.0,
-                1.0,
-            ],
         };
         let ubuf = ctx
             .device
@@ -334,30 +280,34 @@ impl FigurePass {
         })
     }
 
-    /// Group 1 per batch field: index 0 is the empty field, k + 1 the
-    /// texture of `texels[k]`.
-    fn field_bind_groups(
-        &self,
-        ctx: &Context,
-        texels: &[(u32, u32, Vec<f32>)],
-    ) -> Vec<wgpu::BindGroup> {
-        let mut views = vec![upload::empty_field_texture(ctx)];
-        for (fw, fh, t) in texels {
+    /// Group 1 per batch: index 0 is an empty image, k + 1 the texture of
+    /// heat-map image `images[k]` (all Rgba8Unorm).
+    fn image_bind_groups(&self, ctx: &Context, images: &[HeatImage]) -> Vec<wgpu::BindGroup> {
+        let mut views = vec![upload::texture(
+            ctx,
+            "no heat map",
+            1,
+            1,
+            wgpu::TextureFormat::Rgba8Unorm,
+            &[0; 4],
+            4,
+        )];
+        for img in images {
             views.push(upload::texture(
                 ctx,
-                "field",
-                *fw,
-                *fh,
-                wgpu::TextureFormat::Rg32Float,
-                bytemuck::cast_slice(t),
-                8,
+                "heat map",
+                img.width,
+                img.height,
+                wgpu::TextureFormat::Rgba8Unorm,
+                &img.rgba,
+                4,
             ));
         }
         views
             .iter()
             .map(|v| {
                 ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("figure_pass field"),
+                    label: Some("figure_pass heat map"),
                     layout: &self.field_layout,
                     entries: &[wgpu::BindGroupEntry {
                         binding: 0,
@@ -413,22 +363,59 @@ impl FigurePass {
         let Some(vbuf) = &vbuf else {
             return;
         };
+        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &groups.globals, &[]);
         pass.set_vertex_buffer(0, vbuf.slice(..));
-        let mut current = None;
         for b in &data.batches {
             let Some((x0, y0, x1, y1)) = scissor(b, w, h) else {
                 continue;
             };
-            if current != Some(b.kind) {
-                pass.set_pipeline(self.pipeline(ctx, b.kind));
-                current = Some(b.kind);
-            }
             pass.set_bind_group(1, &groups.fields[b.field], &[]);
             pass.set_scissor_rect(x0, y0, x1 - x0, y1 - y0);
             pass.draw(b.first..b.first + b.count, 0..1);
         }
     }
+}
+
+/// The render pipeline of the pass (`vs_main`, `fs_main`, alpha blending).
+fn build_pipeline(
+    ctx: &Context,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+) -> wgpu::RenderPipeline {
+    let attrs = wgpu::vertex_attr_array![
+        0 => Float32x2, 1 => Float32x2, 2 => Uint32, 3 => Unorm8x4, 4 => Float32x4, 5 => Float32x4
+    ];
+    ctx.device
+        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("figure_pass"),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &attrs,
+                })],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: TARGET_FORMAT,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
 }
 
 /// The bind groups of one render: group 0 and one group 1 per field.

@@ -1,7 +1,6 @@
 //! Uploads of the figure pass: sampled textures (glyph atlas, colormap
-//! LUT, heat-map fields) written through the queue.
+//! LUT, heat-map images) written through the queue.
 
-use crate::figure::ScalarGrid;
 use crate::gpu::Context;
 
 /// A `width × height` texture of `format` holding `bytes` (rows of
@@ -46,39 +45,4 @@ pub(super) fn texture(
         size,
     );
     t.create_view(&wgpu::TextureViewDescriptor::default())
-}
-
-/// A 2×2 all-masked field texture for batches without a heat map.
-pub(super) fn empty_field_texture(ctx: &Context) -> wgpu::TextureView {
-    texture(
-        ctx,
-        "no field",
-        2,
-        2,
-        wgpu::TextureFormat::Rg32Float,
-        bytemuck::cast_slice(&[0f32; 8]),
-        8,
-    )
-}
-
-/// (value, valid) texels of a grid, decimated by whole strides when it
-/// exceeds the device's texture limit `max` on a side; rows in parallel.
-pub(super) fn field_texels(g: &ScalarGrid, max: u32) -> (u32, u32, Vec<f32>) {
-    use rayon::prelude::*;
-    let stride = |n: usize| n.div_ceil(max as usize).max(1);
-    let (sx, sy) = (stride(g.nx), stride(g.ny));
-    let (w, h) = (g.nx.div_ceil(sx), g.ny.div_ceil(sy));
-    let mut out = vec![0f32; w * h * 2];
-    out.par_chunks_mut(2 * w)
-        .with_min_len(16)
-        .enumerate()
-        .for_each(|(r, row)| {
-            let base = r * sy * g.nx;
-            for (c, texel) in row.chunks_exact_mut(2).enumerate() {
-                let i = base + c * sx;
-                texel[0] = g.values[i];
-                texel[1] = if g.valid[i] { 1.0 } else { 0.0 };
-            }
-        });
-    (w as u32, h as u32, out)
 }
