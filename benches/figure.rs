@@ -2,7 +2,9 @@
 //! and the whole render + readback + PNG encode of the Fig 4 two-panel
 //! figure from a 512² CPU-evaluated field, on lavapipe; marching squares
 //! of seven levels on a 1024² field; PNG encoding of the rendered
-//! 1100×470 figure at two compression settings.
+//! 1100×470 figure at several compression settings, with adaptive row
+//! filters and unfiltered (what `export::encode_png_dpi` writes: zlib 3,
+//! no filter).
 
 use std::hint::black_box;
 
@@ -40,14 +42,18 @@ fn fig4(n: usize) -> snakephase::figure::Figure {
     field_figure(&fields, &opts)
 }
 
-/// PNG bytes of `img` at deflate setting `compression`, adaptive row filters.
-fn encode_at(img: &render::Image, compression: png::DeflateCompression) -> Vec<u8> {
+/// PNG bytes of `img` at deflate setting `compression` with row filter `filter`.
+fn encode_at(
+    img: &render::Image,
+    compression: png::DeflateCompression,
+    filter: png::Filter,
+) -> Vec<u8> {
     let mut out = Vec::new();
     let mut enc = png::Encoder::new(&mut out, img.width, img.height);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_deflate_compression(compression);
-    enc.set_filter(png::Filter::Adaptive);
+    enc.set_filter(filter);
     let mut w = enc.write_header().expect("header");
     w.write_image_data(&img.rgba).expect("data");
     w.finish().expect("finish");
@@ -81,7 +87,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| render::render_png(&ctx, &fig).expect("render"))
     });
     let img = render::render_rgba(&ctx, &fig).expect("render");
-    for (name, comp) in [
+    let settings = [
         ("balanced (zlib 6)", png::DeflateCompression::Level(6)),
         ("zlib 3", png::DeflateCompression::Level(3)),
         ("zlib 1", png::DeflateCompression::Level(1)),
@@ -89,16 +95,23 @@ fn benches(c: &mut Criterion) {
             "fast (fdeflate)",
             png::DeflateCompression::FdeflateUltraFast,
         ),
-    ] {
-        let bytes = encode_at(&img, comp).len();
-        eprintln!(
-            "png {name} adaptive {}×{}: {bytes} bytes",
-            img.width, img.height
-        );
-        c.bench_function(
-            &format!("png encode {}×{} {name} adaptive", img.width, img.height),
-            |b| b.iter(|| encode_at(black_box(&img), comp)),
-        );
+    ];
+    let filters = [
+        ("adaptive", png::Filter::Adaptive),
+        ("unfiltered", png::Filter::NoFilter),
+    ];
+    for (fname, filter) in filters {
+        for (name, comp) in settings {
+            let bytes = encode_at(&img, comp, filter).len();
+            eprintln!(
+                "png {name} {fname} {}×{}: {bytes} bytes",
+                img.width, img.height
+            );
+            c.bench_function(
+                &format!("png encode {}×{} {name} {fname}", img.width, img.height),
+                |b| b.iter(|| encode_at(black_box(&img), comp, filter)),
+            );
+        }
     }
 }
 

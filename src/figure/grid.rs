@@ -122,6 +122,30 @@ pub enum ValueRange {
     Fixed(f64, f64),
 }
 
+impl ValueRange {
+    /// The [lo, hi] this choice gives for data whose valid values span
+    /// `data()` ([`ScalarGrid::range`], asked only when needed), never
+    /// empty: a single value v becomes [v − |v|, v + |v|] (1e-12 at least
+    /// for |v|); no data gives [0, 1] ([−1, 1] when symmetric).
+    #[must_use]
+    pub fn resolve(self, data: impl FnOnce() -> Option<(f32, f32)>) -> (f64, f64) {
+        let (lo, hi) = match self {
+            Self::Fixed(lo, hi) => (lo, hi),
+            Self::Data => data().map_or((0.0, 1.0), |(a, b)| (f64::from(a), f64::from(b))),
+            Self::Symmetric => {
+                let v = data().map_or(1.0, |(a, b)| f64::from(a.abs().max(b.abs())));
+                (-v, v)
+            }
+        };
+        if hi > lo {
+            (lo, hi)
+        } else {
+            let m = lo.abs().max(1e-12);
+            (lo - m, lo + m)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

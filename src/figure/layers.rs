@@ -32,26 +32,7 @@ impl Heatmap {
     /// The resolved [lo, hi] (never empty).
     #[must_use]
     pub fn resolved_range(&self) -> (f64, f64) {
-        let (lo, hi) = match self.range {
-            ValueRange::Fixed(lo, hi) => (lo, hi),
-            ValueRange::Data => self
-                .grid
-                .range()
-                .map_or((0.0, 1.0), |(a, b)| (f64::from(a), f64::from(b))),
-            ValueRange::Symmetric => {
-                let v = self
-                    .grid
-                    .range()
-                    .map_or(1.0, |(a, b)| f64::from(a.abs().max(b.abs())));
-                (-v, v)
-            }
-        };
-        if hi > lo {
-            (lo, hi)
-        } else {
-            let m = lo.abs().max(1e-12);
-            (lo - m, lo + m)
-        }
+        self.range.resolve(|| self.grid.range())
     }
 }
 

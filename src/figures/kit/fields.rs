@@ -75,7 +75,8 @@ pub fn field_panel(field: &Field, opts: &FieldPanelOptions) -> Panel {
         } else {
             channel_grid(field, 0)
         });
-        let signed = grid.range().is_some_and(|(lo, hi)| lo < 0.0 && hi > 0.0);
+        let data_range = grid.range();
+        let signed = data_range.is_some_and(|(lo, hi)| lo < 0.0 && hi > 0.0);
         let cmap = opts.colormap.unwrap_or(if signed {
             Colormap::RED_BLUE
         } else {
@@ -87,7 +88,7 @@ pub fn field_panel(field: &Field, opts: &FieldPanelOptions) -> Panel {
             ValueRange::Data
         };
         let heat = Heatmap::new(grid.clone(), cmap, range);
-        let (lo, hi) = heat.resolved_range();
+        let (lo, hi) = heat.range.resolve(|| data_range);
         panel = panel.layer(Layer::Heatmap(heat));
         if opts.contours > 0 {
             let mut c = Contours::new(grid, Levels::Count(opts.contours));
