@@ -65,7 +65,12 @@ pub(super) fn resample(
     }
     let (x0, y0) = (x0 as u32, y0 as u32);
     let (width, height) = (x1 as u32 - x0, y1 as u32 - y0);
-    let lut = colormap.lut();
+    // The table's entries as fractions of 255, converted once.
+    let lut: Vec<[f32; 3]> = colormap
+        .lut()
+        .into_iter()
+        .map(|c| [0, 1, 2].map(|k| f32::from(c[k]) / 255.0))
+        .collect();
     let sampler = Sampler::new(grid, &lut, range, at, (x0, width), (y0, height));
     let mut rgba = vec![0u8; width as usize * height as usize * 4];
     rgba.par_chunks_mut(width as usize * 4)
@@ -115,7 +120,8 @@ fn node_at(c: f32, (p0, p1): (f32, f32), (q0, q1): (f32, f32), offset: f32) -> f
 /// column and row (the 2×2 supersample at ±¼ of the pixel's footprint).
 struct Sampler<'a> {
     grid: &'a ScalarGrid,
-    lut: &'a [[u8; 4]],
+    /// The colour table, RGB in [0, 1].
+    lut: &'a [[f32; 3]],
     /// Value at t = 0 and 1 / (value at t = 1 − value at t = 0).
     lo: f32,
     inv_span: f32,
@@ -127,7 +133,7 @@ struct Sampler<'a> {
 impl<'a> Sampler<'a> {
     fn new(
         grid: &'a ScalarGrid,
-        lut: &'a [[u8; 4]],
+        lut: &'a [[f32; 3]],
         range: (f32, f32),
         at: Placement,
         (x0, width): (u32, u32),
@@ -209,11 +215,7 @@ impl<'a> Sampler<'a> {
         let i = (x as usize).min(self.lut.len().saturating_sub(2));
         let f = x - i as f32;
         let (a, b) = (self.lut[i], self.lut[(i + 1).min(self.lut.len() - 1)]);
-        let ch = |k: usize| {
-            let (a, b) = (f32::from(a[k]) / 255.0, f32::from(b[k]) / 255.0);
-            a + (b - a) * f
-        };
-        [ch(0), ch(1), ch(2)]
+        [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * f)
     }
 }
 
