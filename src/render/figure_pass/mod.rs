@@ -1,13 +1,20 @@
 //! The figure render pass (`shaders/figure_pass.wgsl`): one pipeline that
 //! draws every primitive of a [`Scene`] as an analytically anti-aliased quad
-//! into an Rgba8Unorm texture (a format and path that lavapipe and
-//! llvmpipe/GLES both support: no storage textures, no MSAA, no filtering
-//! of float textures — field and atlas are read with `textureLoad`).
-//! `draw` turns the scene into vertices and batches, `upload` makes the
+//! into an Rgba8Unorm texture (a format and path
+//! that lavapipe and llvmpipe/GLES both support: no storage textures, no
+//! MSAA, no texture filtering — images and atlas are read with
+//! `textureLoad`). `draw` turns the scene into vertices and batches (heat
+//! maps resampled to device pixels on the CPU by `heat`), `upload` makes the
 //! textures, `gpu::readback` copies the result out. The pipeline is built
 //! once per [`Context`] ([`FigurePass::of`]).
+//!
+//! A software rasteriser runs every branch of the fragment shader's switch
+//! for every fragment, so each kind's branch is kept cheap (no texture
+//! sampling loops: heat maps arrive as pixel images); then one pipeline,
+//! compiled once, is faster than a pipeline per kind.
 
 mod draw;
+mod heat;
 mod upload;
 
 use bytemuck::{Pod, Zeroable};
@@ -16,9 +23,10 @@ use wgpu::util::DeviceExt;
 use super::glyph_atlas::GlyphAtlas;
 use super::RenderError;
 use crate::figure::layout::{Rect, Scene};
-use crate::figure::{Colormap, Rgba};
+use crate::figure::Colormap;
 use crate::gpu::{readback, Context, GpuError};
 use draw::{Batch, DrawData, Vertex};
+use heat::HeatImage;
 
 const FIGURE_WGSL: &str = include_str!("../../../shaders/figure_pass.wgsl");
 const COLORMAP_WGSL: &str = include_str!("../../../shaders/shared/colormap.wgsl");
@@ -38,7 +46,6 @@ pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 struct GlobalsRaw {
     size_px: [f32; 2],
     _pad: [f32; 2],
-    masked_color: [f32; 4],
 }
 
 /// Rgba8 pixels of a rendered figure, rows top to bottom.
@@ -120,38 +127,7 @@ impl FigurePass {
             bind_group_layouts: &[Some(&globals_layout), Some(&field_layout)],
             immediate_size: 0,
         });
-        let attrs = wgpu::vertex_attr_array![
-            0 => Float32x2, 1 => Float32x2, 2 => Uint32, 3 => Unorm8x4, 4 => Float32x4, 5 => Float32x4
-        ];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("figure_pass"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<Vertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attrs,
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: TARGET_FORMAT,
-                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = build_pipeline(ctx, &module, &layout);
         Self {
             pipeline,
             globals_layout,
@@ -190,20 +166,15 @@ impl FigurePass {
         let vertex_limit = ctx.limits.max_buffer_size.min(i32::MAX as u64);
         check_vertex_bytes(scene.items.len() as u64 * 6, vertex_limit)?;
         let atlas = GlyphAtlas::build(scene, max);
-        let data = DrawData::build(scene, &atlas, max);
+        let data = DrawData::build(scene, &atlas);
         check_vertex_bytes(data.vertices.len() as u64, vertex_limit)?;
-        let field_texels: Vec<_> = data
-            .fields
-            .iter()
-            .map(|g| upload::field_texels(g, max))
-            .collect();
         let mut times = RenderTimes {
             layout_secs: t0.elapsed().as_secs_f64(),
             ..RenderTimes::default()
         };
         let t1 = std::time::Instant::now();
         let globals_bg = self.globals(ctx, &atlas, &data.colormaps, (w, h));
-        let field_bgs = self.field_bind_groups(ctx, &field_texels);
+        let field_bgs = self.image_bind_groups(ctx, &data.images);
         let target = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("figure"),
             size: wgpu::Extent3d {
@@ -278,16 +249,9 @@ impl FigurePass {
             &lut,
             4,
         );
-        let m = Rgba::MASKED.0;
         let globals = GlobalsRaw {
             size_px: [w as f32, h as f32],
             _pad: [0.0; 2],
-            masked_color: [
-                f32::from(m[0]) / 255.0,
-                f32::from(m[1]) / 255.0,
-                f32::from(m[2]) / 255.0,
-                1.0,
-            ],
         };
         let ubuf = ctx
             .device
@@ -316,30 +280,34 @@ impl FigurePass {
         })
     }
 
-    /// Group 1 per batch field: index 0 is the empty field, k + 1 the
-    /// texture of `texels[k]`.
-    fn field_bind_groups(
-        &self,
-        ctx: &Context,
-        texels: &[(u32, u32, Vec<f32>)],
-    ) -> Vec<wgpu::BindGroup> {
-        let mut views = vec![upload::empty_field_texture(ctx)];
-        for (fw, fh, t) in texels {
+    /// Group 1 per batch: index 0 is an empty image, k + 1 the texture of
+    /// heat-map image `images[k]` (all Rgba8Unorm).
+    fn image_bind_groups(&self, ctx: &Context, images: &[HeatImage]) -> Vec<wgpu::BindGroup> {
+        let mut views = vec![upload::texture(
+            ctx,
+            "no heat map",
+            1,
+            1,
+            wgpu::TextureFormat::Rgba8Unorm,
+            &[0; 4],
+            4,
+        )];
+        for img in images {
             views.push(upload::texture(
                 ctx,
-                "field",
-                *fw,
-                *fh,
-                wgpu::TextureFormat::Rg32Float,
-                bytemuck::cast_slice(t),
-                8,
+                "heat map",
+                img.width,
+                img.height,
+                wgpu::TextureFormat::Rgba8Unorm,
+                &img.rgba,
+                4,
             ));
         }
         views
             .iter()
             .map(|v| {
                 ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("figure_pass field"),
+                    label: Some("figure_pass heat map"),
                     layout: &self.field_layout,
                     entries: &[wgpu::BindGroupEntry {
                         binding: 0,
@@ -407,6 +375,47 @@ impl FigurePass {
             pass.draw(b.first..b.first + b.count, 0..1);
         }
     }
+}
+
+/// The render pipeline of the pass (`vs_main`, `fs_main`, alpha blending).
+fn build_pipeline(
+    ctx: &Context,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+) -> wgpu::RenderPipeline {
+    let attrs = wgpu::vertex_attr_array![
+        0 => Float32x2, 1 => Float32x2, 2 => Uint32, 3 => Unorm8x4, 4 => Float32x4, 5 => Float32x4
+    ];
+    ctx.device
+        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("figure_pass"),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &attrs,
+                })],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: TARGET_FORMAT,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
 }
 
 /// The bind groups of one render: group 0 and one group 1 per field.

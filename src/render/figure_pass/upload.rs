@@ -1,7 +1,6 @@
 //! Uploads of the figure pass: sampled textures (glyph atlas, colormap
-//! LUT, heat-map fields) written through the queue.
+//! LUT, heat-map images) written through the queue.
 
-use crate::figure::ScalarGrid;
 use crate::gpu::Context;
 
 /// A `width × height` texture of `format` holding `bytes` (rows of
@@ -46,34 +45,4 @@ pub(super) fn texture(
         size,
     );
     t.create_view(&wgpu::TextureViewDescriptor::default())
-}
-
-/// A 2×2 all-masked field texture for batches without a heat map.
-pub(super) fn empty_field_texture(ctx: &Context) -> wgpu::TextureView {
-    texture(
-        ctx,
-        "no field",
-        2,
-        2,
-        wgpu::TextureFormat::Rg32Float,
-        bytemuck::cast_slice(&[0f32; 8]),
-        8,
-    )
-}
-
-/// (value, valid) texels of a grid, decimated by whole strides when it
-/// exceeds the device's texture limit `max` on a side.
-pub(super) fn field_texels(g: &ScalarGrid, max: u32) -> (u32, u32, Vec<f32>) {
-    let stride = |n: usize| n.div_ceil(max as usize).max(1);
-    let (sx, sy) = (stride(g.nx), stride(g.ny));
-    let (w, h) = (g.nx.div_ceil(sx), g.ny.div_ceil(sy));
-    let mut out = Vec::with_capacity(w * h * 2);
-    for iy in (0..g.ny).step_by(sy) {
-        for ix in (0..g.nx).step_by(sx) {
-            let i = iy * g.nx + ix;
-            out.push(g.values[i]);
-            out.push(if g.valid[i] { 1.0 } else { 0.0 });
-        }
-    }
-    (w as u32, h as u32, out)
 }
