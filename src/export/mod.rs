@@ -22,6 +22,7 @@ use anyhow::{Context as _, Result};
 use crate::field::{Field, Values};
 use crate::sim::Trajectory;
 
+mod decimal;
 mod memory;
 mod outputs;
 mod provenance;
@@ -45,6 +46,16 @@ fn is_non_finite_cell(cell: &str) -> bool {
 /// # Errors
 /// [`OutputError::NonFinite`] naming the first such cell's row and column.
 pub fn check_finite_csv(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    // Every spelling of a non-finite cell ("NaN", "inf", "infinity", any
+    // case) contains an `n`: a table with none after its first line (the
+    // header, or part of it) has no such cell and needs no parse.
+    let body = bytes
+        .iter()
+        .position(|&b| b == b'\n' || b == b'\r')
+        .map_or(&[][..], |i| &bytes[i + 1..]);
+    if !body.iter().any(|&b| b | 0x20 == b'n') {
+        return Ok(());
+    }
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(true)
@@ -317,11 +328,17 @@ pub fn trajectory_header(joints: usize, rates: bool) -> Vec<String> {
 
 /// A trajectory as CSV, in the one schema of the module docs: `t` (s),
 /// `x`, `y` (link lengths), `theta` and `a1..` (rad), and with `rates` the
-/// joint rates `da1..` (rad/s).
+/// joint rates `da1..` (rad/s). The bytes are those [`Table`] writes (no
+/// cell needs quoting), built in one buffer.
 #[must_use]
 pub fn trajectory_csv(tr: &Trajectory, rates: bool) -> Vec<u8> {
     let joints = tr.b_rad.first().map_or(0, Vec::len);
-    let mut t = Table::new(&trajectory_header(joints, rates));
+    let header = trajectory_header(joints, rates).join(",");
+    let cols = 4 + joints * if rates { 2 } else { 1 };
+    // About 20 bytes per cell.
+    let mut out = Vec::with_capacity(header.len() + 1 + tr.len() * cols * 20);
+    out.extend_from_slice(header.as_bytes());
+    out.push(b'\n');
     for i in 0..tr.len() {
         let g = tr.g_world[i];
         let rate_cols: &[f64] = if rates { &tr.b_rate[i] } else { &[] };
@@ -329,9 +346,15 @@ pub fn trajectory_csv(tr: &Trajectory, rates: bool) -> Vec<u8> {
             .into_iter()
             .chain(tr.b_rad[i].iter().copied())
             .chain(rate_cols.iter().copied());
-        t.row(cells);
+        for (k, v) in cells.enumerate() {
+            if k > 0 {
+                out.push(b',');
+            }
+            decimal::push_f64(&mut out, v);
+        }
+        out.push(b'\n');
     }
-    t.into_bytes()
+    out
 }
 
 /// `.npy` bytes of a field: float32 or float64 as computed, shape (ny, nx)
@@ -376,6 +399,48 @@ mod tests {
             let text = format!("t,x\n0,1\n1,{bad}\n");
             let err = check_finite_csv(p, text.as_bytes()).unwrap_err();
             assert!(err.to_string().contains("row 2, column `x`"), "{err}");
+        }
+        // Rows ended by a lone carriage return are rows too.
+        let err = check_finite_csv(p, b"t,x\r0,1\r1,NaN\r").unwrap_err();
+        assert!(err.to_string().contains("row 2, column `x`"), "{err}");
+        assert!(check_finite_csv(p, b"nan,inf\n0,1\n").is_ok());
+    }
+
+    #[test]
+    fn trajectory_csv_is_the_table_of_its_cells() {
+        use crate::sim::{Ending, Trajectory};
+        let tr = Trajectory {
+            t_secs: vec![0.0, 0.01, 40.0],
+            g_world: vec![
+                [0.0, -0.0, 1e-7],
+                [13.611075366623641, -2.5e-12, 3.0],
+                [1e16, 0.1, -7.25],
+            ],
+            b_rad: vec![
+                vec![0.3, -0.4],
+                vec![0.30000000000000004, 2.0],
+                vec![-1.0, 5e-324],
+            ],
+            b_rate: vec![vec![0.0, 1.5], vec![-0.15, 1e-300], vec![7.0, -0.0]],
+            ending: Ending::Completed,
+            constraint_residual: 0.0,
+            stats: crate::sim::integrator::Stats::default(),
+        };
+        for rates in [false, true] {
+            let mut t = Table::new(&trajectory_header(2, rates));
+            for i in 0..tr.len() {
+                let g = tr.g_world[i];
+                let mut row = vec![tr.t_secs[i], g[0], g[1], g[2]];
+                row.extend(&tr.b_rad[i]);
+                if rates {
+                    row.extend(&tr.b_rate[i]);
+                }
+                t.row(row);
+            }
+            assert_eq!(
+                String::from_utf8(trajectory_csv(&tr, rates)).unwrap(),
+                t.into_string()
+            );
         }
     }
 
