@@ -59,7 +59,7 @@
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
-use super::kinematics::pfaffian;
+use super::kinematics::Geometry;
 use super::{Joint, ModelError, Snake};
 
 /// Relative pivot / eigenvalue threshold below which the Schur complement
@@ -205,6 +205,12 @@ struct Workspace {
     gf: Vec<f64>,
     joints: Vec<[f64; 2]>,
     jac: Vec<f64>,
+    /// Body-frame geometry of the constraints (eq 3).
+    geo: Geometry<f64>,
+    /// h, r and M_ff⁻¹ h of the KKT solve.
+    h: Vec<f64>,
+    r: Vec<f64>,
+    minv_h: Vec<f64>,
 }
 
 /// ⊥(v) = (−v_y, v_x).
@@ -426,17 +432,22 @@ impl DynamicModel {
     fn build_constraints(&mut self, q: &[f64]) {
         let m = self.snake.links();
         let n = m + 2;
-        let (w_xi, w_b) = pfaffian(self.snake.link_length(), &q[3..]);
+        // The Pfaffian matrices of eq 3 (`kinematics::pfaffian`), entry by
+        // entry from the body-frame geometry.
+        let ws = &mut self.ws;
+        ws.geo.fill(self.snake.link_length(), None, &q[3..]);
         let (s, c) = q[2].sin_cos();
-        self.ws.w.clear();
-        self.ws.w.resize(m * n, 0.0);
+        ws.w.clear();
+        ws.w.resize(m * n, 0.0);
         for k in 0..m {
-            let row = &mut self.ws.w[k * n..(k + 1) * n];
-            let [a, b, th] = w_xi[k];
+            let row = &mut ws.w[k * n..(k + 1) * n];
+            let [a, b, th] = [0, 1, 2].map(|col| ws.geo.omega_xi(k, col));
             row[0] = a * c - b * s;
             row[1] = a * s + b * c;
             row[2] = th;
-            row[3..].copy_from_slice(&w_b[k]);
+            for (l, e) in row[3..].iter_mut().enumerate() {
+                *e = ws.geo.omega_b(k, l);
+            }
         }
     }
 
@@ -494,10 +505,12 @@ impl DynamicModel {
                 jac[n + 3 + l] = d[1];
             }
             let used = 3 + joints.len();
+            // Upper triangle only: entry (j, i) is the same product
+            // (mirrored at the end).
             for i in 0..used {
                 let (ui, vi) = (jac[i], jac[n + i]);
                 cor[i] += mass * (ui * acc0[0] + vi * acc0[1]);
-                for j in 0..used {
+                for j in i..used {
                     mm[i * n + j] += mass * (ui * jac[j] + vi * jac[n + j]);
                 }
             }
@@ -519,7 +532,7 @@ impl DynamicModel {
                 // J_ψ = (0, 0, 1, 1 … 1 (k entries), 0 …), no J̇ term.
                 let used = 3 + k;
                 for i in 2..used {
-                    for j in 2..used {
+                    for j in i..used {
                         ws.mass[i * n + j] += inertia;
                     }
                 }
@@ -553,6 +566,12 @@ impl DynamicModel {
         }
         ws.joints = joints;
         ws.jac = jac;
+        // M is symmetric: the lower triangle from the upper one.
+        for i in 1..n {
+            for j in 0..i {
+                ws.mass[i * n + j] = ws.mass[j * n + i];
+            }
+        }
     }
 
     fn build_mass(&mut self, q: &[f64]) {
@@ -604,6 +623,24 @@ impl DynamicModel {
         cmd_accel: f64,
         baumgarte_per_sec: f64,
     ) -> Result<Accelerations, DynamicsError> {
+        let mut out = Accelerations::default();
+        self.accelerations_into(q, qd, cmd_accel, baumgarte_per_sec, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::accelerations`] into `out`'s buffers: once they have grown to
+    /// size an evaluation allocates nothing (an ODE right-hand side).
+    ///
+    /// # Errors
+    /// As [`Self::accelerations`].
+    pub fn accelerations_into(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        cmd_accel: f64,
+        baumgarte_per_sec: f64,
+        out: &mut Accelerations,
+    ) -> Result<(), DynamicsError> {
         self.check_len(q)?;
         self.check_len(qd)?;
         let m = self.snake.links();
@@ -613,9 +650,11 @@ impl DynamicModel {
         self.build_dynamics(q, qd);
         self.build_constraints(q);
         let free = |i: usize| if i < cc { i } else { i + 1 };
+        let mut h = std::mem::take(&mut self.ws.h);
+        let mut r = std::mem::take(&mut self.ws.r);
         // h = f_f − c_f − M_fc α̈_c.
-        let mut h = vec![0.0; nf];
-        for (fi, hv) in h.iter_mut().enumerate() {
+        h.clear();
+        h.extend((0..nf).map(|fi| {
             let i = free(fi);
             let mut v = -self.ws.coriolis[i] - self.ws.mass[i * n + cc] * cmd_accel;
             if i >= 3 {
@@ -623,34 +662,36 @@ impl DynamicModel {
                 v -= self.params.spring_nm_per_rad[l] * q[i]
                     + self.params.damping_nms_per_rad[l] * qd[i];
             }
-            *hv = v;
-        }
+            v
+        }));
         // r = −Ẇq̇ − W_c α̈_c − β W q̇.
-        let mut r = vec![0.0; m];
+        r.clear();
         let mut resid = 0.0f64;
-        for (k, rv) in r.iter_mut().enumerate() {
+        for k in 0..m {
             let row = &self.ws.w[k * n..(k + 1) * n];
             let wq: f64 = row.iter().zip(qd).map(|(a, b)| a * b).sum();
             resid = resid.max(wq.abs());
-            *rv = -self.ws.wdot_qd[k] - row[cc] * cmd_accel - baumgarte_per_sec * wq;
+            r.push(-self.ws.wdot_qd[k] - row[cc] * cmd_accel - baumgarte_per_sec * wq);
         }
-        let (qdd, lambda, rank_deficient) = self.solve_kkt(&h, r, cmd_accel)?;
-        Ok(Accelerations {
-            qdd,
-            lambda,
-            constraint_residual: resid,
-            rank_deficient,
-        })
+        let solved = self.solve_kkt(&h, &mut r, cmd_accel, &mut out.qdd, &mut out.lambda);
+        self.ws.h = h;
+        self.ws.r = r;
+        out.rank_deficient = solved?;
+        out.constraint_residual = resid;
+        Ok(())
     }
 
     /// Solves M_ff x_f − W_fᵀ λ = h, W_f x_f = r (with the geometry already
-    /// built) and returns (x with x_c = `cmd_value`, λ, rank-deficient?).
+    /// built; `r` is used up) into `x` (x_c = `cmd_value`) and `lambda`;
+    /// returns whether the rank-revealing fallback was used.
     fn solve_kkt(
         &mut self,
         h: &[f64],
-        r: Vec<f64>,
+        r: &mut Vec<f64>,
         cmd_value: f64,
-    ) -> Result<(Vec<f64>, Vec<f64>, bool), DynamicsError> {
+        x: &mut Vec<f64>,
+        lambda: &mut Vec<f64>,
+    ) -> Result<bool, DynamicsError> {
         let m = self.snake.links();
         let n = m + 2;
         let nf = n - 1;
@@ -681,12 +722,14 @@ impl DynamicModel {
                 ws.minv_wt[fi * m + k] = ws.tmp[fi];
             }
         }
-        let mut minv_h = h.to_vec();
-        chol_solve(nf, &ws.chol, &mut minv_h);
+        let minv_h = &mut ws.minv_h;
+        minv_h.clear();
+        minv_h.extend_from_slice(h);
+        chol_solve(nf, &ws.chol, minv_h);
         // G = W_f M⁻¹ W_fᵀ, s = r − W_f M⁻¹ h.
         ws.g.clear();
         ws.g.resize(m * m, 0.0);
-        let mut s = r;
+        let s = r;
         for a in 0..m {
             for fi in 0..nf {
                 let wa = ws.w[a * n + free(fi)];
@@ -701,24 +744,30 @@ impl DynamicModel {
         }
         ws.gf.clear();
         ws.gf.extend_from_slice(&ws.g);
-        let (lambda, rank_deficient) = match cholesky(m, &mut ws.gf) {
+        lambda.clear();
+        let rank_deficient = match cholesky(m, &mut ws.gf) {
             Some(ratio) if ratio > RANK_TOL => {
-                chol_solve(m, &ws.gf, &mut s);
-                (s, false)
+                chol_solve(m, &ws.gf, s);
+                lambda.extend_from_slice(s);
+                false
             }
-            _ => (pseudo_solve(m, &ws.g, &s), true),
+            _ => {
+                lambda.extend(pseudo_solve(m, &ws.g, s));
+                true
+            }
         };
         // q̈_f = M⁻¹ h + M⁻¹ W_fᵀ λ.
-        let mut qdd = vec![0.0; n];
-        qdd[cc] = cmd_value;
+        x.clear();
+        x.resize(n, 0.0);
+        x[cc] = cmd_value;
         for fi in 0..nf {
             let mut v = minv_h[fi];
             for (k, lk) in lambda.iter().enumerate() {
                 v += ws.minv_wt[fi * m + k] * lk;
             }
-            qdd[free(fi)] = v;
+            x[free(fi)] = v;
         }
-        Ok((qdd, lambda, rank_deficient))
+        Ok(rank_deficient)
     }
 
     /// Projects a velocity guess `v` onto the constraints: the q̇ closest to
@@ -753,8 +802,10 @@ impl DynamicModel {
                     - self.ws.mass[i * n + cc] * cmd_rate
             })
             .collect();
-        let r: Vec<f64> = (0..m).map(|k| -self.ws.w[k * n + cc] * cmd_rate).collect();
-        Ok(self.solve_kkt(&h, r, cmd_rate)?.0)
+        let mut r: Vec<f64> = (0..m).map(|k| -self.ws.w[k * n + cc] * cmd_rate).collect();
+        let (mut x, mut lambda) = (Vec::new(), Vec::new());
+        self.solve_kkt(&h, &mut r, cmd_rate, &mut x, &mut lambda)?;
+        Ok(x)
     }
 }
 

@@ -51,6 +51,17 @@ pub struct Geometry<T> {
     pub joint: Vec<[T; 2]>,
 }
 
+impl<T> Default for Geometry<T> {
+    /// No links, to be filled.
+    fn default() -> Self {
+        Self {
+            dir: Vec::new(),
+            centre: Vec::new(),
+            joint: Vec::new(),
+        }
+    }
+}
+
 fn dot<T: Scalar>(a: [T; 2], b: [T; 2]) -> T {
     a[0] * b[0] + a[1] * b[1]
 }
@@ -514,11 +525,7 @@ pub struct ConnectionWork {
 impl Default for ConnectionWork {
     fn default() -> Self {
         Self {
-            geo: Geometry {
-                dir: Vec::new(),
-                centre: Vec::new(),
-                joint: Vec::new(),
-            },
+            geo: Geometry::default(),
             chain: Chain::empty(),
             work: ChainWork::default(),
             cols: [([0.0; 3], Vec::new()), ([0.0; 3], Vec::new())],
@@ -529,6 +536,23 @@ impl Default for ConnectionWork {
                 det_normalized: 0.0,
             },
         }
+    }
+}
+
+impl ConnectionWork {
+    /// The geometry of the last [`Snake::connection_with`] (body frame of
+    /// link 1, plain values): the entries of eq 3's Pfaffian matrices
+    /// there, [`Geometry::omega_xi`] and [`Geometry::omega_b`], equal those
+    /// of [`pfaffian`] at the same angles.
+    #[must_use]
+    pub fn geometry(&self) -> &Geometry<f64> {
+        &self.geo
+    }
+
+    /// The connection of the last successful [`Snake::connection_with`].
+    #[must_use]
+    pub fn last_connection(&self) -> &Connection {
+        &self.conn
     }
 }
 

@@ -28,7 +28,7 @@ use std::sync::Arc;
 use super::integrator::{integrate, Options, System};
 use super::{Ending, SimError, Trajectory};
 use crate::gait::JointInput;
-use crate::model::dynamics::{DynamicModel, DynamicsError};
+use crate::model::dynamics::{Accelerations, DynamicModel, DynamicsError};
 use crate::numerics::wrap_angle;
 
 /// Default Baumgarte rate β (1/s): constraint drift decays like e^{−βt}.
@@ -71,6 +71,9 @@ pub struct DynamicSim {
     pub rank_deficient_evals: usize,
     q: Vec<f64>,
     qd: Vec<f64>,
+    /// Buffers of the equations-of-motion solve, reused by every
+    /// right-hand side.
+    acc: Accelerations,
 }
 
 /// Result of a dynamic run.
@@ -100,6 +103,7 @@ impl DynamicSim {
             rank_deficient_evals: 0,
             q: vec![0.0; n],
             qd: vec![0.0; n],
+            acc: Accelerations::default(),
         }
     }
 
@@ -241,24 +245,25 @@ impl DynamicSim {
         };
         let mut qd_world = Vec::with_capacity(sol.t_secs.len());
         for (&t, y) in sol.t_secs.iter().zip(&sol.y) {
-            let (q, qd) = self.full_state(t, y);
+            self.expand(t, y);
+            let (q, qd) = (&self.q, &self.qd);
             // The commanded joint is sampled from its input at the output
             // time itself, which the integrator may never have visited
             // (e.g. a removable singularity such as sin(t−c)/(t−c)).
-            if q.iter().chain(&qd).any(|v| !v.is_finite()) {
+            if q.iter().chain(qd).any(|v| !v.is_finite()) {
                 return Err(SimError::NonFinite {
                     t_secs: t,
                     what: "state at an output sample (the commanded input is not finite there)"
                         .into(),
                 });
             }
-            let res = self.model.constraint_residual(&q, &qd)?;
+            let res = self.model.constraint_residual(q, qd)?;
             traj.constraint_residual = traj.constraint_residual.max(res);
             traj.t_secs.push(t);
             traj.g_world.push([q[0], q[1], q[2]]);
             traj.b_rad.push(q[3..].to_vec());
             traj.b_rate.push(qd[3..].to_vec());
-            qd_world.push(qd);
+            qd_world.push(qd.clone());
         }
         Ok(DynamicRun {
             trajectory: traj,
@@ -278,9 +283,9 @@ impl System for DynamicSim {
         let accel = self.expand(t, y);
         let nf = self.model.coords() - 1;
         let cc = self.model.commanded_coord();
-        let acc = self
-            .model
-            .accelerations(&self.q, &self.qd, accel, self.baumgarte_per_sec)?;
+        let acc = &mut self.acc;
+        self.model
+            .accelerations_into(&self.q, &self.qd, accel, self.baumgarte_per_sec, acc)?;
         if acc.rank_deficient {
             self.rank_deficient_evals += 1;
         }

@@ -28,9 +28,7 @@ use std::sync::Arc;
 use super::integrator::{integrate, Options, Stats, System};
 use super::{Ending, SimError, Trajectory};
 use crate::gait::{FeedbackLaw, JointInput};
-use crate::model::{
-    kinematics::pfaffian, Commanded, Connection, ConnectionWork, ModelError, Snake,
-};
+use crate::model::{Commanded, Connection, ConnectionWork, ModelError, Snake};
 use crate::numerics::wrap_angle;
 
 /// Default event threshold on |det / det_0| of the row-normalised constraint
@@ -117,6 +115,10 @@ pub struct KinematicSystem {
     /// Buffers of the connection solve, reused by every right-hand side
     /// and event evaluation.
     work: ConnectionWork,
+    /// The last successful right-hand side's (t, y) and normalised
+    /// determinant: the integrator evaluates the events at the state its
+    /// last stage was evaluated at, where the solve need not be repeated.
+    last_rhs: Option<(f64, Vec<f64>, f64)>,
 }
 
 /// Everything the model says at one (t, y).
@@ -183,6 +185,7 @@ impl KinematicSystem {
             det0: 1.0,
             open_rates: [0.0; 2],
             work: ConnectionWork::default(),
+            last_rhs: None,
         };
         let mut y0 = Vec::with_capacity(sys.dim());
         y0.extend_from_slice(&sys.setup.g0_world);
@@ -360,6 +363,59 @@ impl KinematicSystem {
     }
 }
 
+/// One output sample: joint angles and rates (rad, rad/s), ξ, and the
+/// largest |row| of eq 3 applied to them.
+type Sample = (Vec<f64>, Vec<f64>, [f64; 3], f64);
+
+impl KinematicSystem {
+    /// What [`Self::evaluate`] gives at (t, y), computed in the solve's
+    /// buffers, with the constraint residual: the largest |row k| of
+    /// ω_ξ ξ + ω_b ḃ (eq 3), from the Pfaffian entries independently of
+    /// the solve that produced the rates.
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<Sample, SimError> {
+        self.fill_angles(t, y);
+        if self.b.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                t_secs: t,
+                what: "joint angle".into(),
+            });
+        }
+        let mut work = std::mem::take(&mut self.work);
+        let out = self.sample_in(t, &mut work);
+        self.work = work;
+        out
+    }
+
+    fn sample_in(&mut self, t: f64, work: &mut ConnectionWork) -> Result<Sample, SimError> {
+        let conn = self
+            .setup
+            .snake
+            .connection_with(self.setup.commanded, &self.b, work)
+            .map_err(singular_at(t))?;
+        let u = self.commanded_rates(t, conn)?;
+        let mut b_rate = vec![0.0; self.b.len()];
+        b_rate[self.slot_joint(0)] = u[0];
+        b_rate[self.slot_joint(1)] = u[1];
+        for (k, &p) in self.passive.iter().enumerate() {
+            b_rate[p] = conn.jac[k][0] * u[0] + conn.jac[k][1] * u[1];
+        }
+        let xi = [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1]);
+        let geo = work.geometry();
+        let m = geo.links();
+        let mut worst = 0.0f64;
+        for k in 0..m {
+            let mut res: f64 = (0..3).map(|c| geo.omega_xi(k, c) * xi[c]).sum();
+            res += (0..m - 1)
+                .map(|l| geo.omega_b(k, l))
+                .zip(&b_rate)
+                .map(|(a, b)| a * b)
+                .sum::<f64>();
+            worst = worst.max(res.abs());
+        }
+        Ok((self.b.clone(), b_rate, xi, worst))
+    }
+}
+
 impl System for KinematicSystem {
     fn dim(&self) -> usize {
         JOINTS_AT + self.passive.len() + self.feedback_slots.len()
@@ -377,7 +433,18 @@ impl System for KinematicSystem {
         // hold can be read while `self` computes the commanded rates.
         let mut work = std::mem::take(&mut self.work);
         let out = self.rhs_in(t, y, dydt, &mut work);
+        let det = work.last_connection().det_normalized;
         self.work = work;
+        match (&out, &mut self.last_rhs) {
+            (Ok(()), Some((lt, ly, ld))) => {
+                *lt = t;
+                ly.clear();
+                ly.extend_from_slice(y);
+                *ld = det;
+            }
+            (Ok(()), last @ None) => *last = Some((t, y.to_vec(), det)),
+            (Err(_), last) => *last = None,
+        }
         out
     }
 
@@ -386,17 +453,34 @@ impl System for KinematicSystem {
     }
 
     fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SimError> {
-        self.fill_angles(t, y);
-        let det =
-            match self
-                .setup
-                .snake
-                .connection_with(self.setup.commanded, &self.b, &mut self.work)
-            {
-                Ok(c) => c.det_normalized,
-                Err(ModelError::Singular { det_normalized }) => det_normalized,
-                Err(e) => return Err(e.into()),
-            };
+        let same = |(lt, ly, _): &(f64, Vec<f64>, f64)| {
+            lt.to_bits() == t.to_bits()
+                && ly.len() == y.len()
+                && ly.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        let det = match &self.last_rhs {
+            // The solve at exactly this (t, y) was the last right-hand
+            // side's; only the passive angles are read below.
+            Some(last) if same(last) => {
+                let det = last.2;
+                for (k, &p) in self.passive.iter().enumerate() {
+                    self.b[p] = y[JOINTS_AT + k];
+                }
+                det
+            }
+            _ => {
+                self.fill_angles(t, y);
+                match self.setup.snake.connection_with(
+                    self.setup.commanded,
+                    &self.b,
+                    &mut self.work,
+                ) {
+                    Ok(c) => c.det_normalized,
+                    Err(ModelError::Singular { det_normalized }) => det_normalized,
+                    Err(e) => return Err(e.into()),
+                }
+            }
+        };
         // Signed: |det| alone has no sign change where det passes through 0
         // between two step ends, and such a crossing would go unnoticed.
         g[0] = det / self.det0 - self.setup.det_tol;
@@ -492,22 +576,14 @@ fn assemble(
     };
     let mut zeta = Vec::with_capacity(n);
     let mut xis = Vec::with_capacity(n);
-    let r = sys.setup.snake.link_length();
     for (&t, y) in t_secs.iter().zip(ys) {
-        let e = sys.evaluate(t, y)?;
-        // Residual of eq 3 from the Pfaffian matrices, independently of the
-        // solve that produced the rates.
-        let (w_xi, w_b) = pfaffian(r, &e.b_rad);
-        for (wx, wb) in w_xi.iter().zip(&w_b) {
-            let mut res: f64 = (0..3).map(|c| wx[c] * e.xi_body[c]).sum();
-            res += wb.iter().zip(&e.b_rate).map(|(a, b)| a * b).sum::<f64>();
-            traj.constraint_residual = traj.constraint_residual.max(res.abs());
-        }
+        let (b_rad, b_rate, xi, residual) = sys.sample(t, y)?;
+        traj.constraint_residual = traj.constraint_residual.max(residual);
         traj.g_world.push([y[0], y[1], y[2]]);
-        traj.b_rad.push(e.b_rad);
-        traj.b_rate.push(e.b_rate);
+        traj.b_rad.push(b_rad);
+        traj.b_rate.push(b_rate);
         zeta.push([y[3], y[4], y[5]]);
-        xis.push(e.xi_body);
+        xis.push(xi);
     }
     Ok(KinematicRun {
         trajectory: traj,
