@@ -26,10 +26,16 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
         return;
     }
     let mut buf = ryu::Buffer::new();
-    let text = buf.format_finite(v).as_bytes();
-    let (negative, text) = match text.split_first() {
+    let full = buf.format_finite(v).as_bytes();
+    // Without an exponent ryū's text is Display's, but for the `.0` it
+    // gives whole numbers; a tie needs at least 16 significant digits.
+    if !full.contains(&b'e') && (full.len() < 17 || !tie_possible(v)) {
+        out.extend_from_slice(full.strip_suffix(b".0").unwrap_or(full));
+        return;
+    }
+    let (negative, text) = match full.split_first() {
         Some((b'-', rest)) => (true, rest),
-        _ => (false, text),
+        _ => (false, full),
     };
     let (mantissa, exponent) = match text.iter().position(|&c| c == b'e') {
         Some(i) => (&text[..i], parse_exponent(&text[i + 1..])),

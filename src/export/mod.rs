@@ -53,7 +53,11 @@ pub fn check_finite_csv(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         .iter()
         .position(|&b| b == b'\n' || b == b'\r')
         .map_or(&[][..], |i| &bytes[i + 1..]);
-    if !body.iter().any(|&b| b | 0x20 == b'n') {
+    // In blocks without an early exit, which the compiler vectorises.
+    let has_n = body
+        .chunks(256)
+        .any(|block| block.iter().fold(false, |acc, &b| acc | (b | 0x20 == b'n')));
+    if !has_n {
         return Ok(());
     }
     let mut reader = csv::ReaderBuilder::new()
