@@ -200,7 +200,6 @@ struct Workspace {
     wdot_qd: Vec<f64>,
     chol: Vec<f64>,
     g: Vec<f64>,
-    tmp: Vec<f64>,
     minv_wt: Vec<f64>,
     gf: Vec<f64>,
     joints: Vec<[f64; 2]>,
@@ -223,9 +222,11 @@ fn perp(v: [f64; 2]) -> [f64; 2] {
 fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
+        let (_, from_j) = a.split_at_mut(j * n);
+        let (row_j, below) = from_j.split_at_mut(n);
+        let mut d = row_j[j];
+        for &v in &row_j[..j] {
+            d -= v * v;
         }
         if d <= 0.0 || !d.is_finite() {
             return None;
@@ -233,13 +234,13 @@ fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
         lo = lo.min(d);
         hi = hi.max(d);
         let l = d.sqrt();
-        a[j * n + j] = l;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
+        row_j[j] = l;
+        for row_i in below.chunks_exact_mut(n) {
+            let mut s = row_i[j];
+            for (x, y) in row_i[..j].iter().zip(&row_j[..j]) {
+                s -= x * y;
             }
-            a[i * n + j] = s / l;
+            row_i[j] = s / l;
         }
     }
     Some(if hi > 0.0 { lo / hi } else { 0.0 })
@@ -248,18 +249,53 @@ fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
 /// Solves L Lᵀ x = b in place with the factor from [`cholesky`].
 fn chol_solve(n: usize, l: &[f64], x: &mut [f64]) {
     for i in 0..n {
+        let row = &l[i * n..i * n + i + 1];
         let mut s = x[i];
-        for k in 0..i {
-            s -= l[i * n + k] * x[k];
+        for (lk, xk) in row[..i].iter().zip(&x[..i]) {
+            s -= lk * xk;
         }
-        x[i] = s / l[i * n + i];
+        x[i] = s / row[i];
     }
     for i in (0..n).rev() {
         let mut s = x[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * x[k];
+        for (k, xk) in x.iter().enumerate().skip(i + 1) {
+            s -= l[k * n + i] * xk;
         }
         x[i] = s / l[i * n + i];
+    }
+}
+
+/// Solves L Lᵀ X = B in place for the `cols` columns of the row-major
+/// n×cols matrix `x` (factor from [`cholesky`]): every column undergoes
+/// exactly the operations of [`chol_solve`], side by side.
+fn chol_solve_columns(n: usize, cols: usize, l: &[f64], x: &mut [f64]) {
+    for i in 0..n {
+        let (done, rest) = x.split_at_mut(i * cols);
+        let xi = &mut rest[..cols];
+        for (k, xk) in done.chunks_exact(cols).enumerate() {
+            let lik = l[i * n + k];
+            for (a, b) in xi.iter_mut().zip(xk) {
+                *a -= lik * b;
+            }
+        }
+        let d = l[i * n + i];
+        for a in xi.iter_mut() {
+            *a /= d;
+        }
+    }
+    for i in (0..n).rev() {
+        let (head, later) = x.split_at_mut((i + 1) * cols);
+        let xi = &mut head[i * cols..];
+        for (k, xk) in later.chunks_exact(cols).enumerate() {
+            let lki = l[(i + 1 + k) * n + i];
+            for (a, b) in xi.iter_mut().zip(xk) {
+                *a -= lki * b;
+            }
+        }
+        let d = l[i * n + i];
+        for a in xi.iter_mut() {
+            *a /= d;
+        }
     }
 }
 
@@ -507,11 +543,13 @@ impl DynamicModel {
             let used = 3 + joints.len();
             // Upper triangle only: entry (j, i) is the same product
             // (mirrored at the end).
+            let (jx, jy) = (&jac[..used], &jac[n..n + used]);
             for i in 0..used {
-                let (ui, vi) = (jac[i], jac[n + i]);
+                let (ui, vi) = (jx[i], jy[i]);
                 cor[i] += mass * (ui * acc0[0] + vi * acc0[1]);
-                for j in i..used {
-                    mm[i * n + j] += mass * (ui * jac[j] + vi * jac[n + j]);
+                let row = &mut mm[i * n + i..i * n + used];
+                for ((e, x), y) in row.iter_mut().zip(&jx[i..]).zip(&jy[i..]) {
+                    *e += mass * (ui * x + vi * y);
                 }
             }
         };
@@ -710,18 +748,11 @@ impl DynamicModel {
         }
         // M_ff⁻¹ W_fᵀ (nf × m, column k = M⁻¹ row k of W_f) and M_ff⁻¹ h.
         ws.minv_wt.clear();
-        ws.minv_wt.resize(nf * m, 0.0);
-        ws.tmp.clear();
-        ws.tmp.resize(nf, 0.0);
-        for k in 0..m {
-            for fi in 0..nf {
-                ws.tmp[fi] = ws.w[k * n + free(fi)];
-            }
-            chol_solve(nf, &ws.chol, &mut ws.tmp);
-            for fi in 0..nf {
-                ws.minv_wt[fi * m + k] = ws.tmp[fi];
-            }
+        for fi in 0..nf {
+            let c = free(fi);
+            ws.minv_wt.extend((0..m).map(|k| ws.w[k * n + c]));
         }
+        chol_solve_columns(nf, m, &ws.chol, &mut ws.minv_wt);
         let minv_h = &mut ws.minv_h;
         minv_h.clear();
         minv_h.extend_from_slice(h);
