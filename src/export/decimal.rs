@@ -29,7 +29,9 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     let full = buf.format_finite(v).as_bytes();
     // Without an exponent ryū's text is Display's, but for the `.0` it
     // gives whole numbers; a tie needs at least 16 significant digits.
-    if !full.contains(&b'e') && (full.len() < 17 || !tie_possible(v)) {
+    // (Ryū writes an exponent only outside 1e-5 ≤ |v| < 1e16.)
+    let plain = (1e-5..1e15).contains(&v.abs()) || !full.contains(&b'e');
+    if plain && (full.len() < 17 || !tie_possible(v)) {
         out.extend_from_slice(full.strip_suffix(b".0").unwrap_or(full));
         return;
     }

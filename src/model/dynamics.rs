@@ -739,9 +739,9 @@ impl DynamicModel {
         let ws = &mut self.ws;
         ws.chol.clear();
         for fi in 0..nf {
-            for fj in 0..nf {
-                ws.chol.push(ws.mass[free(fi) * n + free(fj)]);
-            }
+            let row = &ws.mass[free(fi) * n..free(fi) * n + n];
+            ws.chol.extend_from_slice(&row[..cc]);
+            ws.chol.extend_from_slice(&row[cc + 1..]);
         }
         if cholesky(nf, &mut ws.chol).is_none() {
             return Err(DynamicsError::MassMatrix);
@@ -761,15 +761,17 @@ impl DynamicModel {
         ws.g.clear();
         ws.g.resize(m * m, 0.0);
         let s = r;
-        for a in 0..m {
-            for fi in 0..nf {
-                let wa = ws.w[a * n + free(fi)];
+        for (a, sa) in s.iter_mut().enumerate() {
+            let w_row = &ws.w[a * n..(a + 1) * n];
+            let g_row = &mut ws.g[a * m..(a + 1) * m];
+            for (fi, (&mh, mw)) in minv_h.iter().zip(ws.minv_wt.chunks_exact(m)).enumerate() {
+                let wa = w_row[free(fi)];
                 if wa == 0.0 {
                     continue;
                 }
-                s[a] -= wa * minv_h[fi];
-                for b in 0..m {
-                    ws.g[a * m + b] += wa * ws.minv_wt[fi * m + b];
+                *sa -= wa * mh;
+                for (g, x) in g_row.iter_mut().zip(mw) {
+                    *g += wa * x;
                 }
             }
         }
@@ -791,10 +793,10 @@ impl DynamicModel {
         x.clear();
         x.resize(n, 0.0);
         x[cc] = cmd_value;
-        for fi in 0..nf {
-            let mut v = minv_h[fi];
-            for (k, lk) in lambda.iter().enumerate() {
-                v += ws.minv_wt[fi * m + k] * lk;
+        for (fi, (&mh, mw)) in minv_h.iter().zip(ws.minv_wt.chunks_exact(m)).enumerate() {
+            let mut v = mh;
+            for (a, lk) in mw.iter().zip(lambda.iter()) {
+                v += a * lk;
             }
             x[free(fi)] = v;
         }
