@@ -128,7 +128,7 @@ fn tie_possible(v: f64) -> bool {
     if e >= 0 {
         // An integer below 2⁶⁴: its digits without trailing zeros.
         let mut x = a as u64;
-        while x % 10 == 0 {
+        while x.is_multiple_of(10) {
             x /= 10;
         }
         u128::from(x) < LIMIT && x % 10 == 5
@@ -187,7 +187,7 @@ mod tests {
             9007199254740993.0,
             0.30000000000000004,
             1.6900607208313233e15,
-            12345678.0009765625,
+            12_345_678.0 + 1.0 / 1024.0,
         ];
         for v in special {
             assert_eq!(text(v), format!("{v}"), "{v:e}");
@@ -195,7 +195,9 @@ mod tests {
         // Dyadic numbers with short exact expansions, where two shortest
         // strings can tie.
         for j in 1..=30 {
-            for top in [1e6, 1.5e9, 7e12, 1.4e14, 1.69e15, 8e15, 3e16, 1.2e18, 9e18, 4e19] {
+            for top in [
+                1e6, 1.5e9, 7e12, 1.4e14, 1.69e15, 8e15, 3e16, 1.2e18, 9e18, 4e19,
+            ] {
                 for k in 0..64u32 {
                     let v = f64::from(k) / 2f64.powi(j);
                     let (small, big) = ((top / 2f64.powi(j)).floor() + v, top.floor() + v);

@@ -725,7 +725,7 @@ impl DynamicModel {
     fn solve_kkt(
         &mut self,
         h: &[f64],
-        r: &mut Vec<f64>,
+        r: &mut [f64],
         cmd_value: f64,
         x: &mut Vec<f64>,
         lambda: &mut Vec<f64>,
