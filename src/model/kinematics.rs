@@ -199,35 +199,14 @@ impl Lu {
 
     /// Factorises `self.lu` in place (identity `perm` on entry).
     fn factor(&mut self) {
-        let (n, a, perm) = (self.n, &mut self.lu, &mut self.perm);
-        let mut det = 1.0;
-        let mut min_pivot = f64::INFINITY;
-        for col in 0..n {
-            // Partial pivoting as a compare-and-swap sweep, as the GPU twins
-            // do it: row col ends with the largest |entry| of the column.
-            for r in col + 1..n {
-                if a[r * n + col].abs() > a[col * n + col].abs() {
-                    for c in 0..n {
-                        a.swap(col * n + c, r * n + c);
-                    }
-                    perm.swap(col, r);
-                    det = -det;
-                }
-            }
-            let d = a[col * n + col];
-            det *= d;
-            min_pivot = min_pivot.min(d.abs());
-            if d == 0.0 {
-                continue;
-            }
-            for r in col + 1..n {
-                let f = a[r * n + col] / d;
-                a[r * n + col] = f;
-                for c in col + 1..n {
-                    a[r * n + c] -= f * a[col * n + c];
-                }
-            }
-        }
+        let (n, a, perm) = (self.n, &mut self.lu[..], &mut self.perm[..]);
+        // The 3×3 Schur complement of every chained solve gets a copy with
+        // the size known to the compiler (the same operations).
+        let (det, min_pivot) = if n == 3 {
+            lu_factor(3, a, perm)
+        } else {
+            lu_factor(n, a, perm)
+        };
         self.det = det;
         self.min_pivot = min_pivot;
     }
@@ -257,20 +236,70 @@ impl Lu {
         let n = self.n;
         x.clear();
         x.extend(self.perm.iter().map(|&p| b[p]));
-        for r in 0..n {
-            let mut s = x[r];
-            for c in 0..r {
-                s -= self.lu[r * n + c] * x[c];
-            }
-            x[r] = s;
+        if n == 3 {
+            lu_substitute(3, &self.lu, x);
+        } else {
+            lu_substitute(n, &self.lu, x);
         }
-        for r in (0..n).rev() {
-            let mut s = x[r];
-            for c in r + 1..n {
-                s -= self.lu[r * n + c] * x[c];
+    }
+}
+
+/// Partial-pivot LU of the row-major n×n `a` in place, row swaps recorded
+/// in `perm` (identity on entry): (determinant, smallest |pivot|).
+#[inline(always)]
+fn lu_factor(n: usize, a: &mut [f64], perm: &mut [usize]) -> (f64, f64) {
+    let a = &mut a[..n * n];
+    let perm = &mut perm[..n];
+    let mut det = 1.0;
+    let mut min_pivot = f64::INFINITY;
+    for col in 0..n {
+        // Partial pivoting as a compare-and-swap sweep, as the GPU twins
+        // do it: row col ends with the largest |entry| of the column.
+        for r in col + 1..n {
+            if a[r * n + col].abs() > a[col * n + col].abs() {
+                for c in 0..n {
+                    a.swap(col * n + c, r * n + c);
+                }
+                perm.swap(col, r);
+                det = -det;
             }
-            x[r] = s / self.lu[r * n + r];
         }
+        let d = a[col * n + col];
+        det *= d;
+        min_pivot = min_pivot.min(d.abs());
+        if d == 0.0 {
+            continue;
+        }
+        for r in col + 1..n {
+            let f = a[r * n + col] / d;
+            a[r * n + col] = f;
+            for c in col + 1..n {
+                a[r * n + c] -= f * a[col * n + c];
+            }
+        }
+    }
+    (det, min_pivot)
+}
+
+/// Forward and back substitution with the factor of [`lu_factor`], in
+/// place on the permuted right-hand side `x`.
+#[inline(always)]
+fn lu_substitute(n: usize, lu: &[f64], x: &mut [f64]) {
+    let lu = &lu[..n * n];
+    let x = &mut x[..n];
+    for r in 0..n {
+        let mut s = x[r];
+        for c in 0..r {
+            s -= lu[r * n + c] * x[c];
+        }
+        x[r] = s;
+    }
+    for r in (0..n).rev() {
+        let mut s = x[r];
+        for c in r + 1..n {
+            s -= lu[r * n + c] * x[c];
+        }
+        x[r] = s / lu[r * n + r];
     }
 }
 
