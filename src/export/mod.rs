@@ -11,7 +11,9 @@
 //! output sample. Units: `t` in s; `x`, `y` (the world position of the body
 //! frame, the middle link's centre) in the link-length unit; `theta` and the
 //! joint angles `aK` in rad; the rates `daK` in rad/s. Numbers are written
-//! with Rust's shortest round-trip formatting (no rounding).
+//! with Rust's shortest round-trip formatting (no rounding): the text of
+//! `Display`, its digits found by the Ryū algorithm, the whole table built
+//! in one buffer.
 //!
 //! Other tables go through [`Table`]: a header row, then rows of cells.
 
@@ -41,7 +43,8 @@ fn is_non_finite_cell(cell: &str) -> bool {
 
 /// Checks every cell of a CSV table (header first) for NaN or infinite
 /// numbers; every table and trajectory goes through it before it is
-/// written ([`OutputSet::stage`]).
+/// written ([`OutputSet::stage`]). A table without an `n` or `N` after its
+/// first line has no such cell and is not parsed.
 ///
 /// # Errors
 /// [`OutputError::NonFinite`] naming the first such cell's row and column.
