@@ -10,6 +10,8 @@
 //! recursion, so this small number type is written here rather than taken
 //! from a crate: exmex only needs `Clone + FromStr + Debug + Default`.
 
+use std::cell::RefCell;
+use std::rc::Rc;
 use std::str::FromStr;
 
 use exmex::{BinOp, MakeOperators, Operator};
@@ -274,12 +276,80 @@ impl FromStr for Jet {
     }
 }
 
-/// The operators of exmex's float set, on jets (same names, priorities
-/// and commutativity, so an expression parses the same either way).
-#[derive(Clone, Debug)]
-pub struct JetOps;
+/// Numbers an exmex expression over jets can be evaluated on: jets
+/// themselves, or [`Traced`] values that record the operations.
+pub(super) trait JetArith: Clone {
+    /// A constant.
+    fn constant(j: Jet) -> Self;
+    /// `f` applied to one argument.
+    fn lift1(self, f: fn(Jet) -> Jet) -> Self;
+    /// `f` applied to two arguments.
+    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self;
+}
 
-fn bin(repr: &str, prio: i64, commutative: bool, apply: fn(Jet, Jet) -> Jet) -> Operator<'_, Jet> {
+impl JetArith for Jet {
+    fn constant(j: Jet) -> Self {
+        j
+    }
+
+    #[inline]
+    fn lift1(self, f: fn(Jet) -> Jet) -> Self {
+        f(self)
+    }
+
+    #[inline]
+    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self {
+        f(self, o)
+    }
+}
+
+impl Jet {
+    fn identity(self) -> Self {
+        self
+    }
+
+    fn signum(self) -> Self {
+        self.step(f64::signum)
+    }
+
+    fn floor(self) -> Self {
+        self.step(f64::floor)
+    }
+
+    fn round(self) -> Self {
+        self.step(f64::round)
+    }
+
+    fn ceil(self) -> Self {
+        self.step(f64::ceil)
+    }
+
+    fn trunc(self) -> Self {
+        self.step(f64::trunc)
+    }
+
+    fn fract(self) -> Self {
+        Self {
+            v: self.v.fract(),
+            ..self
+        }
+    }
+
+    fn log2(self) -> Self {
+        self.ln().scale(std::f64::consts::LOG2_E)
+    }
+
+    fn log10(self) -> Self {
+        self.ln().scale(std::f64::consts::LOG10_E)
+    }
+}
+
+fn bin<T: JetArith>(
+    repr: &str,
+    prio: i64,
+    commutative: bool,
+    apply: fn(T, T) -> T,
+) -> Operator<'_, T> {
     Operator::make_bin(
         repr,
         BinOp {
@@ -290,64 +360,231 @@ fn bin(repr: &str, prio: i64, commutative: bool, apply: fn(Jet, Jet) -> Jet) -> 
     )
 }
 
+/// A binary operator as a function pointer on `T`.
+macro_rules! lift2 {
+    ($f:path) => {
+        |a: T, b: T| a.lift2(b, $f)
+    };
+}
+
+/// A unary operator as a function pointer on `T`.
+macro_rules! lift1 {
+    ($f:path) => {
+        |a: T| a.lift1($f)
+    };
+}
+
+/// The operators of exmex's float set on jet-like numbers `T` (same names,
+/// priorities and commutativity, so an expression parses the same way).
+fn operators<'a, T: JetArith>() -> Vec<Operator<'a, T>> {
+    use std::f64::consts::{E, PI, TAU};
+    let sign = |repr, prio, apply: fn(T, T) -> T, unary: fn(T) -> T| {
+        Operator::make_bin_unary(
+            repr,
+            BinOp {
+                apply,
+                prio,
+                is_commutative: repr == "+",
+            },
+            unary,
+        )
+    };
+    let c = |v: f64| T::constant(Jet::constant(v));
+    vec![
+        bin("^", 4, false, lift2!(Jet::pow)),
+        bin("*", 2, true, lift2!(Jet::mul)),
+        bin("/", 3, false, lift2!(Jet::div)),
+        sign("+", 0, lift2!(Jet::add), lift1!(Jet::identity)),
+        sign("-", 1, lift2!(Jet::sub), lift1!(Jet::neg)),
+        bin("atan2", 0, false, lift2!(Jet::atan2)),
+        bin("min", 0, false, lift2!(Jet::min)),
+        bin("max", 0, false, lift2!(Jet::max)),
+        Operator::make_unary("abs", lift1!(Jet::abs)),
+        Operator::make_unary("signum", lift1!(Jet::signum)),
+        Operator::make_unary("sin", lift1!(Jet::sin)),
+        Operator::make_unary("cos", lift1!(Jet::cos)),
+        Operator::make_unary("tan", lift1!(Jet::tan)),
+        Operator::make_unary("asin", lift1!(Jet::asin)),
+        Operator::make_unary("acos", lift1!(Jet::acos)),
+        Operator::make_unary("atan", lift1!(Jet::atan)),
+        Operator::make_unary("sinh", lift1!(Jet::sinh)),
+        Operator::make_unary("cosh", lift1!(Jet::cosh)),
+        Operator::make_unary("tanh", lift1!(Jet::tanh)),
+        Operator::make_unary("asinh", lift1!(Jet::asinh)),
+        Operator::make_unary("acosh", lift1!(Jet::acosh)),
+        Operator::make_unary("atanh", lift1!(Jet::atanh)),
+        Operator::make_unary("floor", lift1!(Jet::floor)),
+        Operator::make_unary("round", lift1!(Jet::round)),
+        Operator::make_unary("ceil", lift1!(Jet::ceil)),
+        Operator::make_unary("trunc", lift1!(Jet::trunc)),
+        Operator::make_unary("exp", lift1!(Jet::exp)),
+        Operator::make_unary("fract", lift1!(Jet::fract)),
+        Operator::make_unary("sqrt", lift1!(Jet::sqrt)),
+        Operator::make_unary("cbrt", lift1!(Jet::cbrt)),
+        Operator::make_unary("ln", lift1!(Jet::ln)),
+        Operator::make_unary("log2", lift1!(Jet::log2)),
+        Operator::make_unary("log10", lift1!(Jet::log10)),
+        Operator::make_unary("log", lift1!(Jet::ln)),
+        Operator::make_constant("PI", c(PI)),
+        Operator::make_constant("π", c(PI)),
+        Operator::make_constant("E", c(E)),
+        Operator::make_constant("e", c(E)),
+        Operator::make_constant("TAU", c(TAU)),
+        Operator::make_constant("τ", c(TAU)),
+    ]
+}
+
+/// The operators of exmex's float set, on jets.
+#[derive(Clone, Debug)]
+pub struct JetOps;
+
 impl MakeOperators<Jet> for JetOps {
     fn make<'a>() -> Vec<Operator<'a, Jet>> {
-        use std::f64::consts::{E, PI, TAU};
-        let sign = |repr, prio, apply: fn(Jet, Jet) -> Jet, unary: fn(Jet) -> Jet| {
-            Operator::make_bin_unary(
-                repr,
-                BinOp {
-                    apply,
-                    prio,
-                    is_commutative: repr == "+",
-                },
-                unary,
-            )
+        operators()
+    }
+}
+
+/// One step of a [`Tape`]: its value is a constant, the variable, or an
+/// operation on the values of earlier steps (by index).
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Step {
+    Const(Jet),
+    Var,
+    Un(fn(Jet) -> Jet, usize),
+    Bin(fn(Jet, Jet) -> Jet, usize, usize),
+}
+
+/// A number that records the operations exmex performs on it: a constant
+/// (folded on the spot with the jet operation itself) or a step of a
+/// shared recording. Only used while compiling a [`Tape`].
+#[derive(Clone, Debug)]
+pub(super) enum Traced {
+    Const(Jet),
+    Step(Rc<RefCell<Vec<Step>>>, usize),
+}
+
+impl Default for Traced {
+    fn default() -> Self {
+        Self::Const(Jet::default())
+    }
+}
+
+impl FromStr for Traced {
+    type Err = std::num::ParseFloatError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Jet::from_str(s).map(Self::Const)
+    }
+}
+
+impl Traced {
+    /// The index of this value's step on `tape`, recording a constant.
+    fn index_on(self, tape: &RefCell<Vec<Step>>) -> usize {
+        match self {
+            Self::Step(_, i) => i,
+            Self::Const(j) => {
+                let mut t = tape.borrow_mut();
+                t.push(Step::Const(j));
+                t.len() - 1
+            }
+        }
+    }
+
+    fn record(tape: Rc<RefCell<Vec<Step>>>, step: Step) -> Self {
+        let i = {
+            let mut t = tape.borrow_mut();
+            t.push(step);
+            t.len() - 1
         };
-        vec![
-            bin("^", 4, false, Jet::pow),
-            bin("*", 2, true, Jet::mul),
-            bin("/", 3, false, Jet::div),
-            sign("+", 0, Jet::add, |a| a),
-            sign("-", 1, Jet::sub, Jet::neg),
-            bin("atan2", 0, false, Jet::atan2),
-            bin("min", 0, false, Jet::min),
-            bin("max", 0, false, Jet::max),
-            Operator::make_unary("abs", Jet::abs),
-            Operator::make_unary("signum", |a| a.step(f64::signum)),
-            Operator::make_unary("sin", Jet::sin),
-            Operator::make_unary("cos", Jet::cos),
-            Operator::make_unary("tan", Jet::tan),
-            Operator::make_unary("asin", Jet::asin),
-            Operator::make_unary("acos", Jet::acos),
-            Operator::make_unary("atan", Jet::atan),
-            Operator::make_unary("sinh", Jet::sinh),
-            Operator::make_unary("cosh", Jet::cosh),
-            Operator::make_unary("tanh", Jet::tanh),
-            Operator::make_unary("asinh", Jet::asinh),
-            Operator::make_unary("acosh", Jet::acosh),
-            Operator::make_unary("atanh", Jet::atanh),
-            Operator::make_unary("floor", |a| a.step(f64::floor)),
-            Operator::make_unary("round", |a| a.step(f64::round)),
-            Operator::make_unary("ceil", |a| a.step(f64::ceil)),
-            Operator::make_unary("trunc", |a| a.step(f64::trunc)),
-            Operator::make_unary("exp", Jet::exp),
-            Operator::make_unary("fract", |a| Jet {
-                v: a.v.fract(),
-                ..a
-            }),
-            Operator::make_unary("sqrt", Jet::sqrt),
-            Operator::make_unary("cbrt", Jet::cbrt),
-            Operator::make_unary("ln", Jet::ln),
-            Operator::make_unary("log2", |a| a.ln().scale(std::f64::consts::LOG2_E)),
-            Operator::make_unary("log10", |a| a.ln().scale(std::f64::consts::LOG10_E)),
-            Operator::make_unary("log", Jet::ln),
-            Operator::make_constant("PI", Jet::constant(PI)),
-            Operator::make_constant("π", Jet::constant(PI)),
-            Operator::make_constant("E", Jet::constant(E)),
-            Operator::make_constant("e", Jet::constant(E)),
-            Operator::make_constant("TAU", Jet::constant(TAU)),
-            Operator::make_constant("τ", Jet::constant(TAU)),
-        ]
+        Self::Step(tape, i)
+    }
+}
+
+impl JetArith for Traced {
+    fn constant(j: Jet) -> Self {
+        Self::Const(j)
+    }
+
+    fn lift1(self, f: fn(Jet) -> Jet) -> Self {
+        match self {
+            Self::Const(j) => Self::Const(f(j)),
+            Self::Step(tape, i) => Self::record(tape, Step::Un(f, i)),
+        }
+    }
+
+    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self {
+        let tape = match (&self, &o) {
+            (Self::Const(a), Self::Const(b)) => return Self::Const(f(*a, *b)),
+            (Self::Step(t, _), _) | (_, Self::Step(t, _)) => Rc::clone(t),
+        };
+        let a = self.index_on(&tape);
+        let b = o.index_on(&tape);
+        Self::record(tape, Step::Bin(f, a, b))
+    }
+}
+
+/// The operators on [`Traced`] numbers (the same table as [`JetOps`]).
+#[derive(Clone, Debug)]
+pub(super) struct TracedOps;
+
+impl MakeOperators<Traced> for TracedOps {
+    fn make<'a>() -> Vec<Operator<'a, Traced>> {
+        operators()
+    }
+}
+
+/// An expression of one variable compiled to a straight-line list of jet
+/// operations: exactly the operations, in exactly the order, that exmex's
+/// evaluation on [`Jet`]s performs (recorded by evaluating it once on
+/// [`Traced`] numbers), so the results are bitwise the same, without
+/// exmex's per-call bookkeeping.
+#[derive(Clone, Debug)]
+pub(super) struct Tape {
+    steps: Vec<Step>,
+}
+
+impl Tape {
+    /// The tape of an evaluation's result `out`, recorded on `tape`.
+    pub(super) fn from_traced(out: Traced, tape: &Rc<RefCell<Vec<Step>>>) -> Self {
+        let steps = match out {
+            Traced::Const(j) => vec![Step::Const(j)],
+            Traced::Step(_, i) => {
+                let mut steps = tape.borrow().clone();
+                steps.truncate(i + 1);
+                steps
+            }
+        };
+        Self { steps }
+    }
+
+    /// A fresh recording holding the variable (step 0), and its value.
+    pub(super) fn variable() -> (Rc<RefCell<Vec<Step>>>, Traced) {
+        let tape = Rc::new(RefCell::new(vec![Step::Var]));
+        let var = Traced::Step(Rc::clone(&tape), 0);
+        (tape, var)
+    }
+
+    /// The value of the last step with the variable at `x`.
+    pub(super) fn eval(&self, x: f64) -> Jet {
+        const ON_STACK: usize = 24;
+        let n = self.steps.len();
+        if n <= ON_STACK {
+            let mut vals = [Jet::default(); ON_STACK];
+            self.run(x, &mut vals[..n])
+        } else {
+            self.run(x, &mut vec![Jet::default(); n])
+        }
+    }
+
+    fn run(&self, x: f64, vals: &mut [Jet]) -> Jet {
+        for (i, step) in self.steps.iter().enumerate() {
+            vals[i] = match *step {
+                Step::Const(j) => j,
+                Step::Var => Jet::variable(x),
+                Step::Un(f, a) => f(vals[a]),
+                Step::Bin(f, a, b) => f(vals[a], vals[b]),
+            };
+        }
+        vals.last().copied().unwrap_or_default()
     }
 }

@@ -17,7 +17,7 @@ use exmex::prelude::*;
 use exmex::{FlatEx, FloatOpsFactory, MatchLiteral};
 use thiserror::Error;
 
-use jet::JetOps;
+use jet::{JetOps, Tape, TracedOps};
 
 /// The longest expression accepted, in bytes (a 100-term Fourier series is
 /// about 1.5 kB).
@@ -242,6 +242,20 @@ impl Expr {
     }
 }
 
+/// Records exmex's evaluation of `text` (already parsed on jets) as a
+/// [`Tape`]: the same parse on numbers that trace the operations, evaluated
+/// once. None if that fails (it cannot, as the parse is the same).
+fn record(text: &str, constant: bool) -> Option<Tape> {
+    let ex = FlatEx::<jet::Traced, TracedOps, SciNumber>::parse(&with_pi(text)).ok()?;
+    let (tape, var) = Tape::variable();
+    let out = if constant {
+        ex.eval(&[]).ok()?
+    } else {
+        ex.eval(&[var]).ok()?
+    };
+    Some(Tape::from_traced(out, &tape))
+}
+
 /// A parsed expression of one variable whose value, first and second
 /// derivative are evaluated together and exactly (forward mode, see
 /// [`Jet`]); the gaits' `aK = f(t)`.
@@ -249,6 +263,9 @@ impl Expr {
 pub struct TimeExpr {
     text: String,
     ex: JetEx,
+    /// exmex's evaluation of `ex`, recorded once (None if recording failed:
+    /// then `ex` is evaluated).
+    tape: Option<Tape>,
 }
 
 impl TimeExpr {
@@ -257,10 +274,12 @@ impl TimeExpr {
     /// # Errors
     /// As [`Expr::parse`].
     pub fn parse(text: &str, var: &str) -> Result<Self, ExprError> {
-        let ex = parse_flat(text, &[var])?;
+        let ex: JetEx = parse_flat(text, &[var])?;
+        let tape = record(text, ex.var_names().is_empty());
         Ok(Self {
             text: text.to_string(),
             ex,
+            tape,
         })
     }
 
@@ -273,6 +292,14 @@ impl TimeExpr {
     /// (f, f′, f″) at `x`; non-finite parts come back as they are.
     #[must_use]
     pub fn eval(&self, x: f64) -> Jet {
+        match &self.tape {
+            Some(tape) => tape.eval(x),
+            None => self.eval_exmex(x),
+        }
+    }
+
+    /// (f, f′, f″) at `x` by exmex's own evaluation.
+    fn eval_exmex(&self, x: f64) -> Jet {
         let nan = Jet {
             v: f64::NAN,
             d1: f64::NAN,
@@ -336,6 +363,70 @@ mod tests {
                     (d2 - b.d2).abs() < 1e-4 * (1.0 + d2.abs()),
                     "{text} d2 at {t}"
                 );
+            }
+        }
+    }
+
+    /// Bitwise equality of two jets, NaN equal to NaN.
+    fn same(a: Jet, b: Jet) -> bool {
+        let eq = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
+        eq(a.v, b.v) && eq(a.d1, b.d1) && eq(a.d2, b.d2)
+    }
+
+    #[test]
+    fn tape_is_bitwise_exmex() {
+        let mut cases: Vec<String> = [
+            "0.3*cos(t)+0.4",
+            "0.3*cos(t+pi/6)-0.4",
+            "0.3*cos(t+4*pi/3)-0.4",
+            "t^3-2*t^2+t",
+            "-t^2+-2*-t/3*t-t-t+t",
+            "2^3^2*t/4/5*6",
+            "exp(-t)*sin(3*t)",
+            "sqrt(1+t^2)/(2+cos(t))",
+            "atan(t)+tan(0.3*t)-ln(2+t)",
+            "atan2(sin(t), 2+cos(t))",
+            "min(t, 1)+max(2*t, -1)+abs(t-1)+signum(t-1)",
+            "(t-3)^2 + 2^t + t^t",
+            "floor(t)+round(t)+ceil(t)+trunc(t)+fract(t)",
+            "asin(0.4*t)+acos(0.3*t)+sinh(t)/cosh(t)-tanh(t)",
+            "cbrt(2+t)+log10(3+t)+log2(1+t)+asinh(t)+acosh(2+t)+atanh(0.2*t)+log(t)",
+            "2*pi*e/TAU",
+            "1/0*t",
+            "ln(-t)",
+        ]
+        .iter()
+        .map(|s| (*s).to_string())
+        .collect();
+        cases.push(fourier(100));
+        // Random sums and products of terms, seeded.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |k: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % k
+        };
+        let terms = [
+            "t", "0.5", "sin(t)", "cos(2*t)", "(t-1)", "exp(-t)", "t^2", "pi",
+        ];
+        let ops = ["+", "-", "*", "/", "^"];
+        for _ in 0..200 {
+            let mut s = terms[next(8) as usize].to_string();
+            for _ in 0..next(8) {
+                s.push_str(ops[next(5) as usize]);
+                if next(4) == 0 {
+                    s.push('-');
+                }
+                s.push_str(terms[next(8) as usize]);
+            }
+            cases.push(s);
+        }
+        for text in &cases {
+            let e = TimeExpr::parse(text, "t").unwrap();
+            assert!(e.tape.is_some(), "{text}");
+            for &t in &[-1.3, 0.0, 0.4, 1.1, 1.7, 25.0] {
+                assert!(same(e.eval(t), e.eval_exmex(t)), "{text} at {t}");
             }
         }
     }
