@@ -487,8 +487,10 @@ impl DynamicModel {
         }
     }
 
-    /// Geometry pass: mass matrix, velocity-product terms c = Σ m J_Pᵀ J̇_P q̇
-    /// and the constraint drift term Ẇ q̇, all in world coordinates.
+    /// Geometry pass: mass matrix, velocity-product terms c = Σ m J_Pᵀ J̇_P q̇,
+    /// the constraint matrix W (n_k · J_{P_k}, the same rows as
+    /// [`Self::build_constraints`] up to rounding) and the constraint drift
+    /// term Ẇ q̇, all in world coordinates.
     fn build_dynamics(&mut self, q: &[f64], qd: &[f64]) {
         let m = self.snake.links();
         let n = m + 2;
@@ -505,6 +507,8 @@ impl DynamicModel {
         ws.coriolis.resize(n, 0.0);
         ws.wdot_qd.clear();
         ws.wdot_qd.resize(m, 0.0);
+        ws.w.clear();
+        ws.w.resize(m * n, 0.0);
         let r0 = [q[0], q[1]];
         // Walk the chain: heading ψ, its rate, the current point and its
         // velocity-product acceleration a0 (J̇ q̇), and the joint points so far.
@@ -575,15 +579,20 @@ impl DynamicModel {
                     }
                 }
             }
-            // Wheel constraint k: n_k · Ṗ_k = 0; its derivative gives
-            // (Ẇ q̇)_k = −ψ̇_k u_k·Ṗ_k + n_k · a0_k.
+            // Wheel constraint k: n_k · Ṗ_k = 0, row k of W = n_k · J_P;
+            // its derivative gives (Ẇ q̇)_k = −ψ̇_k u_k·Ṗ_k + n_k · a0_k.
             let nk = perp(u);
+            let w_row = &mut ws.w[k * n..(k + 1) * n];
+            w_row[0] = nk[0];
+            w_row[1] = nk[1];
             let mut vel = [qd[0], qd[1]];
             let d = perp([p[0] - r0[0], p[1] - r0[1]]);
+            w_row[2] = nk[0] * d[0] + nk[1] * d[1];
             vel[0] += d[0] * qd[2];
             vel[1] += d[1] * qd[2];
             for (l, qj) in joints.iter().enumerate() {
                 let d = perp([p[0] - qj[0], p[1] - qj[1]]);
+                w_row[3 + l] = nk[0] * d[0] + nk[1] * d[1];
                 vel[0] += d[0] * qd[3 + l];
                 vel[1] += d[1] * qd[3 + l];
             }
@@ -686,7 +695,6 @@ impl DynamicModel {
         let nf = n - 1;
         let cc = self.commanded_coord();
         self.build_dynamics(q, qd);
-        self.build_constraints(q);
         let free = |i: usize| if i < cc { i } else { i + 1 };
         let mut h = std::mem::take(&mut self.ws.h);
         let mut r = std::mem::take(&mut self.ws.r);
@@ -888,6 +896,22 @@ mod tests {
                 .map(|j| (wp[k * n + j] - wm[k * n + j]) / (2.0 * h) * qd[j])
                 .sum();
             assert!((fd - wdq[k]).abs() < 1e-7, "row {k}: fd {fd} vs {}", wdq[k]);
+        }
+    }
+
+    /// The W rows of the dynamics pass (n_k · J_P) equal the Pfaffian's
+    /// (eq 3) to rounding.
+    #[test]
+    fn chain_constraint_rows_match_pfaffian() {
+        for m in [3, 5, 8] {
+            let mut md = model(m);
+            let n = m + 2;
+            let q: Vec<f64> = (0..n).map(|i| 0.37 * (i as f64 + 1.0).sin()).collect();
+            let w = md.constraint_matrix(&q).unwrap();
+            md.build_dynamics(&q, &vec![0.0; n]);
+            for (a, b) in w.iter().zip(&md.ws.w) {
+                assert!((a - b).abs() < 1e-14, "m {m}: {a} vs {b}");
+            }
         }
     }
 
