@@ -2,7 +2,7 @@
 # The trajectory files of two release binaries (before, after) for the
 # kinematic m = 8 and dynamic Fig 13 runs of compare_*.sh, with rates and
 # summaries: byte-identical CSVs, equal summaries (but for the command line
-# and provenance), or the first difference.
+# and provenance), or the first difference and the largest change per column.
 set -euo pipefail
 A=${1:?first binary}
 B=${2:?second binary}
@@ -26,6 +26,18 @@ for f in k8.csv d4.csv; do
     echo "identical: $f"
   else
     echo "DIFFERENT: $f"; cmp "out/same/a_$f" "out/same/b_$f" || true
+    # How far the values moved: per column, the largest |a - b| (same rows).
+    python3 - "out/same/a_$f" "out/same/b_$f" <<'PY'
+import sys
+import numpy as np
+a, b = (np.genfromtxt(p, delimiter=",", names=True) for p in sys.argv[1:3])
+if a.shape != b.shape:
+    print(f"  rows differ: {a.shape} vs {b.shape}")
+else:
+    worst = {n: float(np.max(np.abs(a[n] - b[n]))) for n in a.dtype.names}
+    print("  max |diff| per column: " + ", ".join(f"{n} {v:.3g}" for n, v in worst.items()))
+    print(f"  max |diff| overall: {max(worst.values()):.3g}")
+PY
   fi
 done
 # Summaries: equal but for the command line and provenance.

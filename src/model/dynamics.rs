@@ -217,9 +217,53 @@ fn perp(v: [f64; 2]) -> [f64; 2] {
     [-v[1], v[0]]
 }
 
+/// Calls `$f` with its leading size argument a literal for the small sizes
+/// of the robots simulated most (3 to 10 coordinates), so that each inlined
+/// copy has its loop bounds known to the compiler; the same operations.
+macro_rules! sized {
+    ($f:ident, $n:expr $(, $arg:expr)*) => {
+        match $n {
+            3 => $f(3 $(, $arg)*),
+            4 => $f(4 $(, $arg)*),
+            5 => $f(5 $(, $arg)*),
+            6 => $f(6 $(, $arg)*),
+            7 => $f(7 $(, $arg)*),
+            8 => $f(8 $(, $arg)*),
+            9 => $f(9 $(, $arg)*),
+            10 => $f(10 $(, $arg)*),
+            n => $f(n $(, $arg)*),
+        }
+    };
+}
+
 /// In-place Cholesky of an n×n SPD matrix (row-major, lower triangle used).
 /// Returns the smallest/largest pivot ratio, or None if not positive definite.
 fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
+    sized!(cholesky_n, n, a)
+}
+
+/// Solves L Lᵀ x = b in place with the factor from [`cholesky`].
+fn chol_solve(n: usize, l: &[f64], x: &mut [f64]) {
+    sized!(chol_solve_n, n, l, x);
+}
+
+/// Solves L Lᵀ X = B in place for the `cols` columns of the row-major
+/// n×cols matrix `x` (factor from [`cholesky`]): every column undergoes
+/// exactly the operations of [`chol_solve`], side by side.
+fn chol_solve_columns(n: usize, cols: usize, l: &[f64], x: &mut [f64]) {
+    match cols {
+        2 => sized!(chol_solve_columns_n, n, 2, l, x),
+        3 => sized!(chol_solve_columns_n, n, 3, l, x),
+        4 => sized!(chol_solve_columns_n, n, 4, l, x),
+        5 => sized!(chol_solve_columns_n, n, 5, l, x),
+        _ => chol_solve_columns_n(n, cols, l, x),
+    }
+}
+
+/// [`cholesky`]'s body.
+#[inline(always)]
+fn cholesky_n(n: usize, a: &mut [f64]) -> Option<f64> {
+    let a = &mut a[..n * n];
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for j in 0..n {
         let (_, from_j) = a.split_at_mut(j * n);
@@ -246,8 +290,10 @@ fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
     Some(if hi > 0.0 { lo / hi } else { 0.0 })
 }
 
-/// Solves L Lᵀ x = b in place with the factor from [`cholesky`].
-fn chol_solve(n: usize, l: &[f64], x: &mut [f64]) {
+/// [`chol_solve`]'s body.
+#[inline(always)]
+fn chol_solve_n(n: usize, l: &[f64], x: &mut [f64]) {
+    let (l, x) = (&l[..n * n], &mut x[..n]);
     for i in 0..n {
         let row = &l[i * n..i * n + i + 1];
         let mut s = x[i];
@@ -265,10 +311,10 @@ fn chol_solve(n: usize, l: &[f64], x: &mut [f64]) {
     }
 }
 
-/// Solves L Lᵀ X = B in place for the `cols` columns of the row-major
-/// n×cols matrix `x` (factor from [`cholesky`]): every column undergoes
-/// exactly the operations of [`chol_solve`], side by side.
-fn chol_solve_columns(n: usize, cols: usize, l: &[f64], x: &mut [f64]) {
+/// [`chol_solve_columns`]'s body.
+#[inline(always)]
+fn chol_solve_columns_n(n: usize, cols: usize, l: &[f64], x: &mut [f64]) {
+    let (l, x) = (&l[..n * n], &mut x[..n * cols]);
     for i in 0..n {
         let (done, rest) = x.split_at_mut(i * cols);
         let xi = &mut rest[..cols];
