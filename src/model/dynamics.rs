@@ -194,6 +194,8 @@ pub struct DynamicModel {
 /// Scratch buffers reused between evaluations (no allocation per step).
 #[derive(Clone, Debug, Default)]
 struct Workspace {
+    /// The walked point masses, in chain order.
+    points: Vec<PointMass>,
     mass: Vec<f64>,
     w: Vec<f64>,
     coriolis: Vec<f64>,
@@ -203,13 +205,25 @@ struct Workspace {
     minv_wt: Vec<f64>,
     gf: Vec<f64>,
     joints: Vec<[f64; 2]>,
-    jac: Vec<f64>,
     /// Body-frame geometry of the constraints (eq 3).
     geo: Geometry<f64>,
     /// h, r and M_ff⁻¹ h of the KKT solve.
     h: Vec<f64>,
     r: Vec<f64>,
     minv_h: Vec<f64>,
+}
+
+/// A point mass of the chain (a link centre or a joint).
+#[derive(Clone, Copy, Debug, Default)]
+struct PointMass {
+    /// World position (m).
+    pos: [f64; 2],
+    /// Mass (kg).
+    mass: f64,
+    /// Velocity-product acceleration J̇ q̇ (m/s²).
+    acc: [f64; 2],
+    /// How many joints precede it (its Jacobian has columns α_l, l < this).
+    joints: usize,
 }
 
 /// ⊥(v) = (−v_y, v_x).
@@ -538,93 +552,52 @@ impl DynamicModel {
     /// [`Self::build_constraints`] up to rounding) and the constraint drift
     /// term Ẇ q̇, all in world coordinates.
     fn build_dynamics(&mut self, q: &[f64], qd: &[f64]) {
+        self.walk_chain(q, qd);
+        self.assemble_mass();
+    }
+
+    /// Walks the chain: the point masses (link centres and joints, with
+    /// their velocity-product accelerations J̇ q̇) into `ws.points`, the joint
+    /// positions into `ws.joints`, W and Ẇ q̇.
+    fn walk_chain(&mut self, q: &[f64], qd: &[f64]) {
         let m = self.snake.links();
         let n = m + 2;
         let half = 0.5 * self.snake.link_length();
-        let (ml, mj, inertia) = (
-            self.params.mass_link_kg,
-            self.params.mass_joint_kg,
-            self.params.inertia_kg_m2,
-        );
+        let (ml, mj) = (self.params.mass_link_kg, self.params.mass_joint_kg);
         let ws = &mut self.ws;
-        ws.mass.clear();
-        ws.mass.resize(n * n, 0.0);
-        ws.coriolis.clear();
-        ws.coriolis.resize(n, 0.0);
         ws.wdot_qd.clear();
         ws.wdot_qd.resize(m, 0.0);
         ws.w.clear();
         ws.w.resize(m * n, 0.0);
+        ws.points.clear();
+        ws.joints.clear();
         let r0 = [q[0], q[1]];
-        // Walk the chain: heading ψ, its rate, the current point and its
-        // velocity-product acceleration a0 (J̇ q̇), and the joint points so far.
+        // Heading ψ, its rate, the current point and its velocity-product
+        // acceleration a0 (J̇ q̇).
         let mut psi = q[2];
         let mut psi_rate = qd[2];
         let mut p = r0;
         let mut a0 = [0.0, 0.0];
-        let mut joints = std::mem::take(&mut ws.joints);
-        joints.clear();
-        let mut jac = std::mem::take(&mut ws.jac);
-        jac.clear();
-        jac.resize(2 * n, 0.0);
-        // Adds point mass `mass` at `pt` (with a0) whose Jacobian columns for
-        // α_l are ⊥(pt − Q_l) for l < n_joints.
-        let add_point = |mass: f64,
-                         pt: [f64; 2],
-                         acc0: [f64; 2],
-                         joints: &[[f64; 2]],
-                         jac: &mut [f64],
-                         mm: &mut [f64],
-                         cor: &mut [f64]| {
-            if mass == 0.0 {
-                return;
-            }
-            jac.fill(0.0);
-            jac[0] = 1.0;
-            jac[n + 1] = 1.0;
-            let d = perp([pt[0] - r0[0], pt[1] - r0[1]]);
-            jac[2] = d[0];
-            jac[n + 2] = d[1];
-            for (l, qj) in joints.iter().enumerate() {
-                let d = perp([pt[0] - qj[0], pt[1] - qj[1]]);
-                jac[3 + l] = d[0];
-                jac[n + 3 + l] = d[1];
-            }
-            let used = 3 + joints.len();
-            // Upper triangle only: entry (j, i) is the same product
-            // (mirrored at the end).
-            let (jx, jy) = (&jac[..used], &jac[n..n + used]);
-            for i in 0..used {
-                let (ui, vi) = (jx[i], jy[i]);
-                cor[i] += mass * (ui * acc0[0] + vi * acc0[1]);
-                let row = &mut mm[i * n + i..i * n + used];
-                for ((e, x), y) in row.iter_mut().zip(&jx[i..]).zip(&jy[i..]) {
-                    *e += mass * (ui * x + vi * y);
-                }
-            }
-        };
         for k in 0..m {
             let (s, c) = psi.sin_cos();
             let u = [c, s];
-            if k > 0 {
-                // Second half of link k: from Q_{k−1} to P_k.
-                p = [p[0] + half * u[0], p[1] + half * u[1]];
-                a0 = [
+            let step = |p: &mut [f64; 2], a0: &mut [f64; 2]| {
+                *p = [p[0] + half * u[0], p[1] + half * u[1]];
+                *a0 = [
                     a0[0] - half * psi_rate * psi_rate * u[0],
                     a0[1] - half * psi_rate * psi_rate * u[1],
                 ];
+            };
+            if k > 0 {
+                // Second half of link k: from Q_{k−1} to P_k.
+                step(&mut p, &mut a0);
             }
-            // Link k centre: translational mass and rotational inertia.
-            add_point(ml, p, a0, &joints, &mut jac, &mut ws.mass, &mut ws.coriolis);
-            if inertia != 0.0 {
-                // J_ψ = (0, 0, 1, 1 … 1 (k entries), 0 …), no J̇ term.
-                let used = 3 + k;
-                for i in 2..used {
-                    for j in i..used {
-                        ws.mass[i * n + j] += inertia;
-                    }
-                }
-            }
+            ws.points.push(PointMass {
+                pos: p,
+                mass: ml,
+                acc: a0,
+                joints: ws.joints.len(),
+            });
             // Wheel constraint k: n_k · Ṗ_k = 0, row k of W = n_k · J_P;
             // its derivative gives (Ẇ q̇)_k = −ψ̇_k u_k·Ṗ_k + n_k · a0_k.
             let nk = perp(u);
@@ -636,7 +609,7 @@ impl DynamicModel {
             w_row[2] = nk[0] * d[0] + nk[1] * d[1];
             vel[0] += d[0] * qd[2];
             vel[1] += d[1] * qd[2];
-            for (l, qj) in joints.iter().enumerate() {
+            for (l, qj) in ws.joints.iter().enumerate() {
                 let d = perp([p[0] - qj[0], p[1] - qj[1]]);
                 w_row[3 + l] = nk[0] * d[0] + nk[1] * d[1];
                 vel[0] += d[0] * qd[3 + l];
@@ -646,19 +619,71 @@ impl DynamicModel {
                 -psi_rate * (u[0] * vel[0] + u[1] * vel[1]) + nk[0] * a0[0] + nk[1] * a0[1];
             if k + 1 < m {
                 // First half of link k: P_k to Q_k, the joint point mass.
-                p = [p[0] + half * u[0], p[1] + half * u[1]];
-                a0 = [
-                    a0[0] - half * psi_rate * psi_rate * u[0],
-                    a0[1] - half * psi_rate * psi_rate * u[1],
-                ];
-                add_point(mj, p, a0, &joints, &mut jac, &mut ws.mass, &mut ws.coriolis);
-                joints.push(p);
+                step(&mut p, &mut a0);
+                ws.points.push(PointMass {
+                    pos: p,
+                    mass: mj,
+                    acc: a0,
+                    joints: ws.joints.len(),
+                });
+                ws.joints.push(p);
                 psi += q[3 + k];
                 psi_rate += qd[3 + k];
             }
         }
-        ws.joints = joints;
-        ws.jac = jac;
+    }
+
+    /// M = Σ m J_Pᵀ J_P + the links' rotational inertia, and c = Σ m J_Pᵀ J̇_P q̇,
+    /// from the walked points. Column j ≥ 2 of J_P is ⊥(P − O_j) for the
+    /// points P beyond its pivot O_j (r0 for θ, joint Q_l for α_l), so with
+    /// the moments about O_j over those points, V_j = Σ m (P − O_j) and
+    /// U_j = Σ m |P − O_j|², M_ij = U_j + (O_j − O_i)·V_j for 2 ≤ i ≤ j:
+    /// O(m) per column instead of a triangle of products per point.
+    fn assemble_mass(&mut self) {
+        let m = self.snake.links();
+        let n = m + 2;
+        let inertia = self.params.inertia_kg_m2;
+        let ws = &mut self.ws;
+        ws.mass.clear();
+        ws.mass.resize(n * n, 0.0);
+        ws.coriolis.clear();
+        ws.coriolis.resize(n, 0.0);
+        let pivot = |j: usize, r0: [f64; 2]| if j == 2 { r0 } else { ws.joints[j - 3] };
+        let r0 = ws.points[0].pos;
+        let (mut total, mut cx, mut cy) = (0.0, 0.0, 0.0);
+        for pt in &ws.points {
+            total += pt.mass;
+            cx += pt.mass * pt.acc[0];
+            cy += pt.mass * pt.acc[1];
+        }
+        ws.mass[0] = total;
+        ws.mass[n + 1] = total;
+        ws.coriolis[0] = cx;
+        ws.coriolis[1] = cy;
+        for j in 2..n {
+            let oj = pivot(j, r0);
+            // Points beyond the pivot: all for θ, those after joint j − 3.
+            let after = if j == 2 { 0 } else { j - 3 + 1 };
+            let (mut v, mut u, mut c) = ([0.0, 0.0], 0.0, 0.0);
+            for pt in ws.points.iter().filter(|pt| pt.joints >= after) {
+                let d = [pt.pos[0] - oj[0], pt.pos[1] - oj[1]];
+                v = [v[0] + pt.mass * d[0], v[1] + pt.mass * d[1]];
+                u += pt.mass * (d[0] * d[0] + d[1] * d[1]);
+                let e = perp(d);
+                c += pt.mass * (e[0] * pt.acc[0] + e[1] * pt.acc[1]);
+            }
+            ws.coriolis[j] = c;
+            // Translation columns: e_x · ⊥d = −d_y, e_y · ⊥d = d_x.
+            ws.mass[j] = -v[1];
+            ws.mass[n + j] = v[0];
+            // Links k ≥ j − 2 turn with every angle 2..=j: inertia each.
+            let rot = inertia * (n - j) as f64;
+            for i in 2..=j {
+                let oi = pivot(i, r0);
+                let o = [oj[0] - oi[0], oj[1] - oi[1]];
+                ws.mass[i * n + j] = u + o[0] * v[0] + o[1] * v[1] + rot;
+            }
+        }
         // M is symmetric: the lower triangle from the upper one.
         for i in 1..n {
             for j in 0..i {
