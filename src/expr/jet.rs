@@ -566,10 +566,14 @@ impl Tape {
 
     /// The value of the last step with the variable at `x`.
     pub(super) fn eval(&self, x: f64) -> Jet {
-        const ON_STACK: usize = 24;
+        const SHORT: usize = 12;
+        const LONG: usize = 64;
         let n = self.steps.len();
-        if n <= ON_STACK {
-            let mut vals = [Jet::default(); ON_STACK];
+        if n <= SHORT {
+            let mut vals = [Jet::default(); SHORT];
+            self.run(x, &mut vals[..n])
+        } else if n <= LONG {
+            let mut vals = [Jet::default(); LONG];
             self.run(x, &mut vals[..n])
         } else {
             self.run(x, &mut vec![Jet::default(); n])
