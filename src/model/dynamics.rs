@@ -59,7 +59,7 @@
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
-use super::kinematics::pfaffian;
+use super::kinematics::Geometry;
 use super::{Joint, ModelError, Snake};
 
 /// Relative pivot / eigenvalue threshold below which the Schur complement
@@ -194,17 +194,36 @@ pub struct DynamicModel {
 /// Scratch buffers reused between evaluations (no allocation per step).
 #[derive(Clone, Debug, Default)]
 struct Workspace {
+    /// The walked point masses, in chain order.
+    points: Vec<PointMass>,
     mass: Vec<f64>,
     w: Vec<f64>,
     coriolis: Vec<f64>,
     wdot_qd: Vec<f64>,
     chol: Vec<f64>,
     g: Vec<f64>,
-    tmp: Vec<f64>,
     minv_wt: Vec<f64>,
     gf: Vec<f64>,
     joints: Vec<[f64; 2]>,
-    jac: Vec<f64>,
+    /// Body-frame geometry of the constraints (eq 3).
+    geo: Geometry<f64>,
+    /// h, r and M_ff⁻¹ h of the KKT solve.
+    h: Vec<f64>,
+    r: Vec<f64>,
+    minv_h: Vec<f64>,
+}
+
+/// A point mass of the chain (a link centre or a joint).
+#[derive(Clone, Copy, Debug, Default)]
+struct PointMass {
+    /// World position (m).
+    pos: [f64; 2],
+    /// Mass (kg).
+    mass: f64,
+    /// Velocity-product acceleration J̇ q̇ (m/s²).
+    acc: [f64; 2],
+    /// How many joints precede it (its Jacobian has columns α_l, l < this).
+    joints: usize,
 }
 
 /// ⊥(v) = (−v_y, v_x).
@@ -212,14 +231,60 @@ fn perp(v: [f64; 2]) -> [f64; 2] {
     [-v[1], v[0]]
 }
 
+/// Calls `$f` with its leading size argument a literal for the small sizes
+/// of the robots simulated most (3 to 10 coordinates), so that each inlined
+/// copy has its loop bounds known to the compiler; the same operations.
+macro_rules! sized {
+    ($f:ident, $n:expr $(, $arg:expr)*) => {
+        match $n {
+            3 => $f(3 $(, $arg)*),
+            4 => $f(4 $(, $arg)*),
+            5 => $f(5 $(, $arg)*),
+            6 => $f(6 $(, $arg)*),
+            7 => $f(7 $(, $arg)*),
+            8 => $f(8 $(, $arg)*),
+            9 => $f(9 $(, $arg)*),
+            10 => $f(10 $(, $arg)*),
+            n => $f(n $(, $arg)*),
+        }
+    };
+}
+
 /// In-place Cholesky of an n×n SPD matrix (row-major, lower triangle used).
 /// Returns the smallest/largest pivot ratio, or None if not positive definite.
 fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
+    sized!(cholesky_n, n, a)
+}
+
+/// Solves L Lᵀ x = b in place with the factor from [`cholesky`].
+fn chol_solve(n: usize, l: &[f64], x: &mut [f64]) {
+    sized!(chol_solve_n, n, l, x);
+}
+
+/// Solves L Lᵀ X = B in place for the `cols` columns of the row-major
+/// n×cols matrix `x` (factor from [`cholesky`]): every column undergoes
+/// exactly the operations of [`chol_solve`], side by side.
+fn chol_solve_columns(n: usize, cols: usize, l: &[f64], x: &mut [f64]) {
+    match cols {
+        2 => sized!(chol_solve_columns_n, n, 2, l, x),
+        3 => sized!(chol_solve_columns_n, n, 3, l, x),
+        4 => sized!(chol_solve_columns_n, n, 4, l, x),
+        5 => sized!(chol_solve_columns_n, n, 5, l, x),
+        _ => chol_solve_columns_n(n, cols, l, x),
+    }
+}
+
+/// [`cholesky`]'s body.
+#[inline(always)]
+fn cholesky_n(n: usize, a: &mut [f64]) -> Option<f64> {
+    let a = &mut a[..n * n];
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
+        let (_, from_j) = a.split_at_mut(j * n);
+        let (row_j, below) = from_j.split_at_mut(n);
+        let mut d = row_j[j];
+        for &v in &row_j[..j] {
+            d -= v * v;
         }
         if d <= 0.0 || !d.is_finite() {
             return None;
@@ -227,33 +292,70 @@ fn cholesky(n: usize, a: &mut [f64]) -> Option<f64> {
         lo = lo.min(d);
         hi = hi.max(d);
         let l = d.sqrt();
-        a[j * n + j] = l;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
+        row_j[j] = l;
+        for row_i in below.chunks_exact_mut(n) {
+            let mut s = row_i[j];
+            for (x, y) in row_i[..j].iter().zip(&row_j[..j]) {
+                s -= x * y;
             }
-            a[i * n + j] = s / l;
+            row_i[j] = s / l;
         }
     }
     Some(if hi > 0.0 { lo / hi } else { 0.0 })
 }
 
-/// Solves L Lᵀ x = b in place with the factor from [`cholesky`].
-fn chol_solve(n: usize, l: &[f64], x: &mut [f64]) {
+/// [`chol_solve`]'s body.
+#[inline(always)]
+fn chol_solve_n(n: usize, l: &[f64], x: &mut [f64]) {
+    let (l, x) = (&l[..n * n], &mut x[..n]);
     for i in 0..n {
+        let row = &l[i * n..i * n + i + 1];
         let mut s = x[i];
-        for k in 0..i {
-            s -= l[i * n + k] * x[k];
+        for (lk, xk) in row[..i].iter().zip(&x[..i]) {
+            s -= lk * xk;
         }
-        x[i] = s / l[i * n + i];
+        x[i] = s / row[i];
     }
     for i in (0..n).rev() {
         let mut s = x[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * x[k];
+        for (k, xk) in x.iter().enumerate().skip(i + 1) {
+            s -= l[k * n + i] * xk;
         }
         x[i] = s / l[i * n + i];
+    }
+}
+
+/// [`chol_solve_columns`]'s body.
+#[inline(always)]
+fn chol_solve_columns_n(n: usize, cols: usize, l: &[f64], x: &mut [f64]) {
+    let (l, x) = (&l[..n * n], &mut x[..n * cols]);
+    for i in 0..n {
+        let (done, rest) = x.split_at_mut(i * cols);
+        let xi = &mut rest[..cols];
+        for (k, xk) in done.chunks_exact(cols).enumerate() {
+            let lik = l[i * n + k];
+            for (a, b) in xi.iter_mut().zip(xk) {
+                *a -= lik * b;
+            }
+        }
+        let d = l[i * n + i];
+        for a in xi.iter_mut() {
+            *a /= d;
+        }
+    }
+    for i in (0..n).rev() {
+        let (head, later) = x.split_at_mut((i + 1) * cols);
+        let xi = &mut head[i * cols..];
+        for (k, xk) in later.chunks_exact(cols).enumerate() {
+            let lki = l[(i + 1 + k) * n + i];
+            for (a, b) in xi.iter_mut().zip(xk) {
+                *a -= lki * b;
+            }
+        }
+        let d = l[i * n + i];
+        for a in xi.iter_mut() {
+            *a /= d;
+        }
     }
 }
 
@@ -426,113 +528,90 @@ impl DynamicModel {
     fn build_constraints(&mut self, q: &[f64]) {
         let m = self.snake.links();
         let n = m + 2;
-        let (w_xi, w_b) = pfaffian(self.snake.link_length(), &q[3..]);
+        // The Pfaffian matrices of eq 3 (`kinematics::pfaffian`), entry by
+        // entry from the body-frame geometry.
+        let ws = &mut self.ws;
+        ws.geo.fill(self.snake.link_length(), None, &q[3..]);
         let (s, c) = q[2].sin_cos();
-        self.ws.w.clear();
-        self.ws.w.resize(m * n, 0.0);
+        ws.w.clear();
+        ws.w.resize(m * n, 0.0);
         for k in 0..m {
-            let row = &mut self.ws.w[k * n..(k + 1) * n];
-            let [a, b, th] = w_xi[k];
+            let row = &mut ws.w[k * n..(k + 1) * n];
+            let [a, b, th] = [0, 1, 2].map(|col| ws.geo.omega_xi(k, col));
             row[0] = a * c - b * s;
             row[1] = a * s + b * c;
             row[2] = th;
-            row[3..].copy_from_slice(&w_b[k]);
+            for (l, e) in row[3..].iter_mut().enumerate() {
+                *e = ws.geo.omega_b(k, l);
+            }
         }
     }
 
-    /// Geometry pass: mass matrix, velocity-product terms c = Σ m J_Pᵀ J̇_P q̇
-    /// and the constraint drift term Ẇ q̇, all in world coordinates.
+    /// Geometry pass: mass matrix, velocity-product terms c = Σ m J_Pᵀ J̇_P q̇,
+    /// the constraint matrix W (n_k · J_{P_k}, the same rows as
+    /// [`Self::build_constraints`] up to rounding) and the constraint drift
+    /// term Ẇ q̇, all in world coordinates.
     fn build_dynamics(&mut self, q: &[f64], qd: &[f64]) {
+        self.walk_chain(q, qd);
+        self.assemble_mass();
+    }
+
+    /// Walks the chain: the point masses (link centres and joints, with
+    /// their velocity-product accelerations J̇ q̇) into `ws.points`, the joint
+    /// positions into `ws.joints`, W and Ẇ q̇.
+    fn walk_chain(&mut self, q: &[f64], qd: &[f64]) {
         let m = self.snake.links();
         let n = m + 2;
         let half = 0.5 * self.snake.link_length();
-        let (ml, mj, inertia) = (
-            self.params.mass_link_kg,
-            self.params.mass_joint_kg,
-            self.params.inertia_kg_m2,
-        );
+        let (ml, mj) = (self.params.mass_link_kg, self.params.mass_joint_kg);
         let ws = &mut self.ws;
-        ws.mass.clear();
-        ws.mass.resize(n * n, 0.0);
-        ws.coriolis.clear();
-        ws.coriolis.resize(n, 0.0);
         ws.wdot_qd.clear();
         ws.wdot_qd.resize(m, 0.0);
+        ws.w.clear();
+        ws.w.resize(m * n, 0.0);
+        ws.points.clear();
+        ws.joints.clear();
         let r0 = [q[0], q[1]];
-        // Walk the chain: heading ψ, its rate, the current point and its
-        // velocity-product acceleration a0 (J̇ q̇), and the joint points so far.
+        // Heading ψ, its rate, the current point and its velocity-product
+        // acceleration a0 (J̇ q̇).
         let mut psi = q[2];
         let mut psi_rate = qd[2];
         let mut p = r0;
         let mut a0 = [0.0, 0.0];
-        let mut joints = std::mem::take(&mut ws.joints);
-        joints.clear();
-        let mut jac = std::mem::take(&mut ws.jac);
-        jac.clear();
-        jac.resize(2 * n, 0.0);
-        // Adds point mass `mass` at `pt` (with a0) whose Jacobian columns for
-        // α_l are ⊥(pt − Q_l) for l < n_joints.
-        let add_point = |mass: f64,
-                         pt: [f64; 2],
-                         acc0: [f64; 2],
-                         joints: &[[f64; 2]],
-                         jac: &mut [f64],
-                         mm: &mut [f64],
-                         cor: &mut [f64]| {
-            if mass == 0.0 {
-                return;
-            }
-            jac.fill(0.0);
-            jac[0] = 1.0;
-            jac[n + 1] = 1.0;
-            let d = perp([pt[0] - r0[0], pt[1] - r0[1]]);
-            jac[2] = d[0];
-            jac[n + 2] = d[1];
-            for (l, qj) in joints.iter().enumerate() {
-                let d = perp([pt[0] - qj[0], pt[1] - qj[1]]);
-                jac[3 + l] = d[0];
-                jac[n + 3 + l] = d[1];
-            }
-            let used = 3 + joints.len();
-            for i in 0..used {
-                let (ui, vi) = (jac[i], jac[n + i]);
-                cor[i] += mass * (ui * acc0[0] + vi * acc0[1]);
-                for j in 0..used {
-                    mm[i * n + j] += mass * (ui * jac[j] + vi * jac[n + j]);
-                }
-            }
-        };
         for k in 0..m {
             let (s, c) = psi.sin_cos();
             let u = [c, s];
-            if k > 0 {
-                // Second half of link k: from Q_{k−1} to P_k.
-                p = [p[0] + half * u[0], p[1] + half * u[1]];
-                a0 = [
+            let step = |p: &mut [f64; 2], a0: &mut [f64; 2]| {
+                *p = [p[0] + half * u[0], p[1] + half * u[1]];
+                *a0 = [
                     a0[0] - half * psi_rate * psi_rate * u[0],
                     a0[1] - half * psi_rate * psi_rate * u[1],
                 ];
+            };
+            if k > 0 {
+                // Second half of link k: from Q_{k−1} to P_k.
+                step(&mut p, &mut a0);
             }
-            // Link k centre: translational mass and rotational inertia.
-            add_point(ml, p, a0, &joints, &mut jac, &mut ws.mass, &mut ws.coriolis);
-            if inertia != 0.0 {
-                // J_ψ = (0, 0, 1, 1 … 1 (k entries), 0 …), no J̇ term.
-                let used = 3 + k;
-                for i in 2..used {
-                    for j in 2..used {
-                        ws.mass[i * n + j] += inertia;
-                    }
-                }
-            }
-            // Wheel constraint k: n_k · Ṗ_k = 0; its derivative gives
-            // (Ẇ q̇)_k = −ψ̇_k u_k·Ṗ_k + n_k · a0_k.
+            ws.points.push(PointMass {
+                pos: p,
+                mass: ml,
+                acc: a0,
+                joints: ws.joints.len(),
+            });
+            // Wheel constraint k: n_k · Ṗ_k = 0, row k of W = n_k · J_P;
+            // its derivative gives (Ẇ q̇)_k = −ψ̇_k u_k·Ṗ_k + n_k · a0_k.
             let nk = perp(u);
+            let w_row = &mut ws.w[k * n..(k + 1) * n];
+            w_row[0] = nk[0];
+            w_row[1] = nk[1];
             let mut vel = [qd[0], qd[1]];
             let d = perp([p[0] - r0[0], p[1] - r0[1]]);
+            w_row[2] = nk[0] * d[0] + nk[1] * d[1];
             vel[0] += d[0] * qd[2];
             vel[1] += d[1] * qd[2];
-            for (l, qj) in joints.iter().enumerate() {
+            for (l, qj) in ws.joints.iter().enumerate() {
                 let d = perp([p[0] - qj[0], p[1] - qj[1]]);
+                w_row[3 + l] = nk[0] * d[0] + nk[1] * d[1];
                 vel[0] += d[0] * qd[3 + l];
                 vel[1] += d[1] * qd[3 + l];
             }
@@ -540,19 +619,77 @@ impl DynamicModel {
                 -psi_rate * (u[0] * vel[0] + u[1] * vel[1]) + nk[0] * a0[0] + nk[1] * a0[1];
             if k + 1 < m {
                 // First half of link k: P_k to Q_k, the joint point mass.
-                p = [p[0] + half * u[0], p[1] + half * u[1]];
-                a0 = [
-                    a0[0] - half * psi_rate * psi_rate * u[0],
-                    a0[1] - half * psi_rate * psi_rate * u[1],
-                ];
-                add_point(mj, p, a0, &joints, &mut jac, &mut ws.mass, &mut ws.coriolis);
-                joints.push(p);
+                step(&mut p, &mut a0);
+                ws.points.push(PointMass {
+                    pos: p,
+                    mass: mj,
+                    acc: a0,
+                    joints: ws.joints.len(),
+                });
+                ws.joints.push(p);
                 psi += q[3 + k];
                 psi_rate += qd[3 + k];
             }
         }
-        ws.joints = joints;
-        ws.jac = jac;
+    }
+
+    /// M = Σ m J_Pᵀ J_P + the links' rotational inertia, and c = Σ m J_Pᵀ J̇_P q̇,
+    /// from the walked points. Column j ≥ 2 of J_P is ⊥(P − O_j) for the
+    /// points P beyond its pivot O_j (r0 for θ, joint Q_l for α_l), so with
+    /// the moments about O_j over those points, V_j = Σ m (P − O_j) and
+    /// U_j = Σ m |P − O_j|², M_ij = U_j + (O_j − O_i)·V_j for 2 ≤ i ≤ j:
+    /// O(m) per column instead of a triangle of products per point.
+    fn assemble_mass(&mut self) {
+        let m = self.snake.links();
+        let n = m + 2;
+        let inertia = self.params.inertia_kg_m2;
+        let ws = &mut self.ws;
+        ws.mass.clear();
+        ws.mass.resize(n * n, 0.0);
+        ws.coriolis.clear();
+        ws.coriolis.resize(n, 0.0);
+        let pivot = |j: usize, r0: [f64; 2]| if j == 2 { r0 } else { ws.joints[j - 3] };
+        let r0 = ws.points[0].pos;
+        let (mut total, mut cx, mut cy) = (0.0, 0.0, 0.0);
+        for pt in &ws.points {
+            total += pt.mass;
+            cx += pt.mass * pt.acc[0];
+            cy += pt.mass * pt.acc[1];
+        }
+        ws.mass[0] = total;
+        ws.mass[n + 1] = total;
+        ws.coriolis[0] = cx;
+        ws.coriolis[1] = cy;
+        for j in 2..n {
+            let oj = pivot(j, r0);
+            // Points beyond the pivot: all for θ, those after joint j − 3.
+            let after = if j == 2 { 0 } else { j - 3 + 1 };
+            let (mut v, mut u, mut c) = ([0.0, 0.0], 0.0, 0.0);
+            for pt in ws.points.iter().filter(|pt| pt.joints >= after) {
+                let d = [pt.pos[0] - oj[0], pt.pos[1] - oj[1]];
+                v = [v[0] + pt.mass * d[0], v[1] + pt.mass * d[1]];
+                u += pt.mass * (d[0] * d[0] + d[1] * d[1]);
+                let e = perp(d);
+                c += pt.mass * (e[0] * pt.acc[0] + e[1] * pt.acc[1]);
+            }
+            ws.coriolis[j] = c;
+            // Translation columns: e_x · ⊥d = −d_y, e_y · ⊥d = d_x.
+            ws.mass[j] = -v[1];
+            ws.mass[n + j] = v[0];
+            // Links k ≥ j − 2 turn with every angle 2..=j: inertia each.
+            let rot = inertia * (n - j) as f64;
+            for i in 2..=j {
+                let oi = pivot(i, r0);
+                let o = [oj[0] - oi[0], oj[1] - oi[1]];
+                ws.mass[i * n + j] = u + o[0] * v[0] + o[1] * v[1] + rot;
+            }
+        }
+        // M is symmetric: the lower triangle from the upper one.
+        for i in 1..n {
+            for j in 0..i {
+                ws.mass[i * n + j] = ws.mass[j * n + i];
+            }
+        }
     }
 
     fn build_mass(&mut self, q: &[f64]) {
@@ -604,6 +741,24 @@ impl DynamicModel {
         cmd_accel: f64,
         baumgarte_per_sec: f64,
     ) -> Result<Accelerations, DynamicsError> {
+        let mut out = Accelerations::default();
+        self.accelerations_into(q, qd, cmd_accel, baumgarte_per_sec, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::accelerations`] into `out`'s buffers: once they have grown to
+    /// size an evaluation allocates nothing (an ODE right-hand side).
+    ///
+    /// # Errors
+    /// As [`Self::accelerations`].
+    pub fn accelerations_into(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        cmd_accel: f64,
+        baumgarte_per_sec: f64,
+        out: &mut Accelerations,
+    ) -> Result<(), DynamicsError> {
         self.check_len(q)?;
         self.check_len(qd)?;
         let m = self.snake.links();
@@ -611,11 +766,12 @@ impl DynamicModel {
         let nf = n - 1;
         let cc = self.commanded_coord();
         self.build_dynamics(q, qd);
-        self.build_constraints(q);
         let free = |i: usize| if i < cc { i } else { i + 1 };
+        let mut h = std::mem::take(&mut self.ws.h);
+        let mut r = std::mem::take(&mut self.ws.r);
         // h = f_f − c_f − M_fc α̈_c.
-        let mut h = vec![0.0; nf];
-        for (fi, hv) in h.iter_mut().enumerate() {
+        h.clear();
+        h.extend((0..nf).map(|fi| {
             let i = free(fi);
             let mut v = -self.ws.coriolis[i] - self.ws.mass[i * n + cc] * cmd_accel;
             if i >= 3 {
@@ -623,34 +779,36 @@ impl DynamicModel {
                 v -= self.params.spring_nm_per_rad[l] * q[i]
                     + self.params.damping_nms_per_rad[l] * qd[i];
             }
-            *hv = v;
-        }
+            v
+        }));
         // r = −Ẇq̇ − W_c α̈_c − β W q̇.
-        let mut r = vec![0.0; m];
+        r.clear();
         let mut resid = 0.0f64;
-        for (k, rv) in r.iter_mut().enumerate() {
+        for k in 0..m {
             let row = &self.ws.w[k * n..(k + 1) * n];
             let wq: f64 = row.iter().zip(qd).map(|(a, b)| a * b).sum();
             resid = resid.max(wq.abs());
-            *rv = -self.ws.wdot_qd[k] - row[cc] * cmd_accel - baumgarte_per_sec * wq;
+            r.push(-self.ws.wdot_qd[k] - row[cc] * cmd_accel - baumgarte_per_sec * wq);
         }
-        let (qdd, lambda, rank_deficient) = self.solve_kkt(&h, r, cmd_accel)?;
-        Ok(Accelerations {
-            qdd,
-            lambda,
-            constraint_residual: resid,
-            rank_deficient,
-        })
+        let solved = self.solve_kkt(&h, &mut r, cmd_accel, &mut out.qdd, &mut out.lambda);
+        self.ws.h = h;
+        self.ws.r = r;
+        out.rank_deficient = solved?;
+        out.constraint_residual = resid;
+        Ok(())
     }
 
     /// Solves M_ff x_f − W_fᵀ λ = h, W_f x_f = r (with the geometry already
-    /// built) and returns (x with x_c = `cmd_value`, λ, rank-deficient?).
+    /// built; `r` is used up) into `x` (x_c = `cmd_value`) and `lambda`;
+    /// returns whether the rank-revealing fallback was used.
     fn solve_kkt(
         &mut self,
         h: &[f64],
-        r: Vec<f64>,
+        r: &mut [f64],
         cmd_value: f64,
-    ) -> Result<(Vec<f64>, Vec<f64>, bool), DynamicsError> {
+        x: &mut Vec<f64>,
+        lambda: &mut Vec<f64>,
+    ) -> Result<bool, DynamicsError> {
         let m = self.snake.links();
         let n = m + 2;
         let nf = n - 1;
@@ -660,65 +818,68 @@ impl DynamicModel {
         let ws = &mut self.ws;
         ws.chol.clear();
         for fi in 0..nf {
-            for fj in 0..nf {
-                ws.chol.push(ws.mass[free(fi) * n + free(fj)]);
-            }
+            let row = &ws.mass[free(fi) * n..free(fi) * n + n];
+            ws.chol.extend_from_slice(&row[..cc]);
+            ws.chol.extend_from_slice(&row[cc + 1..]);
         }
         if cholesky(nf, &mut ws.chol).is_none() {
             return Err(DynamicsError::MassMatrix);
         }
         // M_ff⁻¹ W_fᵀ (nf × m, column k = M⁻¹ row k of W_f) and M_ff⁻¹ h.
         ws.minv_wt.clear();
-        ws.minv_wt.resize(nf * m, 0.0);
-        ws.tmp.clear();
-        ws.tmp.resize(nf, 0.0);
-        for k in 0..m {
-            for fi in 0..nf {
-                ws.tmp[fi] = ws.w[k * n + free(fi)];
-            }
-            chol_solve(nf, &ws.chol, &mut ws.tmp);
-            for fi in 0..nf {
-                ws.minv_wt[fi * m + k] = ws.tmp[fi];
-            }
+        for fi in 0..nf {
+            let c = free(fi);
+            ws.minv_wt.extend((0..m).map(|k| ws.w[k * n + c]));
         }
-        let mut minv_h = h.to_vec();
-        chol_solve(nf, &ws.chol, &mut minv_h);
+        chol_solve_columns(nf, m, &ws.chol, &mut ws.minv_wt);
+        let minv_h = &mut ws.minv_h;
+        minv_h.clear();
+        minv_h.extend_from_slice(h);
+        chol_solve(nf, &ws.chol, minv_h);
         // G = W_f M⁻¹ W_fᵀ, s = r − W_f M⁻¹ h.
         ws.g.clear();
         ws.g.resize(m * m, 0.0);
-        let mut s = r;
-        for a in 0..m {
-            for fi in 0..nf {
-                let wa = ws.w[a * n + free(fi)];
+        let s = r;
+        for (a, sa) in s.iter_mut().enumerate() {
+            let w_row = &ws.w[a * n..(a + 1) * n];
+            let g_row = &mut ws.g[a * m..(a + 1) * m];
+            for (fi, (&mh, mw)) in minv_h.iter().zip(ws.minv_wt.chunks_exact(m)).enumerate() {
+                let wa = w_row[free(fi)];
                 if wa == 0.0 {
                     continue;
                 }
-                s[a] -= wa * minv_h[fi];
-                for b in 0..m {
-                    ws.g[a * m + b] += wa * ws.minv_wt[fi * m + b];
+                *sa -= wa * mh;
+                for (g, x) in g_row.iter_mut().zip(mw) {
+                    *g += wa * x;
                 }
             }
         }
         ws.gf.clear();
         ws.gf.extend_from_slice(&ws.g);
-        let (lambda, rank_deficient) = match cholesky(m, &mut ws.gf) {
+        lambda.clear();
+        let rank_deficient = match cholesky(m, &mut ws.gf) {
             Some(ratio) if ratio > RANK_TOL => {
-                chol_solve(m, &ws.gf, &mut s);
-                (s, false)
+                chol_solve(m, &ws.gf, s);
+                lambda.extend_from_slice(s);
+                false
             }
-            _ => (pseudo_solve(m, &ws.g, &s), true),
+            _ => {
+                lambda.extend(pseudo_solve(m, &ws.g, s));
+                true
+            }
         };
         // q̈_f = M⁻¹ h + M⁻¹ W_fᵀ λ.
-        let mut qdd = vec![0.0; n];
-        qdd[cc] = cmd_value;
-        for fi in 0..nf {
-            let mut v = minv_h[fi];
-            for (k, lk) in lambda.iter().enumerate() {
-                v += ws.minv_wt[fi * m + k] * lk;
+        x.clear();
+        x.resize(n, 0.0);
+        x[cc] = cmd_value;
+        for (fi, (&mh, mw)) in minv_h.iter().zip(ws.minv_wt.chunks_exact(m)).enumerate() {
+            let mut v = mh;
+            for (a, lk) in mw.iter().zip(lambda.iter()) {
+                v += a * lk;
             }
-            qdd[free(fi)] = v;
+            x[free(fi)] = v;
         }
-        Ok((qdd, lambda, rank_deficient))
+        Ok(rank_deficient)
     }
 
     /// Projects a velocity guess `v` onto the constraints: the q̇ closest to
@@ -753,8 +914,10 @@ impl DynamicModel {
                     - self.ws.mass[i * n + cc] * cmd_rate
             })
             .collect();
-        let r: Vec<f64> = (0..m).map(|k| -self.ws.w[k * n + cc] * cmd_rate).collect();
-        Ok(self.solve_kkt(&h, r, cmd_rate)?.0)
+        let mut r: Vec<f64> = (0..m).map(|k| -self.ws.w[k * n + cc] * cmd_rate).collect();
+        let (mut x, mut lambda) = (Vec::new(), Vec::new());
+        self.solve_kkt(&h, &mut r, cmd_rate, &mut x, &mut lambda)?;
+        Ok(x)
     }
 }
 
@@ -804,6 +967,22 @@ mod tests {
                 .map(|j| (wp[k * n + j] - wm[k * n + j]) / (2.0 * h) * qd[j])
                 .sum();
             assert!((fd - wdq[k]).abs() < 1e-7, "row {k}: fd {fd} vs {}", wdq[k]);
+        }
+    }
+
+    /// The W rows of the dynamics pass (n_k · J_P) equal the Pfaffian's
+    /// (eq 3) to rounding.
+    #[test]
+    fn chain_constraint_rows_match_pfaffian() {
+        for m in [3, 5, 8] {
+            let mut md = model(m);
+            let n = m + 2;
+            let q: Vec<f64> = (0..n).map(|i| 0.37 * (i as f64 + 1.0).sin()).collect();
+            let w = md.constraint_matrix(&q).unwrap();
+            md.build_dynamics(&q, &vec![0.0; n]);
+            for (a, b) in w.iter().zip(&md.ws.w) {
+                assert!((a - b).abs() < 1e-14, "m {m}: {a} vs {b}");
+            }
         }
     }
 
