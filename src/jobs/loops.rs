@@ -69,18 +69,12 @@ impl LoopNumbers {
     /// One caption line (markup).
     #[must_use]
     pub fn caption(&self) -> String {
-        let triple = |v: Option<[f64; 3]>| {
-            v.map_or_else(
-                || "not defined".into(),
-                |[x, y, t]| format!("({x:+.4}, {y:+.4}, {t:+.4})"),
-            )
-        };
-        let (bvi, cbvi) = (triple(self.bvi), triple(self.cbvi));
+        let (bvi, cbvi) = (super::triple(self.bvi), super::triple(self.cbvi));
         let stokes: Vec<String> = self
             .stokes
             .iter()
             .map(|(c, v)| {
-                let v = v.map_or_else(|| "not defined".into(), |x| format!("{x:+.4}"));
+                let v = v.map_or_else(|| "not defined".into(), super::signed4);
                 format!("{} {v}", component_label(*c))
             })
             .collect();

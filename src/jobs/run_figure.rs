@@ -230,13 +230,6 @@ fn stokes_gpu(
         .map(|s| [s[0], s[1], s[2]]))
 }
 
-fn triple(v: Option<[f64; 3]>) -> String {
-    v.map_or_else(
-        || "not defined".into(),
-        |[x, y, th]| format!("({x:+.4}, {y:+.4}, {th:+.4})"),
-    )
-}
-
 /// The caption lines of the run figure.
 #[must_use]
 pub fn caption(v: &RunView<'_>, n: &CycleNumbers, height: Component) -> Vec<String> {
@@ -254,12 +247,12 @@ pub fn caption(v: &RunView<'_>, n: &CycleNumbers, height: Component) -> Vec<Stri
         format!(
             "Last cycle (T = {:.3} s), Δ(x, y, θ) in link 1's frame (R, R, rad): {}",
             v.period_secs,
-            triple(n.displacement)
+            super::triple(n.displacement)
         ),
         format!(
             "Body-velocity integral (eq 10): {}   Stokes (eq 11): {}",
-            triple(n.bvi),
-            triple(n.stokes)
+            super::triple(n.bvi),
+            super::triple(n.stokes)
         ),
         format!("Height {}: {slices}", component_label(height)),
         "Loop: time dark → yellow, arrows on the last cycle; path starts at the green disc, ends at the red square".to_string(),

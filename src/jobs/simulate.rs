@@ -489,8 +489,11 @@ pub fn one_line(view: &RunView<'_>) -> Result<String> {
         Some(c) => {
             let [x, y, th] = c.displacement_body;
             format!(
-                "distance per cycle {:.4} R (dx {x:+.4}, dy {y:+.4} R, dθ {th:+.4} rad, T = {:.4} s, {} cycles); run {}",
+                "distance per cycle {:.4} R (dx {}, dy {} R, dθ {} rad, T = {:.4} s, {} cycles); run {}",
                 x.hypot(y),
+                super::signed4(x),
+                super::signed4(y),
+                super::signed4(th),
                 view.period_secs,
                 cycles.len(),
                 ending.replace("α_{", "a").replace('}', "")
