@@ -247,7 +247,7 @@ fn last_frame_shown(bytes: &[u8]) -> Vec<u8> {
 fn caption_lines_wrap_to_the_box() {
     use snakephase::figure::text::layout_line;
     use snakephase::figures::kit::run::wrap_caption;
-    let line = "Body-velocity integral (eq 10): (-0.4659, +0.0000, -0.0000)   Stokes (eq 11): (-0.4659, +0.0000, +0.0000)".to_string();
+    let line = "Body-velocity integral (eq 10): (-0.4659, +0.0000, +0.0000)   Stokes (eq 11): (-0.4659, +0.0000, +0.0000)".to_string();
     let width = layout_line(&line, 9.0).width;
     let out = wrap_caption(std::slice::from_ref(&line), 9.0, 0.75 * width);
     assert_eq!(out.len(), 2, "{out:?}");
