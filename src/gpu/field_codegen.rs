@@ -351,7 +351,7 @@ pub fn eval_point(m: usize, ci: usize, cj: usize, out: Output) -> String {
 
 /// `fn eval_store(local: u32, ai: real, aj: real)`: the solve at (α_i, α_j)
 /// done once for an m-link robot with 0-based commanded joints `ci`, `cj`,
-/// then every output of `outs` stored for tile point `local` ([`stores`]):
+/// then every output of `outs` stored for tile point `local` (`stores`):
 /// the dense LU code up to eight links (where it is as short, and its
 /// pivots are the singularity mask the figures were drawn with), the
 /// chained solve above.
