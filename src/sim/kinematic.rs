@@ -236,6 +236,18 @@ impl KinematicSystem {
         }
     }
 
+    /// [`Self::fill_angles`], then refuses a non-finite joint angle.
+    fn fill_finite_angles(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        self.fill_angles(t, y);
+        if self.b.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                t_secs: t,
+                what: "joint angle".into(),
+            });
+        }
+        Ok(())
+    }
+
     /// Writes every joint angle at (t, y) into `self.b` (and the open-loop
     /// commanded rates into `self.open_rates`).
     fn fill_angles(&mut self, t: f64, y: &[f64]) {
@@ -265,13 +277,7 @@ impl KinematicSystem {
     /// [`SimError::Singular`] where the constraint solve fails,
     /// [`SimError::NonFinite`] for a non-finite input.
     pub fn evaluate(&mut self, t: f64, y: &[f64]) -> Result<Eval, SimError> {
-        self.fill_angles(t, y);
-        if self.b.iter().any(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                t_secs: t,
-                what: "joint angle".into(),
-            });
-        }
+        self.fill_finite_angles(t, y)?;
         let conn = self
             .setup
             .snake
@@ -373,13 +379,7 @@ impl KinematicSystem {
     /// ω_ξ ξ + ω_b ḃ (eq 3), from the Pfaffian entries independently of
     /// the solve that produced the rates.
     fn sample(&mut self, t: f64, y: &[f64]) -> Result<Sample, SimError> {
-        self.fill_angles(t, y);
-        if self.b.iter().any(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                t_secs: t,
-                what: "joint angle".into(),
-            });
-        }
+        self.fill_finite_angles(t, y)?;
         let mut work = std::mem::take(&mut self.work);
         let out = self.sample_in(t, &mut work);
         self.work = work;
@@ -422,13 +422,7 @@ impl System for KinematicSystem {
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), SimError> {
-        self.fill_angles(t, y);
-        if self.b.iter().any(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                t_secs: t,
-                what: "joint angle".into(),
-            });
-        }
+        self.fill_finite_angles(t, y)?;
         // The buffers move out for the solve so that the connection they
         // hold can be read while `self` computes the commanded rates.
         let mut work = std::mem::take(&mut self.work);
