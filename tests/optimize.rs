@@ -302,13 +302,16 @@ fn validation_errors() {
 }
 
 /// The default margin keeps its meaning on longer robots: equal to
-/// DEFAULT_DET_MIN on the 4-link calibration problem, and scaled with the
-/// robot's typical |det| (which falls about tenfold per link), so that a
-/// 6-link robot's shapes are not all inside it.
+/// DEFAULT_DET_MIN on the 4-link calibration problem (and on the 3-link
+/// robot), and lowered with the robot's typical |det| (which falls about
+/// tenfold per link), so that a 6-link robot's shapes are not all inside it.
 #[test]
 fn default_margin_scales_with_the_robot() {
     let p4 = problem(4);
     assert_eq!(p4.scaled_det_min(), DEFAULT_DET_MIN);
+    // Never raised for a better-conditioned robot.
+    assert!(problem(3).typical_det() > p4.typical_det());
+    assert_eq!(problem(3).scaled_det_min(), DEFAULT_DET_MIN);
     let mut p6 = problem(6);
     p6.passive_init_rad = vec![0.5, -0.5, 0.5];
     let d6 = p6.scaled_det_min();

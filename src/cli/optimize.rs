@@ -116,9 +116,10 @@ pub struct KinematicArgs {
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
     /// Margin D on |det| of the row-normalised constraint matrix along the
-    /// run. Default: 5e-3 on the 4-link robot (commanded 1,2, amplitude
-    /// 0.7, a3 = 0), scaled for another robot or start by its median |det|
-    /// over the commanded square (|det| falls about tenfold per link).
+    /// run. Default: 5e-3, lowered for a robot or start whose median |det|
+    /// over the commanded square is below that of the 4-link robot
+    /// (commanded 1,2, amplitude 0.7, a3 = 0): |det| falls about tenfold
+    /// per link.
     #[arg(long, allow_hyphen_values = true)]
     pub det_min: Option<f64>,
     /// Budget, seed and outputs.

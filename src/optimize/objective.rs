@@ -280,12 +280,15 @@ impl KinematicProblem {
 
     /// [`DEFAULT_DET_MIN`] carried over to this robot and start: the
     /// default margin was calibrated on the 4-link robot, commanded (1, 2),
-    /// B = 0.7, a₃ = 0, and is scaled here by the ratio of this problem's
-    /// [`typical_det`](Self::typical_det) to that one's, so that it keeps
-    /// the same distance from the singular set relative to how well
-    /// conditioned the robot is (at m ≥ 6 the absolute 5·10⁻³ lies above
-    /// almost every shape). Equal to [`DEFAULT_DET_MIN`] on the
-    /// calibration problem; at most 0.5.
+    /// B = 0.7, a₃ = 0, and is lowered here by the ratio of this problem's
+    /// [`typical_det`](Self::typical_det) to that one's when the ratio is
+    /// below 1, so that it keeps the same distance from the singular set
+    /// relative to how well conditioned the robot is (at m ≥ 6 the
+    /// absolute 5·10⁻³ lies above almost every shape). Never raised: on
+    /// the 3-link robot, whose |det| is larger, 5·10⁻³ is what separates
+    /// the optimum from the Fig 15 gait that crosses the singular set (the
+    /// optimisation figure). Equal to [`DEFAULT_DET_MIN`] on the
+    /// calibration problem.
     #[must_use]
     pub fn scaled_det_min(&self) -> f64 {
         let Ok(snake) = Snake::new(4, self.snake.link_length()) else {
@@ -295,7 +298,7 @@ impl KinematicProblem {
             return DEFAULT_DET_MIN;
         };
         let reference = Self::new(snake, commanded, 1, 0.7).typical_det();
-        (DEFAULT_DET_MIN * self.typical_det() / reference).min(0.5)
+        DEFAULT_DET_MIN * (self.typical_det() / reference).min(1.0)
     }
 
     /// Checks the problem.
