@@ -284,13 +284,7 @@ impl KinematicSystem {
             .connection(self.setup.commanded, &self.b)
             .map_err(singular_at(t))?;
         let u = self.commanded_rates(t, &conn)?;
-        let mut b_rate = vec![0.0; self.b.len()];
-        b_rate[self.slot_joint(0)] = u[0];
-        b_rate[self.slot_joint(1)] = u[1];
-        for (k, &p) in self.passive.iter().enumerate() {
-            b_rate[p] = conn.jac[k][0] * u[0] + conn.jac[k][1] * u[1];
-        }
-        let xi = [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1]);
+        let (b_rate, xi) = self.joint_and_body_rates(u, &conn);
         Ok(Eval {
             b_rad: self.b.clone(),
             b_rate,
@@ -302,6 +296,19 @@ impl KinematicSystem {
     /// ḃ_c (after `fill_angles` at the same t): open inputs give their rate; a feedback law gives
     /// u_s = ∂L/∂t + Σ_{s'} (∂L/∂α_{c_s'} + Σ_p ∂L/∂α_p J_{p,s'}) u_{s'},
     /// a 2×2 linear system.
+    /// Every joint's rate (rad/s) and the body velocity ξ = −A u for the
+    /// commanded rates `u` through the connection `conn`.
+    fn joint_and_body_rates(&self, u: [f64; 2], conn: &Connection) -> (Vec<f64>, [f64; 3]) {
+        let mut b_rate = vec![0.0; self.b.len()];
+        b_rate[self.slot_joint(0)] = u[0];
+        b_rate[self.slot_joint(1)] = u[1];
+        for (k, &p) in self.passive.iter().enumerate() {
+            b_rate[p] = conn.jac[k][0] * u[0] + conn.jac[k][1] * u[1];
+        }
+        let xi = [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1]);
+        (b_rate, xi)
+    }
+
     fn commanded_rates(&mut self, t: f64, conn: &Connection) -> Result<[f64; 2], SimError> {
         let mut mat = [[1.0, 0.0], [0.0, 1.0]];
         let mut rhs = [0.0; 2];
@@ -393,13 +400,7 @@ impl KinematicSystem {
             .connection_with(self.setup.commanded, &self.b, work)
             .map_err(singular_at(t))?;
         let u = self.commanded_rates(t, conn)?;
-        let mut b_rate = vec![0.0; self.b.len()];
-        b_rate[self.slot_joint(0)] = u[0];
-        b_rate[self.slot_joint(1)] = u[1];
-        for (k, &p) in self.passive.iter().enumerate() {
-            b_rate[p] = conn.jac[k][0] * u[0] + conn.jac[k][1] * u[1];
-        }
-        let xi = [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1]);
+        let (b_rate, xi) = self.joint_and_body_rates(u, conn);
         let geo = work.geometry();
         let m = geo.links();
         let mut worst = 0.0f64;
