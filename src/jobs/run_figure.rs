@@ -135,6 +135,21 @@ fn last_cycle(tr: &Trajectory, period_secs: f64) -> std::ops::Range<usize> {
     from..tr.len()
 }
 
+/// The joint angles of samples `range` of `tr` as a path of at most ~2000
+/// points (the midpoint rule of the body-velocity integral is second
+/// order, so thinning a dense output costs nothing), and that path's loop
+/// in the plane of the 0-based joint `pair` (rad).
+pub(crate) fn cycle_path(
+    tr: &Trajectory,
+    range: std::ops::Range<usize>,
+    pair: (usize, usize),
+) -> (Vec<Vec<f64>>, Vec<[f64; 2]>) {
+    let step = range.len().div_ceil(2000).max(1);
+    let path: Vec<Vec<f64>> = tr.b_rad[range].iter().step_by(step).cloned().collect();
+    let plane = path.iter().map(|b| [b[pair.0], b[pair.1]]).collect();
+    (path, plane)
+}
+
 /// Cells per axis of the Stokes estimate's grid over the loop's box.
 const STOKES_CELLS: usize = 256;
 
@@ -165,14 +180,7 @@ fn cycle_numbers_without_stokes(v: &RunView<'_>) -> Result<(CycleNumbers, Vec<[f
         })
         .collect();
     let cmd = Commanded::new(&v.snake, v.pair.0 + 1, v.pair.1 + 1).map_err(InputError::of)?;
-    // At most ~2000 points along the path: the midpoint rule is second order.
-    let step = range.len().div_ceil(2000).max(1);
-    let path: Vec<Vec<f64>> = tr.b_rad[range.clone()]
-        .iter()
-        .step_by(step)
-        .cloned()
-        .collect();
-    let plane: Vec<[f64; 2]> = path.iter().map(|b| [b[v.pair.0], b[v.pair.1]]).collect();
+    let (path, plane) = cycle_path(tr, range, v.pair);
     let numbers = CycleNumbers {
         displacement: cycles.last().map(|c| c.displacement_body),
         bvi: bvi::loop_integral(&v.snake, cmd, &path).ok(),

@@ -110,14 +110,7 @@ fn cycle_estimates(
             let to = tr
                 .t_secs
                 .partition_point(|&t| t <= c.t_start_secs + period_secs + 1e-9);
-            let range = from..to.max(from);
-            let step = range.len().div_ceil(2000).max(1);
-            let path: Vec<Vec<f64>> = tr.b_rad[range.clone()]
-                .iter()
-                .step_by(step)
-                .cloned()
-                .collect();
-            let plane: Vec<[f64; 2]> = path.iter().map(|b| [b[pair.0], b[pair.1]]).collect();
+            let (path, plane) = run_figure::cycle_path(tr, from..to.max(from), pair);
             let slices: Vec<(usize, f64)> = (0..snake.joints())
                 .filter(|&j| j != pair.0 && j != pair.1)
                 .map(|j| {
