@@ -210,15 +210,36 @@ fn schur_lu(s: &mut String, m: usize, rows: [usize; 3], passive: &[bool], record
         w(s, &format!("var b0_{r}: real = -sr{r}_3 * sc{k};"));
         w(s, &format!("var b1_{r}: real = -sr{r}_4 * sc{k};"));
     }
+    partial_pivot_lu(s, 3, record);
+    for k in 1..m {
+        if passive[k - 1] {
+            w(s, &format!("let pk{k} = piv{k} * sc{k};"));
+            w(s, &format!("det = det * pk{k};"));
+            w(s, &format!("minp = min(minp, abs(pk{k}));"));
+        }
+    }
+    if (rows[1] + rows[2]).is_multiple_of(2) {
+        // Sign of moving rows lo + 1 and hi + 1 to positions 1 and 2.
+        w(s, "det = -det;");
+    }
+}
+
+/// The n×n partial-pivot LU in place on a{r}_{c} with right-hand sides
+/// b0_{r}, b1_{r}, in the order of operations of `Lu::new`: row swaps
+/// recorded in sw{col}_{r} when `record`, `det` the product of the pivots
+/// with the swaps' sign, `minp` the smallest |pivot|; a zero pivot skips
+/// its elimination, as the CPU twin does. Shared by the dense m×m solve
+/// and the chained solve's 3×3 Schur complement.
+pub(super) fn partial_pivot_lu(s: &mut String, n: usize, record: bool) {
     w(s, "var det: real = 1.0;");
     w(s, "var minp: real = 0.0;");
-    for col in 0..3 {
-        for r in col + 1..3 {
+    for col in 0..n {
+        for r in col + 1..n {
             if record {
                 w(s, &format!("var sw{col}_{r} = false;"));
             }
             let mut body = String::new();
-            for c in 0..3 {
+            for c in 0..n {
                 let _ = write!(
                     body,
                     "let t{c} = a{col}_{c}; a{col}_{c} = a{r}_{c}; a{r}_{c} = t{c}; "
@@ -245,11 +266,13 @@ fn schur_lu(s: &mut String, m: usize, rows: [usize; 3], passive: &[bool], record
         }
         // A zero pivot skips its elimination, as the CPU twin does: the
         // point is singular, and dividing by it would turn det into NaN.
-        if col < 2 {
+        if col + 1 < n {
             w(s, &format!("if (d{col} != 0.0) {{"));
-            for r in col + 1..3 {
+            for r in col + 1..n {
+                // The multiplier lives where the eliminated entry was (as
+                // in the CPU's in-place LU), so later row swaps carry it.
                 w(s, &format!("a{r}_{col} = a{r}_{col} / d{col};"));
-                for c in col + 1..3 {
+                for c in col + 1..n {
                     w(
                         s,
                         &format!("a{r}_{c} = a{r}_{c} - a{r}_{col} * a{col}_{c};"),
@@ -259,29 +282,18 @@ fn schur_lu(s: &mut String, m: usize, rows: [usize; 3], passive: &[bool], record
             w(s, "}");
         }
     }
-    for k in 1..m {
-        if passive[k - 1] {
-            w(s, &format!("let pk{k} = piv{k} * sc{k};"));
-            w(s, &format!("det = det * pk{k};"));
-            w(s, &format!("minp = min(minp, abs(pk{k}));"));
-        }
-    }
-    if (rows[1] + rows[2]).is_multiple_of(2) {
-        // Sign of moving rows lo + 1 and hi + 1 to positions 1 and 2.
-        w(s, "det = -det;");
-    }
 }
 
-/// Forward then back substitution of the 3×3 LU on `{v}{0..3}` (as
-/// `Lu::solve`).
-fn substitute(s: &mut String, v: &str) {
-    for r in 0..3 {
+/// Forward then back substitution of the n×n LU of [`partial_pivot_lu`]
+/// on `{v}{0..n}` (as `Lu::solve`).
+pub(super) fn substitute(s: &mut String, v: &str, n: usize) {
+    for r in 0..n {
         for c in 0..r {
             w(s, &format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
         }
     }
-    for r in (0..3).rev() {
-        for c in r + 1..3 {
+    for r in (0..n).rev() {
+        for c in r + 1..n {
             w(s, &format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
         }
         w(s, &format!("{v}{r} = {v}{r} / a{r}_{r};"));
@@ -372,8 +384,8 @@ pub fn eval_store(m: usize, ci: usize, cj: usize, outs: &[Output]) -> String {
     forward_sweep(&mut s, m, ci, cj, &passive);
     schur_lu(&mut s, m, rows, &passive, curl);
     if solve {
-        substitute(&mut s, "b0_");
-        substitute(&mut s, "b1_");
+        substitute(&mut s, "b0_", 3);
+        substitute(&mut s, "b1_", 3);
     }
     if curl {
         residual_sweep(&mut s, m, ci, &passive);
@@ -495,5 +507,5 @@ fn curl_sweep(s: &mut String, m: usize, rows: [usize; 3], passive: &[bool]) {
             );
         }
     }
-    substitute(s, "z");
+    substitute(s, "z", 3);
 }

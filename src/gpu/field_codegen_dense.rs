@@ -9,7 +9,7 @@
 
 use std::fmt::Write as _;
 
-use super::field_codegen::{link_geometry, stores, Output};
+use super::field_codegen::{link_geometry, partial_pivot_lu, stores, substitute, Output};
 
 /// Largest robot whose field pass uses the dense LU code.
 pub(crate) const DENSE_MAX_LINKS: usize = 8;
@@ -83,11 +83,6 @@ fn constraint_system(
 pub(crate) fn eval_store(m: usize, ci: usize, cj: usize, outs: &[Output]) -> String {
     let mut s = String::with_capacity(64 * m * m * m);
     let passive: Vec<usize> = (0..m - 1).filter(|&l| l != ci && l != cj).collect();
-    let w = |s: &mut String, line: String| {
-        s.push_str("    ");
-        s.push_str(&line);
-        s.push('\n');
-    };
     s.push_str("fn eval_store(local: u32, ai: real, aj: real) {\n");
     link_geometry(&mut s, m, ci, cj);
     let nonzero = constraint_system(&mut s, m, ci, cj, &passive);
@@ -95,81 +90,14 @@ pub(crate) fn eval_store(m: usize, ci: usize, cj: usize, outs: &[Output]) -> Str
         .iter()
         .any(|o| matches!(o, Output::Curl(_) | Output::Total(_)));
     let solve = outs.iter().any(|&o| o != Output::Det);
-    w(&mut s, "var det: real = 1.0;".into());
-    w(&mut s, "var minp: real = 0.0;".into());
-    for col in 0..m {
-        for r in col + 1..m {
-            if curl {
-                w(&mut s, format!("var sw{col}_{r} = false;"));
-            }
-            let mut body = String::new();
-            for c in 0..m {
-                let _ = write!(
-                    body,
-                    "let t{c} = a{col}_{c}; a{col}_{c} = a{r}_{c}; a{r}_{c} = t{c}; "
-                );
-            }
-            let _ = write!(
-                body,
-                "let u0 = b0_{col}; b0_{col} = b0_{r}; b0_{r} = u0; let u1 = b1_{col}; b1_{col} = b1_{r}; b1_{r} = u1; det = -det;"
-            );
-            if curl {
-                let _ = write!(body, " sw{col}_{r} = true;");
-            }
-            w(
-                &mut s,
-                format!("if (abs(a{r}_{col}) > abs(a{col}_{col})) {{ {body} }}"),
-            );
-        }
-        w(&mut s, format!("let d{col} = a{col}_{col};"));
-        w(&mut s, format!("det = det * d{col};"));
-        if col == 0 {
-            w(&mut s, "minp = abs(d0);".into());
-        } else {
-            w(&mut s, format!("minp = min(minp, abs(d{col}));"));
-        }
-        // A zero pivot skips its elimination, as the CPU twin does: the
-        // point is singular, and dividing by it would turn det into NaN.
-        if col + 1 < m {
-            w(&mut s, format!("if (d{col} != 0.0) {{"));
-        }
-        for r in col + 1..m {
-            // The multiplier lives where the eliminated entry was (as in the
-            // CPU's in-place LU), so later row swaps carry it along.
-            w(&mut s, format!("a{r}_{col} = a{r}_{col} / d{col};"));
-            for c in col + 1..m {
-                w(
-                    &mut s,
-                    format!("a{r}_{c} = a{r}_{c} - a{r}_{col} * a{col}_{c};"),
-                );
-            }
-        }
-        if col + 1 < m {
-            w(&mut s, "}".into());
-        }
-    }
-    // Forward then back substitution on a right-hand side named `{v}{k}`,
-    // the same order of operations as `Lu::solve`.
-    let substitute = |s: &mut String, v: &str| {
-        for r in 0..m {
-            for c in 0..r {
-                w(s, format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
-            }
-        }
-        for r in (0..m).rev() {
-            for c in r + 1..m {
-                w(s, format!("{v}{r} = {v}{r} - a{r}_{c} * {v}{c};"));
-            }
-            w(s, format!("{v}{r} = {v}{r} / a{r}_{r};"));
-        }
-    };
+    partial_pivot_lu(&mut s, m, curl);
     if solve {
-        substitute(&mut s, "b0_");
-        substitute(&mut s, "b1_");
+        substitute(&mut s, "b0_", m);
+        substitute(&mut s, "b1_", m);
     }
     if curl {
         curl_solve(&mut s, m, &nonzero);
-        substitute(&mut s, "w");
+        substitute(&mut s, "w", m);
     }
     let values = |o: Output| -> Vec<String> {
         match o {
