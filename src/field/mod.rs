@@ -370,6 +370,26 @@ impl Arctan {
     pub fn apply(self, v: f64) -> f64 {
         (self.0 * v).atan() / self.0
     }
+
+    /// Applies the scaling to f32 `values` into `out` (the same length), in
+    /// f32 eight at a time (`wide`'s vectorised atan, after Agner Fog's
+    /// vector class library): within a few f32 ulps of [`Arctan::apply`]
+    /// rounded to f32, several times faster than libm's f64 atan per value.
+    pub fn apply_f32(self, values: &[f32], out: &mut [f32]) {
+        use wide::f32x8;
+        let k = self.0 as f32;
+        let (kv, inv) = (f32x8::splat(k), f32x8::splat(1.0 / k));
+        let mut src = values.chunks_exact(8);
+        let mut dst = out.chunks_exact_mut(8);
+        for (x, y) in (&mut src).zip(&mut dst) {
+            let mut lanes = [0f32; 8];
+            lanes.copy_from_slice(x);
+            y.copy_from_slice(&((kv * f32x8::from(lanes)).atan() * inv).to_array());
+        }
+        for (x, y) in src.remainder().iter().zip(dst.into_remainder()) {
+            *y = (k * x).atan() / k;
+        }
+    }
 }
 
 /// One component over a grid.
@@ -450,5 +470,36 @@ impl Field {
     #[must_use]
     pub fn valid_fraction(&self) -> f64 {
         self.valid.iter().filter(|&&v| v).count() as f64 / self.valid.len() as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Arctan;
+
+    #[test]
+    fn f32_scaling_matches_the_f64_one_to_a_few_ulps() {
+        // Values from 1e-6 to 1e6 of both signs, zero, and a remainder
+        // that is not a multiple of eight.
+        let mut values = vec![0.0f32];
+        for e in -60..=60 {
+            let m = 10f32.powf(e as f32 / 10.0);
+            values.extend([m, -m, 1.37 * m, -0.61 * m]);
+        }
+        values.push(3.0);
+        assert_ne!(values.len() % 8, 0);
+        for k in [0.5, 1.0, 10.0, 37.5] {
+            let a = Arctan(k);
+            let mut out = vec![f32::NAN; values.len()];
+            a.apply_f32(&values, &mut out);
+            for (&v, &got) in values.iter().zip(&out) {
+                let want = a.apply(f64::from(v));
+                let ulp = f64::from(f32::EPSILON) * want.abs().max(f64::from(f32::MIN_POSITIVE));
+                assert!(
+                    (f64::from(got) - want).abs() <= 4.0 * ulp,
+                    "k {k} v {v}: {got} against {want}"
+                );
+            }
+        }
     }
 }

@@ -121,17 +121,21 @@ const BAND_NAN: u16 = u16::MAX - 1;
 fn node_bands(grid: &ScalarGrid, sorted: &[f32]) -> Vec<u16> {
     const CHUNK: usize = 1 << 14;
     let mut bands = vec![0u16; grid.values.len()];
+    // Up to this many levels a count beats a binary search's branches.
+    let few = sorted.len() <= 16;
     bands
         .par_chunks_mut(CHUNK)
-        .enumerate()
-        .for_each(|(k, out)| {
-            let base = k * CHUNK;
-            for (j, b) in out.iter_mut().enumerate() {
-                let (v, ok) = (grid.values[base + j], grid.valid[base + j]);
+        .zip(grid.values.par_chunks(CHUNK))
+        .zip(grid.valid.par_chunks(CHUNK))
+        .for_each(|((out, values), valid)| {
+            for ((b, &v), &ok) in out.iter_mut().zip(values).zip(valid) {
                 *b = if !ok {
                     BAND_MASKED
                 } else if v.is_nan() {
                     BAND_NAN
+                } else if few {
+                    // Branch-free count of the levels at or below v.
+                    sorted.iter().map(|&l| u16::from(l <= v)).sum()
                 } else {
                     // At most MAX_BANDS levels: fits below the markers.
                     sorted.partition_point(|&l| l <= v) as u16
@@ -156,13 +160,15 @@ fn row_segments(
     let nx = grid.nx;
     let vals = &grid.values[..];
     let (r0, r1) = (iy * nx, (iy + 1) * nx);
-    for ix in 0..nx - 1 {
-        let (i00, i10, i01, i11) = (r0 + ix, r0 + ix + 1, r1 + ix, r1 + ix + 1);
-        let (b00, b10, b01, b11) = (bands[i00], bands[i10], bands[i01], bands[i11]);
+    let (lower, upper) = (&bands[r0..r0 + nx], &bands[r1..r1 + nx]);
+    let cells = lower.windows(2).zip(upper.windows(2)).enumerate();
+    for (ix, (l, u)) in cells {
+        let (b00, b10, b01, b11) = (l[0], l[1], u[0], u[1]);
         // Most cells lie inside one band: no level crosses them.
-        if b00 == b10 && b00 == b01 && b00 == b11 && b00 != BAND_NAN {
+        if (b00 ^ b10) | (b00 ^ b01) | (b00 ^ b11) == 0 && b00 != BAND_NAN {
             continue;
         }
+        let (i00, i10, i01, i11) = (r0 + ix, r0 + ix + 1, r1 + ix, r1 + ix + 1);
         let hi = b00.max(b10).max(b01).max(b11);
         if hi == BAND_MASKED {
             continue;

@@ -459,20 +459,21 @@ pub fn run(
 
 /// `f` with the display scaling v ↦ atan(k v)/k applied to every valid
 /// value (a copy; `None`: unchanged). Masked points hold 0 before and after
-/// (atan 0 = 0). The values are mapped in parallel in one pass, in f64 as
-/// [`Arctan::apply`] does.
+/// (atan 0 = 0). The values are mapped in parallel in one pass, f64 values
+/// as [`Arctan::apply`] does, f32 values in f32 ([`Arctan::apply_f32`]).
 fn scaled(f: &Field, arctan: Option<Arctan>) -> Field {
     use rayon::prelude::*;
     let Some(k) = arctan else {
         return f.clone();
     };
     let values = match &f.values {
-        Values::F32(v) => Values::F32(
-            v.par_iter()
-                .with_min_len(SCALE_CHUNK)
-                .map(|&x| k.apply(f64::from(x)) as f32)
-                .collect(),
-        ),
+        Values::F32(v) => {
+            let mut out = vec![0f32; v.len()];
+            out.par_chunks_mut(SCALE_CHUNK)
+                .zip(v.par_chunks(SCALE_CHUNK))
+                .for_each(|(o, x)| k.apply_f32(x, o));
+            Values::F32(out)
+        }
         Values::F64(v) => Values::F64(
             v.par_iter()
                 .with_min_len(SCALE_CHUNK)

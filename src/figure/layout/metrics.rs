@@ -45,7 +45,8 @@ pub struct Metrics {
     pub legend_text_gap: f32,
     /// Vertical padding inside the legend box (half above, half below).
     pub legend_vpad: f32,
-    /// Tolerance of contour simplification.
+    /// How far simplifying a contour may move its line, device px
+    /// (matplotlib's `path.simplify_threshold`, 1/9 px).
     pub contour_tol: f32,
     /// Dash (on, off) of negative contour levels.
     pub contour_dash: (f32, f32),
@@ -97,7 +98,7 @@ impl Metrics {
             legend_inset: 8.0 * s,
             legend_text_gap: 6.0 * s,
             legend_vpad: 8.0 * s,
-            contour_tol: 0.75 * s,
+            contour_tol: 1.0 / 9.0,
             contour_dash: (4.0 * s, 2.5 * s),
             path_head_min: 12.0 * s,
             start_marker_min: 5.0 * s,

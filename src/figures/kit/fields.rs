@@ -87,8 +87,10 @@ pub fn field_panel(field: &Field, opts: &FieldPanelOptions) -> Panel {
         } else {
             ValueRange::Data
         };
-        let heat = Heatmap::new(grid.clone(), cmap, range);
-        let (lo, hi) = heat.range.resolve(|| data_range);
+        // Resolved once here: the heat map, its colour bar and the
+        // contours then share the range without scanning the grid again.
+        let (lo, hi) = range.resolve(|| data_range);
+        let heat = Heatmap::new(grid.clone(), cmap, ValueRange::Fixed(lo, hi));
         panel = panel.layer(Layer::Heatmap(heat));
         if opts.contours > 0 {
             let mut c = Contours::new(grid, Levels::Count(opts.contours));
@@ -142,7 +144,43 @@ pub fn is_vector(c: Component) -> bool {
 /// masked).
 #[must_use]
 pub fn channel_grid(field: &Field, channel: usize) -> ScalarGrid {
-    grid_of(field, |v| v[channel.min(v.len() - 1)])
+    let ch = field.channels();
+    let c = channel.min(ch - 1);
+    let mut values = vec![0f32; field.nx() * field.ny()];
+    let mut valid = vec![false; values.len()];
+    values
+        .par_chunks_mut(GRID_CHUNK)
+        .zip(valid.par_chunks_mut(GRID_CHUNK))
+        .enumerate()
+        .for_each(|(k, (vs, oks))| {
+            let ok_in = &field.valid[k * GRID_CHUNK..k * GRID_CHUNK + vs.len()];
+            let at = k * GRID_CHUNK * ch + c;
+            match &field.values {
+                Values::F32(v) => fill_channel(&v[at..], ch, ok_in, vs, oks, |x| x),
+                Values::F64(v) => fill_channel(&v[at..], ch, ok_in, vs, oks, |x| x as f32),
+            }
+        });
+    grid_at(field, values, valid)
+}
+
+/// Every `stride`-th entry of `src` (from its first) as f32 into `values`,
+/// valid where `ok_in` is and the value is finite (else 0): what
+/// [`grid_of`] computes for one channel, in one branch-free pass.
+fn fill_channel<T: Copy>(
+    src: &[T],
+    stride: usize,
+    ok_in: &[bool],
+    values: &mut [f32],
+    valid: &mut [bool],
+    to_f32: impl Fn(T) -> f32,
+) {
+    let points = src.iter().step_by(stride);
+    for (((&x, &ok), v), out) in points.zip(ok_in).zip(values).zip(valid) {
+        let x = to_f32(x);
+        let good = ok && x.is_finite();
+        *v = if good { x } else { 0.0 };
+        *out = good;
+    }
 }
 
 /// The Euclidean norm of a two-channel field (|A_x| for a vector component).
@@ -191,11 +229,16 @@ fn grid_of(field: &Field, f: impl Fn(&[f64]) -> f64 + Sync) -> ScalarGrid {
                 }
             }
         });
+    grid_at(field, values, valid)
+}
+
+/// A scalar grid on `field`'s axes.
+fn grid_at(field: &Field, values: Vec<f32>, valid: Vec<bool>) -> ScalarGrid {
     ScalarGrid::new(
         (field.grid.x.lo, field.grid.x.hi),
         (field.grid.y.lo, field.grid.y.hi),
-        nx,
-        ny,
+        field.nx(),
+        field.ny(),
         values,
         valid,
     )

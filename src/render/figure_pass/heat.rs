@@ -6,7 +6,11 @@
 //! grid, each sample bilinear where its four nodes are valid, else the
 //! nearest node, else masked ([`Rgba::MASKED`]); valid samples are
 //! coloured through the colormap's 256-entry RGBA8 table, interpolated
-//! between entries.
+//! between entries (tabulated once at [`FINE`] points, so a sample's colour
+//! is one lookup: within a quarter of a byte of the exact interpolation).
+//! Bilinear is separable: each image row first blends its two grid rows
+//! per sample row (one pass over a grid row, which vectorises), then each
+//! sample interpolates along that blended row.
 
 use rayon::prelude::*;
 
@@ -65,17 +69,15 @@ pub(super) fn resample(
     }
     let (x0, y0) = (x0 as u32, y0 as u32);
     let (width, height) = (x1 as u32 - x0, y1 as u32 - y0);
-    // The table's entries as fractions of 255, converted once.
-    let lut: Vec<[f32; 3]> = colormap
-        .lut()
-        .into_iter()
-        .map(|c| [0, 1, 2].map(|k| f32::from(c[k]) / 255.0))
-        .collect();
+    let lut = fine_table(colormap);
     let sampler = Sampler::new(grid, &lut, range, at, (x0, width), (y0, height));
     let mut rgba = vec![0u8; width as usize * height as usize * 4];
     rgba.par_chunks_mut(width as usize * 4)
         .enumerate()
-        .for_each(|(row, out)| sampler.row(row, out));
+        .for_each_init(
+            || BlendedRows::new(grid.nx),
+            |rows, (row, out)| sampler.row(row, out, rows),
+        );
     Some(HeatImage {
         x0,
         y0,
@@ -116,15 +118,55 @@ fn node_at(c: f32, (p0, p1): (f32, f32), (q0, q1): (f32, f32), offset: f32) -> f
     q0 + (c - p0) / (p1 - p0) * (q1 - q0) + offset
 }
 
+/// Entries of the finely tabulated colormap.
+const FINE: usize = 4096;
+
+/// The colormap's 256-entry table, linear between entries, at `FINE`
+/// evenly spaced t in [0, 1], RGB as fractions of 255.
+fn fine_table(colormap: Colormap) -> Vec<[f32; 3]> {
+    let lut: Vec<[f32; 3]> = colormap
+        .lut()
+        .into_iter()
+        .map(|c| [0, 1, 2].map(|k| f32::from(c[k]) / 255.0))
+        .collect();
+    let last = (lut.len() - 1) as f32;
+    (0..FINE)
+        .map(|j| {
+            let x = j as f32 / (FINE - 1) as f32 * last;
+            // x ≥ 0: truncation is the floor.
+            let i = (x as usize).min(lut.len().saturating_sub(2));
+            let f = x - i as f32;
+            let (a, b) = (lut[i], lut[(i + 1).min(lut.len() - 1)]);
+            [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * f)
+        })
+        .collect()
+}
+
+/// The two sample rows of one image row, each blended between its two
+/// grid rows: values and whether both nodes are valid, per grid column.
+struct BlendedRows {
+    values: [Vec<f32>; 2],
+    valid: [Vec<bool>; 2],
+}
+
+impl BlendedRows {
+    fn new(nx: usize) -> Self {
+        Self {
+            values: [vec![0.0; nx], vec![0.0; nx]],
+            valid: [vec![false; nx], vec![false; nx]],
+        }
+    }
+}
+
 /// One heat map's colouring state: the two sample taps of every image
 /// column and row (the 2×2 supersample at ±¼ of the pixel's footprint).
 struct Sampler<'a> {
     grid: &'a ScalarGrid,
-    /// The colour table, RGB in [0, 1].
+    /// The colour table at `FINE` points, RGB in [0, 1].
     lut: &'a [[f32; 3]],
-    /// Value at t = 0 and 1 / (value at t = 1 − value at t = 0).
+    /// Value at t = 0 and (`FINE` − 1) / (value at t = 1 − value at t = 0).
     lo: f32,
-    inv_span: f32,
+    to_entry: f32,
     cols: Vec<[Tap; 2]>,
     rows: Vec<[Tap; 2]>,
     masked: [f32; 3],
@@ -156,7 +198,7 @@ impl<'a> Sampler<'a> {
             grid,
             lut,
             lo: range.0,
-            inv_span: 1.0 / (range.1 - range.0),
+            to_entry: (lut.len() - 1) as f32 / (range.1 - range.0),
             cols: taps(x0, width, (r.x0, r.x1), at.u, ox, grid.nx),
             rows: taps(y0, height, (r.y0, r.y1), at.v, oy, grid.ny),
             masked: [
@@ -167,18 +209,23 @@ impl<'a> Sampler<'a> {
         }
     }
 
-    /// Image row `row` into `out` (RGBA8 per pixel).
-    fn row(&self, row: usize, out: &mut [u8]) {
-        let [ya, yb] = self.rows[row];
-        for (px, &[xa, xb]) in out.chunks_exact_mut(4).zip(&self.cols) {
+    /// Image row `row` into `out` (RGBA8 per pixel), `rows` as scratch.
+    fn row(&self, row: usize, out: &mut [u8], rows: &mut BlendedRows) {
+        let taps = self.rows[row];
+        for (k, y) in taps.into_iter().enumerate() {
+            self.blend(y, &mut rows.values[k], &mut rows.valid[k]);
+        }
+        for (px, &cols) in out.chunks_exact_mut(4).zip(&self.cols) {
             let mut acc = [0f32; 3];
-            for (x, y) in [(xa, ya), (xb, ya), (xa, yb), (xb, yb)] {
-                let c = match self.sample(x, y) {
-                    Some(s) => self.colour((s - self.lo) * self.inv_span),
-                    None => self.masked,
-                };
-                for (a, c) in acc.iter_mut().zip(c) {
-                    *a += c;
+            for (k, &y) in taps.iter().enumerate() {
+                for &x in &cols {
+                    let c = match self.sample(&rows.values[k], &rows.valid[k], x, y) {
+                        Some(s) => self.colour(s),
+                        None => self.masked,
+                    };
+                    for (a, c) in acc.iter_mut().zip(c) {
+                        *a += c;
+                    }
                 }
             }
             // Round to nearest (acc ≥ 0; `as` saturates): no libm call.
@@ -187,35 +234,42 @@ impl<'a> Sampler<'a> {
         }
     }
 
-    /// The field at taps (`x`, `y`): bilinear where the four neighbouring
-    /// nodes are valid, else the nearest node's value, `None` where that
-    /// is masked.
-    fn sample(&self, x: Tap, y: Tap) -> Option<f32> {
+    /// Grid rows `y.lo` and `y.hi` blended at `y.frac` into `values`, with
+    /// whether both nodes of each column are valid.
+    fn blend(&self, y: Tap, values: &mut [f32], valid: &mut [bool]) {
         let g = self.grid;
         let nx = g.nx;
-        let (r0, r1) = (y.lo * nx, y.hi * nx);
-        let (i00, i10, i01, i11) = (r0 + x.lo, r0 + x.hi, r1 + x.lo, r1 + x.hi);
-        let ok = &g.valid;
-        if ok[i00] && ok[i10] && ok[i01] && ok[i11] {
-            let val = &g.values;
-            let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
-            let bottom = lerp(val[i00], val[i10], x.frac);
-            let top = lerp(val[i01], val[i11], x.frac);
-            return Some(lerp(bottom, top, y.frac));
+        let (v0, v1) = (&g.values[y.lo * nx..][..nx], &g.values[y.hi * nx..][..nx]);
+        let (k0, k1) = (&g.valid[y.lo * nx..][..nx], &g.valid[y.hi * nx..][..nx]);
+        for ((v, a), b) in values.iter_mut().zip(v0).zip(v1) {
+            *v = a + (b - a) * y.frac;
         }
-        let n = y.nearest * nx + x.nearest;
-        ok[n].then(|| g.values[n])
+        for ((out, a), b) in valid.iter_mut().zip(k0).zip(k1) {
+            *out = *a & *b;
+        }
     }
 
-    /// The colormap at `t` (clamped to [0, 1]): linear between table entries.
-    fn colour(&self, t: f32) -> [f32; 3] {
+    /// The field at taps (`x`, `y`) from the blended row (`values`,
+    /// `valid`) of `y`: bilinear where the four neighbouring nodes are
+    /// valid, else the nearest node's value, `None` where that is masked.
+    fn sample(&self, values: &[f32], valid: &[bool], x: Tap, y: Tap) -> Option<f32> {
+        if valid[x.lo] & valid[x.hi] {
+            let (a, b) = (values[x.lo], values[x.hi]);
+            return Some(a + (b - a) * x.frac);
+        }
+        let g = self.grid;
+        let n = y.nearest * g.nx + x.nearest;
+        g.valid[n].then(|| g.values[n])
+    }
+
+    /// The colormap at the value `s` (clamped to the range): the nearest
+    /// entry of the fine table.
+    fn colour(&self, s: f32) -> [f32; 3] {
         let last = (self.lut.len() - 1) as f32;
-        let x = t.clamp(0.0, 1.0) * last;
-        // x ≥ 0: truncation is the floor.
-        let i = (x as usize).min(self.lut.len().saturating_sub(2));
-        let f = x - i as f32;
-        let (a, b) = (self.lut[i], self.lut[(i + 1).min(self.lut.len() - 1)]);
-        [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * f)
+        // Non-negative after the clamp (NaN casts to 0): truncation of
+        // x + ½ rounds to the nearest entry.
+        let x = ((s - self.lo) * self.to_entry).clamp(0.0, last);
+        self.lut[((x + 0.5) as usize).min(self.lut.len() - 1)]
     }
 }
 
