@@ -26,6 +26,7 @@ use crate::field::{Field, Values};
 use crate::sim::Trajectory;
 
 mod decimal;
+mod deflate;
 mod memory;
 mod outputs;
 mod provenance;
@@ -232,9 +233,8 @@ pub fn encode_png_dpi(
         // (background, frames, text) and smooth heat maps, which deflate
         // matches as repeats better than as filtered residuals. On the
         // 1100×470 Fig 4 figure: 152 kB in 16 ms against 207 kB in 23 ms
-        // with per-row adaptive filters (benches/figure.rs).
-        enc.set_deflate_compression(png::DeflateCompression::Level(3));
-        enc.set_filter(png::Filter::NoFilter);
+        // with per-row adaptive filters (benches/figure.rs). The rows are
+        // deflated in bands in parallel (`deflate`) and written as IDAT.
         if let Some(dpi) = dpi.filter(|d| d.is_finite() && *d > 0.0) {
             let ppm = (f64::from(dpi) / 0.0254).round() as u32;
             enc.set_pixel_dims(Some(png::PixelDimensions {
@@ -250,12 +250,25 @@ pub fn encode_png_dpi(
         for (k, v) in text {
             enc.add_itxt_chunk((*k).to_string(), v.clone())?;
         }
+        let row_bytes = width as usize * 4;
+        if rgba.len() != row_bytes * height as usize {
+            anyhow::bail!(
+                "{} bytes of pixels for a {width}×{height} RGBA image",
+                rgba.len()
+            );
+        }
+        let idat = deflate::unfiltered_zlib(rgba, row_bytes).context("deflating the PNG")?;
         let mut w = enc.write_header()?;
-        w.write_image_data(rgba)?;
+        for part in idat.chunks(IDAT_CHUNK) {
+            w.write_chunk(png::chunk::IDAT, part)?;
+        }
         w.finish()?;
     }
     Ok(out)
 }
+
+/// Largest IDAT chunk written, bytes.
+const IDAT_CHUNK: usize = 1 << 20;
 
 /// A `.npy` file (NumPy format 1.0, little endian, C order) of `shape`.
 ///

@@ -85,6 +85,11 @@ impl ScalarGrid {
         let (rest_v, rest_ok) = (values.remainder(), valid.remainder());
         // Comparisons are false for NaN, so NaN values never enter a lane.
         for (v, ok) in values.zip(valid) {
+            // Fixed-size lanes: no bounds checks, so the loop vectorises.
+            let (Ok(v), Ok(ok)) = (<&[f32; LANES]>::try_from(v), <&[bool; LANES]>::try_from(ok))
+            else {
+                continue;
+            };
             for j in 0..LANES {
                 let (x, m) = (v[j], ok[j]);
                 lo[j] = if m && x < lo[j] { x } else { lo[j] };

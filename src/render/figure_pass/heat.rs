@@ -118,6 +118,14 @@ fn node_at(c: f32, (p0, p1): (f32, f32), (q0, q1): (f32, f32), offset: f32) -> f
     q0 + (c - p0) / (p1 - p0) * (q1 - q0) + offset
 }
 
+/// `x` rounded to the nearest integer (ties to even) for 0 ≤ x < 2²²:
+/// adding 1.5·2²³ leaves round(x) in the low mantissa bits, cheaper than
+/// the saturating float-to-integer cast. Other inputs (NaN) give some
+/// value below 2²², which callers clamp.
+fn round_small(x: f32) -> usize {
+    ((x + 12_582_912.0).to_bits() & 0x3f_ffff) as usize
+}
+
 /// Entries of the finely tabulated colormap.
 const FINE: usize = 4096;
 
@@ -228,8 +236,8 @@ impl<'a> Sampler<'a> {
                     }
                 }
             }
-            // Round to nearest (acc ≥ 0; `as` saturates): no libm call.
-            let byte = |x: f32| (x * (0.25 * 255.0) + 0.5) as u8;
+            // The mean of the four samples, 0..=255 (acc ≥ 0).
+            let byte = |x: f32| round_small(x * (0.25 * 255.0)).min(255) as u8;
             px.copy_from_slice(&[byte(acc[0]), byte(acc[1]), byte(acc[2]), 255]);
         }
     }
@@ -266,10 +274,8 @@ impl<'a> Sampler<'a> {
     /// entry of the fine table.
     fn colour(&self, s: f32) -> [f32; 3] {
         let last = (self.lut.len() - 1) as f32;
-        // Non-negative after the clamp (NaN casts to 0): truncation of
-        // x + ½ rounds to the nearest entry.
         let x = ((s - self.lo) * self.to_entry).clamp(0.0, last);
-        self.lut[((x + 0.5) as usize).min(self.lut.len() - 1)]
+        self.lut[round_small(x).min(self.lut.len() - 1)]
     }
 }
 
@@ -283,6 +289,22 @@ mod tests {
             u: (0.0, (n - 1) as f32),
             v: ((n - 1) as f32, 0.0),
         }
+    }
+
+    #[test]
+    fn small_rounding_is_round_to_nearest() {
+        for (x, want) in [
+            (0.0, 0),
+            (0.49, 0),
+            (0.51, 1),
+            (1.5, 2),
+            (2.5, 2),
+            (254.6, 255),
+        ] {
+            assert_eq!(round_small(x), want, "{x}");
+        }
+        assert_eq!(round_small(4095.0), 4095);
+        assert!(round_small(f32::NAN) < 1 << 22);
     }
 
     #[test]
