@@ -371,23 +371,22 @@ impl Arctan {
         (self.0 * v).atan() / self.0
     }
 
-    /// Applies the scaling to f32 `values` into `out` (the same length), in
-    /// f32 eight at a time (`wide`'s vectorised atan, after Agner Fog's
-    /// vector class library): within a few f32 ulps of [`Arctan::apply`]
-    /// rounded to f32, several times faster than libm's f64 atan per value.
-    pub fn apply_f32(self, values: &[f32], out: &mut [f32]) {
+    /// Applies the scaling to f32 `values` in place, in f32 eight at a time
+    /// (`wide`'s vectorised atan, after Agner Fog's vector class library):
+    /// within a few f32 ulps of [`Arctan::apply`] rounded to f32, several
+    /// times faster than libm's f64 atan per value.
+    pub fn apply_f32(self, values: &mut [f32]) {
         use wide::f32x8;
         let k = self.0 as f32;
         let (kv, inv) = (f32x8::splat(k), f32x8::splat(1.0 / k));
-        let mut src = values.chunks_exact(8);
-        let mut dst = out.chunks_exact_mut(8);
-        for (x, y) in (&mut src).zip(&mut dst) {
-            let mut lanes = [0f32; 8];
-            lanes.copy_from_slice(x);
-            y.copy_from_slice(&((kv * f32x8::from(lanes)).atan() * inv).to_array());
+        let mut lanes = values.chunks_exact_mut(8);
+        for x in &mut lanes {
+            let mut v = [0f32; 8];
+            v.copy_from_slice(x);
+            x.copy_from_slice(&((kv * f32x8::from(v)).atan() * inv).to_array());
         }
-        for (x, y) in src.remainder().iter().zip(dst.into_remainder()) {
-            *y = (k * x).atan() / k;
+        for x in lanes.into_remainder() {
+            *x = (k * *x).atan() / k;
         }
     }
 }
@@ -490,8 +489,8 @@ mod tests {
         assert_ne!(values.len() % 8, 0);
         for k in [0.5, 1.0, 10.0, 37.5] {
             let a = Arctan(k);
-            let mut out = vec![f32::NAN; values.len()];
-            a.apply_f32(&values, &mut out);
+            let mut out = values.clone();
+            a.apply_f32(&mut out);
             for (&v, &got) in values.iter().zip(&out) {
                 let want = a.apply(f64::from(v));
                 let ulp = f64::from(f32::EPSILON) * want.abs().max(f64::from(f32::MIN_POSITIVE));

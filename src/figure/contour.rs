@@ -46,15 +46,29 @@ pub fn contour_levels(grid: &ScalarGrid, levels: &[f64]) -> Vec<Vec<Vec<[f64; 2]
     let mut order: Vec<usize> = (0..lv.len()).filter(|&k| !lv[k].is_nan()).collect();
     order.sort_by(|&i, &j| lv[i].total_cmp(&lv[j]));
     let sorted: Vec<f32> = order.iter().map(|&k| lv[k]).collect();
-    let bands = node_bands(grid, &sorted);
     let tasks: Vec<Vec<Vec<Segment>>> = (0..ny - 1)
         .step_by(ROWS_PER_TASK)
         .collect::<Vec<_>>()
         .into_par_iter()
         .map(|iy0| {
+            let iy1 = (iy0 + ROWS_PER_TASK).min(ny - 1);
+            // The bands of node rows iy0..=iy1, each row's computed here
+            // (the task's last row again by the next task).
+            let mut bands = vec![0u16; (iy1 - iy0 + 1) * nx];
+            for (k, out) in bands.chunks_exact_mut(nx).enumerate() {
+                let r = (iy0 + k) * nx;
+                row_bands(
+                    &grid.values[r..r + nx],
+                    &grid.valid[r..r + nx],
+                    &sorted,
+                    out,
+                );
+            }
             let mut segs = vec![Vec::new(); lv.len()];
-            for iy in iy0..(iy0 + ROWS_PER_TASK).min(ny - 1) {
-                row_segments(grid, &bands, iy, &lv, &order, &mut segs);
+            for (k, pair) in bands.windows(2 * nx).step_by(nx).enumerate() {
+                let (lower, upper) = pair.split_at(nx);
+                let rows = RowBands { lower, upper };
+                row_segments(grid, &rows, iy0 + k, &lv, &order, &mut segs);
             }
             segs
         })
@@ -113,45 +127,53 @@ const BAND_MASKED: u16 = u16::MAX;
 /// Band of a valid NaN node (every level is tried on its cells).
 const BAND_NAN: u16 = u16::MAX - 1;
 
-/// The band of every node: how many of the `sorted` levels lie at or below
-/// its value ([`BAND_MASKED`], [`BAND_NAN`] for those). The band of a
-/// cell's smallest corner is the smallest of its corners' bands, and so for
-/// the largest: the levels crossing a cell (min < level <= max) are the
-/// sorted levels from the smallest corner band up to the largest.
-fn node_bands(grid: &ScalarGrid, sorted: &[f32]) -> Vec<u16> {
-    const CHUNK: usize = 1 << 14;
-    let mut bands = vec![0u16; grid.values.len()];
-    // Up to this many levels a count beats a binary search's branches.
-    let few = sorted.len() <= 16;
-    bands
-        .par_chunks_mut(CHUNK)
-        .zip(grid.values.par_chunks(CHUNK))
-        .zip(grid.valid.par_chunks(CHUNK))
-        .for_each(|((out, values), valid)| {
-            for ((b, &v), &ok) in out.iter_mut().zip(values).zip(valid) {
-                *b = if !ok {
-                    BAND_MASKED
-                } else if v.is_nan() {
-                    BAND_NAN
-                } else if few {
-                    // Branch-free count of the levels at or below v.
-                    sorted.iter().map(|&l| u16::from(l <= v)).sum()
-                } else {
-                    // At most MAX_BANDS levels: fits below the markers.
-                    sorted.partition_point(|&l| l <= v) as u16
-                };
+/// The band of every node of one grid row (`values`, `valid`) into `out`:
+/// how many of the `sorted` levels lie at or below its value
+/// ([`BAND_MASKED`], [`BAND_NAN`] for those). The band of a cell's smallest
+/// corner is the smallest of its corners' bands, and so for the largest:
+/// the levels crossing a cell (min < level <= max) are the sorted levels
+/// from the smallest corner band up to the largest.
+fn row_bands(values: &[f32], valid: &[bool], sorted: &[f32], out: &mut [u16]) {
+    if sorted.len() <= 16 {
+        // A few levels: one branch-free count per level over the row
+        // (vectorises; NaN counts nothing and is marked below).
+        out.fill(0);
+        for &l in sorted {
+            for (b, &v) in out.iter_mut().zip(values) {
+                *b += u16::from(l <= v);
             }
-        });
-    bands
+        }
+    } else {
+        for (b, &v) in out.iter_mut().zip(values) {
+            // At most MAX_BANDS levels: fits below the markers.
+            *b = sorted.partition_point(|&l| l <= v) as u16;
+        }
+    }
+    for ((b, &v), &ok) in out.iter_mut().zip(values).zip(valid) {
+        *b = if !ok {
+            BAND_MASKED
+        } else if v.is_nan() {
+            BAND_NAN
+        } else {
+            *b
+        };
+    }
+}
+
+/// The bands ([`row_bands`]) of the two node rows below and above one row
+/// of cells.
+struct RowBands<'a> {
+    lower: &'a [u16],
+    upper: &'a [u16],
 }
 
 /// Appends the segments of the cells of row `iy` (between grid rows iy and
 /// iy + 1) to `segs[k]` for every level `lv[k]` that crosses them. `order`
-/// lists the level indices by ascending value and `bands` holds each
-/// node's band ([`node_bands`]).
+/// lists the level indices by ascending value and `bands` holds the
+/// bands of the two node rows ([`row_bands`]).
 fn row_segments(
     grid: &ScalarGrid,
-    bands: &[u16],
+    bands: &RowBands,
     iy: usize,
     lv: &[f32],
     order: &[usize],
@@ -160,8 +182,11 @@ fn row_segments(
     let nx = grid.nx;
     let vals = &grid.values[..];
     let (r0, r1) = (iy * nx, (iy + 1) * nx);
-    let (lower, upper) = (&bands[r0..r0 + nx], &bands[r1..r1 + nx]);
-    let cells = lower.windows(2).zip(upper.windows(2)).enumerate();
+    let cells = bands
+        .lower
+        .windows(2)
+        .zip(bands.upper.windows(2))
+        .enumerate();
     for (ix, (l, u)) in cells {
         let (b00, b10, b01, b11) = (l[0], l[1], u[0], u[1]);
         // Most cells lie inside one band: no level crosses them.

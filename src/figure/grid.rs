@@ -74,34 +74,25 @@ impl ScalarGrid {
     /// whose valid values are all NaN gives (NaN, NaN)).
     #[must_use]
     pub fn range(&self) -> Option<(f32, f32)> {
-        // Sixteen independent lanes of branch-free min/max: one pass at
-        // memory speed (a 1024² grid in well under a millisecond).
-        const LANES: usize = 16;
-        let mut lo = [f32::INFINITY; LANES];
-        let mut hi = [f32::NEG_INFINITY; LANES];
-        let mut any = false;
-        let values = self.values.chunks_exact(LANES);
-        let valid = self.valid.chunks_exact(LANES);
-        let (rest_v, rest_ok) = (values.remainder(), valid.remainder());
-        // Comparisons are false for NaN, so NaN values never enter a lane.
-        for (v, ok) in values.zip(valid) {
-            // Fixed-size lanes: no bounds checks, so the loop vectorises.
-            let (Ok(v), Ok(ok)) = (<&[f32; LANES]>::try_from(v), <&[bool; LANES]>::try_from(ok))
-            else {
-                continue;
-            };
-            for j in 0..LANES {
-                let (x, m) = (v[j], ok[j]);
-                lo[j] = if m && x < lo[j] { x } else { lo[j] };
-                hi[j] = if m && x > hi[j] { x } else { hi[j] };
-                any |= m;
-            }
-        }
-        for (&x, &m) in rest_v.iter().zip(rest_ok) {
-            lo[0] = if m && x < lo[0] { x } else { lo[0] };
-            hi[0] = if m && x > hi[0] { x } else { hi[0] };
-            any |= m;
-        }
+        use rayon::prelude::*;
+        // Blocks in parallel, each in sixteen branch-free lanes: at memory
+        // speed (a 1024² grid in a fraction of a millisecond).
+        const BLOCK: usize = 1 << 16;
+        let (lo, hi, any) = self
+            .values
+            .par_chunks(BLOCK)
+            .zip(self.valid.par_chunks(BLOCK))
+            .map(|(v, ok)| lane_range(v, ok))
+            .reduce(
+                || ([f32::INFINITY; LANES], [f32::NEG_INFINITY; LANES], false),
+                |(lo, hi, any), (lo2, hi2, any2)| {
+                    (
+                        std::array::from_fn(|j| lo[j].min(lo2[j])),
+                        std::array::from_fn(|j| hi[j].max(hi2[j])),
+                        any | any2,
+                    )
+                },
+            );
         if !any {
             return None;
         }
@@ -114,6 +105,40 @@ impl ScalarGrid {
         }
         Some((lo, hi))
     }
+}
+
+/// Lanes of [`lane_range`].
+const LANES: usize = 16;
+
+/// Per-lane smallest and largest valid value of `values` (lane j holds
+/// every value at an index ≡ j mod [`LANES`]; ±∞ where none), and whether
+/// any value is valid. Comparisons are false for NaN, so NaN values never
+/// enter a lane.
+fn lane_range(values: &[f32], valid: &[bool]) -> ([f32; LANES], [f32; LANES], bool) {
+    let mut lo = [f32::INFINITY; LANES];
+    let mut hi = [f32::NEG_INFINITY; LANES];
+    let mut any = false;
+    let chunks = values.chunks_exact(LANES);
+    let oks = valid.chunks_exact(LANES);
+    let (rest_v, rest_ok) = (chunks.remainder(), oks.remainder());
+    for (v, ok) in chunks.zip(oks) {
+        // Fixed-size lanes: no bounds checks, so the loop vectorises.
+        let (Ok(v), Ok(ok)) = (<&[f32; LANES]>::try_from(v), <&[bool; LANES]>::try_from(ok)) else {
+            continue;
+        };
+        for j in 0..LANES {
+            let (x, m) = (v[j], ok[j]);
+            lo[j] = if m && x < lo[j] { x } else { lo[j] };
+            hi[j] = if m && x > hi[j] { x } else { hi[j] };
+            any |= m;
+        }
+    }
+    for (&x, &m) in rest_v.iter().zip(rest_ok) {
+        lo[0] = if m && x < lo[0] { x } else { lo[0] };
+        hi[0] = if m && x > hi[0] { x } else { hi[0] };
+        any |= m;
+    }
+    (lo, hi, any)
 }
 
 /// How a heat map's value range is chosen.

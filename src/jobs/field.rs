@@ -257,7 +257,9 @@ fn default_png(components: &[Component]) -> PathBuf {
 /// What a `field` run did.
 #[derive(Debug)]
 pub struct FieldReport {
-    /// The evaluated fields, in component order.
+    /// The evaluated fields as drawn, in component order: with a display
+    /// scaling asked for, its values (each field's `arctan` says so); the
+    /// stored arrays (`--npy`) and loop estimates use the values before it.
     pub fields: Vec<Field>,
     /// The adapter the fields were computed on, described (GPU engine only).
     pub adapter: Option<String>,
@@ -416,10 +418,12 @@ pub fn run(
         Vec::new()
     };
     stages.push("encode arrays", t.elapsed());
-    let shown: Vec<Field> = fields.iter().map(|f| scaled(f, job.arctan)).collect();
+    // The values are stored and measured: from here on the fields are
+    // only drawn, so they take their display scaling in place.
+    let fields: Vec<Field> = fields.into_iter().map(|f| scaled(f, job.arctan)).collect();
     let mut files = Vec::new();
     files.extend(encode_outputs(
-        &shown,
+        &fields,
         outputs,
         &numbers,
         |stages| context(ctx, &mut own, backend, stages),
@@ -458,36 +462,25 @@ pub fn run(
 }
 
 /// `f` with the display scaling v ↦ atan(k v)/k applied to every valid
-/// value (a copy; `None`: unchanged). Masked points hold 0 before and after
-/// (atan 0 = 0). The values are mapped in parallel in one pass, f64 values
-/// as [`Arctan::apply`] does, f32 values in f32 ([`Arctan::apply_f32`]).
-fn scaled(f: &Field, arctan: Option<Arctan>) -> Field {
+/// value, in place (`None`: unchanged). Masked points hold 0 before and
+/// after (atan 0 = 0). The values are mapped in parallel, f64 values as
+/// [`Arctan::apply`] does, f32 values in f32 ([`Arctan::apply_f32`]).
+fn scaled(mut f: Field, arctan: Option<Arctan>) -> Field {
     use rayon::prelude::*;
     let Some(k) = arctan else {
-        return f.clone();
+        return f;
     };
-    let values = match &f.values {
-        Values::F32(v) => {
-            let mut out = vec![0f32; v.len()];
-            out.par_chunks_mut(SCALE_CHUNK)
-                .zip(v.par_chunks(SCALE_CHUNK))
-                .for_each(|(o, x)| k.apply_f32(x, o));
-            Values::F32(out)
-        }
-        Values::F64(v) => Values::F64(
-            v.par_iter()
-                .with_min_len(SCALE_CHUNK)
-                .map(|&x| k.apply(x))
-                .collect(),
-        ),
-    };
-    Field {
-        grid: f.grid.clone(),
-        component: f.component,
-        arctan: Some(k),
-        values,
-        valid: f.valid.clone(),
+    match &mut f.values {
+        Values::F32(v) => v
+            .par_chunks_mut(SCALE_CHUNK)
+            .for_each(|part| k.apply_f32(part)),
+        Values::F64(v) => v
+            .par_iter_mut()
+            .with_min_len(SCALE_CHUNK)
+            .for_each(|x| *x = k.apply(*x)),
     }
+    f.arctan = Some(k);
+    f
 }
 
 /// Values per parallel task of [`scaled`].
@@ -570,7 +563,7 @@ fn stage_arrays(
     for f in fields {
         for (p, want_scaled) in outputs.arrays_of(f.component, many) {
             let stored = if want_scaled {
-                Cow::Owned(scaled(f, arctan))
+                Cow::Owned(scaled(f.clone(), arctan))
             } else {
                 Cow::Borrowed(f)
             };
