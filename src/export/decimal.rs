@@ -1,18 +1,18 @@
 //! Fast decimal text of `f64` in exactly the form of Rust's `Display`
 //! (`format!("{v}")`): the shortest digits that read back to the same
 //! number, laid out without an exponent (`0.000025`, `13.6`, `-0`, `1e16`
-//! as `10000000000000000`). The digits come from the Ryū algorithm (the
-//! `ryu` crate), which finds the same shortest, closest digit string as the
-//! standard library's Grisu/Dragon formatting at a fraction of the cost;
-//! only the layout is redone here. The two differ only where two shortest
-//! digit strings are equally close to the number (ryū rounds such a tie to
-//! even, the standard library up); those few numbers, which have an exact
-//! decimal expansion of at most 18 digits ending in 5, are written by the
-//! standard library.
+//! as `10000000000000000`). The digits come from the Żmij algorithm (the
+//! `zmij` crate, Schubfach-based), which finds the same shortest, closest
+//! digit string as the standard library's Grisu/Dragon formatting at a
+//! fraction of the cost; only the layout is redone here. The two could
+//! differ only where two shortest digit strings are equally close to the
+//! number (the standard library rounds such a tie up); those few numbers,
+//! which have an exact decimal expansion of at most 18 digits ending in 5,
+//! are written by the standard library.
 
 use std::io::Write as _;
 
-/// Most significant digits plus padding a finite `f64` needs here (ryū
+/// Most significant digits plus padding a finite `f64` needs here (Żmij
 /// writes at most 17 significant digits; trailing zeros of its decimal
 /// form are dropped before they are stored).
 const MAX_DIGITS: usize = 40;
@@ -25,11 +25,11 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
         let _ = write!(out, "{v}");
         return;
     }
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     let full = buf.format_finite(v).as_bytes();
-    // Without an exponent ryū's text is Display's, but for the `.0` it
+    // Without an exponent Żmij's text is Display's, but for the `.0` it
     // gives whole numbers; a tie needs at least 16 significant digits.
-    // (Ryū writes an exponent only outside 1e-5 ≤ |v| < 1e16.)
+    // (Żmij writes an exponent only outside 1e-5 ≤ |v| < 1e16.)
     let plain = (1e-5..1e15).contains(&v.abs()) || !full.contains(&b'e');
     if plain && (full.len() < 17 || !tie_possible(v)) {
         out.extend_from_slice(full.strip_suffix(b".0").unwrap_or(full));
@@ -139,10 +139,11 @@ fn tie_possible(v: f64) -> bool {
     }
 }
 
-/// The decimal exponent after ryū's `e` (an optional `-`, then digits).
+/// The decimal exponent after Żmij's `e` (an optional sign, then digits).
 fn parse_exponent(s: &[u8]) -> i32 {
     let (sign, digits) = match s.split_first() {
         Some((b'-', rest)) => (-1, rest),
+        Some((b'+', rest)) => (1, rest),
         _ => (1, s),
     };
     sign * digits
