@@ -62,6 +62,8 @@ use thiserror::Error;
 use super::kinematics::Geometry;
 use super::{Joint, ModelError, Snake};
 
+mod chained;
+
 /// Relative pivot / eigenvalue threshold below which the Schur complement
 /// G is treated as rank deficient (see the module docs).
 pub const RANK_TOL: f64 = 1e-12;
@@ -211,6 +213,8 @@ struct Workspace {
     h: Vec<f64>,
     r: Vec<f64>,
     minv_h: Vec<f64>,
+    /// Buffers of the chained solve.
+    chained: chained::Chained,
 }
 
 /// A point mass of the chain (a link centre or a joint).
@@ -799,9 +803,37 @@ impl DynamicModel {
     }
 
     /// Solves M_ff x_f − W_fᵀ λ = h, W_f x_f = r (with the geometry already
-    /// built; `r` is used up) into `x` (x_c = `cmd_value`) and `lambda`;
-    /// returns whether the rank-revealing fallback was used.
+    /// built; `r` may be used up) into `x` (x_c = `cmd_value`) and `lambda`;
+    /// returns whether the rank-revealing fallback was used. The chained
+    /// solve ([`chained`]) where the constraints are well conditioned, else
+    /// the dense one ([`Self::solve_kkt_dense`]).
     fn solve_kkt(
+        &mut self,
+        h: &[f64],
+        r: &mut [f64],
+        cmd_value: f64,
+        x: &mut Vec<f64>,
+        lambda: &mut Vec<f64>,
+    ) -> Result<bool, DynamicsError> {
+        let ws = &mut self.ws;
+        let system = chained::Kkt {
+            m: self.snake.links(),
+            cc: 3 + self.commanded.index(),
+            mass: &ws.mass,
+            w: &ws.w,
+            h,
+            r,
+        };
+        if ws.chained.solve(&system, cmd_value, x, lambda) {
+            return Ok(false);
+        }
+        self.solve_kkt_dense(h, r, cmd_value, x, lambda)
+    }
+
+    /// [`Self::solve_kkt`] by dense factorisations: the Cholesky of M_ff,
+    /// the Schur complement G and its Cholesky, or the rank-revealing
+    /// fallback (see the module docs); `r` is used up.
+    fn solve_kkt_dense(
         &mut self,
         h: &[f64],
         r: &mut [f64],
@@ -984,6 +1016,67 @@ mod tests {
                 assert!((a - b).abs() < 1e-14, "m {m}: {a} vs {b}");
             }
         }
+    }
+
+    /// The chained solve agrees with the dense one (the oracle) on q̈ and λ
+    /// for robots of 3 to 12 links, every commanded joint, random states.
+    #[test]
+    fn chained_solve_matches_dense() {
+        let mut s: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut rand = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut checked = 0;
+        for m in 3..=12 {
+            for c in 1..m {
+                let snake = Snake::new(m, 1.0).unwrap();
+                let joint = Joint::new(c).unwrap();
+                let mut md = DynamicModel::new(snake, DynamicParams::unit(m - 1), joint).unwrap();
+                let n = m + 2;
+                for _ in 0..4 {
+                    let q: Vec<f64> = (0..n)
+                        .map(|i| if i < 3 { 2.0 } else { 1.5 } * rand())
+                        .collect();
+                    let qd: Vec<f64> = (0..n).map(|_| rand()).collect();
+                    let acc = md.accelerations(&q, &qd, rand(), 10.0).unwrap();
+                    let (h, mut r) = (md.ws.h.clone(), md.ws.r.clone());
+                    let ws = &mut md.ws;
+                    let system = chained::Kkt {
+                        m,
+                        cc: 2 + c,
+                        mass: &ws.mass,
+                        w: &ws.w,
+                        h: &h,
+                        r: &r,
+                    };
+                    let (mut x, mut lambda) = (Vec::new(), Vec::new());
+                    if !ws
+                        .chained
+                        .solve(&system, acc.qdd[2 + c], &mut x, &mut lambda)
+                    {
+                        continue;
+                    }
+                    assert_eq!((&x, &lambda), (&acc.qdd, &acc.lambda));
+                    let (mut xd, mut ld) = (Vec::new(), Vec::new());
+                    let deficient = md
+                        .solve_kkt_dense(&h, &mut r, acc.qdd[2 + c], &mut xd, &mut ld)
+                        .unwrap();
+                    assert!(!deficient);
+                    for (a, b) in x.iter().zip(&xd).chain(lambda.iter().zip(&ld)) {
+                        let scale = 1.0 + b.abs();
+                        assert!((a - b).abs() < 1e-9 * scale, "m {m} c {c}: {a} vs {b}");
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(
+            checked > 200,
+            "only {checked} states took the chained solve"
+        );
     }
 
     /// c(q, q̇) equals Ṁ q̇ − ½ ∂(q̇ᵀ M q̇)/∂q, checked by finite differences.
