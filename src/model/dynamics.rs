@@ -510,23 +510,35 @@ impl DynamicModel {
         Ok(self.ws.w.clone())
     }
 
-    /// Largest |(W q̇)_k| (m/s).
+    /// Largest |(W q̇)_k| (m/s): the lateral velocity n_k · Ṗ_k of every
+    /// wheel, walked along the chain (Ṗ_k = Q̇_{k−1} + (R/2) ψ̇_k ⊥u_k,
+    /// Q̇_k = Ṗ_k + (R/2) ψ̇_k ⊥u_k; eq 3 row by row, without forming W).
     ///
     /// # Errors
     /// [`DynamicsError::StateLength`].
     pub fn constraint_residual(&mut self, q: &[f64], qd: &[f64]) -> Result<f64, DynamicsError> {
         self.check_len(q)?;
         self.check_len(qd)?;
-        self.build_constraints(q);
-        let n = self.coords();
-        Ok((0..self.snake.links())
-            .map(|k| {
-                (0..n)
-                    .map(|j| self.ws.w[k * n + j] * qd[j])
-                    .sum::<f64>()
-                    .abs()
-            })
-            .fold(0.0, f64::max))
+        let m = self.snake.links();
+        let half = 0.5 * self.snake.link_length();
+        let (mut psi, mut rate) = (q[2], qd[2]);
+        let mut vel = [qd[0], qd[1]];
+        let mut worst = 0.0f64;
+        for k in 0..m {
+            let (s, c) = psi.sin_cos();
+            // ⊥u = (−sin ψ, cos ψ) is also the wheel's normal n_k.
+            let step = [-half * rate * s, half * rate * c];
+            if k > 0 {
+                vel = [vel[0] + step[0], vel[1] + step[1]];
+            }
+            worst = worst.max((-s * vel[0] + c * vel[1]).abs());
+            if k + 1 < m {
+                vel = [vel[0] + step[0], vel[1] + step[1]];
+                psi += q[3 + k];
+                rate += qd[3 + k];
+            }
+        }
+        Ok(worst)
     }
 
     fn build_constraints(&mut self, q: &[f64]) {
@@ -999,6 +1011,26 @@ mod tests {
                 .map(|j| (wp[k * n + j] - wm[k * n + j]) / (2.0 * h) * qd[j])
                 .sum();
             assert!((fd - wdq[k]).abs() < 1e-7, "row {k}: fd {fd} vs {}", wdq[k]);
+        }
+    }
+
+    /// The walked residual is the largest |W q̇| of the Pfaffian (eq 3).
+    #[test]
+    fn residual_walk_matches_pfaffian() {
+        for m in [3, 5, 8] {
+            let mut md = model(m);
+            let n = m + 2;
+            let q: Vec<f64> = (0..n).map(|i| 0.37 * (i as f64 + 1.0).sin()).collect();
+            let qd: Vec<f64> = (0..n).map(|i| 0.8 * (i as f64 * 1.3).cos()).collect();
+            let w = md.constraint_matrix(&q).unwrap();
+            let want = (0..m)
+                .map(|k| (0..n).map(|j| w[k * n + j] * qd[j]).sum::<f64>().abs())
+                .fold(0.0, f64::max);
+            let got = md.constraint_residual(&q, &qd).unwrap();
+            assert!(
+                (got - want).abs() < 1e-13 * (1.0 + want),
+                "m {m}: {got} vs {want}"
+            );
         }
     }
 
