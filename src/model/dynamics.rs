@@ -213,8 +213,6 @@ struct Workspace {
     h: Vec<f64>,
     r: Vec<f64>,
     minv_h: Vec<f64>,
-    /// Buffers of the chained solve.
-    chained: chained::Chained,
 }
 
 /// A point mass of the chain (a link centre or a joint).
@@ -827,7 +825,7 @@ impl DynamicModel {
         x: &mut Vec<f64>,
         lambda: &mut Vec<f64>,
     ) -> Result<bool, DynamicsError> {
-        let ws = &mut self.ws;
+        let ws = &self.ws;
         let system = chained::Kkt {
             m: self.snake.links(),
             cc: 3 + self.commanded.index(),
@@ -836,7 +834,7 @@ impl DynamicModel {
             h,
             r,
         };
-        if ws.chained.solve(&system, cmd_value, x, lambda) {
+        if chained::solve(&system, cmd_value, x, lambda) {
             return Ok(false);
         }
         self.solve_kkt_dense(h, r, cmd_value, x, lambda)
@@ -1075,7 +1073,7 @@ mod tests {
                     let qd: Vec<f64> = (0..n).map(|_| rand()).collect();
                     let acc = md.accelerations(&q, &qd, rand(), 10.0).unwrap();
                     let (h, mut r) = (md.ws.h.clone(), md.ws.r.clone());
-                    let ws = &mut md.ws;
+                    let ws = &md.ws;
                     let system = chained::Kkt {
                         m,
                         cc: 2 + c,
@@ -1085,10 +1083,7 @@ mod tests {
                         r: &r,
                     };
                     let (mut x, mut lambda) = (Vec::new(), Vec::new());
-                    if !ws
-                        .chained
-                        .solve(&system, acc.qdd[2 + c], &mut x, &mut lambda)
-                    {
+                    if !chained::solve(&system, acc.qdd[2 + c], &mut x, &mut lambda) {
                         continue;
                     }
                     assert_eq!((&x, &lambda), (&acc.qdd, &acc.lambda));

@@ -29,20 +29,8 @@
 /// solve is used; below it the dense solve (with its rank test) decides.
 const MIN_SIN2: f64 = 1e-6;
 
-/// Scratch buffers of the chained solve.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Chained {
-    /// Per full coordinate, x_i = aff[i][..3] · g + aff[i][3].
-    aff: Vec<[f64; 4]>,
-    /// x_p and N (full coordinates, 0 at the commanded one).
-    xp: Vec<f64>,
-    nv: Vec<f64>,
-    /// M_ff N and M_ff x_p (full rows, free columns).
-    mn: Vec<f64>,
-    mxp: Vec<f64>,
-    /// λ_k = lam[k][0] + lam[k][1] λ_{k*} during the back substitution.
-    lam: Vec<[f64; 2]>,
-}
+/// Most coordinates of a robot (m + 2 for the largest m).
+const MAX_N: usize = super::super::MAX_LINKS + 2;
 
 /// The system of one solve: m wheels, the commanded coordinate `cc`, the
 /// (m+2)² mass matrix and the m × (m+2) constraint matrix (row-major, full
@@ -56,92 +44,124 @@ pub(super) struct Kkt<'a> {
     pub r: &'a [f64],
 }
 
+/// Scratch of one solve, on the stack (indexed by full coordinate).
+struct Scratch {
+    /// x_i = aff[i][..3] · g + aff[i][3].
+    aff: [[f64; 4]; MAX_N],
+    /// x_p and N (0 at the commanded coordinate).
+    xp: [f64; MAX_N],
+    nv: [f64; MAX_N],
+    /// M_ff N, and M_ff x_p then the residual M_ff x − h.
+    mn: [f64; MAX_N],
+    mxp: [f64; MAX_N],
+    /// λ_k = lam[k][0] + lam[k][1] λ_{k*} during the back substitution.
+    lam: [[f64; 2]; MAX_N],
+}
+
 fn dot3(a: &[f64; 4], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-impl Chained {
-    /// Solves the system into `x` (full coordinates, x_cc = `cmd_value`) and
-    /// `lambda`; `false` where the constraints are too close to rank
-    /// deficient for this solve (then `x` and `lambda` hold nothing useful).
-    pub(super) fn solve(
-        &mut self,
-        s: &Kkt<'_>,
-        cmd_value: f64,
-        x: &mut Vec<f64>,
-        lambda: &mut Vec<f64>,
-    ) -> bool {
-        let Some(([g_p, n_g], ks)) = self.pose_equations(s) else {
-            return false;
-        };
-        let (n, cc) = (s.m + 2, s.cc);
-        self.xp.clear();
-        self.nv.clear();
-        for (i, a) in self.aff.iter().enumerate() {
-            let (xp, nv) = if i == cc {
-                (0.0, 0.0)
-            } else {
-                (dot3(a, g_p) + a[3], dot3(a, n_g))
-            };
-            self.xp.push(xp);
-            self.nv.push(nv);
-        }
-        // M_ff N and M_ff x_p (rows and columns of the commanded coordinate
-        // do not enter: x_p and N are 0 there).
-        self.mn.clear();
-        self.mxp.clear();
-        for i in 0..n {
-            let row = &s.mass[i * n..(i + 1) * n];
-            let (mut a, mut b) = (0.0, 0.0);
-            for ((&mij, &nj), &xj) in row.iter().zip(&self.nv).zip(&self.xp) {
-                a += mij * nj;
-                b += mij * xj;
-            }
-            self.mn.push(a);
-            self.mxp.push(b);
-        }
-        let free = |i: usize| if i < cc { i } else { i - 1 };
-        let (mut num, mut den) = (0.0, 0.0);
-        for i in (0..n).filter(|&i| i != cc) {
-            num += self.nv[i] * (s.h[free(i)] - self.mxp[i]);
-            den += self.nv[i] * self.mn[i];
-        }
-        if !(den > 0.0 && den.is_finite()) {
-            return false;
-        }
-        let mu = num / den;
-        x.clear();
-        x.extend(self.xp.iter().zip(&self.nv).map(|(p, v)| p + mu * v));
-        x[cc] = cmd_value;
-        // The residual M_ff x − h, into `mxp` (free rows, full indices).
-        for i in (0..n).filter(|&i| i != cc) {
-            self.mxp[i] = self.mxp[i] + mu * self.mn[i] - s.h[free(i)];
-        }
-        self.multipliers(s, ks, lambda)
+/// Solves the system into `x` (full coordinates, x_cc = `cmd_value`) and
+/// `lambda`; `false` where the constraints are too close to rank deficient
+/// for this solve (then `x` and `lambda` hold nothing useful).
+pub(super) fn solve(s: &Kkt<'_>, cmd_value: f64, x: &mut Vec<f64>, lambda: &mut Vec<f64>) -> bool {
+    if s.m + 2 > MAX_N {
+        return false;
     }
+    // Each inlined copy with its size a literal (loop bounds known).
+    match s.m {
+        3 => solve_m(3, s, cmd_value, x, lambda),
+        4 => solve_m(4, s, cmd_value, x, lambda),
+        5 => solve_m(5, s, cmd_value, x, lambda),
+        6 => solve_m(6, s, cmd_value, x, lambda),
+        7 => solve_m(7, s, cmd_value, x, lambda),
+        8 => solve_m(8, s, cmd_value, x, lambda),
+        m => solve_m(m, s, cmd_value, x, lambda),
+    }
+}
 
-    /// The affine maps of every coordinate in the pose and the pose
-    /// equations' solutions: ([g_p, n_g], k*) with k* the wheel after the
-    /// commanded joint; `None` if E is nearly rank deficient.
-    fn pose_equations(&mut self, s: &Kkt<'_>) -> Option<([[f64; 3]; 2], usize)> {
-        let (m, n, cc) = (s.m, s.m + 2, s.cc);
-        let ks = cc - 2;
-        self.aff.clear();
-        self.aff.extend_from_slice(&[
-            [1.0, 0.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0, 0.0],
-            [0.0, 0.0, 1.0, 0.0],
-        ]);
-        self.aff.resize(n, [0.0; 4]);
-        // Row k ≥ 1 (but k*) fixes joint column 2 + k from the columns
-        // before it; rows 0 and k* become the pose equations.
-        let mut eq = [[0.0; 4]; 2];
-        for k in 0..m {
-            let p = 2 + k;
-            let row = &s.w[k * n..(k + 1) * n];
-            let mut acc = [0.0, 0.0, 0.0, s.r[k]];
-            for c in (0..p).filter(|&c| c != cc) {
-                let (wc, a) = (row[c], self.aff[c]);
+/// [`solve`]'s body for m wheels.
+#[inline(always)]
+fn solve_m(m: usize, s: &Kkt<'_>, cmd_value: f64, x: &mut Vec<f64>, lambda: &mut Vec<f64>) -> bool {
+    let (n, cc) = (m + 2, s.cc);
+    let (mass, h) = (&s.mass[..n * n], &s.h[..n - 1]);
+    let mut sc = Scratch {
+        aff: [[0.0; 4]; MAX_N],
+        xp: [0.0; MAX_N],
+        nv: [0.0; MAX_N],
+        mn: [0.0; MAX_N],
+        mxp: [0.0; MAX_N],
+        lam: [[0.0; 2]; MAX_N],
+    };
+    let Some([g_p, n_g]) = pose_equations(m, s, &mut sc.aff) else {
+        return false;
+    };
+    for i in 0..n {
+        if i != cc {
+            let a = &sc.aff[i];
+            sc.xp[i] = dot3(a, g_p) + a[3];
+            sc.nv[i] = dot3(a, n_g);
+        }
+    }
+    // M_ff N and M_ff x_p (the commanded column does not enter: x_p and N
+    // are 0 there).
+    for i in 0..n {
+        let row = &mass[i * n..(i + 1) * n];
+        let (mut a, mut b) = (0.0, 0.0);
+        for j in 0..n {
+            a += row[j] * sc.nv[j];
+            b += row[j] * sc.xp[j];
+        }
+        sc.mn[i] = a;
+        sc.mxp[i] = b;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..n {
+        if i != cc {
+            let hi = h[if i < cc { i } else { i - 1 }];
+            num += sc.nv[i] * (hi - sc.mxp[i]);
+            den += sc.nv[i] * sc.mn[i];
+        }
+    }
+    if !(den > 0.0 && den.is_finite()) {
+        return false;
+    }
+    let mu = num / den;
+    x.clear();
+    x.extend((0..n).map(|i| sc.xp[i] + mu * sc.nv[i]));
+    x[cc] = cmd_value;
+    // The residual M_ff x − h, into `mxp` (free rows).
+    for i in 0..n {
+        if i != cc {
+            let hi = h[if i < cc { i } else { i - 1 }];
+            sc.mxp[i] = sc.mxp[i] + mu * sc.mn[i] - hi;
+        }
+    }
+    multipliers(m, s, &mut sc, lambda)
+}
+
+/// The affine maps of every coordinate in the pose (into `aff`) and the
+/// pose equations' solutions [g_p, n_g]; `None` if E is nearly rank
+/// deficient.
+#[inline(always)]
+fn pose_equations(m: usize, s: &Kkt<'_>, aff: &mut [[f64; 4]; MAX_N]) -> Option<[[f64; 3]; 2]> {
+    let (n, cc) = (m + 2, s.cc);
+    let (w, r) = (&s.w[..m * n], &s.r[..m]);
+    let ks = cc - 2;
+    aff[0] = [1.0, 0.0, 0.0, 0.0];
+    aff[1] = [0.0, 1.0, 0.0, 0.0];
+    aff[2] = [0.0, 0.0, 1.0, 0.0];
+    // Row k ≥ 1 (but k*) fixes joint column 2 + k from the columns before
+    // it; rows 0 and k* become the pose equations.
+    let mut eq = [[0.0; 4]; 2];
+    for k in 0..m {
+        let p = 2 + k;
+        let row = &w[k * n..(k + 1) * n];
+        let mut acc = [0.0, 0.0, 0.0, r[k]];
+        for c in 0..p {
+            if c != cc {
+                let (wc, a) = (row[c], aff[c]);
                 acc = [
                     acc[0] - wc * a[0],
                     acc[1] - wc * a[1],
@@ -149,92 +169,92 @@ impl Chained {
                     acc[3] - wc * a[3],
                 ];
             }
-            if k == 0 || k == ks {
-                // Σ w_c x_c = r_k: −acc[..3] · g = acc[3] (column p of row 0
-                // is θ's, which enters link 1's wheel with weight 0 but is kept).
-                let wp = if k == 0 { row[p] } else { 0.0 };
-                let a = self.aff[p];
-                let e = &mut eq[usize::from(k != 0)];
-                *e = [
-                    wp * a[0] - acc[0],
-                    wp * a[1] - acc[1],
-                    wp * a[2] - acc[2],
-                    acc[3] - wp * a[3],
-                ];
-            } else {
-                let wp = row[p];
-                self.aff[p] = acc.map(|v| v / wp);
-            }
         }
-        let [e0, e1] = eq;
-        let n_g = [
-            e0[1] * e1[2] - e0[2] * e1[1],
-            e0[2] * e1[0] - e0[0] * e1[2],
-            e0[0] * e1[1] - e0[1] * e1[0],
-        ];
-        let (g00, g11) = (
-            dot3(&e0, [e0[0], e0[1], e0[2]]),
-            dot3(&e1, [e1[0], e1[1], e1[2]]),
-        );
-        let g01 = dot3(&e0, [e1[0], e1[1], e1[2]]);
-        let det = n_g[0] * n_g[0] + n_g[1] * n_g[1] + n_g[2] * n_g[2];
-        if !(det > MIN_SIN2 * g00 * g11 && det.is_finite()) {
-            return None;
+        if k == 0 || k == ks {
+            // Σ w_c x_c = r_k: (wp A_p − acc[..3]) · g = acc[3] − wp b_p
+            // (column p of row 0 is θ's, kept though its weight is 0).
+            let wp = if k == 0 { row[p] } else { 0.0 };
+            let a = aff[p];
+            eq[usize::from(k != 0)] = [
+                wp * a[0] - acc[0],
+                wp * a[1] - acc[1],
+                wp * a[2] - acc[2],
+                acc[3] - wp * a[3],
+            ];
+        } else {
+            let wp = row[p];
+            aff[p] = acc.map(|v| v / wp);
         }
-        // Minimum-norm g_p = Eᵀ (E Eᵀ)⁻¹ e.
-        let y0 = (g11 * e0[3] - g01 * e1[3]) / det;
-        let y1 = (g00 * e1[3] - g01 * e0[3]) / det;
-        let g_p = [0, 1, 2].map(|i| y0 * e0[i] + y1 * e1[i]);
-        Some(([g_p, n_g], ks))
     }
+    let [e0, e1] = eq;
+    let n_g = [
+        e0[1] * e1[2] - e0[2] * e1[1],
+        e0[2] * e1[0] - e0[0] * e1[2],
+        e0[0] * e1[1] - e0[1] * e1[0],
+    ];
+    let (g00, g11) = (
+        dot3(&e0, [e0[0], e0[1], e0[2]]),
+        dot3(&e1, [e1[0], e1[1], e1[2]]),
+    );
+    let g01 = dot3(&e0, [e1[0], e1[1], e1[2]]);
+    let det = n_g[0] * n_g[0] + n_g[1] * n_g[1] + n_g[2] * n_g[2];
+    if !(det > MIN_SIN2 * g00 * g11 && det.is_finite()) {
+        return None;
+    }
+    // Minimum-norm g_p = Eᵀ (E Eᵀ)⁻¹ e.
+    let y0 = (g11 * e0[3] - g01 * e1[3]) / det;
+    let y1 = (g00 * e1[3] - g01 * e0[3]) / det;
+    let g_p = [0, 1, 2].map(|i| y0 * e0[i] + y1 * e1[i]);
+    Some([g_p, n_g])
+}
 
-    /// λ from W_fᵀ λ = M_ff x − h (the residual in `mxp`): back substitution
-    /// over the joint columns, then the pose columns by least squares;
-    /// `false` if those are degenerate.
-    fn multipliers(&mut self, s: &Kkt<'_>, ks: usize, lambda: &mut Vec<f64>) -> bool {
-        let (m, n) = (s.m, s.m + 2);
-        self.lam.clear();
-        self.lam.resize(m, [0.0; 2]);
-        self.lam[ks] = [0.0, 1.0];
-        for k in (1..m).rev().filter(|&k| k != ks) {
-            let p = 2 + k;
-            let (mut a, mut b) = (self.mxp[p], 0.0);
-            for kk in k + 1..m {
-                let wc = s.w[kk * n + p];
-                a -= wc * self.lam[kk][0];
-                b -= wc * self.lam[kk][1];
-            }
-            let wp = s.w[k * n + p];
-            self.lam[k] = [a / wp, b / wp];
+/// λ from W_fᵀ λ = M_ff x − h (the residual in `sc.mxp`): back substitution
+/// over the joint columns, then the pose columns by least squares; `false`
+/// if those are degenerate.
+#[inline(always)]
+fn multipliers(m: usize, s: &Kkt<'_>, sc: &mut Scratch, lambda: &mut Vec<f64>) -> bool {
+    let n = m + 2;
+    let w = &s.w[..m * n];
+    let ks = s.cc - 2;
+    sc.lam[ks] = [0.0, 1.0];
+    for k in (1..m).rev() {
+        if k == ks {
+            continue;
         }
-        // Pose column c: w_0c λ_0 + β_c λ_{k*} = res_c − α_c.
-        let mut cols = [[0.0; 3]; 3];
-        for c in 0..3 {
-            let (mut a, mut b) = (self.mxp[c], 0.0);
-            for kk in 1..m {
-                let wc = s.w[kk * n + c];
-                a -= wc * self.lam[kk][0];
-                b += wc * self.lam[kk][1];
-            }
-            cols[c] = [s.w[c], b, a];
+        let p = 2 + k;
+        let (mut a, mut b) = (sc.mxp[p], 0.0);
+        for kk in k + 1..m {
+            let wc = w[kk * n + p];
+            a -= wc * sc.lam[kk][0];
+            b -= wc * sc.lam[kk][1];
         }
-        let (mut p00, mut p01, mut p11, mut q0, mut q1) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for [u, v, t] in cols {
-            p00 += u * u;
-            p01 += u * v;
-            p11 += v * v;
-            q0 += u * t;
-            q1 += v * t;
-        }
-        let det = p00 * p11 - p01 * p01;
-        if !(det > MIN_SIN2 * p00 * p11 && det.is_finite()) {
-            return false;
-        }
-        let l0 = (p11 * q0 - p01 * q1) / det;
-        let lk = (p00 * q1 - p01 * q0) / det;
-        lambda.clear();
-        lambda.push(l0);
-        lambda.extend(self.lam[1..].iter().map(|[a, b]| a + b * lk));
-        true
+        let wp = w[k * n + p];
+        sc.lam[k] = [a / wp, b / wp];
     }
+    // Pose column c: w_0c λ_0 + β_c λ_{k*} = res_c − α_c.
+    let (mut p00, mut p01, mut p11, mut q0, mut q1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for c in 0..3 {
+        let (mut t, mut v) = (sc.mxp[c], 0.0);
+        for kk in 1..m {
+            let wc = w[kk * n + c];
+            t -= wc * sc.lam[kk][0];
+            v += wc * sc.lam[kk][1];
+        }
+        let u = w[c];
+        p00 += u * u;
+        p01 += u * v;
+        p11 += v * v;
+        q0 += u * t;
+        q1 += v * t;
+    }
+    let det = p00 * p11 - p01 * p01;
+    if !(det > MIN_SIN2 * p00 * p11 && det.is_finite()) {
+        return false;
+    }
+    let l0 = (p11 * q0 - p01 * q1) / det;
+    let lk = (p00 * q1 - p01 * q0) / det;
+    lambda.clear();
+    lambda.push(l0);
+    lambda.extend(sc.lam[1..m].iter().map(|[a, b]| a + b * lk));
+    true
 }
