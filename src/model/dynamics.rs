@@ -224,8 +224,6 @@ struct PointMass {
     mass: f64,
     /// Velocity-product acceleration J̇ q̇ (m/s²).
     acc: [f64; 2],
-    /// How many joints precede it (its Jacobian has columns α_l, l < this).
-    joints: usize,
 }
 
 /// ⊥(v) = (−v_y, v_x).
@@ -566,22 +564,37 @@ impl DynamicModel {
     /// [`Self::build_constraints`] up to rounding) and the constraint drift
     /// term Ẇ q̇, all in world coordinates.
     fn build_dynamics(&mut self, q: &[f64], qd: &[f64]) {
-        self.walk_chain(q, qd);
-        self.assemble_mass();
+        // Each inlined copy with the link count a literal (loop bounds known).
+        match self.snake.links() {
+            3 => self.build_dynamics_m(3, q, qd),
+            4 => self.build_dynamics_m(4, q, qd),
+            5 => self.build_dynamics_m(5, q, qd),
+            6 => self.build_dynamics_m(6, q, qd),
+            7 => self.build_dynamics_m(7, q, qd),
+            8 => self.build_dynamics_m(8, q, qd),
+            m => self.build_dynamics_m(m, q, qd),
+        }
+    }
+
+    /// [`Self::build_dynamics`] for `m` (the robot's) links.
+    #[inline(always)]
+    fn build_dynamics_m(&mut self, m: usize, q: &[f64], qd: &[f64]) {
+        self.walk_chain(m, q, qd);
+        self.assemble_mass(m);
     }
 
     /// Walks the chain: the point masses (link centres and joints, with
     /// their velocity-product accelerations J̇ q̇) into `ws.points`, the joint
     /// positions into `ws.joints`, W and Ẇ q̇.
-    fn walk_chain(&mut self, q: &[f64], qd: &[f64]) {
-        let m = self.snake.links();
+    #[inline(always)]
+    fn walk_chain(&mut self, m: usize, q: &[f64], qd: &[f64]) {
         let n = m + 2;
         let half = 0.5 * self.snake.link_length();
         let (ml, mj) = (self.params.mass_link_kg, self.params.mass_joint_kg);
         let ws = &mut self.ws;
-        ws.wdot_qd.clear();
+        // Every entry is written below (those right of a row's last joint
+        // column as 0).
         ws.wdot_qd.resize(m, 0.0);
-        ws.w.clear();
         ws.w.resize(m * n, 0.0);
         ws.points.clear();
         ws.joints.clear();
@@ -610,7 +623,6 @@ impl DynamicModel {
                 pos: p,
                 mass: ml,
                 acc: a0,
-                joints: ws.joints.len(),
             });
             // Wheel constraint k: n_k · Ṗ_k = 0, row k of W = n_k · J_P;
             // its derivative gives (Ẇ q̇)_k = −ψ̇_k u_k·Ṗ_k + n_k · a0_k.
@@ -629,6 +641,7 @@ impl DynamicModel {
                 vel[0] += d[0] * qd[3 + l];
                 vel[1] += d[1] * qd[3 + l];
             }
+            w_row[3 + ws.joints.len()..].fill(0.0);
             ws.wdot_qd[k] =
                 -psi_rate * (u[0] * vel[0] + u[1] * vel[1]) + nk[0] * a0[0] + nk[1] * a0[1];
             if k + 1 < m {
@@ -638,7 +651,6 @@ impl DynamicModel {
                     pos: p,
                     mass: mj,
                     acc: a0,
-                    joints: ws.joints.len(),
                 });
                 ws.joints.push(p);
                 psi += q[3 + k];
@@ -653,14 +665,14 @@ impl DynamicModel {
     /// the moments about O_j over those points, V_j = Σ m (P − O_j) and
     /// U_j = Σ m |P − O_j|², M_ij = U_j + (O_j − O_i)·V_j for 2 ≤ i ≤ j:
     /// O(m) per column instead of a triangle of products per point.
-    fn assemble_mass(&mut self) {
-        let m = self.snake.links();
+    #[inline(always)]
+    fn assemble_mass(&mut self, m: usize) {
         let n = m + 2;
         let inertia = self.params.inertia_kg_m2;
         let ws = &mut self.ws;
-        ws.mass.clear();
+        // Every entry is written below ((0, 1) and (1, 0) as 0).
         ws.mass.resize(n * n, 0.0);
-        ws.coriolis.clear();
+        ws.mass[1] = 0.0;
         ws.coriolis.resize(n, 0.0);
         let pivot = |j: usize, r0: [f64; 2]| if j == 2 { r0 } else { ws.joints[j - 3] };
         let r0 = ws.points[0].pos;
@@ -679,7 +691,9 @@ impl DynamicModel {
             // Points beyond the pivot: all for θ, those after joint j − 3.
             let after = if j == 2 { 0 } else { j - 3 + 1 };
             let (mut v, mut u, mut c) = ([0.0, 0.0], 0.0, 0.0);
-            for pt in ws.points.iter().filter(|pt| pt.joints >= after) {
+            // The points in chain order: link k's centre and joint point k
+            // are 2k and 2k + 1, so those after joint a start at 2a.
+            for pt in &ws.points[2 * after..] {
                 let d = [pt.pos[0] - oj[0], pt.pos[1] - oj[1]];
                 v = [v[0] + pt.mass * d[0], v[1] + pt.mass * d[1]];
                 u += pt.mass * (d[0] * d[0] + d[1] * d[1]);

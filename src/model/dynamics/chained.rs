@@ -44,18 +44,19 @@ pub(super) struct Kkt<'a> {
     pub r: &'a [f64],
 }
 
-/// Scratch of one solve, on the stack (indexed by full coordinate).
-struct Scratch {
+/// Scratch of one solve, on the stack (indexed by full coordinate; N at
+/// least the number of coordinates).
+struct Scratch<const N: usize> {
     /// x_i = aff[i][..3] · g + aff[i][3].
-    aff: [[f64; 4]; MAX_N],
+    aff: [[f64; 4]; N],
     /// x_p and N (0 at the commanded coordinate).
-    xp: [f64; MAX_N],
-    nv: [f64; MAX_N],
+    xp: [f64; N],
+    nv: [f64; N],
     /// M_ff N, and M_ff x_p then the residual M_ff x − h.
-    mn: [f64; MAX_N],
-    mxp: [f64; MAX_N],
+    mn: [f64; N],
+    mxp: [f64; N],
     /// λ_k = lam[k][0] + lam[k][1] λ_{k*} during the back substitution.
-    lam: [[f64; 2]; MAX_N],
+    lam: [[f64; 2]; N],
 }
 
 fn dot3(a: &[f64; 4], b: [f64; 3]) -> f64 {
@@ -69,30 +70,37 @@ pub(super) fn solve(s: &Kkt<'_>, cmd_value: f64, x: &mut Vec<f64>, lambda: &mut 
     if s.m + 2 > MAX_N {
         return false;
     }
-    // Each inlined copy with its size a literal (loop bounds known).
+    // Each inlined copy with its size a literal (loop bounds known) and
+    // its scratch no larger than it needs.
     match s.m {
-        3 => solve_m(3, s, cmd_value, x, lambda),
-        4 => solve_m(4, s, cmd_value, x, lambda),
-        5 => solve_m(5, s, cmd_value, x, lambda),
-        6 => solve_m(6, s, cmd_value, x, lambda),
-        7 => solve_m(7, s, cmd_value, x, lambda),
-        8 => solve_m(8, s, cmd_value, x, lambda),
-        m => solve_m(m, s, cmd_value, x, lambda),
+        3 => solve_m::<5>(3, s, cmd_value, x, lambda),
+        4 => solve_m::<6>(4, s, cmd_value, x, lambda),
+        5 => solve_m::<7>(5, s, cmd_value, x, lambda),
+        6 => solve_m::<8>(6, s, cmd_value, x, lambda),
+        7 => solve_m::<9>(7, s, cmd_value, x, lambda),
+        8 => solve_m::<10>(8, s, cmd_value, x, lambda),
+        m => solve_m::<MAX_N>(m, s, cmd_value, x, lambda),
     }
 }
 
 /// [`solve`]'s body for m wheels.
 #[inline(always)]
-fn solve_m(m: usize, s: &Kkt<'_>, cmd_value: f64, x: &mut Vec<f64>, lambda: &mut Vec<f64>) -> bool {
+fn solve_m<const N: usize>(
+    m: usize,
+    s: &Kkt<'_>,
+    cmd_value: f64,
+    x: &mut Vec<f64>,
+    lambda: &mut Vec<f64>,
+) -> bool {
     let (n, cc) = (m + 2, s.cc);
     let (mass, h) = (&s.mass[..n * n], &s.h[..n - 1]);
-    let mut sc = Scratch {
-        aff: [[0.0; 4]; MAX_N],
-        xp: [0.0; MAX_N],
-        nv: [0.0; MAX_N],
-        mn: [0.0; MAX_N],
-        mxp: [0.0; MAX_N],
-        lam: [[0.0; 2]; MAX_N],
+    let mut sc = Scratch::<N> {
+        aff: [[0.0; 4]; N],
+        xp: [0.0; N],
+        nv: [0.0; N],
+        mn: [0.0; N],
+        mxp: [0.0; N],
+        lam: [[0.0; 2]; N],
     };
     let Some([g_p, n_g]) = pose_equations(m, s, &mut sc.aff) else {
         return false;
@@ -145,7 +153,11 @@ fn solve_m(m: usize, s: &Kkt<'_>, cmd_value: f64, x: &mut Vec<f64>, lambda: &mut
 /// pose equations' solutions [g_p, n_g]; `None` if E is nearly rank
 /// deficient.
 #[inline(always)]
-fn pose_equations(m: usize, s: &Kkt<'_>, aff: &mut [[f64; 4]; MAX_N]) -> Option<[[f64; 3]; 2]> {
+fn pose_equations<const N: usize>(
+    m: usize,
+    s: &Kkt<'_>,
+    aff: &mut [[f64; 4]; N],
+) -> Option<[[f64; 3]; 2]> {
     let (n, cc) = (m + 2, s.cc);
     let (w, r) = (&s.w[..m * n], &s.r[..m]);
     let ks = cc - 2;
@@ -212,7 +224,12 @@ fn pose_equations(m: usize, s: &Kkt<'_>, aff: &mut [[f64; 4]; MAX_N]) -> Option<
 /// over the joint columns, then the pose columns by least squares; `false`
 /// if those are degenerate.
 #[inline(always)]
-fn multipliers(m: usize, s: &Kkt<'_>, sc: &mut Scratch, lambda: &mut Vec<f64>) -> bool {
+fn multipliers<const N: usize>(
+    m: usize,
+    s: &Kkt<'_>,
+    sc: &mut Scratch<N>,
+    lambda: &mut Vec<f64>,
+) -> bool {
     let n = m + 2;
     let w = &s.w[..m * n];
     let ks = s.cc - 2;
