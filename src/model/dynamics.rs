@@ -789,12 +789,38 @@ impl DynamicModel {
     ) -> Result<(), DynamicsError> {
         self.check_len(q)?;
         self.check_len(qd)?;
-        let m = self.snake.links();
+        // Each inlined copy with the link count a literal (loop bounds known).
+        match self.snake.links() {
+            3 => self.accelerations_m(3, q, qd, cmd_accel, baumgarte_per_sec, out),
+            4 => self.accelerations_m(4, q, qd, cmd_accel, baumgarte_per_sec, out),
+            5 => self.accelerations_m(5, q, qd, cmd_accel, baumgarte_per_sec, out),
+            6 => self.accelerations_m(6, q, qd, cmd_accel, baumgarte_per_sec, out),
+            m => self.accelerations_m(m, q, qd, cmd_accel, baumgarte_per_sec, out),
+        }
+    }
+
+    /// [`Self::accelerations_into`] for `m` (the robot's) links, the state
+    /// lengths checked.
+    #[inline(always)]
+    fn accelerations_m(
+        &mut self,
+        m: usize,
+        q: &[f64],
+        qd: &[f64],
+        cmd_accel: f64,
+        baumgarte_per_sec: f64,
+        out: &mut Accelerations,
+    ) -> Result<(), DynamicsError> {
         let n = m + 2;
         let nf = n - 1;
+        let (q, qd) = (&q[..n], &qd[..n]);
         let cc = self.commanded_coord();
         self.build_dynamics(q, qd);
         let free = |i: usize| if i < cc { i } else { i + 1 };
+        let (springs, dampers) = (
+            &self.params.spring_nm_per_rad[..m - 1],
+            &self.params.damping_nms_per_rad[..m - 1],
+        );
         let mut h = std::mem::take(&mut self.ws.h);
         let mut r = std::mem::take(&mut self.ws.r);
         // h = f_f − c_f − M_fc α̈_c.
@@ -804,8 +830,7 @@ impl DynamicModel {
             let mut v = -self.ws.coriolis[i] - self.ws.mass[i * n + cc] * cmd_accel;
             if i >= 3 {
                 let l = i - 3;
-                v -= self.params.spring_nm_per_rad[l] * q[i]
-                    + self.params.damping_nms_per_rad[l] * qd[i];
+                v -= springs[l] * q[i] + dampers[l] * qd[i];
             }
             v
         }));

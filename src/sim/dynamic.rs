@@ -244,8 +244,9 @@ impl DynamicSim {
             stats: sol.stats,
         };
         let mut qd_world = Vec::with_capacity(sol.t_secs.len());
-        for (&t, y) in sol.t_secs.iter().zip(&sol.y) {
-            self.expand(t, y);
+        let final_state = sol.y.last().cloned().unwrap_or_else(|| y0.to_vec());
+        for (&t, mut y) in sol.t_secs.iter().zip(sol.y) {
+            self.expand(t, &y);
             let (q, qd) = (&self.q, &self.qd);
             // The commanded joint is sampled from its input at the output
             // time itself, which the integrator may never have visited
@@ -263,12 +264,15 @@ impl DynamicSim {
             traj.g_world.push([q[0], q[1], q[2]]);
             traj.b_rad.push(q[3..].to_vec());
             traj.b_rate.push(qd[3..].to_vec());
-            qd_world.push(qd.clone());
+            // The sample's state buffer (2 (m + 1) ≥ m + 2 entries) takes q̇.
+            y.clear();
+            y.extend_from_slice(qd);
+            qd_world.push(y);
         }
         Ok(DynamicRun {
             trajectory: traj,
             qd_world,
-            final_state: sol.y.last().cloned().unwrap_or_else(|| y0.to_vec()),
+            final_state,
             rank_deficient_evals: self.rank_deficient_evals,
         })
     }
