@@ -502,5 +502,8 @@ fn run_kinematic(a: KinematicArgs) -> Result<()> {
         print_timing(t_cfg, t_sim - t_cfg, t0.elapsed() - t_draw, &run.trajectory);
         print_stages(&stages);
     }
+    // The process ends with this command: the run's tens of thousands of
+    // sample buffers go with it rather than back to the allocator one by one.
+    std::mem::forget(run);
     Ok(())
 }

@@ -12,8 +12,8 @@
 //! frame, the middle link's centre) in the link-length unit; `theta` and the
 //! joint angles `aK` in rad; the rates `daK` in rad/s. Numbers are written
 //! with Rust's shortest round-trip formatting (no rounding): the text of
-//! `Display`, its digits found by the Ryū algorithm, the whole table built
-//! in one buffer.
+//! `Display`, its digits found by the Żmij algorithm; a command's table is
+//! written in pieces of 64 kB ([`write_trajectory_csv`]).
 //!
 //! Other tables go through [`Table`]: a header row, then rows of cells.
 
@@ -343,11 +343,46 @@ pub fn trajectory_header(joints: usize, rates: bool) -> Vec<String> {
 /// cell needs quoting), built in one buffer.
 #[must_use]
 pub fn trajectory_csv(tr: &Trajectory, rates: bool) -> Vec<u8> {
+    let mut out = Vec::new();
+    let done: std::io::Result<()> =
+        trajectory_rows(tr, rates, &mut out, usize::MAX, &mut |_| Ok(()));
+    debug_assert!(done.is_ok());
+    out
+}
+
+/// Size of the pieces [`write_trajectory_csv`] writes (bytes).
+const CSV_PIECE: usize = 1 << 16;
+
+/// Writes [`trajectory_csv`]'s bytes to `w` in pieces of about 64 kB, so
+/// that a long run's table is never held (nor its memory touched) whole.
+///
+/// # Errors
+/// Any error of `w`.
+pub fn write_trajectory_csv(
+    w: &mut dyn std::io::Write,
+    tr: &Trajectory,
+    rates: bool,
+) -> std::io::Result<()> {
+    let mut buf = Vec::new();
+    trajectory_rows(tr, rates, &mut buf, CSV_PIECE, &mut |b| w.write_all(b))?;
+    w.write_all(&buf)
+}
+
+/// The header and rows of a trajectory CSV into `out`; whenever `out` holds
+/// `piece` bytes or more it is handed to `flush` and emptied.
+fn trajectory_rows(
+    tr: &Trajectory,
+    rates: bool,
+    out: &mut Vec<u8>,
+    piece: usize,
+    flush: &mut dyn FnMut(&[u8]) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let joints = tr.b_rad.first().map_or(0, Vec::len);
     let header = trajectory_header(joints, rates).join(",");
     let cols = 4 + joints * if rates { 2 } else { 1 };
-    // About 20 bytes per cell.
-    let mut out = Vec::with_capacity(header.len() + 1 + tr.len() * cols * 20);
+    // About 20 bytes per cell (and a row's worth of slack for a piece).
+    let whole = header.len() + 1 + tr.len() * cols * 20;
+    out.reserve(whole.min(piece.saturating_add(cols * 25)));
     out.extend_from_slice(header.as_bytes());
     out.push(b'\n');
     for i in 0..tr.len() {
@@ -361,11 +396,45 @@ pub fn trajectory_csv(tr: &Trajectory, rates: bool) -> Vec<u8> {
             if k > 0 {
                 out.push(b',');
             }
-            decimal::push_f64(&mut out, v);
+            decimal::push_f64(out, v);
         }
         out.push(b'\n');
+        if out.len() >= piece {
+            flush(out)?;
+            out.clear();
+        }
     }
-    out
+    Ok(())
+}
+
+/// [`check_finite_csv`] of [`trajectory_csv`]'s table, from the numbers
+/// themselves: the same error for the same first non-finite cell.
+///
+/// # Errors
+/// [`OutputError::NonFinite`] naming the first such cell's row and column.
+pub fn check_finite_trajectory(
+    path: &Path,
+    tr: &Trajectory,
+    rates: bool,
+) -> Result<(), OutputError> {
+    for i in 0..tr.len() {
+        let g = tr.g_world[i];
+        let rate_cols: &[f64] = if rates { &tr.b_rate[i] } else { &[] };
+        let cells = [tr.t_secs[i], g[0], g[1], g[2]]
+            .into_iter()
+            .chain(tr.b_rad[i].iter().copied())
+            .chain(rate_cols.iter().copied());
+        if let Some((j, v)) = cells.enumerate().find(|(_, v)| !v.is_finite()) {
+            let joints = tr.b_rad.first().map_or(0, Vec::len);
+            return Err(OutputError::NonFinite {
+                path: path.display().to_string(),
+                row: i + 1,
+                column: trajectory_header(joints, rates).swap_remove(j),
+                value: v.to_string(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The header of a `.npy` file (NumPy format 1.0, little endian, C order)
@@ -567,11 +636,55 @@ mod tests {
                 }
                 t.row(row);
             }
-            assert_eq!(
-                String::from_utf8(trajectory_csv(&tr, rates)).unwrap(),
-                t.into_string()
-            );
+            let text = t.into_string();
+            assert_eq!(String::from_utf8(trajectory_csv(&tr, rates)).unwrap(), text);
+            let mut streamed = Vec::new();
+            write_trajectory_csv(&mut streamed, &tr, rates).unwrap();
+            assert_eq!(String::from_utf8(streamed).unwrap(), text);
         }
+    }
+
+    /// The streamed table's pieces join to the whole one, and the check on
+    /// the numbers gives the text check's error.
+    #[test]
+    fn trajectory_pieces_and_finite_check() {
+        use crate::sim::{Ending, Trajectory};
+        let n = 5000;
+        let mut tr = Trajectory {
+            t_secs: (0..n).map(|i| i as f64 * 0.01).collect(),
+            g_world: (0..n)
+                .map(|i| [(i as f64).sin(), 1.0 / (1.0 + i as f64), 0.1])
+                .collect(),
+            b_rad: (0..n).map(|i| vec![(i as f64 * 0.3).cos(), -0.4]).collect(),
+            b_rate: (0..n).map(|i| vec![1e-7 * i as f64, 2.5]).collect(),
+            ending: Ending::Completed,
+            constraint_residual: 0.0,
+            stats: crate::sim::integrator::Stats::default(),
+        };
+        let mut streamed = Vec::new();
+        write_trajectory_csv(&mut streamed, &tr, true).unwrap();
+        assert!(streamed.len() > 3 * CSV_PIECE);
+        assert_eq!(streamed, trajectory_csv(&tr, true));
+        let p = Path::new("t.csv");
+        assert!(check_finite_trajectory(p, &tr, true).is_ok());
+        for (row, col, v) in [
+            (17, 5, f64::NAN),
+            (4000, 2, f64::INFINITY),
+            (3, 7, f64::NEG_INFINITY),
+        ] {
+            let mut bad = tr.clone();
+            match col {
+                0..=3 if col == 0 => bad.t_secs[row] = v,
+                1..=3 => bad.g_world[row][col - 1] = v,
+                4 | 5 => bad.b_rad[row][col - 4] = v,
+                _ => bad.b_rate[row][col - 6] = v,
+            }
+            let want = check_finite_csv(p, &trajectory_csv(&bad, true)).unwrap_err();
+            let got = check_finite_trajectory(p, &bad, true).unwrap_err();
+            assert_eq!(got.to_string(), want.to_string());
+        }
+        tr.b_rate[0][0] = f64::NAN;
+        assert!(check_finite_trajectory(p, &tr, false).is_ok());
     }
 
     #[test]

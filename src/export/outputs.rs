@@ -8,7 +8,7 @@
 //! two runs' outputs: each folder holds one run's complete set.
 
 use std::collections::HashSet;
-use std::io::Write as _;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -316,7 +316,6 @@ impl OutputSet {
     /// # Errors
     /// As [`Self::stage`].
     pub fn stage_parts(&mut self, path: &Path, parts: &[&[u8]]) -> anyhow::Result<()> {
-        use anyhow::Context as _;
         anyhow::ensure!(
             self.is_planned(path),
             "internal: output {} was not planned",
@@ -342,14 +341,34 @@ impl OutputSet {
                 super::check_finite_json_bytes(path, &bytes)?;
             }
         }
+        self.stage_streamed(path, &mut |f| parts.iter().try_for_each(|p| f.write_all(p)))
+    }
+
+    /// [`Self::stage`] for a file that `write` writes straight into its
+    /// temporary file (a large table streamed in pieces). Its contents are
+    /// not checked here: the caller checks a table's numbers first (e.g.
+    /// `export::check_finite_trajectory`).
+    ///
+    /// # Errors
+    /// An unplanned path or any I/O failure, with the path in the message.
+    pub fn stage_streamed(
+        &mut self,
+        path: &Path,
+        write: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>,
+    ) -> anyhow::Result<()> {
+        use anyhow::Context as _;
+        anyhow::ensure!(
+            self.is_planned(path),
+            "internal: output {} was not planned",
+            path.display()
+        );
         let dir = folder_of(path);
         let created = create_folders(dir)
             .with_context(|| format!("cannot create folder {}", dir.display()))?;
         self.created.extend(created);
         remove_stale_temps(dir);
         let tmp = temp_path(path);
-        let res = std::fs::File::create(&tmp)
-            .and_then(|mut f| parts.iter().try_for_each(|p| f.write_all(p)));
+        let res = std::fs::File::create(&tmp).and_then(|mut f| write(&mut f));
         if let Err(e) = res {
             let _ = std::fs::remove_file(&tmp);
             return Err(e).with_context(|| format!("cannot write {}", path.display()));

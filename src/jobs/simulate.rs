@@ -271,7 +271,10 @@ impl KinematicJob {
         }
         // Everything is encoded first: a failure leaves no file behind.
         if let Some(p) = &out.csv {
-            set.stage(p, &export::trajectory_csv(&run.trajectory, out.rates))?;
+            export::check_finite_trajectory(p, &run.trajectory, out.rates)?;
+            set.stage_streamed(p, &mut |w| {
+                export::write_trajectory_csv(w, &run.trajectory, out.rates)
+            })?;
         }
         if let Some(p) = &out.npy {
             set.stage(p, &kinematic_npy(&self.setup.snake, &run.trajectory)?)?;
@@ -441,7 +444,10 @@ impl DynamicJob {
             set.stage(&p, &bytes)?;
         }
         if let Some(p) = &out.csv {
-            set.stage(p, &export::trajectory_csv(&run.trajectory, true))?;
+            export::check_finite_trajectory(p, &run.trajectory, true)?;
+            set.stage_streamed(p, &mut |w| {
+                export::write_trajectory_csv(w, &run.trajectory, true)
+            })?;
         }
         if let Some(p) = &out.npy {
             set.stage(p, &kinematic_npy(self.model.snake(), &run.trajectory)?)?;
