@@ -417,6 +417,16 @@ pub fn check_finite_trajectory(
     tr: &Trajectory,
     rates: bool,
 ) -> Result<(), OutputError> {
+    // A pass without early exits first (vectorised); the cell is looked
+    // for only if there is one.
+    let finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+    let all = finite(&tr.t_secs)
+        & tr.g_world.iter().fold(true, |ok, g| ok & finite(g))
+        & tr.b_rad.iter().fold(true, |ok, b| ok & finite(b))
+        & (!rates || tr.b_rate.iter().fold(true, |ok, b| ok & finite(b)));
+    if all {
+        return Ok(());
+    }
     for i in 0..tr.len() {
         let g = tr.g_world[i];
         let rate_cols: &[f64] = if rates { &tr.b_rate[i] } else { &[] };

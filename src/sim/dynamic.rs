@@ -27,7 +27,7 @@ use std::sync::Arc;
 
 use super::integrator::{integrate, Options, System};
 use super::{Ending, SimError, Trajectory};
-use crate::gait::JointInput;
+use crate::gait::{JointInput, JointSample};
 use crate::model::dynamics::{Accelerations, DynamicModel, DynamicsError};
 use crate::numerics::wrap_angle;
 
@@ -74,6 +74,10 @@ pub struct DynamicSim {
     /// Buffers of the equations-of-motion solve, reused by every
     /// right-hand side.
     acc: Accelerations,
+    /// The input's last sample, its time and which input (its address):
+    /// a step's last two stages are at the same time, and an input is a
+    /// function of time only.
+    last_input: Option<(usize, f64, JointSample)>,
 }
 
 /// Result of a dynamic run.
@@ -104,6 +108,7 @@ impl DynamicSim {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             acc: Accelerations::default(),
+            last_input: None,
         }
     }
 
@@ -111,7 +116,15 @@ impl DynamicSim {
     fn expand(&mut self, t: f64, y: &[f64]) -> f64 {
         let n = self.model.coords();
         let cc = self.model.commanded_coord();
-        let s = self.input.at(t);
+        let which = Arc::as_ptr(&self.input).cast::<()>() as usize;
+        let s = match self.last_input {
+            Some((w, tl, s)) if w == which && tl.to_bits() == t.to_bits() => s,
+            _ => {
+                let s = self.input.at(t);
+                self.last_input = Some((which, t, s));
+                s
+            }
+        };
         let nf = n - 1;
         for fi in 0..nf {
             let i = if fi < cc { fi } else { fi + 1 };
