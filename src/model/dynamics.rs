@@ -215,6 +215,17 @@ struct Workspace {
     minv_h: Vec<f64>,
 }
 
+/// What one evaluation of the equations of motion is asked for.
+#[derive(Clone, Copy, Debug)]
+struct Rhs {
+    /// The commanded joint's acceleration (rad/s²).
+    cmd_accel: f64,
+    /// Baumgarte rate β (1/s).
+    baumgarte_per_sec: f64,
+    /// Whether λ is wanted too.
+    multipliers: bool,
+}
+
 /// A point mass of the chain (a link centre or a joint).
 #[derive(Clone, Copy, Debug, Default)]
 struct PointMass {
@@ -787,15 +798,53 @@ impl DynamicModel {
         baumgarte_per_sec: f64,
         out: &mut Accelerations,
     ) -> Result<(), DynamicsError> {
+        let rhs = Rhs {
+            cmd_accel,
+            baumgarte_per_sec,
+            multipliers: true,
+        };
+        self.accelerations_checked(q, qd, rhs, out)
+    }
+
+    /// [`Self::accelerations_into`] without the multipliers (`out.lambda`
+    /// is left empty where the chained solve is used): q̈ alone, for an ODE
+    /// right-hand side.
+    ///
+    /// # Errors
+    /// As [`Self::accelerations`].
+    pub(crate) fn accelerations_qdd_into(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        cmd_accel: f64,
+        baumgarte_per_sec: f64,
+        out: &mut Accelerations,
+    ) -> Result<(), DynamicsError> {
+        let rhs = Rhs {
+            cmd_accel,
+            baumgarte_per_sec,
+            multipliers: false,
+        };
+        self.accelerations_checked(q, qd, rhs, out)
+    }
+
+    /// Checks the state lengths and dispatches on the link count: each
+    /// inlined copy has it a literal (loop bounds known).
+    fn accelerations_checked(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        rhs: Rhs,
+        out: &mut Accelerations,
+    ) -> Result<(), DynamicsError> {
         self.check_len(q)?;
         self.check_len(qd)?;
-        // Each inlined copy with the link count a literal (loop bounds known).
         match self.snake.links() {
-            3 => self.accelerations_m(3, q, qd, cmd_accel, baumgarte_per_sec, out),
-            4 => self.accelerations_m(4, q, qd, cmd_accel, baumgarte_per_sec, out),
-            5 => self.accelerations_m(5, q, qd, cmd_accel, baumgarte_per_sec, out),
-            6 => self.accelerations_m(6, q, qd, cmd_accel, baumgarte_per_sec, out),
-            m => self.accelerations_m(m, q, qd, cmd_accel, baumgarte_per_sec, out),
+            3 => self.accelerations_m(3, q, qd, rhs, out),
+            4 => self.accelerations_m(4, q, qd, rhs, out),
+            5 => self.accelerations_m(5, q, qd, rhs, out),
+            6 => self.accelerations_m(6, q, qd, rhs, out),
+            m => self.accelerations_m(m, q, qd, rhs, out),
         }
     }
 
@@ -807,10 +856,14 @@ impl DynamicModel {
         m: usize,
         q: &[f64],
         qd: &[f64],
-        cmd_accel: f64,
-        baumgarte_per_sec: f64,
+        rhs: Rhs,
         out: &mut Accelerations,
     ) -> Result<(), DynamicsError> {
+        let Rhs {
+            cmd_accel,
+            baumgarte_per_sec,
+            multipliers,
+        } = rhs;
         let n = m + 2;
         let nf = n - 1;
         let (q, qd) = (&q[..n], &qd[..n]);
@@ -843,7 +896,9 @@ impl DynamicModel {
             resid = resid.max(wq.abs());
             r.push(-self.ws.wdot_qd[k] - row[cc] * cmd_accel - baumgarte_per_sec * wq);
         }
-        let solved = self.solve_kkt(&h, &mut r, cmd_accel, &mut out.qdd, &mut out.lambda);
+        out.lambda.clear();
+        let lambda = multipliers.then_some(&mut out.lambda);
+        let solved = self.solve_kkt(&h, &mut r, cmd_accel, &mut out.qdd, lambda);
         self.ws.h = h;
         self.ws.r = r;
         out.rank_deficient = solved?;
@@ -852,7 +907,8 @@ impl DynamicModel {
     }
 
     /// Solves M_ff x_f − W_fᵀ λ = h, W_f x_f = r (with the geometry already
-    /// built; `r` may be used up) into `x` (x_c = `cmd_value`) and `lambda`;
+    /// built; `r` may be used up) into `x` (x_c = `cmd_value`) and, if
+    /// given, `lambda` (else the chained solve skips the multipliers);
     /// returns whether the rank-revealing fallback was used. The chained
     /// solve ([`chained`]) where the constraints are well conditioned, else
     /// the dense one ([`Self::solve_kkt_dense`]).
@@ -862,7 +918,7 @@ impl DynamicModel {
         r: &mut [f64],
         cmd_value: f64,
         x: &mut Vec<f64>,
-        lambda: &mut Vec<f64>,
+        mut lambda: Option<&mut Vec<f64>>,
     ) -> Result<bool, DynamicsError> {
         let ws = &self.ws;
         let system = chained::Kkt {
@@ -873,10 +929,11 @@ impl DynamicModel {
             h,
             r,
         };
-        if chained::solve(&system, cmd_value, x, lambda) {
+        if chained::solve(&system, cmd_value, x, lambda.as_deref_mut()) {
             return Ok(false);
         }
-        self.solve_kkt_dense(h, r, cmd_value, x, lambda)
+        let mut unused = Vec::new();
+        self.solve_kkt_dense(h, r, cmd_value, x, lambda.unwrap_or(&mut unused))
     }
 
     /// [`Self::solve_kkt`] by dense factorisations: the Cholesky of M_ff,
@@ -997,7 +1054,7 @@ impl DynamicModel {
             .collect();
         let mut r: Vec<f64> = (0..m).map(|k| -self.ws.w[k * n + cc] * cmd_rate).collect();
         let (mut x, mut lambda) = (Vec::new(), Vec::new());
-        self.solve_kkt(&h, &mut r, cmd_rate, &mut x, &mut lambda)?;
+        self.solve_kkt(&h, &mut r, cmd_rate, &mut x, Some(&mut lambda))?;
         Ok(x)
     }
 }
@@ -1110,7 +1167,12 @@ mod tests {
                         .map(|i| if i < 3 { 2.0 } else { 1.5 } * rand())
                         .collect();
                     let qd: Vec<f64> = (0..n).map(|_| rand()).collect();
-                    let acc = md.accelerations(&q, &qd, rand(), 10.0).unwrap();
+                    let cmd = rand();
+                    let acc = md.accelerations(&q, &qd, cmd, 10.0).unwrap();
+                    let mut bare = Accelerations::default();
+                    md.accelerations_qdd_into(&q, &qd, cmd, 10.0, &mut bare)
+                        .unwrap();
+                    assert_eq!(bare.qdd, acc.qdd);
                     let (h, mut r) = (md.ws.h.clone(), md.ws.r.clone());
                     let ws = &md.ws;
                     let system = chained::Kkt {
@@ -1122,7 +1184,7 @@ mod tests {
                         r: &r,
                     };
                     let (mut x, mut lambda) = (Vec::new(), Vec::new());
-                    if !chained::solve(&system, acc.qdd[2 + c], &mut x, &mut lambda) {
+                    if !chained::solve(&system, acc.qdd[2 + c], &mut x, Some(&mut lambda)) {
                         continue;
                     }
                     assert_eq!((&x, &lambda), (&acc.qdd, &acc.lambda));

@@ -247,19 +247,19 @@ impl DynamicSim {
                     .joint(self.passive_joint_of(3 + ev.index).unwrap_or(0) + 1)?,
             },
         };
+        let (t_secs, mut samples) = (sol.t_secs, sol.y);
         let mut traj = Trajectory {
-            t_secs: Vec::with_capacity(sol.t_secs.len()),
-            g_world: Vec::with_capacity(sol.t_secs.len()),
-            b_rad: Vec::with_capacity(sol.t_secs.len()),
-            b_rate: Vec::with_capacity(sol.t_secs.len()),
+            t_secs: Vec::new(),
+            g_world: Vec::with_capacity(t_secs.len()),
+            b_rad: Vec::with_capacity(t_secs.len()),
+            b_rate: Vec::with_capacity(t_secs.len()),
             ending,
             constraint_residual: 0.0,
             stats: sol.stats,
         };
-        let mut qd_world = Vec::with_capacity(sol.t_secs.len());
-        let final_state = sol.y.last().cloned().unwrap_or_else(|| y0.to_vec());
-        for (&t, mut y) in sol.t_secs.iter().zip(sol.y) {
-            self.expand(t, &y);
+        let final_state = samples.last().cloned().unwrap_or_else(|| y0.to_vec());
+        for (&t, y) in t_secs.iter().zip(&mut samples) {
+            self.expand(t, y);
             let (q, qd) = (&self.q, &self.qd);
             // The commanded joint is sampled from its input at the output
             // time itself, which the integrator may never have visited
@@ -273,15 +273,15 @@ impl DynamicSim {
             }
             let res = self.model.constraint_residual(q, qd)?;
             traj.constraint_residual = traj.constraint_residual.max(res);
-            traj.t_secs.push(t);
             traj.g_world.push([q[0], q[1], q[2]]);
             traj.b_rad.push(q[3..].to_vec());
             traj.b_rate.push(qd[3..].to_vec());
             // The sample's state buffer (2 (m + 1) ≥ m + 2 entries) takes q̇.
             y.clear();
             y.extend_from_slice(qd);
-            qd_world.push(y);
         }
+        traj.t_secs = t_secs;
+        let qd_world = samples;
         Ok(DynamicRun {
             trajectory: traj,
             qd_world,
@@ -302,7 +302,7 @@ impl System for DynamicSim {
         let cc = self.model.commanded_coord();
         let acc = &mut self.acc;
         self.model
-            .accelerations_into(&self.q, &self.qd, accel, self.baumgarte_per_sec, acc)?;
+            .accelerations_qdd_into(&self.q, &self.qd, accel, self.baumgarte_per_sec, acc)?;
         if acc.rank_deficient {
             self.rank_deficient_evals += 1;
         }

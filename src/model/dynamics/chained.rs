@@ -63,10 +63,15 @@ fn dot3(a: &[f64; 4], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// Solves the system into `x` (full coordinates, x_cc = `cmd_value`) and
-/// `lambda`; `false` where the constraints are too close to rank deficient
-/// for this solve (then `x` and `lambda` hold nothing useful).
-pub(super) fn solve(s: &Kkt<'_>, cmd_value: f64, x: &mut Vec<f64>, lambda: &mut Vec<f64>) -> bool {
+/// Solves the system into `x` (full coordinates, x_cc = `cmd_value`) and,
+/// if given, `lambda`; `false` where the constraints are too close to rank
+/// deficient for this solve (then `x` and `lambda` hold nothing useful).
+pub(super) fn solve(
+    s: &Kkt<'_>,
+    cmd_value: f64,
+    x: &mut Vec<f64>,
+    lambda: Option<&mut Vec<f64>>,
+) -> bool {
     if s.m + 2 > MAX_N {
         return false;
     }
@@ -90,7 +95,7 @@ fn solve_m<const N: usize>(
     s: &Kkt<'_>,
     cmd_value: f64,
     x: &mut Vec<f64>,
-    lambda: &mut Vec<f64>,
+    lambda: Option<&mut Vec<f64>>,
 ) -> bool {
     let (n, cc) = (m + 2, s.cc);
     let (mass, h) = (&s.mass[..n * n], &s.h[..n - 1]);
@@ -112,9 +117,9 @@ fn solve_m<const N: usize>(
             sc.nv[i] = dot3(a, n_g);
         }
     }
-    // M_ff N and M_ff x_p (the commanded column does not enter: x_p and N
-    // are 0 there).
-    for i in 0..n {
+    // M_ff N and M_ff x_p, free rows (the commanded column does not enter:
+    // x_p and N are 0 there).
+    for i in (0..n).filter(|&i| i != cc) {
         let row = &mass[i * n..(i + 1) * n];
         let (mut a, mut b) = (0.0, 0.0);
         for j in 0..n {
@@ -139,6 +144,9 @@ fn solve_m<const N: usize>(
     x.clear();
     x.extend((0..n).map(|i| sc.xp[i] + mu * sc.nv[i]));
     x[cc] = cmd_value;
+    let Some(lambda) = lambda else {
+        return true;
+    };
     // The residual M_ff x − h, into `mxp` (free rows).
     for i in 0..n {
         if i != cc {
