@@ -674,8 +674,10 @@ impl DynamicModel {
     /// from the walked points. Column j ≥ 2 of J_P is ⊥(P − O_j) for the
     /// points P beyond its pivot O_j (r0 for θ, joint Q_l for α_l), so with
     /// the moments about O_j over those points, V_j = Σ m (P − O_j) and
-    /// U_j = Σ m |P − O_j|², M_ij = U_j + (O_j − O_i)·V_j for 2 ≤ i ≤ j:
-    /// O(m) per column instead of a triangle of products per point.
+    /// U_j = Σ m |P − O_j|², M_ij = U_j + (O_j − O_i)·V_j for 2 ≤ i ≤ j.
+    /// The moments are accumulated from the tail: column j's are column
+    /// j + 1's moved to O_j (parallel axes: U + 2 d·V + M|d|², V + M d, with
+    /// d = O_{j+1} − O_j) plus the points between the two pivots, O(m) in all.
     #[inline(always)]
     fn assemble_mass(&mut self, m: usize) {
         let n = m + 2;
@@ -687,30 +689,36 @@ impl DynamicModel {
         ws.coriolis.resize(n, 0.0);
         let pivot = |j: usize, r0: [f64; 2]| if j == 2 { r0 } else { ws.joints[j - 3] };
         let r0 = ws.points[0].pos;
-        let (mut total, mut cx, mut cy) = (0.0, 0.0, 0.0);
-        for pt in &ws.points {
-            total += pt.mass;
-            cx += pt.mass * pt.acc[0];
-            cy += pt.mass * pt.acc[1];
-        }
-        ws.mass[0] = total;
-        ws.mass[n + 1] = total;
-        ws.coriolis[0] = cx;
-        ws.coriolis[1] = cy;
-        for j in 2..n {
+        // Mass, Σ m a and the moments about the current pivot of the points
+        // taken in so far (those from `next` on).
+        let (mut total, mut force) = (0.0, [0.0, 0.0]);
+        let (mut v, mut u, mut c) = ([0.0, 0.0], 0.0, 0.0);
+        let mut o_prev = pivot(n - 1, r0);
+        let mut next = ws.points.len();
+        for j in (2..n).rev() {
             let oj = pivot(j, r0);
+            let d = [o_prev[0] - oj[0], o_prev[1] - oj[1]];
+            u += 2.0 * (d[0] * v[0] + d[1] * v[1]) + total * (d[0] * d[0] + d[1] * d[1]);
+            v = [v[0] + total * d[0], v[1] + total * d[1]];
+            c += d[0] * force[1] - d[1] * force[0];
             // Points beyond the pivot: all for θ, those after joint j − 3.
-            let after = if j == 2 { 0 } else { j - 3 + 1 };
-            let (mut v, mut u, mut c) = ([0.0, 0.0], 0.0, 0.0);
-            // The points in chain order: link k's centre and joint point k
-            // are 2k and 2k + 1, so those after joint a start at 2a.
-            for pt in &ws.points[2 * after..] {
-                let d = [pt.pos[0] - oj[0], pt.pos[1] - oj[1]];
-                v = [v[0] + pt.mass * d[0], v[1] + pt.mass * d[1]];
-                u += pt.mass * (d[0] * d[0] + d[1] * d[1]);
-                let e = perp(d);
-                c += pt.mass * (e[0] * pt.acc[0] + e[1] * pt.acc[1]);
+            // In chain order link k's centre and joint point k are 2k and
+            // 2k + 1, so those after joint a start at 2a.
+            let from = if j == 2 { 0 } else { 2 * (j - 2) };
+            for pt in &ws.points[from..next] {
+                let e = [pt.pos[0] - oj[0], pt.pos[1] - oj[1]];
+                v = [v[0] + pt.mass * e[0], v[1] + pt.mass * e[1]];
+                u += pt.mass * (e[0] * e[0] + e[1] * e[1]);
+                // ⊥e · a = e × a.
+                c += pt.mass * (e[0] * pt.acc[1] - e[1] * pt.acc[0]);
+                total += pt.mass;
+                force = [
+                    force[0] + pt.mass * pt.acc[0],
+                    force[1] + pt.mass * pt.acc[1],
+                ];
             }
+            next = from;
+            o_prev = oj;
             ws.coriolis[j] = c;
             // Translation columns: e_x · ⊥d = −d_y, e_y · ⊥d = d_x.
             ws.mass[j] = -v[1];
@@ -723,6 +731,11 @@ impl DynamicModel {
                 ws.mass[i * n + j] = u + o[0] * v[0] + o[1] * v[1] + rot;
             }
         }
+        // The θ column took in every point: the translation block.
+        ws.mass[0] = total;
+        ws.mass[n + 1] = total;
+        ws.coriolis[0] = force[0];
+        ws.coriolis[1] = force[1];
         // M is symmetric: the lower triangle from the upper one.
         for i in 1..n {
             for j in 0..i {
@@ -1105,6 +1118,59 @@ mod tests {
                 .map(|j| (wp[k * n + j] - wm[k * n + j]) / (2.0 * h) * qd[j])
                 .sum();
             assert!((fd - wdq[k]).abs() < 1e-7, "row {k}: fd {fd} vs {}", wdq[k]);
+        }
+    }
+
+    /// The mass matrix equals Σ m J_Pᵀ J_P + J Σ J_ψᵀ J_ψ (eq 15) built from
+    /// every point's Jacobian directly.
+    #[test]
+    fn mass_matrix_matches_point_jacobians() {
+        for m in [3, 5, 8] {
+            let mut md = model(m);
+            let n = m + 2;
+            let q: Vec<f64> = (0..n).map(|i| 1.3 * (i as f64 * 2.1 + 0.4).sin()).collect();
+            let got = md.mass_matrix(&q).unwrap();
+            let mut want = vec![0.0; n * n];
+            let (mut psi, mut p) = (q[2], [q[0], q[1]]);
+            let mut joints: Vec<[f64; 2]> = Vec::new();
+            let mut add = |pt: [f64; 2], joints: &[[f64; 2]]| {
+                let mut cols = vec![[0.0; 2]; n];
+                cols[0] = [1.0, 0.0];
+                cols[1] = [0.0, 1.0];
+                cols[2] = perp([pt[0] - q[0], pt[1] - q[1]]);
+                for (l, qj) in joints.iter().enumerate() {
+                    cols[3 + l] = perp([pt[0] - qj[0], pt[1] - qj[1]]);
+                }
+                for a in 0..n {
+                    for b in 0..n {
+                        want[a * n + b] += cols[a][0] * cols[b][0] + cols[a][1] * cols[b][1];
+                    }
+                }
+            };
+            for k in 0..m {
+                let u = [psi.cos(), psi.sin()];
+                if k > 0 {
+                    p = [p[0] + 0.5 * u[0], p[1] + 0.5 * u[1]];
+                }
+                add(p, &joints);
+                if k + 1 < m {
+                    p = [p[0] + 0.5 * u[0], p[1] + 0.5 * u[1]];
+                    add(p, &joints);
+                    joints.push(p);
+                    psi += q[3 + k];
+                }
+            }
+            // Link k turns with θ and the joints before it (unit inertia).
+            for k in 0..m {
+                for a in 2..3 + k {
+                    for b in 2..3 + k {
+                        want[a * n + b] += 1.0;
+                    }
+                }
+            }
+            for (a, b) in got.iter().zip(&want) {
+                assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "m {m}: {a} vs {b}");
+            }
         }
     }
 
