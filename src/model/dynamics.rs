@@ -37,6 +37,11 @@
 //! (W q̇ obeys d/dt (W q̇) = −β W q̇, so drift decays at rate β instead of
 //! growing). M_ff is positive definite (Cholesky). The multipliers solve the
 //! Schur complement G λ = r − W_f M_ff⁻¹ h with G = W_f M_ff⁻¹ W_fᵀ (m×m).
+//! Where the constraints are well conditioned (every step of an ordinary
+//! run) the same system is solved through their chained structure instead
+//! (`chained`: each passive joint follows from the links before it, eq 5,
+//! leaving one free direction of the pose), in O(m²) small operations; the
+//! dense solve below handles the rest and is the tests' oracle.
 //!
 //! The singular configurations of §4.1 (α_1 = α_2 for three links, eq 9's
 //! denominator) are where the *kinematic* matrix [ω_ξ | ω_b,passive] with two
