@@ -276,115 +276,15 @@ impl FromStr for Jet {
     }
 }
 
-/// A binary operation of the operator table on jets: named, so that a
-/// [`Tape`] applies it inline rather than through a function pointer (the
-/// same [`Jet`] method either way).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Op2 {
-    Pow,
-    Mul,
-    Div,
-    Add,
-    Sub,
-    Atan2,
-    Min,
-    Max,
-}
-
-impl Op2 {
-    /// The operation on `a` and `b`.
-    #[inline]
-    fn apply(self, a: Jet, b: Jet) -> Jet {
-        match self {
-            Self::Pow => a.pow(b),
-            Self::Mul => a.mul(b),
-            Self::Div => a.div(b),
-            Self::Add => a.add(b),
-            Self::Sub => a.sub(b),
-            Self::Atan2 => a.atan2(b),
-            Self::Min => a.min(b),
-            Self::Max => a.max(b),
-        }
-    }
-}
-
-/// A unary operation of the operator table on jets (see [`Op2`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Op1 {
-    Identity,
-    Neg,
-    Abs,
-    Signum,
-    Sin,
-    Cos,
-    Tan,
-    Asin,
-    Acos,
-    Atan,
-    Sinh,
-    Cosh,
-    Tanh,
-    Asinh,
-    Acosh,
-    Atanh,
-    Floor,
-    Round,
-    Ceil,
-    Trunc,
-    Exp,
-    Fract,
-    Sqrt,
-    Cbrt,
-    Ln,
-    Log2,
-    Log10,
-}
-
-impl Op1 {
-    /// The operation on `a`.
-    #[inline]
-    fn apply(self, a: Jet) -> Jet {
-        match self {
-            Self::Identity => a.identity(),
-            Self::Neg => a.neg(),
-            Self::Abs => a.abs(),
-            Self::Signum => a.signum(),
-            Self::Sin => a.sin(),
-            Self::Cos => a.cos(),
-            Self::Tan => a.tan(),
-            Self::Asin => a.asin(),
-            Self::Acos => a.acos(),
-            Self::Atan => a.atan(),
-            Self::Sinh => a.sinh(),
-            Self::Cosh => a.cosh(),
-            Self::Tanh => a.tanh(),
-            Self::Asinh => a.asinh(),
-            Self::Acosh => a.acosh(),
-            Self::Atanh => a.atanh(),
-            Self::Floor => a.floor(),
-            Self::Round => a.round(),
-            Self::Ceil => a.ceil(),
-            Self::Trunc => a.trunc(),
-            Self::Exp => a.exp(),
-            Self::Fract => a.fract(),
-            Self::Sqrt => a.sqrt(),
-            Self::Cbrt => a.cbrt(),
-            Self::Ln => a.ln(),
-            Self::Log2 => a.log2(),
-            Self::Log10 => a.log10(),
-        }
-    }
-}
-
 /// Numbers an exmex expression over jets can be evaluated on: jets
 /// themselves, or [`Traced`] values that record the operations.
 pub(super) trait JetArith: Clone {
     /// A constant.
     fn constant(j: Jet) -> Self;
     /// `f` applied to one argument.
-    fn lift1(self, f: Op1) -> Self;
+    fn lift1(self, f: fn(Jet) -> Jet) -> Self;
     /// `f` applied to two arguments.
-    fn lift2(self, o: Self, f: Op2) -> Self;
+    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self;
 }
 
 impl JetArith for Jet {
@@ -393,13 +293,13 @@ impl JetArith for Jet {
     }
 
     #[inline]
-    fn lift1(self, f: Op1) -> Self {
-        f.apply(self)
+    fn lift1(self, f: fn(Jet) -> Jet) -> Self {
+        f(self)
     }
 
     #[inline]
-    fn lift2(self, o: Self, f: Op2) -> Self {
-        f.apply(self, o)
+    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self {
+        f(self, o)
     }
 }
 
@@ -460,14 +360,14 @@ fn bin<T: JetArith>(
     )
 }
 
-/// A binary operator as a function pointer on `T` (applying a named [`Op2`]).
+/// A binary operator as a function pointer on `T`.
 macro_rules! lift2 {
     ($f:path) => {
         |a: T, b: T| a.lift2(b, $f)
     };
 }
 
-/// A unary operator as a function pointer on `T` (applying a named [`Op1`]).
+/// A unary operator as a function pointer on `T`.
 macro_rules! lift1 {
     ($f:path) => {
         |a: T| a.lift1($f)
@@ -491,40 +391,40 @@ fn operators<'a, T: JetArith>() -> Vec<Operator<'a, T>> {
     };
     let c = |v: f64| T::constant(Jet::constant(v));
     vec![
-        bin("^", 4, false, lift2!(Op2::Pow)),
-        bin("*", 2, true, lift2!(Op2::Mul)),
-        bin("/", 3, false, lift2!(Op2::Div)),
-        sign("+", 0, lift2!(Op2::Add), lift1!(Op1::Identity)),
-        sign("-", 1, lift2!(Op2::Sub), lift1!(Op1::Neg)),
-        bin("atan2", 0, false, lift2!(Op2::Atan2)),
-        bin("min", 0, false, lift2!(Op2::Min)),
-        bin("max", 0, false, lift2!(Op2::Max)),
-        Operator::make_unary("abs", lift1!(Op1::Abs)),
-        Operator::make_unary("signum", lift1!(Op1::Signum)),
-        Operator::make_unary("sin", lift1!(Op1::Sin)),
-        Operator::make_unary("cos", lift1!(Op1::Cos)),
-        Operator::make_unary("tan", lift1!(Op1::Tan)),
-        Operator::make_unary("asin", lift1!(Op1::Asin)),
-        Operator::make_unary("acos", lift1!(Op1::Acos)),
-        Operator::make_unary("atan", lift1!(Op1::Atan)),
-        Operator::make_unary("sinh", lift1!(Op1::Sinh)),
-        Operator::make_unary("cosh", lift1!(Op1::Cosh)),
-        Operator::make_unary("tanh", lift1!(Op1::Tanh)),
-        Operator::make_unary("asinh", lift1!(Op1::Asinh)),
-        Operator::make_unary("acosh", lift1!(Op1::Acosh)),
-        Operator::make_unary("atanh", lift1!(Op1::Atanh)),
-        Operator::make_unary("floor", lift1!(Op1::Floor)),
-        Operator::make_unary("round", lift1!(Op1::Round)),
-        Operator::make_unary("ceil", lift1!(Op1::Ceil)),
-        Operator::make_unary("trunc", lift1!(Op1::Trunc)),
-        Operator::make_unary("exp", lift1!(Op1::Exp)),
-        Operator::make_unary("fract", lift1!(Op1::Fract)),
-        Operator::make_unary("sqrt", lift1!(Op1::Sqrt)),
-        Operator::make_unary("cbrt", lift1!(Op1::Cbrt)),
-        Operator::make_unary("ln", lift1!(Op1::Ln)),
-        Operator::make_unary("log2", lift1!(Op1::Log2)),
-        Operator::make_unary("log10", lift1!(Op1::Log10)),
-        Operator::make_unary("log", lift1!(Op1::Ln)),
+        bin("^", 4, false, lift2!(Jet::pow)),
+        bin("*", 2, true, lift2!(Jet::mul)),
+        bin("/", 3, false, lift2!(Jet::div)),
+        sign("+", 0, lift2!(Jet::add), lift1!(Jet::identity)),
+        sign("-", 1, lift2!(Jet::sub), lift1!(Jet::neg)),
+        bin("atan2", 0, false, lift2!(Jet::atan2)),
+        bin("min", 0, false, lift2!(Jet::min)),
+        bin("max", 0, false, lift2!(Jet::max)),
+        Operator::make_unary("abs", lift1!(Jet::abs)),
+        Operator::make_unary("signum", lift1!(Jet::signum)),
+        Operator::make_unary("sin", lift1!(Jet::sin)),
+        Operator::make_unary("cos", lift1!(Jet::cos)),
+        Operator::make_unary("tan", lift1!(Jet::tan)),
+        Operator::make_unary("asin", lift1!(Jet::asin)),
+        Operator::make_unary("acos", lift1!(Jet::acos)),
+        Operator::make_unary("atan", lift1!(Jet::atan)),
+        Operator::make_unary("sinh", lift1!(Jet::sinh)),
+        Operator::make_unary("cosh", lift1!(Jet::cosh)),
+        Operator::make_unary("tanh", lift1!(Jet::tanh)),
+        Operator::make_unary("asinh", lift1!(Jet::asinh)),
+        Operator::make_unary("acosh", lift1!(Jet::acosh)),
+        Operator::make_unary("atanh", lift1!(Jet::atanh)),
+        Operator::make_unary("floor", lift1!(Jet::floor)),
+        Operator::make_unary("round", lift1!(Jet::round)),
+        Operator::make_unary("ceil", lift1!(Jet::ceil)),
+        Operator::make_unary("trunc", lift1!(Jet::trunc)),
+        Operator::make_unary("exp", lift1!(Jet::exp)),
+        Operator::make_unary("fract", lift1!(Jet::fract)),
+        Operator::make_unary("sqrt", lift1!(Jet::sqrt)),
+        Operator::make_unary("cbrt", lift1!(Jet::cbrt)),
+        Operator::make_unary("ln", lift1!(Jet::ln)),
+        Operator::make_unary("log2", lift1!(Jet::log2)),
+        Operator::make_unary("log10", lift1!(Jet::log10)),
+        Operator::make_unary("log", lift1!(Jet::ln)),
         Operator::make_constant("PI", c(PI)),
         Operator::make_constant("π", c(PI)),
         Operator::make_constant("E", c(E)),
@@ -550,8 +450,8 @@ impl MakeOperators<Jet> for JetOps {
 pub(super) enum Step {
     Const(Jet),
     Var,
-    Un(Op1, usize),
-    Bin(Op2, usize, usize),
+    Un(fn(Jet) -> Jet, usize),
+    Bin(fn(Jet, Jet) -> Jet, usize, usize),
 }
 
 /// A number that records the operations exmex performs on it: a constant
@@ -605,16 +505,16 @@ impl JetArith for Traced {
         Self::Const(j)
     }
 
-    fn lift1(self, f: Op1) -> Self {
+    fn lift1(self, f: fn(Jet) -> Jet) -> Self {
         match self {
-            Self::Const(j) => Self::Const(f.apply(j)),
+            Self::Const(j) => Self::Const(f(j)),
             Self::Step(tape, i) => Self::record(tape, Step::Un(f, i)),
         }
     }
 
-    fn lift2(self, o: Self, f: Op2) -> Self {
+    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self {
         let tape = match (&self, &o) {
-            (Self::Const(a), Self::Const(b)) => return Self::Const(f.apply(*a, *b)),
+            (Self::Const(a), Self::Const(b)) => return Self::Const(f(*a, *b)),
             (Self::Step(t, _), _) | (_, Self::Step(t, _)) => Rc::clone(t),
         };
         let a = self.index_on(&tape);
@@ -685,8 +585,8 @@ impl Tape {
             vals[i] = match *step {
                 Step::Const(j) => j,
                 Step::Var => Jet::variable(x),
-                Step::Un(f, a) => f.apply(vals[a]),
-                Step::Bin(f, a, b) => f.apply(vals[a], vals[b]),
+                Step::Un(f, a) => f(vals[a]),
+                Step::Bin(f, a, b) => f(vals[a], vals[b]),
             };
         }
         vals.last().copied().unwrap_or_default()
