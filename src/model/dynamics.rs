@@ -37,6 +37,11 @@
 //! (W q̇ obeys d/dt (W q̇) = −β W q̇, so drift decays at rate β instead of
 //! growing). M_ff is positive definite (Cholesky). The multipliers solve the
 //! Schur complement G λ = r − W_f M_ff⁻¹ h with G = W_f M_ff⁻¹ W_fᵀ (m×m).
+//! Where the constraints are well conditioned (every step of an ordinary
+//! run) the same system is solved through their chained structure instead
+//! (`chained`: each passive joint follows from the links before it, eq 5,
+//! leaving one free direction of the pose), in O(m²) small operations; the
+//! dense solve below handles the rest and is the tests' oracle.
 //!
 //! The singular configurations of §4.1 (α_1 = α_2 for three links, eq 9's
 //! denominator) are where the *kinematic* matrix [ω_ξ | ω_b,passive] with two
@@ -61,6 +66,8 @@ use thiserror::Error;
 
 use super::kinematics::Geometry;
 use super::{Joint, ModelError, Snake};
+
+mod chained;
 
 /// Relative pivot / eigenvalue threshold below which the Schur complement
 /// G is treated as rank deficient (see the module docs).
@@ -213,6 +220,17 @@ struct Workspace {
     minv_h: Vec<f64>,
 }
 
+/// What one evaluation of the equations of motion is asked for.
+#[derive(Clone, Copy, Debug)]
+struct Rhs {
+    /// The commanded joint's acceleration (rad/s²).
+    cmd_accel: f64,
+    /// Baumgarte rate β (1/s).
+    baumgarte_per_sec: f64,
+    /// Whether λ is wanted too.
+    multipliers: bool,
+}
+
 /// A point mass of the chain (a link centre or a joint).
 #[derive(Clone, Copy, Debug, Default)]
 struct PointMass {
@@ -222,8 +240,6 @@ struct PointMass {
     mass: f64,
     /// Velocity-product acceleration J̇ q̇ (m/s²).
     acc: [f64; 2],
-    /// How many joints precede it (its Jacobian has columns α_l, l < this).
-    joints: usize,
 }
 
 /// ⊥(v) = (−v_y, v_x).
@@ -506,23 +522,35 @@ impl DynamicModel {
         Ok(self.ws.w.clone())
     }
 
-    /// Largest |(W q̇)_k| (m/s).
+    /// Largest |(W q̇)_k| (m/s): the lateral velocity n_k · Ṗ_k of every
+    /// wheel, walked along the chain (Ṗ_k = Q̇_{k−1} + (R/2) ψ̇_k ⊥u_k,
+    /// Q̇_k = Ṗ_k + (R/2) ψ̇_k ⊥u_k; eq 3 row by row, without forming W).
     ///
     /// # Errors
     /// [`DynamicsError::StateLength`].
     pub fn constraint_residual(&mut self, q: &[f64], qd: &[f64]) -> Result<f64, DynamicsError> {
         self.check_len(q)?;
         self.check_len(qd)?;
-        self.build_constraints(q);
-        let n = self.coords();
-        Ok((0..self.snake.links())
-            .map(|k| {
-                (0..n)
-                    .map(|j| self.ws.w[k * n + j] * qd[j])
-                    .sum::<f64>()
-                    .abs()
-            })
-            .fold(0.0, f64::max))
+        let m = self.snake.links();
+        let half = 0.5 * self.snake.link_length();
+        let (mut psi, mut rate) = (q[2], qd[2]);
+        let mut vel = [qd[0], qd[1]];
+        let mut worst = 0.0f64;
+        for k in 0..m {
+            let (s, c) = psi.sin_cos();
+            // ⊥u = (−sin ψ, cos ψ) is also the wheel's normal n_k.
+            let step = [-half * rate * s, half * rate * c];
+            if k > 0 {
+                vel = [vel[0] + step[0], vel[1] + step[1]];
+            }
+            worst = worst.max((-s * vel[0] + c * vel[1]).abs());
+            if k + 1 < m {
+                vel = [vel[0] + step[0], vel[1] + step[1]];
+                psi += q[3 + k];
+                rate += qd[3 + k];
+            }
+        }
+        Ok(worst)
     }
 
     fn build_constraints(&mut self, q: &[f64]) {
@@ -552,22 +580,37 @@ impl DynamicModel {
     /// [`Self::build_constraints`] up to rounding) and the constraint drift
     /// term Ẇ q̇, all in world coordinates.
     fn build_dynamics(&mut self, q: &[f64], qd: &[f64]) {
-        self.walk_chain(q, qd);
-        self.assemble_mass();
+        // Each inlined copy with the link count a literal (loop bounds known).
+        match self.snake.links() {
+            3 => self.build_dynamics_m(3, q, qd),
+            4 => self.build_dynamics_m(4, q, qd),
+            5 => self.build_dynamics_m(5, q, qd),
+            6 => self.build_dynamics_m(6, q, qd),
+            7 => self.build_dynamics_m(7, q, qd),
+            8 => self.build_dynamics_m(8, q, qd),
+            m => self.build_dynamics_m(m, q, qd),
+        }
+    }
+
+    /// [`Self::build_dynamics`] for `m` (the robot's) links.
+    #[inline(always)]
+    fn build_dynamics_m(&mut self, m: usize, q: &[f64], qd: &[f64]) {
+        self.walk_chain(m, q, qd);
+        self.assemble_mass(m);
     }
 
     /// Walks the chain: the point masses (link centres and joints, with
     /// their velocity-product accelerations J̇ q̇) into `ws.points`, the joint
     /// positions into `ws.joints`, W and Ẇ q̇.
-    fn walk_chain(&mut self, q: &[f64], qd: &[f64]) {
-        let m = self.snake.links();
+    #[inline(always)]
+    fn walk_chain(&mut self, m: usize, q: &[f64], qd: &[f64]) {
         let n = m + 2;
         let half = 0.5 * self.snake.link_length();
         let (ml, mj) = (self.params.mass_link_kg, self.params.mass_joint_kg);
         let ws = &mut self.ws;
-        ws.wdot_qd.clear();
+        // Every entry is written below (those right of a row's last joint
+        // column as 0).
         ws.wdot_qd.resize(m, 0.0);
-        ws.w.clear();
         ws.w.resize(m * n, 0.0);
         ws.points.clear();
         ws.joints.clear();
@@ -596,7 +639,6 @@ impl DynamicModel {
                 pos: p,
                 mass: ml,
                 acc: a0,
-                joints: ws.joints.len(),
             });
             // Wheel constraint k: n_k · Ṗ_k = 0, row k of W = n_k · J_P;
             // its derivative gives (Ẇ q̇)_k = −ψ̇_k u_k·Ṗ_k + n_k · a0_k.
@@ -615,6 +657,7 @@ impl DynamicModel {
                 vel[0] += d[0] * qd[3 + l];
                 vel[1] += d[1] * qd[3 + l];
             }
+            w_row[3 + ws.joints.len()..].fill(0.0);
             ws.wdot_qd[k] =
                 -psi_rate * (u[0] * vel[0] + u[1] * vel[1]) + nk[0] * a0[0] + nk[1] * a0[1];
             if k + 1 < m {
@@ -624,7 +667,6 @@ impl DynamicModel {
                     pos: p,
                     mass: mj,
                     acc: a0,
-                    joints: ws.joints.len(),
                 });
                 ws.joints.push(p);
                 psi += q[3 + k];
@@ -637,41 +679,51 @@ impl DynamicModel {
     /// from the walked points. Column j ≥ 2 of J_P is ⊥(P − O_j) for the
     /// points P beyond its pivot O_j (r0 for θ, joint Q_l for α_l), so with
     /// the moments about O_j over those points, V_j = Σ m (P − O_j) and
-    /// U_j = Σ m |P − O_j|², M_ij = U_j + (O_j − O_i)·V_j for 2 ≤ i ≤ j:
-    /// O(m) per column instead of a triangle of products per point.
-    fn assemble_mass(&mut self) {
-        let m = self.snake.links();
+    /// U_j = Σ m |P − O_j|², M_ij = U_j + (O_j − O_i)·V_j for 2 ≤ i ≤ j.
+    /// The moments are accumulated from the tail: column j's are column
+    /// j + 1's moved to O_j (parallel axes: U + 2 d·V + M|d|², V + M d, with
+    /// d = O_{j+1} − O_j) plus the points between the two pivots, O(m) in all.
+    #[inline(always)]
+    fn assemble_mass(&mut self, m: usize) {
         let n = m + 2;
         let inertia = self.params.inertia_kg_m2;
         let ws = &mut self.ws;
-        ws.mass.clear();
+        // Every entry is written below ((0, 1) and (1, 0) as 0).
         ws.mass.resize(n * n, 0.0);
-        ws.coriolis.clear();
+        ws.mass[1] = 0.0;
         ws.coriolis.resize(n, 0.0);
         let pivot = |j: usize, r0: [f64; 2]| if j == 2 { r0 } else { ws.joints[j - 3] };
         let r0 = ws.points[0].pos;
-        let (mut total, mut cx, mut cy) = (0.0, 0.0, 0.0);
-        for pt in &ws.points {
-            total += pt.mass;
-            cx += pt.mass * pt.acc[0];
-            cy += pt.mass * pt.acc[1];
-        }
-        ws.mass[0] = total;
-        ws.mass[n + 1] = total;
-        ws.coriolis[0] = cx;
-        ws.coriolis[1] = cy;
-        for j in 2..n {
+        // Mass, Σ m a and the moments about the current pivot of the points
+        // taken in so far (those from `next` on).
+        let (mut total, mut force) = (0.0, [0.0, 0.0]);
+        let (mut v, mut u, mut c) = ([0.0, 0.0], 0.0, 0.0);
+        let mut o_prev = pivot(n - 1, r0);
+        let mut next = ws.points.len();
+        for j in (2..n).rev() {
             let oj = pivot(j, r0);
+            let d = [o_prev[0] - oj[0], o_prev[1] - oj[1]];
+            u += 2.0 * (d[0] * v[0] + d[1] * v[1]) + total * (d[0] * d[0] + d[1] * d[1]);
+            v = [v[0] + total * d[0], v[1] + total * d[1]];
+            c += d[0] * force[1] - d[1] * force[0];
             // Points beyond the pivot: all for θ, those after joint j − 3.
-            let after = if j == 2 { 0 } else { j - 3 + 1 };
-            let (mut v, mut u, mut c) = ([0.0, 0.0], 0.0, 0.0);
-            for pt in ws.points.iter().filter(|pt| pt.joints >= after) {
-                let d = [pt.pos[0] - oj[0], pt.pos[1] - oj[1]];
-                v = [v[0] + pt.mass * d[0], v[1] + pt.mass * d[1]];
-                u += pt.mass * (d[0] * d[0] + d[1] * d[1]);
-                let e = perp(d);
-                c += pt.mass * (e[0] * pt.acc[0] + e[1] * pt.acc[1]);
+            // In chain order link k's centre and joint point k are 2k and
+            // 2k + 1, so those after joint a start at 2a.
+            let from = if j == 2 { 0 } else { 2 * (j - 2) };
+            for pt in &ws.points[from..next] {
+                let e = [pt.pos[0] - oj[0], pt.pos[1] - oj[1]];
+                v = [v[0] + pt.mass * e[0], v[1] + pt.mass * e[1]];
+                u += pt.mass * (e[0] * e[0] + e[1] * e[1]);
+                // ⊥e · a = e × a.
+                c += pt.mass * (e[0] * pt.acc[1] - e[1] * pt.acc[0]);
+                total += pt.mass;
+                force = [
+                    force[0] + pt.mass * pt.acc[0],
+                    force[1] + pt.mass * pt.acc[1],
+                ];
             }
+            next = from;
+            o_prev = oj;
             ws.coriolis[j] = c;
             // Translation columns: e_x · ⊥d = −d_y, e_y · ⊥d = d_x.
             ws.mass[j] = -v[1];
@@ -684,6 +736,11 @@ impl DynamicModel {
                 ws.mass[i * n + j] = u + o[0] * v[0] + o[1] * v[1] + rot;
             }
         }
+        // The θ column took in every point: the translation block.
+        ws.mass[0] = total;
+        ws.mass[n + 1] = total;
+        ws.coriolis[0] = force[0];
+        ws.coriolis[1] = force[1];
         // M is symmetric: the lower triangle from the upper one.
         for i in 1..n {
             for j in 0..i {
@@ -759,14 +816,82 @@ impl DynamicModel {
         baumgarte_per_sec: f64,
         out: &mut Accelerations,
     ) -> Result<(), DynamicsError> {
+        let rhs = Rhs {
+            cmd_accel,
+            baumgarte_per_sec,
+            multipliers: true,
+        };
+        self.accelerations_checked(q, qd, rhs, out)
+    }
+
+    /// [`Self::accelerations_into`] without the multipliers (`out.lambda`
+    /// is left empty where the chained solve is used): q̈ alone, for an ODE
+    /// right-hand side.
+    ///
+    /// # Errors
+    /// As [`Self::accelerations`].
+    pub(crate) fn accelerations_qdd_into(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        cmd_accel: f64,
+        baumgarte_per_sec: f64,
+        out: &mut Accelerations,
+    ) -> Result<(), DynamicsError> {
+        let rhs = Rhs {
+            cmd_accel,
+            baumgarte_per_sec,
+            multipliers: false,
+        };
+        self.accelerations_checked(q, qd, rhs, out)
+    }
+
+    /// Checks the state lengths and dispatches on the link count: each
+    /// inlined copy has it a literal (loop bounds known).
+    fn accelerations_checked(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        rhs: Rhs,
+        out: &mut Accelerations,
+    ) -> Result<(), DynamicsError> {
         self.check_len(q)?;
         self.check_len(qd)?;
-        let m = self.snake.links();
+        match self.snake.links() {
+            3 => self.accelerations_m(3, q, qd, rhs, out),
+            4 => self.accelerations_m(4, q, qd, rhs, out),
+            5 => self.accelerations_m(5, q, qd, rhs, out),
+            6 => self.accelerations_m(6, q, qd, rhs, out),
+            m => self.accelerations_m(m, q, qd, rhs, out),
+        }
+    }
+
+    /// [`Self::accelerations_into`] for `m` (the robot's) links, the state
+    /// lengths checked.
+    #[inline(always)]
+    fn accelerations_m(
+        &mut self,
+        m: usize,
+        q: &[f64],
+        qd: &[f64],
+        rhs: Rhs,
+        out: &mut Accelerations,
+    ) -> Result<(), DynamicsError> {
+        let Rhs {
+            cmd_accel,
+            baumgarte_per_sec,
+            multipliers,
+        } = rhs;
         let n = m + 2;
         let nf = n - 1;
+        let (q, qd) = (&q[..n], &qd[..n]);
         let cc = self.commanded_coord();
         self.build_dynamics(q, qd);
         let free = |i: usize| if i < cc { i } else { i + 1 };
+        let (springs, dampers) = (
+            &self.params.spring_nm_per_rad[..m - 1],
+            &self.params.damping_nms_per_rad[..m - 1],
+        );
         let mut h = std::mem::take(&mut self.ws.h);
         let mut r = std::mem::take(&mut self.ws.r);
         // h = f_f − c_f − M_fc α̈_c.
@@ -776,8 +901,7 @@ impl DynamicModel {
             let mut v = -self.ws.coriolis[i] - self.ws.mass[i * n + cc] * cmd_accel;
             if i >= 3 {
                 let l = i - 3;
-                v -= self.params.spring_nm_per_rad[l] * q[i]
-                    + self.params.damping_nms_per_rad[l] * qd[i];
+                v -= springs[l] * q[i] + dampers[l] * qd[i];
             }
             v
         }));
@@ -790,7 +914,9 @@ impl DynamicModel {
             resid = resid.max(wq.abs());
             r.push(-self.ws.wdot_qd[k] - row[cc] * cmd_accel - baumgarte_per_sec * wq);
         }
-        let solved = self.solve_kkt(&h, &mut r, cmd_accel, &mut out.qdd, &mut out.lambda);
+        out.lambda.clear();
+        let lambda = multipliers.then_some(&mut out.lambda);
+        let solved = self.solve_kkt(&h, &mut r, cmd_accel, &mut out.qdd, lambda);
         self.ws.h = h;
         self.ws.r = r;
         out.rank_deficient = solved?;
@@ -799,9 +925,39 @@ impl DynamicModel {
     }
 
     /// Solves M_ff x_f − W_fᵀ λ = h, W_f x_f = r (with the geometry already
-    /// built; `r` is used up) into `x` (x_c = `cmd_value`) and `lambda`;
-    /// returns whether the rank-revealing fallback was used.
+    /// built; `r` may be used up) into `x` (x_c = `cmd_value`) and, if
+    /// given, `lambda` (else the chained solve skips the multipliers);
+    /// returns whether the rank-revealing fallback was used. The chained
+    /// solve ([`chained`]) where the constraints are well conditioned, else
+    /// the dense one ([`Self::solve_kkt_dense`]).
     fn solve_kkt(
+        &mut self,
+        h: &[f64],
+        r: &mut [f64],
+        cmd_value: f64,
+        x: &mut Vec<f64>,
+        mut lambda: Option<&mut Vec<f64>>,
+    ) -> Result<bool, DynamicsError> {
+        let ws = &self.ws;
+        let system = chained::Kkt {
+            m: self.snake.links(),
+            cc: 3 + self.commanded.index(),
+            mass: &ws.mass,
+            w: &ws.w,
+            h,
+            r,
+        };
+        if chained::solve(&system, cmd_value, x, lambda.as_deref_mut()) {
+            return Ok(false);
+        }
+        let mut unused = Vec::new();
+        self.solve_kkt_dense(h, r, cmd_value, x, lambda.unwrap_or(&mut unused))
+    }
+
+    /// [`Self::solve_kkt`] by dense factorisations: the Cholesky of M_ff,
+    /// the Schur complement G and its Cholesky, or the rank-revealing
+    /// fallback (see the module docs); `r` is used up.
+    fn solve_kkt_dense(
         &mut self,
         h: &[f64],
         r: &mut [f64],
@@ -916,7 +1072,7 @@ impl DynamicModel {
             .collect();
         let mut r: Vec<f64> = (0..m).map(|k| -self.ws.w[k * n + cc] * cmd_rate).collect();
         let (mut x, mut lambda) = (Vec::new(), Vec::new());
-        self.solve_kkt(&h, &mut r, cmd_rate, &mut x, &mut lambda)?;
+        self.solve_kkt(&h, &mut r, cmd_rate, &mut x, Some(&mut lambda))?;
         Ok(x)
     }
 }
@@ -970,6 +1126,79 @@ mod tests {
         }
     }
 
+    /// The mass matrix equals Σ m J_Pᵀ J_P + J Σ J_ψᵀ J_ψ (eq 15) built from
+    /// every point's Jacobian directly.
+    #[test]
+    fn mass_matrix_matches_point_jacobians() {
+        for m in [3, 5, 8] {
+            let mut md = model(m);
+            let n = m + 2;
+            let q: Vec<f64> = (0..n).map(|i| 1.3 * (i as f64 * 2.1 + 0.4).sin()).collect();
+            let got = md.mass_matrix(&q).unwrap();
+            let mut want = vec![0.0; n * n];
+            let (mut psi, mut p) = (q[2], [q[0], q[1]]);
+            let mut joints: Vec<[f64; 2]> = Vec::new();
+            let mut add = |pt: [f64; 2], joints: &[[f64; 2]]| {
+                let mut cols = vec![[0.0; 2]; n];
+                cols[0] = [1.0, 0.0];
+                cols[1] = [0.0, 1.0];
+                cols[2] = perp([pt[0] - q[0], pt[1] - q[1]]);
+                for (l, qj) in joints.iter().enumerate() {
+                    cols[3 + l] = perp([pt[0] - qj[0], pt[1] - qj[1]]);
+                }
+                for a in 0..n {
+                    for b in 0..n {
+                        want[a * n + b] += cols[a][0] * cols[b][0] + cols[a][1] * cols[b][1];
+                    }
+                }
+            };
+            for k in 0..m {
+                let u = [psi.cos(), psi.sin()];
+                if k > 0 {
+                    p = [p[0] + 0.5 * u[0], p[1] + 0.5 * u[1]];
+                }
+                add(p, &joints);
+                if k + 1 < m {
+                    p = [p[0] + 0.5 * u[0], p[1] + 0.5 * u[1]];
+                    add(p, &joints);
+                    joints.push(p);
+                    psi += q[3 + k];
+                }
+            }
+            // Link k turns with θ and the joints before it (unit inertia).
+            for k in 0..m {
+                for a in 2..3 + k {
+                    for b in 2..3 + k {
+                        want[a * n + b] += 1.0;
+                    }
+                }
+            }
+            for (a, b) in got.iter().zip(&want) {
+                assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "m {m}: {a} vs {b}");
+            }
+        }
+    }
+
+    /// The walked residual is the largest |W q̇| of the Pfaffian (eq 3).
+    #[test]
+    fn residual_walk_matches_pfaffian() {
+        for m in [3, 5, 8] {
+            let mut md = model(m);
+            let n = m + 2;
+            let q: Vec<f64> = (0..n).map(|i| 0.37 * (i as f64 + 1.0).sin()).collect();
+            let qd: Vec<f64> = (0..n).map(|i| 0.8 * (i as f64 * 1.3).cos()).collect();
+            let w = md.constraint_matrix(&q).unwrap();
+            let want = (0..m)
+                .map(|k| (0..n).map(|j| w[k * n + j] * qd[j]).sum::<f64>().abs())
+                .fold(0.0, f64::max);
+            let got = md.constraint_residual(&q, &qd).unwrap();
+            assert!(
+                (got - want).abs() < 1e-13 * (1.0 + want),
+                "m {m}: {got} vs {want}"
+            );
+        }
+    }
+
     /// The W rows of the dynamics pass (n_k · J_P) equal the Pfaffian's
     /// (eq 3) to rounding.
     #[test]
@@ -984,6 +1213,69 @@ mod tests {
                 assert!((a - b).abs() < 1e-14, "m {m}: {a} vs {b}");
             }
         }
+    }
+
+    /// The chained solve agrees with the dense one (the oracle) on q̈ and λ
+    /// for robots of 3 to 12 links, every commanded joint, random states.
+    #[test]
+    fn chained_solve_matches_dense() {
+        let mut s: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut rand = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut checked = 0;
+        for m in 3..=12 {
+            for c in 1..m {
+                let snake = Snake::new(m, 1.0).unwrap();
+                let joint = Joint::new(c).unwrap();
+                let mut md = DynamicModel::new(snake, DynamicParams::unit(m - 1), joint).unwrap();
+                let n = m + 2;
+                for _ in 0..4 {
+                    let q: Vec<f64> = (0..n)
+                        .map(|i| if i < 3 { 2.0 } else { 1.5 } * rand())
+                        .collect();
+                    let qd: Vec<f64> = (0..n).map(|_| rand()).collect();
+                    let cmd = rand();
+                    let acc = md.accelerations(&q, &qd, cmd, 10.0).unwrap();
+                    let mut bare = Accelerations::default();
+                    md.accelerations_qdd_into(&q, &qd, cmd, 10.0, &mut bare)
+                        .unwrap();
+                    assert_eq!(bare.qdd, acc.qdd);
+                    let (h, mut r) = (md.ws.h.clone(), md.ws.r.clone());
+                    let ws = &md.ws;
+                    let system = chained::Kkt {
+                        m,
+                        cc: 2 + c,
+                        mass: &ws.mass,
+                        w: &ws.w,
+                        h: &h,
+                        r: &r,
+                    };
+                    let (mut x, mut lambda) = (Vec::new(), Vec::new());
+                    if !chained::solve(&system, acc.qdd[2 + c], &mut x, Some(&mut lambda)) {
+                        continue;
+                    }
+                    assert_eq!((&x, &lambda), (&acc.qdd, &acc.lambda));
+                    let (mut xd, mut ld) = (Vec::new(), Vec::new());
+                    let deficient = md
+                        .solve_kkt_dense(&h, &mut r, acc.qdd[2 + c], &mut xd, &mut ld)
+                        .unwrap();
+                    assert!(!deficient);
+                    for (a, b) in x.iter().zip(&xd).chain(lambda.iter().zip(&ld)) {
+                        let scale = 1.0 + b.abs();
+                        assert!((a - b).abs() < 1e-9 * scale, "m {m} c {c}: {a} vs {b}");
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(
+            checked > 200,
+            "only {checked} states took the chained solve"
+        );
     }
 
     /// c(q, q̇) equals Ṁ q̇ − ½ ∂(q̇ᵀ M q̇)/∂q, checked by finite differences.

@@ -27,7 +27,7 @@ use std::sync::Arc;
 
 use super::integrator::{integrate, Options, System};
 use super::{Ending, SimError, Trajectory};
-use crate::gait::JointInput;
+use crate::gait::{JointInput, JointSample};
 use crate::model::dynamics::{Accelerations, DynamicModel, DynamicsError};
 use crate::numerics::wrap_angle;
 
@@ -74,6 +74,10 @@ pub struct DynamicSim {
     /// Buffers of the equations-of-motion solve, reused by every
     /// right-hand side.
     acc: Accelerations,
+    /// The input's last sample, its time and which input (its address):
+    /// a step's last two stages are at the same time, and an input is a
+    /// function of time only.
+    last_input: Option<(usize, f64, JointSample)>,
 }
 
 /// Result of a dynamic run.
@@ -104,6 +108,7 @@ impl DynamicSim {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             acc: Accelerations::default(),
+            last_input: None,
         }
     }
 
@@ -111,7 +116,15 @@ impl DynamicSim {
     fn expand(&mut self, t: f64, y: &[f64]) -> f64 {
         let n = self.model.coords();
         let cc = self.model.commanded_coord();
-        let s = self.input.at(t);
+        let which = Arc::as_ptr(&self.input).cast::<()>() as usize;
+        let s = match self.last_input {
+            Some((w, tl, s)) if w == which && tl.to_bits() == t.to_bits() => s,
+            _ => {
+                let s = self.input.at(t);
+                self.last_input = Some((which, t, s));
+                s
+            }
+        };
         let nf = n - 1;
         for fi in 0..nf {
             let i = if fi < cc { fi } else { fi + 1 };
@@ -234,17 +247,18 @@ impl DynamicSim {
                     .joint(self.passive_joint_of(3 + ev.index).unwrap_or(0) + 1)?,
             },
         };
+        let (t_secs, mut samples) = (sol.t_secs, sol.y);
         let mut traj = Trajectory {
-            t_secs: Vec::with_capacity(sol.t_secs.len()),
-            g_world: Vec::with_capacity(sol.t_secs.len()),
-            b_rad: Vec::with_capacity(sol.t_secs.len()),
-            b_rate: Vec::with_capacity(sol.t_secs.len()),
+            t_secs: Vec::new(),
+            g_world: Vec::with_capacity(t_secs.len()),
+            b_rad: Vec::with_capacity(t_secs.len()),
+            b_rate: Vec::with_capacity(t_secs.len()),
             ending,
             constraint_residual: 0.0,
             stats: sol.stats,
         };
-        let mut qd_world = Vec::with_capacity(sol.t_secs.len());
-        for (&t, y) in sol.t_secs.iter().zip(&sol.y) {
+        let final_state = samples.last().cloned().unwrap_or_else(|| y0.to_vec());
+        for (&t, y) in t_secs.iter().zip(&mut samples) {
             self.expand(t, y);
             let (q, qd) = (&self.q, &self.qd);
             // The commanded joint is sampled from its input at the output
@@ -259,16 +273,19 @@ impl DynamicSim {
             }
             let res = self.model.constraint_residual(q, qd)?;
             traj.constraint_residual = traj.constraint_residual.max(res);
-            traj.t_secs.push(t);
             traj.g_world.push([q[0], q[1], q[2]]);
             traj.b_rad.push(q[3..].to_vec());
             traj.b_rate.push(qd[3..].to_vec());
-            qd_world.push(qd.clone());
+            // The sample's state buffer (2 (m + 1) ≥ m + 2 entries) takes q̇.
+            y.clear();
+            y.extend_from_slice(qd);
         }
+        traj.t_secs = t_secs;
+        let qd_world = samples;
         Ok(DynamicRun {
             trajectory: traj,
             qd_world,
-            final_state: sol.y.last().cloned().unwrap_or_else(|| y0.to_vec()),
+            final_state,
             rank_deficient_evals: self.rank_deficient_evals,
         })
     }
@@ -285,7 +302,7 @@ impl System for DynamicSim {
         let cc = self.model.commanded_coord();
         let acc = &mut self.acc;
         self.model
-            .accelerations_into(&self.q, &self.qd, accel, self.baumgarte_per_sec, acc)?;
+            .accelerations_qdd_into(&self.q, &self.qd, accel, self.baumgarte_per_sec, acc)?;
         if acc.rank_deficient {
             self.rank_deficient_evals += 1;
         }
