@@ -115,6 +115,11 @@ pub struct OutputSet {
     /// Folders this set created, outermost first; removed again (when
     /// empty) if the set is dropped uncommitted.
     created: Vec<PathBuf>,
+    /// Folders whose stale temporary files are being removed, each by a
+    /// thread started when its first output was planned (the work is off
+    /// the run's critical path; a large folder takes milliseconds to list);
+    /// joined at commit.
+    sweeps: Vec<(PathBuf, std::thread::JoinHandle<()>)>,
 }
 
 /// Folders created for outputs by committed sets of this process, in
@@ -286,6 +291,17 @@ impl OutputSet {
             });
         }
         self.planned.push((path.to_path_buf(), kind.what));
+        let dir = folder_of(path);
+        if dir.is_dir() && !self.sweeps.iter().any(|(d, _)| d == dir) {
+            let owned = dir.to_path_buf();
+            let handle = std::thread::Builder::new()
+                .name("stale temps".into())
+                .spawn(move || remove_stale_temps(&owned));
+            // Without a thread the sweep happens when the file is staged.
+            if let Ok(h) = handle {
+                self.sweeps.push((dir.to_path_buf(), h));
+            }
+        }
         Ok(())
     }
 
@@ -366,7 +382,9 @@ impl OutputSet {
         let created = create_folders(dir)
             .with_context(|| format!("cannot create folder {}", dir.display()))?;
         self.created.extend(created);
-        remove_stale_temps(dir);
+        if !self.sweeps.iter().any(|(d, _)| d == dir) {
+            remove_stale_temps(dir);
+        }
         let tmp = temp_path(path);
         let res = std::fs::File::create(&tmp).and_then(|mut f| write(&mut f));
         if let Err(e) = res {
@@ -385,6 +403,10 @@ impl OutputSet {
     /// # Errors
     /// A failed lock or rename; the files not yet renamed are removed.
     pub fn commit(mut self) -> anyhow::Result<Vec<PathBuf>> {
+        for (_, sweep) in std::mem::take(&mut self.sweeps) {
+            // Best effort: a panicked sweep removed less, nothing else.
+            let _ = sweep.join();
+        }
         let mut folders: Vec<PathBuf> = self
             .staged
             .iter()
