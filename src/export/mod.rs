@@ -399,13 +399,7 @@ fn trajectory_rows(
     out.extend_from_slice(header.as_bytes());
     out.push(b'\n');
     for i in 0..tr.len() {
-        let g = tr.g_world[i];
-        let rate_cols: &[f64] = if rates { &tr.b_rate[i] } else { &[] };
-        let cells = [tr.t_secs[i], g[0], g[1], g[2]]
-            .into_iter()
-            .chain(tr.b_rad[i].iter().copied())
-            .chain(rate_cols.iter().copied());
-        for (k, v) in cells.enumerate() {
+        for (k, v) in row_cells(tr, i, rates).enumerate() {
             if k > 0 {
                 out.push(b',');
             }
@@ -418,6 +412,17 @@ fn trajectory_rows(
         }
     }
     Ok(())
+}
+
+/// The cells of row `i` of [`trajectory_csv`]'s table: t, x, y, θ, the
+/// joint angles, then their rates when `rates`.
+fn row_cells(tr: &Trajectory, i: usize, rates: bool) -> impl Iterator<Item = f64> + '_ {
+    let g = tr.g_world[i];
+    let rate_cols: &[f64] = if rates { &tr.b_rate[i] } else { &[] };
+    [tr.t_secs[i], g[0], g[1], g[2]]
+        .into_iter()
+        .chain(tr.b_rad[i].iter().copied())
+        .chain(rate_cols.iter().copied())
 }
 
 /// [`check_finite_csv`] of [`trajectory_csv`]'s table, from the numbers
@@ -441,13 +446,10 @@ pub fn check_finite_trajectory(
         return Ok(());
     }
     for i in 0..tr.len() {
-        let g = tr.g_world[i];
-        let rate_cols: &[f64] = if rates { &tr.b_rate[i] } else { &[] };
-        let cells = [tr.t_secs[i], g[0], g[1], g[2]]
-            .into_iter()
-            .chain(tr.b_rad[i].iter().copied())
-            .chain(rate_cols.iter().copied());
-        if let Some((j, v)) = cells.enumerate().find(|(_, v)| !v.is_finite()) {
+        if let Some((j, v)) = row_cells(tr, i, rates)
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+        {
             let joints = tr.b_rad.first().map_or(0, Vec::len);
             return Err(OutputError::NonFinite {
                 path: path.display().to_string(),
