@@ -398,7 +398,15 @@ pub fn run(
         Engine::Gpu(precision) => {
             let c = context(ctx, &mut own, backend, &mut stages)?;
             adapter = Some(c.describe());
-            raw_job.evaluate_gpu_timed(c, precision, &mut stages)?
+            let want_png = outputs.png.is_some() || outputs.none_given();
+            std::thread::scope(|s| {
+                // The figure's pipeline is built while the field computes
+                // (on a software adapter the main thread mostly waits).
+                if want_png {
+                    s.spawn(|| crate::render::FigurePass::of(c));
+                }
+                raw_job.evaluate_gpu_timed(c, precision, &mut stages)
+            })?
         }
     };
     let t = Instant::now();
