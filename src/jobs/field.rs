@@ -168,6 +168,12 @@ pub struct FieldOutputs {
 }
 
 impl FieldOutputs {
+    /// Whether a PNG is written: asked for, or the default when no output
+    /// is named.
+    fn wants_png(&self) -> bool {
+        self.png.is_some() || self.none_given()
+    }
+
     fn none_given(&self) -> bool {
         self.npy.is_none()
             && self.npy_scaled.is_none()
@@ -398,11 +404,10 @@ pub fn run(
         Engine::Gpu(precision) => {
             let c = context(ctx, &mut own, backend, &mut stages)?;
             adapter = Some(c.describe());
-            let want_png = outputs.png.is_some() || outputs.none_given();
             std::thread::scope(|s| {
                 // The figure's pipeline is built while the field computes
                 // (on a software adapter the main thread mostly waits).
-                if want_png {
+                if outputs.wants_png() {
                     s.spawn(|| crate::render::FigurePass::of(c));
                 }
                 raw_job.evaluate_gpu_timed(c, precision, &mut stages)
@@ -618,7 +623,7 @@ fn encode_outputs<'c>(
     ctx: impl FnOnce(&mut Stages) -> Result<&'c Context>,
     stages: &mut Stages,
 ) -> Result<Vec<(PathBuf, Vec<u8>)>> {
-    let want_png = outputs.png.is_some() || outputs.none_given();
+    let want_png = outputs.wants_png();
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     if !want_png && outputs.svg.is_none() {
         return Ok(files);

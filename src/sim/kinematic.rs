@@ -305,8 +305,23 @@ impl KinematicSystem {
         for (k, &p) in self.passive.iter().enumerate() {
             b_rate[p] = conn.jac[k][0] * u[0] + conn.jac[k][1] * u[1];
         }
-        let xi = [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1]);
-        (b_rate, xi)
+        (b_rate, body_velocity(conn, u))
+    }
+
+    /// The connection at the current joint angles, solved in `work`, and
+    /// the commanded joints' rates at `t`.
+    fn connection_and_rates<'w>(
+        &mut self,
+        t: f64,
+        work: &'w mut ConnectionWork,
+    ) -> Result<(&'w Connection, [f64; 2]), SimError> {
+        let conn = self
+            .setup
+            .snake
+            .connection_with(self.setup.commanded, &self.b, work)
+            .map_err(singular_at(t))?;
+        let u = self.commanded_rates(t, conn)?;
+        Ok((conn, u))
     }
 
     fn commanded_rates(&mut self, t: f64, conn: &Connection) -> Result<[f64; 2], SimError> {
@@ -353,13 +368,8 @@ impl KinematicSystem {
         dydt: &mut [f64],
         work: &mut ConnectionWork,
     ) -> Result<(), SimError> {
-        let conn = self
-            .setup
-            .snake
-            .connection_with(self.setup.commanded, &self.b, work)
-            .map_err(singular_at(t))?;
-        let u = self.commanded_rates(t, conn)?;
-        let xi = [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1]);
+        let (conn, u) = self.connection_and_rates(t, work)?;
+        let xi = body_velocity(conn, u);
         let (s, c) = y[2].sin_cos();
         dydt[0] = c * xi[0] - s * xi[1];
         dydt[1] = s * xi[0] + c * xi[1];
@@ -374,6 +384,11 @@ impl KinematicSystem {
         }
         Ok(())
     }
+}
+
+/// The body velocity ξ = −A u of commanded rates `u` (eq 4).
+fn body_velocity(conn: &Connection, u: [f64; 2]) -> [f64; 3] {
+    [0, 1, 2].map(|r| conn.neg_a[r][0] * u[0] + conn.neg_a[r][1] * u[1])
 }
 
 /// One output sample: joint angles and rates (rad, rad/s), ξ, and the
@@ -394,12 +409,7 @@ impl KinematicSystem {
     }
 
     fn sample_in(&mut self, t: f64, work: &mut ConnectionWork) -> Result<Sample, SimError> {
-        let conn = self
-            .setup
-            .snake
-            .connection_with(self.setup.commanded, &self.b, work)
-            .map_err(singular_at(t))?;
-        let u = self.commanded_rates(t, conn)?;
+        let (conn, u) = self.connection_and_rates(t, work)?;
         let (b_rate, xi) = self.joint_and_body_rates(u, conn);
         let geo = work.geometry();
         let m = geo.links();
