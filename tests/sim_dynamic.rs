@@ -232,3 +232,64 @@ fn non_finite_input_at_a_sample_is_an_error() {
         "{err}"
     );
 }
+
+/// Rows handed out while the run goes on (the samples made on a second
+/// thread): the same trajectory, q̇ and final state as a run without them,
+/// bit for bit, each row once and in order; through a fold too.
+#[test]
+fn streamed_rows_are_the_run() {
+    use snakephase::sim::Trajectory;
+    for (gait, t_end) in [
+        ("a1=0.3*cos(0.5*t)", 20.0),
+        ("a1=0.9599*cos(2*pi*0.8*t)", 30.0),
+    ] {
+        let g = snakephase::gait::parse_gait(gait).unwrap();
+        let input: Arc<dyn JointInput> = Arc::new(g.input);
+        let mut s = sim(3, DynamicParams::unit(2), input);
+        let y0 = s.initial_state(0.0, [0.0; 3], &[0.1, -0.1]).unwrap();
+        let opts = Options::default();
+        let plain = s.run(0.0, &y0, t_end, &opts).unwrap();
+        let mut seen = Vec::new();
+        let mut rows = |tr: &Trajectory, i: usize| {
+            assert_eq!(i + 1, tr.len());
+            seen.push((tr.t_secs[i], tr.b_rad[i].clone()));
+            Ok(())
+        };
+        let streamed = s.run_with(0.0, &y0, t_end, &opts, Some(&mut rows)).unwrap();
+        assert_eq!(plain.trajectory, streamed.trajectory, "{gait}");
+        assert_eq!(plain.qd_world, streamed.qd_world);
+        assert_eq!(plain.final_state, streamed.final_state);
+        assert_eq!(seen.len(), plain.trajectory.len());
+        for (k, (t, b)) in seen.iter().enumerate() {
+            assert_eq!(*t, plain.trajectory.t_secs[k]);
+            assert_eq!(*b, plain.trajectory.b_rad[k]);
+        }
+    }
+}
+
+/// A row sink's error stops the run and is the run's error; a failure at a
+/// sample is reported as itself when the samples are made on a second
+/// thread.
+#[test]
+fn streamed_errors_are_the_runs() {
+    use snakephase::sim::{SimError, Trajectory};
+    let mut s = sim(3, DynamicParams::unit(2), fig13_input());
+    let y0 = s.initial_state(0.0, [0.0; 3], &[0.0, 0.0]).unwrap();
+    let opts = Options::default();
+    let mut rows = |tr: &Trajectory, _: usize| match tr.len() {
+        500 => Err(SimError::Output("disk full".into())),
+        _ => Ok(()),
+    };
+    let err = s
+        .run_with(0.0, &y0, 40.0, &opts, Some(&mut rows))
+        .unwrap_err();
+    assert_eq!(err, SimError::Output("disk full".into()));
+    let g = snakephase::gait::parse_gait("a1=0.3*sin(t-0.5)/(t-0.5)").unwrap();
+    let mut s = sim(3, DynamicParams::unit(2), Arc::new(g.input));
+    let y0 = s.initial_state(0.0, [0.0; 3], &[0.0, 0.0]).unwrap();
+    let mut rows = |_: &Trajectory, _: usize| Ok(());
+    let err = s
+        .run_with(0.0, &y0, 2.0, &opts, Some(&mut rows))
+        .unwrap_err();
+    assert!(matches!(err, SimError::NonFinite { .. }), "{err}");
+}

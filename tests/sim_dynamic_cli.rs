@@ -120,3 +120,35 @@ fn bad_input_is_one_line_exit_2_nothing_written() {
         assert!(!csv.exists(), "{c:?} wrote a file");
     }
 }
+
+/// A run that fails part way, after its CSV has been written in part while
+/// it ran: exit 1 with one error line, the old file untouched, no partial
+/// or temporary file left.
+#[test]
+fn a_run_failing_midway_leaves_the_old_csv() {
+    let dir = std::env::temp_dir().join(format!("snakephase-dyn-midway-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("run.csv");
+    std::fs::write(&csv, "old").unwrap();
+    // 0/0 at the output sample t = 0.5 s, between the points at which the
+    // configuration checks the gait.
+    let out = bin()
+        .args(["simulate", "dynamic", "--links", "3"])
+        .args(["--gait", "a1=0.3*sin(t-0.5)/(t-0.5)", "--t-end", "2.1"])
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("non-finite"), "{err}");
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), "old");
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}

@@ -189,3 +189,68 @@ fn bad_options_are_rejected() {
         Err(SimError::MaxSteps { .. })
     ));
 }
+
+/// Collects the samples a sink is given.
+#[derive(Default)]
+struct Taken {
+    expected: usize,
+    t: Vec<f64>,
+    y: Vec<Vec<f64>>,
+    fail_at: Option<usize>,
+}
+impl snakephase::sim::integrator::SampleSink for Taken {
+    fn expect(&mut self, samples: usize) {
+        self.expected = samples;
+    }
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        if self.fail_at == Some(self.t.len()) {
+            return Err(SimError::Output("full".into()));
+        }
+        self.t.push(t);
+        self.y.push(y.to_vec());
+        Ok(())
+    }
+}
+
+/// The samples of `integrate`, of `integrate_into` and of the pipelined run
+/// (on a second thread) are the same, bit for bit, through an event too;
+/// a sink's error stops either run and is its error.
+#[test]
+fn sinks_see_the_solution() {
+    use snakephase::sim::integrator::integrate_into;
+    use snakephase::sim::pipeline::integrate_pipelined;
+    for events in [false, true] {
+        let mk = || Osc { omega: 2.0, events };
+        let (y0, o) = ([1.0, 0.3], opts(1e-9, 1e-12));
+        let sol = integrate(&mut mk(), 0.0, &y0, 20.0, &o).unwrap();
+        let mut one = Taken::default();
+        let out1 = integrate_into(&mut mk(), 0.0, &y0, 20.0, &o, &mut one).unwrap();
+        let mut two = Taken::default();
+        let out2 = integrate_pipelined(&mut mk(), 0.0, &y0, 20.0, &o, &mut two).unwrap();
+        assert_eq!(one.expected, 201);
+        assert_eq!(two.expected, 201);
+        for taken in [&one, &two] {
+            assert_eq!(taken.t, sol.t_secs);
+            assert_eq!(taken.y, sol.y);
+        }
+        assert_eq!(out1.event, sol.event);
+        assert_eq!(out2.event, sol.event);
+        assert_eq!(out1.stats, sol.stats);
+        assert_eq!(out2.stats, sol.stats);
+        assert_eq!(sol.event.is_some(), events);
+        let mut bad = Taken {
+            fail_at: Some(40),
+            ..Taken::default()
+        };
+        let o_long = Options { dt_out: 0.01, ..o };
+        let err = integrate_pipelined(&mut mk(), 0.0, &y0, 20.0, &o_long, &mut bad).unwrap_err();
+        assert_eq!(err, SimError::Output("full".into()));
+        assert_eq!(bad.t.len(), 40);
+        let mut bad = Taken {
+            fail_at: Some(3),
+            ..Taken::default()
+        };
+        let err = integrate_into(&mut mk(), 0.0, &y0, 20.0, &o, &mut bad).unwrap_err();
+        assert_eq!(err, SimError::Output("full".into()));
+    }
+}

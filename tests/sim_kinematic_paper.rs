@@ -223,3 +223,64 @@ fn fig11_shaping_controller_moves_a2_offset() {
     let n = r2.trajectory.len();
     assert!(mean_amp(&r2, 1, n - CYCLE..n).0 < cyc[3].0 - 0.05);
 }
+
+/// Rows handed out while the run goes on (the samples made on a second
+/// thread) leave the run as it is, bit for bit: an open-loop run that locks
+/// (Fig 6) and a feedback-driven one (Fig 11), each row once and in order.
+#[test]
+fn streamed_rows_are_the_run() {
+    use snakephase::sim::kinematic::simulate_with;
+    use snakephase::sim::Trajectory;
+    let a1 = sin(0.4, 0.0);
+    let law = Shaping::eq14(a1.clone(), 0.2, PI / 6.0, 0.3).unwrap();
+    let cases = [
+        (
+            4,
+            (1, 2),
+            open(sin(0.4, 0.0), sin(-0.4, 4.0 * PI / 3.0)),
+            vec![2.8],
+            40.0,
+        ),
+        (
+            4,
+            (1, 3),
+            [
+                CommandInput::Open(a1),
+                CommandInput::Feedback(Arc::new(law)),
+            ],
+            vec![-0.4],
+            8.0 * PI,
+        ),
+    ];
+    for (links, cmd, inputs, init, t_end) in cases {
+        let snake = Snake::new(links, 1.0).unwrap();
+        let c = Commanded::new(&snake, cmd.0, cmd.1).unwrap();
+        let setup = KinematicSetup::new(snake, c, inputs, init);
+        let plain = simulate(setup.clone(), t_end, &opts()).unwrap();
+        let mut times = Vec::new();
+        let mut rows = |tr: &Trajectory, i: usize| {
+            assert_eq!(i + 1, tr.len());
+            times.push(tr.t_secs[i]);
+            Ok(())
+        };
+        let streamed = simulate_with(setup, t_end, &opts(), Some(&mut rows)).unwrap();
+        assert_eq!(plain, streamed);
+        assert_eq!(times, plain.trajectory.t_secs);
+    }
+    let locked = simulate(
+        {
+            let snake = Snake::new(4, 1.0).unwrap();
+            let c = Commanded::new(&snake, 1, 2).unwrap();
+            KinematicSetup::new(
+                snake,
+                c,
+                open(sin(0.4, 0.0), sin(-0.4, 4.0 * PI / 3.0)),
+                vec![2.8],
+            )
+        },
+        40.0,
+        &opts(),
+    )
+    .unwrap();
+    assert!(matches!(locked.trajectory.ending, Ending::Locked { .. }));
+}

@@ -171,14 +171,16 @@ pub fn run(a: DynamicArgs) -> Result<()> {
     let t0 = Instant::now();
     let cfg = DynamicConfig::from_args(a)?;
     let t_cfg = t0.elapsed();
-    let run = cfg.job.run()?;
+    // The CSV is written while the run goes on; the other files after it.
+    let mut set = cfg.outputs.plan().map_err(usage)?;
+    let run = cfg.job.run_staged(&cfg.outputs, &mut set)?;
     let t_sim = t0.elapsed();
     let commanded = cfg.job.commanded();
     let view = cfg.job.view(&run, &commanded);
     let mut stages = Stages::default();
     let drawn = sim_job::draw(&view, &cfg.outputs, &progress_bar(), &mut stages)?;
     let t_draw = t0.elapsed();
-    cfg.job.write(&run, &cfg.outputs, drawn)?;
+    cfg.job.finish(&run, &cfg.outputs, set, drawn)?;
     if !cfg.outputs.any() {
         println!("{}", sim_job::one_line(&view)?);
     }

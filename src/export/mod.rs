@@ -356,15 +356,22 @@ pub fn trajectory_header(joints: usize, rates: bool) -> Vec<String> {
 /// cell needs quoting), built in one buffer.
 #[must_use]
 pub fn trajectory_csv(tr: &Trajectory, rates: bool) -> Vec<u8> {
-    let mut out = Vec::new();
-    let done: std::io::Result<()> =
-        trajectory_rows(tr, rates, &mut out, usize::MAX, &mut |_| Ok(()));
+    let cols = 4 + joints_of(tr) * if rates { 2 } else { 1 };
+    // About 20 bytes per cell.
+    let out = Vec::with_capacity(64 + tr.len() * cols * 20);
+    let mut csv = TrajectoryCsv::new(out, joints_of(tr), rates, CSV_PIECE);
+    let done = (0..tr.len()).try_for_each(|i| csv.row(tr, i));
     debug_assert!(done.is_ok());
-    out
+    csv.finish().unwrap_or_default()
 }
 
 /// Size of the pieces [`write_trajectory_csv`] writes (bytes).
-const CSV_PIECE: usize = 1 << 16;
+pub const CSV_PIECE: usize = 1 << 16;
+
+/// The number of joints of a trajectory's rows.
+fn joints_of(tr: &Trajectory) -> usize {
+    tr.b_rad.first().map_or(0, Vec::len)
+}
 
 /// Writes [`trajectory_csv`]'s bytes to `w` in pieces of about 64 kB, so
 /// that a long run's table is never held (nor its memory touched) whole.
@@ -376,42 +383,66 @@ pub fn write_trajectory_csv(
     tr: &Trajectory,
     rates: bool,
 ) -> std::io::Result<()> {
-    let mut buf = Vec::new();
-    trajectory_rows(tr, rates, &mut buf, CSV_PIECE, &mut |b| w.write_all(b))?;
-    w.write_all(&buf)
+    let mut csv = TrajectoryCsv::new(w, joints_of(tr), rates, CSV_PIECE);
+    (0..tr.len()).try_for_each(|i| csv.row(tr, i))?;
+    csv.finish().map(|_| ())
 }
 
-/// The header and rows of a trajectory CSV into `out`; whenever `out` holds
-/// `piece` bytes or more it is handed to `flush` and emptied.
-fn trajectory_rows(
-    tr: &Trajectory,
+/// [`trajectory_csv`]'s table written row by row, as a run's samples come
+/// (see [`crate::sim::RowSink`]): the header first, then each row's text
+/// into a buffer that goes to the writer in pieces of about 64 kB.
+pub struct TrajectoryCsv<W: std::io::Write> {
+    w: W,
+    buf: Vec<u8>,
     rates: bool,
-    out: &mut Vec<u8>,
     piece: usize,
-    flush: &mut dyn FnMut(&[u8]) -> std::io::Result<()>,
-) -> std::io::Result<()> {
-    let joints = tr.b_rad.first().map_or(0, Vec::len);
-    let header = trajectory_header(joints, rates).join(",");
-    let cols = 4 + joints * if rates { 2 } else { 1 };
-    // About 20 bytes per cell (and a row's worth of slack for a piece).
-    let whole = header.len() + 1 + tr.len() * cols * 20;
-    out.reserve(whole.min(piece.saturating_add(cols * 25)));
-    out.extend_from_slice(header.as_bytes());
-    out.push(b'\n');
-    for i in 0..tr.len() {
-        for (k, v) in row_cells(tr, i, rates).enumerate() {
+}
+
+impl<W: std::io::Write> TrajectoryCsv<W> {
+    /// A table of rows with `joints` joints (and their rates when `rates`)
+    /// for `w`, handed over whenever `piece` bytes are buffered
+    /// ([`CSV_PIECE`] for a file).
+    pub fn new(w: W, joints: usize, rates: bool, piece: usize) -> Self {
+        let header = trajectory_header(joints, rates).join(",");
+        let mut buf = Vec::with_capacity(piece.min(CSV_PIECE) + 64 * (header.len() + 8));
+        buf.extend_from_slice(header.as_bytes());
+        buf.push(b'\n');
+        Self {
+            w,
+            buf,
+            rates,
+            piece,
+        }
+    }
+
+    /// Appends row `i` of `tr`.
+    ///
+    /// # Errors
+    /// Any error of the writer.
+    pub fn row(&mut self, tr: &Trajectory, i: usize) -> std::io::Result<()> {
+        let out = &mut self.buf;
+        for (k, v) in row_cells(tr, i, self.rates).enumerate() {
             if k > 0 {
                 out.push(b',');
             }
             decimal::push_f64(out, v);
         }
         out.push(b'\n');
-        if out.len() >= piece {
-            flush(out)?;
+        if out.len() >= self.piece {
+            self.w.write_all(out)?;
             out.clear();
         }
+        Ok(())
     }
-    Ok(())
+
+    /// Writes what is buffered and returns the writer.
+    ///
+    /// # Errors
+    /// Any error of the writer.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.w.write_all(&self.buf)?;
+        Ok(self.w)
+    }
 }
 
 /// The cells of row `i` of [`trajectory_csv`]'s table: t, x, y, θ, the
@@ -445,21 +476,31 @@ pub fn check_finite_trajectory(
     if all {
         return Ok(());
     }
-    for i in 0..tr.len() {
-        if let Some((j, v)) = row_cells(tr, i, rates)
-            .enumerate()
-            .find(|(_, v)| !v.is_finite())
-        {
-            let joints = tr.b_rad.first().map_or(0, Vec::len);
-            return Err(OutputError::NonFinite {
-                path: path.display().to_string(),
-                row: i + 1,
-                column: trajectory_header(joints, rates).swap_remove(j),
-                value: v.to_string(),
-            });
-        }
+    (0..tr.len()).try_for_each(|i| check_finite_row(path, tr, i, rates))
+}
+
+/// [`check_finite_trajectory`] for row `i` alone.
+///
+/// # Errors
+/// As [`check_finite_trajectory`].
+pub fn check_finite_row(
+    path: &Path,
+    tr: &Trajectory,
+    i: usize,
+    rates: bool,
+) -> Result<(), OutputError> {
+    match row_cells(tr, i, rates)
+        .enumerate()
+        .find(|(_, v)| !v.is_finite())
+    {
+        None => Ok(()),
+        Some((j, v)) => Err(OutputError::NonFinite {
+            path: path.display().to_string(),
+            row: i + 1,
+            column: trajectory_header(joints_of(tr), rates).swap_remove(j),
+            value: v.to_string(),
+        }),
     }
-    Ok(())
 }
 
 /// The header of a `.npy` file (NumPy format 1.0, little endian, C order)

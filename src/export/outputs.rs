@@ -177,6 +177,47 @@ impl Drop for FolderLock {
     }
 }
 
+/// Puts the written file `tmp` in place at `path`, atomically: a reader
+/// sees the old file or the new one, never neither. Returns `true` when an
+/// old file was swapped out and now sits at `tmp`, for the caller to
+/// remove.
+///
+/// On Linux an existing target is exchanged with the new file
+/// (`renameat2(RENAME_EXCHANGE)`) rather than renamed over: ext4 flushes a
+/// file renamed over another one before the rename returns (its
+/// `auto_da_alloc` heuristic), 1.5 ms for a 1.5 MB CSV and tens of ms for a
+/// 16 MB field here, on every rerun of a command. The swap makes no
+/// promise about power loss that the rename made (neither is an fsync).
+/// Where the exchange is not supported, or there is no target yet, it is a
+/// plain rename.
+fn replace(tmp: &Path, path: &Path) -> std::io::Result<bool> {
+    #[cfg(target_os = "linux")]
+    {
+        use std::ffi::CString;
+        use std::os::unix::ffi::OsStrExt;
+        if let (Ok(from), Ok(to)) = (
+            CString::new(tmp.as_os_str().as_bytes()),
+            CString::new(path.as_os_str().as_bytes()),
+        ) {
+            // SAFETY: both are NUL-terminated paths that outlive the call;
+            // renameat2 reads them and keeps no pointer.
+            let rc = unsafe {
+                libc::renameat2(
+                    libc::AT_FDCWD,
+                    from.as_ptr(),
+                    libc::AT_FDCWD,
+                    to.as_ptr(),
+                    libc::RENAME_EXCHANGE,
+                )
+            };
+            if rc == 0 {
+                return Ok(true);
+            }
+        }
+    }
+    std::fs::rename(tmp, path).map(|()| false)
+}
+
 /// The prefix of every temporary file; [`remove_stale_temps`] recognises it.
 const TEMP_PREFIX: &str = ".snakephase-";
 
@@ -373,6 +414,26 @@ impl OutputSet {
         write: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>,
     ) -> anyhow::Result<()> {
         use anyhow::Context as _;
+        let mut file = self.stage_file(path)?;
+        if let Err(e) = write(&mut file) {
+            drop(file);
+            if let Some((tmp, _)) = self.staged.pop() {
+                let _ = std::fs::remove_file(tmp);
+            }
+            return Err(e).with_context(|| format!("cannot write {}", path.display()));
+        }
+        Ok(())
+    }
+
+    /// The temporary file of the planned output `path`, staged (renamed
+    /// into place by [`Self::commit`], removed if the set is dropped), for
+    /// the caller to write, from any thread, before the commit. The caller
+    /// checks what it writes (see [`Self::stage`]).
+    ///
+    /// # Errors
+    /// An unplanned path, or a folder or file that cannot be created.
+    pub fn stage_file(&mut self, path: &Path) -> anyhow::Result<std::fs::File> {
+        use anyhow::Context as _;
         anyhow::ensure!(
             self.is_planned(path),
             "internal: output {} was not planned",
@@ -386,13 +447,16 @@ impl OutputSet {
             remove_stale_temps(dir);
         }
         let tmp = temp_path(path);
-        let res = std::fs::File::create(&tmp).and_then(|mut f| write(&mut f));
-        if let Err(e) = res {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(e).with_context(|| format!("cannot write {}", path.display()));
-        }
+        let file = std::fs::File::create(&tmp)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         self.staged.push((tmp, path.to_path_buf()));
-        Ok(())
+        Ok(file)
+    }
+
+    /// Whether `path` has been staged.
+    #[must_use]
+    pub fn is_staged(&self, path: &Path) -> bool {
+        self.staged.iter().any(|(_, p)| p == path)
     }
 
     /// Renames every staged file into place and returns the paths written.
@@ -426,20 +490,32 @@ impl OutputSet {
         }
         let staged = std::mem::take(&mut self.staged);
         let mut written = Vec::with_capacity(staged.len());
+        let mut replaced = Vec::new();
         let mut iter = staged.into_iter();
         while let Some((tmp, path)) = iter.next() {
-            if let Err(e) = std::fs::rename(&tmp, &path) {
-                let _ = std::fs::remove_file(&tmp);
-                for (t, _) in iter {
-                    let _ = std::fs::remove_file(t);
+            match replace(&tmp, &path) {
+                Ok(true) => replaced.push(tmp),
+                Ok(false) => {}
+                Err(e) => {
+                    let _ = std::fs::remove_file(&tmp);
+                    for (t, _) in iter {
+                        let _ = std::fs::remove_file(t);
+                    }
+                    for old in replaced {
+                        let _ = std::fs::remove_file(old);
+                    }
+                    return Err(
+                        anyhow::Error::new(e).context(format!("cannot write {}", path.display()))
+                    );
                 }
-                return Err(
-                    anyhow::Error::new(e).context(format!("cannot write {}", path.display()))
-                );
             }
             written.push(path);
         }
         drop(locks);
+        // The replaced files, now under their temporary names.
+        for old in replaced {
+            let _ = std::fs::remove_file(old);
+        }
         let created = std::mem::take(&mut self.created);
         if let Ok(mut v) = CREATED_FOLDERS.lock() {
             v.extend(created);
@@ -502,6 +578,45 @@ mod tests {
         assert_eq!(set.commit().unwrap().len(), 2);
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "new");
         assert!(b.exists());
+    }
+
+    /// Replacing files leaves the new file under the name and nothing else
+    /// in the folder, as a rename over it would: another name of the old
+    /// file keeps its contents, a link at the name is replaced, not
+    /// followed. A file staged for writing elsewhere commits the same way.
+    #[test]
+    fn replacing_leaves_only_the_new_file() {
+        let d = scratch("replace");
+        let (a, other) = (d.join("a.csv"), d.join("other.txt"));
+        std::fs::write(&a, "old").unwrap();
+        std::fs::hard_link(&a, d.join("a-link")).unwrap();
+        std::fs::write(&other, "elsewhere").unwrap();
+        let link = d.join("l.csv");
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(&other, &link).unwrap();
+        for round in 0..3 {
+            let mut set = OutputSet::new();
+            set.plan(&a, CSV).unwrap();
+            set.plan(&link, OutputKind::new("--table", "csv")).unwrap();
+            set.stage(&a, format!("new {round}").as_bytes()).unwrap();
+            let mut f = set.stage_file(&link).unwrap();
+            assert!(set.is_staged(&link));
+            f.write_all(b"t\n1\n").unwrap();
+            drop(f);
+            assert_eq!(set.commit().unwrap().len(), 2);
+            assert_eq!(std::fs::read_to_string(&a).unwrap(), format!("new {round}"));
+            assert_eq!(std::fs::read_to_string(&link).unwrap(), "t\n1\n");
+            assert!(!std::fs::symlink_metadata(&link).unwrap().is_symlink());
+        }
+        assert_eq!(std::fs::read_to_string(d.join("a-link")).unwrap(), "old");
+        assert_eq!(std::fs::read_to_string(&other).unwrap(), "elsewhere");
+        let mut left: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["a-link", "a.csv", "l.csv", "other.txt"]);
     }
 
     #[test]

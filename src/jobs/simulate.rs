@@ -20,7 +20,7 @@ use crate::model::Snake;
 use crate::sim::dynamic::{DynamicRun, DynamicSim};
 use crate::sim::integrator::Options;
 use crate::sim::kinematic::{self, KinematicRun, KinematicSetup};
-use crate::sim::{Ending, SimError, Trajectory};
+use crate::sim::{Ending, RowSink, SimError, Trajectory};
 
 /// Files a simulation writes; `None` writes nothing of that kind.
 #[derive(Debug, Clone, Default)]
@@ -205,6 +205,19 @@ impl KinematicJob {
             .map_err(|e| sim_error(e, "kinematic"))
     }
 
+    /// [`Self::run`] with the CSV of `out` staged in `set` (planned from
+    /// `out`) and written row by row while the run goes on;
+    /// [`Self::finish`] stages the other files and commits.
+    ///
+    /// # Errors
+    /// As [`Self::run`]; I/O failures of the CSV.
+    pub fn run_staged(&self, out: &SimOutputs, set: &mut OutputSet) -> Result<KinematicRun> {
+        let columns = (self.setup.snake.joints(), out.rates);
+        streamed_csv(out, set, columns, "kinematic", |rows| {
+            kinematic::simulate_with(self.setup.clone(), self.t_end_secs, &self.options, rows)
+        })
+    }
+
     /// The JSON summary of `run`: ending, final pose, constraint residual,
     /// the per-cycle table and the cycle from which the joints repeat.
     ///
@@ -265,17 +278,27 @@ impl KinematicJob {
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
     pub fn write(&self, run: &KinematicRun, out: &SimOutputs, drawn: Option<Drawn>) -> Result<()> {
-        let mut set = out.plan().map_err(InputError::of)?;
+        let set = out.plan().map_err(InputError::of)?;
+        self.finish(run, out, set, drawn)
+    }
+
+    /// [`Self::write`] into `set`, which [`Self::run_staged`] may have
+    /// staged the CSV in already.
+    ///
+    /// # Errors
+    /// As [`Self::write`].
+    pub fn finish(
+        &self,
+        run: &KinematicRun,
+        out: &SimOutputs,
+        mut set: OutputSet,
+        drawn: Option<Drawn>,
+    ) -> Result<()> {
         for (p, bytes) in drawn.map(|d| d.files).unwrap_or_default() {
             set.stage(&p, &bytes)?;
         }
         // Everything is encoded first: a failure leaves no file behind.
-        if let Some(p) = &out.csv {
-            export::check_finite_trajectory(p, &run.trajectory, out.rates)?;
-            set.stage_streamed(p, &mut |w| {
-                export::write_trajectory_csv(w, &run.trajectory, out.rates)
-            })?;
-        }
+        stage_csv(&mut set, out, &run.trajectory, out.rates)?;
         if let Some(p) = &out.npy {
             set.stage(p, &kinematic_npy(&self.setup.snake, &run.trajectory)?)?;
         }
@@ -341,6 +364,46 @@ pub fn ending_note(e: &Ending) -> Option<String> {
     }
 }
 
+/// Runs `simulate` with the CSV of `out`, if any, staged in `set` and
+/// written row by row as the samples are made (`joints` joints and, with
+/// `rates`, their rates).
+fn streamed_csv<R>(
+    out: &SimOutputs,
+    set: &mut OutputSet,
+    (joints, rates): (usize, bool),
+    what: &str,
+    simulate: impl FnOnce(Option<&mut RowSink<'_>>) -> Result<R, SimError>,
+) -> Result<R> {
+    let Some(p) = &out.csv else {
+        return simulate(None).map_err(|e| sim_error(e, what));
+    };
+    let file = set.stage_file(p)?;
+    let mut table = export::TrajectoryCsv::new(file, joints, rates, export::CSV_PIECE);
+    let mut rows = |tr: &Trajectory, i: usize| {
+        export::check_finite_row(p, tr, i, rates).map_err(|e| SimError::Output(e.to_string()))?;
+        table
+            .row(tr, i)
+            .map_err(|e| SimError::Output(format!("cannot write {}: {e}", p.display())))
+    };
+    let run = simulate(Some(&mut rows)).map_err(|e| sim_error(e, what))?;
+    table
+        .finish()
+        .with_context(|| format!("cannot write {}", p.display()))?;
+    Ok(run)
+}
+
+/// Stages the CSV of `out` from `tr` (with the joint rates when `rates`),
+/// unless it was staged while the run went on.
+fn stage_csv(set: &mut OutputSet, out: &SimOutputs, tr: &Trajectory, rates: bool) -> Result<()> {
+    match &out.csv {
+        Some(p) if !set.is_staged(p) => {
+            export::check_finite_trajectory(p, tr, rates)?;
+            set.stage_streamed(p, &mut |w| export::write_trajectory_csv(w, tr, rates))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Integrator statistics as JSON.
 fn stats_json(tr: &Trajectory) -> Value {
     json!({"steps": tr.stats.steps, "rejected": tr.stats.rejected, "rhs_evals": tr.stats.rhs_evals})
@@ -371,11 +434,27 @@ impl DynamicJob {
     /// # Errors
     /// [`InputError`] for a bad start; integrator failures.
     pub fn run(&self) -> Result<DynamicRun> {
+        self.simulate(None).map_err(|e| sim_error(e, "dynamic"))
+    }
+
+    /// [`Self::run`] with the CSV of `out` staged in `set` (planned from
+    /// `out`) and written row by row while the run goes on;
+    /// [`Self::finish`] stages the other files and commits.
+    ///
+    /// # Errors
+    /// As [`Self::run`]; I/O failures of the CSV.
+    pub fn run_staged(&self, out: &SimOutputs, set: &mut OutputSet) -> Result<DynamicRun> {
+        // The dynamic CSV always carries the joint rates.
+        let columns = (self.model.snake().joints(), true);
+        streamed_csv(out, set, columns, "dynamic", |rows| self.simulate(rows))
+    }
+
+    /// The run, its samples handed to `rows` as they are made.
+    fn simulate(&self, rows: Option<&mut RowSink<'_>>) -> Result<DynamicRun, SimError> {
         let mut sim = DynamicSim::new(self.model.clone(), self.input.clone());
         sim.baumgarte_per_sec = self.baumgarte_per_sec;
         sim.initial_state(0.0, [0.0; 3], &self.b0_rad)
-            .and_then(|y0| sim.run(0.0, &y0, self.t_end_secs, &self.options))
-            .map_err(|e| sim_error(e, "dynamic"))
+            .and_then(|y0| sim.run_with(0.0, &y0, self.t_end_secs, &self.options, rows))
     }
 
     /// The JSON summary of `run`: parameters, ending, final pose, constraint
@@ -439,16 +518,26 @@ impl DynamicJob {
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
     pub fn write(&self, run: &DynamicRun, out: &SimOutputs, drawn: Option<Drawn>) -> Result<()> {
-        let mut set = out.plan().map_err(InputError::of)?;
+        let set = out.plan().map_err(InputError::of)?;
+        self.finish(run, out, set, drawn)
+    }
+
+    /// [`Self::write`] into `set`, which [`Self::run_staged`] may have
+    /// staged the CSV in already.
+    ///
+    /// # Errors
+    /// As [`Self::write`].
+    pub fn finish(
+        &self,
+        run: &DynamicRun,
+        out: &SimOutputs,
+        mut set: OutputSet,
+        drawn: Option<Drawn>,
+    ) -> Result<()> {
         for (p, bytes) in drawn.map(|d| d.files).unwrap_or_default() {
             set.stage(&p, &bytes)?;
         }
-        if let Some(p) = &out.csv {
-            export::check_finite_trajectory(p, &run.trajectory, true)?;
-            set.stage_streamed(p, &mut |w| {
-                export::write_trajectory_csv(w, &run.trajectory, true)
-            })?;
-        }
+        stage_csv(&mut set, out, &run.trajectory, true)?;
         if let Some(p) = &out.npy {
             set.stage(p, &kinematic_npy(self.model.snake(), &run.trajectory)?)?;
         }

@@ -25,8 +25,9 @@
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use super::integrator::{integrate, Options, System};
-use super::{Ending, SimError, Trajectory};
+use super::integrator::{integrate_into, Options, SampleSink, Stats, System};
+use super::pipeline::integrate_pipelined;
+use super::{Ending, RowSink, SimError, Trajectory};
 use crate::gait::{JointInput, JointSample};
 use crate::model::dynamics::{Accelerations, DynamicModel, DynamicsError};
 use crate::numerics::wrap_angle;
@@ -114,26 +115,9 @@ impl DynamicSim {
 
     /// Writes the full q, q̇ for state `y` at `t` into the scratch buffers.
     fn expand(&mut self, t: f64, y: &[f64]) -> f64 {
-        let n = self.model.coords();
-        let cc = self.model.commanded_coord();
-        let which = Arc::as_ptr(&self.input).cast::<()>() as usize;
-        let s = match self.last_input {
-            Some((w, tl, s)) if w == which && tl.to_bits() == t.to_bits() => s,
-            _ => {
-                let s = self.input.at(t);
-                self.last_input = Some((which, t, s));
-                s
-            }
-        };
-        let nf = n - 1;
-        for fi in 0..nf {
-            let i = if fi < cc { fi } else { fi + 1 };
-            self.q[i] = y[fi];
-            self.qd[i] = y[nf + fi];
-        }
-        self.q[cc] = s.angle_rad;
-        self.qd[cc] = s.rate;
-        s.accel
+        let which = input_id(&self.input);
+        let s = input_at(&*self.input, which, &mut self.last_input, t);
+        expand_into(&self.model, s, y, &mut self.q, &mut self.qd)
     }
 
     /// Full (q, q̇) of state `y` at time `t` (commanded joint from the input).
@@ -216,6 +200,24 @@ impl DynamicSim {
         t_end: f64,
         opts: &Options,
     ) -> Result<DynamicRun, SimError> {
+        self.run_with(t0, y0, t_end, opts, None)
+    }
+
+    /// [`Self::run`], handing every output sample to `rows` as soon as it
+    /// is in the trajectory (to write it out while the run goes on). With
+    /// `rows`, the samples are made on a second thread while this one
+    /// integrates ([`integrate_pipelined`]); the trajectory is the same.
+    ///
+    /// # Errors
+    /// As [`Self::run`], and the errors of `rows`.
+    pub fn run_with(
+        &mut self,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        opts: &Options,
+        rows: Option<&mut RowSink<'_>>,
+    ) -> Result<DynamicRun, SimError> {
         self.rank_deficient_evals = 0;
         if !self.allow_fold {
             let mg = self.fold_margin_rad;
@@ -236,58 +238,153 @@ impl DynamicSim {
                 )));
             }
         }
-        let sol = integrate(self, t0, y0, t_end, opts)?;
-        let ending = match &sol.event {
-            None => Ending::Completed,
-            Some(ev) => Ending::Folded {
+        let n = self.model.coords();
+        let pipelined = rows.is_some();
+        let mut samples = DynamicSamples {
+            model: self.model.clone(),
+            input: self.input.clone(),
+            last_input: None,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            traj: Trajectory {
+                t_secs: Vec::new(),
+                g_world: Vec::new(),
+                b_rad: Vec::new(),
+                b_rate: Vec::new(),
+                ending: Ending::Completed,
+                constraint_residual: 0.0,
+                stats: Stats::default(),
+            },
+            qd_world: Vec::new(),
+            last_y: None,
+            rows,
+        };
+        let out = if pipelined {
+            integrate_pipelined(self, t0, y0, t_end, opts, &mut samples)?
+        } else {
+            integrate_into(self, t0, y0, t_end, opts, &mut samples)?
+        };
+        let mut traj = samples.traj;
+        traj.stats = out.stats;
+        if let Some(ev) = &out.event {
+            traj.ending = Ending::Folded {
                 t_secs: ev.t_secs,
                 joint: self
                     .model
                     .snake()
                     .joint(self.passive_joint_of(3 + ev.index).unwrap_or(0) + 1)?,
-            },
-        };
-        let (t_secs, mut samples) = (sol.t_secs, sol.y);
-        let mut traj = Trajectory {
-            t_secs: Vec::new(),
-            g_world: Vec::with_capacity(t_secs.len()),
-            b_rad: Vec::with_capacity(t_secs.len()),
-            b_rate: Vec::with_capacity(t_secs.len()),
-            ending,
-            constraint_residual: 0.0,
-            stats: sol.stats,
-        };
-        let final_state = samples.last().cloned().unwrap_or_else(|| y0.to_vec());
-        for (&t, y) in t_secs.iter().zip(&mut samples) {
-            self.expand(t, y);
-            let (q, qd) = (&self.q, &self.qd);
-            // The commanded joint is sampled from its input at the output
-            // time itself, which the integrator may never have visited
-            // (e.g. a removable singularity such as sin(t−c)/(t−c)).
-            if q.iter().chain(qd).any(|v| !v.is_finite()) {
-                return Err(SimError::NonFinite {
-                    t_secs: t,
-                    what: "state at an output sample (the commanded input is not finite there)"
-                        .into(),
-                });
-            }
-            let res = self.model.constraint_residual(q, qd)?;
-            traj.constraint_residual = traj.constraint_residual.max(res);
-            traj.g_world.push([q[0], q[1], q[2]]);
-            traj.b_rad.push(q[3..].to_vec());
-            traj.b_rate.push(qd[3..].to_vec());
-            // The sample's state buffer (2 (m + 1) ≥ m + 2 entries) takes q̇.
-            y.clear();
-            y.extend_from_slice(qd);
+            };
         }
-        traj.t_secs = t_secs;
-        let qd_world = samples;
         Ok(DynamicRun {
             trajectory: traj,
-            qd_world,
-            final_state,
+            qd_world: samples.qd_world,
+            final_state: samples.last_y.unwrap_or_else(|| y0.to_vec()),
             rank_deficient_evals: self.rank_deficient_evals,
         })
+    }
+}
+
+/// An input's identity: its address (the field [`DynamicSim::input`] may be
+/// replaced between runs).
+fn input_id(input: &Arc<dyn JointInput>) -> usize {
+    Arc::as_ptr(input).cast::<()>() as usize
+}
+
+/// The input `which` at `t`, from `cache` when it was the last one asked
+/// for at exactly `t` (a step's last two stages share their time, and an
+/// input is a function of time only).
+fn input_at(
+    input: &dyn JointInput,
+    which: usize,
+    cache: &mut Option<(usize, f64, JointSample)>,
+    t: f64,
+) -> JointSample {
+    match *cache {
+        Some((w, tl, s)) if w == which && tl.to_bits() == t.to_bits() => s,
+        _ => {
+            let s = input.at(t);
+            *cache = Some((which, t, s));
+            s
+        }
+    }
+}
+
+/// The full q, q̇ of free state `y` with the commanded joint's sample `s`
+/// into `q`, `qd`; returns the commanded acceleration.
+fn expand_into(
+    model: &DynamicModel,
+    s: JointSample,
+    y: &[f64],
+    q: &mut [f64],
+    qd: &mut [f64],
+) -> f64 {
+    let n = model.coords();
+    let cc = model.commanded_coord();
+    let nf = n - 1;
+    for fi in 0..nf {
+        let i = if fi < cc { fi } else { fi + 1 };
+        q[i] = y[fi];
+        qd[i] = y[nf + fi];
+    }
+    q[cc] = s.angle_rad;
+    qd[cc] = s.rate;
+    s.accel
+}
+
+/// The output samples of a dynamic run made into its trajectory: the full
+/// state, the largest constraint residual, q̇ per sample.
+struct DynamicSamples<'r, 'a> {
+    model: DynamicModel,
+    input: Arc<dyn JointInput>,
+    last_input: Option<(usize, f64, JointSample)>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    traj: Trajectory,
+    qd_world: Vec<Vec<f64>>,
+    last_y: Option<Vec<f64>>,
+    rows: Option<&'r mut RowSink<'a>>,
+}
+
+impl SampleSink for DynamicSamples<'_, '_> {
+    fn expect(&mut self, samples: usize) {
+        let tr = &mut self.traj;
+        tr.t_secs.reserve(samples);
+        tr.g_world.reserve(samples);
+        tr.b_rad.reserve(samples);
+        tr.b_rate.reserve(samples);
+        self.qd_world.reserve(samples);
+    }
+
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        let which = input_id(&self.input);
+        let s = input_at(&*self.input, which, &mut self.last_input, t);
+        expand_into(&self.model, s, y, &mut self.q, &mut self.qd);
+        let (q, qd) = (&self.q, &self.qd);
+        // The commanded joint is sampled from its input at the output time
+        // itself, which the integrator may never have visited (e.g. a
+        // removable singularity such as sin(t−c)/(t−c)).
+        if q.iter().chain(qd).any(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                t_secs: t,
+                what: "state at an output sample (the commanded input is not finite there)".into(),
+            });
+        }
+        let res = self.model.constraint_residual(q, qd)?;
+        let tr = &mut self.traj;
+        tr.constraint_residual = tr.constraint_residual.max(res);
+        tr.t_secs.push(t);
+        tr.g_world.push([q[0], q[1], q[2]]);
+        tr.b_rad.push(q[3..].to_vec());
+        tr.b_rate.push(qd[3..].to_vec());
+        self.qd_world.push(qd.clone());
+        match &mut self.last_y {
+            Some(last) => last.copy_from_slice(y),
+            none => *none = Some(y.to_vec()),
+        }
+        match self.rows.as_mut() {
+            Some(rows) => rows(tr, tr.len() - 1),
+            None => Ok(()),
+        }
     }
 }
 

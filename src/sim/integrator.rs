@@ -365,44 +365,99 @@ fn check_start(n: usize, t0: f64, y0: &[f64], t_end: f64, opts: &Options) -> Res
 /// it the trajectory alone needs gigabytes.
 pub const MAX_OUTPUT_SAMPLES: f64 = 5e7;
 
-/// The output samples collected so far and the times still to come.
-struct Samples {
-    times: Vec<f64>,
-    next: usize,
+/// Takes a run's output samples as the integrator produces them, in time
+/// order: every `dt_out` from t0, t_end exactly, or the event time last.
+pub trait SampleSink {
+    /// The number of regular samples to come (an event may end the run
+    /// sooner, or add one), before the first.
+    fn expect(&mut self, _samples: usize) {}
+
+    /// One output sample: its time and state.
+    ///
+    /// # Errors
+    /// Any failure of the sink; the run stops with it.
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), SimError>;
+}
+
+/// The samples of [`integrate`], collected.
+#[derive(Default)]
+struct Collect {
     t: Vec<f64>,
     y: Vec<Vec<f64>>,
 }
 
-impl Samples {
-    /// Output times of [`output_times`] with the first sample, `y0`, taken.
-    fn new(t0: f64, t_end: f64, dt_out: f64, y0: &[f64]) -> Self {
+impl SampleSink for Collect {
+    fn expect(&mut self, samples: usize) {
+        self.t.reserve(samples);
+        self.y.reserve(samples);
+    }
+
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        self.t.push(t);
+        self.y.push(y.to_vec());
+        Ok(())
+    }
+}
+
+/// How a run of [`integrate_into`] ended; its samples went to the sink.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// The event that stopped the run, if any.
+    pub event: Option<EventHit>,
+    /// Work done.
+    pub stats: Stats,
+}
+
+/// The output times still to come, and the sink that takes the samples.
+struct Samples<'a, K: SampleSink + ?Sized> {
+    times: Vec<f64>,
+    next: usize,
+    last: f64,
+    sink: &'a mut K,
+}
+
+impl<'a, K: SampleSink + ?Sized> Samples<'a, K> {
+    /// Output times of [`output_times`]; the first sample, `y0`, is taken.
+    fn new(
+        t0: f64,
+        t_end: f64,
+        dt_out: f64,
+        y0: &[f64],
+        sink: &'a mut K,
+    ) -> Result<Self, SimError> {
         let times = output_times(t0, t_end, dt_out);
-        let mut t = Vec::with_capacity(times.len());
-        let mut y: Vec<Vec<f64>> = Vec::with_capacity(times.len());
-        t.push(times[0]);
-        y.push(y0.to_vec());
-        Self {
+        sink.expect(times.len());
+        sink.sample(times[0], y0)?;
+        Ok(Self {
+            last: times[0],
             times,
             next: 1,
-            t,
-            y,
-        }
+            sink,
+        })
     }
 
     /// Takes every output time up to `t_stop` inside the accepted step that
     /// ends at `t_new` with state `y1` (dense output elsewhere).
-    fn take_until(&mut self, t_stop: f64, t_new: f64, y1: &[f64], dense: &Dense, buf: &mut [f64]) {
+    fn take_until(
+        &mut self,
+        t_stop: f64,
+        t_new: f64,
+        y1: &[f64],
+        dense: &Dense,
+        buf: &mut [f64],
+    ) -> Result<(), SimError> {
         while self.next < self.times.len() && self.times[self.next] <= t_stop {
             let ts = self.times[self.next];
             if ts == t_new {
-                self.y.push(y1.to_vec());
+                self.sink.sample(ts, y1)?;
             } else {
                 dense.eval(ts, buf);
-                self.y.push(buf.to_vec());
+                self.sink.sample(ts, buf)?;
             }
-            self.t.push(ts);
+            self.last = ts;
             self.next += 1;
         }
+        Ok(())
     }
 }
 
@@ -461,6 +516,29 @@ pub fn integrate<S: System + ?Sized>(
     t_end: f64,
     opts: &Options,
 ) -> Result<Solution, SimError> {
+    let mut samples = Collect::default();
+    let out = integrate_into(sys, t0, y0, t_end, opts, &mut samples)?;
+    Ok(Solution {
+        t_secs: samples.t,
+        y: samples.y,
+        event: out.event,
+        stats: out.stats,
+    })
+}
+
+/// [`integrate`], handing each output sample to `sink` as soon as the step
+/// that contains it is accepted.
+///
+/// # Errors
+/// As [`integrate`], and the sink's own errors.
+pub fn integrate_into<S: System + ?Sized, K: SampleSink + ?Sized>(
+    sys: &mut S,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &Options,
+    sink: &mut K,
+) -> Result<Outcome, SimError> {
     let n = sys.dim();
     check_start(n, t0, y0, t_end, opts)?;
     let (rtol, atol) = (opts.rtol, opts.atol);
@@ -481,7 +559,7 @@ pub fn integrate<S: System + ?Sized>(
     if n_ev > 0 {
         st.sys.events(t, &y, &mut g_old)?;
     }
-    let mut out = Samples::new(t0, t_end, opts.dt_out, &y);
+    let mut out = Samples::new(t0, t_end, opts.dt_out, &y, sink)?;
 
     let span = t_end - t0;
     let h_min = |t: f64| 1e-14 * t.abs().max(span).max(1.0);
@@ -531,16 +609,13 @@ pub fn integrate<S: System + ?Sized>(
                 None
             };
             let t_stop = hit.map_or(t_new, |(_, th)| th);
-            out.take_until(t_stop, t_new, &y1, &dense, &mut ybuf);
+            out.take_until(t_stop, t_new, &y1, &dense, &mut ybuf)?;
             if let Some((index, te)) = hit {
                 dense.eval(te, &mut ybuf);
-                if out.t.last() != Some(&te) {
-                    out.t.push(te);
-                    out.y.push(ybuf.clone());
+                if out.last != te {
+                    out.sink.sample(te, &ybuf)?;
                 }
-                return Ok(Solution {
-                    t_secs: out.t,
-                    y: out.y,
+                return Ok(Outcome {
                     event: Some(EventHit {
                         index,
                         t_secs: te,
@@ -587,9 +662,7 @@ pub fn integrate<S: System + ?Sized>(
             return Err(SimError::StepTooSmall { t_secs: t, h });
         }
     }
-    Ok(Solution {
-        t_secs: out.t,
-        y: out.y,
+    Ok(Outcome {
         event: None,
         stats: st.stats,
     })

@@ -25,8 +25,9 @@
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use super::integrator::{integrate, Options, Stats, System};
-use super::{Ending, SimError, Trajectory};
+use super::integrator::{integrate_into, Options, SampleSink, Stats, System};
+use super::pipeline::integrate_pipelined;
+use super::{Ending, RowSink, SimError, Trajectory};
 use crate::gait::{FeedbackLaw, JointInput};
 use crate::model::{Commanded, Connection, ConnectionWork, ModelError, Snake};
 use crate::numerics::wrap_angle;
@@ -529,7 +530,23 @@ pub fn simulate(
     t_end_secs: f64,
     opts: &Options,
 ) -> Result<KinematicRun, SimError> {
-    let (mut sys, y0) = KinematicSystem::new(setup)?;
+    simulate_with(setup, t_end_secs, opts, None)
+}
+
+/// [`simulate`], handing every output sample to `rows` as soon as it is in
+/// the trajectory (to write it out while the run goes on). With `rows`, the
+/// samples are made on a second thread while this one integrates
+/// ([`integrate_pipelined`]); the run is the same.
+///
+/// # Errors
+/// As [`simulate`], and the errors of `rows`.
+pub fn simulate_with(
+    setup: KinematicSetup,
+    t_end_secs: f64,
+    opts: &Options,
+    rows: Option<&mut RowSink<'_>>,
+) -> Result<KinematicRun, SimError> {
+    let (mut sys, y0) = KinematicSystem::new(setup.clone())?;
     let mut g = vec![0.0; sys.n_events()];
     sys.events(0.0, &y0, &mut g)?;
     if let Some(k) = g[1..].iter().position(|&v| v <= 0.0) {
@@ -539,8 +556,28 @@ pub fn simulate(
             sys.setup.lock_tol
         )));
     }
-    let sol = integrate(&mut sys, 0.0, &y0, t_end_secs, opts)?;
-    let ending = match &sol.event {
+    let pipelined = rows.is_some();
+    let mut samples = KinematicSamples {
+        sys: KinematicSystem::new(setup)?.0,
+        traj: Trajectory {
+            t_secs: Vec::new(),
+            g_world: Vec::new(),
+            b_rad: Vec::new(),
+            b_rate: Vec::new(),
+            ending: Ending::Completed,
+            constraint_residual: 0.0,
+            stats: Stats::default(),
+        },
+        zeta: Vec::new(),
+        xi_body: Vec::new(),
+        rows,
+    };
+    let out = if pipelined {
+        integrate_pipelined(&mut sys, 0.0, &y0, t_end_secs, opts, &mut samples)?
+    } else {
+        integrate_into(&mut sys, 0.0, &y0, t_end_secs, opts, &mut samples)?
+    };
+    let ending = match &out.event {
         None => Ending::Completed,
         Some(ev) if ev.index == 0 => {
             sys.fill_angles(ev.t_secs, &ev.y);
@@ -559,40 +596,52 @@ pub fn simulate(
             joint: sys.setup.snake.joint(sys.passive[ev.index - 1] + 1)?,
         },
     };
-    assemble(&mut sys, &sol.t_secs, &sol.y, ending, sol.stats)
-}
-
-fn assemble(
-    sys: &mut KinematicSystem,
-    t_secs: &[f64],
-    ys: &[Vec<f64>],
-    ending: Ending,
-    stats: Stats,
-) -> Result<KinematicRun, SimError> {
-    let n = t_secs.len();
-    let mut traj = Trajectory {
-        t_secs: t_secs.to_vec(),
-        g_world: Vec::with_capacity(n),
-        b_rad: Vec::with_capacity(n),
-        b_rate: Vec::with_capacity(n),
-        ending,
-        constraint_residual: 0.0,
-        stats,
-    };
-    let mut zeta = Vec::with_capacity(n);
-    let mut xis = Vec::with_capacity(n);
-    for (&t, y) in t_secs.iter().zip(ys) {
-        let (b_rad, b_rate, xi, residual) = sys.sample(t, y)?;
-        traj.constraint_residual = traj.constraint_residual.max(residual);
-        traj.g_world.push([y[0], y[1], y[2]]);
-        traj.b_rad.push(b_rad);
-        traj.b_rate.push(b_rate);
-        zeta.push([y[3], y[4], y[5]]);
-        xis.push(xi);
-    }
+    let mut traj = samples.traj;
+    traj.ending = ending;
+    traj.stats = out.stats;
     Ok(KinematicRun {
         trajectory: traj,
-        zeta,
-        xi_body: xis,
+        zeta: samples.zeta,
+        xi_body: samples.xi_body,
     })
+}
+
+/// The output samples of a kinematic run made into its trajectory: the
+/// joint angles and rates, ζ and ξ, the largest constraint residual. Its
+/// system is its own: the samples may be made on another thread than the
+/// integration.
+struct KinematicSamples<'r, 'a> {
+    sys: KinematicSystem,
+    traj: Trajectory,
+    zeta: Vec<[f64; 3]>,
+    xi_body: Vec<[f64; 3]>,
+    rows: Option<&'r mut RowSink<'a>>,
+}
+
+impl SampleSink for KinematicSamples<'_, '_> {
+    fn expect(&mut self, samples: usize) {
+        let tr = &mut self.traj;
+        tr.t_secs.reserve(samples);
+        tr.g_world.reserve(samples);
+        tr.b_rad.reserve(samples);
+        tr.b_rate.reserve(samples);
+        self.zeta.reserve(samples);
+        self.xi_body.reserve(samples);
+    }
+
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        let (b_rad, b_rate, xi, residual) = self.sys.sample(t, y)?;
+        let tr = &mut self.traj;
+        tr.constraint_residual = tr.constraint_residual.max(residual);
+        tr.t_secs.push(t);
+        tr.g_world.push([y[0], y[1], y[2]]);
+        tr.b_rad.push(b_rad);
+        tr.b_rate.push(b_rate);
+        self.zeta.push([y[3], y[4], y[5]]);
+        self.xi_body.push(xi);
+        match self.rows.as_mut() {
+            Some(rows) => rows(tr, tr.len() - 1),
+            None => Ok(()),
+        }
+    }
 }

@@ -9,6 +9,7 @@ pub mod closed_loop;
 pub mod dynamic;
 pub mod integrator;
 pub mod kinematic;
+pub mod pipeline;
 
 use thiserror::Error;
 
@@ -56,6 +57,9 @@ pub enum SimError {
     /// Integrator options or a simulation setup are invalid.
     #[error("invalid simulation setup: {0}")]
     Setup(String),
+    /// Writing the samples out as they were taken failed.
+    #[error("writing the samples failed: {0}")]
+    Output(String),
 }
 
 /// How a run ended.
@@ -112,6 +116,11 @@ impl Ending {
         }
     }
 }
+
+/// Takes a run's trajectory row by row as its samples are made, to write it
+/// out while the run goes on: called with the trajectory so far and the
+/// index of the sample just added to it.
+pub type RowSink<'a> = dyn FnMut(&Trajectory, usize) -> Result<(), SimError> + Send + 'a;
 
 /// The sampled output of a run: one row per output time.
 #[derive(Clone, Debug, PartialEq)]
