@@ -504,3 +504,38 @@ fn chained_solve_matches_dense_lu() {
         "worst {worst:.2e}, {compared} compared"
     );
 }
+
+/// The constraint residual of eq 3 taken in one pass over the chain is the
+/// largest |row| of ω_ξ ξ + ω_b ḃ from the Pfaffian matrices themselves,
+/// for random angles and rates (slipping ones, far from zero) up to 12 links.
+#[test]
+fn chain_residual_is_the_pfaffians() {
+    use snakephase::model::kinematics::{pfaffian, Geometry};
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for m in 3..=12 {
+        for _ in 0..20 {
+            let b: Vec<f64> = (0..m - 1).map(|_| 2.5 * rnd()).collect();
+            let rates: Vec<f64> = (0..m - 1).map(|_| rnd()).collect();
+            let xi = [rnd(), rnd(), rnd()];
+            let (w_xi, w_b) = pfaffian(0.7, &b);
+            let want = (0..m)
+                .map(|k| {
+                    let r: f64 = (0..3).map(|c| w_xi[k][c] * xi[c]).sum::<f64>()
+                        + (0..m - 1).map(|l| w_b[k][l] * rates[l]).sum::<f64>();
+                    r.abs()
+                })
+                .fold(0.0f64, f64::max);
+            let got = Geometry::<f64>::new(0.7, None, &b).constraint_residual(xi, &rates);
+            assert!(
+                (got - want).abs() <= 1e-13 * want.max(1.0),
+                "m {m}: {got} vs {want}"
+            );
+        }
+    }
+}

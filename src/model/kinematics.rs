@@ -143,6 +143,29 @@ impl<T: Scalar> Geometry<T> {
     }
 }
 
+impl Geometry<f64> {
+    /// The largest |row k| of ω_ξ ξ + ω_b ḃ (eq 3) over the links: how far
+    /// body velocity `xi` and joint rates `b_rate` are from keeping every
+    /// wheel from slipping. In one pass over the chain: with the running
+    /// sums S_k = Σ_{l<k} ḃ_l and J_k = Σ_{l<k} ḃ_l Q_l, row k is
+    /// ⊥u_k·(ξ_x, ξ_y) + u_k·((ξ_θ + S_k) C_k − J_k).
+    #[must_use]
+    pub fn constraint_residual(&self, xi: [f64; 3], b_rate: &[f64]) -> f64 {
+        let (mut s, mut j) = (0.0, [0.0, 0.0]);
+        let mut worst = 0.0f64;
+        for (k, (u, c)) in self.dir.iter().zip(&self.centre).enumerate() {
+            let w = xi[2] + s;
+            let row = -u[1] * xi[0] + u[0] * xi[1] + dot(*u, [w * c[0] - j[0], w * c[1] - j[1]]);
+            worst = worst.max(row.abs());
+            if let (Some(q), Some(&r)) = (self.joint.get(k), b_rate.get(k)) {
+                s += r;
+                j = [j[0] + r * q[0], j[1] + r * q[1]];
+            }
+        }
+        worst
+    }
+}
+
 /// The Pfaffian matrices of eq 3 at `b_rad`: ω_ξ (m×3) and ω_b (m×(m−1)),
 /// row-major.
 #[must_use]

@@ -412,18 +412,7 @@ impl KinematicSystem {
     fn sample_in(&mut self, t: f64, work: &mut ConnectionWork) -> Result<Sample, SimError> {
         let (conn, u) = self.connection_and_rates(t, work)?;
         let (b_rate, xi) = self.joint_and_body_rates(u, conn);
-        let geo = work.geometry();
-        let m = geo.links();
-        let mut worst = 0.0f64;
-        for k in 0..m {
-            let mut res: f64 = (0..3).map(|c| geo.omega_xi(k, c) * xi[c]).sum();
-            res += (0..m - 1)
-                .map(|l| geo.omega_b(k, l))
-                .zip(&b_rate)
-                .map(|(a, b)| a * b)
-                .sum::<f64>();
-            worst = worst.max(res.abs());
-        }
+        let worst = work.geometry().constraint_residual(xi, &b_rate);
         Ok((self.b.clone(), b_rate, xi, worst))
     }
 }

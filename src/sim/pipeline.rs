@@ -75,7 +75,7 @@ fn drain<K: SampleSink + ?Sized>(
     row: usize,
     sink: &mut K,
 ) -> Result<(), SimError> {
-    for h in rx {
+    while let Some(h) = recv_soon(rx) {
         match h {
             Handover::Expect(n) => sink.expect(n),
             Handover::Batch(batch) => {
@@ -88,8 +88,36 @@ fn drain<K: SampleSink + ?Sized>(
     Ok(())
 }
 
-/// [`integrate_into`] with `sink` run on a second thread. Where no thread
-/// can be started, the sink runs on this one.
+/// How long the sink's thread waits for a batch by polling before it
+/// sleeps. Batches come every 0.1–0.5 ms; a thread that sleeps between them
+/// is woken late on a virtual machine (its idle core is halted and handed
+/// back to the host), which here made the sink's thread, and with it the
+/// whole run, up to twice as slow.
+const POLL: std::time::Duration = std::time::Duration::from_millis(2);
+
+/// The next hand-over, polling for up to [`POLL`] (yielding the core to any
+/// other runnable thread meanwhile) before sleeping on the channel; `None`
+/// once the sender has hung up.
+fn recv_soon(rx: &Receiver<Handover>) -> Option<Handover> {
+    use std::sync::mpsc::TryRecvError;
+    let start = std::time::Instant::now();
+    loop {
+        for _ in 0..64 {
+            match rx.try_recv() {
+                Ok(h) => return Some(h),
+                Err(TryRecvError::Disconnected) => return None,
+                Err(TryRecvError::Empty) => std::hint::spin_loop(),
+            }
+        }
+        if start.elapsed() >= POLL {
+            return rx.recv().ok();
+        }
+        std::thread::yield_now();
+    }
+}
+
+/// [`integrate_into`] with `sink` run on a second thread. On a single core,
+/// or where no thread can be started, the sink runs on this one.
 ///
 /// # Errors
 /// As [`integrate_into`]; a sink's error is reported as itself.
@@ -105,6 +133,10 @@ where
     S: System + ?Sized,
     K: SampleSink + Send + ?Sized,
 {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    if cores < 2 {
+        return integrate_into(sys, t0, y0, t_end, opts, sink);
+    }
     let row = sys.dim() + 1;
     let ran = std::thread::scope(|scope| {
         let (tx, rx) = sync_channel::<Handover>(IN_FLIGHT);
