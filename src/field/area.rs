@@ -128,11 +128,9 @@ pub fn area_integral_refined(
     for &(l, v) in others {
         grid = grid.with_slice(Joint::new(l + 1)?, Slice::constant(v))?;
     }
-    let fields: Vec<_> = [BodyRow::X, BodyRow::Y, BodyRow::Theta]
-        .iter()
-        .map(|&r| cpu::evaluate(&grid, height.component(r), None))
-        .collect::<Result<_, _>>()?;
-    let det = cpu::evaluate(&grid, Component::Det, None)?;
+    let rows = [BodyRow::X, BodyRow::Y, BodyRow::Theta].map(|r| height.component(r));
+    let mut fields = cpu::evaluate_many(&grid, &[rows[0], rows[1], rows[2], Component::Det], None)?;
+    let det = fields.swap_remove(3);
     let refs: Vec<&Field> = fields.iter().collect();
     let (sums, region_sign) = integrate_signed(&refs, &det, loop_rad, sub)?;
     let out = [sums[0], sums[1], sums[2]];

@@ -95,10 +95,7 @@ impl FieldJob {
     /// # Errors
     /// A component the grid cannot give.
     pub fn evaluate_cpu(&self) -> Result<Vec<Field>, FieldError> {
-        self.components
-            .iter()
-            .map(|&c| field::cpu::evaluate(&self.grid, c, self.arctan))
-            .collect()
+        field::cpu::evaluate_many(&self.grid, &self.components, self.arctan)
     }
 
     /// Evaluates every component on `ctx` with one field pass at `precision`

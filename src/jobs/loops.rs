@@ -124,11 +124,9 @@ fn corrected_on(grid: &ShapeGrid, lp: &[[f64; 2]]) -> Result<[f64; 3], FieldErro
         y: axis(1, &grid.y)?,
         ..grid.clone()
     };
-    let rows: Vec<Field> = [BodyRow::X, BodyRow::Y, BodyRow::Theta]
-        .iter()
-        .map(|&r| cpu::evaluate(&g, Component::TotalDA(r), None))
-        .collect::<Result<_, _>>()?;
-    let det = cpu::evaluate(&g, Component::Det, None)?;
+    let total = [BodyRow::X, BodyRow::Y, BodyRow::Theta].map(Component::TotalDA);
+    let mut rows = cpu::evaluate_many(&g, &[total[0], total[1], total[2], Component::Det], None)?;
+    let det = rows.swap_remove(3);
     let v = area::integrate(&rows.iter().collect::<Vec<_>>(), &det, lp, SUB)?;
     Ok([v[0], v[1], v[2]])
 }
