@@ -272,40 +272,26 @@ impl KinematicJob {
         vec![cmd.first.index(), cmd.second.index()]
     }
 
-    /// Writes the files of `run` asked for in `out`, the drawn ones (see
-    /// [`run_figure::draw`]) among them; all or nothing.
+    /// Writes the files of `run` asked for in `out` into `set` (planned
+    /// from `out`, the CSV staged in it already by [`Self::run_staged`] or
+    /// not), the drawn ones (see [`run_figure::draw`]) among them, and
+    /// commits them: all or nothing.
     ///
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
-    pub fn write(&self, run: &KinematicRun, out: &SimOutputs, drawn: Option<Drawn>) -> Result<()> {
-        let set = out.plan().map_err(InputError::of)?;
-        self.finish(run, out, set, drawn)
-    }
-
-    /// [`Self::write`] into `set`, which [`Self::run_staged`] may have
-    /// staged the CSV in already.
-    ///
-    /// # Errors
-    /// As [`Self::write`].
     pub fn finish(
         &self,
         run: &KinematicRun,
         out: &SimOutputs,
-        mut set: OutputSet,
+        set: OutputSet,
         drawn: Option<Drawn>,
     ) -> Result<()> {
-        for (p, bytes) in drawn.map(|d| d.files).unwrap_or_default() {
-            set.stage(&p, &bytes)?;
-        }
-        // Everything is encoded first: a failure leaves no file behind.
-        stage_csv(&mut set, out, &run.trajectory, out.rates)?;
-        if let Some(p) = &out.npy {
-            set.stage(p, &kinematic_npy(&self.setup.snake, &run.trajectory)?)?;
-        }
-        if let Some(p) = &out.summary {
-            set.stage(p, &json_bytes(&self.summary(run)?)?)?;
-        }
-        set.commit().map(|_| ())
+        let files = RunFiles {
+            snake: &self.setup.snake,
+            trajectory: &run.trajectory,
+            rates: out.rates,
+        };
+        files.commit(set, out, drawn, || self.summary(run))
     }
 }
 
@@ -390,18 +376,6 @@ fn streamed_csv<R>(
         .finish()
         .with_context(|| format!("cannot write {}", p.display()))?;
     Ok(run)
-}
-
-/// Stages the CSV of `out` from `tr` (with the joint rates when `rates`),
-/// unless it was staged while the run went on.
-fn stage_csv(set: &mut OutputSet, out: &SimOutputs, tr: &Trajectory, rates: bool) -> Result<()> {
-    match &out.csv {
-        Some(p) if !set.is_staged(p) => {
-            export::check_finite_trajectory(p, tr, rates)?;
-            set.stage_streamed(p, &mut |w| export::write_trajectory_csv(w, tr, rates))
-        }
-        _ => Ok(()),
-    }
 }
 
 /// Integrator statistics as JSON.
@@ -512,37 +486,65 @@ impl DynamicJob {
         vec![self.model.commanded().index()]
     }
 
-    /// Writes the files of `run` asked for in `out`, the drawn ones among
-    /// them (the CSV always carries the joint rates; there is no `.npy`).
+    /// Writes the files of `run` asked for in `out` into `set` (planned
+    /// from `out`, the CSV staged in it already by [`Self::run_staged`] or
+    /// not), the drawn ones among them, and commits them: all or nothing.
+    /// The CSV always carries the joint rates.
     ///
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
-    pub fn write(&self, run: &DynamicRun, out: &SimOutputs, drawn: Option<Drawn>) -> Result<()> {
-        let set = out.plan().map_err(InputError::of)?;
-        self.finish(run, out, set, drawn)
-    }
-
-    /// [`Self::write`] into `set`, which [`Self::run_staged`] may have
-    /// staged the CSV in already.
-    ///
-    /// # Errors
-    /// As [`Self::write`].
     pub fn finish(
         &self,
         run: &DynamicRun,
         out: &SimOutputs,
-        mut set: OutputSet,
+        set: OutputSet,
         drawn: Option<Drawn>,
+    ) -> Result<()> {
+        let files = RunFiles {
+            snake: self.model.snake(),
+            trajectory: &run.trajectory,
+            rates: true,
+        };
+        files.commit(set, out, drawn, || self.summary(run))
+    }
+}
+
+/// What the files of a run are made from.
+struct RunFiles<'a> {
+    snake: &'a Snake,
+    trajectory: &'a Trajectory,
+    /// Whether the CSV carries the joint rates.
+    rates: bool,
+}
+
+impl RunFiles<'_> {
+    /// Stages into `set` the drawn files, the CSV of `out` (unless it was
+    /// staged while the run went on), the `.npy` and the summary, and
+    /// commits them.
+    fn commit(
+        &self,
+        mut set: OutputSet,
+        out: &SimOutputs,
+        drawn: Option<Drawn>,
+        summary: impl FnOnce() -> Result<Value>,
     ) -> Result<()> {
         for (p, bytes) in drawn.map(|d| d.files).unwrap_or_default() {
             set.stage(&p, &bytes)?;
         }
-        stage_csv(&mut set, out, &run.trajectory, true)?;
+        // Everything is encoded first: a failure leaves no file behind.
+        let tr = self.trajectory;
+        match &out.csv {
+            Some(p) if !set.is_staged(p) => {
+                export::check_finite_trajectory(p, tr, self.rates)?;
+                set.stage_streamed(p, &mut |w| export::write_trajectory_csv(w, tr, self.rates))?;
+            }
+            _ => {}
+        }
         if let Some(p) = &out.npy {
-            set.stage(p, &kinematic_npy(self.model.snake(), &run.trajectory)?)?;
+            set.stage(p, &kinematic_npy(self.snake, tr)?)?;
         }
         if let Some(p) = &out.summary {
-            set.stage(p, &json_bytes(&self.summary(run)?)?)?;
+            set.stage(p, &json_bytes(&summary()?)?)?;
         }
         set.commit().map(|_| ())
     }

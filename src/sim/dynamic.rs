@@ -25,9 +25,9 @@
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use super::integrator::{integrate_into, Options, SampleSink, Stats, System};
-use super::pipeline::integrate_pipelined;
-use super::{Ending, RowSink, SimError, Trajectory};
+use super::integrator::{Options, SampleSink, System};
+use super::pipeline::integrate_sampled;
+use super::{hand_last_row, Ending, RowSink, SimError, Trajectory};
 use crate::gait::{JointInput, JointSample};
 use crate::model::dynamics::{Accelerations, DynamicModel, DynamicsError};
 use crate::numerics::wrap_angle;
@@ -246,24 +246,12 @@ impl DynamicSim {
             last_input: None,
             q: vec![0.0; n],
             qd: vec![0.0; n],
-            traj: Trajectory {
-                t_secs: Vec::new(),
-                g_world: Vec::new(),
-                b_rad: Vec::new(),
-                b_rate: Vec::new(),
-                ending: Ending::Completed,
-                constraint_residual: 0.0,
-                stats: Stats::default(),
-            },
+            traj: Trajectory::started(),
             qd_world: Vec::new(),
             last_y: None,
             rows,
         };
-        let out = if pipelined {
-            integrate_pipelined(self, t0, y0, t_end, opts, &mut samples)?
-        } else {
-            integrate_into(self, t0, y0, t_end, opts, &mut samples)?
-        };
+        let out = integrate_sampled(self, (t0, y0, t_end), opts, &mut samples, pipelined)?;
         let mut traj = samples.traj;
         traj.stats = out.stats;
         if let Some(ev) = &out.event {
@@ -347,11 +335,7 @@ struct DynamicSamples<'r, 'a> {
 
 impl SampleSink for DynamicSamples<'_, '_> {
     fn expect(&mut self, samples: usize) {
-        let tr = &mut self.traj;
-        tr.t_secs.reserve(samples);
-        tr.g_world.reserve(samples);
-        tr.b_rad.reserve(samples);
-        tr.b_rate.reserve(samples);
+        self.traj.reserve(samples);
         self.qd_world.reserve(samples);
     }
 
@@ -381,10 +365,7 @@ impl SampleSink for DynamicSamples<'_, '_> {
             Some(last) => last.copy_from_slice(y),
             none => *none = Some(y.to_vec()),
         }
-        match self.rows.as_mut() {
-            Some(rows) => rows(tr, tr.len() - 1),
-            None => Ok(()),
-        }
+        hand_last_row(&mut self.rows, tr)
     }
 }
 

@@ -25,9 +25,9 @@
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use super::integrator::{integrate_into, Options, SampleSink, Stats, System};
-use super::pipeline::integrate_pipelined;
-use super::{Ending, RowSink, SimError, Trajectory};
+use super::integrator::{Options, SampleSink, System};
+use super::pipeline::integrate_sampled;
+use super::{hand_last_row, Ending, RowSink, SimError, Trajectory};
 use crate::gait::{FeedbackLaw, JointInput};
 use crate::model::{Commanded, Connection, ConnectionWork, ModelError, Snake};
 use crate::numerics::wrap_angle;
@@ -548,24 +548,13 @@ pub fn simulate_with(
     let pipelined = rows.is_some();
     let mut samples = KinematicSamples {
         sys: KinematicSystem::new(setup)?.0,
-        traj: Trajectory {
-            t_secs: Vec::new(),
-            g_world: Vec::new(),
-            b_rad: Vec::new(),
-            b_rate: Vec::new(),
-            ending: Ending::Completed,
-            constraint_residual: 0.0,
-            stats: Stats::default(),
-        },
+        traj: Trajectory::started(),
         zeta: Vec::new(),
         xi_body: Vec::new(),
         rows,
     };
-    let out = if pipelined {
-        integrate_pipelined(&mut sys, 0.0, &y0, t_end_secs, opts, &mut samples)?
-    } else {
-        integrate_into(&mut sys, 0.0, &y0, t_end_secs, opts, &mut samples)?
-    };
+    let span = (0.0, y0.as_slice(), t_end_secs);
+    let out = integrate_sampled(&mut sys, span, opts, &mut samples, pipelined)?;
     let ending = match &out.event {
         None => Ending::Completed,
         Some(ev) if ev.index == 0 => {
@@ -609,11 +598,7 @@ struct KinematicSamples<'r, 'a> {
 
 impl SampleSink for KinematicSamples<'_, '_> {
     fn expect(&mut self, samples: usize) {
-        let tr = &mut self.traj;
-        tr.t_secs.reserve(samples);
-        tr.g_world.reserve(samples);
-        tr.b_rad.reserve(samples);
-        tr.b_rate.reserve(samples);
+        self.traj.reserve(samples);
         self.zeta.reserve(samples);
         self.xi_body.reserve(samples);
     }
@@ -628,9 +613,6 @@ impl SampleSink for KinematicSamples<'_, '_> {
         tr.b_rate.push(b_rate);
         self.zeta.push([y[3], y[4], y[5]]);
         self.xi_body.push(xi);
-        match self.rows.as_mut() {
-            Some(rows) => rows(tr, tr.len() - 1),
-            None => Ok(()),
-        }
+        hand_last_row(&mut self.rows, tr)
     }
 }

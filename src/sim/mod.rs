@@ -142,7 +142,40 @@ pub struct Trajectory {
     pub stats: integrator::Stats,
 }
 
+/// Hands the last row of `tr` to `rows`, if there is a row sink.
+pub(crate) fn hand_last_row(
+    rows: &mut Option<&mut RowSink<'_>>,
+    tr: &Trajectory,
+) -> Result<(), SimError> {
+    match rows {
+        Some(rows) if !tr.is_empty() => rows(tr, tr.len() - 1),
+        _ => Ok(()),
+    }
+}
+
 impl Trajectory {
+    /// The trajectory of a run about to start: no samples, no work, ending
+    /// [`Ending::Completed`] until it is known.
+    pub(crate) fn started() -> Self {
+        Self {
+            t_secs: Vec::new(),
+            g_world: Vec::new(),
+            b_rad: Vec::new(),
+            b_rate: Vec::new(),
+            ending: Ending::Completed,
+            constraint_residual: 0.0,
+            stats: integrator::Stats::default(),
+        }
+    }
+
+    /// Room for `samples` more samples.
+    pub(crate) fn reserve(&mut self, samples: usize) {
+        self.t_secs.reserve(samples);
+        self.g_world.reserve(samples);
+        self.b_rad.reserve(samples);
+        self.b_rate.reserve(samples);
+    }
+
     /// World poses (x, y, θ) of every link centre at sample `k`: the
     /// body-frame poses of [`Snake::link_poses_body`] composed with g.
     #[must_use]

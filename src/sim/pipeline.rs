@@ -169,3 +169,25 @@ where
         None => integrate_into(sys, t0, y0, t_end, opts, sink),
     }
 }
+
+/// [`integrate_pipelined`] when `pipelined`, else [`integrate_into`].
+///
+/// # Errors
+/// As [`integrate_into`].
+pub(crate) fn integrate_sampled<S, K>(
+    sys: &mut S,
+    (t0, y0, t_end): (f64, &[f64], f64),
+    opts: &Options,
+    sink: &mut K,
+    pipelined: bool,
+) -> Result<Outcome, SimError>
+where
+    S: System + ?Sized,
+    K: SampleSink + Send + ?Sized,
+{
+    if pipelined {
+        integrate_pipelined(sys, t0, y0, t_end, opts, sink)
+    } else {
+        integrate_into(sys, t0, y0, t_end, opts, sink)
+    }
+}
