@@ -539,3 +539,41 @@ fn chain_residual_is_the_pfaffians() {
         }
     }
 }
+
+/// One set of buffers reused over random configurations, link counts and
+/// commanded pairs gives the curls and connections of fresh solves bit for
+/// bit, and the same errors (singular, wrong joint count).
+#[test]
+fn reused_buffers_give_fresh_solves() {
+    use snakephase::model::CurlWork;
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let (mut curl_work, mut conn_work) = (CurlWork::default(), ConnectionWork::default());
+    for round in 0..120 {
+        let m = 3 + round % 8;
+        let snake = Snake::new(m, 1.0).unwrap();
+        let i = 1 + round % (m - 1);
+        let j = 1 + (round / 3 + 1 + i) % (m - 1);
+        let Ok(cmd) = Commanded::new(&snake, i, j) else {
+            continue;
+        };
+        let b: Vec<f64> = (0..m - 1).map(|_| 3.0 * rnd()).collect();
+        let fresh = snake.connection_curl(cmd, &b);
+        let reused = snake.connection_curl_with(cmd, &b, &mut curl_work).cloned();
+        assert_eq!(format!("{fresh:?}"), format!("{reused:?}"), "m {m} {b:?}");
+        let fresh = snake.connection(cmd, &b);
+        let reused = snake.connection_with(cmd, &b, &mut conn_work).cloned();
+        assert_eq!(format!("{fresh:?}"), format!("{reused:?}"));
+    }
+    let snake = Snake::new(4, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    assert!(matches!(
+        snake.connection_curl_with(cmd, &[0.1], &mut curl_work),
+        Err(ModelError::WrongJointCount { .. })
+    ));
+}

@@ -443,7 +443,9 @@ impl KinematicConfig {
     }
 }
 
-/// Prints the `--timing` line of a simulation.
+/// Prints the `--timing` line of a simulation: the simulate stage includes
+/// the CSV, written while the run goes on; write is the other files and the
+/// commit.
 pub fn print_timing(config: Duration, simulate: Duration, write: Duration, tr: &Trajectory) {
     eprintln!(
         "timing: config {:.3} ms, simulate {:.3} ms ({} steps, {} rejected, {} rhs), write {:.3} ms",

@@ -5,7 +5,14 @@
 use rayon::prelude::*;
 
 use super::{Arctan, Component, Field, FieldError, ShapeGrid, Values};
-use crate::model::{Connection, ConnectionCurl, ModelError};
+use crate::model::{Connection, ConnectionCurl, ConnectionWork, CurlWork, ModelError};
+
+/// The buffers of a task's solves, reused from one point to the next.
+#[derive(Default)]
+struct Works {
+    connection: ConnectionWork,
+    curl: CurlWork,
+}
 
 /// The solves of one configuration, each made once, when first needed: the
 /// connection for A, J and det, the curl solve for dA, d(A)_total and dJ.
@@ -13,41 +20,51 @@ use crate::model::{Connection, ConnectionCurl, ModelError};
 struct Solves<'a> {
     grid: &'a ShapeGrid,
     b_rad: &'a [f64],
-    connection: Option<Result<Connection, ModelError>>,
-    curl: Option<Option<ConnectionCurl>>,
+    works: &'a mut Works,
+    connection: Option<Result<(), ModelError>>,
+    curl: Option<bool>,
 }
 
 impl<'a> Solves<'a> {
-    fn new(grid: &'a ShapeGrid, b_rad: &'a [f64]) -> Self {
+    fn new(grid: &'a ShapeGrid, b_rad: &'a [f64], works: &'a mut Works) -> Self {
         Self {
             grid,
             b_rad,
+            works,
             connection: None,
             curl: None,
         }
     }
 
-    fn connection(&mut self) -> &Result<Connection, ModelError> {
+    fn connection(&mut self) -> Result<&Connection, ModelError> {
         let (g, b) = (self.grid, self.b_rad);
-        self.connection
-            .get_or_insert_with(|| g.snake.connection(g.commanded, b))
+        let work = &mut self.works.connection;
+        let solved = self
+            .connection
+            .get_or_insert_with(|| g.snake.connection_with(g.commanded, b, work).map(|_| ()));
+        match solved {
+            Ok(()) => Ok(self.works.connection.last_connection()),
+            Err(e) => Err(e.clone()),
+        }
     }
 
     fn curl(&mut self) -> Option<&ConnectionCurl> {
         let (g, b) = (self.grid, self.b_rad);
-        self.curl
-            .get_or_insert_with(|| g.snake.connection_curl(g.commanded, b).ok())
-            .as_ref()
+        let work = &mut self.works.curl;
+        let solved = *self
+            .curl
+            .get_or_insert_with(|| g.snake.connection_curl_with(g.commanded, b, work).is_ok());
+        solved.then(|| self.works.curl.last_curl())
     }
 
     /// `component` here; `None` where singular or not finite.
     fn value(&mut self, component: Component) -> Option<[f64; 2]> {
         let out = match component {
-            Component::A(r) => self.connection().as_ref().ok()?.neg_a[r.index()],
+            Component::A(r) => self.connection().ok()?.neg_a[r.index()],
             Component::DA(r) => [self.curl()?.d_neg_a[r.index()], 0.0],
             Component::TotalDA(r) => [self.curl()?.total_curl()[r.index()], 0.0],
             Component::J(j) => {
-                let c = self.connection().as_ref().ok()?;
+                let c = self.connection().ok()?;
                 let p = c.passive.iter().position(|&p| p == j.index())?;
                 c.jac[p]
             }
@@ -59,7 +76,7 @@ impl<'a> Solves<'a> {
             Component::Det => match self.connection() {
                 Ok(c) => [c.det_normalized, 0.0],
                 // det is meaningful at singular points too: report it.
-                Err(ModelError::Singular { det_normalized }) => [*det_normalized, 0.0],
+                Err(ModelError::Singular { det_normalized }) => [det_normalized, 0.0],
                 Err(_) => return None,
             },
         };
@@ -72,7 +89,7 @@ impl<'a> Solves<'a> {
 /// finite.
 #[must_use]
 pub fn evaluate_point(grid: &ShapeGrid, component: Component, b_rad: &[f64]) -> Option<[f64; 2]> {
-    Solves::new(grid, b_rad).value(component)
+    Solves::new(grid, b_rad, &mut Works::default()).value(component)
 }
 
 /// Evaluates `component` over `grid` in f64 on every core.
@@ -118,20 +135,22 @@ pub fn evaluate_many(
             row.push(pair);
         }
     }
-    rows.par_iter_mut().enumerate().for_each(|(iy, outs)| {
-        for ix in 0..nx {
-            let b = grid.angles_at(ix, iy);
-            let mut solves = Solves::new(grid, &b);
-            for ((vrow, mrow), (&c, &ch)) in outs.iter_mut().zip(components.iter().zip(&chs)) {
-                if let Some(v) = solves.value(c) {
-                    for k in 0..ch {
-                        vrow[ix * ch + k] = arctan.map_or(v[k], |a| a.apply(v[k]));
+    rows.par_iter_mut()
+        .enumerate()
+        .for_each_init(Works::default, |works, (iy, outs)| {
+            for ix in 0..nx {
+                let b = grid.angles_at(ix, iy);
+                let mut solves = Solves::new(grid, &b, works);
+                for ((vrow, mrow), (&c, &ch)) in outs.iter_mut().zip(components.iter().zip(&chs)) {
+                    if let Some(v) = solves.value(c) {
+                        for k in 0..ch {
+                            vrow[ix * ch + k] = arctan.map_or(v[k], |a| a.apply(v[k]));
+                        }
+                        mrow[ix] = true;
                     }
-                    mrow[ix] = true;
                 }
             }
-        }
-    });
+        });
     drop(rows);
     Ok(components
         .iter()

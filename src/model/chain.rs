@@ -169,22 +169,14 @@ pub(crate) struct ChainWork {
     scale: Vec<f64>,
     pivot: Vec<f64>,
     y: Vec<[f64; 5]>,
+    /// The sweep rows of [`Chain::solve_into`].
+    y1: Vec<[f64; 1]>,
     a: Vec<f64>,
     f: Vec<f64>,
     x: Vec<f64>,
 }
 
 impl Chain {
-    /// Factorises the chain and solves the two commanded columns
-    /// (ḃ_ci = 1, ḃ_cj = 0 and ḃ_ci = 0, ḃ_cj = 1) with w = 0. Returns the
-    /// chain and, per column, (ξ, every joint's rate).
-    pub(crate) fn new<T: Scalar>(geo: &Geometry<T>, ci: usize, cj: usize) -> (Self, [Column; 2]) {
-        let mut chain = Self::empty();
-        let mut cols = [([0.0; 3], Vec::new()), ([0.0; 3], Vec::new())];
-        chain.refill(geo, (ci, cj), &mut ChainWork::default(), &mut cols);
-        (chain, cols)
-    }
-
     /// A chain of no links, to be [`Chain::refill`]ed.
     pub(crate) fn empty() -> Self {
         Self {
@@ -198,7 +190,10 @@ impl Chain {
         }
     }
 
-    /// [`Chain::new`] into this chain's, `work`'s and `cols`' buffers.
+    /// Factorises the chain and solves the two commanded columns
+    /// (ḃ_ci = 1, ḃ_cj = 0 and ḃ_ci = 0, ḃ_cj = 1) with w = 0, into this
+    /// chain's, `work`'s and `cols`' buffers: per column, (ξ, every joint's
+    /// rate).
     pub(crate) fn refill<T: Scalar>(
         &mut self,
         geo: &Geometry<T>,
@@ -258,14 +253,7 @@ impl Chain {
     }
 
     /// ξ from the normalised Schur right-hand side, then every joint's rate
-    /// g_l · ξ + f_l.
-    fn finish(&self, rhs: &[f64], f: &[f64]) -> Column {
-        let mut col = ([0.0; 3], Vec::with_capacity(f.len()));
-        self.finish_into(rhs, f, &mut Vec::with_capacity(3), &mut col);
-        col
-    }
-
-    /// [`Chain::finish`] into `col`, with `x` as the Schur solve's buffer.
+    /// g_l · ξ + f_l, into `col`, with `x` as the Schur solve's buffer.
     fn finish_into(&self, rhs: &[f64], f: &[f64], x: &mut Vec<f64>, col: &mut Column) {
         self.schur.solve_into(rhs, x);
         let xi = [x[0], x[1], x[2]];
@@ -290,22 +278,37 @@ impl Chain {
         self.min_pivot
     }
 
-    /// Solves M x = w (commanded rates zero): ξ and every joint's rate.
-    pub(crate) fn solve<T: Scalar>(&self, geo: &Geometry<T>, w: &[f64]) -> Column {
-        let mut y = vec![[0.0; 1]; geo.links() - 1];
-        let schur = sweep(geo, (self.ci, self.cj), |k| [-w[k]], [[0.0]; 2], &mut y);
-        let rhs: Vec<f64> = (0..3).map(|r| -schur[r][0] * self.scale3[r]).collect();
-        let f: Vec<f64> = y.iter().map(|v| v[0]).collect();
-        self.finish(&rhs, &f)
+    /// Solves M x = w (commanded rates zero) into `col`: ξ and every
+    /// joint's rate, in `work`'s buffers.
+    pub(crate) fn solve_into<T: Scalar>(
+        &self,
+        geo: &Geometry<T>,
+        w: &[f64],
+        work: &mut ChainWork,
+        col: &mut Column,
+    ) {
+        let y = &mut work.y1;
+        y.clear();
+        y.resize(geo.links() - 1, [0.0; 1]);
+        let schur = sweep(geo, (self.ci, self.cj), |k| [-w[k]], [[0.0]; 2], y);
+        let rhs = [0, 1, 2].map(|r| -schur[r][0] * self.scale3[r]);
+        work.f.clear();
+        work.f.extend(y.iter().map(|v| v[0]));
+        self.finish_into(&rhs, &work.f, &mut work.x, col);
     }
 }
 
-/// The derivative parts of row k of M applied to a full solution,
+/// The derivative parts of row k of M applied to a full solution, into `out`:
 /// ρ_k = ω_ξ[k] · ξ + Σ_{l<k} ω_b[k, l] y_l, for every k (duals carry
 /// ∂/∂α_i and ∂/∂α_j); its value part is the residual, ≈ 0.
-pub(crate) fn residuals<T: Scalar>(geo: &Geometry<T>, xi: [f64; 3], y: &[f64]) -> Vec<T> {
+pub(crate) fn residuals_into<T: Scalar>(
+    geo: &Geometry<T>,
+    xi: [f64; 3],
+    y: &[f64],
+    out: &mut Vec<T>,
+) {
     let m = geo.links();
-    let mut out = Vec::with_capacity(m);
+    out.clear();
     let mut d = [T::constant(0.0); 2];
     let mut ysum = 0.0;
     for k in 0..m {
@@ -326,5 +329,4 @@ pub(crate) fn residuals<T: Scalar>(geo: &Geometry<T>, xi: [f64; 3], y: &[f64]) -
             (-u[1]).scale(xi[0]) + u[0].scale(xi[1]) + e2.scale(xi[2]) + u[0] * d[0] + u[1] * d[1],
         );
     }
-    out
 }

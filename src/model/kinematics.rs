@@ -22,7 +22,7 @@
 //! and the closed forms of eqs 9, 12, 13 (in the integration tests) are
 //! tests of it.
 
-use super::chain::{residuals, Chain, ChainWork, Column};
+use super::chain::{residuals_into, Chain, ChainWork, Column};
 use super::dual::{Dual2, Scalar};
 use super::{Commanded, ModelError, Snake};
 
@@ -475,91 +475,19 @@ impl Dense<Dual2> {
     }
 }
 
-/// The chained O(m) solve (see `super::chain`) at one configuration, built
-/// from plain values or duals (`T`).
-struct Solved<T> {
-    geo: Geometry<T>,
-    passive: Vec<usize>,
-    chain: Chain,
-    /// Per commanded column: ξ and every joint's rate.
-    cols: [Column; 2],
-}
-
 /// Checks the joint count and builds the geometry for `cmd`.
 fn geometry<T: Scalar>(
     snake: &Snake,
     cmd: Commanded,
     b_rad: &[f64],
 ) -> Result<(Geometry<T>, Vec<usize>), ModelError> {
+    check_joints(snake, b_rad)?;
     let m = snake.links();
-    if b_rad.len() != m - 1 {
-        return Err(ModelError::WrongJointCount {
-            expected: m - 1,
-            got: b_rad.len(),
-        });
-    }
     let geo = Geometry::<T>::new(snake.link_length(), Some(cmd), b_rad);
     let passive = (0..m - 1)
         .filter(|&l| l != cmd.first.index() && l != cmd.second.index())
         .collect();
     Ok((geo, passive))
-}
-
-impl<T: Scalar> Solved<T> {
-    fn new(snake: &Snake, cmd: Commanded, b_rad: &[f64]) -> Result<Self, ModelError> {
-        let (geo, passive) = geometry::<T>(snake, cmd, b_rad)?;
-        let (chain, cols) = Chain::new(&geo, cmd.first.index(), cmd.second.index());
-        // NaN pivots count as singular too.
-        let p = chain.min_pivot();
-        if p.is_nan() || p < SINGULAR_TOL_F64 {
-            return Err(ModelError::Singular {
-                det_normalized: chain.det(),
-            });
-        }
-        Ok(Self {
-            geo,
-            passive,
-            chain,
-            cols,
-        })
-    }
-
-    /// Entry r of a solution: ξ for r < 3, else passive joint r − 3.
-    fn pick(&self, (xi, rates): &Column, r: usize) -> f64 {
-        if r < 3 {
-            xi[r]
-        } else {
-            rates[self.passive[r - 3]]
-        }
-    }
-
-    fn connection(&self) -> Connection {
-        let [c0, c1] = &self.cols;
-        Connection {
-            neg_a: [0, 1, 2].map(|r| [c0.0[r], c1.0[r]]),
-            passive: self.passive.clone(),
-            jac: self.passive.iter().map(|&l| [c0.1[l], c1.1[l]]).collect(),
-            det_normalized: self.chain.det(),
-        }
-    }
-}
-
-impl Solved<Dual2> {
-    /// ∂_i of column 2 minus ∂_j of column 1, in one solve (linearity):
-    /// curl = M⁻¹[(∂_i rhs₂ − ∂_i M · X₂) − (∂_j rhs₁ − ∂_j M · X₁)], the
-    /// right-hand side being the derivative parts of the rows applied to
-    /// each column's full solution. Differencing before the solve avoids
-    /// cancelling two large solved columns, which matters in f32.
-    fn curl(&self) -> Vec<f64> {
-        let [(xi0, y0), (xi1, y1)] = &self.cols;
-        let r0 = residuals(&self.geo, *xi0, y0);
-        let r1 = residuals(&self.geo, *xi1, y1);
-        let w: Vec<f64> = r0.iter().zip(&r1).map(|(a, b)| a.dj - b.di).collect();
-        let z = self.chain.solve(&self.geo, &w);
-        (0..3 + self.passive.len())
-            .map(|r| self.pick(&z, r))
-            .collect()
-    }
 }
 
 /// Buffers of the chained solve reused by [`Snake::connection_with`] from
@@ -608,7 +536,145 @@ impl ConnectionWork {
     }
 }
 
+/// Buffers of [`Snake::connection_curl_with`], reused from one
+/// configuration to the next (an evaluation over a grid allocates nothing
+/// once they have grown to size).
+#[derive(Clone, Debug)]
+pub struct CurlWork {
+    geo: Geometry<Dual2>,
+    chain: Chain,
+    work: ChainWork,
+    cols: [Column; 2],
+    /// The residuals of the two columns, their difference and its solve.
+    rho: [Vec<Dual2>; 2],
+    w: Vec<f64>,
+    z: Column,
+    curl: ConnectionCurl,
+}
+
+impl Default for CurlWork {
+    fn default() -> Self {
+        Self {
+            geo: Geometry::default(),
+            chain: Chain::empty(),
+            work: ChainWork::default(),
+            cols: [([0.0; 3], Vec::new()), ([0.0; 3], Vec::new())],
+            rho: [Vec::new(), Vec::new()],
+            w: Vec::new(),
+            z: ([0.0; 3], Vec::new()),
+            curl: ConnectionCurl {
+                connection: Connection {
+                    neg_a: [[0.0; 2]; 3],
+                    passive: Vec::new(),
+                    jac: Vec::new(),
+                    det_normalized: 0.0,
+                },
+                d_neg_a: [0.0; 3],
+                d_jac: Vec::new(),
+            },
+        }
+    }
+}
+
+impl CurlWork {
+    /// The curl of the last successful [`Snake::connection_curl_with`].
+    #[must_use]
+    pub fn last_curl(&self) -> &ConnectionCurl {
+        &self.curl
+    }
+}
+
+/// Checks the joint count of `b_rad` for `snake`.
+fn check_joints(snake: &Snake, b_rad: &[f64]) -> Result<(), ModelError> {
+    let m = snake.links();
+    if b_rad.len() == m - 1 {
+        Ok(())
+    } else {
+        Err(ModelError::WrongJointCount {
+            expected: m - 1,
+            got: b_rad.len(),
+        })
+    }
+}
+
+/// The chain's singularity test: its smallest pivot (NaN counts as
+/// singular too).
+fn check_pivots(chain: &Chain) -> Result<(), ModelError> {
+    let p = chain.min_pivot();
+    if p.is_nan() || p < SINGULAR_TOL_F64 {
+        Err(ModelError::Singular {
+            det_normalized: chain.det(),
+        })
+    } else {
+        Ok(())
+    }
+}
+
+/// The connection of solved columns `cols` of `chain` into `conn`.
+fn fill_connection(
+    m: usize,
+    (ci, cj): (usize, usize),
+    cols: &[Column; 2],
+    chain: &Chain,
+    conn: &mut Connection,
+) {
+    let [c0, c1] = cols;
+    conn.neg_a = [0, 1, 2].map(|r| [c0.0[r], c1.0[r]]);
+    conn.passive.clear();
+    conn.passive
+        .extend((0..m - 1).filter(|&l| l != ci && l != cj));
+    conn.jac.clear();
+    conn.jac
+        .extend(conn.passive.iter().map(|&l| [c0.1[l], c1.1[l]]));
+    conn.det_normalized = chain.det();
+}
+
 impl Snake {
+    /// [`Snake::connection_curl`] computed in `work`'s buffers: the same
+    /// values, without allocating once `work` has been used at this link
+    /// count.
+    ///
+    /// The curl is ∂_i of column 2 minus ∂_j of column 1, in one solve
+    /// (linearity): curl = M⁻¹[(∂_i rhs₂ − ∂_i M · X₂) − (∂_j rhs₁ − ∂_j M ·
+    /// X₁)], the right-hand side being the derivative parts of the rows
+    /// applied to each column's full solution. Differencing before the
+    /// solve avoids cancelling two large solved columns, which matters in
+    /// f32.
+    ///
+    /// # Errors
+    /// As [`Snake::connection`].
+    pub fn connection_curl_with<'w>(
+        &self,
+        cmd: Commanded,
+        b_rad: &[f64],
+        work: &'w mut CurlWork,
+    ) -> Result<&'w ConnectionCurl, ModelError> {
+        check_joints(self, b_rad)?;
+        let m = self.links();
+        let (ci, cj) = (cmd.first.index(), cmd.second.index());
+        work.geo.fill(self.link_length(), Some(cmd), b_rad);
+        work.chain
+            .refill(&work.geo, (ci, cj), &mut work.work, &mut work.cols);
+        check_pivots(&work.chain)?;
+        let [(xi0, y0), (xi1, y1)] = &work.cols;
+        let [r0, r1] = &mut work.rho;
+        residuals_into(&work.geo, *xi0, y0, r0);
+        residuals_into(&work.geo, *xi1, y1, r1);
+        work.w.clear();
+        work.w
+            .extend(r0.iter().zip(r1.iter()).map(|(a, b)| a.dj - b.di));
+        work.chain
+            .solve_into(&work.geo, &work.w, &mut work.work, &mut work.z);
+        let out = &mut work.curl;
+        fill_connection(m, (ci, cj), &work.cols, &work.chain, &mut out.connection);
+        let (zx, zy) = &work.z;
+        out.d_neg_a = *zx;
+        out.d_jac.clear();
+        out.d_jac
+            .extend(out.connection.passive.iter().map(|&l| zy[l]));
+        Ok(&work.curl)
+    }
+
     /// [`Snake::connection`] computed in `work`'s buffers: the same values,
     /// without allocating once `work` has been used at this link count.
     ///
@@ -620,34 +686,19 @@ impl Snake {
         b_rad: &[f64],
         work: &'w mut ConnectionWork,
     ) -> Result<&'w Connection, ModelError> {
-        let m = self.links();
-        if b_rad.len() != m - 1 {
-            return Err(ModelError::WrongJointCount {
-                expected: m - 1,
-                got: b_rad.len(),
-            });
-        }
+        check_joints(self, b_rad)?;
         let (ci, cj) = (cmd.first.index(), cmd.second.index());
         work.geo.fill(self.link_length(), Some(cmd), b_rad);
         work.chain
             .refill(&work.geo, (ci, cj), &mut work.work, &mut work.cols);
-        // NaN pivots count as singular too.
-        let p = work.chain.min_pivot();
-        if p.is_nan() || p < SINGULAR_TOL_F64 {
-            return Err(ModelError::Singular {
-                det_normalized: work.chain.det(),
-            });
-        }
-        let [c0, c1] = &work.cols;
-        let conn = &mut work.conn;
-        conn.neg_a = [0, 1, 2].map(|r| [c0.0[r], c1.0[r]]);
-        conn.passive.clear();
-        conn.passive
-            .extend((0..m - 1).filter(|&l| l != ci && l != cj));
-        conn.jac.clear();
-        conn.jac
-            .extend(conn.passive.iter().map(|&l| [c0.1[l], c1.1[l]]));
-        conn.det_normalized = work.chain.det();
+        check_pivots(&work.chain)?;
+        fill_connection(
+            self.links(),
+            (ci, cj),
+            &work.cols,
+            &work.chain,
+            &mut work.conn,
+        );
         Ok(&work.conn)
     }
 
@@ -658,7 +709,8 @@ impl Snake {
     /// [`ModelError::Singular`] when the constraint system loses rank, and
     /// [`ModelError::WrongJointCount`] when `b_rad` has the wrong length.
     pub fn connection(&self, cmd: Commanded, b_rad: &[f64]) -> Result<Connection, ModelError> {
-        Solved::<f64>::new(self, cmd, b_rad).map(|s| s.connection())
+        self.connection_with(cmd, b_rad, &mut ConnectionWork::default())
+            .cloned()
     }
 
     /// The connection and its curls in the commanded plane, exact to
@@ -671,13 +723,8 @@ impl Snake {
         cmd: Commanded,
         b_rad: &[f64],
     ) -> Result<ConnectionCurl, ModelError> {
-        let solved = Solved::<Dual2>::new(self, cmd, b_rad)?;
-        let curl = solved.curl();
-        Ok(ConnectionCurl {
-            connection: solved.connection(),
-            d_neg_a: [curl[0], curl[1], curl[2]],
-            d_jac: curl[3..].to_vec(),
-        })
+        self.connection_curl_with(cmd, b_rad, &mut CurlWork::default())
+            .cloned()
     }
 
     /// [`Snake::connection`] from the dense row-normalised m×m LU (O(m³)):

@@ -8,7 +8,9 @@ pub mod dual;
 pub mod dynamics;
 pub mod kinematics;
 
-pub use kinematics::{se2_bracket, Connection, ConnectionCurl, ConnectionWork, MAX_LINKS};
+pub use kinematics::{
+    se2_bracket, Connection, ConnectionCurl, ConnectionWork, CurlWork, MAX_LINKS,
+};
 
 use thiserror::Error;
 
