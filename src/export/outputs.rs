@@ -185,9 +185,9 @@ impl Drop for FolderLock {
 /// On Linux an existing target is exchanged with the new file
 /// (`renameat2(RENAME_EXCHANGE)`) rather than renamed over: ext4 flushes a
 /// file renamed over another one before the rename returns (its
-/// `auto_da_alloc` heuristic), 1.5 ms for a 1.5 MB CSV and tens of ms for a
-/// 16 MB field here, on every rerun of a command. The swap makes no
-/// promise about power loss that the rename made (neither is an fsync).
+/// `auto_da_alloc` heuristic), 1.3–1.5 ms for a 1.5 MB CSV here, on every
+/// rerun of a command. Neither way promises the data is on disk after a
+/// power loss (there is no fsync); ext4's flush only narrowed that window.
 /// Where the exchange is not supported, or there is no target yet, it is a
 /// plain rename.
 fn replace(tmp: &Path, path: &Path) -> std::io::Result<bool> {
@@ -195,7 +195,11 @@ fn replace(tmp: &Path, path: &Path) -> std::io::Result<bool> {
     {
         use std::ffi::CString;
         use std::os::unix::ffi::OsStrExt;
-        if let (Ok(from), Ok(to)) = (
+        // A folder at the target is an error of the rename below, never
+        // swapped out of the way.
+        let is_dir = std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir());
+        if let (false, Ok(from), Ok(to)) = (
+            is_dir,
             CString::new(tmp.as_os_str().as_bytes()),
             CString::new(path.as_os_str().as_bytes()),
         ) {
@@ -617,6 +621,25 @@ mod tests {
             .collect();
         left.sort();
         assert_eq!(left, ["a-link", "a.csv", "l.csv", "other.txt"]);
+        // A folder that appears at a target after planning fails the
+        // commit and stays where it is.
+        let target = d.join("late.csv");
+        let mut set = OutputSet::new();
+        set.plan(&target, CSV).unwrap();
+        set.stage(&target, b"x").unwrap();
+        std::fs::create_dir(&target).unwrap();
+        std::fs::write(target.join("inside"), "kept").unwrap();
+        assert!(set.commit().is_err());
+        assert_eq!(
+            std::fs::read_to_string(target.join("inside")).unwrap(),
+            "kept"
+        );
+        let temps = std::fs::read_dir(&d)
+            .unwrap()
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().starts_with(TEMP_PREFIX))
+            .count();
+        assert_eq!(temps, 0);
     }
 
     #[test]
