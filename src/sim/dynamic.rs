@@ -206,7 +206,8 @@ impl DynamicSim {
     /// [`Self::run`], handing every output sample to `rows` as soon as it
     /// is in the trajectory (to write it out while the run goes on). With
     /// `rows`, the samples are made on a second thread while this one
-    /// integrates ([`integrate_pipelined`]); the trajectory is the same.
+    /// integrates ([`super::pipeline::integrate_pipelined`]); the trajectory is
+    /// the same.
     ///
     /// # Errors
     /// As [`Self::run`], and the errors of `rows`.

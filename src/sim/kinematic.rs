@@ -525,7 +525,7 @@ pub fn simulate(
 /// [`simulate`], handing every output sample to `rows` as soon as it is in
 /// the trajectory (to write it out while the run goes on). With `rows`, the
 /// samples are made on a second thread while this one integrates
-/// ([`integrate_pipelined`]); the run is the same.
+/// ([`super::pipeline::integrate_pipelined`]); the run is the same.
 ///
 /// # Errors
 /// As [`simulate`], and the errors of `rows`.
