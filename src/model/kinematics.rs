@@ -630,6 +630,24 @@ fn fill_connection(
 }
 
 impl Snake {
+    /// The chained solve of the two commanded columns at `b_rad` into the
+    /// given buffers (geometry from plain values or duals `T`): the joint
+    /// count checked, the chain refilled and its pivots tested.
+    fn solve_chain<T: Scalar>(
+        &self,
+        cmd: Commanded,
+        b_rad: &[f64],
+        geo: &mut Geometry<T>,
+        chain: &mut Chain,
+        work: &mut ChainWork,
+        cols: &mut [Column; 2],
+    ) -> Result<(), ModelError> {
+        check_joints(self, b_rad)?;
+        geo.fill(self.link_length(), Some(cmd), b_rad);
+        chain.refill(geo, (cmd.first.index(), cmd.second.index()), work, cols);
+        check_pivots(chain)
+    }
+
     /// [`Snake::connection_curl`] computed in `work`'s buffers: the same
     /// values, without allocating once `work` has been used at this link
     /// count.
@@ -649,13 +667,15 @@ impl Snake {
         b_rad: &[f64],
         work: &'w mut CurlWork,
     ) -> Result<&'w ConnectionCurl, ModelError> {
-        check_joints(self, b_rad)?;
-        let m = self.links();
-        let (ci, cj) = (cmd.first.index(), cmd.second.index());
-        work.geo.fill(self.link_length(), Some(cmd), b_rad);
-        work.chain
-            .refill(&work.geo, (ci, cj), &mut work.work, &mut work.cols);
-        check_pivots(&work.chain)?;
+        self.solve_chain(
+            cmd,
+            b_rad,
+            &mut work.geo,
+            &mut work.chain,
+            &mut work.work,
+            &mut work.cols,
+        )?;
+        let (m, ci, cj) = (self.links(), cmd.first.index(), cmd.second.index());
         let [(xi0, y0), (xi1, y1)] = &work.cols;
         let [r0, r1] = &mut work.rho;
         residuals_into(&work.geo, *xi0, y0, r0);
@@ -686,12 +706,15 @@ impl Snake {
         b_rad: &[f64],
         work: &'w mut ConnectionWork,
     ) -> Result<&'w Connection, ModelError> {
-        check_joints(self, b_rad)?;
+        self.solve_chain(
+            cmd,
+            b_rad,
+            &mut work.geo,
+            &mut work.chain,
+            &mut work.work,
+            &mut work.cols,
+        )?;
         let (ci, cj) = (cmd.first.index(), cmd.second.index());
-        work.geo.fill(self.link_length(), Some(cmd), b_rad);
-        work.chain
-            .refill(&work.geo, (ci, cj), &mut work.work, &mut work.cols);
-        check_pivots(&work.chain)?;
         fill_connection(
             self.links(),
             (ci, cj),
