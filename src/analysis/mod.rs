@@ -6,6 +6,7 @@
 
 pub mod bvi;
 pub mod harmonic_balance;
+pub mod kinematic_orbit;
 pub mod orbit;
 pub mod steady;
 pub mod stokes;

@@ -56,8 +56,9 @@ use crate::model::Joint;
 use crate::numerics::fourier::first_harmonic;
 use crate::numerics::wrap_angle;
 use crate::sim::dynamic::{DynamicSim, DEFAULT_BAUMGARTE_PER_SEC};
+use crate::sim::frame::BodyFrame;
 use crate::sim::integrator::Options;
-use crate::sim::{Ending, SimError, Trajectory};
+use crate::sim::{relative, Ending, SimError, Trajectory};
 
 /// Errors of the orbit analysis.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -105,6 +106,8 @@ pub struct OrbitProblem {
     pub baumgarte_per_sec: f64,
     /// Integrator options of every run (`dt_out` is set per run).
     pub options: Options,
+    /// The frame of an orbit's displacement per period.
+    pub frame: BodyFrame,
 }
 
 impl OrbitProblem {
@@ -123,6 +126,7 @@ impl OrbitProblem {
                 atol: 1e-12,
                 ..Options::default()
             },
+            frame: BodyFrame::Head,
         }
     }
 
@@ -376,6 +380,11 @@ pub struct Orbit {
     pub floquet: Vec<FloquetMultiplier>,
     /// Whether every |μ| < 1.
     pub stable: bool,
+    /// Displacement (x, y in units of R's length, θ in rad) over one
+    /// period in the frame `frame` at the period's start.
+    pub displacement_body: [f64; 3],
+    /// The frame of `displacement_body`.
+    pub frame: String,
     /// ‖P(s) − s‖_∞ at the orbit.
     pub residual: f64,
     /// Newton iterations used.
@@ -453,8 +462,13 @@ fn newton(
 }
 
 /// Offset, magnitude and phase atan2(C, B) of the first harmonic of every
-/// joint (commanded first) over one period of the orbit through `s`.
-fn harmonics(pb: &OrbitProblem, s: &[f64], samples: usize) -> Result<Vec<[f64; 3]>, OrbitError> {
+/// joint (commanded first) over one period of the orbit through `s`, and
+/// the displacement over the period in the problem's frame.
+fn harmonics(
+    pb: &OrbitProblem,
+    s: &[f64],
+    samples: usize,
+) -> Result<(Vec<[f64; 3]>, [f64; 3]), OrbitError> {
     let t = pb.period_secs;
     let omega = std::f64::consts::TAU / t;
     let y0 = pb.lift(pb.t0_secs, s)?;
@@ -464,14 +478,19 @@ fn harmonics(pb: &OrbitProblem, s: &[f64], samples: usize) -> Result<Vec<[f64; 3
     let joints: Vec<usize> = std::iter::once(cc)
         .chain(pb.passive_joints().iter().map(|j| j.index()))
         .collect();
-    Ok(joints
+    let harmonics = joints
         .iter()
         .map(|&j| {
             let v: Vec<f64> = tr.b_rad.iter().map(|b| b[j]).collect();
             let h = first_harmonic(&tr.t_secs, &v, omega);
             [h.offset, h.magnitude, h.phase]
         })
-        .collect())
+        .collect();
+    let (g0, g1) = (tr.g_world[0], tr.g_world[tr.len() - 1]);
+    let delta = pb
+        .frame
+        .conjugate(pb.model.snake(), &tr.b_rad[0], relative(g0, g1));
+    Ok((harmonics, delta))
 }
 
 /// Finds the periodic orbit nearest (in Newton's sense) to the passive
@@ -500,7 +519,7 @@ pub fn shoot(pb: &OrbitProblem, start: &[f64], opts: &ShootOptions) -> Result<Or
         })
         .collect();
     floquet.sort_by(|a, b| b.modulus.total_cmp(&a.modulus));
-    let h = harmonics(pb, &s, opts.samples)?;
+    let (h, displacement_body) = harmonics(pb, &s, opts.samples)?;
     let joints: Vec<OrbitJoint> = pb
         .passive_joints()
         .iter()
@@ -520,6 +539,8 @@ pub fn shoot(pb: &OrbitProblem, start: &[f64], opts: &ShootOptions) -> Result<Or
         joints,
         stable: floquet.iter().all(|m| m.modulus < 1.0),
         floquet,
+        displacement_body,
+        frame: pb.frame.to_string(),
         residual,
         iterations,
     })

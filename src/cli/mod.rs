@@ -13,6 +13,7 @@ pub mod fit;
 pub mod info;
 pub mod optimize;
 pub mod orbit;
+pub mod orbit_kinematic;
 pub mod parse;
 pub mod robot_args;
 pub mod serpentine;
@@ -68,7 +69,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Harmonic balance of the passive joints (§4.2, eq 20) and Fig 14-style phase maps.
     Balance(balance::Args),
-    /// Periodic orbits of the dynamic model by shooting, with Floquet stability.
+    /// Periodic orbits (steady states) of the kinematic or dynamic model, with
+    /// Floquet stability and the displacement per period.
     Orbit(orbit::Args),
     /// Fit springs and dampers to measured steady-state phase shifts (Table 1).
     Fit(fit::Args),

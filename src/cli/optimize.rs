@@ -6,11 +6,13 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use snakephase::jobs::optimize::{OptimizeJob, Problem};
+use snakephase::jobs::optimize::{objective_name, OptimizeJob, Problem};
 use snakephase::model::{Commanded, Snake};
+use snakephase::optimize::objective::DEFAULT_MULTIPLIER_MARGIN;
 use snakephase::optimize::{
     DynamicProblem, KinematicProblem, Objective, OptimizeError, SearchSettings, MAX_HARMONICS,
 };
+use snakephase::sim::frame::BodyFrame;
 
 use super::parse::{parse_init, with_default, BackendArg, JointPair};
 use super::robot_args::{DynamicRobotArgs, LINK_LENGTH};
@@ -86,6 +88,19 @@ pub enum ObjectiveArg {
     Rotation,
 }
 
+/// What the kinematic optimisation maximises, per period on the orbit.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum KinematicObjectiveArg {
+    /// |Δ(x, y)| in the frame (link lengths).
+    Displacement,
+    /// Signed Δx in the frame (link lengths).
+    X,
+    /// Signed Δy in the frame (link lengths).
+    Y,
+    /// Signed net turn (rad).
+    Rotation,
+}
+
 /// Arguments of `snakephase optimize kinematic`.
 #[derive(Debug, clap::Args)]
 pub struct KinematicArgs {
@@ -106,15 +121,25 @@ pub struct KinematicArgs {
     /// Bound B on |α(t)| of each commanded joint (rad).
     #[arg(long, allow_hyphen_values = true)]
     pub amplitude_max: f64,
-    /// What to maximise.
+    /// What to maximise, per period on the gait's stable periodic orbit.
     #[arg(long, value_enum, default_value = "displacement")]
-    pub objective: ObjectiveArg,
-    /// Warm-up cycles W.
+    pub objective: KinematicObjectiveArg,
+    #[arg(
+        long,
+        value_name = "link:K|com",
+        default_value = "link:1",
+        help = "Frame of the objective's displacement: link K's, or the links' centre of mass"
+    )]
+    pub frame: String,
+    /// Periods W simulated from --init before Newton finds the orbit.
     #[arg(long, default_value_t = 4)]
     pub warmup: usize,
-    /// Measured cycles C.
+    /// Periods of the optimum's figure after the warm-up.
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
+    #[arg(long, help = with_default(
+        "A feasible orbit's multipliers have modulus at most 1 - this", DEFAULT_MULTIPLIER_MARGIN))]
+    pub multiplier_margin: Option<f64>,
     /// Margin D on |det| of the row-normalised constraint matrix along the
     /// run. Default: 5e-3, lowered for a robot or start whose median |det|
     /// over the commanded square is below that of the 4-link robot
@@ -168,11 +193,22 @@ pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
         p.passive_init_rad[pos] = v;
     }
     p.objective = match a.objective {
-        ObjectiveArg::Speed => return Err(usage(
-            "--objective speed: the kinematic gait's period is fixed at 2*pi s; use displacement",
-        )),
-        o => objective(o),
+        KinematicObjectiveArg::Displacement => Objective::Displacement,
+        KinematicObjectiveArg::X => Objective::X,
+        KinematicObjectiveArg::Y => Objective::Y,
+        KinematicObjectiveArg::Rotation => Objective::Rotation,
     };
+    p.frame = a
+        .frame
+        .parse::<BodyFrame>()
+        .and_then(|f| f.check(&snake))
+        .map_err(usage)?;
+    if let Some(m) = a.multiplier_margin {
+        if !(m.is_finite() && (0.0..1.0).contains(&m)) {
+            return Err(usage(format!("--multiplier-margin {m} must be in [0, 1)")));
+        }
+        p.multiplier_margin = m;
+    }
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
     p.validate().map_err(usage)?;
@@ -290,15 +326,29 @@ fn run_job(job: OptimizeJob) -> Result<()> {
     });
     bar.finish_and_clear();
     let res = res?;
-    job.write(&res)?;
-    if let Some(p) = &job.png {
-        println!("figure: {}", p.display());
-    }
-    println!("optimum: {}", res.evaluation.value);
-    println!("single-harmonic start: {}", res.start.value);
+    let written = job.write(&res)?;
+    let (objective, per) = match &job.problem {
+        Problem::Kinematic(p) => (
+            p.objective,
+            format!("per period on the steady orbit, frame {}", p.frame),
+        ),
+        Problem::Dynamic(p) => (p.objective, "per measured cycle".to_string()),
+    };
+    let mu = res
+        .evaluation
+        .leading_multiplier
+        .map_or(String::new(), |m| format!(", leading multiplier {m:.4}"));
+    println!(
+        "optimum: {} {per} = {:.6}{mu}",
+        objective_name(objective),
+        res.evaluation.value
+    );
+    println!("single-harmonic start: {:.6}", res.start.value);
     match res.ratio {
         Some(r) => println!("ratio: {r}"),
         None => println!("ratio: none (the start is not a positive feasible value)"),
     }
+    let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    println!("wrote: {}", files.join(", "));
     Ok(())
 }

@@ -336,7 +336,7 @@ pub struct KinematicConfig {
 }
 
 /// The two gaits of the commanded joints, in the order of `cmd`.
-fn commanded_inputs(
+pub(super) fn commanded_inputs(
     snake: &Snake,
     cmd: Commanded,
     gaits: &[String],

@@ -209,13 +209,7 @@ impl BalanceJob {
                 sols.push(s);
             }
         }
-        let job = orbit_job::OrbitJob {
-            model: self.model.clone(),
-            input: self.input,
-            simulated_starts: 1,
-            json: None,
-            csv: None,
-        };
+        let job = orbit_job::OrbitJob::sinusoid(self.model.clone(), self.input);
         let pb = job.problem();
         Ok(sols
             .into_iter()

@@ -10,7 +10,8 @@
 //! - [`sweep`]: amplitude/frequency sweeps of the dynamic model to CSV.
 //! - [`optimize`]: gait optimisation and its best-gait config file.
 //! - [`balance`]: harmonic balance of the passive joints and phase maps.
-//! - [`orbit`]: periodic orbits by shooting, with Floquet stability.
+//! - [`orbit`], [`orbit_kinematic`]: periodic orbits of the dynamic and the
+//!   kinematic model, with Floquet stability.
 //! - [`fit`]: springs and dampers fitted to measured phase shifts.
 //! - [`serpentine`]: the serpentine supplement's tables.
 
@@ -20,6 +21,7 @@ pub mod fit;
 pub mod loops;
 pub mod optimize;
 pub mod orbit;
+pub mod orbit_kinematic;
 pub mod run_figure;
 pub mod serpentine;
 pub mod simulate;

@@ -14,6 +14,7 @@ use anyhow::{Context as _, Result};
 use super::field::FieldJob;
 use super::run_figure::{cycle_numbers, height_grid, height_of, CycleNumbers, RunView};
 use super::InputError;
+use crate::analysis::kinematic_orbit::KinematicOrbit;
 use crate::export::{self, OutputKind, OutputSet, Table};
 use crate::field::area::corrected_displacement;
 use crate::field::{BodyRow, Component, Field, Precision};
@@ -106,7 +107,7 @@ impl OptimizeJob {
             set.stage(p, &crate::render::encode(&fig, &img)?)?;
         }
         let text = match &self.problem {
-            Problem::Kinematic(p) => best_toml(p, res),
+            Problem::Kinematic(p) => best_toml(p, res, &steady_check(p, res)?),
             Problem::Dynamic(p) => best_dynamic_toml(p, res),
         };
         set.stage(&self.out, text.as_bytes())?;
@@ -142,24 +143,100 @@ pub fn log_table(res: &OptimizeResult) -> Table {
     t
 }
 
+/// Periods a returned kinematic gait is simulated from its orbit before it
+/// is written: it must complete them with the passive joints periodic.
+pub const VERIFY_PERIODS: usize = 100;
+
+/// The optimum's steady orbit, checked by simulation.
+#[derive(Debug, Clone)]
+pub struct SteadyCheck {
+    /// The orbit (multipliers from the variational equation).
+    pub orbit: KinematicOrbit,
+    /// Largest change of a passive joint over the last verified period
+    /// (rad): zero to the integrator's accuracy on a stable orbit.
+    pub drift_rad: f64,
+}
+
+/// Finds the optimum's stable orbit again (multipliers from the
+/// variational equation) and simulates [`VERIFY_PERIODS`] periods from it
+/// with the plain simulator's events, as `simulate --config` will.
+///
+/// # Errors
+/// When the optimum has no stable orbit, or the verifying run stops or
+/// drifts off the orbit (more than 1e-6 rad per period): nothing is
+/// written.
+pub fn steady_check(p: &KinematicProblem, res: &OptimizeResult) -> Result<SteadyCheck> {
+    let [a, b] = res.gaits.as_slice() else {
+        anyhow::bail!("{} gaits for the kinematic problem", res.gaits.len());
+    };
+    let gaits = [a.clone(), b.clone()];
+    let (orbit, _) = p.steady(&gaits, true).map_err(|_| {
+        anyhow::anyhow!("the optimum's periodic orbit could not be found again; nothing written")
+    })?;
+    if !orbit.stable {
+        anyhow::bail!(
+            "the optimum's orbit is unstable (leading multiplier {:.4}); nothing written",
+            orbit.leading_modulus()
+        );
+    }
+    let mut pb = p.orbit_problem(&gaits);
+    pb.det_floor = None;
+    let run = pb
+        .run(&orbit.state, VERIFY_PERIODS, 1)
+        .map_err(|f| anyhow::anyhow!("the optimum, simulated {VERIFY_PERIODS} periods from its orbit, stopped: {f}; nothing written"))?;
+    let passive = pb.passive();
+    let tr = &run.trajectory;
+    let n = tr.len();
+    let drift_rad = if n >= 2 {
+        passive
+            .iter()
+            .map(|&k| (tr.b_rad[n - 1][k] - tr.b_rad[n - 2][k]).abs())
+            .fold(0.0, f64::max)
+    } else {
+        0.0
+    };
+    if drift_rad > 1e-6 {
+        anyhow::bail!(
+            "the optimum drifts {drift_rad:.2e} rad per period off its orbit after \
+             {VERIFY_PERIODS} periods; nothing written"
+        );
+    }
+    Ok(SteadyCheck { orbit, drift_rad })
+}
+
 /// The best gait as a `simulate kinematic --config` TOML file: links,
-/// link length, commanded joints, gait expressions, passive initial angles,
-/// event thresholds and the integrator options of the objective, so that
-/// `--t-end (W + C)·2π --summary` reproduces the per-cycle displacements.
+/// link length, commanded joints, gait expressions, the passive joints'
+/// initial angles on the steady orbit, event thresholds and the integrator
+/// options of the objective; its comments record the orbit's multipliers
+/// and displacement per period.
 #[must_use]
-pub fn best_toml(p: &KinematicProblem, res: &OptimizeResult) -> String {
+pub fn best_toml(p: &KinematicProblem, res: &OptimizeResult, steady: &SteadyCheck) -> String {
     let e = &res.evaluation;
+    let o = &steady.orbit;
     let mut s = String::new();
     s.push_str(&format!(
-        "# Optimised gait: {:?} objective {} per cycle over {} measured cycles after {} \
-         warm-up cycles (t_end = {} s); best single-harmonic start {}; min |det| {}\n",
-        p.objective,
+        "# Optimised gait: {} per period on its steady orbit, {} (frame {}); best \
+         single-harmonic start {}; min |det| {:.4e} on the orbit\n",
+        objective_name(p.objective),
         e.value,
-        p.measured_cycles,
-        p.warmup_cycles,
-        (p.warmup_cycles + p.measured_cycles) as f64 * TAU,
+        p.frame,
         res.start.value,
-        e.min_det.unwrap_or(f64::NAN),
+        o.min_det,
+    ));
+    let mu: Vec<String> = o
+        .floquet
+        .iter()
+        .map(|m| format!("{:.6}", m.modulus))
+        .collect();
+    s.push_str(&format!(
+        "# Steady orbit: the passive joints start on it (init); multipliers |mu| [{}] \
+         (stable below 1); displacement per period dx {:.6}, dy {:.6} (R), dtheta {:.6} rad; \
+         simulated {VERIFY_PERIODS} periods from it: passive joints periodic to {:.1e} rad\n",
+        mu.join(", "),
+        o.displacement_body[0],
+        o.displacement_body[1],
+        o.displacement_body[2],
+        steady.drift_rad,
     ));
     s.push_str(&format!("links = {}\n", p.snake.joints() + 1));
     s.push_str(&format!("link_length = {:?}\n", p.snake.link_length()));
@@ -174,13 +251,11 @@ pub fn best_toml(p: &KinematicProblem, res: &OptimizeResult) -> String {
         .map(|(j, g)| format!("\"a{}={}\"", j.number(), g.to_expression()))
         .collect();
     s.push_str(&format!("gait = [{}]\n", gaits.join(", ")));
-    let passive: Vec<usize> = (0..p.snake.joints())
-        .filter(|&i| i != p.commanded.first.index() && i != p.commanded.second.index())
-        .collect();
-    let init: Vec<String> = passive
+    let init: Vec<String> = o
+        .joints
         .iter()
-        .zip(&p.passive_init_rad)
-        .map(|(i, v)| format!("\"a{}={v:?}\"", i + 1))
+        .zip(&o.state)
+        .map(|(j, v)| format!("\"{j}={v:?}\""))
         .collect();
     s.push_str(&format!("init = [{}]\n", init.join(", ")));
     s.push_str(&format!("lock_tol = {:?}\n", p.lock_tol));
@@ -188,6 +263,18 @@ pub fn best_toml(p: &KinematicProblem, res: &OptimizeResult) -> String {
     s.push_str(&format!("rtol = {:?}\n", p.options.rtol));
     s.push_str(&format!("atol = {:?}\n", p.options.atol));
     s
+}
+
+/// The objective's name with its unit per period, as outputs state it.
+#[must_use]
+pub fn objective_name(o: Objective) -> &'static str {
+    match o {
+        Objective::Displacement => "displacement |(dx, dy)| (link lengths)",
+        Objective::X => "dx (link lengths)",
+        Objective::Y => "dy (link lengths)",
+        Objective::Rotation => "net turn dtheta (rad)",
+        Objective::Speed => "speed |(dx, dy)|/T (link lengths per second)",
+    }
 }
 
 /// The best gait as a `simulate dynamic --config` TOML file: links, robot
@@ -286,6 +373,11 @@ pub fn replay(problem: &Problem, gaits: &[FourierGait]) -> Result<OptimumRun> {
     match (problem, gaits) {
         (Problem::Kinematic(p), [a, b]) => {
             let gs = [a.clone(), b.clone()];
+            // Drawn on its steady orbit when it has one.
+            let mut p = p.clone();
+            if let Ok((o, _)) = p.steady(&gs, false) {
+                p.passive_init_rad = o.state;
+            }
             let run = p
                 .run(&gs, p.margin_det_tol(p.start_det(&gs)))
                 .context("simulating the optimum")?;

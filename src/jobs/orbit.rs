@@ -18,9 +18,11 @@ use crate::analysis::harmonic_balance::{self, BalanceInput, BalanceOptions, Bala
 use crate::analysis::orbit::{
     find_orbits, start_from_balance, steady_state, Orbit, OrbitProblem, ShootOptions, SteadyOptions,
 };
-use crate::export::{self, Table};
-use crate::gait::Sinusoid;
+use crate::export::{self, OutputError, OutputKind, OutputSet, Table};
+use crate::gait::{JointInput, Sinusoid};
 use crate::model::dynamics::DynamicModel;
+use crate::numerics::fourier::first_harmonic;
+use crate::sim::frame::BodyFrame;
 
 /// The lag convention, in words, as every output states it.
 pub const LAG_CONVENTION: &str = "lag = wrap(phase_passive - phase_a1), rad in (-pi, pi]; \
@@ -43,16 +45,26 @@ pub const GUESS_LAGS_RAD: [f64; 4] = [-2.5, -1.0, 1.0, 2.5];
 /// Starts closer than this to an earlier start (∞-norm) are dropped.
 pub const START_TOL: f64 = 2e-2;
 
-/// One `orbit` run, checked.
+/// One `orbit dynamic` run, checked.
 #[derive(Debug, Clone)]
 pub struct OrbitJob {
     /// The dynamic model, α1 commanded.
     pub model: DynamicModel,
-    /// The input α1 = A1 + B1 cos ωt.
-    pub input: BalanceInput,
+    /// The commanded joint's input, periodic with `period_secs`.
+    pub input: Arc<dyn JointInput>,
+    /// Its period T (s).
+    pub period_secs: f64,
+    /// The input as α1 = A1 + B1 cos ωt when it is one, which seeds the
+    /// search with harmonic-balance solutions.
+    pub sinusoid: Option<BalanceInput>,
+    /// The gait as given (`a1=EXPR`), for the outputs; `None` for a
+    /// sinusoid given by its numbers.
+    pub gait_text: Option<String>,
     /// Simulated starts K (≥ 1): initial passive angles 0, +0.4, −0.4,
     /// +0.8, … rad, every passive joint alike, at rest.
     pub simulated_starts: usize,
+    /// Frame of the displacement per period.
+    pub frame: BodyFrame,
     /// JSON target, if any.
     pub json: Option<PathBuf>,
     /// CSV target, if any.
@@ -97,17 +109,55 @@ fn shifted(sol: &BalanceSolution, n_harm: usize, d: f64) -> Vec<f64> {
 }
 
 impl OrbitJob {
-    /// The shooting problem of the job (section t_0 = 0).
+    /// The job for α1 = A1 + B1 cos ωt, one simulated start, no files.
     #[must_use]
-    pub fn problem(&self) -> OrbitProblem {
-        let i = self.input;
+    pub fn sinusoid(model: DynamicModel, i: BalanceInput) -> Self {
         let input = Arc::new(Sinusoid {
             offset: i.offset_rad,
             amplitude: i.amplitude_rad,
             omega: i.omega,
             phase: 0.0,
         });
-        OrbitProblem::new(self.model.clone(), input, std::f64::consts::TAU / i.omega)
+        Self {
+            model,
+            input,
+            period_secs: std::f64::consts::TAU / i.omega,
+            sinusoid: Some(i),
+            gait_text: None,
+            simulated_starts: 1,
+            frame: BodyFrame::Head,
+            json: None,
+            csv: None,
+        }
+    }
+
+    /// The input's angular frequency 2π/T (rad/s).
+    #[must_use]
+    pub fn omega(&self) -> f64 {
+        std::f64::consts::TAU / self.period_secs
+    }
+
+    /// The shooting problem of the job (section t_0 = 0).
+    #[must_use]
+    pub fn problem(&self) -> OrbitProblem {
+        let mut pb = OrbitProblem::new(self.model.clone(), self.input.clone(), self.period_secs);
+        pb.frame = self.frame;
+        pb
+    }
+
+    /// Declares the outputs before any work.
+    ///
+    /// # Errors
+    /// [`OutputError`] for a bad or repeated path.
+    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+        let mut set = OutputSet::new();
+        if let Some(p) = &self.json {
+            set.plan(p, OutputKind::new("--json", "json"))?;
+        }
+        if let Some(p) = &self.csv {
+            set.plan(p, OutputKind::new("--csv", "csv"))?;
+        }
+        Ok(set)
     }
 
     /// Harmonic-balance starts: for each order of [`BALANCE_ORDERS`] the
@@ -117,36 +167,47 @@ impl OrbitJob {
     #[must_use]
     pub fn balance_starts(&self) -> Vec<Vec<f64>> {
         let mut out = Vec::new();
+        let Some(input) = self.sinusoid else {
+            return out;
+        };
         let mut md = self.model.clone();
         for n in BALANCE_ORDERS {
             let opts = BalanceOptions {
                 harmonics: n,
                 ..BalanceOptions::default()
             };
-            let Ok(sol) = harmonic_balance::solve(&mut md, self.input, &opts, None) else {
+            let Ok(sol) = harmonic_balance::solve(&mut md, input, &opts, None) else {
                 continue;
             };
-            out.push(start_from_balance(&sol, self.input.omega, 0.0));
+            out.push(start_from_balance(&sol, input.omega, 0.0));
             for d in [ASYMMETRIC_OFFSET_RAD, -ASYMMETRIC_OFFSET_RAD] {
                 let warm = shifted(&sol, n, d);
-                if let Ok(s) = harmonic_balance::solve(&mut md, self.input, &opts, Some(&warm)) {
-                    out.push(start_from_balance(&s, self.input.omega, 0.0));
+                if let Ok(s) = harmonic_balance::solve(&mut md, input, &opts, Some(&warm)) {
+                    out.push(start_from_balance(&s, input.omega, 0.0));
                 }
             }
         }
         out
     }
 
-    /// First-harmonic guesses α_p = B1 cos(ωt − lag) at t = 0, every
-    /// passive joint alike, for the lags of [`GUESS_LAGS_RAD`].
+    /// First-harmonic guesses α_p = A1 + B1 cos(ωt − lag) at t = 0, every
+    /// passive joint alike, for the lags of [`GUESS_LAGS_RAD`] (A1, B1 the
+    /// offset and first-harmonic magnitude of the input).
     #[must_use]
     pub fn harmonic_guesses(&self, pb: &OrbitProblem) -> Vec<Vec<f64>> {
         let np = pb.passive_joints().len();
-        let (b1, w) = (self.input.amplitude_rad, self.input.omega);
+        let w = self.omega();
+        let n = 256;
+        let ts: Vec<f64> = (0..n)
+            .map(|k| self.period_secs * k as f64 / n as f64)
+            .collect();
+        let vs: Vec<f64> = ts.iter().map(|&t| self.input.at(t).angle_rad).collect();
+        let h = first_harmonic(&ts, &vs, w);
+        let (a1, b1) = (h.offset, h.magnitude);
         GUESS_LAGS_RAD
             .iter()
             .map(|lag| {
-                let mut s = vec![self.input.offset_rad + b1 * lag.cos(); np];
+                let mut s = vec![a1 + b1 * lag.cos(); np];
                 s.extend(vec![b1 * w * lag.sin(); np]);
                 s
             })
@@ -184,6 +245,7 @@ impl OrbitJob {
     /// # Errors
     /// [`InputError`] when the problem is rejected; I/O failures.
     pub fn run(&self) -> Result<OrbitReport> {
+        let mut set = self.plan().map_err(InputError::of)?;
         let pb = self.problem();
         let mut starts = self.balance_starts();
         starts.extend(self.harmonic_guesses(&pb));
@@ -216,21 +278,20 @@ impl OrbitJob {
             folded,
         };
         if let Some(p) = &self.json {
-            export::write_json(p, &self.json_value(&report))?;
+            let text = serde_json::to_string_pretty(&self.json_value(&report))?;
+            set.stage(p, format!("{text}\n").as_bytes())?;
         }
         if let Some(p) = &self.csv {
-            export::write_atomic(
-                p,
-                &orbit_table(&report.orbits, self.input.omega).into_bytes(),
-            )?;
+            set.stage(p, &orbit_table(&report.orbits, self.omega()).into_bytes())?;
         }
+        set.commit()?;
         Ok(report)
     }
 
     /// The JSON of a report: the convention, the input, and key `orbits`.
     #[must_use]
     pub fn json_value(&self, r: &OrbitReport) -> Value {
-        let w = self.input.omega;
+        let w = self.omega();
         let orbits: Vec<Value> = r
             .orbits
             .iter()
@@ -242,10 +303,16 @@ impl OrbitJob {
                 v
             })
             .collect();
-        let i = self.input;
+        let input = match (self.sinusoid, &self.gait_text) {
+            (_, Some(g)) => json!({"gait": g, "period": self.period_secs, "omega": w}),
+            (Some(i), None) => json!({"A1": i.offset_rad, "B1": i.amplitude_rad, "omega": w}),
+            (None, None) => json!({"period": self.period_secs, "omega": w}),
+        };
         json!({
+            "model": "dynamic",
             "lag_convention": LAG_CONVENTION,
-            "input": {"A1": i.offset_rad, "B1": i.amplitude_rad, "omega": w},
+            "input": input,
+            "frame": self.frame.to_string(),
             "starts": r.starts, "failed_starts": r.failed, "folded_simulated_starts": r.folded,
             "orbits": orbits, "command_line": export::command_line(),
             "provenance": export::Provenance::build().to_json(),
@@ -253,7 +320,8 @@ impl OrbitJob {
     }
 }
 
-/// One row per orbit: stability, leading multiplier modulus, residual,
+/// One row per orbit: stability, leading multiplier modulus, residual, the
+/// displacement per period (x, y in R, θ in rad, in the job's frame),
 /// then per passive joint its offset, magnitude and lag (rad, and s =
 /// lag/ω), and every multiplier modulus joined by `;`. The lag columns
 /// are named after the convention: `lag_<joint>_rad_passive_minus_a1`.
@@ -268,6 +336,9 @@ pub fn orbit_table(orbits: &[Orbit], omega: f64) -> Table {
         "stable".into(),
         "leading_multiplier".into(),
         "residual".into(),
+        "dx_per_period".into(),
+        "dy_per_period".into(),
+        "dtheta_per_period_rad".into(),
     ];
     for j in &joints {
         header.push(format!("offset_{j}_rad"));
@@ -283,6 +354,9 @@ pub fn orbit_table(orbits: &[Orbit], omega: f64) -> Table {
             o.stable.to_string(),
             format!("{:.6}", o.floquet.first().map_or(f64::NAN, |m| m.modulus)),
             format!("{:.3e}", o.residual),
+            format!("{:.9}", o.displacement_body[0]),
+            format!("{:.9}", o.displacement_body[1]),
+            format!("{:.9}", o.displacement_body[2]),
         ];
         for j in &o.joints {
             row.push(format!("{:.6}", j.offset_rad));

@@ -63,8 +63,10 @@ pub enum OptimizeError {
     /// The settings leave no gait that could run without an event.
     #[error("no feasible gait: {0}")]
     NoFeasibleGait(String),
-    /// Every simulated candidate was infeasible (locked, singular, folded).
-    #[error("all {evaluations} simulated gaits were infeasible (lock, singular or fold event)")]
+    /// Every simulated candidate was infeasible: none had a stable periodic
+    /// orbit clear of the singular set and the lock (kinematic), or every
+    /// run stopped at an event (dynamic).
+    #[error("no steady gait: all {evaluations} simulated gaits were infeasible (no stable periodic orbit of the passive joints clear of the singular set and the lock at ±pi, or a lock, singular or fold event); a passive joint ahead of the commanded ones, or the wrong direction of travel, runs to the lock; nothing written")]
     AllInfeasible {
         /// Simulations run.
         evaluations: usize,

@@ -6,11 +6,15 @@ use std::sync::Arc;
 
 use super::fourier::{check_harmonics, FourierGait, BOUND_SAMPLES};
 use super::OptimizeError;
+use crate::analysis::kinematic_orbit::{
+    describe, newton, KinematicOrbit, KinematicOrbitProblem, SearchOptions,
+};
 use crate::analysis::steady::cycles;
 use crate::gait::JointInput;
 use crate::model::dynamics::DynamicModel;
 use crate::model::{Commanded, Snake};
 use crate::sim::dynamic::{DynamicRun, DynamicSim, DEFAULT_FOLD_MARGIN_RAD};
+use crate::sim::frame::BodyFrame;
 use crate::sim::integrator::Options;
 use crate::sim::kinematic::{
     simulate, CommandInput, KinematicRun, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL,
@@ -53,7 +57,21 @@ pub const MARGIN_WEIGHT: f64 = 10.0;
 /// scored with the smooth penalty instead of a flat one.
 pub const HARD_FRACTION: f64 = 0.5;
 
-/// What to maximise, averaged over the C measured cycles.
+/// Default margin of a feasible orbit's multipliers from the unit circle:
+/// |μ| ≤ 0.95, so a perturbation decays at least 5 % per period (a
+/// multiplier closer to 1 is a steady state the robot barely returns to).
+pub const DEFAULT_MULTIPLIER_MARGIN: f64 = 0.05;
+
+/// Default distance (rad) a feasible orbit keeps every passive joint from
+/// the lock at ±π, where one link folds onto the next (Fig 6).
+pub const DEFAULT_ORBIT_FOLD_MARGIN_RAD: f64 = 0.1;
+
+/// Newton's tolerance on the return map of an evaluated gait (rad): the
+/// integrator's noise floor at the objective's tolerances is ~1e-10.
+const ORBIT_TOL: f64 = 1e-8;
+
+/// What to maximise: per period on the steady orbit (the kinematic
+/// objective), or averaged over the C measured cycles (the dynamic one).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Objective {
     /// |Δ(x, y)| per cycle in link 1's frame at the cycle start (units of R).
@@ -89,6 +107,9 @@ pub struct Evaluation {
     /// Smallest |det| of the row-normalised kinematic constraint matrix over the
     /// output samples (None for the dynamic model or an aborted run).
     pub min_det: Option<f64>,
+    /// Largest modulus of the periodic orbit's Floquet multipliers (None
+    /// where no orbit was found; 0 without passive joints).
+    pub leading_multiplier: Option<f64>,
 }
 
 impl Evaluation {
@@ -109,7 +130,38 @@ impl Evaluation {
             rotation: 0.0,
             speed: 0.0,
             min_det: None,
+            leading_multiplier: None,
         }
+    }
+
+    /// The per-period quantities of a steady displacement `d` (x, y, θ
+    /// over one period of `period_secs`, in the objective's frame), scored
+    /// for `objective`.
+    #[must_use]
+    pub fn from_displacement(d: [f64; 3], period_secs: f64, objective: Objective) -> Self {
+        let displacement = d[0].hypot(d[1]);
+        let mut e = Self {
+            value: 0.0,
+            feasible: true,
+            displacement,
+            x: d[0],
+            y: d[1],
+            rotation: d[2],
+            speed: displacement / period_secs,
+            min_det: None,
+            leading_multiplier: None,
+        };
+        e.value = match objective {
+            Objective::Displacement => e.displacement,
+            Objective::X => e.x,
+            Objective::Y => e.y,
+            Objective::Rotation => e.rotation,
+            Objective::Speed => e.speed,
+        };
+        if !e.value.is_finite() {
+            return Self::infeasible(0.0);
+        }
+        e
     }
 
     /// The mean per-cycle quantities of the last `measured` cycles of a
@@ -142,6 +194,7 @@ impl Evaluation {
             rotation: mean(&|d| d[2]),
             speed: displacement / period_secs,
             min_det: None,
+            leading_multiplier: None,
         };
         e.value = match objective {
             Objective::Displacement => e.displacement,
@@ -221,6 +274,12 @@ pub struct KinematicProblem {
     pub det_tol: f64,
     /// Lock tolerance (rad).
     pub lock_tol: f64,
+    /// The frame of the objective's displacement.
+    pub frame: BodyFrame,
+    /// A feasible orbit's multipliers have modulus at most 1 − this.
+    pub multiplier_margin: f64,
+    /// A feasible orbit keeps every passive joint this far from ±π (rad).
+    pub fold_margin_rad: f64,
     /// Integrator options (`dt_out` a divisor of the period).
     pub options: Options,
 }
@@ -245,6 +304,9 @@ impl KinematicProblem {
             det_min: DEFAULT_DET_MIN,
             det_tol: DEFAULT_DET_TOL,
             lock_tol: DEFAULT_LOCK_TOL,
+            frame: BodyFrame::Head,
+            multiplier_margin: DEFAULT_MULTIPLIER_MARGIN,
+            fold_margin_rad: DEFAULT_ORBIT_FOLD_MARGIN_RAD,
             options: Options {
                 dt_out: TAU / SAMPLES_PER_PERIOD as f64,
                 ..Options::default()
@@ -351,77 +413,120 @@ impl KinematicProblem {
         })
     }
 
-    /// Simulates (W + C) periods of the two gaits and scores the last C.
-    ///
-    /// The margin D is a terminal event of the simulation (|det| = D, the
-    /// singular event at det_tol = D / |det_0|), checked at every
-    /// integrator step and located on its dense output like the lock
-    /// events, not checked on the output samples. A run that completes is
-    /// feasible unless det changes sign between two output samples (a
-    /// second guard: the signed event function det / det_0 − tol catches a
-    /// crossing of the singular set within one step; such a run gets the
-    /// full margin penalty `MARGIN_WEIGHT`). One stopped by the
-    /// margin event (or starting inside it) is run again with the hard
-    /// floor D · [`HARD_FRACTION`] and, if it completes, scored with the
-    /// smooth exterior penalty of its smallest sampled |det|.
+    /// Scores the gaits on their steady motion: the passive joints' stable
+    /// periodic orbit ([`crate::analysis::kinematic_orbit`]), reached by
+    /// W periods of simulation from the problem's start and Newton on the
+    /// return map from there. Infeasible: a run that stops (lock, singular
+    /// set) before the orbit is found, no orbit, an orbit whose leading
+    /// multiplier is within [`Self::multiplier_margin`] of 1, one that
+    /// comes within [`Self::fold_margin_rad`] of a lock at ±π, or one that
+    /// crosses the singular set; an orbit whose smallest sampled |det| is
+    /// below the margin D is infeasible with the smooth exterior penalty
+    /// −`MARGIN_WEIGHT`·((D − r)/D)². The value is the objective per period
+    /// on the orbit, in the problem's frame.
     #[must_use]
     pub fn evaluate(&self, gaits: &[FourierGait; 2]) -> Evaluation {
+        match self.steady(gaits, false) {
+            Ok((_, e)) => e,
+            Err(e) => e,
+        }
+    }
+
+    /// The return-map problem of two gaits, with the margin's hard floor
+    /// D · [`HARD_FRACTION`] as each run's singular event.
+    #[must_use]
+    pub fn orbit_problem(&self, gaits: &[FourierGait; 2]) -> KinematicOrbitProblem {
+        let inputs = gaits.clone().map(|g| Arc::new(g) as Arc<dyn JointInput>);
+        let mut pb = KinematicOrbitProblem::new(self.snake, self.commanded, inputs, TAU);
+        pb.frame = self.frame;
+        pb.det_tol = self.det_tol;
+        pb.det_floor = Some(self.det_min * HARD_FRACTION);
+        pb.lock_tol = self.lock_tol;
+        pb.options = Options {
+            dt_out: TAU,
+            ..self.options
+        };
+        pb
+    }
+
+    /// The steady orbit of two gaits and its evaluation (see
+    /// [`Self::evaluate`]); with `variational`, the multipliers come from
+    /// the variational equation rather than Newton's Jacobian (for the
+    /// reported optimum).
+    ///
+    /// # Errors
+    /// The (infeasible) evaluation of gaits without a usable orbit.
+    pub fn steady(
+        &self,
+        gaits: &[FourierGait; 2],
+        variational: bool,
+    ) -> Result<(KinematicOrbit, Evaluation), Evaluation> {
         if gaits
             .iter()
             .any(|g| g.max_abs() > self.bound_rad * (1.0 + 1e-9))
         {
-            return Evaluation::infeasible(0.0);
+            return Err(Evaluation::infeasible(0.0));
         }
-        let det0 = self.start_det(gaits);
-        let t_end = self.t_end_secs();
-        if det0 > self.det_min {
-            match self.run(gaits, self.margin_det_tol(det0)) {
-                Ok(run) if !matches!(run.trajectory.ending, Ending::Singular { .. }) => {
-                    let mut e = self.score_run(&run.trajectory);
-                    if e.feasible && self.crosses(&run.trajectory) {
-                        e.min_det = Some(0.0);
-                        e.feasible = false;
-                        e.value -= MARGIN_WEIGHT;
-                    } else if e.feasible {
-                        e.min_det = Some(self.min_det(&run.trajectory));
-                    }
-                    return e;
-                }
-                Ok(_) => {}
-                Err(e) => return Evaluation::infeasible(error_time(&e) / t_end),
+        if self.start_det(gaits) <= self.det_min * HARD_FRACTION {
+            return Err(Evaluation::infeasible(0.0));
+        }
+        let pb = self.orbit_problem(gaits);
+        let w = self.warmup_cycles.max(1);
+        let mut s = self.passive_init_rad.clone();
+        if !s.is_empty() {
+            for k in 0..w {
+                s = pb
+                    .period_map(&s)
+                    .map_err(|_| Evaluation::infeasible(0.5 * k as f64 / w as f64))?;
             }
         }
-        if det0 <= self.det_min * HARD_FRACTION {
-            return Evaluation::infeasible(0.0);
+        let opts = SearchOptions {
+            tol: ORBIT_TOL,
+            max_newton: 12,
+            variational,
+            ..SearchOptions::default()
+        };
+        let (fixed, residual, iterations, jac) = if s.is_empty() {
+            (s, 0.0, 0, nalgebra::DMatrix::zeros(0, 0))
+        } else {
+            newton(&pb, &s, &opts).map_err(|_| Evaluation::infeasible(0.5))?
+        };
+        let mono = (!variational).then_some(&jac);
+        let (orbit, tr) = describe(&pb, &fixed, residual, iterations, mono)
+            .map_err(|_| Evaluation::infeasible(0.5))?;
+        let mu = orbit.leading_modulus();
+        let mut e = Evaluation::from_displacement(orbit.displacement_body, TAU, self.objective);
+        e.min_det = Some(orbit.min_det);
+        e.leading_multiplier = Some(mu);
+        if mu >= 1.0 - self.multiplier_margin {
+            // Graded by how far the orbit is from stable: a search can
+            // climb towards stability.
+            let f = 0.5 + 0.4 * ((1.0 - self.multiplier_margin) / mu).min(1.0);
+            let mut bad = Evaluation::infeasible(f);
+            bad.leading_multiplier = Some(mu);
+            return Err(bad);
         }
-        match self.run(gaits, self.hard_det_tol(det0)) {
-            Ok(run) => {
-                let e = self.score_run(&run.trajectory);
-                if e.feasible {
-                    self.inside_margin(e, &run.trajectory)
-                } else {
-                    e
-                }
-            }
-            Err(e) => Evaluation::infeasible(error_time(&e) / t_end),
+        if orbit.lock_margin_rad < self.fold_margin_rad {
+            let mut bad = Evaluation::infeasible(0.9);
+            bad.leading_multiplier = Some(mu);
+            return Err(bad);
         }
+        if self.crosses(&tr) {
+            e.min_det = Some(0.0);
+            e.feasible = false;
+            e.value -= MARGIN_WEIGHT;
+            return Err(e);
+        }
+        if orbit.min_det < self.det_min {
+            return Err(self.inside_margin(e, &tr));
+        }
+        Ok((orbit, e))
     }
 
     /// (W + C) · 2π (s): the length of an evaluated run.
     #[must_use]
     pub fn t_end_secs(&self) -> f64 {
         (self.warmup_cycles + self.measured_cycles) as f64 * TAU
-    }
-
-    /// The scored part of a run of [`Self::t_end_secs`].
-    fn score_run(&self, traj: &Trajectory) -> Evaluation {
-        score(
-            traj,
-            self.t_end_secs(),
-            TAU,
-            self.measured_cycles,
-            self.objective,
-        )
     }
 
     /// Simulates (W + C) periods of the two gaits with the singular event

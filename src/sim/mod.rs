@@ -7,6 +7,7 @@
 
 pub mod closed_loop;
 pub mod dynamic;
+pub mod frame;
 pub mod integrator;
 pub mod kinematic;
 pub mod pipeline;

@@ -1,0 +1,197 @@
+//! `snakephase orbit kinematic`: the periodic orbits of the kinematic model
+//! (§3) under a periodic gait of the two commanded joints — the fixed
+//! points of the passive joints' one-period return map, with their
+//! multipliers, displacement per period, and where every start ends.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use snakephase::analysis::kinematic_orbit::{KinematicOrbitProblem, SearchOptions};
+use snakephase::jobs::orbit_kinematic::{fates_summary, KinematicOrbitJob, MULTIPLIER_CONVENTION};
+use snakephase::model::{Commanded, Snake};
+use snakephase::sim::frame::BodyFrame;
+use snakephase::sim::kinematic::{DEFAULT_DET_TOL, DEFAULT_LOCK_TOL};
+
+use super::parse::{parse_init, positive, with_default, JointPair};
+use super::robot_args::LINK_LENGTH;
+use super::simulate::{commanded_inputs, PERIOD};
+use super::usage;
+
+/// Default lattice starts per passive joint.
+const PER_AXIS: usize = 5;
+/// Most starts of one search.
+const MAX_STARTS: usize = 243;
+
+/// Arguments of `snakephase orbit kinematic`.
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "An orbit is a fixed point of the passive joints' return map \
+    P(a_p(0)) = a_p(T); its multipliers are the eigenvalues of DP (stable when every modulus \
+    is below 1). Starts that reach no orbit end at a lock (a passive joint at ±pi, Fig 6) or \
+    at the singular set."
+)]
+pub struct Args {
+    #[arg(long, default_value_t = 3, help = "Number of links m (3..=32)")]
+    pub links: usize,
+    #[arg(
+        long,
+        value_name = "I,J",
+        default_value = "1,2",
+        help = "The two commanded joints i,j (1-based, 1,2 or a1,a2)"
+    )]
+    pub commanded: JointPair,
+    /// Gait of a commanded joint, `aK=EXPR` in t (seconds); one per
+    /// commanded joint, periodic with the period.
+    #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
+    pub gait: Vec<String>,
+    #[arg(long, help = with_default("Gait period T, s", "2*pi"))]
+    pub period: Option<f64>,
+    /// Initial angle of a passive joint, `aK=VALUE` (rad): the first start,
+    /// iterated as a simulation would run it; others start at 0.
+    #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
+    pub init: Vec<String>,
+    #[arg(long, value_name = "N", default_value_t = PER_AXIS,
+        help = "Lattice starts per passive joint, evenly in [-(pi-0.5), pi-0.5]")]
+    pub starts: usize,
+    #[arg(
+        long,
+        value_name = "link:K|com",
+        default_value = "link:1",
+        help = "Frame of the displacement: link K's, or the links' centre of mass"
+    )]
+    pub frame: String,
+    #[arg(long, help = with_default("Link length R, m (the unit of the positions x, y)", LINK_LENGTH))]
+    pub link_length: Option<f64>,
+    #[arg(long, help = with_default("Singular-configuration event: |det/det_0| threshold", DEFAULT_DET_TOL))]
+    pub det_tol: Option<f64>,
+    #[arg(long, help = with_default("Locking event: distance from ±pi, rad", DEFAULT_LOCK_TOL))]
+    pub lock_tol: Option<f64>,
+    /// JSON output (keys `orbits` and `starts`).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// CSV output, one row per orbit.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+}
+
+/// Validates the arguments into a job.
+fn job(a: &Args) -> Result<KinematicOrbitJob> {
+    let snake = Snake::new(a.links, a.link_length.unwrap_or(LINK_LENGTH)).map_err(usage)?;
+    let (i, j) = a.commanded.numbers();
+    let cmd = Commanded::new(&snake, i, j).map_err(usage)?;
+    let period = positive("period", a.period.unwrap_or(PERIOD))?;
+    let inputs = commanded_inputs(&snake, cmd, &a.gait, 2.0 * period)?;
+    let mut pb = KinematicOrbitProblem::new(snake, cmd, inputs, period);
+    if !pb.inputs_are_periodic() {
+        return Err(usage(format!(
+            "the gait is not periodic with period {period} s (give --period, or a periodic gait)"
+        )));
+    }
+    pb.frame = a
+        .frame
+        .parse::<BodyFrame>()
+        .and_then(|f| f.check(&snake))
+        .map_err(usage)?;
+    if let Some(d) = a.det_tol {
+        pb.det_tol = positive("det-tol", d)?;
+        if pb.det_tol >= 1.0 {
+            return Err(usage(format!("--det-tol {d} must be below 1")));
+        }
+    }
+    if let Some(l) = a.lock_tol {
+        pb.lock_tol = positive("lock-tol", l)?;
+    }
+    let passive = pb.passive();
+    let mut init = vec![0.0; passive.len()];
+    for t in &a.init {
+        let (k, v) = parse_init(t, "a3=0.5")?;
+        let joint = snake.joint(k).map_err(usage)?;
+        let Some(pos) = passive.iter().position(|&p| p == joint.index()) else {
+            return Err(usage(format!(
+                "--init {joint}: the joint is commanded; its gait sets it"
+            )));
+        };
+        if v.abs() >= std::f64::consts::PI - pb.lock_tol {
+            return Err(usage(format!("--init {t}: the joint starts locked at ±pi")));
+        }
+        init[pos] = v;
+    }
+    let total = a
+        .starts
+        .checked_pow(passive.len() as u32)
+        .unwrap_or(usize::MAX);
+    if a.starts == 0 || total > MAX_STARTS {
+        return Err(usage(format!(
+            "--starts {} gives {} lattice starts over {} passive joints (1..={MAX_STARTS} allowed)",
+            a.starts,
+            if total == usize::MAX {
+                "too many".to_string()
+            } else {
+                total.to_string()
+            },
+            passive.len()
+        )));
+    }
+    Ok(KinematicOrbitJob {
+        problem: pb,
+        gaits: a.gait.clone(),
+        init,
+        per_axis: a.starts,
+        options: SearchOptions::default(),
+        json: a.json.clone(),
+        csv: a.csv.clone(),
+    })
+}
+
+/// Runs `snakephase orbit kinematic`: one block per distinct orbit.
+///
+/// # Errors
+/// [`super::UsageError`] for bad input; I/O failures.
+pub fn run(a: Args) -> Result<()> {
+    let job = job(&a)?;
+    let s = job.run()?;
+    println!("# {MULTIPLIER_CONVENTION}");
+    println!(
+        "# {} periodic orbits; {} starts (the initial state and a {}-per-joint lattice): {}",
+        s.orbits.len(),
+        s.starts.len(),
+        job.per_axis,
+        fates_summary(&s)
+    );
+    for (k, o) in s.orbits.iter().enumerate() {
+        let state: Vec<String> = o
+            .joints
+            .iter()
+            .zip(&o.state)
+            .map(|(j, v)| format!("{j} = {v:.6}"))
+            .collect();
+        let mu: Vec<String> = o
+            .floquet
+            .iter()
+            .map(|m| {
+                if m.im.abs() > 1e-9 {
+                    format!("{:.4}{:+.4}i (|mu| {:.4})", m.re, m.im, m.modulus)
+                } else {
+                    format!("{:.4}", m.re)
+                }
+            })
+            .collect();
+        let d = o.displacement_body;
+        println!(
+            "orbit {}: {}, {} rad at t0, multipliers [{}]",
+            k + 1,
+            if o.stable { "stable" } else { "UNSTABLE" },
+            state.join(", "),
+            mu.join(", ")
+        );
+        println!(
+            "  per period in frame {}: dx {:.6} R, dy {:.6} R, dtheta {:.6} rad; min |det| {:.3e}, \
+             lock margin {:.4} rad",
+            o.frame, d[0], d[1], d[2], o.min_det, o.lock_margin_rad
+        );
+    }
+    if s.orbits.is_empty() {
+        eprintln!("warning: no periodic orbit found: {}", fates_summary(&s));
+    }
+    Ok(())
+}

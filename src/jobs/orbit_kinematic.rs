@@ -1,0 +1,203 @@
+//! Periodic orbits of the kinematic model (§3) under a periodic gait
+//! ([`crate::analysis::kinematic_orbit`]): the fixed points of the passive
+//! joints' return map from a lattice of starts and the user's initial
+//! state, each with its multipliers and displacement per period, and where
+//! every start ends when simulated.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use serde_json::{json, Value};
+
+use super::InputError;
+use crate::analysis::kinematic_orbit::{
+    find_orbits, lattice_starts, KinematicOrbit, KinematicOrbitProblem, KinematicSearch,
+    SearchOptions, StartEnd,
+};
+use crate::export::{self, OutputError, OutputKind, OutputSet, Table};
+
+/// How the multipliers are read, as every output states it.
+pub const MULTIPLIER_CONVENTION: &str = "multipliers: eigenvalues of the derivative of the \
+     passive joints' one-period return map at the orbit; stable when every modulus is below 1";
+
+/// One `orbit kinematic` run, checked.
+#[derive(Debug, Clone)]
+pub struct KinematicOrbitJob {
+    /// The problem (robot, pair, gaits, period, frame).
+    pub problem: KinematicOrbitProblem,
+    /// The gaits as given (`aK=EXPR`), for the outputs.
+    pub gaits: Vec<String>,
+    /// The user's initial passive angles (rad, joint order).
+    pub init: Vec<f64>,
+    /// Lattice starts per passive joint.
+    pub per_axis: usize,
+    /// Search options.
+    pub options: SearchOptions,
+    /// JSON target, if any.
+    pub json: Option<PathBuf>,
+    /// CSV target, if any.
+    pub csv: Option<PathBuf>,
+}
+
+impl KinematicOrbitJob {
+    /// The starts: the initial state first, then the lattice.
+    #[must_use]
+    pub fn starts(&self) -> Vec<Vec<f64>> {
+        let np = self.problem.passive().len();
+        let mut out = vec![self.init.clone()];
+        for s in lattice_starts(np, self.per_axis) {
+            if !out
+                .iter()
+                .any(|o| o.iter().zip(&s).all(|(a, b)| (a - b).abs() < 1e-9))
+            {
+                out.push(s);
+            }
+        }
+        out
+    }
+
+    /// Declares the outputs before any work.
+    ///
+    /// # Errors
+    /// [`OutputError`] for a bad or repeated path.
+    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+        let mut set = OutputSet::new();
+        if let Some(p) = &self.json {
+            set.plan(p, OutputKind::new("--json", "json"))?;
+        }
+        if let Some(p) = &self.csv {
+            set.plan(p, OutputKind::new("--csv", "csv"))?;
+        }
+        Ok(set)
+    }
+
+    /// Finds the orbits and writes the files asked for, all or nothing.
+    ///
+    /// # Errors
+    /// [`InputError`] for a bad output path or a problem the model
+    /// rejects; I/O failures.
+    pub fn run(&self) -> Result<KinematicSearch> {
+        let mut set = self.plan().map_err(InputError::of)?;
+        let search = find_orbits(&self.problem, &self.starts(), true, &self.options)
+            .map_err(InputError::of)?;
+        if let Some(p) = &self.json {
+            let text = serde_json::to_string_pretty(&self.json_value(&search))?;
+            set.stage(p, format!("{text}\n").as_bytes())?;
+        }
+        if let Some(p) = &self.csv {
+            set.stage(p, orbit_table(&search.orbits).into_bytes().as_slice())?;
+        }
+        set.commit()?;
+        Ok(search)
+    }
+
+    /// The JSON of a search: the problem, key `orbits` and key `starts`.
+    #[must_use]
+    pub fn json_value(&self, s: &KinematicSearch) -> Value {
+        let pb = &self.problem;
+        json!({
+            "model": "kinematic",
+            "robot": {
+                "links": pb.snake.links(),
+                "link_length": pb.snake.link_length(),
+                "commanded": [pb.commanded.first.to_string(), pb.commanded.second.to_string()],
+                "passive": pb.passive_names(),
+            },
+            "gaits": self.gaits,
+            "period": pb.period_secs,
+            "frame": pb.frame.to_string(),
+            "multiplier_convention": MULTIPLIER_CONVENTION,
+            "units": "angles rad, positions in link lengths R, times s",
+            "orbits": s.orbits,
+            "starts": s.starts,
+            "command_line": export::command_line(),
+            "provenance": export::Provenance::build().to_json(),
+        })
+    }
+}
+
+/// One row per orbit: stability, leading multiplier modulus, the
+/// displacement per period, min |det|, lock margin, then each passive
+/// joint's angle at t₀ and every multiplier modulus joined by `;`.
+#[must_use]
+pub fn orbit_table(orbits: &[KinematicOrbit]) -> Table {
+    let joints: Vec<String> = orbits.first().map(|o| o.joints.clone()).unwrap_or_default();
+    let mut header: Vec<String> = [
+        "orbit",
+        "stable",
+        "leading_multiplier",
+        "dx_per_period",
+        "dy_per_period",
+        "dtheta_per_period_rad",
+        "min_det",
+        "lock_margin_rad",
+        "residual",
+    ]
+    .map(String::from)
+    .to_vec();
+    header.extend(joints.iter().map(|j| format!("{j}_at_t0_rad")));
+    header.push("multiplier_moduli".into());
+    let mut t = Table::new(&header);
+    for (k, o) in orbits.iter().enumerate() {
+        let d = o.displacement_body;
+        let mut row = vec![
+            (k + 1).to_string(),
+            o.stable.to_string(),
+            format!("{:.6}", o.leading_modulus()),
+            format!("{:.9}", d[0]),
+            format!("{:.9}", d[1]),
+            format!("{:.9}", d[2]),
+            format!("{:.6e}", o.min_det),
+            format!("{:.6}", o.lock_margin_rad),
+            format!("{:.3e}", o.residual),
+        ];
+        row.extend(o.state.iter().map(|v| format!("{v:.9}")));
+        row.push(
+            o.floquet
+                .iter()
+                .map(|m| format!("{:.6}", m.modulus))
+                .collect::<Vec<_>>()
+                .join(";"),
+        );
+        t.row(row);
+    }
+    t
+}
+
+/// Where the starts ended, in words: e.g. `4 settled on orbit 1, 1 locked (a4)`.
+#[must_use]
+pub fn fates_summary(s: &KinematicSearch) -> String {
+    let mut settled = vec![0usize; s.orbits.len()];
+    let (mut stopped, mut unsettled) = (Vec::new(), 0usize);
+    for f in &s.starts {
+        match &f.end {
+            StartEnd::Orbit { orbit, .. } => settled[*orbit] += 1,
+            StartEnd::Stopped { fate } => stopped.push(fate.to_string()),
+            StartEnd::Unsettled { .. } => unsettled += 1,
+        }
+    }
+    let mut parts: Vec<String> = settled
+        .iter()
+        .enumerate()
+        .filter(|(_, &n)| n > 0)
+        .map(|(k, n)| format!("{n} settled on orbit {}", k + 1))
+        .collect();
+    if !stopped.is_empty() {
+        let locks = stopped.iter().filter(|t| t.contains("locked")).count();
+        let sing = stopped.iter().filter(|t| t.contains("singular")).count();
+        let other = stopped.len() - locks - sing;
+        if locks > 0 {
+            parts.push(format!("{locks} ran to a lock at ±pi"));
+        }
+        if sing > 0 {
+            parts.push(format!("{sing} reached the singular set"));
+        }
+        if other > 0 {
+            parts.push(format!("{other} could not be simulated"));
+        }
+    }
+    if unsettled > 0 {
+        parts.push(format!("{unsettled} had not settled at the period cap"));
+    }
+    parts.join(", ")
+}
