@@ -84,25 +84,16 @@ fn margin_keeps_offset_ellipses_and_drops_knife_edges() {
     assert_eq!(crossings, 0, "a run crossed the singular set unnoticed");
 }
 
-/// Mean over the last C cycles of the planar displacement per cycle.
-fn displacement_of(run: &snakephase::sim::kinematic::KinematicRun, c: usize) -> f64 {
-    let cs = cycles(&run.trajectory, None, TAU).unwrap();
-    let last = &cs[cs.len() - c..];
-    last.iter()
-        .map(|k| k.displacement_body[0].hypot(k.displacement_body[1]))
-        .sum::<f64>()
-        / c as f64
-}
-
 /// m = 4, commanded (1, 2), B = 0.7, N = 3, W = 4, C = 6, margin D: the
 /// optimiser improves on its own start; no full-amplitude centred ellipse
 /// α₁ = B cos t, α₂ = B cos(t + φ) (24 phases) keeps the margin (none is
 /// even free of the singular set, see above), and the
 /// optimum beats the best single-harmonic ellipse that does (centred at
 /// amplitude B, offset ±B/2 at 0.45 B) by ≥ 5 %; the optimum
-/// completes without an event inside the bound with |det / det_0| ≥ D all
-/// along the run (a continuous event at D), and its expressions, re-parsed
-/// and simulated over (W + C)·2π, reproduce the objective to 1e-6.
+/// has a stable orbit; its expressions, re-parsed and simulated 100
+/// periods from the orbit, complete without an event inside the bound
+/// with |det| ≥ D all along (a continuous event at D), the passive joints
+/// periodic, and reproduce the objective per period to 1e-5.
 #[test]
 fn kinematic_optimum_beats_ellipses_and_round_trips() {
     let p = problem(4);
@@ -169,23 +160,39 @@ fn kinematic_optimum_beats_ellipses_and_round_trips() {
             CommandInput::Open(Arc::new(spec.input) as Arc<dyn JointInput>)
         })
     };
-    let setup = KinematicSetup::new(p.snake, p.commanded, inputs(), p.passive_init_rad.clone());
-    let run = simulate(setup, 10.0 * TAU, &p.options).unwrap();
-    assert_eq!(run.trajectory.ending, Ending::Completed, "lock-free");
-    let d = displacement_of(&run, 6);
-    assert!(
-        (d - res.evaluation.value).abs() < 1e-6,
-        "{d} vs {}",
-        res.evaluation.value
-    );
-    let det0 = p.det_at(&[res.gaits[0].angle(0.0), res.gaits[1].angle(0.0), 0.0]);
-    let mut setup = KinematicSetup::new(p.snake, p.commanded, inputs(), p.passive_init_rad.clone());
+    // Started on its steady orbit, the re-parsed gait runs 100 periods
+    // without an event, |det| >= D all along (a continuous event at D),
+    // the passive joints periodic and the last period's displacement the
+    // objective's value.
+    let (orbit, _) = p
+        .steady(&[res.gaits[0].clone(), res.gaits[1].clone()], true)
+        .unwrap();
+    assert!(orbit.stable && orbit.leading_modulus() <= 1.0 - p.multiplier_margin);
+    let mut b0 = vec![res.gaits[0].angle(0.0), res.gaits[1].angle(0.0)];
+    b0.extend(&orbit.state);
+    let det0 = p.det_at(&b0);
+    let mut setup = KinematicSetup::new(p.snake, p.commanded, inputs(), orbit.state.clone());
     setup.det_tol = p.det_min / det0;
-    let run = simulate(setup, 10.0 * TAU, &p.options).unwrap();
+    let periods = 100;
+    let run = simulate(setup, periods as f64 * TAU, &p.options).unwrap();
     assert_eq!(
         run.trajectory.ending,
         Ending::Completed,
-        "|det| >= D throughout"
+        "lock-free, |det| >= D throughout"
+    );
+    let cs = cycles(&run.trajectory, None, TAU).unwrap();
+    assert_eq!(cs.len(), periods);
+    let last = cs[periods - 1];
+    assert!(
+        last.joint_mismatch_rad < 1e-6,
+        "not periodic: {}",
+        last.joint_mismatch_rad
+    );
+    let d = last.displacement_body[0].hypot(last.displacement_body[1]);
+    assert!(
+        (d - res.evaluation.value).abs() < 1e-5,
+        "{d} vs {}",
+        res.evaluation.value
     );
 }
 

@@ -45,15 +45,17 @@ const BASE: [&str; 12] = [
     "1",
 ];
 
-/// Parses `name: VALUE` from the command's stdout.
+/// Parses `name: VALUE …` from the command's stdout (the value is the
+/// first word).
 fn printed(stdout: &str, name: &str) -> f64 {
     stdout
         .lines()
         .find_map(|l| l.strip_prefix(&format!("{name}: ")))
         .unwrap_or_else(|| panic!("no {name} in {stdout}"))
-        .trim()
-        .parse()
-        .unwrap()
+        .split_whitespace()
+        .next()
+        .and_then(|w| w.trim_end_matches(',').parse().ok())
+        .unwrap_or_else(|| panic!("no number for {name} in {stdout}"))
 }
 
 #[test]
@@ -84,7 +86,7 @@ fn best_gait_file_reproduces_the_objective() {
     let start = printed(&stdout, "single-harmonic start");
     let ratio = printed(&stdout, "ratio");
     eprintln!("{stdout}");
-    assert!(optimum >= start && (ratio - optimum / start).abs() < 1e-12);
+    assert!(optimum >= start && (ratio - optimum / start).abs() < 1e-6 * ratio);
     let text = std::fs::read_to_string(&log).unwrap();
     assert!(text.starts_with("iteration,evaluations,best,mean,feasible,stage"));
     assert!(text.lines().count() > 2);
@@ -93,21 +95,28 @@ fn best_gait_file_reproduces_the_objective() {
     }
     let img = std::fs::read(&png).unwrap();
     assert!(img.starts_with(b"\x89PNG"), "a PNG");
+    let toml = std::fs::read_to_string(&best).unwrap();
+    assert!(
+        toml.contains("# Steady orbit") && toml.contains("multipliers"),
+        "{toml}"
+    );
+    assert!(
+        stdout.contains("per period on the steady orbit"),
+        "{stdout}"
+    );
+    // The file starts the passive joints on the orbit: every period of the
+    // run is the optimum's, from the first.
     let summary = d.join("s.json");
     simulate_config("kinematic", &best, 3.0 * TAU, &summary);
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     let cycles = s["cycles"].as_array().unwrap();
     assert_eq!(cycles.len(), 3);
-    let d: Vec<f64> = cycles[1..]
-        .iter()
-        .map(|c| {
-            let v = c["displacement_body"].as_array().unwrap();
-            v[0].as_f64().unwrap().hypot(v[1].as_f64().unwrap())
-        })
-        .collect();
-    let mean = d.iter().sum::<f64>() / 2.0;
-    assert!((mean - optimum).abs() < 1e-6, "{mean} vs {optimum}");
+    for c in cycles {
+        let v = c["displacement_body"].as_array().unwrap();
+        let d = v[0].as_f64().unwrap().hypot(v[1].as_f64().unwrap());
+        assert!((d - optimum).abs() < 1e-5, "{d} vs {optimum}");
+    }
 }
 
 /// [`BASE`] with the flag-value pair `extra` replacing or extending it.
@@ -135,7 +144,9 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
     bad(&["--budget", "0"], "budget");
     bad(&["--budget", "10"], "budget");
     bad(&["--det-min", "1.5"], "margin");
-    bad(&["--objective", "speed"], "period");
+    bad(&["--objective", "speed"], "speed");
+    bad(&["--frame", "link:9"], "link:9");
+    bad(&["--multiplier-margin", "1"], "multiplier-margin");
     bad(&["--link-length", "-1"], "");
     bad(&["--png", "figure.jpg"], "--png");
 }
@@ -153,7 +164,41 @@ fn all_infeasible_exits_1_and_writes_nothing() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("infeasible"), "{err}");
+    assert!(err.contains("no steady gait"), "{err}");
+    assert!(!best.exists());
+}
+
+/// A passive joint ahead of the commanded pair and one behind it: one of
+/// them always leads, so no gait has a stable orbit; the optimiser says
+/// so, exits 1 and writes nothing.
+#[test]
+fn no_steady_gait_is_refused() {
+    let d = tmp("nosteady");
+    let best = d.join("never.toml");
+    let out = bin()
+        .args([
+            "optimize",
+            "kinematic",
+            "--links",
+            "5",
+            "--commanded",
+            "2,3",
+        ])
+        .args([
+            "--harmonics",
+            "1",
+            "--amplitude-max",
+            "0.7",
+            "--budget",
+            "200",
+        ])
+        .arg("--out")
+        .arg(&best)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("no steady gait"), "{err}");
     assert!(!best.exists());
 }
 

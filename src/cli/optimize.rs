@@ -339,9 +339,9 @@ fn run_job(job: OptimizeJob) -> Result<()> {
         .leading_multiplier
         .map_or(String::new(), |m| format!(", leading multiplier {m:.4}"));
     println!(
-        "optimum: {} {per} = {:.6}{mu}",
+        "optimum: {:.9} - {} {per}{mu}",
+        res.evaluation.value,
         objective_name(objective),
-        res.evaluation.value
     );
     println!("single-harmonic start: {:.6}", res.start.value);
     match res.ratio {
