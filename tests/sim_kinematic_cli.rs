@@ -317,3 +317,86 @@ fn commanded_takes_names_and_csv_has_the_one_schema() {
     );
     assert_eq!(headers[0], headers[1]);
 }
+
+/// SE(2) pose of link `k` (1-based) of a 4-link robot of unit links, from
+/// link 1's world pose and the joint angles of a CSV row.
+fn link_pose(row: &[f64], k: usize) -> [f64; 3] {
+    let (mut x, mut y, mut th) = (row[1], row[2], row[3]);
+    for a in &row[4..4 + k - 1] {
+        let t1 = th + a;
+        x += 0.5 * (th.cos() + t1.cos());
+        y += 0.5 * (th.sin() + t1.sin());
+        th = t1;
+    }
+    [x, y, th]
+}
+
+/// g⁻¹ h of SE(2) poses.
+fn rel(g: [f64; 3], h: [f64; 3]) -> [f64; 3] {
+    let (s, c) = g[2].sin_cos();
+    let (dx, dy) = (h[0] - g[0], h[1] - g[1]);
+    [c * dx + s * dy, -s * dx + c * dy, h[2] - g[2]]
+}
+
+/// `--frame link:3`: the summary's per-cycle displacement in link 3's
+/// frame against the CSV's poses transformed to link 3 by hand, and its
+/// body-velocity integral close to it on the settled orbit.
+#[test]
+fn frame_displacement_matches_the_transformed_csv() {
+    let d = tmp("frame");
+    let (csv, summary) = (d.join("r.csv"), d.join("s.json"));
+    let dt = std::f64::consts::TAU / 64.0;
+    run_ok(
+        bin()
+            .args(FIG6)
+            .args(["--t-end", &format!("{}", 6.0 * std::f64::consts::TAU)])
+            .args(["--dt-out", &format!("{dt}"), "--frame", "link:3"])
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--summary")
+            .arg(&summary),
+    );
+    let (_, rows) = read_csv(&csv);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(s["frame"], "link:3");
+    let cycles = s["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 6);
+    for (c, cyc) in cycles.iter().enumerate() {
+        let want = rel(
+            link_pose(&rows[64 * c], 3),
+            link_pose(&rows[64 * (c + 1)], 3),
+        );
+        let got: Vec<f64> = cyc["displacement_frame"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        for i in 0..3 {
+            // The CSV's cells carry ~1e-9 of rounding.
+            assert!(
+                (got[i] - want[i]).abs() < 1e-7,
+                "cycle {c}: {got:?} vs {want:?}"
+            );
+        }
+        let bvi: Vec<f64> = cyc["bvi_frame"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert!(
+            (bvi[2] - want[2]).abs() < 1e-6,
+            "rotation is exact in any frame: {bvi:?}"
+        );
+    }
+    let out = bin()
+        .args(FIG6)
+        .args(["--t-end", "1", "--frame", "link:5", "--summary"])
+        .arg(d.join("never.json"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!d.join("never.json").exists());
+}

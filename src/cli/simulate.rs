@@ -15,6 +15,7 @@ use snakephase::jobs::run_figure::{self, Drawing};
 use snakephase::jobs::simulate::{self as sim_job, ending_note, KinematicJob, SimOutputs};
 use snakephase::jobs::Stages;
 use snakephase::model::{Commanded, Snake};
+use snakephase::sim::frame::BodyFrame;
 use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{
     self, CommandInput, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL,
@@ -308,6 +309,11 @@ pub struct KinematicArgs {
     /// Add the joint rates (rad/s) to the CSV.
     #[arg(long)]
     pub rates: bool,
+    /// A frame besides link 1's for the summary's per-cycle displacement
+    /// and body-velocity integral: `link:K` or `com` (the links' centre of
+    /// mass, oriented at the mean link angle); the CSV stays link 1's pose.
+    #[arg(long, value_name = "link:K|com")]
+    pub frame: Option<String>,
     /// `.npy` output, shape (samples, 4 + (m−1) + 3m): t, x, y, θ, every
     /// joint angle, then (x, y, θ) of every link centre in the world frame.
     #[arg(long, value_name = "FILE")]
@@ -319,7 +325,7 @@ pub struct KinematicArgs {
 }
 
 impl_merge!(KinematicArgs {
-    opt: links, commanded, link_length, det_tol, lock_tol, npy;
+    opt: links, commanded, link_length, det_tol, lock_tol, npy, frame;
     list: gait, init;
     switch: rates;
     nested: run;
@@ -420,6 +426,12 @@ impl KinematicConfig {
         }
         let options = a.run.options(t_end)?;
         let period_secs = a.run.period()?;
+        let frame = a
+            .frame
+            .as_deref()
+            .map(|f| f.parse::<BodyFrame>().and_then(|f| f.check(&snake)))
+            .transpose()
+            .map_err(usage)?;
         // Setup problems (a singular or locked start) are bad input too.
         kinematic::KinematicSystem::new(setup.clone()).map_err(usage)?;
         let outputs = SimOutputs {
@@ -437,6 +449,7 @@ impl KinematicConfig {
                 t_end_secs: t_end,
                 options,
                 period_secs,
+                frame,
             },
             outputs,
         })

@@ -18,6 +18,7 @@ use crate::gait::JointInput;
 use crate::model::dynamics::DynamicModel;
 use crate::model::Snake;
 use crate::sim::dynamic::{DynamicRun, DynamicSim};
+use crate::sim::frame::{in_frame, BodyFrame};
 use crate::sim::integrator::Options;
 use crate::sim::kinematic::{self, KinematicRun, KinematicSetup};
 use crate::sim::{Ending, RowSink, SimError, Trajectory};
@@ -76,6 +77,9 @@ impl SimOutputs {
 /// What the per-cycle estimates of a summary approximate, as its
 /// `estimates` entry says.
 const ESTIMATES_NOTE: &str = "per cycle: displacement_body is simulated; bvi is the body-velocity integral (eq 10) of the kinematic connection of the commanded pair along the cycle's path; cbvi is the corrected estimate, the integral of the total Lie bracket D(-A) over the region the pair's loop encloses with the other joints held at their mean over the cycle";
+
+/// Where the per-cycle numbers are read, as a summary's `frame_note` says.
+const FRAME_NOTE: &str = "displacement_body, bvi and cbvi are in link 1's frame at the cycle's start; with a frame other than link:1, displacement_frame and bvi_frame are the displacement and the body-velocity integral (trapezoid rule over the samples) of that frame";
 
 /// The note on a dynamic run's estimates.
 const DYNAMIC_NOTE: &str = "dynamic run: both estimates take the kinematic connection of the pair a1-a2 as if both were commanded: the passive joints a3.. enter bvi only through their values along the path (their own rates are left out) and cbvi at their mean over the cycle; momentum is not modelled";
@@ -185,6 +189,9 @@ pub struct KinematicJob {
     pub options: Options,
     /// Gait period of the per-cycle table, s.
     pub period_secs: f64,
+    /// A frame besides link 1's in which the per-cycle displacement and
+    /// body-velocity integral are also reported (`None`: link 1's only).
+    pub frame: Option<BodyFrame>,
 }
 
 /// Maps a simulation failure: a bad start is bad input ([`InputError`]).
@@ -231,9 +238,23 @@ impl KinematicJob {
         let cmd = self.setup.commanded;
         let pair = (cmd.first.index(), cmd.second.index());
         let est = cycle_estimates(&self.setup.snake, pair, tr, &cycles, self.period_secs);
-        let per_cycle = cycles_json(&cycles, &est);
+        let mut per_cycle = cycles_json(&cycles, &est);
+        let frame = self.frame.filter(|f| !f.is_head());
+        if let Some(f) = frame {
+            let (tr_f, zeta_f) = in_frame(f, &self.setup.snake, tr, &run.xi_body);
+            let in_f =
+                steady::cycles(&tr_f, Some(&zeta_f), self.period_secs).map_err(InputError::of)?;
+            for (row, c) in per_cycle.iter_mut().zip(&in_f) {
+                if let Some(m) = row.as_object_mut() {
+                    m.insert("displacement_frame".into(), json!(c.displacement_body));
+                    m.insert("bvi_frame".into(), json!(c.bvi));
+                }
+            }
+        }
         Ok(json!({
             "model": "kinematic",
+            "frame": frame.map_or_else(|| "link:1".to_string(), |f| f.to_string()),
+            "frame_note": FRAME_NOTE,
             "links": self.setup.snake.links(),
             "commanded": [cmd.first.to_string(), cmd.second.to_string()],
             "ending": ending_json(&tr.ending),

@@ -9,7 +9,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use super::{compose, relative};
+use super::{compose, relative, Trajectory};
 use crate::model::Snake;
 
 /// A frame attached to the robot.
@@ -166,6 +166,41 @@ impl BodyFrame {
         let (s, c) = h[2].sin_cos();
         [c * ux + s * uy, -s * ux + c * uy, w + hdot[2]]
     }
+}
+
+/// A run's samples read in `frame`: the trajectory with the frame's world
+/// pose in place of link 1's, and the frame's body-velocity integral
+/// ζ_F(t) = ∫ ξ_F dt (trapezoid rule over the samples, from ξ of link 1
+/// per sample: error O(dt_out²)).
+#[must_use]
+pub fn in_frame(
+    frame: BodyFrame,
+    snake: &Snake,
+    tr: &Trajectory,
+    xi_head: &[[f64; 3]],
+) -> (Trajectory, Vec<[f64; 3]>) {
+    let mut out = tr.clone();
+    for (g, b) in out.g_world.iter_mut().zip(&tr.b_rad) {
+        *g = frame.world_pose(snake, *g, b);
+    }
+    let xi: Vec<[f64; 3]> = (0..tr.len())
+        .map(|k| {
+            let x = xi_head.get(k).copied().unwrap_or([0.0; 3]);
+            frame.body_velocity(snake, &tr.b_rad[k], &tr.b_rate[k], x)
+        })
+        .collect();
+    let mut zeta = Vec::with_capacity(tr.len());
+    let mut acc = [0.0; 3];
+    for k in 0..tr.len() {
+        if k > 0 {
+            let dt = tr.t_secs[k] - tr.t_secs[k - 1];
+            for (i, a) in acc.iter_mut().enumerate() {
+                *a += 0.5 * dt * (xi[k][i] + xi[k - 1][i]);
+            }
+        }
+        zeta.push(acc);
+    }
+    (out, zeta)
 }
 
 #[cfg(test)]
