@@ -203,8 +203,9 @@ fn no_steady_gait_is_refused() {
 }
 
 /// `optimize dynamic`: a small search for the signed Δx objective from a
-/// given passive start writes a `simulate dynamic --config` file that
-/// runs; the commanded joint's start is rejected.
+/// given passive start writes a `simulate dynamic --config` file, started
+/// on the optimum's orbit and recording its multipliers, that runs; the
+/// commanded joint's start is rejected.
 #[test]
 fn dynamic_best_gait_file_runs() {
     let d = tmp("dyn");
@@ -245,8 +246,15 @@ fn dynamic_best_gait_file_runs() {
     );
     assert!(printed(&stdout, "optimum") >= printed(&stdout, "single-harmonic start"));
     let text = std::fs::read_to_string(&best).unwrap();
-    assert!(text.contains("init = [\"a2=0.1\"]"), "{text}");
-    assert!(text.contains("X objective"), "{text}");
+    assert!(
+        text.contains("dx (link lengths) per period once settled"),
+        "{text}"
+    );
+    assert!(
+        text.contains("# Steady orbit (shooting)") && text.contains("Floquet"),
+        "{text}"
+    );
+    assert!(text.contains("init = [\"a2="), "{text}");
     let summary = d.join("s.json");
     simulate_config("dynamic", &best, 2.0 * TAU, &summary);
     assert!(summary.exists());

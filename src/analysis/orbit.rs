@@ -746,6 +746,7 @@ pub fn steady_state(
         .samples_per_period
         .map_or(t, |n| t / n.clamp(1, 100_000) as f64);
     let mut kept: Option<Trajectory> = None;
+    let mut shoot_below = opts.shoot_below;
     for k in 0..opts.max_periods {
         let t0 = pb.t0_secs + k as f64 * t;
         let run = pb.run_full(t0, &y, t, dt_out)?;
@@ -769,14 +770,16 @@ pub fn steady_state(
             return Ok(r);
         }
         // The input is T-periodic, so the section at t0 + (k+1)T is the
-        // problem's own section t_0.
-        if opts.shoot_below.is_some_and(|b| change < b) {
+        // problem's own section t_0. A failed shooting is tried again only
+        // once the change has fallen a hundredfold.
+        if shoot_below.is_some_and(|b| change < b) {
             if let Ok(o) = shoot(pb, &s, &opts.shoot) {
                 let mut r = done(y, o.state.clone(), &changes);
                 r.orbit = Some(o);
                 r.trajectory = kept;
                 return Ok(r);
             }
+            shoot_below = Some(change * 1e-2);
         }
     }
     let mut r = done(y, s, &changes);

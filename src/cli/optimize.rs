@@ -55,15 +55,25 @@ pub struct DynamicArgs {
     /// Harmonics N (1..=8).
     #[arg(long, default_value_t = 1)]
     pub harmonics: usize,
-    /// Warm-up cycles W.
+    /// Periods W always simulated before the settling check.
     #[arg(long, default_value_t = 4)]
     pub warmup: usize,
-    /// Measured cycles C.
+    /// Periods of the optimum's figure after the warm-up.
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
-    /// What to maximise.
+    /// What to maximise, on the settled motion.
     #[arg(long, value_enum, default_value = "speed")]
     pub objective: ObjectiveArg,
+    #[arg(
+        long,
+        value_name = "link:K|com",
+        default_value = "link:1",
+        help = "Frame of the objective's displacement: link K's, or the links' centre of mass"
+    )]
+    pub frame: String,
+    #[arg(long, help = with_default(
+        "A feasible gait's passive state contracts per period by at most 1 - this", DEFAULT_MULTIPLIER_MARGIN))]
+    pub multiplier_margin: Option<f64>,
     /// Initial angle of a passive joint, `aK=VALUE` (rad); others start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
     pub init: Vec<String>,
@@ -239,6 +249,17 @@ pub fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
         p.joints_init_rad[joint.index()] = v;
     }
     p.objective = objective(a.objective);
+    p.frame = a
+        .frame
+        .parse::<BodyFrame>()
+        .and_then(|f| f.check(p.model.snake()))
+        .map_err(usage)?;
+    if let Some(m) = a.multiplier_margin {
+        if !(m.is_finite() && (0.0..1.0).contains(&m)) {
+            return Err(usage(format!("--multiplier-margin {m} must be in [0, 1)")));
+        }
+        p.multiplier_margin = m;
+    }
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
     p.validate().map_err(usage)?;
@@ -332,7 +353,10 @@ fn run_job(job: OptimizeJob) -> Result<()> {
             p.objective,
             format!("per period on the steady orbit, frame {}", p.frame),
         ),
-        Problem::Dynamic(p) => (p.objective, "per measured cycle".to_string()),
+        Problem::Dynamic(p) => (
+            p.objective,
+            format!("per period once settled, frame {}", p.frame),
+        ),
     };
     let mu = res
         .evaluation
@@ -343,7 +367,7 @@ fn run_job(job: OptimizeJob) -> Result<()> {
         res.evaluation.value,
         objective_name(objective),
     );
-    println!("single-harmonic start: {:.6}", res.start.value);
+    println!("single-harmonic start: {:.9}", res.start.value);
     match res.ratio {
         Some(r) => println!("ratio: {r}"),
         None => println!("ratio: none (the start is not a positive feasible value)"),

@@ -15,6 +15,7 @@ use super::field::FieldJob;
 use super::run_figure::{cycle_numbers, height_grid, height_of, CycleNumbers, RunView};
 use super::InputError;
 use crate::analysis::kinematic_orbit::KinematicOrbit;
+use crate::analysis::orbit::{shoot, Orbit, OrbitProblem, ShootOptions};
 use crate::export::{self, OutputKind, OutputSet, Table};
 use crate::field::area::corrected_displacement;
 use crate::field::{BodyRow, Component, Field, Precision};
@@ -108,7 +109,7 @@ impl OptimizeJob {
         }
         let text = match &self.problem {
             Problem::Kinematic(p) => best_toml(p, res, &steady_check(p, res)?),
-            Problem::Dynamic(p) => best_dynamic_toml(p, res),
+            Problem::Dynamic(p) => best_dynamic_toml(p, res, &dynamic_orbit(p, res)?),
         };
         set.stage(&self.out, text.as_bytes())?;
         if let Some(p) = &self.log {
@@ -265,6 +266,32 @@ pub fn best_toml(p: &KinematicProblem, res: &OptimizeResult, steady: &SteadyChec
     s
 }
 
+/// The dynamic optimum's periodic orbit by shooting from where its run
+/// settled, with its Floquet multipliers at the shooting's tolerances.
+///
+/// # Errors
+/// When the optimum does not settle again, shooting fails or the orbit is
+/// unstable: nothing is written.
+pub fn dynamic_orbit(p: &DynamicProblem, res: &OptimizeResult) -> Result<Orbit> {
+    let [g] = res.gaits.as_slice() else {
+        anyhow::bail!("{} gaits for the dynamic problem", res.gaits.len());
+    };
+    let (settled, _) = p
+        .steady(g)
+        .map_err(|_| anyhow::anyhow!("the optimum did not settle again; nothing written"))?;
+    let mut pb = OrbitProblem::new(p.model.clone(), Arc::new(g.clone()), p.period_secs());
+    pb.frame = p.frame;
+    let orbit = shoot(&pb, &settled.state, &ShootOptions::default())
+        .map_err(|e| anyhow::anyhow!("the optimum's periodic orbit: {e}; nothing written"))?;
+    if !orbit.stable {
+        anyhow::bail!(
+            "the optimum's orbit is unstable (|mu| {:.4}); nothing written",
+            orbit.floquet.first().map_or(f64::NAN, |m| m.modulus)
+        );
+    }
+    Ok(orbit)
+}
+
 /// The objective's name with its unit per period, as outputs state it.
 #[must_use]
 pub fn objective_name(o: Objective) -> &'static str {
@@ -281,7 +308,7 @@ pub fn objective_name(o: Objective) -> &'static str {
 /// parameters, the commanded joint's gait expression, initial angles and
 /// the integrator options of the objective.
 #[must_use]
-pub fn best_dynamic_toml(p: &DynamicProblem, res: &OptimizeResult) -> String {
+pub fn best_dynamic_toml(p: &DynamicProblem, res: &OptimizeResult, orbit: &Orbit) -> String {
     let e = &res.evaluation;
     let period = TAU / p.omega;
     let snake = p.model.snake();
@@ -294,15 +321,27 @@ pub fn best_dynamic_toml(p: &DynamicProblem, res: &OptimizeResult) -> String {
             .join(", ")
     };
     let mut s = format!(
-        "# Optimised gait: {:?} objective {} over {} measured cycles after {} warm-up \
-         cycles (t_end = {} s); best single-harmonic start {}\n",
-        p.objective,
+        "# Optimised gait: {} per period once settled, {} (frame {}); best single-harmonic \
+         start {}\n",
+        objective_name(p.objective),
         e.value,
-        p.measured_cycles,
-        p.warmup_cycles,
-        (p.warmup_cycles + p.measured_cycles) as f64 * period,
+        p.frame,
         res.start.value,
     );
+    let np = orbit.state.len() / 2;
+    let mu: Vec<String> = orbit
+        .floquet
+        .iter()
+        .map(|m| format!("{:.6}", m.modulus))
+        .collect();
+    s.push_str(&format!(
+        "# Steady orbit (shooting): passive angles at t = 0 {:?} rad (init), rates {:?} rad/s; \
+         Floquet |mu| [{}] (stable below 1); the run starts at rest on these angles and \
+         settles onto it\n",
+        &orbit.state[..np],
+        &orbit.state[np..],
+        mu.join(", "),
+    ));
     s.push_str(&format!("links = {}\n", snake.joints() + 1));
     s.push_str(&format!("link_length = {:?}\n", snake.link_length()));
     s.push_str(&format!("mass_link = {:?}\n", par.mass_link_kg));
@@ -318,7 +357,8 @@ pub fn best_dynamic_toml(p: &DynamicProblem, res: &OptimizeResult) -> String {
     s.push_str(&format!("gait = [\"a{}={expr}\"]\n", c.number()));
     let init: Vec<String> = (0..snake.joints())
         .filter(|&i| i != c.index())
-        .map(|i| format!("\"a{}={:?}\"", i + 1, p.joints_init_rad[i]))
+        .zip(&orbit.state)
+        .map(|(i, v)| format!("\"a{}={v:?}\"", i + 1))
         .collect();
     s.push_str(&format!("init = [{}]\n", init.join(", ")));
     s.push_str(&format!("period = {period:?}\n"));

@@ -9,6 +9,9 @@ use super::OptimizeError;
 use crate::analysis::kinematic_orbit::{
     describe, newton, KinematicOrbit, KinematicOrbitProblem, SearchOptions,
 };
+use crate::analysis::orbit::{
+    steady_state, OrbitError, OrbitProblem, ShootOptions, SteadyOptions, SteadyState,
+};
 use crate::analysis::steady::cycles;
 use crate::gait::JointInput;
 use crate::model::dynamics::DynamicModel;
@@ -19,7 +22,7 @@ use crate::sim::integrator::Options;
 use crate::sim::kinematic::{
     simulate, CommandInput, KinematicRun, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL,
 };
-use crate::sim::{Ending, SimError, Trajectory};
+use crate::sim::{relative, SimError, Trajectory};
 
 /// Most warm-up or measured cycles.
 pub const MAX_CYCLES: usize = 1000;
@@ -65,6 +68,19 @@ pub const DEFAULT_MULTIPLIER_MARGIN: f64 = 0.05;
 /// Default distance (rad) a feasible orbit keeps every passive joint from
 /// the lock at ±π, where one link folds onto the next (Fig 6).
 pub const DEFAULT_ORBIT_FOLD_MARGIN_RAD: f64 = 0.1;
+
+/// A dynamic gait has settled when its passive state (angles in rad, rates
+/// in rad/s) repeats to this from one period to the next.
+pub const DYNAMIC_SETTLE_TOL: f64 = 1e-6;
+
+/// Most periods a dynamic gait is simulated past its W warm-up periods to
+/// settle or to come close enough to its orbit for shooting.
+pub const DYNAMIC_SETTLE_PERIODS: usize = 120;
+
+/// Once the period-to-period change of a dynamic run is below this, the
+/// orbit is found by shooting from the current state (its multipliers from
+/// the monodromy matrix) rather than by simulating until it repeats.
+pub const DYNAMIC_SHOOT_BELOW: f64 = 1e-3;
 
 /// Newton's tolerance on the return map of an evaluated gait (rad): the
 /// integrator's noise floor at the objective's tolerances is ~1e-10.
@@ -670,6 +686,11 @@ pub struct DynamicProblem {
     pub objective: Objective,
     /// Fold margin (rad): a passive joint at |α| ≥ π − margin has folded.
     pub fold_margin_rad: f64,
+    /// A feasible gait's passive state contracts per period by at most
+    /// 1 − this.
+    pub multiplier_margin: f64,
+    /// The frame of the objective's displacement.
+    pub frame: BodyFrame,
     /// Integrator options.
     pub options: Options,
 }
@@ -690,6 +711,8 @@ impl DynamicProblem {
             measured_cycles: 6,
             objective: Objective::Speed,
             fold_margin_rad: DEFAULT_FOLD_MARGIN_RAD,
+            multiplier_margin: DEFAULT_MULTIPLIER_MARGIN,
+            frame: BodyFrame::Head,
             options: Options {
                 dt_out: TAU / omega / SAMPLES_PER_PERIOD as f64,
                 ..Options::default()
@@ -736,23 +759,99 @@ impl DynamicProblem {
         bounded(FourierGait::from_params(params, self.omega), self.bound_rad)
     }
 
-    /// Simulates (W + C) periods of the gait and scores the last C.
+    /// Scores the gait on its steady motion: simulated period after period
+    /// from the problem's start until the passive state (angles and rates)
+    /// changes by less than [`DYNAMIC_SHOOT_BELOW`], then its periodic orbit
+    /// by shooting from there (or until it repeats to [`DYNAMIC_SETTLE_TOL`]),
+    /// at most W + [`DYNAMIC_SETTLE_PERIODS`] periods; scored per period on
+    /// the orbit. Infeasible: a fold or another event first, a run that has
+    /// not settled by the cap, or an orbit whose leading Floquet multiplier
+    /// (or the run's contraction per period, where it settled without
+    /// shooting) is within [`Self::multiplier_margin`] of 1.
     #[must_use]
     pub fn evaluate(&self, gait: &FourierGait) -> Evaluation {
+        match self.steady(gait) {
+            Ok((_, e)) => e,
+            Err(e) => e,
+        }
+    }
+
+    /// The shooting problem of a gait (its runs at the problem's options).
+    #[must_use]
+    pub fn orbit_problem(&self, gait: &FourierGait) -> OrbitProblem {
+        let mut pb = OrbitProblem::new(
+            self.model.clone(),
+            Arc::new(gait.clone()),
+            self.period_secs(),
+        );
+        pb.options = self.options;
+        pb.frame = self.frame;
+        pb
+    }
+
+    /// The settled run of a gait (see [`Self::evaluate`]) and its
+    /// evaluation.
+    ///
+    /// # Errors
+    /// The (infeasible) evaluation of a gait that does not settle.
+    pub fn steady(&self, gait: &FourierGait) -> Result<(SteadyState, Evaluation), Evaluation> {
         if gait.max_abs() > self.bound_rad * (1.0 + 1e-9) {
-            return Evaluation::infeasible(0.0);
+            return Err(Evaluation::infeasible(0.0));
         }
-        let t_end = self.t_end_secs();
-        match self.run(gait) {
-            Ok(r) => score(
-                &r.trajectory,
-                t_end,
-                self.period_secs(),
-                self.measured_cycles,
-                self.objective,
+        let mut sim = DynamicSim::new(self.model.clone(), Arc::new(gait.clone()));
+        sim.fold_margin_rad = self.fold_margin_rad;
+        let Ok(y0) = sim.initial_state(0.0, [0.0; 3], &self.joints_init_rad) else {
+            return Err(Evaluation::infeasible(0.0));
+        };
+        let pb = self.orbit_problem(gait);
+        let cap = self.warmup_cycles + DYNAMIC_SETTLE_PERIODS;
+        let opts = SteadyOptions {
+            tol: DYNAMIC_SETTLE_TOL,
+            max_periods: cap,
+            shoot_below: Some(DYNAMIC_SHOOT_BELOW),
+            shoot: ShootOptions {
+                max_iter: 8,
+                // The noise floor of a period run at the objective's
+                // tolerances (rtol 1e-8) is ~1e-9.
+                tol: 1e-7,
+                ..ShootOptions::default()
+            },
+            samples_per_period: Some(1),
+        };
+        let t_cap = cap as f64 * self.period_secs();
+        let r = match steady_state(&pb, &y0, &opts) {
+            Ok(r) => r,
+            Err(OrbitError::Stopped { t_secs, .. }) => {
+                return Err(Evaluation::infeasible(0.5 * t_secs / t_cap))
+            }
+            Err(_) => return Err(Evaluation::infeasible(0.0)),
+        };
+        let mu = match &r.orbit {
+            Some(o) => o.floquet.first().map_or(0.0, |m| m.modulus),
+            None if r.contraction.is_finite() => r.contraction,
+            None => 0.0,
+        };
+        if !r.converged || mu >= 1.0 - self.multiplier_margin {
+            let f = 0.5 + 0.4 * ((1.0 - self.multiplier_margin) / mu.max(1e-12)).min(1.0);
+            let mut bad = Evaluation::infeasible(if r.converged { f } else { 0.5 });
+            bad.leading_multiplier = Some(mu);
+            return Err(bad);
+        }
+        let Some(tr) = r.trajectory.as_ref().filter(|t| t.len() >= 2) else {
+            return Err(Evaluation::infeasible(0.5));
+        };
+        let n = tr.len();
+        let d = match &r.orbit {
+            Some(o) => o.displacement_body,
+            None => self.frame.conjugate(
+                self.model.snake(),
+                &tr.b_rad[n - 2],
+                relative(tr.g_world[n - 2], tr.g_world[n - 1]),
             ),
-            Err(e) => Evaluation::infeasible(error_time(&e) / t_end),
-        }
+        };
+        let mut e = Evaluation::from_displacement(d, self.period_secs(), self.objective);
+        e.leading_multiplier = Some(mu);
+        Ok((r, e))
     }
 
     /// Gait period 2π/ω (s).
@@ -792,30 +891,5 @@ fn bounded(g: FourierGait, bound: f64) -> FourierGait {
         g.scaled(cap / m)
     } else {
         g
-    }
-}
-
-/// Scores a run: an event before `t_end` is infeasible.
-fn score(
-    traj: &Trajectory,
-    t_end: f64,
-    period: f64,
-    measured: usize,
-    objective: Objective,
-) -> Evaluation {
-    match traj.ending {
-        Ending::Completed => Evaluation::from_trajectory(traj, period, measured, objective),
-        e => Evaluation::infeasible(e.time_secs().unwrap_or(0.0) / t_end),
-    }
-}
-
-/// The time (s) a failed run reached, 0 where the error has none.
-fn error_time(e: &SimError) -> f64 {
-    match *e {
-        SimError::Singular { t_secs, .. }
-        | SimError::NonFinite { t_secs, .. }
-        | SimError::StepTooSmall { t_secs, .. }
-        | SimError::MaxSteps { t_secs, .. } => t_secs,
-        _ => 0.0,
     }
 }
