@@ -355,3 +355,34 @@ fn svg_rasterised_matches_the_png() {
     assert!(same.within, "SVG raster differs from the PNG");
     assert!(!wrong.within, "a 16 % text size error goes unnoticed");
 }
+
+/// The orbit figure of `orbit kinematic --png`: the 4-link robot's stable
+/// orbit behind the commanded pair (loop, passive joints settling from
+/// every start, link 1's path), the multipliers in the caption.
+#[test]
+fn orbit_figure_kinematic() {
+    use snakephase::analysis::kinematic_orbit::{
+        find_orbits, lattice_starts, KinematicOrbitProblem, SearchOptions,
+    };
+    use snakephase::gait::{JointInput, Sinusoid};
+    let snake = Snake::new(4, 1.0).unwrap();
+    let cmd = Commanded::new(&snake, 1, 2).unwrap();
+    let gait = |offset: f64, phase: f64| -> Arc<dyn JointInput> {
+        Arc::new(Sinusoid {
+            offset,
+            amplitude: 0.3,
+            omega: 1.0,
+            phase,
+        })
+    };
+    let pb = KinematicOrbitProblem::new(
+        snake,
+        cmd,
+        [gait(0.4, 0.0), gait(-0.4, 2.0 * PI / 3.0)],
+        2.0 * PI,
+    );
+    let search = find_orbits(&pb, &lattice_starts(1, 5), false, &SearchOptions::default()).unwrap();
+    assert!(search.orbits[0].stable);
+    let fig = snakephase::jobs::orbit_figure::orbit_figure(&pb, &search, 1000, 480).scale(0.5);
+    check("orbit_figure_kinematic", &fig, LIMITS);
+}

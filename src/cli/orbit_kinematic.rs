@@ -12,7 +12,7 @@ use snakephase::model::{Commanded, Snake};
 use snakephase::sim::frame::BodyFrame;
 use snakephase::sim::kinematic::{DEFAULT_DET_TOL, DEFAULT_LOCK_TOL};
 
-use super::parse::{parse_init, positive, with_default, JointPair};
+use super::parse::{parse_init, positive, with_default, BackendArg, JointPair};
 use super::robot_args::LINK_LENGTH;
 use super::simulate::{commanded_inputs, PERIOD};
 use super::usage;
@@ -72,6 +72,14 @@ pub struct Args {
     /// CSV output, one row per orbit.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
+    /// Figure (.png): the commanded loop and link 1's path on the first
+    /// stable orbit, the passive joints period by period from every start
+    /// (locks marked), the multipliers in the caption.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// GPU backend of the figure; WGPU_BACKEND when not given.
+    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true)]
+    pub backend: Option<BackendArg>,
 }
 
 /// Validates the arguments into a job.
@@ -132,7 +140,7 @@ fn job(a: &Args) -> Result<KinematicOrbitJob> {
             passive.len()
         )));
     }
-    Ok(KinematicOrbitJob {
+    let job = KinematicOrbitJob {
         problem: pb,
         gaits: a.gait.clone(),
         init,
@@ -140,7 +148,12 @@ fn job(a: &Args) -> Result<KinematicOrbitJob> {
         options: SearchOptions::default(),
         json: a.json.clone(),
         csv: a.csv.clone(),
-    })
+        png: a.png.clone(),
+        backend: a.backend.unwrap_or(BackendArg::Auto).into(),
+    };
+    // Every output path is checked before any work.
+    job.plan().map_err(usage)?;
+    Ok(job)
 }
 
 /// Runs `snakephase orbit kinematic`: one block per distinct orbit.

@@ -21,6 +21,7 @@ pub mod fit;
 pub mod loops;
 pub mod optimize;
 pub mod orbit;
+pub mod orbit_figure;
 pub mod orbit_kinematic;
 pub mod run_figure;
 pub mod serpentine;

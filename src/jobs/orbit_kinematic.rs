@@ -9,12 +9,14 @@ use std::path::PathBuf;
 use anyhow::Result;
 use serde_json::{json, Value};
 
+use super::orbit_figure::orbit_figure;
 use super::InputError;
 use crate::analysis::kinematic_orbit::{
     find_orbits, lattice_starts, KinematicOrbit, KinematicOrbitProblem, KinematicSearch,
     SearchOptions, StartEnd,
 };
 use crate::export::{self, OutputError, OutputKind, OutputSet, Table};
+use crate::gpu::{Backend, Context};
 
 /// How the multipliers are read, as every output states it.
 pub const MULTIPLIER_CONVENTION: &str = "multipliers: eigenvalues of the derivative of the \
@@ -37,6 +39,10 @@ pub struct KinematicOrbitJob {
     pub json: Option<PathBuf>,
     /// CSV target, if any.
     pub csv: Option<PathBuf>,
+    /// The figure ([`super::orbit_figure`]), if any.
+    pub png: Option<PathBuf>,
+    /// GPU backend of the figure.
+    pub backend: Backend,
 }
 
 impl KinematicOrbitJob {
@@ -68,6 +74,9 @@ impl KinematicOrbitJob {
         if let Some(p) = &self.csv {
             set.plan(p, OutputKind::new("--csv", "csv"))?;
         }
+        if let Some(p) = &self.png {
+            set.plan(p, OutputKind::new("--png", "png"))?;
+        }
         Ok(set)
     }
 
@@ -86,6 +95,16 @@ impl KinematicOrbitJob {
         }
         if let Some(p) = &self.csv {
             set.stage(p, orbit_table(&search.orbits).into_bytes().as_slice())?;
+        }
+        if let Some(p) = &self.png {
+            let ctx = Context::new(self.backend)?;
+            let fig = orbit_figure(&self.problem, &search, 1500, 620)
+                .meta("Comment", export::command_line());
+            let img = crate::render::render_rgba(&ctx, &fig)?;
+            set.stage(
+                p,
+                &crate::render::encode_with(&fig, &img, &ctx.provenance())?,
+            )?;
         }
         set.commit()?;
         Ok(search)
