@@ -79,7 +79,7 @@ impl LoopNumbers {
             })
             .collect();
         format!(
-            "{}: BVI (x, y, θ) = {bvi}; cBVI {cbvi}; Stokes {}; area {:+.4} rad²; min |det| {:.3}",
+            "{}: BVI at the slice (x, y, θ) = {bvi}; cBVI {cbvi}; Stokes {}; area {:+.4} rad²; min |det| {:.3}",
             self.label,
             if stokes.is_empty() {
                 "no curl component evaluated".to_string()

@@ -118,7 +118,9 @@ pub struct CycleNumbers {
     /// Displacement (x, y, θ) over the last full cycle, in link 1's frame
     /// at its start (R, R, rad); `None` for a run shorter than a period.
     pub displacement: Option<[f64; 3]>,
-    /// ∮ −A·db along the last cycle's path (eq 10; R, R, rad).
+    /// The body-velocity integral over the last cycle (eq 10; R, R, rad):
+    /// ∫ ξ dt of the run (its ζ) where the run carries it, else ∮ −A·db
+    /// along the sampled path, every joint at its simulated value.
     pub bvi: Option<[f64; 3]>,
     /// ∬ d(−A) over the region the loop encloses at the slice (eq 11);
     /// `None` where the loop meets a singular configuration.
@@ -183,7 +185,13 @@ fn cycle_numbers_without_stokes(v: &RunView<'_>) -> Result<(CycleNumbers, Vec<[f
     let (path, plane) = cycle_path(tr, range, v.pair);
     let numbers = CycleNumbers {
         displacement: cycles.last().map(|c| c.displacement_body),
-        bvi: bvi::loop_integral(&v.snake, cmd, &path).ok(),
+        // The run's own body-velocity integral ζ over the cycle where the
+        // run carries it (the summary's number); otherwise along the
+        // sampled path with every joint at its simulated value.
+        bvi: cycles
+            .last()
+            .and_then(|c| c.bvi)
+            .or_else(|| bvi::loop_integral(&v.snake, cmd, &path).ok()),
         stokes: None,
         slices,
     };
@@ -258,7 +266,7 @@ pub fn caption(v: &RunView<'_>, n: &CycleNumbers, height: Component) -> Vec<Stri
             super::triple(n.displacement)
         ),
         format!(
-            "Body-velocity integral (eq 10): {}   Stokes (eq 11): {}",
+            "Body-velocity integral along the path (eq 10): {}   Stokes (eq 11, other joints at their means): {}",
             super::triple(n.bvi),
             super::triple(n.stokes)
         ),
