@@ -29,6 +29,7 @@ fn benches(c: &mut Criterion) {
         t_end_secs: 40.0,
         options: Options::default(),
         period_secs: std::f64::consts::TAU,
+        frame: None,
     };
     let run = job.run().expect("run");
     let commanded = job.commanded();

@@ -350,9 +350,14 @@ mod kinematic {
         let want_com = relative(com(0), com(last));
         for (frame, want) in [(BodyFrame::Link(3), want), (BodyFrame::Com, want_com)] {
             pb.frame = frame;
-            let got = find_orbits(&pb, &[s.clone()], true, &SearchOptions::default())
-                .unwrap()
-                .orbits[0]
+            let got = find_orbits(
+                &pb,
+                std::slice::from_ref(&s),
+                true,
+                &SearchOptions::default(),
+            )
+            .unwrap()
+            .orbits[0]
                 .displacement_body;
             for i in 0..3 {
                 assert!(
