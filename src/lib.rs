@@ -3,6 +3,7 @@
 //! "Locomotion of a multi-link non-holonomic snake robot with passive joints"
 //! (IJRR 2020). See `ARCHITECTURE.md` for the data flow and conventions.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // Numeric kernels index several arrays with one counter, mirroring the WGSL
 // twins line by line; iterator rewrites would obscure that correspondence.

@@ -33,11 +33,16 @@ pub fn usage(e: impl std::fmt::Display) -> anyhow::Error {
 }
 
 /// Whether `e` is about the user's input (exit code 2) rather than a
-/// failure while working: a [`UsageError`] or a job's
-/// [`snakephase::jobs::InputError`].
+/// failure while working: a [`UsageError`], a job's
+/// [`snakephase::jobs::InputError`], an unreadable input file or an
+/// output path that cannot be used.
 pub fn is_usage(e: &anyhow::Error) -> bool {
     e.downcast_ref::<UsageError>().is_some()
         || e.downcast_ref::<snakephase::jobs::InputError>().is_some()
+        || e.downcast_ref::<snakephase::export::InputFileError>()
+            .is_some()
+        || e.downcast_ref::<snakephase::export::OutputError>()
+            .is_some_and(snakephase::export::OutputError::is_bad_input)
 }
 
 /// Geometric-phase fields, simulations and figures for wheeled snake robots

@@ -27,10 +27,14 @@ use crate::sim::Trajectory;
 
 mod decimal;
 mod deflate;
+mod inputs;
+mod live;
 mod memory;
 mod outputs;
 mod provenance;
 
+pub use inputs::{input_error, note_input, open_input, read_input, BoundedInput, InputFileError};
+pub use live::remove_uncommitted;
 pub use memory::{available_memory_bytes, check_memory, MemoryError};
 pub use outputs::{remove_stale_temps, take_created_folders, OutputError, OutputKind, OutputSet};
 pub use provenance::{precision_of, Provenance, BUILD_COMMIT};
