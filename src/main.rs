@@ -1,41 +1,122 @@
 //! The `snakephase` binary: parse, run, print the error once, exit code
-//! (0 success, 1 failure while working, 2 bad input).
+//! (0 success, 1 failure while working, 2 bad input; 130, 143 and 129
+//! after SIGINT, SIGTERM and SIGHUP, whose handler first removes the
+//! run's uncommitted outputs). A closed standard output ends the run
+//! quietly with 0, a full one with an error line and 1.
 
+#![forbid(unsafe_code)]
+
+use std::io::Write as _;
 use std::process::ExitCode;
 
+#[macro_use]
 mod cli;
 
 use clap::Parser;
+use cli::stdout::StdoutError;
+
+/// Set when SIGXFSZ arrives; nobody reads it. Catching the signal (its
+/// default ends the process on the spot) makes a write past the file-size
+/// limit fail with EFBIG instead, so the run ends through its error path,
+/// which removes its temporary files.
+static FILE_SIZE_LIMIT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// SIGINT, SIGTERM and SIGHUP end the run on a thread of their own: the
+/// run's temporary files and the folders it created are removed
+/// ([`snakephase::export::remove_uncommitted`], which waits for a commit
+/// under way), then the process exits with 128 + the signal's number.
+fn end_cleanly_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGXFSZ};
+    signal_hook::flag::register(SIGXFSZ, &FILE_SIZE_LIMIT).ok();
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    let spawned = std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                snakephase::export::remove_uncommitted();
+                // `_exit`: no destructors or exit handlers of the threads
+                // still working (the GPU driver's among them).
+                signal_hook::low_level::exit(128 + signal);
+            }
+        });
+    // Without the thread a signal ends the process as it would by default.
+    spawned.ok();
+}
+
+/// The panic message `println!` and `print!` give when standard output
+/// fails; command code still printing through them (rather than
+/// `outln!`) ends as a [`StdoutError`] would, never with a panic.
+fn stdout_panic(payload: &(dyn std::any::Any + Send)) -> Option<std::io::Error> {
+    let msg = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())?;
+    let rest = msg.strip_prefix("failed printing to stdout")?;
+    let detail = rest.trim_start_matches(':').trim();
+    let kind = if detail.contains("os error 32") {
+        std::io::ErrorKind::BrokenPipe
+    } else {
+        std::io::ErrorKind::Other
+    };
+    Some(std::io::Error::new(kind, detail.to_string()))
+}
+
+/// Reports a failed write to standard output: nothing for a closed pipe
+/// (exit 0), an error line for anything else (exit 1).
+fn stdout_failed(e: &StdoutError) -> ExitCode {
+    if e.is_closed_pipe() {
+        return ExitCode::SUCCESS;
+    }
+    writeln!(std::io::stderr(), "error: {e}").ok();
+    ExitCode::FAILURE
+}
 
 fn main() -> ExitCode {
+    end_cleanly_on_signals();
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if stdout_panic(info.payload()).is_none() {
+            default_hook(info);
+        }
+    }));
     let parsed = match cli::Cli::try_parse() {
         Ok(p) => p,
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                let _ = e.print();
-                return ExitCode::SUCCESS;
+                return match e.print() {
+                    Ok(()) => ExitCode::SUCCESS,
+                    Err(io) => stdout_failed(&StdoutError(io)),
+                };
             }
             // No subcommand (or a command group without one): the help,
             // on stderr, as a usage error.
             if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                eprint!("{}", e.render());
+                write!(std::io::stderr(), "{}", e.render()).ok();
                 return ExitCode::from(2);
             }
-            eprintln!("{}", one_line(&e.to_string()));
+            writeln!(std::io::stderr(), "{}", one_line(&e.to_string())).ok();
             return ExitCode::from(2);
         }
     };
-    match cli::run(parsed) {
-        Ok(()) => {
-            for dir in snakephase::export::take_created_folders() {
-                println!("created folder {}", dir.display());
-            }
-            ExitCode::SUCCESS
-        }
+    let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| cli::run(parsed)));
+    let result = match ran {
+        Ok(r) => r,
+        Err(payload) => match stdout_panic(payload.as_ref()) {
+            Some(e) => Err(StdoutError(e).into()),
+            None => std::panic::resume_unwind(payload),
+        },
+    };
+    match result.and_then(|()| report_created_folders()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<StdoutError>().is_some() => e
+            .downcast_ref::<StdoutError>()
+            .map_or(ExitCode::FAILURE, stdout_failed),
         Err(e) => {
             let msg = format!("{e:#}").replace('\n', " ");
-            eprintln!("error: {msg}");
+            writeln!(std::io::stderr(), "error: {msg}").ok();
             if cli::is_usage(&e) {
                 ExitCode::from(2)
             } else {
@@ -43,6 +124,14 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// Lists the folders the run's committed outputs created.
+fn report_created_folders() -> anyhow::Result<()> {
+    for dir in snakephase::export::take_created_folders() {
+        outln!("created folder {}", dir.display());
+    }
+    Ok(())
 }
 
 /// clap's error as one line: its first paragraph (the error, and for a

@@ -132,10 +132,10 @@ pub fn run(a: Args) -> Result<()> {
     let job = job(&a)?;
     let report = job.run()?;
     let checked = &report.solutions;
-    println!("# phase = lag of the passive joint behind a1 (rad, (-pi, pi]; > 0: later); seconds = phase/omega");
+    outln!("# phase = lag of the passive joint behind a1 (rad, (-pi, pi]; > 0: later); seconds = phase/omega");
     for (k, c) in checked.iter().enumerate() {
-        println!("# solution {}: {}", k + 1, c.verdict());
-        print!("{}", solution_table(&c.solution).into_string());
+        outln!("# solution {}: {}", k + 1, c.verdict());
+        out!("{}", solution_table(&c.solution).into_string());
         match &c.stability {
             Stability::Orbit(o) if !o.stable => eprintln!(
                 "warning: balance solution {} is an unstable orbit: not a steady state",

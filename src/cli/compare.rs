@@ -63,7 +63,7 @@ pub fn run(a: Args) -> Result<()> {
     let reference = read(&a.reference)?;
     let actual = read(&a.actual)?;
     let c = compare::compare(&reference, &actual, limits).map_err(usage)?;
-    println!(
+    outln!(
         "FLIP mean {:.6} (limit {}), p99.9 {:.6} (limit {}): {}",
         c.mean,
         limits.mean,

@@ -566,7 +566,7 @@ pub fn run(args: Args) -> Result<()> {
     // Several components under one --npy name: say which files they went to.
     if report.fields.len() > 1 {
         for p in &report.arrays {
-            println!("{}", p.display());
+            outln!("{}", p.display());
         }
     }
     for n in &report.loops {

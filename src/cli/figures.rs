@@ -209,7 +209,7 @@ pub fn run(args: Args) -> Result<()> {
         let cat = figures::catalogue();
         let w = cat.iter().map(|e| e.id.chars().count()).max().unwrap_or(0);
         for e in cat {
-            println!("{:<w$}  {}", e.id, e.title);
+            outln!("{:<w$}  {}", e.id, e.title);
         }
         return Ok(());
     }
@@ -235,13 +235,13 @@ pub fn run(args: Args) -> Result<()> {
         gallery_html(&done, &cfg, &ctx.provenance()).as_bytes(),
     )?;
     set.commit()?;
-    print!("{}", summary_table(&done));
+    out!("{}", summary_table(&done));
     let failed = done
         .iter()
         .flat_map(|d| d.out.claims.iter())
         .filter(|c| !c.passed)
         .count();
-    println!(
+    outln!(
         "{} figures in {:.1} s on {}; {} claim(s) failed; gallery: {}",
         done.len(),
         t_all.elapsed().as_secs_f64(),

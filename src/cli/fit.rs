@@ -154,11 +154,11 @@ pub fn run(a: Args) -> Result<()> {
         config: a.config_out.clone(),
     };
     let fit = job.run()?;
-    println!(
+    outln!(
         "spring {:.6} N·m/rad (bounds {}..{}, start {}), damping {:.6} N·m·s/rad (bounds {}..{}, start {})",
         fit.spring, spring.lo, spring.hi, spring.start, fit.damping, damping.lo, damping.hi, damping.start
     );
-    println!(
+    outln!(
         "RMS residual {:.4} s over {} rows, {} iterations{}",
         fit.rms_secs,
         job.rows.len(),
@@ -171,9 +171,9 @@ pub fn run(a: Args) -> Result<()> {
             " (iteration cap reached: best point so far)"
         }
     );
-    println!("amplitude_deg,frequency_hz,measured_s,simulated_s,settled");
+    outln!("amplitude_deg,frequency_hz,measured_s,simulated_s,settled");
     for (r, (s, settled)) in job.rows.iter().zip(&fit.simulated) {
-        println!(
+        outln!(
             "{:.1},{},{},{},{}",
             r.amplitude_rad.to_degrees(),
             r.frequency_hz,
@@ -187,7 +187,7 @@ pub fn run(a: Args) -> Result<()> {
         );
     }
     if let Some(p) = &a.config_out {
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -44,19 +44,19 @@ pub fn run(a: Args) -> Result<()> {
             "adapters": adapters,
             "shader_cache": cache,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
-    println!("snakephase {}", env!("CARGO_PKG_VERSION"));
+    outln!("snakephase {}", env!("CARGO_PKG_VERSION"));
     if adapters.is_empty() {
-        println!("no GPU adapter found (on Debian: apt-get install mesa-vulkan-drivers)");
+        outln!("no GPU adapter found (on Debian: apt-get install mesa-vulkan-drivers)");
     }
     for r in &adapters {
-        println!("{}", r.label);
-        println!("  name            {}", r.name);
-        println!("  backend         {} ({})", r.backend, r.device_type);
-        println!("  driver          {}", r.driver);
-        println!(
+        outln!("{}", r.label);
+        outln!("  name            {}", r.name);
+        outln!("  backend         {} ({})", r.backend, r.device_type);
+        outln!("  driver          {}", r.driver);
+        outln!(
             "  SHADER_F64      {}",
             if r.shader_f64 {
                 "yes (--precision f64)"
@@ -64,13 +64,13 @@ pub fn run(a: Args) -> Result<()> {
                 "no (f32 only)"
             }
         );
-        println!("  max texture     {} px", r.max_texture_dimension_2d);
-        println!(
+        outln!("  max texture     {} px", r.max_texture_dimension_2d);
+        outln!(
             "  storage binding {} MiB",
             r.max_storage_buffer_binding_size >> 20
         );
-        println!("  max buffer      {} MiB", r.max_buffer_size >> 20);
+        outln!("  max buffer      {} MiB", r.max_buffer_size >> 20);
     }
-    println!("shader cache      {cache}");
+    outln!("shader cache      {cache}");
     Ok(())
 }

@@ -3,6 +3,10 @@
 //! a job of [`snakephase::jobs`] and printing what the job reports.
 //! Options shared by several commands are declared once (`parse`,
 //! `robot_args`, `simulate::RunArgs`); `--config` files are read by `config`.
+//! Commands print through `stdout`'s `outln!`, which returns write errors.
+
+#[macro_use]
+pub mod stdout;
 
 pub mod balance;
 pub mod compare;

@@ -256,7 +256,7 @@ fn run_delta(a: &DeltaArgs) -> Result<()> {
         write_all(set, &[(a.csv.as_ref(), serp::delta_csv(&rows))])?;
     }
     let m = delta_opt::max_errors(&rows);
-    println!("delta_opt(N) for N = {lo}..{hi}: largest relative errors");
+    outln!("delta_opt(N) for N = {lo}..{hi}: largest relative errors");
     for (name, (e, n)) in [
         "taylor2 sqrt(30/(3N^2-3N+2))",
         "taylor4",
@@ -265,13 +265,13 @@ fn run_delta(a: &DeltaArgs) -> Result<()> {
     .iter()
     .zip(m)
     {
-        println!("  {name:<30} {:8.4} % at N = {n}", 100.0 * e);
+        outln!("  {name:<30} {:8.4} % at N = {n}", 100.0 * e);
     }
     if lo <= 3 && hi >= 100 {
         let (e, n) = m[2];
         let inside: Vec<DeltaRow> = rows.iter().copied().filter(|r| r.links <= 100).collect();
         let (e100, n100) = delta_opt::max_errors(&inside)[2];
-        println!(
+        outln!(
             "  supplement: eq 4 within 2.75 % for 3 <= N <= 100: {} (true max {:.4} % at N = {n100}; over the range asked {:.4} % at N = {n})",
             if e100 < 0.0275 { "holds" } else { "FALSE" },
             100.0 * e100,
@@ -322,27 +322,28 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     }
     let measured = pd::measured_decay_rate(&joint, &samples, 1e-9 * joint.alpha_rad.abs());
     let sup = joint.supplement_decay_rates();
-    println!(
+    outln!(
         "PD joint: I = mL^2/12 = {:.6e} kg m^2, {:?}damped",
         joint.inertia(),
         joint.damping()
     );
-    println!(
+    outln!(
         "  steady state, closed form: amplitude {:.9} rad, phase {:+.9} rad",
-        ss.amplitude_rad, ss.phase_rad
+        ss.amplitude_rad,
+        ss.phase_rad
     );
-    println!(
+    outln!(
         "  steady state, RK4 fit:     amplitude {:.9} rad, phase {:+.9} rad (dt {dt:.3e} s, {duration:.4} s)",
         fit_amp,
         snakephase::numerics::wrap_angle(fit_phase)
     );
-    println!(
+    outln!(
         "  cos(wt) coefficient: closed form {:+.9}, supplement (eps = 0) {:+.9}; sin(wt) coefficient {:+.9} (absent from the supplement)",
         ss.cos_coeff,
         joint.supplement_cos_coefficient(),
         ss.sin_coeff
     );
-    println!(
+    outln!(
         "  transient decay rate: true {:.6} 1/s, supplement's exponents {:.6} and {:.6} 1/s, measured {}",
         joint.decay_rate(),
         sup[0],
@@ -369,7 +370,7 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
         .iter()
         .map(|f| (f.links as f64, f.area_error))
         .collect();
-    println!(
+    outln!(
         "linkage ({}) on A = {}, lambda = {}: area Alambda/pi = {:.6}, arc length {:.6}",
         a.fit,
         s.amplitude,
@@ -378,7 +379,7 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
         s.arc_length(0.5 * s.wavelength)
     );
     if let (Some(first), Some(last)) = (fits.first(), fits.last()) {
-        println!(
+        outln!(
             "  N = {}: error {:.6e} ({:.4} %); N = {}: error {:.6e} ({:.6} %)",
             first.links,
             first.area_error,
@@ -389,10 +390,10 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
         );
     }
     match linkage::loglog_slope(&series) {
-        Some((slope, _)) => println!(
+        Some((slope, _)) => outln!(
             "  log-log slope {slope:.4} (the supplement's bounds: O(1/N) is -1, Omega(1/N^2) is -2)"
         ),
-        None => println!("  log-log slope: needs at least two link counts"),
+        None => outln!("  log-log slope: needs at least two link counts"),
     }
     Ok(())
 }
@@ -446,7 +447,7 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
             (a.csv.as_ref(), serp::friction_optima_csv(&optima)),
         ],
     )?;
-    println!(
+    outln!(
         "friction snake: alpha {} rad, omega {} rad/s, L {} m, m {} kg, c_t {}, c_n {} ({})",
         a.alpha,
         a.omega,
@@ -460,9 +461,9 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
             "with inertia"
         }
     );
-    println!("   N  delta_sim  delta_opt   diff(rad)  rel_diff  speed_max(m/s)  speed@opt/max");
+    outln!("   N  delta_sim  delta_opt   diff(rad)  rel_diff  speed_max(m/s)  speed@opt/max");
     for o in &optima {
-        println!(
+        outln!(
             "{:4}  {:9.5}  {:9.5}  {:+10.5}  {:+8.3}  {:14.6e}  {:13.5}",
             o.links,
             o.delta_sim,

@@ -500,7 +500,7 @@ fn run_kinematic(a: KinematicArgs) -> Result<()> {
         eprintln!("note: {note}");
     }
     if !cfg.outputs.any() {
-        println!("{}", sim_job::one_line(&view)?);
+        outln!("{}", sim_job::one_line(&view)?);
     }
     if timing {
         print_timing(t_cfg, t_sim - t_cfg, t0.elapsed() - t_draw, &run.trajectory);

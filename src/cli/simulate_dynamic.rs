@@ -182,7 +182,7 @@ pub fn run(a: DynamicArgs) -> Result<()> {
     let t_draw = t0.elapsed();
     cfg.job.finish(&run, &cfg.outputs, set, drawn)?;
     if !cfg.outputs.any() {
-        println!("{}", sim_job::one_line(&view)?);
+        outln!("{}", sim_job::one_line(&view)?);
     }
     if timing {
         print_timing(t_cfg, t_sim - t_cfg, t0.elapsed() - t_draw, &run.trajectory);
