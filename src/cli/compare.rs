@@ -36,9 +36,11 @@ fn threshold(name: &str, v: Option<f32>, default: f32) -> Result<f32> {
     }
 }
 
-fn read(path: &std::path::Path) -> Result<snakephase::render::Image> {
-    let bytes =
-        std::fs::read(path).map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
+/// The largest PNG file read, bytes.
+const MAX_PNG_BYTES: u64 = 256 << 20;
+
+fn read(path: &std::path::Path, what: &'static str) -> Result<snakephase::render::Image> {
+    let bytes = snakephase::export::read_input(path, what, MAX_PNG_BYTES).map_err(usage)?;
     compare::decode_png(&bytes, &path.display().to_string()).map_err(usage)
 }
 
@@ -54,14 +56,15 @@ pub fn run(a: Args) -> Result<()> {
         percentile: 0.999,
         at_percentile: threshold("p999", a.p999, defaults.at_percentile)?,
     };
+    // The inputs first: a --diff at either of them is refused.
+    let reference = read(&a.reference, "reference image")?;
+    let actual = read(&a.actual, "image")?;
     let mut outputs = OutputSet::new();
     if let Some(p) = &a.diff {
         outputs
             .plan(p, OutputKind::new("--diff", "png"))
             .map_err(usage)?;
     }
-    let reference = read(&a.reference)?;
-    let actual = read(&a.actual)?;
     let c = compare::compare(&reference, &actual, limits).map_err(usage)?;
     outln!(
         "FLIP mean {:.6} (limit {}), p99.9 {:.6} (limit {}): {}",

@@ -63,32 +63,13 @@ pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 /// The text of a config file: a regular file of at most
 /// [`MAX_CONFIG_BYTES`] bytes (never `/dev/zero`, a FIFO or a folder).
 fn read_text(path: &Path) -> anyhow::Result<String> {
-    use std::io::Read as _;
-    let cannot =
-        |e: &dyn std::fmt::Display| usage(format!("cannot read config {}: {e}", path.display()));
-    let meta = std::fs::metadata(path).map_err(|e| cannot(&e))?;
-    if !meta.is_file() {
-        return Err(cannot(&"not a regular file"));
-    }
-    let too_big = || {
+    let bytes = snakephase::export::read_input(path, "config", MAX_CONFIG_BYTES).map_err(usage)?;
+    String::from_utf8(bytes).map_err(|_| {
         usage(format!(
-            "config {} is over {} KiB",
-            path.display(),
-            MAX_CONFIG_BYTES >> 10
+            "cannot read config {}: not UTF-8 text",
+            path.display()
         ))
-    };
-    if meta.len() > MAX_CONFIG_BYTES {
-        return Err(too_big());
-    }
-    let file = std::fs::File::open(path).map_err(|e| cannot(&e))?;
-    let mut bytes = Vec::new();
-    file.take(MAX_CONFIG_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| cannot(&e))?;
-    if bytes.len() as u64 > MAX_CONFIG_BYTES {
-        return Err(too_big());
-    }
-    String::from_utf8(bytes).map_err(|_| cannot(&"not UTF-8 text"))
+    })
 }
 
 /// Reads a config file into `T`, checking its keys against `T`'s arguments.

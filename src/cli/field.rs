@@ -271,18 +271,34 @@ fn gait_loops(
     Ok(loops)
 }
 
+/// The largest `--trajectory` file read, bytes.
+const MAX_TRAJECTORY_BYTES: u64 = 2 << 30;
+/// The most samples read from one `--trajectory` (160 MB of points).
+const MAX_TRAJECTORY_SAMPLES: usize = 10_000_000;
+
 /// The commanded columns of a trajectory CSV as a loop.
 ///
 /// # Errors
 /// A usage error for an unreadable file or one without the columns.
 fn trajectory_loop(path: &std::path::Path, cmd: Commanded) -> Result<GaitLoop> {
     let name = path.display();
-    let mut rd =
-        csv::Reader::from_path(path).map_err(|e| usage(format!("--trajectory {name}: {e}")))?;
-    let headers = rd
-        .headers()
-        .map_err(|e| usage(format!("--trajectory {name}: {e}")))?
-        .clone();
+    let input = snakephase::export::open_input(path, "--trajectory", MAX_TRAJECTORY_BYTES)
+        .map_err(usage)?;
+    let mut rd = csv::Reader::from_reader(input);
+    // The reader's own limit, or the CSV's error.
+    let bad = |rd: &csv::Reader<snakephase::export::BoundedInput>, e: csv::Error| {
+        if !e.is_io_error() {
+            return usage(format!("--trajectory {name}: {e}"));
+        }
+        match e.into_kind() {
+            csv::ErrorKind::Io(io) => usage(snakephase::export::input_error(rd.get_ref(), io)),
+            _ => usage(format!("--trajectory {name}: cannot be read")),
+        }
+    };
+    let headers = match rd.headers() {
+        Ok(h) => h.clone(),
+        Err(e) => return Err(bad(&rd, e)),
+    };
     let col = |j: snakephase::model::Joint| -> Result<usize> {
         let want = format!("a{}", j.number());
         headers.iter().position(|h| h.trim() == want).ok_or_else(|| {
@@ -297,8 +313,18 @@ fn trajectory_loop(path: &std::path::Path, cmd: Commanded) -> Result<GaitLoop> {
     };
     let (ci, cj) = (col(cmd.first)?, col(cmd.second)?);
     let mut points = Vec::new();
-    for (k, rec) in rd.records().enumerate() {
-        let rec = rec.map_err(|e| usage(format!("--trajectory {name}: {e}")))?;
+    let mut rec = csv::StringRecord::new();
+    for k in 0.. {
+        match rd.read_record(&mut rec) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => return Err(bad(&rd, e)),
+        }
+        if points.len() == MAX_TRAJECTORY_SAMPLES {
+            return Err(usage(format!(
+                "--trajectory {name} has over {MAX_TRAJECTORY_SAMPLES} samples: write the run with a larger --dt-out"
+            )));
+        }
         let num = |c: usize| -> Result<f64> {
             rec.get(c)
                 .and_then(|v| v.trim().parse::<f64>().ok())

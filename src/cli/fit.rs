@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use snakephase::jobs::fit::{table1, FitJob, FitParam, FitRow};
 
 use super::robot_args::DynamicRobotArgs;
@@ -85,14 +85,29 @@ fn param(name: &str, text: &str) -> Result<FitParam> {
     }
 }
 
+/// The largest `--data` file read, bytes.
+const MAX_DATA_BYTES: u64 = 16 << 20;
+/// The most `--data` rows: each costs simulations to settle the fit.
+const MAX_DATA_ROWS: usize = 10_000;
+
 fn read_rows(path: &PathBuf) -> Result<Vec<FitRow>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read --data {}", path.display()))
-        .map_err(usage)?;
+    let bytes = snakephase::export::read_input(path, "--data", MAX_DATA_BYTES).map_err(usage)?;
+    let text = String::from_utf8(bytes).map_err(|_| {
+        usage(format!(
+            "cannot read --data {}: not UTF-8 text",
+            path.display()
+        ))
+    })?;
     let mut rows = Vec::new();
     for (k, line) in text.lines().enumerate().skip(1) {
         if line.trim().is_empty() || line.trim_start().starts_with('#') {
             continue;
+        }
+        if rows.len() == MAX_DATA_ROWS {
+            return Err(usage(format!(
+                "--data {} has over {MAX_DATA_ROWS} data rows",
+                path.display()
+            )));
         }
         let v: Vec<f64> = line
             .split(',')

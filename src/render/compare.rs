@@ -17,6 +17,16 @@ pub enum CompareError {
         /// The decoder's reason.
         detail: String,
     },
+    /// The PNG declares more than [`MAX_PIXELS`] pixels.
+    #[error("{path}: a {width}x{height} image is over the {} million pixels compared", MAX_PIXELS / 1_000_000)]
+    TooLarge {
+        /// The file.
+        path: String,
+        /// Declared width, px.
+        width: u32,
+        /// Declared height, px.
+        height: u32,
+    },
     /// The two images differ in size.
     #[error("the images differ in size: {a_w}x{a_h} and {b_w}x{b_h}")]
     Size {
@@ -70,10 +80,17 @@ pub struct Comparison {
     pub difference_rgba: Vec<u8>,
 }
 
-/// Decodes a PNG (any 8-bit colour type) to RGBA8.
+/// The most pixels a compared image may have (33.5 million, e.g. 8192 ×
+/// 4096): the comparison holds several float images of that size, and a
+/// PNG of a few hundred bytes can declare 32000 × 32000.
+pub const MAX_PIXELS: u64 = 1 << 25;
+
+/// Decodes a PNG (any 8-bit colour type) to RGBA8. The size its header
+/// declares is checked against [`MAX_PIXELS`] before any pixel buffer is
+/// allocated.
 ///
 /// # Errors
-/// [`CompareError::Decode`].
+/// [`CompareError::Decode`], [`CompareError::TooLarge`].
 pub fn decode_png(bytes: &[u8], path: &str) -> Result<Image, CompareError> {
     let err = |detail: String| CompareError::Decode {
         path: path.to_string(),
@@ -82,6 +99,14 @@ pub fn decode_png(bytes: &[u8], path: &str) -> Result<Image, CompareError> {
     let mut dec = png::Decoder::new(std::io::Cursor::new(bytes));
     dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
     let mut reader = dec.read_info().map_err(|e| err(e.to_string()))?;
+    let (w, h) = (reader.info().width, reader.info().height);
+    if u64::from(w) * u64::from(h) > MAX_PIXELS {
+        return Err(CompareError::TooLarge {
+            path: path.to_string(),
+            width: w,
+            height: h,
+        });
+    }
     let size = reader
         .output_buffer_size()
         .ok_or_else(|| err("image too large".into()))?;
