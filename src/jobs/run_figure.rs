@@ -352,6 +352,42 @@ pub fn height_map(
     Ok(height_of(&field))
 }
 
+/// The most samples a run figure or animation draws: a figure is a few
+/// thousand pixels across, and drawing every sample of a run written at a
+/// fine `--dt-out` (millions) took gigabytes for lines no one can see.
+pub const MAX_DRAWN_SAMPLES: usize = 50_000;
+
+/// Every k-th sample of `tr` and its last one, at most about
+/// [`MAX_DRAWN_SAMPLES`]; `None` when `tr` has no more than that.
+#[must_use]
+pub fn thinned(tr: &Trajectory) -> Option<Trajectory> {
+    let n = tr.len();
+    if n <= MAX_DRAWN_SAMPLES {
+        return None;
+    }
+    let step = n.div_ceil(MAX_DRAWN_SAMPLES - 1);
+    let mut keep: Vec<usize> = (0..n).step_by(step).collect();
+    if keep.last() != Some(&(n - 1)) {
+        keep.push(n - 1);
+    }
+    let pick = |v: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        if v.len() == n {
+            keep.iter().map(|&i| v[i].clone()).collect()
+        } else {
+            Vec::new()
+        }
+    };
+    Some(Trajectory {
+        t_secs: keep.iter().map(|&i| tr.t_secs[i]).collect(),
+        g_world: keep.iter().map(|&i| tr.g_world[i]).collect(),
+        b_rad: pick(&tr.b_rad),
+        b_rate: pick(&tr.b_rate),
+        ending: tr.ending.clone(),
+        constraint_residual: tr.constraint_residual,
+        stats: tr.stats.clone(),
+    })
+}
+
 /// What the run figure and the animation draw of `v`.
 #[must_use]
 pub fn plot<'a>(
@@ -560,7 +596,14 @@ pub fn draw(
     let t = Instant::now();
     let height = height_map(v, &numbers.slices, d.height, d.res, &ctx)?;
     stages.push("height map", t.elapsed());
-    let plot = plot(v, d, &numbers, Some(height));
+    // The figure draws a thinned copy of a long run (its numbers above
+    // come from every sample).
+    let thin = thinned(v.trajectory);
+    let drawn_view = RunView {
+        trajectory: thin.as_ref().unwrap_or(v.trajectory),
+        ..*v
+    };
+    let plot = plot(&drawn_view, d, &numbers, Some(height));
     let mut files = Vec::new();
     if d.png.is_some() || d.svg.is_some() {
         let t = Instant::now();
