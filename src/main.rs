@@ -25,11 +25,16 @@ static FILE_SIZE_LIMIT: std::sync::atomic::AtomicBool = std::sync::atomic::Atomi
 /// run's temporary files and the folders it created are removed
 /// ([`snakephase::export::remove_uncommitted`], which waits for a commit
 /// under way), then the process exits with 128 + the signal's number.
-fn end_cleanly_on_signals() {
+///
+/// # Errors
+/// The thread cannot be created: every command works on threads (the
+/// worker pool, the GPU driver's), so a process or thread limit reached
+/// (`ulimit -u`) is reported here, before the work, in its own words.
+fn end_cleanly_on_signals() -> anyhow::Result<()> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGXFSZ};
     signal_hook::flag::register(SIGXFSZ, &FILE_SIZE_LIMIT).ok();
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
-        return;
+        return Ok(());
     };
     let spawned = std::thread::Builder::new()
         .name("signals".into())
@@ -41,8 +46,11 @@ fn end_cleanly_on_signals() {
                 signal_hook::low_level::exit(128 + signal);
             }
         });
-    // Without the thread a signal ends the process as it would by default.
-    spawned.ok();
+    spawned.map(drop).map_err(|e| {
+        anyhow::anyhow!(
+            "cannot create threads ({e}): a limit on processes or threads (ulimit -u) is reached"
+        )
+    })
 }
 
 /// The panic message `println!` and `print!` give when standard output
@@ -74,7 +82,6 @@ fn stdout_failed(e: &StdoutError) -> ExitCode {
 }
 
 fn main() -> ExitCode {
-    end_cleanly_on_signals();
     let default_hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
         if stdout_panic(info.payload()).is_none() {
@@ -101,7 +108,10 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| cli::run(parsed)));
+    let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        end_cleanly_on_signals()?;
+        cli::run(parsed)
+    }));
     let result = match ran {
         Ok(r) => r,
         Err(payload) => match stdout_panic(payload.as_ref()) {

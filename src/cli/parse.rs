@@ -121,6 +121,8 @@ impl<'de> Deserialize<'de> for JointPair {
             // accept and drop extra items.
             Pair(Vec<JointItem>),
             Text(String),
+            // Anything else, for a message saying what is expected.
+            Other(serde::de::IgnoredAny),
         }
         let pair = match Raw::deserialize(d)? {
             Raw::Pair(items) if items.len() == 2 => {
@@ -135,6 +137,7 @@ impl<'de> Deserialize<'de> for JointPair {
                 items.len()
             )),
             Raw::Text(t) => t.parse(),
+            Raw::Other(_) => Err("needs two joints, such as [1, 2] or \"a1,a2\"".into()),
         };
         pair.map_err(serde::de::Error::custom)
     }
@@ -187,11 +190,19 @@ impl<'de> Deserialize<'de> for PerJoint {
         enum Raw {
             One(f64),
             Many(Vec<f64>),
+            // The command line's form, `"1,0.5,2"`.
+            Text(String),
+            // Anything else, for a message saying what is expected.
+            Other(serde::de::IgnoredAny),
         }
-        Ok(match Raw::deserialize(d)? {
-            Raw::One(v) => Self(vec![v]),
-            Raw::Many(v) => Self(v),
-        })
+        match Raw::deserialize(d)? {
+            Raw::One(v) => Ok(Self(vec![v])),
+            Raw::Many(v) => Ok(Self(v)),
+            Raw::Text(t) => t.parse().map_err(serde::de::Error::custom),
+            Raw::Other(_) => Err(serde::de::Error::custom(
+                "needs a number or one number per joint, such as 1 or [1, 0.5, 2]",
+            )),
+        }
     }
 }
 
@@ -209,7 +220,12 @@ pub fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
         .strip_prefix('a')
         .and_then(|n| n.parse().ok())
         .ok_or_else(bad)?;
-    let e = snakephase::expr::Expr::parse(rhs.trim(), &[]).map_err(usage)?;
+    let e = snakephase::expr::Expr::parse(rhs.trim(), &[]).map_err(|e| match e {
+        snakephase::expr::ExprError::UnknownVariable { var, .. } => usage(format!(
+            "--init '{text}': VALUE is a constant (numbers, pi, arithmetic), and '{var}' is not one"
+        )),
+        e => usage(format!("--init '{text}': {e}")),
+    })?;
     let v = e.eval(|_| f64::NAN);
     if !v.is_finite() {
         return Err(usage(format!("--init '{text}' is not a finite number")));
@@ -234,8 +250,12 @@ pub fn finite_in(name: &str, v: f64, lo: f64, hi: f64) -> anyhow::Result<f64> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
+        let n = snakephase::export::message_number;
         Err(usage(format!(
-            "--{name} must be a finite number in [{lo:e}, {hi:e}], got {v:e}"
+            "--{name} must be a finite number in [{}, {}], got {}",
+            n(lo),
+            n(hi),
+            n(v)
         )))
     }
 }

@@ -4,7 +4,7 @@
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use rayon::prelude::*;
 
 use super::parse::{count_in, finite_in};
@@ -228,8 +228,7 @@ fn plan(outputs: &[(&'static str, Option<&PathBuf>)]) -> Result<export::OutputSe
 fn write_all(mut set: export::OutputSet, tables: &[(Option<&PathBuf>, String)]) -> Result<()> {
     for (path, text) in tables {
         if let Some(p) = path {
-            set.stage(p, text.as_bytes())
-                .with_context(|| format!("writing {}", p.display()))?;
+            set.stage(p, text.as_bytes())?;
         }
     }
     set.commit().map(|_| ())

@@ -88,18 +88,38 @@ pub struct Common {
     pub timing: bool,
 }
 
-/// Parses `a,b,c` or `FROM:TO:COUNT`.
+/// The most points one sweep runs (each a simulation to steady state).
+const MAX_SWEEP_POINTS: usize = 10_000;
+
+/// Parses `a,b,c` or `FROM:TO:COUNT` (at most [`MAX_SWEEP_POINTS`]).
 fn parse_list(name: &str, text: &str) -> Result<Vec<f64>> {
     let bad = || usage(format!("--{name} '{text}' must be a,b,c or FROM:TO:COUNT"));
+    let too_many = |n: &dyn std::fmt::Display| {
+        usage(format!(
+            "--{name} '{text}' asks for {n} points: a sweep runs at most {MAX_SWEEP_POINTS}"
+        ))
+    };
     let vals: Vec<f64> = if text.contains(':') {
         let p: Vec<&str> = text.split(':').map(str::trim).collect();
         let [a, b, n] = p.as_slice() else {
             return Err(bad());
         };
         let (a, b): (f64, f64) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
-        let n: usize = n.parse().map_err(|_| bad())?;
-        if n == 0 || n > 100_000 {
-            return Err(bad());
+        let n: usize = match n.parse() {
+            Ok(n) => n,
+            // All digits, yet not a usize: a count too large, not a typo.
+            Err(_) if !n.is_empty() && n.bytes().all(|c| c.is_ascii_digit()) => {
+                return Err(too_many(n));
+            }
+            Err(_) => return Err(bad()),
+        };
+        if n == 0 {
+            return Err(usage(format!(
+                "--{name} '{text}': COUNT must be at least 1"
+            )));
+        }
+        if n > MAX_SWEEP_POINTS {
+            return Err(too_many(&n));
         }
         if n == 1 {
             vec![a]
@@ -113,6 +133,9 @@ fn parse_list(name: &str, text: &str) -> Result<Vec<f64>> {
             .map(|v| v.trim().parse::<f64>().map_err(|_| bad()))
             .collect::<Result<_>>()?
     };
+    if vals.len() > MAX_SWEEP_POINTS {
+        return Err(too_many(&vals.len()));
+    }
     if vals.is_empty() || vals.iter().any(|v| !v.is_finite()) {
         return Err(bad());
     }
@@ -134,7 +157,6 @@ fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
         )));
     }
     super::parse::finite_in("offset-deg", common.offset_deg, -180.0, 180.0)?;
-    super::parse::count_in("points", points.len(), 1, 10_000)?;
     let options = Options {
         rtol: common.rtol,
         ..Options::default()

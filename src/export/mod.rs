@@ -195,6 +195,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     set.commit().map(|_| ())
 }
 
+/// A number for a message: plain decimals from 1e-4 to 1e6 (`0`, `49`,
+/// `0.001`), scientific notation outside (`1e-9`, `2.5e12`), Rust's
+/// shortest round-trip digits either way.
+#[must_use]
+pub fn message_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// The command line that made this run, for provenance chunks.
 #[must_use]
 pub fn command_line() -> String {

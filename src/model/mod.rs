@@ -34,6 +34,9 @@ pub enum ModelError {
         /// Number of links.
         links: usize,
     },
+    /// A joint number no robot has: 0, or at least [`MAX_LINKS`].
+    #[error("there is no joint a{0}: joints are numbered from a1 (up to a{last} on a {MAX_LINKS}-link robot)", last = MAX_LINKS - 1)]
+    JointNumber(usize),
     /// Text that is not a joint name (`a3` or `3`).
     #[error("'{0}' is not a joint name like a3 or 3")]
     JointName(String),
@@ -65,13 +68,10 @@ impl Joint {
     /// [`Commanded::new`] and the callers that take a [`Snake`].
     ///
     /// # Errors
-    /// [`ModelError::NoSuchJoint`] if `number` is 0 or above 31.
+    /// [`ModelError::JointNumber`] if `number` is 0 or above 31.
     pub fn new(number: usize) -> Result<Self, ModelError> {
         if number == 0 || number >= MAX_LINKS {
-            return Err(ModelError::NoSuchJoint {
-                joint: number,
-                links: MAX_LINKS,
-            });
+            return Err(ModelError::JointNumber(number));
         }
         Ok(Self(number as u8))
     }

@@ -76,7 +76,12 @@ pub enum SerpentineError {
         value: f64,
     },
     /// A parameter outside its physically meaningful range.
-    #[error("{name} must be in [{lo:e}, {hi:e}], got {value:e}")]
+    #[error(
+        "{name} must be in [{}, {}], got {}",
+        crate::export::message_number(*.lo),
+        crate::export::message_number(*.hi),
+        crate::export::message_number(*.value)
+    )]
     OutsideRange {
         /// Parameter name as the user sees it.
         name: &'static str,
