@@ -5,6 +5,8 @@
 
 #[path = "common/cli.rs"]
 mod cli;
+#[path = "reliability/outputs.rs"]
+mod outputs;
 #[path = "common/run.rs"]
 mod run;
 
