@@ -90,7 +90,7 @@ const MAX_DATA_BYTES: u64 = 16 << 20;
 /// The most `--data` rows: each costs simulations to settle the fit.
 const MAX_DATA_ROWS: usize = 10_000;
 
-fn read_rows(path: &PathBuf) -> Result<Vec<FitRow>> {
+fn read_rows(path: &std::path::Path) -> Result<Vec<FitRow>> {
     let bytes = snakephase::export::read_input(path, "--data", MAX_DATA_BYTES).map_err(usage)?;
     let text = String::from_utf8(bytes).map_err(|_| {
         usage(format!(

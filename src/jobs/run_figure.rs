@@ -382,9 +382,9 @@ pub fn thinned(tr: &Trajectory) -> Option<Trajectory> {
         g_world: keep.iter().map(|&i| tr.g_world[i]).collect(),
         b_rad: pick(&tr.b_rad),
         b_rate: pick(&tr.b_rate),
-        ending: tr.ending.clone(),
+        ending: tr.ending,
         constraint_residual: tr.constraint_residual,
-        stats: tr.stats.clone(),
+        stats: tr.stats,
     })
 }
 
