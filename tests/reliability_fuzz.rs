@@ -360,3 +360,106 @@ fn concurrent_runs_never_mix_their_outputs() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Random output paths (spellings of one file, links, folders, long
+/// names, an old result, `/dev/null`) and, for some cases, a SIGINT or
+/// SIGTERM at a random moment: every run ends with 0, 1, 2, 130 or 143;
+/// the file a link points to is never written and the link stays; no
+/// temporary file is left; a run that did not succeed leaves the old
+/// result and creates nothing.
+#[cfg(unix)]
+#[test]
+fn output_paths_and_signals_keep_their_promises() {
+    let cases: u64 = std::env::var("SNAKEPHASE_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(16);
+    let mut r = Rng(0x5eed_0f_0a75);
+    let long = format!("{}.json", "n".repeat(252));
+    let paths = [
+        "o.csv",
+        "./x/../o.csv",
+        "sub/o.csv",
+        "sub/../o.csv",
+        "old.csv",
+        "l.csv",
+        "d",
+        "old.csv/x.csv",
+        "/dev/null",
+        long.as_str(),
+    ];
+    let dir = scratch("fuzz-paths");
+    let mut broken: Vec<String> = Vec::new();
+    for i in 0..cases {
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("d")).unwrap();
+        std::fs::write(dir.join("victim"), "precious").unwrap();
+        std::fs::write(dir.join("old.csv"), "t,x\n0,1\n").unwrap();
+        std::os::unix::fs::symlink("victim", dir.join("l.csv")).unwrap();
+        let before = run::files_in(&dir);
+        let (csv, summary) = (r.pick(&paths), r.pick(&paths));
+        let signal = r.pick(&["", "", "INT", "TERM"]);
+        let t_end = if signal.is_empty() { "1" } else { "2000" };
+        let mut cmd = bin_lavapipe();
+        cmd.current_dir(&dir)
+            .args([
+                "simulate",
+                "kinematic",
+                "--t-end",
+                t_end,
+                "--dt-out",
+                "1e-3",
+            ])
+            .args(["--gait", "a1=0.3*cos(t)+0.4", "--gait", "a2=0.3*sin(t)-0.4"])
+            .args(["--csv", csv, "--summary", summary])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null());
+        let mut child = cmd.spawn().unwrap();
+        if !signal.is_empty() {
+            std::thread::sleep(Duration::from_millis(50 + r.next() % 400));
+            std::process::Command::new("kill")
+                .args([&format!("-{signal}"), &child.id().to_string()])
+                .status()
+                .ok();
+        }
+        let t0 = std::time::Instant::now();
+        let code = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s.code();
+            }
+            if t0.elapsed() > Duration::from_secs(60) {
+                child.kill().ok();
+                child.wait().ok();
+                break None;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        let what = format!("case {i}: --csv {csv} --summary {summary} SIG{signal}");
+        if !matches!(code, Some(0 | 1 | 2 | 130 | 143)) {
+            broken.push(format!("{what}: exit {code:?}"));
+        }
+        if std::fs::read_to_string(dir.join("victim")).ok().as_deref() != Some("precious") {
+            broken.push(format!("{what}: the link's file was written"));
+        }
+        if !std::fs::symlink_metadata(dir.join("l.csv")).is_ok_and(|m| m.file_type().is_symlink()) {
+            broken.push(format!("{what}: the link was replaced"));
+        }
+        let files = all_files(&dir);
+        if let Some(t) = files.iter().find(|f| {
+            f.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with(".snakephase-"))
+        }) {
+            broken.push(format!("{what}: left {}", t.display()));
+        }
+        if code != Some(0) {
+            if std::fs::read_to_string(dir.join("old.csv")).ok().as_deref() != Some("t,x\n0,1\n") {
+                broken.push(format!("{what}: failed and changed old.csv"));
+            }
+            if run::files_in(&dir) != before || !all_files(&dir.join("d")).is_empty() {
+                broken.push(format!("{what}: failed and left {:?}", run::files_in(&dir)));
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(broken.is_empty(), "{broken:#?}");
+}

@@ -1,6 +1,8 @@
-//! Writing results: every file goes to a temporary name beside its target
-//! and is renamed into place, so a failed run never leaves a half-written
-//! file. PNGs carry the command line and version in text chunks; arrays are
+//! Writing results: every file goes to a temporary file of its own beside
+//! its target and is renamed into place with the rest of its run's files
+//! ([`OutputSet`]), so a failed run never leaves a half-written file (a
+//! device or FIFO target is written through instead). Input files are
+//! read through one bounded reader ([`read_input`]). PNGs carry the command line and version in text chunks; arrays are
 //! NumPy `.npy`; tables are CSV (through the `csv` crate); summaries JSON.
 //!
 //! # The trajectory CSV
