@@ -36,6 +36,10 @@ fn threshold(name: &str, v: Option<f32>, default: f32) -> Result<f32> {
     }
 }
 
+/// The inputs' names in messages.
+const REFERENCE: &str = "reference image";
+const ACTUAL: &str = "image";
+
 /// The largest PNG file read, bytes.
 const MAX_PNG_BYTES: u64 = 256 << 20;
 
@@ -56,15 +60,17 @@ pub fn run(a: Args) -> Result<()> {
         percentile: 0.999,
         at_percentile: threshold("p999", a.p999, defaults.at_percentile)?,
     };
-    // The inputs first: a --diff at either of them is refused.
-    let reference = read(&a.reference, "reference image")?;
-    let actual = read(&a.actual, "image")?;
+    // The inputs are noted first, so a --diff at either is refused here.
+    snakephase::export::note_input(&a.reference, REFERENCE);
+    snakephase::export::note_input(&a.actual, ACTUAL);
     let mut outputs = OutputSet::new();
     if let Some(p) = &a.diff {
         outputs
             .plan(p, OutputKind::new("--diff", "png"))
             .map_err(usage)?;
     }
+    let reference = read(&a.reference, REFERENCE)?;
+    let actual = read(&a.actual, ACTUAL)?;
     let c = compare::compare(&reference, &actual, limits).map_err(usage)?;
     outln!(
         "FLIP mean {:.6} (limit {}), p99.9 {:.6} (limit {}): {}",

@@ -192,6 +192,6 @@ mod tests {
         }
         let p = file(&"# padding\n".repeat(120_000));
         let err = merged(Outer::parse_from(["x"]), Some(&p), &["config"]).unwrap_err();
-        assert!(err.to_string().contains("over 1024 KiB"), "{err}");
+        assert!(err.to_string().contains("over 1 MiB"), "{err}");
     }
 }

@@ -222,7 +222,7 @@ pub fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
         .ok_or_else(bad)?;
     let e = snakephase::expr::Expr::parse(rhs.trim(), &[]).map_err(|e| match e {
         snakephase::expr::ExprError::UnknownVariable { var, .. } => usage(format!(
-            "--init '{text}': VALUE is a constant (numbers, pi, arithmetic), and '{var}' is not one"
+            "--init '{text}': unknown variable '{var}': VALUE must be a constant (numbers, pi, arithmetic)"
         )),
         e => usage(format!("--init '{text}': {e}")),
     })?;

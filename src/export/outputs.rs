@@ -508,10 +508,18 @@ fn check_lengths(path: &Path) -> Result<(), String> {
             }
         }
     }
-    let n = lexical(path).as_os_str().as_encoded_bytes().len();
+    // The temporary file beside the target must fit as well.
+    let name = path.file_name().map_or(0, |n| n.as_encoded_bytes().len());
+    let temp = TEMP_PREFIX.len() + 16 + TEMP_SUFFIX.len();
+    let n = lexical(path)
+        .as_os_str()
+        .as_encoded_bytes()
+        .len()
+        .saturating_sub(name)
+        + name.max(temp);
     if n > PATH_MAX {
         return Err(format!(
-            "the path is {n} bytes long, over the {PATH_MAX} the system takes"
+            "the path, made absolute, with room for its temporary file, is {n} bytes long, over the {PATH_MAX} the system takes"
         ));
     }
     Ok(())

@@ -614,7 +614,11 @@ fn unclear_messages_mended() {
     );
     assert_usage_error(&out, "at most 10000", "sweep count overflow");
     let out = run_in(&dir, &kin(&["--links", "4", "--init", "a3=nan"]));
-    assert_usage_error(&out, "'nan' is not one", "--init nan");
+    assert_usage_error(
+        &out,
+        "unknown variable 'nan': VALUE must be a constant",
+        "--init nan",
+    );
     assert!(!err(&out).contains("allowed: )"));
     let out = run_in(&dir, &kin(&["--links", "4", "--commanded", "a0,a1"]));
     assert_usage_error(&out, "numbered from a1", "a0");
