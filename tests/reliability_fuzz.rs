@@ -374,7 +374,7 @@ fn output_paths_and_signals_keep_their_promises() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(16);
-    let mut r = Rng(0x5eed_0f_0a75);
+    let mut r = Rng(0x005e_ed0f_0a75);
     let long = format!("{}.json", "n".repeat(252));
     let paths = [
         "o.csv",
