@@ -180,6 +180,23 @@ mod tests {
         assert!(line.contains("--commanded"), "{line}");
     }
 
+    /// The panics of `println!` on a failed standard output are told from
+    /// every other panic, a closed pipe from the rest.
+    #[test]
+    fn stdout_panics_are_recognised() {
+        let pipe: Box<dyn std::any::Any + Send> =
+            Box::new("failed printing to stdout: Broken pipe (os error 32)".to_string());
+        let e = super::stdout_panic(pipe.as_ref()).expect("a stdout panic");
+        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe);
+        let full: Box<dyn std::any::Any + Send> = Box::new(
+            "failed printing to stdout: No space left on device (os error 28)".to_string(),
+        );
+        let e = super::stdout_panic(full.as_ref()).expect("a stdout panic");
+        assert!(e.to_string().contains("No space left"), "{e}");
+        let other: Box<dyn std::any::Any + Send> = Box::new("index out of bounds");
+        assert!(super::stdout_panic(other.as_ref()).is_none());
+    }
+
     /// clap's own consistency checks over every (deferred) subcommand.
     #[test]
     fn command_line_is_consistent() {
