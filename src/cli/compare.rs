@@ -36,9 +36,15 @@ fn threshold(name: &str, v: Option<f32>, default: f32) -> Result<f32> {
     }
 }
 
-fn read(path: &std::path::Path) -> Result<snakephase::render::Image> {
-    let bytes =
-        std::fs::read(path).map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
+/// The inputs' names in messages.
+const REFERENCE: &str = "reference image";
+const ACTUAL: &str = "image";
+
+/// The largest PNG file read, bytes.
+const MAX_PNG_BYTES: u64 = 256 << 20;
+
+fn read(path: &std::path::Path, what: &'static str) -> Result<snakephase::render::Image> {
+    let bytes = snakephase::export::read_input(path, what, MAX_PNG_BYTES).map_err(usage)?;
     compare::decode_png(&bytes, &path.display().to_string()).map_err(usage)
 }
 
@@ -54,16 +60,19 @@ pub fn run(a: Args) -> Result<()> {
         percentile: 0.999,
         at_percentile: threshold("p999", a.p999, defaults.at_percentile)?,
     };
+    // The inputs are noted first, so a --diff at either is refused here.
+    snakephase::export::note_input(&a.reference, REFERENCE);
+    snakephase::export::note_input(&a.actual, ACTUAL);
     let mut outputs = OutputSet::new();
     if let Some(p) = &a.diff {
         outputs
             .plan(p, OutputKind::new("--diff", "png"))
             .map_err(usage)?;
     }
-    let reference = read(&a.reference)?;
-    let actual = read(&a.actual)?;
+    let reference = read(&a.reference, REFERENCE)?;
+    let actual = read(&a.actual, ACTUAL)?;
     let c = compare::compare(&reference, &actual, limits).map_err(usage)?;
-    println!(
+    outln!(
         "FLIP mean {:.6} (limit {}), p99.9 {:.6} (limit {}): {}",
         c.mean,
         limits.mean,

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use snakephase::jobs::fit::{table1, FitJob, FitParam, FitRow};
 
 use super::robot_args::DynamicRobotArgs;
@@ -85,14 +85,29 @@ fn param(name: &str, text: &str) -> Result<FitParam> {
     }
 }
 
-fn read_rows(path: &PathBuf) -> Result<Vec<FitRow>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read --data {}", path.display()))
-        .map_err(usage)?;
+/// The largest `--data` file read, bytes.
+const MAX_DATA_BYTES: u64 = 16 << 20;
+/// The most `--data` rows: each costs simulations to settle the fit.
+const MAX_DATA_ROWS: usize = 10_000;
+
+fn read_rows(path: &std::path::Path) -> Result<Vec<FitRow>> {
+    let bytes = snakephase::export::read_input(path, "--data", MAX_DATA_BYTES).map_err(usage)?;
+    let text = String::from_utf8(bytes).map_err(|_| {
+        usage(format!(
+            "cannot read --data {}: not UTF-8 text",
+            path.display()
+        ))
+    })?;
     let mut rows = Vec::new();
     for (k, line) in text.lines().enumerate().skip(1) {
         if line.trim().is_empty() || line.trim_start().starts_with('#') {
             continue;
+        }
+        if rows.len() == MAX_DATA_ROWS {
+            return Err(usage(format!(
+                "--data {} has over {MAX_DATA_ROWS} data rows",
+                path.display()
+            )));
         }
         let v: Vec<f64> = line
             .split(',')
@@ -154,11 +169,11 @@ pub fn run(a: Args) -> Result<()> {
         config: a.config_out.clone(),
     };
     let fit = job.run()?;
-    println!(
+    outln!(
         "spring {:.6} N·m/rad (bounds {}..{}, start {}), damping {:.6} N·m·s/rad (bounds {}..{}, start {})",
         fit.spring, spring.lo, spring.hi, spring.start, fit.damping, damping.lo, damping.hi, damping.start
     );
-    println!(
+    outln!(
         "RMS residual {:.4} s over {} rows, {} iterations{}",
         fit.rms_secs,
         job.rows.len(),
@@ -171,9 +186,9 @@ pub fn run(a: Args) -> Result<()> {
             " (iteration cap reached: best point so far)"
         }
     );
-    println!("amplitude_deg,frequency_hz,measured_s,simulated_s,settled");
+    outln!("amplitude_deg,frequency_hz,measured_s,simulated_s,settled");
     for (r, (s, settled)) in job.rows.iter().zip(&fit.simulated) {
-        println!(
+        outln!(
             "{:.1},{},{},{},{}",
             r.amplitude_rad.to_degrees(),
             r.frequency_hz,
@@ -187,7 +202,7 @@ pub fn run(a: Args) -> Result<()> {
         );
     }
     if let Some(p) = &a.config_out {
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -1,6 +1,8 @@
-//! Writing results: every file goes to a temporary name beside its target
-//! and is renamed into place, so a failed run never leaves a half-written
-//! file. PNGs carry the command line and version in text chunks; arrays are
+//! Writing results: every file goes to a temporary file of its own beside
+//! its target and is renamed into place with the rest of its run's files
+//! ([`OutputSet`]), so a failed run never leaves a half-written file (a
+//! device or FIFO target is written through instead). Input files are
+//! read through one bounded reader ([`read_input`]). PNGs carry the command line and version in text chunks; arrays are
 //! NumPy `.npy`; tables are CSV (through the `csv` crate); summaries JSON.
 //!
 //! # The trajectory CSV
@@ -27,10 +29,14 @@ use crate::sim::Trajectory;
 
 mod decimal;
 mod deflate;
+mod inputs;
+mod live;
 mod memory;
 mod outputs;
 mod provenance;
 
+pub use inputs::{input_error, note_input, open_input, read_input, BoundedInput, InputFileError};
+pub use live::remove_uncommitted;
 pub use memory::{available_memory_bytes, check_memory, MemoryError};
 pub use outputs::{remove_stale_temps, take_created_folders, OutputError, OutputKind, OutputSet};
 pub use provenance::{precision_of, Provenance, BUILD_COMMIT};
@@ -189,6 +195,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     set.plan(path, OutputKind::any("output"))?;
     set.stage(path, bytes)?;
     set.commit().map(|_| ())
+}
+
+/// A number for a message: plain decimals from 1e-4 to 1e6 (`0`, `49`,
+/// `0.001`), scientific notation outside (`1e-9`, `2.5e12`), Rust's
+/// shortest round-trip digits either way.
+#[must_use]
+pub fn message_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// The command line that made this run, for provenance chunks.
