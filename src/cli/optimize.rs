@@ -362,17 +362,17 @@ fn run_job(job: OptimizeJob) -> Result<()> {
         .evaluation
         .leading_multiplier
         .map_or(String::new(), |m| format!(", leading multiplier {m:.4}"));
-    println!(
+    outln!(
         "optimum: {:.9} - {} {per}{mu}",
         res.evaluation.value,
         objective_name(objective),
     );
-    println!("single-harmonic start: {:.9}", res.start.value);
+    outln!("single-harmonic start: {:.9}", res.start.value);
     match res.ratio {
-        Some(r) => println!("ratio: {r}"),
-        None => println!("ratio: none (the start is not a positive feasible value)"),
+        Some(r) => outln!("ratio: {r}"),
+        None => outln!("ratio: none (the start is not a positive feasible value)"),
     }
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
-    println!("wrote: {}", files.join(", "));
+    outln!("wrote: {}", files.join(", "));
     Ok(())
 }

@@ -193,8 +193,8 @@ fn run_dynamic(a: DynamicArgs) -> Result<()> {
     let job = job(&a)?;
     let omega = job.omega();
     let r = job.run()?;
-    println!("# {LAG_CONVENTION}");
-    println!(
+    outln!("# {LAG_CONVENTION}");
+    outln!(
         "# {} distinct orbits from {} distinct starts (harmonic-balance solutions, \
          first-harmonic guesses and the end states of {} simulated starts); {} did not \
          converge, {} simulated starts folded",
@@ -216,7 +216,7 @@ fn run_dynamic(a: DynamicArgs) -> Result<()> {
                 }
             })
             .collect();
-        println!(
+        outln!(
             "orbit {}: {}, lag {:.5} rad ({:.4} s), residual {:.1e}, multipliers [{}]",
             k + 1,
             if o.stable { "stable" } else { "UNSTABLE" },
@@ -226,12 +226,12 @@ fn run_dynamic(a: DynamicArgs) -> Result<()> {
             mu.join(", ")
         );
         let d = o.displacement_body;
-        println!(
+        outln!(
             "  per period in frame {}: dx {:.6} R, dy {:.6} R, dtheta {:.6} rad",
             o.frame, d[0], d[1], d[2]
         );
         for j in &o.joints {
-            println!(
+            outln!(
                 "  {}: offset {:.5} rad, magnitude {:.5} rad, lag {:.5} rad",
                 j.joint, j.offset_rad, j.magnitude_rad, j.lag_rad
             );

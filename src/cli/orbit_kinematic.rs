@@ -163,8 +163,8 @@ fn job(a: &Args) -> Result<KinematicOrbitJob> {
 pub fn run(a: Args) -> Result<()> {
     let job = job(&a)?;
     let s = job.run()?;
-    println!("# {MULTIPLIER_CONVENTION}");
-    println!(
+    outln!("# {MULTIPLIER_CONVENTION}");
+    outln!(
         "# {} periodic orbits; {} starts (the initial state and a {}-per-joint lattice): {}",
         s.orbits.len(),
         s.starts.len(),
@@ -190,14 +190,14 @@ pub fn run(a: Args) -> Result<()> {
             })
             .collect();
         let d = o.displacement_body;
-        println!(
+        outln!(
             "orbit {}: {}, {} rad at t0, multipliers [{}]",
             k + 1,
             if o.stable { "stable" } else { "UNSTABLE" },
             state.join(", "),
             mu.join(", ")
         );
-        println!(
+        outln!(
             "  per period in frame {}: dx {:.6} R, dy {:.6} R, dtheta {:.6} rad; min |det| {:.3e}, \
              lock margin {:.4} rad",
             o.frame, d[0], d[1], d[2], o.min_det, o.lock_margin_rad
