@@ -297,3 +297,140 @@ fn npy_of_several_components_names_its_files() {
         assert!(dir.join(l).exists(), "{l}");
     }
 }
+
+/// `--slice-from run.csv` holds a3 at its mean over the run's last period,
+/// and a trajectory loop's body-velocity integral is taken along the run's
+/// own joints: it equals the sum of the run summary's per-cycle BVIs (the
+/// integral of the body velocity along the simulated path).
+#[test]
+fn slice_from_a_run_and_its_own_path() {
+    let dir = tmp("slicefrom");
+    let sim = bin()
+        .current_dir(&dir)
+        .args(["simulate", "kinematic", "--links", "4", "--t-end"])
+        .arg(format!("{}", 4.0 * std::f64::consts::TAU))
+        .args(["--dt-out", "0.002", "--init", "a3=0.3"])
+        .args([
+            "--gait",
+            "a1=0.4+0.3*cos(t)",
+            "--gait",
+            "a2=-0.4+0.3*cos(t+2*pi/3)",
+        ])
+        .args(["--csv", "run.csv", "--summary", "run.json"])
+        .output()
+        .unwrap();
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let out = field(
+        &dir,
+        &[
+            "--links",
+            "4",
+            "--res",
+            "64",
+            "--trajectory",
+            "run.csv",
+            "--slice-from",
+            "run.csv",
+            "--summary",
+            "s.json",
+        ],
+    );
+    let s = summary_of(&out, &dir);
+    // The mean of a3 over the last period, from the CSV.
+    let text = std::fs::read_to_string(dir.join("run.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (ti, ai) = (
+        header.iter().position(|h| *h == "t").unwrap(),
+        header.iter().position(|h| *h == "a3").unwrap(),
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let t_last = rows.last().unwrap()[ti];
+    let last: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[ti] >= t_last - std::f64::consts::TAU - 1e-9)
+        .map(|r| r[ai])
+        .collect();
+    let mean = last.iter().sum::<f64>() / last.len() as f64;
+    let c0 = s["slices"]["a3"]["c0"].as_f64().unwrap();
+    assert!((c0 - mean).abs() < 1e-12, "{c0} vs {mean}");
+    let l = &s["loops"][0];
+    assert_eq!(l["bvi_along"], "trajectory", "{l}");
+    let run: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("run.json")).unwrap()).unwrap();
+    for i in 0..3 {
+        let total: f64 = run["cycles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["bvi"][i].as_f64().unwrap())
+            .sum();
+        let got = l["bvi"][i].as_f64().unwrap();
+        assert!((got - total).abs() < 1e-4, "row {i}: {got} vs {total}");
+    }
+    // An orbit file: a3 at its mean over the stable orbit.
+    let orb = bin()
+        .current_dir(&dir)
+        .args(["orbit", "kinematic", "--links", "4", "--starts", "1"])
+        .args([
+            "--gait",
+            "a1=0.4+0.3*cos(t)",
+            "--gait",
+            "a2=-0.4+0.3*cos(t+2*pi/3)",
+        ])
+        .args(["--json", "o.json"])
+        .output()
+        .unwrap();
+    assert!(
+        orb.status.success(),
+        "{}",
+        String::from_utf8_lossy(&orb.stderr)
+    );
+    let o: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("o.json")).unwrap()).unwrap();
+    let want = o["orbits"][0]["passive_mean_rad"][0].as_f64().unwrap();
+    let out = field(
+        &dir,
+        &[
+            "--links",
+            "4",
+            "--res",
+            "32",
+            "--slice-from",
+            "o.json",
+            "--summary",
+            "s.json",
+        ],
+    );
+    let s = summary_of(&out, &dir);
+    assert_eq!(s["slices"]["a3"]["c0"].as_f64().unwrap(), want);
+    // The run, four periods from a3 = 0.3, has nearly settled on the orbit
+    // (multiplier 0.31: 1 % of the start's offset is left).
+    assert!((want - mean).abs() < 1e-2, "{want} vs {mean}");
+    // A file that is not a run or an orbit is refused.
+    std::fs::write(dir.join("bad.json"), "{}").unwrap();
+    let out = field(
+        &dir,
+        &[
+            "--links",
+            "4",
+            "--slice-from",
+            "bad.json",
+            "--summary",
+            "t.json",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!dir.join("t.json").exists());
+}

@@ -422,6 +422,9 @@ pub struct KinematicOrbit {
     pub lock_margin_rad: f64,
     /// Per passive joint, its range over the orbit [min, max] (rad).
     pub passive_range_rad: Vec<[f64; 2]>,
+    /// Per passive joint, its mean over the orbit's period (rad): the
+    /// slice of a height map on which the robot moves.
+    pub passive_mean_rad: Vec<f64>,
     /// ‖P(s) − s‖_∞ at the orbit (rad).
     pub residual: f64,
     /// Newton iterations from the start that found it.
@@ -584,6 +587,13 @@ fn orbit_from_run(
             r[1] = r[1].max(b[p]);
         }
     }
+    // The samples span [0, T] with both ends: the mean over the period
+    // leaves the repeated end out.
+    let inner = &tr.b_rad[..tr.len().saturating_sub(1).max(1)];
+    let passive_mean_rad = passive
+        .iter()
+        .map(|&p| inner.iter().map(|b| b[p]).sum::<f64>() / inner.len() as f64)
+        .collect();
     let lock_margin_rad = range
         .iter()
         .map(|r| PI - r[0].abs().max(r[1].abs()))
@@ -598,6 +608,7 @@ fn orbit_from_run(
         min_det,
         lock_margin_rad,
         passive_range_rad: range,
+        passive_mean_rad,
         residual,
         iterations,
     }

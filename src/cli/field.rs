@@ -43,6 +43,12 @@ pub struct Args {
     /// of the commanded angles, `a2=0.5*a1+0.5*a3-0.01`. Repeatable; others are 0.
     #[arg(long = "set", value_name = "aK=EXPR")]
     pub set: Vec<String>,
+    /// Hold the joints off the axes where the robot moves: at their means
+    /// over a run's last period (a trajectory CSV of `simulate --csv`; the
+    /// period is --period, default 2*pi) or over the first stable orbit of
+    /// an `orbit kinematic|dynamic --json` file. `--set` overrides a joint.
+    #[arg(long, value_name = "FILE")]
+    pub slice_from: Option<PathBuf>,
     /// Display scaling v -> atan(k v)/k.
     #[arg(long, value_name = "K")]
     pub arctan: Option<f64>,
@@ -255,6 +261,7 @@ fn gait_loops(
             loops.push(GaitLoop {
                 label: format!("gait {}", loops.len() + 1),
                 points,
+                joints: None,
             });
             slots = [None, None];
         }
@@ -276,7 +283,12 @@ const MAX_TRAJECTORY_BYTES: u64 = 2 << 30;
 /// The most samples read from one `--trajectory` (160 MB of points).
 const MAX_TRAJECTORY_SAMPLES: usize = 10_000_000;
 
-/// The commanded columns of a trajectory CSV as a loop.
+/// Most samples of a trajectory whose every joint is kept for its loop's
+/// body-velocity integral (~250 MB of rows at 31 joints).
+const MAX_JOINT_ROWS: usize = 1_000_000;
+
+/// The commanded columns of a trajectory CSV as a loop, with every joint's
+/// column where the CSV has them.
 ///
 /// # Errors
 /// A usage error for an unreadable file or one without the columns.
@@ -312,6 +324,12 @@ fn trajectory_loop(path: &std::path::Path, cmd: Commanded) -> Result<GaitLoop> {
         })
     };
     let (ci, cj) = (col(cmd.first)?, col(cmd.second)?);
+    // Every joint's column a1, a2, … as far as they go: a run's own joints
+    // for the loop's body-velocity integral.
+    let all: Vec<usize> = (1..)
+        .map_while(|k| headers.iter().position(|h| h.trim() == format!("a{k}")))
+        .collect();
+    let mut joints: Vec<Vec<f64>> = Vec::new();
     let mut points = Vec::new();
     let mut rec = csv::StringRecord::new();
     for k in 0.. {
@@ -332,6 +350,9 @@ fn trajectory_loop(path: &std::path::Path, cmd: Commanded) -> Result<GaitLoop> {
                 .ok_or_else(|| usage(format!("--trajectory {name}: row {} is not numeric", k + 2)))
         };
         points.push([num(ci)?, num(cj)?]);
+        if points.len() <= MAX_JOINT_ROWS {
+            joints.push(all.iter().map(|&c| num(c)).collect::<Result<_>>()?);
+        }
     }
     if points.len() < 3 {
         return Err(usage(format!("--trajectory {name}: fewer than 3 samples")));
@@ -340,7 +361,14 @@ fn trajectory_loop(path: &std::path::Path, cmd: Commanded) -> Result<GaitLoop> {
         || "trajectory".into(),
         |n| n.to_string_lossy().replace('_', "\\_"),
     );
-    Ok(GaitLoop { label, points })
+    // Past MAX_JOINT_ROWS samples the loop keeps its commanded columns
+    // only (its BVI then at the slice).
+    let joints = (joints.len() == points.len()).then_some(joints);
+    Ok(GaitLoop {
+        label,
+        points,
+        joints,
+    })
 }
 
 fn parse_pair(s: &str, what: &str) -> Result<(f64, f64)> {
@@ -494,13 +522,21 @@ impl Args {
             backend: self.backend.into(),
         })
     }
-    /// The grid with each `--set aK=EXPR` slice of a joint off the axes.
+    /// The grid with the `--slice-from` values, then each `--set aK=EXPR`
+    /// slice of a joint off the axes.
     fn grid_with_slices(
         &self,
         snake: &Snake,
         commanded: Commanded,
         mut grid: ShapeGrid,
     ) -> Result<ShapeGrid> {
+        if let Some(p) = &self.slice_from {
+            let period = positive("period", self.period.unwrap_or(std::f64::consts::TAU))?;
+            for (j, v) in super::slice_from::slices_from(p, snake, commanded, period)? {
+                let joint = snake.joint(j + 1).map_err(usage)?;
+                grid = grid.with_slice(joint, Slice::constant(v)).map_err(usage)?;
+            }
+        }
         for s in &self.set {
             let (name, expr) = s
                 .split_once('=')
@@ -564,6 +600,7 @@ impl Args {
             loops.push(GaitLoop {
                 label: "loop".into(),
                 points: parse_loop(l)?,
+                joints: None,
             });
         }
         if !self.gait.is_empty() {

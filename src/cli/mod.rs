@@ -23,6 +23,7 @@ pub mod robot_args;
 pub mod serpentine;
 pub mod simulate;
 pub mod simulate_dynamic;
+pub mod slice_from;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};

@@ -228,12 +228,18 @@ fn run_dynamic(a: DynamicArgs) -> Result<()> {
         let d = o.displacement_body;
         outln!(
             "  per period in frame {}: dx {:.6} R, dy {:.6} R, dtheta {:.6} rad",
-            o.frame, d[0], d[1], d[2]
+            o.frame,
+            d[0],
+            d[1],
+            d[2]
         );
         for j in &o.joints {
             outln!(
                 "  {}: offset {:.5} rad, magnitude {:.5} rad, lag {:.5} rad",
-                j.joint, j.offset_rad, j.magnitude_rad, j.lag_rad
+                j.joint,
+                j.offset_rad,
+                j.magnitude_rad,
+                j.lag_rad
             );
         }
     }

@@ -448,6 +448,7 @@ pub fn run(
         let doc = serde_json::json!({
             "components": job.components.iter().map(|c| c.name()).collect::<Vec<_>>(),
             "grid": {"x": [job.grid.x.lo, job.grid.x.hi, job.grid.x.n], "y": [job.grid.y.lo, job.grid.y.hi, job.grid.y.n]},
+            "slices": slices_json(&job.grid),
             "loops": v,
             "command_line": export::command_line(),
             "provenance": prov.with_precision(export::precision_of(&fields)).to_json(),
@@ -502,6 +503,22 @@ struct Provenance<'a> {
     adapter: Option<&'a str>,
 }
 
+/// Each joint off the axes with its slice, `aK: {c0, ci, cj}` (its value
+/// c0 + ci·α_i + cj·α_j, rad).
+fn slices_json(g: &ShapeGrid) -> serde_json::Map<String, serde_json::Value> {
+    g.slices
+        .iter()
+        .enumerate()
+        .filter_map(|(l, sl)| match sl {
+            field::Slice::Commanded => None,
+            field::Slice::Affine { c0, ci, cj } => Some((
+                format!("a{}", l + 1),
+                serde_json::json!({"c0": c0, "ci": ci, "cj": cj}),
+            )),
+        })
+        .collect()
+}
+
 /// The sidecar of a stored field: everything a reader needs to rebuild the
 /// axes and know what the array holds. Keys: `values` and `mask` (file
 /// names), `component`, `shape` ([ny, nx] or [ny, nx, 2]: row iy is α_j,
@@ -521,18 +538,7 @@ pub fn sidecar_json(
     let g = &f.grid;
     let name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().into_owned());
     let axis = |joint: crate::model::Joint, a: &field::Axis| serde_json::json!({"joint": format!("a{}", joint.number()), "lo": a.lo, "hi": a.hi, "n": a.n});
-    let slices: serde_json::Map<String, serde_json::Value> = g
-        .slices
-        .iter()
-        .enumerate()
-        .filter_map(|(l, sl)| match sl {
-            field::Slice::Commanded => None,
-            field::Slice::Affine { c0, ci, cj } => Some((
-                format!("a{}", l + 1),
-                serde_json::json!({"c0": c0, "ci": ci, "cj": cj}),
-            )),
-        })
-        .collect();
+    let slices = slices_json(g);
     let mut shape = vec![f.ny(), f.nx()];
     if f.channels() == 2 {
         shape.push(2);

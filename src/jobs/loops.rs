@@ -20,6 +20,10 @@ pub struct GaitLoop {
     pub label: String,
     /// The points.
     pub points: Vec<[f64; 2]>,
+    /// Every joint's angle at each point, where the loop comes from a run
+    /// that carries them (a trajectory CSV): its body-velocity integral is
+    /// then taken along the run's own joints rather than at the slice.
+    pub joints: Option<Vec<Vec<f64>>>,
 }
 
 /// What [`loop_numbers`] measured of one loop.
@@ -29,6 +33,9 @@ pub struct LoopNumbers {
     pub label: String,
     /// ∮ −A·db (x, y, θ), or `None` where the loop meets a singular point.
     pub bvi: Option<[f64; 3]>,
+    /// Where the joints off the axes are in `bvi`: `"trajectory"` (the
+    /// run's own values) or `"slice"` (the grid's slice values).
+    pub bvi_along: &'static str,
     /// The corrected estimate (x, y, θ): ∬ w D(−A) over the enclosed
     /// region, D(−A) = d(−A) + [X₁, X₂] the total Lie bracket (it adds the
     /// leading effect of the body frame's rotation during the loop); `None`
@@ -58,6 +65,7 @@ impl LoopNumbers {
         json!({
             "label": self.label,
             "bvi": self.bvi,
+            "bvi_along": self.bvi_along,
             "cbvi": self.cbvi,
             "stokes": stokes,
             "area": self.area,
@@ -79,8 +87,9 @@ impl LoopNumbers {
             })
             .collect();
         format!(
-            "{}: BVI at the slice (x, y, θ) = {bvi}; cBVI {cbvi}; Stokes {}; area {:+.4} rad²; min |det| {:.3}",
+            "{}: BVI along the {} (x, y, θ) = {bvi}; cBVI {cbvi}; Stokes {}; area {:+.4} rad²; min |det| {:.3}",
             self.label,
+            self.bvi_along,
             if stokes.is_empty() {
                 "no curl component evaluated".to_string()
             } else {
@@ -156,11 +165,17 @@ pub fn loop_numbers(
             })
             .collect()
     };
-    let path: Vec<Vec<f64>> = lp.points.iter().map(|&q| full(q)).collect();
+    let slice_path: Vec<Vec<f64>> = lp.points.iter().map(|&q| full(q)).collect();
+    let own = lp
+        .joints
+        .as_ref()
+        .filter(|j| j.len() == lp.points.len() && j.iter().all(|b| b.len() == grid.slices.len()));
+    let bvi_along = if own.is_some() { "trajectory" } else { "slice" };
+    let path = own.unwrap_or(&slice_path);
     let mut warning = None;
     let mut min_det = f64::INFINITY;
     let mut sign = 0.0;
-    for (q, b) in lp.points.iter().zip(&path) {
+    for (q, b) in lp.points.iter().zip(&slice_path) {
         let d = grid
             .snake
             .connection(cmd, b)
@@ -174,7 +189,7 @@ pub fn loop_numbers(
         }
         sign = d.signum();
     }
-    let bvi = bvi::loop_integral(&grid.snake, cmd, &path).ok();
+    let bvi = bvi::loop_integral(&grid.snake, cmd, path).ok();
     let (lo_x, hi_x, lo_y, hi_y) = (grid.x.lo, grid.x.hi, grid.y.lo, grid.y.hi);
     let outside = lp
         .points
@@ -208,6 +223,7 @@ pub fn loop_numbers(
     LoopNumbers {
         label: lp.label.clone(),
         bvi,
+        bvi_along,
         cbvi,
         stokes,
         area: area::signed_area(&lp.points),
