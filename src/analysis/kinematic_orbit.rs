@@ -29,6 +29,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+pub use super::orbit::multipliers;
 use super::orbit::FloquetMultiplier;
 use crate::gait::JointInput;
 use crate::model::{Commanded, Snake};
@@ -346,25 +347,6 @@ fn fate_of(e: SimError) -> Fate {
             reason: e.to_string(),
         },
     }
-}
-
-/// The multipliers of a monodromy matrix, largest modulus first.
-#[must_use]
-pub fn multipliers(m: &DMatrix<f64>) -> Vec<FloquetMultiplier> {
-    if m.is_empty() {
-        return Vec::new();
-    }
-    let mut out: Vec<FloquetMultiplier> = m
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| FloquetMultiplier {
-            re: z.re,
-            im: z.im,
-            modulus: z.norm(),
-        })
-        .collect();
-    out.sort_by(|a, b| b.modulus.total_cmp(&a.modulus));
-    out
 }
 
 /// Options of the fixed-point search.

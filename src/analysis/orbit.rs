@@ -348,6 +348,26 @@ pub struct FloquetMultiplier {
     pub modulus: f64,
 }
 
+/// The multipliers of a monodromy matrix (its eigenvalues, complex pairs
+/// allowed), largest modulus first; none for an empty matrix.
+#[must_use]
+pub fn multipliers(m: &DMatrix<f64>) -> Vec<FloquetMultiplier> {
+    if m.is_empty() {
+        return Vec::new();
+    }
+    let mut out: Vec<FloquetMultiplier> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| FloquetMultiplier {
+            re: z.re,
+            im: z.im,
+            modulus: z.norm(),
+        })
+        .collect();
+    out.sort_by(|a, b| b.modulus.total_cmp(&a.modulus));
+    out
+}
+
 /// First harmonic of one passive joint on an orbit.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct OrbitJoint {
@@ -508,17 +528,7 @@ pub fn shoot(pb: &OrbitProblem, start: &[f64], opts: &ShootOptions) -> Result<Or
         ));
     }
     let (s, residual, iterations) = newton(pb, start, opts)?;
-    let mono = pb.monodromy(&s, opts.fd_step)?;
-    let mut floquet: Vec<FloquetMultiplier> = mono
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| FloquetMultiplier {
-            re: z.re,
-            im: z.im,
-            modulus: z.norm(),
-        })
-        .collect();
-    floquet.sort_by(|a, b| b.modulus.total_cmp(&a.modulus));
+    let floquet = multipliers(&pb.monodromy(&s, opts.fd_step)?);
     let (h, displacement_body) = harmonics(pb, &s, opts.samples)?;
     let joints: Vec<OrbitJoint> = pb
         .passive_joints()

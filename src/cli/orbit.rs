@@ -8,6 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use snakephase::analysis::harmonic_balance::BalanceInput;
+use snakephase::analysis::orbit::FloquetMultiplier;
 use snakephase::gait::{parse_gait, JointInput};
 use snakephase::jobs::orbit::{OrbitJob, LAG_CONVENTION};
 use snakephase::jobs::simulate::sinusoid_period;
@@ -205,17 +206,7 @@ fn run_dynamic(a: DynamicArgs) -> Result<()> {
         r.folded
     );
     for (k, o) in r.orbits.iter().enumerate() {
-        let mu: Vec<String> = o
-            .floquet
-            .iter()
-            .map(|m| {
-                if m.im.abs() > 1e-9 {
-                    format!("{:.4}{:+.4}i (|mu| {:.4})", m.re, m.im, m.modulus)
-                } else {
-                    format!("{:.4}", m.re)
-                }
-            })
-            .collect();
+        let mu = multipliers_text(&o.floquet);
         outln!(
             "orbit {}: {}, lag {:.5} rad ({:.4} s), residual {:.1e}, multipliers [{}]",
             k + 1,
@@ -223,7 +214,7 @@ fn run_dynamic(a: DynamicArgs) -> Result<()> {
             o.lag_rad,
             o.lag_rad / omega,
             o.residual,
-            mu.join(", ")
+            mu
         );
         let d = o.displacement_body;
         outln!(
@@ -247,4 +238,20 @@ fn run_dynamic(a: DynamicArgs) -> Result<()> {
         eprintln!("warning: no periodic orbit found from any start");
     }
     Ok(())
+}
+
+/// Multipliers as printed: real ones to 4 decimals, complex ones with
+/// their modulus, joined by commas.
+pub(super) fn multipliers_text(floquet: &[FloquetMultiplier]) -> String {
+    floquet
+        .iter()
+        .map(|m| {
+            if m.im.abs() > 1e-9 {
+                format!("{:.4}{:+.4}i (|mu| {:.4})", m.re, m.im, m.modulus)
+            } else {
+                format!("{:.4}", m.re)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }

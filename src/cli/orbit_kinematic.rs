@@ -178,24 +178,14 @@ pub fn run(a: Args) -> Result<()> {
             .zip(&o.state)
             .map(|(j, v)| format!("{j} = {v:.6}"))
             .collect();
-        let mu: Vec<String> = o
-            .floquet
-            .iter()
-            .map(|m| {
-                if m.im.abs() > 1e-9 {
-                    format!("{:.4}{:+.4}i (|mu| {:.4})", m.re, m.im, m.modulus)
-                } else {
-                    format!("{:.4}", m.re)
-                }
-            })
-            .collect();
+        let mu = super::orbit::multipliers_text(&o.floquet);
         let d = o.displacement_body;
         outln!(
             "orbit {}: {}, {} rad at t0, multipliers [{}]",
             k + 1,
             if o.stable { "stable" } else { "UNSTABLE" },
             state.join(", "),
-            mu.join(", ")
+            mu
         );
         outln!(
             "  per period in frame {}: dx {:.6} R, dy {:.6} R, dtheta {:.6} rad; min |det| {:.3e}, \

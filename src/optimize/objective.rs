@@ -150,13 +150,30 @@ impl Evaluation {
         }
     }
 
+    /// This evaluation with its value set to `objective`'s quantity
+    /// (infeasible where that is not finite).
+    fn scored(mut self, objective: Objective) -> Self {
+        self.value = match objective {
+            Objective::Displacement => self.displacement,
+            Objective::X => self.x,
+            Objective::Y => self.y,
+            Objective::Rotation => self.rotation,
+            Objective::Speed => self.speed,
+        };
+        if self.value.is_finite() {
+            self
+        } else {
+            Self::infeasible(0.0)
+        }
+    }
+
     /// The per-period quantities of a steady displacement `d` (x, y, θ
     /// over one period of `period_secs`, in the objective's frame), scored
     /// for `objective`.
     #[must_use]
     pub fn from_displacement(d: [f64; 3], period_secs: f64, objective: Objective) -> Self {
         let displacement = d[0].hypot(d[1]);
-        let mut e = Self {
+        let e = Self {
             value: 0.0,
             feasible: true,
             displacement,
@@ -167,17 +184,7 @@ impl Evaluation {
             min_det: None,
             leading_multiplier: None,
         };
-        e.value = match objective {
-            Objective::Displacement => e.displacement,
-            Objective::X => e.x,
-            Objective::Y => e.y,
-            Objective::Rotation => e.rotation,
-            Objective::Speed => e.speed,
-        };
-        if !e.value.is_finite() {
-            return Self::infeasible(0.0);
-        }
-        e
+        e.scored(objective)
     }
 
     /// The mean per-cycle quantities of the last `measured` cycles of a
@@ -201,7 +208,7 @@ impl Evaluation {
             last.iter().map(|k| f(&k.displacement_body)).sum::<f64>() / c
         };
         let displacement = mean(&|d| d[0].hypot(d[1]));
-        let mut e = Self {
+        let e = Self {
             value: 0.0,
             feasible: true,
             displacement,
@@ -212,17 +219,7 @@ impl Evaluation {
             min_det: None,
             leading_multiplier: None,
         };
-        e.value = match objective {
-            Objective::Displacement => e.displacement,
-            Objective::X => e.x,
-            Objective::Y => e.y,
-            Objective::Rotation => e.rotation,
-            Objective::Speed => e.speed,
-        };
-        if !e.value.is_finite() {
-            return Self::infeasible(0.0);
-        }
-        e
+        e.scored(objective)
     }
 }
 
