@@ -249,7 +249,15 @@ mod tests {
         let b = |t: f64| vec![0.4 * t.sin(), -0.2 + 0.3 * t, 0.5 * t.cos()];
         let t = 0.7;
         let h = 1e-6;
-        let xi_head = relative(g(t - h), g(t + h)).map(|v| v / (2.0 * h));
+        // Central differences in the frame at t itself.
+        let velocity = |pose: &dyn Fn(f64) -> [f64; 3]| {
+            let (p, m) = (
+                relative(pose(t), pose(t + h)),
+                relative(pose(t), pose(t - h)),
+            );
+            [0, 1, 2].map(|i| (p[i] - m[i]) / (2.0 * h))
+        };
+        let xi_head = velocity(&g);
         let rate: Vec<f64> = b(t + h)
             .iter()
             .zip(b(t - h))
@@ -257,7 +265,7 @@ mod tests {
             .collect();
         for f in [BodyFrame::Link(2), BodyFrame::Link(4), BodyFrame::Com] {
             let pose = |t: f64| f.world_pose(&snake, g(t), &b(t));
-            let fd = relative(pose(t - h), pose(t + h)).map(|v| v / (2.0 * h));
+            let fd = velocity(&pose);
             let xi = f.body_velocity(&snake, &b(t), &rate, xi_head);
             for i in 0..3 {
                 assert!((fd[i] - xi[i]).abs() < 1e-6, "{f}: {fd:?} vs {xi:?}");
