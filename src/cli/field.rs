@@ -10,7 +10,7 @@ use snakephase::expr::Expr;
 use snakephase::field::{Arctan, Axis, Component, ShapeGrid, Slice};
 use snakephase::figure::Colormap;
 use snakephase::figures::kit::fields::{sinusoid_loop, ColourLimits, FieldPanelOptions};
-use snakephase::gait::{parse_gait, JointInput};
+use snakephase::gait::{parse_gaits, JointInput, Smoothness};
 use snakephase::gpu::Backend;
 use snakephase::jobs::field::{self as job, Engine, FieldJob, FieldOutputs};
 use snakephase::jobs::loops::GaitLoop;
@@ -30,7 +30,11 @@ pub struct Args {
     /// axes α_i (x) and α_j (y).
     #[arg(long, default_value = "1,2", value_name = "I,J")]
     pub commanded: JointPair,
-    /// Components, comma separated: A_x A_y A_theta dA_x dA_y dA_theta J_k dJ_k det.
+    /// Components, comma separated: A_x A_y A_theta (the connection's rows,
+    /// arrows with --quiver), dA_x dA_y dA_theta (their curls, the height
+    /// functions), DA_x DA_y DA_theta (the total Lie bracket, the corrected
+    /// height functions), J_k dJ_k (passive joint k's Jacobian row and its
+    /// curl), det (0 where singular).
     #[arg(long, default_value = "dA_x")]
     pub component: String,
     /// Range LO:HI of both axes (radians), or LO:HI,LO:HI for α_i and α_j.
@@ -118,7 +122,7 @@ pub struct Args {
     /// and grouped into loops, each complete once it has a gait for both
     /// commanded joints (`--gait a1=E1 --gait a2=E2 --gait a1=E3 --gait
     /// a2=E4` is two loops); one value may hold a loop's pair as
-    /// `'a1=E1;a2=E2'`.
+    /// `'a1=E1;a2=E2'`, as in `simulate`.
     #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
     pub gait: Vec<String>,
     /// Period of the --gait loop, s (default 2*pi).
@@ -222,8 +226,8 @@ fn gait_loops(
 ) -> Result<Vec<GaitLoop>> {
     let mut loops = Vec::new();
     let mut slots: [Option<snakephase::gait::ExprInput>; 2] = [None, None];
-    for g in gaits.iter().flat_map(|g| g.split(';')).map(str::trim) {
-        let spec = parse_gait(g).map_err(usage)?;
+    for spec in parse_gaits(gaits).map_err(usage)? {
+        let g = &spec.text;
         let joint = snake.joint(spec.joint).map_err(usage)?;
         let k = if joint == cmd.first {
             0
@@ -243,7 +247,9 @@ fn gait_loops(
                 cmd.second
             )));
         }
-        spec.input.check_finite(0.0, period, 1025).map_err(usage)?;
+        spec.input
+            .check_run(0.0, period, 1025, Smoothness::Continuous)
+            .map_err(usage)?;
         slots[k] = Some(spec.input);
         if let [Some(gi), Some(gj)] = &slots {
             let points = (0..=LOOP_POINTS)
@@ -600,4 +606,53 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::{Args as _, FromArgMatches as _};
+    use snakephase::field::BodyRow;
+    use snakephase::model::Joint;
+
+    /// `field --help` as clap renders it.
+    fn help() -> String {
+        Args::augment_args(clap::Command::new("field"))
+            .render_long_help()
+            .to_string()
+    }
+
+    #[test]
+    fn help_names_every_component() {
+        let text = help();
+        let block = text
+            .split("--component")
+            .nth(1)
+            .and_then(|b| b.split("\n      --").next())
+            .unwrap_or_default()
+            .to_string();
+        let j = Joint::new(3).unwrap();
+        let mut all = vec![Component::J(j), Component::DJ(j), Component::Det];
+        for r in [BodyRow::X, BodyRow::Y, BodyRow::Theta] {
+            all.extend([Component::A(r), Component::DA(r), Component::TotalDA(r)]);
+        }
+        for c in all {
+            // J_3 is listed as J_k.
+            let name = c.name().replace("_3", "_k");
+            assert!(
+                block.split([' ', ',', '\n', '(', ')']).any(|w| w == name),
+                "--component's help does not name {name}: {block}"
+            );
+            assert!(Component::parse(&c.name()).is_ok());
+        }
+        // The default the help states is what an empty command line gets.
+        let m = Args::augment_args(clap::Command::new("field"))
+            .try_get_matches_from(["field"])
+            .unwrap();
+        let a = Args::from_arg_matches(&m).unwrap();
+        assert!(
+            block.contains(&format!("[default: {}]", a.component)),
+            "{block}"
+        );
+    }
 }

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::Result;
 use serde::Deserialize;
 use snakephase::field::Component;
-use snakephase::gait::{parse_gait, JointInput};
+use snakephase::gait::{parse_gaits, JointInput, Smoothness};
 use snakephase::jobs::run_figure::{self, Drawing};
 use snakephase::jobs::simulate::{self as sim_job, ending_note, KinematicJob, SimOutputs};
 use snakephase::jobs::Stages;
@@ -288,7 +288,9 @@ pub struct KinematicArgs {
         "The two commanded joints i,j (1-based, 1,2 or a1,a2)", format!("{},{}", COMMANDED.0, COMMANDED.1)))]
     pub commanded: Option<JointPair>,
     /// Gait of a commanded joint, `aK=EXPR` in t (seconds), e.g.
-    /// `a1=0.3*cos(t)+0.4`; one per commanded joint.
+    /// `a1=0.3*cos(t)+0.4`; one per commanded joint, repeated or joined by
+    /// `;` (`'a1=E1;a2=E2'`). A joint cannot jump: signum, floor, round,
+    /// ceil, trunc and fract are refused.
     #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
     pub gait: Vec<String>,
     /// Initial angle of a passive joint, `aK=VALUE` (rad; `pi` allowed);
@@ -343,8 +345,8 @@ fn commanded_inputs(
     t_end: f64,
 ) -> Result<[Arc<dyn JointInput>; 2]> {
     let mut inputs: [Option<Arc<dyn JointInput>>; 2] = [None, None];
-    for g in gaits {
-        let spec = parse_gait(g).map_err(usage)?;
+    for spec in parse_gaits(gaits).map_err(usage)? {
+        let g = &spec.text;
         let joint = snake.joint(spec.joint).map_err(usage)?;
         let slot = if joint == cmd.first {
             0
@@ -359,7 +361,9 @@ fn commanded_inputs(
         if inputs[slot].is_some() {
             return Err(usage(format!("two gaits for {joint}")));
         }
-        spec.input.check_finite(0.0, t_end, 1025).map_err(usage)?;
+        spec.input
+            .check_run(0.0, t_end, 1025, Smoothness::Continuous)
+            .map_err(usage)?;
         inputs[slot] = Some(Arc::new(spec.input));
     }
     match inputs {

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use serde::Deserialize;
-use snakephase::gait::parse_gait;
+use snakephase::gait::{parse_gaits, Smoothness};
 use snakephase::jobs::simulate::{self as sim_job, DynamicJob, SimOutputs};
 use snakephase::jobs::Stages;
 use snakephase::sim::dynamic::DEFAULT_BAUMGARTE_PER_SEC;
@@ -35,7 +35,10 @@ pub struct DynamicArgs {
     #[arg(long, help = with_default("Number of links m (3..=32)", LINKS))]
     pub links: Option<usize>,
     /// Gait of THE commanded joint, `aK=EXPR` in t (s), e.g.
-    /// `a1=0.3*cos(0.5*t)`; exactly one.
+    /// `a1=0.3*cos(0.5*t)`; exactly one. Its angle and rate must be
+    /// continuous (the dynamics take its acceleration): signum, floor,
+    /// round, ceil, trunc, fract and the kinks of abs, min and max are
+    /// refused.
     #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
     pub gait: Vec<String>,
     /// Initial angle of a passive joint `aK=VALUE` (rad); others start at 0.
@@ -94,26 +97,26 @@ impl DynamicConfig {
         let a = merged(flags, config.as_deref(), &["config", "timing"])?;
         let snake = a.robot.snake(a.links.unwrap_or(LINKS))?;
         let t_end = a.run.t_end()?;
-        let (spec, joint) = match a.gait.as_slice() {
-            [] => {
+        let mut specs = parse_gaits(&a.gait).map_err(usage)?;
+        let spec = match specs.len() {
+            0 => {
                 return Err(usage(
                     "the dynamic model needs one gait for its commanded joint (--gait a1=EXPR)",
                 ))
             }
-            [g] => {
-                let spec = parse_gait(g).map_err(usage)?;
-                let joint = snake.joint(spec.joint).map_err(usage)?;
-                (spec, joint)
-            }
-            many => {
+            1 => specs.remove(0),
+            n => {
+                let texts: Vec<&str> = specs.iter().map(|s| s.text.as_str()).collect();
                 return Err(usage(format!(
-                    "the dynamic model takes exactly one commanded joint, got {} gaits ({})",
-                    many.len(),
-                    many.join(", ")
-                )))
+                    "the dynamic model takes exactly one commanded joint, got {n} gaits ({})",
+                    texts.join(", ")
+                )));
             }
         };
-        spec.input.check_finite(0.0, t_end, 4097).map_err(usage)?;
+        let joint = snake.joint(spec.joint).map_err(usage)?;
+        spec.input
+            .check_run(0.0, t_end, 4097, Smoothness::ContinuousRate)
+            .map_err(usage)?;
         let model = a.robot.model(snake.links(), joint)?;
         let mut b0 = vec![0.0; snake.joints()];
         for t in &a.init {

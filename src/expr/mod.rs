@@ -177,10 +177,24 @@ fn check_variables(text: &str, names: &[String], allowed: &[&str]) -> Result<(),
     }
 }
 
+/// exmex's message about `text`, in the user's spelling: exmex saw `pi`
+/// as `PI` ([`with_pi`]), so where the user typed no `PI` every `PI` in
+/// the message was their `pi`.
+///
+/// Some of exmex's messages end in the debug form of the numbers involved
+/// (`left: Jet { v: 3.14… }`), which is not what the user typed: that
+/// part is cut.
 fn parse_error(text: &str, e: &exmex::ExError) -> ExprError {
+    let msg = e.msg();
+    let msg = msg.split(", left: ").next().unwrap_or(msg);
+    let msg = if text.contains("PI") {
+        msg.to_string()
+    } else {
+        msg.replace("PI", "pi")
+    };
     ExprError::Parse {
         text: shown(text),
-        msg: e.msg().to_string(),
+        msg,
     }
 }
 
@@ -287,6 +301,19 @@ impl TimeExpr {
     #[must_use]
     pub fn text(&self) -> &str {
         &self.text
+    }
+
+    /// The named functions it applies (`sin`, `abs`, `atan2`, …; not the
+    /// operators `+ - * / ^`), sorted, each once. A function applied to
+    /// constants only may have been folded into a number by the parse and
+    /// is then not listed.
+    #[must_use]
+    pub fn functions(&self) -> Vec<String> {
+        self.ex
+            .operator_reprs()
+            .into_iter()
+            .filter(|r| r.chars().all(|c| c.is_alphanumeric() || c == '_'))
+            .collect()
     }
 
     /// (f, f′, f″) at `x`; non-finite parts come back as they are.
@@ -487,6 +514,18 @@ mod tests {
             Expr::parse("t)", &["t"]),
             Err(ExprError::Nesting { .. })
         ));
+    }
+
+    #[test]
+    fn messages_in_the_users_spelling() {
+        let e = Expr::parse("2@pi", &["t"]).unwrap_err().to_string();
+        assert!(e.contains("@pi") && !e.contains("PI"), "{e}");
+        let e = TimeExpr::parse("pi(t)", "t").unwrap_err().to_string();
+        assert!(!e.contains("Jet"), "{e}");
+        let f = TimeExpr::parse("abs(sin(t))+atan2(t, 1)*2", "t")
+            .unwrap()
+            .functions();
+        assert_eq!(f, ["abs", "atan2", "sin"]);
     }
 
     #[test]
