@@ -282,3 +282,86 @@ fn png_outputs_refuse_other_extensions() {
     assert!(std::fs::read_dir(&d).unwrap().next().is_none());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The `[default: …]` that `text` (a help text) states for `flag`.
+fn stated_default(text: &str, flag: &str) -> Option<String> {
+    options(text)
+        .into_iter()
+        .find(|(f, _)| f == flag)
+        .and_then(|(_, desc)| {
+            let v = desc.split("[default: ").nth(1)?.split(']').next()?;
+            Some(v.to_string())
+        })
+}
+
+/// The robot defaults `fit --help` states are the robot the fit really
+/// simulates: the one its config file records.
+#[test]
+fn fit_help_states_the_robot_it_fits() {
+    let text = help(&["fit"]);
+    let d = std::env::temp_dir().join(format!("snakephase-fit-help-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let (data, cfg) = (d.join("d.csv"), d.join("fit.toml"));
+    std::fs::write(
+        &data,
+        "amplitude_deg,frequency_hz,phase_shift_s\n30,0.3,1.4\n",
+    )
+    .unwrap();
+    let _ = std::fs::remove_file(&cfg);
+    run_ok(
+        bin()
+            .args([
+                "fit",
+                "--max-iter",
+                "1",
+                "--max-cycles",
+                "4",
+                "--starts",
+                "1",
+                "--data",
+            ])
+            .arg(&data)
+            .arg("--config-out")
+            .arg(&cfg),
+    );
+    let written: toml::Table = std::fs::read_to_string(&cfg).unwrap().parse().unwrap();
+    for (flag, key) in [
+        ("--mass-link", "mass_link"),
+        ("--mass-joint", "mass_joint"),
+        ("--inertia", "inertia"),
+        ("--link-length", "link_length"),
+    ] {
+        let stated: f64 = stated_default(&text, flag)
+            .unwrap_or_else(|| panic!("{flag} states no default: {text}"))
+            .parse()
+            .unwrap();
+        let used = written[key].as_float().unwrap();
+        assert_eq!(
+            stated, used,
+            "{flag}: help says {stated}, the fit used {used}"
+        );
+    }
+    // Its spring and damper are the unknowns: no options for them.
+    assert!(stated_default(&text, "--spring").is_none(), "{text}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `field --component` lists every component `field` evaluates, the total
+/// Lie bracket included.
+#[test]
+fn field_help_lists_every_component() {
+    let text = help(&["field"]);
+    let (_, desc) = options(&text)
+        .into_iter()
+        .find(|(f, _)| f == "--component")
+        .unwrap();
+    for c in [
+        "A_x", "A_y", "A_theta", "dA_x", "dA_y", "dA_theta", "DA_x", "DA_y", "DA_theta", "J_k",
+        "dJ_k", "det",
+    ] {
+        assert!(
+            desc.split([' ', ',', '(', ')']).any(|w| w == c),
+            "--component does not list {c}: {desc}"
+        );
+    }
+}

@@ -6,11 +6,15 @@
 //!
 //! The unknowns are one spring k (N·m/rad) and one damper d (N·m·s/rad)
 //! shared by every joint; masses, inertia and the link length stay as
-//! given. Each is searched on a logistic map of its bounds in ln p
-//! (ln p = ln lo + (ln hi − ln lo)·σ(u)), so no step leaves them. The
-//! solver's forward-difference step is 1e-7·(1 + |x|); the unknowns are
-//! x = [`LOG_SHIFT`] + u, so that the step is ≈ 1e-3 in u, well above the
-//! noise of a steady-state phase.
+//! given. They are searched as ln k and ln d in the box of their bounds by
+//! projected Levenberg–Marquardt
+//! ([`crate::numerics::lm::levenberg_marquardt_bounded`]), which can leave a
+//! bound it has reached; the forward-difference step is [`LOG_STEP`] in
+//! ln p (0.1 %), well above the noise of a steady-state phase. With
+//! `starts` > 1 the fit runs again from further starts spread over the box
+//! (a Halton sequence in ln k, ln d) and keeps the lowest residual, since
+//! the steady-state phase is not convex in (k, d) and has several local
+//! minima.
 //!
 //! The residual of a point is wrap(φ_sim − φ_meas)/ω (s), φ = 2πf·shift, so
 //! a lag near ±T/2 is compared across the wrap; a point whose run folds or
@@ -18,18 +22,54 @@
 
 use std::path::PathBuf;
 
+use rayon::prelude::*;
+
 use anyhow::Result;
 
 use super::InputError;
 use crate::analysis::sweep::{self, PointStatus, Sweep, SweepPoint};
 use crate::export::{OutputKind, OutputSet};
 use crate::model::dynamics::{DynamicModel, DynamicParams};
-use crate::numerics::lm::{levenberg_marquardt, LmError};
+use crate::numerics::lm::{levenberg_marquardt_bounded, Bound, BoundedOptions, LmStop};
 use crate::numerics::wrap_angle;
 use crate::sim::integrator::Options;
 
-/// Offset of the unknowns x = LOG_SHIFT + u (see the module docs).
-pub const LOG_SHIFT: f64 = 1e4;
+/// Forward-difference step of the unknowns ln k and ln d.
+pub const LOG_STEP: f64 = 1e-3;
+
+/// Longest step of ln k or ln d per trial (a factor e): the Gauss–Newton
+/// step of a saturating phase is often far longer than its model holds,
+/// and an unlimited one lands in a corner of the box.
+pub const MAX_LOG_STEP: f64 = 1.0;
+
+/// Link length, masses and inertia of a robot whose spring and damper are
+/// fitted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotScale {
+    /// Link length R, m.
+    pub link_length_m: f64,
+    /// Link mass M^l, kg.
+    pub mass_link_kg: f64,
+    /// Joint (servo) point mass M^j, kg.
+    pub mass_joint_kg: f64,
+    /// Link moment of inertia J, kg·m².
+    pub inertia_kg_m2: f64,
+}
+
+/// The physically scaled 3-link robot of the fit and the sweep figures:
+/// Dear et al.'s robot is about 24 inches long, 0.2 m per link; the masses
+/// are chosen (the paper gives none): a 0.1 kg link, a 0.05 kg servo, and
+/// a uniform 0.1 kg rod's m L²/12 as the inertia.
+pub const SCALED_ROBOT: RobotScale = RobotScale {
+    link_length_m: 0.2,
+    mass_link_kg: 0.1,
+    mass_joint_kg: 0.05,
+    inertia_kg_m2: 3.3e-4,
+};
+
+/// The columns of a measured-data CSV, by name: input amplitude (deg),
+/// input frequency (Hz), measured lag of α_2 behind α_1 (s).
+pub const DATA_COLUMNS: [&str; 3] = ["amplitude_deg", "frequency_hz", "phase_shift_s"];
 
 /// One measurement: the input α_1 = A cos 2πft and the measured lag of α_2
 /// behind α_1 (s).
@@ -98,26 +138,62 @@ impl FitParam {
         Ok(())
     }
 
-    /// The parameter of unknown x: ln p = ln lo + (ln hi − ln lo)·σ(x − LOG_SHIFT),
-    /// σ the logistic function, so every x lies inside the bounds and the
-    /// gradient never vanishes at a bound.
-    fn project(&self, x: f64) -> f64 {
-        let (a, b) = (self.lo.ln(), self.hi.ln());
-        let sig = 1.0 / (1.0 + (LOG_SHIFT - x).exp());
-        (a + (b - a) * sig).exp().clamp(self.lo, self.hi)
+    /// The unknown's box, ln lo ..= ln hi.
+    fn log_bounds(&self) -> (f64, f64) {
+        (self.lo.ln(), self.hi.ln())
     }
+}
 
-    /// The unknown of the start (the inverse of [`Self::project`], kept
-    /// off the bounds).
-    fn unknown_of_start(&self) -> f64 {
-        let (a, b) = (self.lo.ln(), self.hi.ln());
-        let f = if b > a {
-            ((self.start.ln() - a) / (b - a)).clamp(1e-3, 1.0 - 1e-3)
-        } else {
-            0.5
+/// Why a fit stopped, and where: the solver's reason and the bounds the
+/// fitted spring and damper sit on. Its text is the one the command prints
+/// and the config file records.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stop {
+    /// The solver's reason (of the start that gave the fit).
+    pub reason: LmStop,
+    /// The bound the spring ends on, if any.
+    pub spring: Option<Bound>,
+    /// The bound the damper ends on, if any.
+    pub damping: Option<Bound>,
+}
+
+impl std::fmt::Display for Stop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let why = match self.reason {
+            LmStop::Converged => "the residual met its tolerance",
+            LmStop::PinnedByBounds => {
+                "a minimum on the bounds: both parameters are pressed against a bound"
+            }
+            LmStop::NoDescent => {
+                "a local minimum: no step lowered the residual, down to the resolution of the steady-state phases"
+            }
+            LmStop::IterationCap => {
+                "the iteration cap, while the residual still fell: the best point so far, not a minimum"
+            }
         };
-        LOG_SHIFT + (f / (1.0 - f)).ln()
+        write!(f, "stopped at {why}")?;
+        let word = |b: Bound| match b {
+            Bound::Lower => "lower",
+            Bound::Upper => "upper",
+        };
+        for (name, b) in [("spring", self.spring), ("damper", self.damping)] {
+            if let Some(b) = b {
+                write!(f, "; the {name} is on its {} bound", word(b))?;
+            }
+        }
+        Ok(())
     }
+}
+
+/// Element `index` (≥ 1) of the Halton sequence in `base`, in (0, 1).
+fn halton(mut index: usize, base: usize) -> f64 {
+    let (mut f, mut r) = (1.0, 0.0);
+    while index > 0 {
+        f /= base as f64;
+        r += f * (index % base) as f64;
+        index /= base;
+    }
+    r
 }
 
 /// One `fit` run, checked by [`FitJob::check`].
@@ -131,8 +207,10 @@ pub struct FitJob {
     pub spring: FitParam,
     /// The damper d, N·m·s/rad (every joint).
     pub damping: FitParam,
-    /// Most Levenberg–Marquardt iterations.
+    /// Most Levenberg–Marquardt iterations per start.
     pub max_iter: usize,
+    /// Starts: the given one, then `starts − 1` spread over the box.
+    pub starts: usize,
     /// Most input periods per steady-state run.
     pub max_cycles: usize,
     /// Steady-state tolerance per period (rad, rad/s).
@@ -153,11 +231,13 @@ pub struct FitResult {
     /// Per row: the simulated steady-state phase shift (s; NaN where the
     /// run folded or failed) and whether the run settled.
     pub simulated: Vec<(f64, bool)>,
-    /// Levenberg–Marquardt iterations done.
+    /// Levenberg–Marquardt iterations done, over every start.
     pub iterations: usize,
-    /// Whether the solver met its tolerance (otherwise the best point
-    /// reached within the cap is reported).
-    pub converged: bool,
+    /// Why the start that gave the fit stopped, and where.
+    pub stop: Stop,
+    /// Per start: (start spring, start damper, fitted spring, fitted damper,
+    /// RMS residual in s), in the order run; the fit is the lowest.
+    pub runs: Vec<[f64; 5]>,
 }
 
 impl FitJob {
@@ -181,6 +261,9 @@ impl FitJob {
                     k + 1
                 )));
             }
+        }
+        if self.starts == 0 {
+            return Err(InputError::of("the fit needs at least one start"));
         }
         self.spring.check("spring").map_err(InputError::of)?;
         self.damping.check("damping").map_err(InputError::of)?;
@@ -263,19 +346,68 @@ impl FitJob {
                 .map_err(InputError::of)?;
         }
         let (sp, dp) = (self.spring, self.damping);
-        let x0 = vec![sp.unknown_of_start(), dp.unknown_of_start()];
+        let ((k_lo, k_hi), (d_lo, d_hi)) = (sp.log_bounds(), dp.log_bounds());
+        let opts = BoundedOptions {
+            lower: vec![k_lo, d_lo],
+            upper: vec![k_hi, d_hi],
+            step: vec![LOG_STEP; 2],
+            max_step: MAX_LOG_STEP,
+            max_iter: self.max_iter,
+            tol: 1e-9,
+        };
         let res = |x: &[f64]| -> Result<Vec<f64>, String> {
             let sim = self
-                .simulate(sp.project(x[0]), dp.project(x[1]))
+                .simulate(x[0].exp(), x[1].exp())
                 .map_err(|e| e.to_string())?;
             Ok(self.residuals(&sim))
         };
-        let (best, converged) = match levenberg_marquardt(res, x0, self.max_iter, 1e-9) {
-            Ok(s) => (s, true),
-            Err(LmError::NoConvergence(s)) => (s, false),
-            Err(LmError::Residual(e)) => anyhow::bail!("a fit evaluation failed: {e}"),
+        let rows = self.rows.len() as f64;
+        let x0s: Vec<[f64; 2]> = (0..self.starts.max(1))
+            .map(|s| {
+                if s == 0 {
+                    [sp.start.ln(), dp.start.ln()]
+                } else {
+                    let (u, v) = (halton(s, 2), halton(s, 3));
+                    [k_lo + (k_hi - k_lo) * u, d_lo + (d_hi - d_lo) * v]
+                }
+            })
+            .collect();
+        // The starts run side by side (each evaluation's runs are parallel
+        // too, but there are only as many as data rows).
+        let sols = x0s
+            .par_iter()
+            .map(|x0| levenberg_marquardt_bounded(res, x0, &opts))
+            .collect::<Result<Vec<_>, String>>()
+            .map_err(|e| anyhow::anyhow!("a fit evaluation failed: {e}"))?;
+        let iterations = sols.iter().map(|s| s.iterations).sum();
+        let runs = x0s
+            .iter()
+            .zip(&sols)
+            .map(|(x0, sol)| {
+                [
+                    x0[0].exp(),
+                    x0[1].exp(),
+                    sol.x[0].exp(),
+                    sol.x[1].exp(),
+                    sol.residual_norm / rows.sqrt(),
+                ]
+            })
+            .collect();
+        // The first of the lowest, so a tie keeps the given start.
+        let best = sols.into_iter().reduce(|b, s| {
+            if s.residual_norm < b.residual_norm {
+                s
+            } else {
+                b
+            }
+        });
+        let Some(best) = best else {
+            anyhow::bail!("the fit ran no start");
         };
-        let (k, d) = (sp.project(best.x[0]), dp.project(best.x[1]));
+        let (k, d) = (
+            best.x[0].exp().clamp(sp.lo, sp.hi),
+            best.x[1].exp().clamp(dp.lo, dp.hi),
+        );
         let simulated = self.simulate(k, d)?;
         let r = self.residuals(&simulated);
         let rms = (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt();
@@ -284,8 +416,13 @@ impl FitJob {
             damping: d,
             rms_secs: rms,
             simulated,
-            iterations: best.iterations,
-            converged,
+            iterations,
+            stop: Stop {
+                reason: best.stop,
+                spring: best.at_bound[0],
+                damping: best.at_bound[1],
+            },
+            runs,
         };
         anyhow::ensure!(
             k.is_finite() && d.is_finite() && rms.is_finite(),
@@ -318,7 +455,7 @@ impl FitJob {
         let w = std::f64::consts::TAU * r0.frequency_hz;
         format!(
             "# Springs and dampers fitted by `snakephase fit` to {} measured phase shifts\n\
-             # (RMS residual {:.4} s, {} iterations{}).\n\
+             # (RMS residual {:.4} s, {} iterations from {} start(s); {}).\n\
              #   snakephase simulate dynamic --config THIS_FILE\n\
              # The same robot in a sweep: --links {} --link-length {} --mass-link {} \
              --mass-joint {} --inertia {} --spring {} --damping {}\n\
@@ -335,11 +472,8 @@ impl FitJob {
             self.rows.len(),
             f.rms_secs,
             f.iterations,
-            if f.converged {
-                ""
-            } else {
-                ", iteration cap reached"
-            },
+            f.runs.len(),
+            f.stop,
             md.snake().links(),
             md.snake().link_length(),
             p.mass_link_kg,
