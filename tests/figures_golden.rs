@@ -46,14 +46,17 @@ fn golden_scale(fig: &snakephase::figure::Figure) -> f32 {
 }
 
 /// Claims of the paper the simulation does not reproduce, as `(figure id,
-/// claim id)`. They are reported as failures in the gallery; here each must
-/// still fail (so a fix is noticed and the entry removed), and every other
-/// claim must pass.
+/// claim id)`. They are reported as failures in the gallery, each figure's
+/// caption says why (and the README lists them); here each must still fail
+/// (so a fix is noticed and the entry removed), and every other claim must
+/// pass.
 /// - fig20: the physically scaled robot with the spring and damper fitted
 ///   to Table 1 reproduces the frequency trends (fig21) but not the
 ///   amplitude ones: its lag rises with amplitude (0.88 s at 20° to 1.00 s
 ///   at 70°; measured 1.43 s at 30° to 0.74 s), its loops turn toward the
-///   −α_1–α_2 diagonal and its displacement per cycle falls.
+///   −α_1–α_2 diagonal and its displacement per steady cycle falls; no
+///   plausible spring and damper reverse the lag's trend
+///   (`figures::sweepfig`'s test).
 /// - fig22: at 0.1 Hz the loop alignment falls with amplitude (ρ 0.80 at
 ///   20° to 0.25 at 70°), as in fig20.
 /// - fig14: the continued balance lag rises with ω (0.19 rad at ω = 0.1 to

@@ -61,7 +61,10 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         claim(
             "displacement-grows",
             "Larger amplitudes give a higher displacement per cycle",
-            format!("net displacement per cycle = {} m (increasing required)", nums(&dpc)),
+            format!(
+                "displacement per steady cycle (the last period's) = {} m (increasing required)",
+                nums(&dpc)
+            ),
             disp_ok,
         ),
         claim(
@@ -71,11 +74,16 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             lag_ok,
         ),
     ];
+    let why = if align_ok && disp_ok && lag_ok {
+        String::new()
+    } else {
+        format!(" {}", sweepfig::amplitude_trend_note(&runs, "20°", "70°"))
+    };
     let caption = format!(
         "Fig 20 (simulation analogue of the experiment). Three links, dynamic model of the physically scaled robot (link length \
-         0.2 m; masses chosen; spring and damper fitted by `snakephase fit` to Table 1's phase shifts, see fig21), α_1 = A cos(2π·0.3 t) from rest, A = 20°..70°, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
+         0.2 m; masses chosen; spring and damper fitted by `snakephase fit` to Table 1's seven phase shifts: the amplitude rows are this figure's lag claim, the frequency rows fig21's), α_1 = A cos(2π·0.3 t) from rest, A = 20°..70°, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
          Top: last-period α_1–α_2 loops. Bottom: link-1 paths over the last 10 periods (steady state), offset \
-         0.3 m apart, each path reoriented so its net displacement runs along +x. Loop alignment {} ; displacement per cycle {} ; lag {}. Table 1 columns in \
+         0.3 m apart, each path reoriented so its net displacement runs along +x. Displacement per cycle is the last period's, on the settled orbit (from rest the start-up transient would count). Loop alignment {}; displacement per cycle {}; lag {}.{why} Table 1 columns in \
          fig20_table1.csv (m/s and m instead of cm/s and cm). {}",
         simkit::verdict(align_ok),
         simkit::verdict(disp_ok),

@@ -73,7 +73,7 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
             "anti-alignment-slower",
             "Anti-alignment produces markedly less displacement per cycle than alignment",
             format!(
-                "net displacement per cycle = {} m (1 Hz below half of 0.2 Hz required)",
+                "displacement per steady cycle (the last period's) = {} m (1 Hz below half of 0.2 Hz required)",
                 nums(&dpc)
             ),
             disp_ok,
@@ -90,9 +90,9 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     ];
     let caption = format!(
         "Fig 21 (simulation analogue of the experiment). Three links, dynamic model of the physically scaled robot (link length \
-         0.2 m; masses chosen; spring and damper fitted by `snakephase fit` to Table 1's phase shifts, see fig21), α_1 = 55° cos 2πft from rest, f = 0.2..1 Hz, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
+         0.2 m; masses chosen; spring and damper fitted by `snakephase fit` to Table 1's seven phase shifts: the frequency rows are this figure's lag claim, the amplitude rows fig20's), α_1 = 55° cos 2πft from rest, f = 0.2..1 Hz, each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below). \
          Top: last-period α_1–α_2 loops. Bottom: link-1 paths over the last 10 periods (steady state), offset \
-         0.3 m apart, each path reoriented so its net displacement runs along +x (arrowheads: net direction of travel). Anti-alignment with frequency {}; displacement drop {}; lag {}. Table 1 \
+         0.3 m apart, each path reoriented so its net displacement runs along +x (arrowheads: net direction of travel). Displacement per cycle is the last period's, on the settled orbit (from rest the start-up transient would count). Anti-alignment with frequency {}; displacement drop {}; lag {}. Table 1 \
          columns in fig21_table1.csv (m/s and m). {}",
         simkit::verdict(align_ok),
         simkit::verdict(disp_ok),

@@ -75,13 +75,18 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         ),
     ];
     let gap = closing_gap(&ra).max(closing_gap(&rf));
+    let why = if amp_ok {
+        String::new()
+    } else {
+        format!(" {}", sweepfig::amplitude_trend_note(&ra, "20°", "70°"))
+    };
     let caption = format!(
         "Fig 22. Simulated sweeps, three links, dynamic model of the physically scaled robot (link 0.2 m, fitted spring and damper), from rest, \
          each run to steady state (period-to-period change below 1e-5, at most {cycles} periods; the periods used and any unsettled or folded run are listed below), last period drawn. Top: A = 20°..70° at {AMP_SWEEP_HZ} Hz; \
          bottom: f = 0.05..0.3 Hz at {FREQ_SWEEP_DEG}° (values chosen: the paper's are not given). \
          Every drawn loop is a whole steady period: it closes to within {} rad. The large-amplitude \
          loops cross themselves, and at α_1 = ±A, where α_1 turns, they turn back sharply, which can look like an open end. \
-         Amplitude trend {}; frequency trend {}. Amplitude runs: {}. Frequency runs: {}.",
+         Amplitude trend {}; frequency trend {}.{why} Amplitude runs: {}. Frequency runs: {}.",
         fmt_num(gap),
         simkit::verdict(amp_ok),
         simkit::verdict(freq_ok),

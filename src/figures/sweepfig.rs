@@ -13,6 +13,7 @@ use anyhow::Context as _;
 
 use crate::analysis::sweep::{self, PointStatus, Sweep, SweepPoint, SweepResult};
 use crate::figure::{Colormap, Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
+use crate::jobs::fit::SCALED_ROBOT;
 use crate::sim::integrator::Options as SimOptions;
 use crate::sim::Trajectory;
 
@@ -25,7 +26,11 @@ pub struct SweptRun {
     /// Correlation of α_1 and α_2 over the last period (loop alignment;
     /// NaN for a folded run).
     pub rho: f64,
-    /// Net displacement per input period (length unit; NaN when folded).
+    /// Displacement per input period at steady state (length unit; NaN
+    /// when folded): the distance link 1 moves over the run's last period,
+    /// when the passive joints have settled on their periodic orbit. (The
+    /// run's net displacement from rest over its number of periods would
+    /// include the start-up transient.)
     pub displacement_per_cycle: f64,
 }
 
@@ -38,15 +43,21 @@ impl SweptRun {
 }
 
 /// Link length of the physical robot, m (Dear et al., IJRR 2020: three
-/// links about 24 inches long in all).
-pub const LINK_LENGTH_M: f64 = 0.2;
+/// links about 24 inches long in all): the scaled robot of `snakephase fit`.
+pub const LINK_LENGTH_M: f64 = SCALED_ROBOT.link_length_m;
 /// Link mass (kg), joint mass (kg) and link inertia (kg·m²) of the
-/// physically scaled robot: chosen (the paper gives none), a 0.1 kg link,
-/// a 0.05 kg servo, a uniform rod's m L²/12. The defaults of `snakephase fit`.
-pub const MASSES: (f64, f64, f64) = (0.1, 0.05, 3.3e-4);
+/// physically scaled robot ([`SCALED_ROBOT`], the defaults of
+/// `snakephase fit`).
+pub const MASSES: (f64, f64, f64) = (
+    SCALED_ROBOT.mass_link_kg,
+    SCALED_ROBOT.mass_joint_kg,
+    SCALED_ROBOT.inertia_kg_m2,
+);
 /// Spring (N·m/rad) and damper (N·m·s/rad) on every joint, fitted by
-/// `snakephase fit` (defaults: Table 1's seven phase shifts, RMS residual
-/// 0.250 s; the run stops at a local minimum after 13 iterations).
+/// `snakephase fit` (defaults: Table 1's seven phase shifts; RMS residual
+/// 0.2502 s, where the fit stops at a local minimum, at 0.012826 and
+/// 0.006725, within 0.2 % of these; of its other starts one ends at a
+/// second minimum, 0.2621 s at the spring's upper bound 1 N·m/rad).
 pub const FITTED: (f64, f64) = (0.012_840, 0.006_733);
 
 /// The physically scaled 3-link robot with the fitted spring and damper,
@@ -143,7 +154,9 @@ pub fn run(
                 .map_or(f64::NAN, |t| last_period_rho(t, samples_per_cycle));
             Ok(SweptRun {
                 point: p,
-                displacement_per_cycle: result.net_displacement / result.periods.max(1) as f64,
+                // The sweep's speed is the last period's displacement over
+                // the period.
+                displacement_per_cycle: result.mean_forward_speed / p.frequency_hz,
                 result,
                 rho,
             })
@@ -243,7 +256,8 @@ pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
     p
 }
 
-/// Table 1's columns per run, with ρ and displacement per cycle, as text.
+/// Table 1's columns per run, with ρ, the displacement per steady cycle and
+/// the run's whole displacement from rest, as text.
 #[must_use]
 pub fn summary(runs: &[SweptRun]) -> String {
     runs.iter()
@@ -257,9 +271,10 @@ pub fn summary(runs: &[SweptRun]) -> String {
                 _ => "NOT settled",
             };
             format!(
-                "{a:.0}°/{f} Hz ({settled} after {} periods): v = {:.4} m/s, d = {:.3} m, lag = {:.3} s ({:.2} rad), ρ = {:.2}",
+                "{a:.0}°/{f} Hz ({settled} after {} periods): v = {:.4} m/s, {:.4} m per steady cycle, {:.3} m from rest in all, lag = {:.3} s ({:.2} rad), ρ = {:.2}",
                 r.result.periods,
                 r.result.mean_forward_speed,
+                r.displacement_per_cycle,
                 r.result.net_displacement,
                 lag_secs(r),
                 r.result
@@ -281,4 +296,95 @@ pub fn lag_secs(r: &SweptRun) -> f64 {
         .phase_shift_rad
         .rem_euclid(2.0 * std::f64::consts::PI)
         / omega
+}
+
+/// Why an amplitude sweep's claims fail, from its runs: how the fitted
+/// model's lag, loop alignment ρ and displacement per steady cycle move
+/// from the first to the last amplitude (`first`, `last` name them), set
+/// against Table 1's measured lags, and why a refit cannot help
+/// ([`REFIT_CANNOT_REVERSE`]).
+#[must_use]
+pub fn amplitude_trend_note(runs: &[SweptRun], first: &str, last: &str) -> String {
+    let ok: Vec<&SweptRun> = runs.iter().filter(|r| !r.folded()).collect();
+    let (Some(a), Some(b)) = (ok.first(), ok.last()) else {
+        return String::new();
+    };
+    let (la, lb) = (lag_secs(a), lag_secs(b));
+    let moves = |x: f64, y: f64| if y > x { "rises" } else { "falls" };
+    let f = a.point.frequency_hz;
+    format!(
+        "Why the amplitude trends fail: at {f} Hz the fitted model's lag of α_2 behind α_1 {} with amplitude \
+         ({la:.3} s at {first} to {lb:.3} s at {last}), where the robot's fell (Table 1: 1.43 s at 30° to 0.740 s at 70° at 0.3 Hz); \
+         so its loops turn the other way (ρ {:.2} at {first} to {:.2} at {last}) and its displacement per steady cycle {} \
+         ({:.4} m to {:.4} m). {REFIT_CANNOT_REVERSE}",
+        moves(la, lb),
+        a.rho,
+        b.rho,
+        moves(a.displacement_per_cycle, b.displacement_per_cycle),
+        a.displacement_per_cycle,
+        b.displacement_per_cycle,
+    )
+}
+
+/// Why refitting the spring and damper cannot rescue the amplitude trends:
+/// the lag's trend with amplitude measured over the plausible range of
+/// both (`sweep amplitude --amplitudes-deg 30,70` of the scaled robot on a
+/// 4×4 grid; the test below re-measures the pairs it names).
+pub const REFIT_CANNOT_REVERSE: &str = "No spring and damper reverse this: over springs \
+    1e-3..1 N·m/rad and dampers 1e-3..1 N·m·s/rad (a 4×4 grid, 30° and 70° at 0.3 Hz), every \
+    pair whose lag lies in the measured range rises with amplitude (1.21 s to 1.30 s at \
+    k = d = 0.01, 1.24 s to 1.32 s at k = d = 0.1, 0.58 s to 0.75 s at k = 1, d = 0.1); the lag \
+    falls only where it stays at 0 or half a period for every amplitude, and then by 0.005 s \
+    at most: the trend is the model's, not the fit's.";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pairs [`REFIT_CANNOT_REVERSE`] names, and the fitted one: the
+    /// steady lag (s, in [0, T)) rises from 30° to 70° at 0.3 Hz.
+    #[test]
+    fn no_plausible_spring_and_damper_make_the_lag_fall_with_amplitude() {
+        for (k, d) in [(0.01, 0.01), (0.1, 0.1), (1.0, 0.1), FITTED] {
+            let mut model = fitted_model().unwrap();
+            let mut params = model.params().clone();
+            params.spring_nm_per_rad = vec![k; 2];
+            params.damping_nms_per_rad = vec![d; 2];
+            model = crate::model::dynamics::DynamicModel::new(
+                *model.snake(),
+                params,
+                model.commanded(),
+            )
+            .unwrap();
+            let sw = Sweep {
+                model,
+                offset_rad: 0.0,
+                steady_tol: sweep::STEADY_TOL,
+                max_cycles: 300,
+                samples_per_cycle: 64,
+                options: SimOptions::default(),
+                points: [30f64, 70.0]
+                    .iter()
+                    .map(|a| SweepPoint {
+                        amplitude_rad: a.to_radians(),
+                        frequency_hz: 0.3,
+                    })
+                    .collect(),
+                keep_trajectory: false,
+            };
+            let lag: Vec<f64> = sweep::run(&sw, false)
+                .into_iter()
+                .map(|r| {
+                    let r = r.unwrap();
+                    assert_eq!(r.status, PointStatus::Steady, "k {k}, d {d}");
+                    r.phase_shift_rad.rem_euclid(std::f64::consts::TAU)
+                        / (std::f64::consts::TAU * 0.3)
+                })
+                .collect();
+            assert!(
+                (0.5..1.5).contains(&lag[0]) && lag[1] > lag[0] + 0.05,
+                "k {k}, d {d}: lag {lag:?}"
+            );
+        }
+    }
 }
