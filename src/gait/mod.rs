@@ -253,7 +253,7 @@ impl ExprInput {
     /// Δα − h(α̇_a + α̇_b)/2 + h²(α̈_b − α̈_a)/12, which is O(h⁵) for a smooth
     /// angle; the trapezoid rule of the accelerations for the rate). An
     /// interval whose mismatch is above rounding is halved, up to
-    /// [`JUMP_DEPTH`] times: for a smooth gait the mismatch falls with h,
+    /// 40 times: for a smooth gait the mismatch falls with h,
     /// across a jump it stays the size of the jump.
     ///
     /// # Errors

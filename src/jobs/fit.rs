@@ -8,7 +8,7 @@
 //! shared by every joint; masses, inertia and the link length stay as
 //! given. They are searched as ln k and ln d in the box of their bounds by
 //! projected Levenberg–Marquardt
-//! ([`crate::numerics::lm::levenberg_marquardt_bounded`]), which can leave a
+//! (`numerics::lm::levenberg_marquardt_bounded`), which can leave a
 //! bound it has reached; the forward-difference step is [`LOG_STEP`] in
 //! ln p (0.1 %), well above the noise of a steady-state phase. With
 //! `starts` > 1 the fit runs again from further starts spread over the box
