@@ -9,7 +9,9 @@ use anyhow::Result;
 use snakephase::expr::Expr;
 use snakephase::field::{Arctan, Axis, Component, ShapeGrid, Slice};
 use snakephase::figure::Colormap;
-use snakephase::figures::kit::fields::{sinusoid_loop, ColourLimits, FieldPanelOptions};
+use snakephase::figures::kit::fields::{
+    sinusoid_loop, zero_to_rounding, ColourLimits, FieldPanelOptions,
+};
 use snakephase::gait::{parse_gaits, JointInput, Smoothness};
 use snakephase::gpu::Backend;
 use snakephase::jobs::field::{self as job, Engine, FieldJob, FieldOutputs};
@@ -573,6 +575,14 @@ pub fn run(args: Args) -> Result<()> {
     if report.fields.len() > 1 {
         for p in &report.arrays {
             println!("{}", p.display());
+        }
+    }
+    for f in &report.fields {
+        if let Some(largest) = zero_to_rounding(f) {
+            eprintln!(
+                "note: {} is zero to rounding (every |value| ≤ {largest:.1e}); drawn as 0",
+                f.component.name()
+            );
         }
     }
     for n in &report.loops {

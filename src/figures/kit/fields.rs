@@ -7,7 +7,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::labels::{component_label, joint_label};
-use crate::field::{Component, Field, Values};
+use crate::field::{BodyRow, Component, Field, Values};
 use crate::figure::{
     ticks, Colorbar, Colormap, Contours, Figure, Heatmap, Layer, Levels, Panel, PlotAxis, Polyline,
     Quiver, Rgba, ScalarGrid, Ticks, ValueRange,
@@ -58,7 +58,59 @@ fn angle_axis(label: String, lo: f64, hi: f64) -> PlotAxis {
     a
 }
 
+/// Rounding level of a field's values, relative to its natural scale: a
+/// field whose every valid value is below this times the scale (the link
+/// length R for the x and y rows, whose units carry R; 1 otherwise) is
+/// zero up to the rounding of its evaluation.
+fn rounding_level(field: &Field) -> f64 {
+    let eps = match field.values {
+        Values::F32(_) => 1e-5,
+        Values::F64(_) => 1e-10,
+    };
+    let scale = match field.component {
+        Component::A(r) | Component::DA(r) | Component::TotalDA(r) if r != BodyRow::Theta => {
+            field.grid.snake.link_length()
+        }
+        _ => 1.0,
+    };
+    eps * scale
+}
+
+/// The largest |value| of a field that is zero to rounding (every valid
+/// value below [`rounding_level`]; e.g. dA_y of a 5-link robot commanded
+/// at α_2, α_3, which is 0 analytically and ±1e-12 as computed); `None`
+/// for a field with a value above it, or with no valid value.
+#[must_use]
+pub fn zero_to_rounding(field: &Field) -> Option<f64> {
+    let ch = field.channels();
+    let level = rounding_level(field);
+    let mut largest = 0.0f64;
+    let mut any = false;
+    for (k, _) in field.valid.iter().enumerate().filter(|(_, ok)| **ok) {
+        for c in 0..ch {
+            let v = match &field.values {
+                Values::F32(v) => f64::from(v[k * ch + c]),
+                Values::F64(v) => v[k * ch + c],
+            };
+            if !v.is_finite() {
+                continue;
+            }
+            any = true;
+            largest = largest.max(v.abs());
+            if largest > level {
+                return None;
+            }
+        }
+    }
+    any.then_some(largest)
+}
+
 /// The panel of one field.
+///
+/// A field that is zero to rounding ([`zero_to_rounding`]) is drawn as 0,
+/// flat at the neutral colour with no colour bar, and its title says so
+/// with the largest |value|, rather than as rounding noise stretched over
+/// a full colour range.
 #[must_use]
 pub fn field_panel(field: &Field, opts: &FieldPanelOptions) -> Panel {
     let g = &field.grid;
@@ -67,7 +119,13 @@ pub fn field_panel(field: &Field, opts: &FieldPanelOptions) -> Panel {
     let name = component_label(field.component);
     let mut panel = Panel::new(x, y).equal_aspect().title(name.clone());
     let vector = field.channels() == 2;
-    if vector && opts.quiver {
+    if let Some(largest) = zero_to_rounding(field) {
+        let grid = Arc::new(channel_grid(field, 0));
+        let heat = Heatmap::new(grid, Colormap::RED_BLUE, ValueRange::Fixed(-1.0, 1.0));
+        panel = panel
+            .title(format!("{name} = 0 to rounding (|{name}| ≤ {largest:.1e})"))
+            .layer(Layer::Heatmap(heat));
+    } else if vector && opts.quiver {
         panel = panel.layer(Layer::Quiver(quiver_of(field, 21)));
     } else {
         let grid = Arc::new(if vector {
@@ -337,15 +395,16 @@ pub struct ColourLimits {
     pub vmax: Option<f64>,
 }
 
-/// `fig` with the colour limits `lim` on every heat map (its contours over
-/// the same range); where valid values lie outside the limits the colour
-/// bar's label ends in "(clipped)".
+/// `fig` with the colour limits `lim` on every heat map that has a colour
+/// bar (its contours over the same range; a heat map drawn without one is
+/// a field zero to rounding, flat on purpose); where valid values lie
+/// outside the limits the colour bar's label ends in "(clipped)".
 #[must_use]
 pub fn with_colour_limits(mut fig: Figure, lim: ColourLimits) -> Figure {
     if lim == ColourLimits::default() {
         return fig;
     }
-    for p in &mut fig.panels {
+    for p in fig.panels.iter_mut().filter(|p| p.colorbar.is_some()) {
         let mut range = None;
         for l in &mut p.layers {
             if let Layer::Heatmap(h) = l {
@@ -395,4 +454,48 @@ pub fn sequential_from_zero(mut fig: Figure) -> Figure {
         }
     }
     fig
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::field::{cpu, Axis, ShapeGrid};
+    use crate::model::{Commanded, Snake};
+
+    /// dA_y is 0 analytically (link 1's wheel forbids lateral motion) and
+    /// ±1e-15 as computed; dA_x of the same grid is not.
+    #[test]
+    fn a_field_zero_to_rounding_is_drawn_and_named_as_zero() {
+        let snake = Snake::new(5, 0.2).unwrap();
+        let cmd = Commanded::new(&snake, 2, 3).unwrap();
+        let axis = Axis::new(-2.5, 2.5, 24).unwrap();
+        let grid = ShapeGrid::new(snake, cmd, axis, axis);
+        let dy = cpu::evaluate(&grid, Component::DA(BodyRow::Y), None).unwrap();
+        let dx = cpu::evaluate(&grid, Component::DA(BodyRow::X), None).unwrap();
+        let largest = zero_to_rounding(&dy).unwrap();
+        assert!(largest < 1e-10 * 0.2, "{largest}");
+        assert_eq!(zero_to_rounding(&dx), None);
+        let opts = FieldPanelOptions::default();
+        let (pz, px) = (field_panel(&dy, &opts), field_panel(&dx, &opts));
+        assert!(pz.colorbar.is_none() && px.colorbar.is_some());
+        assert!(
+            pz.title
+                .as_deref()
+                .is_some_and(|t| t.contains("0 to rounding")),
+            "{:?}",
+            pz.title
+        );
+        // Colour limits leave the flat panel flat.
+        let fig = with_colour_limits(
+            field_figure(&[dy, dx], &opts),
+            ColourLimits {
+                quantile: Some(0.1),
+                ..ColourLimits::default()
+            },
+        );
+        let Some(Layer::Heatmap(h)) = fig.panels[0].layers.first() else {
+            panic!("no heat map");
+        };
+        assert_eq!(h.range, ValueRange::Fixed(-1.0, 1.0));
+    }
 }
