@@ -17,8 +17,9 @@ use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeG
 use crate::figure::Figure;
 use crate::figure::{Layer, Legend, Polyline, Rgba};
 use crate::figures::kit::fields::{
-    field_figure, with_colour_limits, ColourLimits, FieldPanelOptions,
+    angle_units, field_figure, with_colour_limits, ColourLimits, FieldPanelOptions,
 };
+use crate::figures::kit::labels::joint_label;
 use crate::figures::kit::run::caption_panel;
 use crate::gpu::{self, Backend, Context};
 
@@ -295,8 +296,11 @@ pub const ROBUST_QUANTILE: f64 = 0.10;
 /// The figure of `fields` (one panel each) with the run's provenance
 /// (command line and component names as metadata); colour limits `limits`
 /// (robust ones where no field has a display scaling: at
-/// `limits.quantile`, [`ROBUST_QUANTILE`] when that is `None`); every loop over every panel with a legend entry,
-/// and under the panels a caption line per loop.
+/// `limits.quantile`, [`ROBUST_QUANTILE`] when that is `None`); the robot,
+/// commanded pair and slice in the title (the slice under the panels when
+/// it does not fit the title's line), the axes in rad; every loop over
+/// every panel with a legend entry, and under the panels a caption line
+/// per loop.
 #[must_use]
 pub fn figure_of(
     fields: &[Field],
@@ -310,9 +314,27 @@ pub fn figure_of(
         quantile: unscaled.then(|| limits.quantile.unwrap_or(ROBUST_QUANTILE)),
         ..limits
     };
-    let mut fig = with_colour_limits(field_figure(fields, options), limits)
+    let mut fig = angle_units(with_colour_limits(field_figure(fields, options), limits))
         .scale(scale)
         .meta("Comment", export::command_line());
+    // The robot, the pair and the slice in the title; a slice too long for
+    // the title's line goes under the panels.
+    let mut lines = Vec::new();
+    if let Some(f) = fields.first() {
+        let (head, slice) = robot_title(&f.grid);
+        let title = match &slice {
+            Some(s) => format!("{head}; slice {s}"),
+            None => head.clone(),
+        };
+        let width = crate::figure::text::layout_line(&title, 1.5 * fig.font_size).width;
+        if width <= 0.95 * fig.width as f32 {
+            fig.title = Some(title);
+        } else {
+            fig.title = Some(head);
+            lines.extend(slice.map(|s| format!("slice: {s}")));
+        }
+    }
+    lines.extend(loops.iter().map(|(_, n)| n.caption()));
     if !loops.is_empty() {
         for panel in &mut fig.panels {
             for (k, (lp, _)) in loops.iter().enumerate() {
@@ -327,12 +349,13 @@ pub fn figure_of(
             }
             panel.legend = Some(Legend::UpperLeft);
         }
-        // Caption rows under the panels (the figure keeps its size): one
-        // line per loop.
+    }
+    if !lines.is_empty() {
+        // Caption rows under the panels (the figure keeps its size): the
+        // slice if it did not fit the title, then one line per loop.
         let rows = 16;
         let cols = fig.grid.1;
-        let lines: Vec<String> = loops.iter().map(|(_, n)| n.caption()).collect();
-        let need = 20.0 * lines.len() as f64 + 12.0;
+        let need = 22.0 * lines.len() as f64 + 26.0;
         let caption_rows =
             ((need * rows as f64 / f64::from(fig.height)).ceil() as usize).clamp(1, rows / 2);
         fig.grid = (rows, cols);
@@ -348,6 +371,58 @@ pub fn figure_of(
     }
     let names: Vec<String> = fields.iter().map(|f| f.component.name()).collect();
     fig.meta("Component", names.join(","))
+}
+
+/// What a field figure shows, for its title: the robot and the commanded
+/// pair ("4-link robot (R = 1), commanded α_1, α_2"), and the slice, the
+/// value of every passive joint ("α_3 = 0.2 (rad)"; joints at 0 summed up
+/// as "others 0"), if the robot has passive joints.
+fn robot_title(grid: &ShapeGrid) -> (String, Option<String>) {
+    let (i, j) = (
+        grid.commanded.first.number(),
+        grid.commanded.second.number(),
+    );
+    let num = |v: f64| {
+        let t = format!("{v:.4}");
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    let mut zero = 0;
+    let mut slices: Vec<String> = Vec::new();
+    for (k, s) in grid.slices.iter().enumerate() {
+        let field::Slice::Affine { c0, ci, cj } = *s else {
+            continue;
+        };
+        if (c0, ci, cj) == (0.0, 0.0, 0.0) {
+            zero += 1;
+            continue;
+        }
+        let mut terms = Vec::new();
+        for (c, n) in [(ci, i), (cj, j)] {
+            if c != 0.0 {
+                terms.push(format!("{}·{}", num(c), joint_label(n)));
+            }
+        }
+        if c0 != 0.0 || terms.is_empty() {
+            terms.push(num(c0));
+        }
+        slices.push(format!("{} = {}", joint_label(k + 1), terms.join(" + ")));
+    }
+    // Passive joints at 0 are summed up, so the title stays one short line.
+    match (zero, slices.is_empty()) {
+        (0, _) => {}
+        (_, true) => slices.push("passive joints 0".into()),
+        (_, false) => slices.push("others 0".into()),
+    }
+    let head = format!(
+        "{}-link robot (R = {}), commanded {}, {}",
+        grid.snake.links(),
+        num(grid.snake.link_length()),
+        joint_label(i),
+        joint_label(j)
+    );
+    let slice =
+        (!slices.is_empty()).then(|| format!("{} (rad)", slices.join(", ")).replace("+ -", "− "));
+    (head, slice)
 }
 
 /// The path for component `c` when several components share one flag:
@@ -688,4 +763,83 @@ fn measure_loops(
         .iter()
         .map(|lp| (lp.clone(), loop_numbers(grid, raw, det.as_ref(), lp)))
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::field::{cpu, Axis, BodyRow, Slice};
+    use crate::figure::Layer;
+    use crate::model::{Commanded, Joint, Snake};
+
+    /// The figure of dA_x (and dA_theta with `two`) of an m-link robot
+    /// commanded at α_1, α_2 with the given constant slices.
+    fn figure(links: usize, slices: &[(usize, f64)], two: bool) -> Figure {
+        let snake = Snake::new(links, 1.0).unwrap();
+        let cmd = Commanded::new(&snake, 1, 2).unwrap();
+        let axis = Axis::new(-1.0, 1.0, 8).unwrap();
+        let mut grid = ShapeGrid::new(snake, cmd, axis, axis);
+        for &(k, v) in slices {
+            grid = grid
+                .with_slice(Joint::new(k).unwrap(), Slice::constant(v))
+                .unwrap();
+        }
+        let mut components = vec![Component::DA(BodyRow::X)];
+        if two {
+            components.push(Component::DA(BodyRow::Theta));
+        }
+        let fields = cpu::evaluate_many(&grid, &components, None).unwrap();
+        figure_of(
+            &fields,
+            &FieldPanelOptions::default(),
+            ColourLimits::default(),
+            1.0,
+            &[],
+        )
+    }
+
+    /// The text lines of the caption panel (the last), if any.
+    fn caption(fig: &Figure) -> Vec<String> {
+        fig.panels
+            .last()
+            .map(|p| {
+                p.layers
+                    .iter()
+                    .filter_map(|l| match l {
+                        Layer::Text(t) => Some(t.text.clone()),
+                        _ => None,
+                    })
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
+    #[test]
+    fn the_figure_names_robot_pair_and_slice() {
+        let fig = figure(4, &[(3, 0.2)], true);
+        assert_eq!(
+            fig.title.as_deref(),
+            Some("4-link robot (R = 1), commanded α_{1}, α_{2}; slice α_{3} = 0.2 (rad)")
+        );
+        assert_eq!(fig.panels[0].x.label, "α_{1} (rad)");
+        assert_eq!(fig.panels[1].y.label, "α_{2} (rad)");
+        assert_eq!(fig.panels.len(), 2, "no caption panel");
+        // Too long for the title's line of one panel: the slice goes under it.
+        let fig = figure(9, &[(4, 0.3), (5, -0.25), (7, 1.5)], false);
+        assert_eq!(
+            fig.title.as_deref(),
+            Some("9-link robot (R = 1), commanded α_{1}, α_{2}")
+        );
+        assert_eq!(
+            caption(&fig),
+            ["slice: α_{4} = 0.3, α_{5} = -0.25, α_{7} = 1.5, others 0 (rad)"]
+        );
+        // No passive joint: no slice.
+        let fig = figure(3, &[], false);
+        assert_eq!(
+            fig.title.as_deref(),
+            Some("3-link robot (R = 1), commanded α_{1}, α_{2}")
+        );
+        assert_eq!(fig.panels.len(), 1);
+    }
 }
