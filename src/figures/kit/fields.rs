@@ -77,9 +77,10 @@ fn rounding_level(field: &Field) -> f64 {
 }
 
 /// The largest |value| of a field that is zero to rounding (every valid
-/// value below [`rounding_level`]; e.g. dA_y of a 5-link robot commanded
-/// at α_2, α_3, which is 0 analytically and ±1e-12 as computed); `None`
-/// for a field with a value above it, or with no valid value.
+/// value below 1e-10 (f64) or 1e-5 (f32) times its scale, the link length
+/// for the x and y rows and 1 otherwise; e.g. dA_y, 0 analytically since
+/// link 1's wheel forbids lateral motion, ±1e-12 as computed in f64);
+/// `None` for a field with a value above it, or with no valid value.
 #[must_use]
 pub fn zero_to_rounding(field: &Field) -> Option<f64> {
     let ch = field.channels();
