@@ -162,7 +162,7 @@ impl std::fmt::Display for Stop {
         let why = match self.reason {
             LmStop::Converged => "the residual met its tolerance",
             LmStop::PinnedByBounds => {
-                "a minimum on the bounds: both parameters are pressed against a bound"
+                "the bounds: each parameter is fixed (LO = HI) or held on a bound that the residual's descent presses against"
             }
             LmStop::NoDescent => {
                 "a local minimum: no step lowered the residual, down to the resolution of the steady-state phases"
@@ -419,8 +419,9 @@ impl FitJob {
             iterations,
             stop: Stop {
                 reason: best.stop,
-                spring: best.at_bound[0],
-                damping: best.at_bound[1],
+                // A fixed parameter (LO = HI) is on no bound worth naming.
+                spring: best.at_bound[0].filter(|_| sp.hi > sp.lo),
+                damping: best.at_bound[1].filter(|_| dp.hi > dp.lo),
             },
             runs,
         };

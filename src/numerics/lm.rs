@@ -147,7 +147,8 @@ pub enum LmStop {
     /// |F|₂ reached the tolerance.
     Converged,
     /// Every unknown sits on a bound that the gradient of |F|² presses
-    /// against: a minimum of the box to first order.
+    /// against (or is fixed, its bounds equal): a minimum of the box to
+    /// first order.
     PinnedByBounds,
     /// No trial step lowered |F|₂, down to steps 10¹² times shorter than
     /// Gauss–Newton's: a local minimum to the resolution of F.
@@ -246,8 +247,10 @@ pub fn levenberg_marquardt_bounded<E>(
         let jt = jac.transpose();
         let jtj = &jt * &jac;
         let g = &jt * DVector::from_column_slice(&f);
-        // Held: on a bound with the descent direction −g pointing outside.
+        // Held: fixed (equal bounds), or on a bound with the descent
+        // direction −g pointing outside.
         let free: Vec<usize> = (0..n)
+            .filter(|&j| hi[j] > lo[j])
             .filter(|&j| match bound_of(&x, j) {
                 Some(Bound::Lower) => g[j] < 0.0,
                 Some(Bound::Upper) => g[j] > 0.0,
@@ -355,6 +358,14 @@ mod tests {
             .unwrap();
         assert_eq!((s.x[0], s.x[1]), (1.0, 0.0));
         assert_eq!(s.stop, LmStop::PinnedByBounds);
+        // Fixed unknowns (equal bounds) are never moved.
+        let s = levenberg_marquardt_bounded(f, &[0.7, 0.9], &boxed(vec![0.7, 0.0], vec![0.7, 1.0]))
+            .unwrap();
+        assert_eq!(s.x[0], 0.7);
+        assert!((s.x[1] - 0.4).abs() < 1e-6, "{s:?}");
+        let s = levenberg_marquardt_bounded(f, &[0.7, 0.9], &boxed(vec![0.7; 2], vec![0.7; 2]))
+            .unwrap();
+        assert_eq!((s.stop, s.x[1]), (LmStop::PinnedByBounds, 0.7));
         // A root inside converges.
         let h = |x: &[f64]| -> Result<Vec<f64>, ()> { Ok(vec![x[0] * x[0] - 0.25]) };
         let s = levenberg_marquardt_bounded(h, &[0.9], &boxed(vec![0.0], vec![1.0])).unwrap();
