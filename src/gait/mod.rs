@@ -84,7 +84,7 @@ pub enum GaitError {
     Discontinuous {
         /// The expression as typed.
         text: String,
-        /// Where (s), to within 1e-9 of the run.
+        /// Where (s), to within the last halved sample interval.
         t_secs: f64,
         /// "angle" or "rate".
         what: &'static str,
