@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use snakephase::jobs::fit::{table1, FitJob, FitParam, FitRow, DATA_COLUMNS, SCALED_ROBOT};
 
 use super::robot_args::DynamicRobotArgs;
@@ -113,16 +113,21 @@ fn param(name: &str, text: &str) -> Result<FitParam> {
     }
 }
 
+/// The largest `--data` file read, bytes.
+const MAX_DATA_BYTES: u64 = 16 << 20;
+/// The most `--data` rows: each costs simulations to settle the fit.
+const MAX_DATA_ROWS: usize = 10_000;
+
 /// Reads `--data`: a header line naming the three [`DATA_COLUMNS`] (in any
 /// order: each column is found by its name), then one row of numbers per
 /// line; blank lines and `#` comments are skipped. A file whose first line
 /// holds numbers has no header and is refused (its first row would otherwise
 /// be lost or its columns guessed).
-fn read_rows(path: &PathBuf) -> Result<Vec<FitRow>> {
+fn read_rows(path: &std::path::Path) -> Result<Vec<FitRow>> {
     let name = path.display();
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read --data {name}"))
-        .map_err(usage)?;
+    let bytes = snakephase::export::read_input(path, "--data", MAX_DATA_BYTES).map_err(usage)?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| usage(format!("cannot read --data {name}: not UTF-8 text")))?;
     let mut lines = text
         .lines()
         .enumerate()
@@ -162,6 +167,11 @@ fn read_rows(path: &PathBuf) -> Result<Vec<FitRow>> {
     }
     let mut rows = Vec::new();
     for (k, line) in lines {
+        if rows.len() == MAX_DATA_ROWS {
+            return Err(usage(format!(
+                "--data {name} has over {MAX_DATA_ROWS} data rows"
+            )));
+        }
         let bad = || {
             usage(format!(
                 "--data {name} line {}: three numbers expected",
@@ -224,11 +234,11 @@ pub fn run(a: Args) -> Result<()> {
         config: a.config_out.clone(),
     };
     let fit = job.run()?;
-    println!(
+    outln!(
         "spring {:.6} N·m/rad (bounds {}..{}, start {}), damping {:.6} N·m·s/rad (bounds {}..{}, start {})",
         fit.spring, spring.lo, spring.hi, spring.start, fit.damping, damping.lo, damping.hi, damping.start
     );
-    println!(
+    outln!(
         "RMS residual {:.4} s over {} rows, {} iterations from {} start(s); {}",
         fit.rms_secs,
         job.rows.len(),
@@ -237,17 +247,21 @@ pub fn run(a: Args) -> Result<()> {
         fit.stop
     );
     if fit.runs.len() > 1 {
-        println!("start_spring,start_damping,spring,damping,rms_s");
+        outln!("start_spring,start_damping,spring,damping,rms_s");
         for r in &fit.runs {
-            println!(
+            outln!(
                 "{:.4e},{:.4e},{:.6},{:.6},{:.4}",
-                r[0], r[1], r[2], r[3], r[4]
+                r[0],
+                r[1],
+                r[2],
+                r[3],
+                r[4]
             );
         }
     }
-    println!("amplitude_deg,frequency_hz,measured_s,simulated_s,settled");
+    outln!("amplitude_deg,frequency_hz,measured_s,simulated_s,settled");
     for (r, (s, settled)) in job.rows.iter().zip(&fit.simulated) {
-        println!(
+        outln!(
             "{:.1},{},{},{},{}",
             r.amplitude_rad.to_degrees(),
             r.frequency_hz,
@@ -261,7 +275,7 @@ pub fn run(a: Args) -> Result<()> {
         );
     }
     if let Some(p) = &a.config_out {
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     Ok(())
 }

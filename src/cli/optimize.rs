@@ -6,11 +6,13 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use snakephase::jobs::optimize::{OptimizeJob, Problem};
+use snakephase::jobs::optimize::{objective_name, OptimizeJob, Problem};
 use snakephase::model::{Commanded, Snake};
+use snakephase::optimize::objective::DEFAULT_MULTIPLIER_MARGIN;
 use snakephase::optimize::{
     DynamicProblem, KinematicProblem, Objective, OptimizeError, SearchSettings, MAX_HARMONICS,
 };
+use snakephase::sim::frame::BodyFrame;
 
 use super::parse::{parse_init, with_default, BackendArg, JointPair};
 use super::robot_args::{DynamicRobotArgs, LINK_LENGTH};
@@ -53,15 +55,25 @@ pub struct DynamicArgs {
     /// Harmonics N (1..=8).
     #[arg(long, default_value_t = 1)]
     pub harmonics: usize,
-    /// Warm-up cycles W.
+    /// Periods W always simulated before the settling check.
     #[arg(long, default_value_t = 4)]
     pub warmup: usize,
-    /// Measured cycles C.
+    /// Periods of the optimum's figure after the warm-up.
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
-    /// What to maximise.
+    /// What to maximise, on the settled motion.
     #[arg(long, value_enum, default_value = "speed")]
     pub objective: ObjectiveArg,
+    #[arg(
+        long,
+        value_name = "link:K|com",
+        default_value = "link:1",
+        help = "Frame of the objective's displacement: link K's, or the links' centre of mass"
+    )]
+    pub frame: String,
+    #[arg(long, help = with_default(
+        "A feasible gait's passive state contracts per period by at most 1 - this", DEFAULT_MULTIPLIER_MARGIN))]
+    pub multiplier_margin: Option<f64>,
     /// Initial angle of a passive joint, `aK=VALUE` (rad); others start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
     pub init: Vec<String>,
@@ -81,6 +93,19 @@ pub enum ObjectiveArg {
     /// Signed Δx, body frame (link lengths).
     X,
     /// Signed Δy, body frame (link lengths).
+    Y,
+    /// Signed net turn (rad).
+    Rotation,
+}
+
+/// What the kinematic optimisation maximises, per period on the orbit.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum KinematicObjectiveArg {
+    /// |Δ(x, y)| in the frame (link lengths).
+    Displacement,
+    /// Signed Δx in the frame (link lengths).
+    X,
+    /// Signed Δy in the frame (link lengths).
     Y,
     /// Signed net turn (rad).
     Rotation,
@@ -106,15 +131,25 @@ pub struct KinematicArgs {
     /// Bound B on |α(t)| of each commanded joint (rad).
     #[arg(long, allow_hyphen_values = true)]
     pub amplitude_max: f64,
-    /// What to maximise.
+    /// What to maximise, per period on the gait's stable periodic orbit.
     #[arg(long, value_enum, default_value = "displacement")]
-    pub objective: ObjectiveArg,
-    /// Warm-up cycles W.
+    pub objective: KinematicObjectiveArg,
+    #[arg(
+        long,
+        value_name = "link:K|com",
+        default_value = "link:1",
+        help = "Frame of the objective's displacement: link K's, or the links' centre of mass"
+    )]
+    pub frame: String,
+    /// Periods W simulated from --init before Newton finds the orbit.
     #[arg(long, default_value_t = 4)]
     pub warmup: usize,
-    /// Measured cycles C.
+    /// Periods of the optimum's figure after the warm-up.
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
+    #[arg(long, help = with_default(
+        "A feasible orbit's multipliers have modulus at most 1 - this", DEFAULT_MULTIPLIER_MARGIN))]
+    pub multiplier_margin: Option<f64>,
     /// Margin D on |det| of the row-normalised constraint matrix along the
     /// run. Default: 5e-3, lowered for a robot or start whose median |det|
     /// over the commanded square is below that of the 4-link robot
@@ -168,11 +203,22 @@ pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
         p.passive_init_rad[pos] = v;
     }
     p.objective = match a.objective {
-        ObjectiveArg::Speed => return Err(usage(
-            "--objective speed: the kinematic gait's period is fixed at 2*pi s; use displacement",
-        )),
-        o => objective(o),
+        KinematicObjectiveArg::Displacement => Objective::Displacement,
+        KinematicObjectiveArg::X => Objective::X,
+        KinematicObjectiveArg::Y => Objective::Y,
+        KinematicObjectiveArg::Rotation => Objective::Rotation,
     };
+    p.frame = a
+        .frame
+        .parse::<BodyFrame>()
+        .and_then(|f| f.check(&snake))
+        .map_err(usage)?;
+    if let Some(m) = a.multiplier_margin {
+        if !(m.is_finite() && (0.0..1.0).contains(&m)) {
+            return Err(usage(format!("--multiplier-margin {m} must be in [0, 1)")));
+        }
+        p.multiplier_margin = m;
+    }
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
     p.validate().map_err(usage)?;
@@ -203,6 +249,17 @@ pub fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
         p.joints_init_rad[joint.index()] = v;
     }
     p.objective = objective(a.objective);
+    p.frame = a
+        .frame
+        .parse::<BodyFrame>()
+        .and_then(|f| f.check(p.model.snake()))
+        .map_err(usage)?;
+    if let Some(m) = a.multiplier_margin {
+        if !(m.is_finite() && (0.0..1.0).contains(&m)) {
+            return Err(usage(format!("--multiplier-margin {m} must be in [0, 1)")));
+        }
+        p.multiplier_margin = m;
+    }
     p.warmup_cycles = a.warmup;
     p.measured_cycles = a.cycles;
     p.validate().map_err(usage)?;
@@ -290,15 +347,32 @@ fn run_job(job: OptimizeJob) -> Result<()> {
     });
     bar.finish_and_clear();
     let res = res?;
-    job.write(&res)?;
-    if let Some(p) = &job.png {
-        println!("figure: {}", p.display());
-    }
-    println!("optimum: {}", res.evaluation.value);
-    println!("single-harmonic start: {}", res.start.value);
+    let written = job.write(&res)?;
+    let (objective, per) = match &job.problem {
+        Problem::Kinematic(p) => (
+            p.objective,
+            format!("per period on the steady orbit, frame {}", p.frame),
+        ),
+        Problem::Dynamic(p) => (
+            p.objective,
+            format!("per period once settled, frame {}", p.frame),
+        ),
+    };
+    let mu = res
+        .evaluation
+        .leading_multiplier
+        .map_or(String::new(), |m| format!(", leading multiplier {m:.4}"));
+    outln!(
+        "optimum: {:.9} - {} {per}{mu}",
+        res.evaluation.value,
+        objective_name(objective),
+    );
+    outln!("single-harmonic start: {:.9}", res.start.value);
     match res.ratio {
-        Some(r) => println!("ratio: {r}"),
-        None => println!("ratio: none (the start is not a positive feasible value)"),
+        Some(r) => outln!("ratio: {r}"),
+        None => outln!("ratio: none (the start is not a positive feasible value)"),
     }
+    let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    outln!("wrote: {}", files.join(", "));
     Ok(())
 }

@@ -118,7 +118,9 @@ pub struct CycleNumbers {
     /// Displacement (x, y, θ) over the last full cycle, in link 1's frame
     /// at its start (R, R, rad); `None` for a run shorter than a period.
     pub displacement: Option<[f64; 3]>,
-    /// ∮ −A·db along the last cycle's path (eq 10; R, R, rad).
+    /// The body-velocity integral over the last cycle (eq 10; R, R, rad):
+    /// ∫ ξ dt of the run (its ζ) where the run carries it, else ∮ −A·db
+    /// along the sampled path, every joint at its simulated value.
     pub bvi: Option<[f64; 3]>,
     /// ∬ d(−A) over the region the loop encloses at the slice (eq 11);
     /// `None` where the loop meets a singular configuration.
@@ -183,7 +185,13 @@ fn cycle_numbers_without_stokes(v: &RunView<'_>) -> Result<(CycleNumbers, Vec<[f
     let (path, plane) = cycle_path(tr, range, v.pair);
     let numbers = CycleNumbers {
         displacement: cycles.last().map(|c| c.displacement_body),
-        bvi: bvi::loop_integral(&v.snake, cmd, &path).ok(),
+        // The run's own body-velocity integral ζ over the cycle where the
+        // run carries it (the summary's number); otherwise along the
+        // sampled path with every joint at its simulated value.
+        bvi: cycles
+            .last()
+            .and_then(|c| c.bvi)
+            .or_else(|| bvi::loop_integral(&v.snake, cmd, &path).ok()),
         stokes: None,
         slices,
     };
@@ -258,7 +266,7 @@ pub fn caption(v: &RunView<'_>, n: &CycleNumbers, height: Component) -> Vec<Stri
             super::triple(n.displacement)
         ),
         format!(
-            "Body-velocity integral (eq 10): {}   Stokes (eq 11): {}",
+            "Body-velocity integral along the path (eq 10): {}   Stokes (eq 11, other joints at their means): {}",
             super::triple(n.bvi),
             super::triple(n.stokes)
         ),
@@ -350,6 +358,42 @@ pub fn height_map(
         .pop()
         .context("height map")?;
     Ok(height_of(&field))
+}
+
+/// The most samples a run figure or animation draws: a figure is a few
+/// thousand pixels across, and drawing every sample of a run written at a
+/// fine `--dt-out` (millions) took gigabytes for lines no one can see.
+pub const MAX_DRAWN_SAMPLES: usize = 50_000;
+
+/// Every k-th sample of `tr` and its last one, at most about
+/// [`MAX_DRAWN_SAMPLES`]; `None` when `tr` has no more than that.
+#[must_use]
+pub fn thinned(tr: &Trajectory) -> Option<Trajectory> {
+    let n = tr.len();
+    if n <= MAX_DRAWN_SAMPLES {
+        return None;
+    }
+    let step = n.div_ceil(MAX_DRAWN_SAMPLES - 1);
+    let mut keep: Vec<usize> = (0..n).step_by(step).collect();
+    if keep.last() != Some(&(n - 1)) {
+        keep.push(n - 1);
+    }
+    let pick = |v: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        if v.len() == n {
+            keep.iter().map(|&i| v[i].clone()).collect()
+        } else {
+            Vec::new()
+        }
+    };
+    Some(Trajectory {
+        t_secs: keep.iter().map(|&i| tr.t_secs[i]).collect(),
+        g_world: keep.iter().map(|&i| tr.g_world[i]).collect(),
+        b_rad: pick(&tr.b_rad),
+        b_rate: pick(&tr.b_rate),
+        ending: tr.ending,
+        constraint_residual: tr.constraint_residual,
+        stats: tr.stats,
+    })
 }
 
 /// What the run figure and the animation draw of `v`.
@@ -560,7 +604,14 @@ pub fn draw(
     let t = Instant::now();
     let height = height_map(v, &numbers.slices, d.height, d.res, &ctx)?;
     stages.push("height map", t.elapsed());
-    let plot = plot(v, d, &numbers, Some(height));
+    // The figure draws a thinned copy of a long run (its numbers above
+    // come from every sample).
+    let thin = thinned(v.trajectory);
+    let drawn_view = RunView {
+        trajectory: thin.as_ref().unwrap_or(v.trajectory),
+        ..*v
+    };
+    let plot = plot(&drawn_view, d, &numbers, Some(height));
     let mut files = Vec::new();
     if d.png.is_some() || d.svg.is_some() {
         let t = Instant::now();
