@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use snakephase::analysis::harmonic_balance::BalanceInput;
 use snakephase::analysis::orbit::FloquetMultiplier;
-use snakephase::gait::{parse_gait, JointInput};
+use snakephase::gait::{parse_gait, JointInput, Smoothness};
 use snakephase::jobs::orbit::{OrbitJob, LAG_CONVENTION};
 use snakephase::jobs::simulate::sinusoid_period;
 use snakephase::sim::frame::BodyFrame;
@@ -121,7 +121,7 @@ fn job(a: &DynamicArgs) -> Result<OrbitJob> {
             None => sinusoid_period(&spec.input).unwrap_or(std::f64::consts::TAU),
         };
         spec.input
-            .check_finite(0.0, 2.0 * period, 1025)
+            .check_run(0.0, 2.0 * period, 4097, Smoothness::ContinuousRate)
             .map_err(usage)?;
         let periodic = (0..64).all(|k| {
             let t = 2.0 * period * f64::from(k) / 64.0 + 0.0137;
