@@ -433,10 +433,12 @@ impl KinematicProblem {
     /// set) before the orbit is found, no orbit, an orbit whose leading
     /// multiplier is within [`Self::multiplier_margin`] of 1, one that
     /// comes within [`Self::fold_margin_rad`] of a lock at ±π, or one that
-    /// crosses the singular set; an orbit whose smallest sampled |det| is
-    /// below the margin D is infeasible with the smooth exterior penalty
-    /// −`MARGIN_WEIGHT`·((D − r)/D)². The value is the objective per period
-    /// on the orbit, in the problem's frame.
+    /// crosses the singular set; an orbit whose |det| falls below the
+    /// margin D (at a sample, or between samples: D is a continuous event
+    /// of one more period's run) is infeasible with the smooth exterior
+    /// penalty −`MARGIN_WEIGHT`·((D − r)/D)², r its smallest sampled |det|.
+    /// The value is the objective per period on the orbit, in the
+    /// problem's frame.
     #[must_use]
     pub fn evaluate(&self, gaits: &[FourierGait; 2]) -> Evaluation {
         match self.steady(gaits, false) {
@@ -532,6 +534,15 @@ impl KinematicProblem {
         }
         if orbit.min_det < self.det_min {
             return Err(self.inside_margin(e, &tr));
+        }
+        // The margin as a continuous event along the orbit's period: a dip
+        // below D between two samples is inside the margin too.
+        let mut strict = pb.clone();
+        strict.det_floor = Some(self.det_min);
+        if strict.run(&fixed, 1, 1).is_err() {
+            let mut bad = self.inside_margin(e, &tr);
+            bad.min_det = Some(orbit.min_det.min(self.det_min));
+            return Err(bad);
         }
         Ok((orbit, e))
     }
