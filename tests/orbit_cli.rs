@@ -160,6 +160,7 @@ fn dynamic_gait_expression_matches_the_sinusoid() {
     assert_eq!(list.len(), 1, "{v}");
     assert!((num(&list[0], "lag_rad") - 0.5697).abs() < 2e-3, "{v}");
     assert!((v["input"]["period"].as_f64().unwrap() - std::f64::consts::TAU / 0.3).abs() < 1e-9);
+    assert_eq!(list[0]["state_names"], serde_json::json!(["a2", "da2"]));
     let d = list[0]["displacement_body"].as_array().unwrap();
     assert_eq!(d.len(), 3);
     assert!(d.iter().all(|x| x.as_f64().unwrap().is_finite()));

@@ -299,6 +299,15 @@ impl OrbitJob {
                 let mut v = serde_json::to_value(o).unwrap_or(Value::Null);
                 if let Some(m) = v.as_object_mut() {
                     m.insert("lag_s".into(), json!(o.lag_rad / w));
+                    // What each entry of `state` is: the passive angles
+                    // (rad), then their rates (rad/s).
+                    let names: Vec<String> = o
+                        .joints
+                        .iter()
+                        .map(|j| j.joint.clone())
+                        .chain(o.joints.iter().map(|j| format!("d{}", j.joint)))
+                        .collect();
+                    m.insert("state_names".into(), json!(names));
                 }
                 v
             })
