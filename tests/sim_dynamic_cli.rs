@@ -152,3 +152,73 @@ fn a_run_failing_midway_leaves_the_old_csv() {
         .collect();
     assert_eq!(left.len(), 1, "{left:?}");
 }
+
+/// `--frame link:2`: the summary's per-cycle displacement in link 2's
+/// frame against the CSV's poses moved to link 2 by hand, and the frame's
+/// body-velocity integral of θ (its net turn, in any frame) against it.
+#[test]
+fn frame_displacement_matches_the_transformed_csv() {
+    let (csv, json) = (tmp("frame.csv"), tmp("frame.json"));
+    let dt = std::f64::consts::TAU / 64.0;
+    run_ok(
+        bin()
+            .args([
+                "simulate",
+                "dynamic",
+                "--links",
+                "4",
+                "--gait",
+                "a1=0.3*cos(t)",
+            ])
+            .args([
+                "--spring",
+                "1,1,1",
+                "--damping",
+                "1,1,1",
+                "--frame",
+                "link:2",
+            ])
+            .args(["--t-end", &format!("{}", 3.0 * std::f64::consts::TAU)])
+            .args(["--dt-out", &format!("{dt}")])
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--summary")
+            .arg(&json),
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // Link 2's pose from link 1's (x, y, θ) and a1 (unit links).
+    let link2 = |r: &[f64]| {
+        let (th, t1) = (r[3], r[3] + r[4]);
+        [
+            r[1] + 0.5 * (th.cos() + t1.cos()),
+            r[2] + 0.5 * (th.sin() + t1.sin()),
+            t1,
+        ]
+    };
+    let rel = |g: [f64; 3], h: [f64; 3]| {
+        let (s, c) = g[2].sin_cos();
+        let (dx, dy) = (h[0] - g[0], h[1] - g[1]);
+        [c * dx + s * dy, -s * dx + c * dy, h[2] - g[2]]
+    };
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(s["frame"], "link:2");
+    for (c, cyc) in s["cycles"].as_array().unwrap().iter().enumerate() {
+        let want = rel(link2(&rows[64 * c]), link2(&rows[64 * (c + 1)]));
+        for i in 0..3 {
+            let got = cyc["displacement_frame"][i].as_f64().unwrap();
+            assert!((got - want[i]).abs() < 1e-7, "cycle {c}: {got} vs {want:?}");
+        }
+        let turn = cyc["bvi_frame"][2].as_f64().unwrap();
+        assert!(
+            (turn - want[2]).abs() < 1e-3,
+            "cycle {c}: {turn} vs {}",
+            want[2]
+        );
+    }
+}

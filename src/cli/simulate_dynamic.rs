@@ -19,6 +19,7 @@ use super::parse::{parse_init, with_default};
 use super::robot_args::DynamicRobotArgs;
 use super::simulate::{print_stages, print_timing, progress_bar, RunArgs};
 use super::usage;
+use snakephase::sim::frame::BodyFrame;
 
 /// Default number of links of the dynamic model.
 const LINKS: usize = 4;
@@ -59,6 +60,11 @@ pub struct DynamicArgs {
     /// accepted so that a kinematic command line runs unchanged.
     #[arg(long)]
     pub rates: bool,
+    /// A frame besides link 1's for the summary's per-cycle displacement
+    /// and body-velocity integral: `link:K` or `com`; the CSV stays link
+    /// 1's pose.
+    #[arg(long, value_name = "link:K|com")]
+    pub frame: Option<String>,
     /// `.npy` output, shape (samples, 4 + (m−1) + 3m): t, x, y, θ, every
     /// joint angle, then (x, y, θ) of every link centre in the world frame.
     #[arg(long, value_name = "FILE")]
@@ -70,7 +76,7 @@ pub struct DynamicArgs {
 }
 
 impl_merge!(DynamicArgs {
-    opt: links, baumgarte, npy;
+    opt: links, baumgarte, npy, frame;
     list: gait, init;
     switch: rates;
     nested: robot, run;
@@ -136,6 +142,12 @@ impl DynamicConfig {
                 "--baumgarte must be a non-negative number, got {baumgarte}"
             )));
         }
+        let frame = a
+            .frame
+            .as_deref()
+            .map(|f| f.parse::<BodyFrame>().and_then(|f| f.check(model.snake())))
+            .transpose()
+            .map_err(usage)?;
         // A single sinusoid's own period unless one is given.
         let period_secs = match a.run.period {
             None => sim_job::sinusoid_period(&spec.input).unwrap_or(super::simulate::PERIOD),
@@ -159,6 +171,7 @@ impl DynamicConfig {
                 options,
                 baumgarte_per_sec: baumgarte,
                 period_secs,
+                frame,
             },
             outputs,
         })

@@ -173,6 +173,43 @@ fn cycles_json(cycles: &[steady::Cycle], estimates: &[Estimates]) -> Vec<Value> 
         .collect()
 }
 
+/// Adds each cycle's `displacement_frame` and `bvi_frame` in `frame` to the
+/// per-cycle table, from link 1's body velocity `xi_head` per sample.
+///
+/// # Errors
+/// [`InputError`] for a period the trajectory cannot be cut into.
+fn add_frame_cycles(
+    per_cycle: &mut [Value],
+    frame: BodyFrame,
+    snake: &Snake,
+    tr: &Trajectory,
+    xi_head: &[[f64; 3]],
+    period_secs: f64,
+) -> Result<()> {
+    let (tr_f, zeta_f) = in_frame(frame, snake, tr, xi_head);
+    let in_f = steady::cycles(&tr_f, Some(&zeta_f), period_secs).map_err(InputError::of)?;
+    for (row, c) in per_cycle.iter_mut().zip(&in_f) {
+        if let Some(m) = row.as_object_mut() {
+            m.insert("displacement_frame".into(), json!(c.displacement_body));
+            m.insert("bvi_frame".into(), json!(c.bvi));
+        }
+    }
+    Ok(())
+}
+
+/// Link 1's body velocity ξ = (R(−θ)(ẋ, ẏ), θ̇) per sample of a dynamic
+/// run, from its world velocities.
+fn body_velocities(tr: &Trajectory, qd_world: &[Vec<f64>]) -> Vec<[f64; 3]> {
+    tr.g_world
+        .iter()
+        .zip(qd_world)
+        .map(|(g, qd)| {
+            let (s, c) = g[2].sin_cos();
+            [c * qd[0] + s * qd[1], -s * qd[0] + c * qd[1], qd[2]]
+        })
+        .collect()
+}
+
 /// JSON text of a summary.
 fn json_bytes(v: &Value) -> Result<Vec<u8>> {
     serde_json::to_vec_pretty(v).context("encoding the summary")
@@ -241,15 +278,14 @@ impl KinematicJob {
         let mut per_cycle = cycles_json(&cycles, &est);
         let frame = self.frame.filter(|f| !f.is_head());
         if let Some(f) = frame {
-            let (tr_f, zeta_f) = in_frame(f, &self.setup.snake, tr, &run.xi_body);
-            let in_f =
-                steady::cycles(&tr_f, Some(&zeta_f), self.period_secs).map_err(InputError::of)?;
-            for (row, c) in per_cycle.iter_mut().zip(&in_f) {
-                if let Some(m) = row.as_object_mut() {
-                    m.insert("displacement_frame".into(), json!(c.displacement_body));
-                    m.insert("bvi_frame".into(), json!(c.bvi));
-                }
-            }
+            add_frame_cycles(
+                &mut per_cycle,
+                f,
+                &self.setup.snake,
+                tr,
+                &run.xi_body,
+                self.period_secs,
+            )?;
         }
         Ok(json!({
             "model": "kinematic",
@@ -421,6 +457,8 @@ pub struct DynamicJob {
     pub baumgarte_per_sec: f64,
     /// Gait period of the per-cycle table, s.
     pub period_secs: f64,
+    /// A frame besides link 1's for the per-cycle displacement and BVI.
+    pub frame: Option<BodyFrame>,
 }
 
 impl DynamicJob {
@@ -461,10 +499,24 @@ impl DynamicJob {
         let tr = &run.trajectory;
         let cycles = steady::cycles(tr, None, self.period_secs).map_err(InputError::of)?;
         let est = cycle_estimates(self.model.snake(), (0, 1), tr, &cycles, self.period_secs);
-        let per_cycle = cycles_json(&cycles, &est);
+        let mut per_cycle = cycles_json(&cycles, &est);
+        let frame = self.frame.filter(|f| !f.is_head());
+        if let Some(f) = frame.filter(|_| run.qd_world.len() == tr.len()) {
+            let xi = body_velocities(tr, &run.qd_world);
+            add_frame_cycles(
+                &mut per_cycle,
+                f,
+                self.model.snake(),
+                tr,
+                &xi,
+                self.period_secs,
+            )?;
+        }
         let p = self.model.params();
         Ok(json!({
             "model": "dynamic",
+            "frame": frame.map_or_else(|| "link:1".to_string(), |f| f.to_string()),
+            "frame_note": FRAME_NOTE,
             "links": self.model.snake().links(),
             "commanded": self.model.commanded().to_string(),
             "parameters": {
