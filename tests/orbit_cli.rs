@@ -7,7 +7,7 @@
 #[path = "common/cli.rs"]
 mod cli;
 
-use cli::{assert_usage_error, bin};
+use cli::{assert_usage_error, bin, bin_lavapipe};
 
 fn orbits(b1: &str, omega: &str, tag: &str) -> (Vec<serde_json::Value>, String) {
     let dir = std::env::temp_dir().join(format!("snakephase-orbit-{tag}-{}", std::process::id()));
@@ -377,4 +377,54 @@ fn kinematic_orbit_rejects_bad_input() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(!json.exists());
+}
+
+/// `--png` on both models draws the search: a PNG with the command line in
+/// its provenance, written with the JSON in one commit.
+#[test]
+fn orbit_figures_are_written() {
+    let dir = std::env::temp_dir().join(format!("snakephase-orbit-png-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (model, args) in [
+        (
+            "dynamic",
+            vec!["--amplitude", "0.123077", "--omega", "0.3", "--starts", "1"],
+        ),
+        (
+            "kinematic",
+            vec![
+                "--links",
+                "4",
+                "--gait",
+                A1,
+                "--gait",
+                "a2=-0.4+0.3*cos(t+2*pi/3)",
+                "--starts",
+                "3",
+            ],
+        ),
+    ] {
+        let (png, json) = (
+            dir.join(format!("{model}.png")),
+            dir.join(format!("{model}.json")),
+        );
+        let out = bin_lavapipe()
+            .args(["orbit", model])
+            .args(&args)
+            .args(["--backend", "vulkan"])
+            .arg("--png")
+            .arg(&png)
+            .arg("--json")
+            .arg(&json)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{model}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let bytes = std::fs::read(&png).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{model}");
+        assert!(json.exists());
+    }
 }

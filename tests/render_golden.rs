@@ -386,3 +386,25 @@ fn orbit_figure_kinematic() {
     let fig = snakephase::jobs::orbit_figure::orbit_figure(&pb, &search, 1000, 480).scale(0.5);
     check("orbit_figure_kinematic", &fig, LIMITS);
 }
+
+/// The orbit figure of `orbit dynamic --png`: the 3-link robot under Fig
+/// 14's input (B1 = 0.123077, ω = 0.3), its one slow stable orbit.
+#[test]
+fn orbit_figure_dynamic() {
+    use snakephase::analysis::harmonic_balance::BalanceInput;
+    use snakephase::model::dynamics::{DynamicModel, DynamicParams};
+    use snakephase::model::Joint;
+    let snake = Snake::new(3, 1.0).unwrap();
+    let model = DynamicModel::new(snake, DynamicParams::unit(2), Joint::new(1).unwrap()).unwrap();
+    let input = BalanceInput {
+        offset_rad: 0.0,
+        amplitude_rad: 0.123077,
+        omega: 0.3,
+    };
+    let job = snakephase::jobs::orbit::OrbitJob::sinusoid(model, input);
+    let report = job.run().unwrap();
+    assert!(report.orbits[0].stable);
+    let fig =
+        snakephase::jobs::orbit_figure::dynamic_orbit_figure(&job, &report, 1000, 480).scale(0.5);
+    check("orbit_figure_dynamic", &fig, LIMITS);
+}

@@ -14,7 +14,7 @@ use snakephase::jobs::orbit::{OrbitJob, LAG_CONVENTION};
 use snakephase::jobs::simulate::sinusoid_period;
 use snakephase::sim::frame::BodyFrame;
 
-use super::parse::{positive, with_default};
+use super::parse::{positive, with_default, BackendArg};
 use super::robot_args::DynamicRobotArgs;
 use super::usage;
 
@@ -96,6 +96,14 @@ pub struct DynamicArgs {
     /// CSV output, one row per orbit.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
+    /// Figure (.png): the joint loop and link 1's path on the first stable
+    /// orbit, the passive joints period by period from the simulated
+    /// starts (folds marked), the multipliers in the caption.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// GPU backend of the figure; WGPU_BACKEND when not given.
+    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true)]
+    pub backend: Option<BackendArg>,
 }
 
 /// Validates the arguments into a job.
@@ -183,6 +191,10 @@ fn job(a: &DynamicArgs) -> Result<OrbitJob> {
     job.frame = frame;
     job.json = a.json.clone();
     job.csv = a.csv.clone();
+    job.png = a.png.clone();
+    job.backend = a.backend.unwrap_or(BackendArg::Auto).into();
+    // Every output path is checked before any work.
+    job.plan().map_err(usage)?;
     Ok(job)
 }
 

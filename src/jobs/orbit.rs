@@ -20,6 +20,7 @@ use crate::analysis::orbit::{
 };
 use crate::export::{self, OutputError, OutputKind, OutputSet, Table};
 use crate::gait::{JointInput, Sinusoid};
+use crate::gpu::{Backend, Context};
 use crate::model::dynamics::DynamicModel;
 use crate::numerics::fourier::first_harmonic;
 use crate::sim::frame::BodyFrame;
@@ -69,6 +70,10 @@ pub struct OrbitJob {
     pub json: Option<PathBuf>,
     /// CSV target, if any.
     pub csv: Option<PathBuf>,
+    /// The figure ([`super::orbit_figure::dynamic_orbit_figure`]), if any.
+    pub png: Option<PathBuf>,
+    /// GPU backend of the figure.
+    pub backend: Backend,
 }
 
 /// The distinct orbits of a job and how many starts led nowhere.
@@ -128,6 +133,8 @@ impl OrbitJob {
             frame: BodyFrame::Head,
             json: None,
             csv: None,
+            png: None,
+            backend: Backend::Auto,
         }
     }
 
@@ -156,6 +163,9 @@ impl OrbitJob {
         }
         if let Some(p) = &self.csv {
             set.plan(p, OutputKind::new("--csv", "csv"))?;
+        }
+        if let Some(p) = &self.png {
+            set.plan(p, OutputKind::new("--png", "png"))?;
         }
         Ok(set)
     }
@@ -283,6 +293,16 @@ impl OrbitJob {
         }
         if let Some(p) = &self.csv {
             set.stage(p, &orbit_table(&report.orbits, self.omega()).into_bytes())?;
+        }
+        if let Some(p) = &self.png {
+            let ctx = Context::new(self.backend)?;
+            let fig = super::orbit_figure::dynamic_orbit_figure(self, &report, 1500, 620)
+                .meta("Comment", export::command_line());
+            let img = crate::render::render_rgba(&ctx, &fig)?;
+            set.stage(
+                p,
+                &crate::render::encode_with(&fig, &img, &ctx.provenance())?,
+            )?;
         }
         set.commit()?;
         Ok(report)

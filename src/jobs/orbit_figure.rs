@@ -237,3 +237,185 @@ pub fn orbit_figure(
     fig.panel(starts_panel(pb, search).at(0, 1).span(4, 1))
         .panel(caption_panel(&lines, font + 1.0).at(4, 0).span(1, 3))
 }
+
+/// The figure of a dynamic orbit search: the a1–a2 loop and link 1's path
+/// over three periods on the first stable orbit, the passive joints period
+/// by period from the simulated starts (folds marked), the orbits' lags,
+/// multipliers and displacement per period in the caption;
+/// `width × height` logical px.
+#[must_use]
+pub fn dynamic_orbit_figure(
+    job: &super::orbit::OrbitJob,
+    report: &super::orbit::OrbitReport,
+    width: u32,
+    height: u32,
+) -> Figure {
+    let pb = job.problem();
+    let t = pb.period_secs;
+    let run = |s: &[f64], periods: usize, samples: usize| {
+        let y0 = pb.lift(pb.t0_secs, s).ok()?;
+        let opts = crate::sim::integrator::Options {
+            dt_out: t / samples as f64,
+            ..pb.options
+        };
+        pb.simulator()
+            .run(pb.t0_secs, &y0, pb.t0_secs + periods as f64 * t, &opts)
+            .ok()
+    };
+    let drawn = report
+        .orbits
+        .iter()
+        .position(|o| o.stable)
+        .or((!report.orbits.is_empty()).then_some(0));
+    let shown = drawn.and_then(|k| run(&report.orbits[k].state, 3, 128));
+    let c = pb.model.commanded().index();
+    let names: Vec<String> = pb
+        .passive_joints()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    let np = names.len();
+    // The passive joints period by period from the simulated starts.
+    let mut panel = Panel::new(
+        PlotAxis::new("period k"),
+        PlotAxis::new("passive joints at t = kT (rad)").range(-PI - 0.2, PI + 0.2),
+    )
+    .title("Passive joints period by period")
+    .legend(Legend::UpperRight);
+    for (k, y) in [-PI, PI].into_iter().enumerate() {
+        let mut line = Polyline::new(vec![[0.0, y], [FIGURE_PERIODS as f64, y]])
+            .color(GREY)
+            .width(1.0)
+            .dash(5.0, 4.0);
+        if k == 0 {
+            line = line.label("fold at ±π");
+        }
+        panel = panel.layer(Layer::Polyline(line));
+    }
+    let (mut stable_named, mut unstable_named) = (false, false);
+    for o in &report.orbits {
+        for &v in &o.state[..np] {
+            let mut line = Polyline::new(vec![[0.0, v], [FIGURE_PERIODS as f64, v]]).width(1.4);
+            line = if o.stable {
+                line.color(Rgba::BLACK).dash(7.0, 3.0)
+            } else {
+                line.color(LOCK).dash(2.0, 3.0)
+            };
+            if o.stable && !stable_named {
+                line = line.label("stable orbit");
+                stable_named = true;
+            } else if !o.stable && !unstable_named {
+                line = line.label("unstable orbit");
+                unstable_named = true;
+            }
+            panel = panel.layer(Layer::Polyline(line));
+        }
+    }
+    let mut folds = Vec::new();
+    for k in 0..job.simulated_starts.min(DRAWN_STARTS) {
+        let a = super::orbit::simulated_start_angle(k);
+        let mut s = vec![a; np];
+        s.extend(vec![0.0; np]);
+        let Some(r) = run(&s, FIGURE_PERIODS, 1) else {
+            continue;
+        };
+        let tr = &r.trajectory;
+        for (j, p) in pb.passive_joints().iter().enumerate() {
+            let pts: Vec<[f64; 2]> = tr
+                .t_secs
+                .iter()
+                .zip(&tr.b_rad)
+                .map(|(&ti, b)| [(ti - pb.t0_secs) / t, b[p.index()]])
+                .collect();
+            let mut line = Polyline::new(pts)
+                .color(Rgba::PALETTE[j % Rgba::PALETTE.len()])
+                .width(1.2);
+            if k == 0 {
+                line = line.label(joint_label(p.number()));
+            }
+            panel = panel.layer(Layer::Polyline(line));
+        }
+        if let crate::sim::Ending::Folded { t_secs, joint } = tr.ending {
+            let last = tr.b_rad.last().map_or(0.0, |b| b[joint.index()]);
+            folds.push([(t_secs - pb.t0_secs) / t, PI.copysign(last)]);
+        }
+    }
+    if !folds.is_empty() {
+        panel = panel.layer(Layer::Markers(Markers {
+            points: folds,
+            shape: MarkerShape::Circle,
+            size: 7.0,
+            color: LOCK,
+            label: Some("start folded".into()),
+        }));
+    }
+    let mut lines: Vec<String> = report
+        .orbits
+        .iter()
+        .enumerate()
+        .map(|(k, o)| {
+            let mu: Vec<String> = o
+                .floquet
+                .iter()
+                .map(|m| format!("{:.4}", m.modulus))
+                .collect();
+            let d = o.displacement_body;
+            format!(
+                "Orbit {}{}: {}, lag of {} {:+.4} rad; multipliers |μ| [{}]; per period (frame {}) \
+                 Δx {:+.4}, Δy {:+.4} R, Δθ {:+.4} rad",
+                k + 1,
+                if drawn == Some(k) { " (drawn)" } else { "" },
+                if o.stable { "stable" } else { "UNSTABLE" },
+                names.first().map_or("-", String::as_str),
+                o.lag_rad,
+                mu.join(", "),
+                o.frame,
+                d[0],
+                d[1],
+                d[2]
+            )
+        })
+        .collect();
+    if report.orbits.is_empty() {
+        lines.push("No periodic orbit found.".into());
+    }
+    lines.push(format!(
+        "{} distinct starts, {} did not converge; {} simulated starts folded; period T = {t:.4} s",
+        report.starts, report.failed, report.folded
+    ));
+    let font = 11.0;
+    let lines = wrap_caption(&lines, font + 1.0, 0.9 * width as f32 - 12.0);
+    let mut fig = Figure::new(width, height).grid(5, 3).title(format!(
+        "Periodic orbits of the {}-link dynamic model, {} commanded",
+        pb.model.snake().links(),
+        joint_label(c + 1)
+    ));
+    fig.font_size = font;
+    if let Some(r) = &shown {
+        let plot = RunPlot {
+            snake: *pb.model.snake(),
+            trajectory: &r.trajectory,
+            commanded: vec![c],
+            pair: if c == 0 { (0, 1) } else { (c - 1, c) },
+            height: None,
+            period_secs: t,
+            snapshots: 4,
+            caption: Vec::new(),
+        };
+        fig = fig
+            .panel(
+                loop_panel(&plot, None)
+                    .title("Joint loop on the orbit")
+                    .at(0, 0)
+                    .span(4, 1),
+            )
+            .panel(
+                workspace_panel(&plot, None)
+                    .title("Link 1 over 3 periods")
+                    .at(0, 2)
+                    .span(4, 1),
+            );
+    }
+    fig.panel(panel.at(0, 1).span(4, 1))
+        .panel(caption_panel(&lines, font + 1.0).at(4, 0).span(1, 3))
+}
