@@ -48,46 +48,56 @@ fn iterates(pb: &KinematicOrbitProblem, s0: &[f64]) -> (Vec<Vec<f64>>, Option<(f
     (out, None)
 }
 
-/// The passive joints period by period from each start.
-fn starts_panel(pb: &KinematicOrbitProblem, search: &KinematicSearch) -> Panel {
-    let names = pb.passive_names();
+/// The frame of a "passive joints period by period" panel: the lock (or
+/// fold) lines at ±π labelled `edge`, and each orbit's passive angles at
+/// t = 0 (`states`: angles, stable) as horizontal lines, black dashed when
+/// stable, red dotted when not.
+fn periods_panel(edge: &str, states: &[(&[f64], bool)]) -> Panel {
     let mut panel = Panel::new(
         PlotAxis::new("period k"),
         PlotAxis::new("passive joints at t = kT (rad)").range(-PI - 0.2, PI + 0.2),
     )
     .title("Passive joints period by period")
     .legend(Legend::UpperRight);
+    let across = |v: f64| Polyline::new(vec![[0.0, v], [FIGURE_PERIODS as f64, v]]);
     for (k, y) in [-PI, PI].into_iter().enumerate() {
-        let mut line = Polyline::new(vec![[0.0, y], [FIGURE_PERIODS as f64, y]])
-            .color(GREY)
-            .width(1.0)
-            .dash(5.0, 4.0);
+        let mut line = across(y).color(GREY).width(1.0).dash(5.0, 4.0);
         if k == 0 {
-            line = line.label("lock at ±π");
+            line = line.label(edge);
         }
         panel = panel.layer(Layer::Polyline(line));
     }
-    // Each orbit's passive angles at t = 0: black dashed when stable, red
-    // dotted when not.
     let (mut stable_named, mut unstable_named) = (false, false);
-    for o in &search.orbits {
-        for &v in &o.state {
-            let mut line = Polyline::new(vec![[0.0, v], [FIGURE_PERIODS as f64, v]]).width(1.4);
-            line = if o.stable {
+    for &(state, stable) in states {
+        for &v in state {
+            let mut line = across(v).width(1.4);
+            line = if stable {
                 line.color(Rgba::BLACK).dash(7.0, 3.0)
             } else {
                 line.color(LOCK).dash(2.0, 3.0)
             };
-            if o.stable && !stable_named {
+            if stable && !stable_named {
                 line = line.label("stable orbit");
                 stable_named = true;
-            } else if !o.stable && !unstable_named {
+            } else if !stable && !unstable_named {
                 line = line.label("unstable orbit");
                 unstable_named = true;
             }
             panel = panel.layer(Layer::Polyline(line));
         }
     }
+    panel
+}
+
+/// The passive joints period by period from each start.
+fn starts_panel(pb: &KinematicOrbitProblem, search: &KinematicSearch) -> Panel {
+    let names = pb.passive_names();
+    let states: Vec<(&[f64], bool)> = search
+        .orbits
+        .iter()
+        .map(|o| (o.state.as_slice(), o.stable))
+        .collect();
+    let mut panel = periods_panel("lock at ±π", &states);
     let mut locks = Vec::new();
     for (k, start) in search.starts.iter().take(DRAWN_STARTS).enumerate() {
         let (its, lock) = iterates(pb, &start.start);
@@ -276,41 +286,12 @@ pub fn dynamic_orbit_figure(
         .collect();
     let np = names.len();
     // The passive joints period by period from the simulated starts.
-    let mut panel = Panel::new(
-        PlotAxis::new("period k"),
-        PlotAxis::new("passive joints at t = kT (rad)").range(-PI - 0.2, PI + 0.2),
-    )
-    .title("Passive joints period by period")
-    .legend(Legend::UpperRight);
-    for (k, y) in [-PI, PI].into_iter().enumerate() {
-        let mut line = Polyline::new(vec![[0.0, y], [FIGURE_PERIODS as f64, y]])
-            .color(GREY)
-            .width(1.0)
-            .dash(5.0, 4.0);
-        if k == 0 {
-            line = line.label("fold at ±π");
-        }
-        panel = panel.layer(Layer::Polyline(line));
-    }
-    let (mut stable_named, mut unstable_named) = (false, false);
-    for o in &report.orbits {
-        for &v in &o.state[..np] {
-            let mut line = Polyline::new(vec![[0.0, v], [FIGURE_PERIODS as f64, v]]).width(1.4);
-            line = if o.stable {
-                line.color(Rgba::BLACK).dash(7.0, 3.0)
-            } else {
-                line.color(LOCK).dash(2.0, 3.0)
-            };
-            if o.stable && !stable_named {
-                line = line.label("stable orbit");
-                stable_named = true;
-            } else if !o.stable && !unstable_named {
-                line = line.label("unstable orbit");
-                unstable_named = true;
-            }
-            panel = panel.layer(Layer::Polyline(line));
-        }
-    }
+    let states: Vec<(&[f64], bool)> = report
+        .orbits
+        .iter()
+        .map(|o| (&o.state[..np], o.stable))
+        .collect();
+    let mut panel = periods_panel("fold at ±π", &states);
     let mut folds = Vec::new();
     for k in 0..job.simulated_starts.min(DRAWN_STARTS) {
         let a = super::orbit::simulated_start_angle(k);
