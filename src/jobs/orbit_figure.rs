@@ -188,6 +188,40 @@ fn caption(
     lines
 }
 
+/// The size and titles of an orbit figure.
+struct Layout {
+    title: String,
+    width: u32,
+    height: u32,
+    loop_title: &'static str,
+}
+
+/// An orbit figure: the loop, the period-by-period panel and link 1's
+/// path side by side, the caption under them.
+fn assemble(l: Layout, plot: Option<&RunPlot<'_>>, periods: Panel, caption: &[String]) -> Figure {
+    let font = 11.0;
+    let lines = wrap_caption(caption, font + 1.0, 0.9 * l.width as f32 - 12.0);
+    let mut fig = Figure::new(l.width, l.height).grid(5, 3).title(l.title);
+    fig.font_size = font;
+    if let Some(plot) = plot {
+        fig = fig
+            .panel(
+                loop_panel(plot, None)
+                    .title(l.loop_title)
+                    .at(0, 0)
+                    .span(4, 1),
+            )
+            .panel(
+                workspace_panel(plot, None)
+                    .title("Link 1 over 3 periods")
+                    .at(0, 2)
+                    .span(4, 1),
+            );
+    }
+    fig.panel(periods.at(0, 1).span(4, 1))
+        .panel(caption_panel(&lines, font + 1.0).at(4, 0).span(1, 3))
+}
+
 /// The figure of a search, `width × height` logical px.
 #[must_use]
 pub fn orbit_figure(
@@ -206,46 +240,33 @@ pub fn orbit_figure(
         pb.run(s, 3, 128).or_else(|_| pb.run(s, 1, 128)).ok()
     });
     let c = pb.commanded;
-    let font = 11.0;
-    let lines = wrap_caption(
-        &caption(pb, search, drawn),
-        font + 1.0,
-        0.9 * width as f32 - 12.0,
-    );
-    let mut fig = Figure::new(width, height).grid(5, 3).title(format!(
+    let plot = trajectory.as_ref().map(|run| RunPlot {
+        snake: pb.snake,
+        trajectory: &run.trajectory,
+        commanded: vec![c.first.index(), c.second.index()],
+        pair: (c.first.index(), c.second.index()),
+        height: None,
+        period_secs: pb.period_secs,
+        snapshots: 4,
+        caption: Vec::new(),
+    });
+    let title = format!(
         "Periodic orbits of the {}-link kinematic model, commanded {}, {}",
         pb.snake.links(),
         joint_label(c.first.number()),
         joint_label(c.second.number())
-    ));
-    fig.font_size = font;
-    if let Some(run) = &trajectory {
-        let plot = RunPlot {
-            snake: pb.snake,
-            trajectory: &run.trajectory,
-            commanded: vec![c.first.index(), c.second.index()],
-            pair: (c.first.index(), c.second.index()),
-            height: None,
-            period_secs: pb.period_secs,
-            snapshots: 4,
-            caption: Vec::new(),
-        };
-        fig = fig
-            .panel(
-                loop_panel(&plot, None)
-                    .title("Commanded loop on the orbit")
-                    .at(0, 0)
-                    .span(4, 1),
-            )
-            .panel(
-                workspace_panel(&plot, None)
-                    .title("Link 1 over 3 periods")
-                    .at(0, 2)
-                    .span(4, 1),
-            );
-    }
-    fig.panel(starts_panel(pb, search).at(0, 1).span(4, 1))
-        .panel(caption_panel(&lines, font + 1.0).at(4, 0).span(1, 3))
+    );
+    assemble(
+        Layout {
+            title,
+            width,
+            height,
+            loop_title: "Commanded loop on the orbit",
+        },
+        plot.as_ref(),
+        starts_panel(pb, search),
+        &caption(pb, search, drawn),
+    )
 }
 
 /// The figure of a dynamic orbit search: the a1–a2 loop and link 1's path
@@ -364,39 +385,30 @@ pub fn dynamic_orbit_figure(
         "{} distinct starts, {} did not converge; {} simulated starts folded; period T = {t:.4} s",
         report.starts, report.failed, report.folded
     ));
-    let font = 11.0;
-    let lines = wrap_caption(&lines, font + 1.0, 0.9 * width as f32 - 12.0);
-    let mut fig = Figure::new(width, height).grid(5, 3).title(format!(
+    let plot = shown.as_ref().map(|r| RunPlot {
+        snake: *pb.model.snake(),
+        trajectory: &r.trajectory,
+        commanded: vec![c],
+        pair: if c == 0 { (0, 1) } else { (c - 1, c) },
+        height: None,
+        period_secs: t,
+        snapshots: 4,
+        caption: Vec::new(),
+    });
+    let title = format!(
         "Periodic orbits of the {}-link dynamic model, {} commanded",
         pb.model.snake().links(),
         joint_label(c + 1)
-    ));
-    fig.font_size = font;
-    if let Some(r) = &shown {
-        let plot = RunPlot {
-            snake: *pb.model.snake(),
-            trajectory: &r.trajectory,
-            commanded: vec![c],
-            pair: if c == 0 { (0, 1) } else { (c - 1, c) },
-            height: None,
-            period_secs: t,
-            snapshots: 4,
-            caption: Vec::new(),
-        };
-        fig = fig
-            .panel(
-                loop_panel(&plot, None)
-                    .title("Joint loop on the orbit")
-                    .at(0, 0)
-                    .span(4, 1),
-            )
-            .panel(
-                workspace_panel(&plot, None)
-                    .title("Link 1 over 3 periods")
-                    .at(0, 2)
-                    .span(4, 1),
-            );
-    }
-    fig.panel(panel.at(0, 1).span(4, 1))
-        .panel(caption_panel(&lines, font + 1.0).at(4, 0).span(1, 3))
+    );
+    assemble(
+        Layout {
+            title,
+            width,
+            height,
+            loop_title: "Joint loop on the orbit",
+        },
+        plot.as_ref(),
+        panel,
+        &lines,
+    )
 }
