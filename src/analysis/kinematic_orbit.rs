@@ -268,12 +268,20 @@ impl KinematicOrbitProblem {
         Ok(m)
     }
 
-    /// The reduced passive dynamics f(t, s) = J(b) ḃ_c (eq 4) into `out`.
-    fn passive_rates(&self, t: f64, s: &[f64], b: &mut [f64], out: &mut [f64]) -> bool {
+    /// The reduced passive dynamics f(t, s) = J(b) ḃ_c (eq 4) into `out`;
+    /// `passive` is [`Self::passive`].
+    fn passive_rates(
+        &self,
+        passive: &[usize],
+        t: f64,
+        s: &[f64],
+        b: &mut [f64],
+        out: &mut [f64],
+    ) -> bool {
         let c = self.commanded;
         let (a0, r0) = self.inputs[0].angle_rate(t);
         let (a1, r1) = self.inputs[1].angle_rate(t);
-        for (&p, v) in self.passive().iter().zip(s) {
+        for (&p, v) in passive.iter().zip(s) {
             b[p] = *v;
         }
         b[c.first.index()] = a0;
@@ -302,21 +310,22 @@ impl KinematicOrbitProblem {
         for i in 0..n {
             y.extend((0..n).map(|j| if i == j { 1.0 } else { 0.0 }));
         }
+        let passive = self.passive();
         let mut b = vec![0.0; self.snake.joints()];
         let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
         let mut ok = true;
         let h = 1e-6;
         let mut f = |t: f64, y: &[f64], dy: &mut [f64]| {
             let (st, phi) = y.split_at(n);
-            ok &= self.passive_rates(t, st, &mut b, &mut dy[..n]);
+            ok &= self.passive_rates(&passive, t, st, &mut b, &mut dy[..n]);
             // D = ∂f/∂s, column by column; Φ stored row-major: Φ̇ = D Φ.
             let mut d = vec![0.0; n * n];
             let mut sh = st.to_vec();
             for j in 0..n {
                 sh[j] = st[j] + h;
-                ok &= self.passive_rates(t, &sh, &mut b, &mut fp);
+                ok &= self.passive_rates(&passive, t, &sh, &mut b, &mut fp);
                 sh[j] = st[j] - h;
-                ok &= self.passive_rates(t, &sh, &mut b, &mut fm);
+                ok &= self.passive_rates(&passive, t, &sh, &mut b, &mut fm);
                 sh[j] = st[j];
                 for i in 0..n {
                     d[i * n + j] = (fp[i] - fm[i]) / (2.0 * h);

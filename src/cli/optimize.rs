@@ -12,9 +12,8 @@ use snakephase::optimize::objective::DEFAULT_MULTIPLIER_MARGIN;
 use snakephase::optimize::{
     DynamicProblem, KinematicProblem, Objective, OptimizeError, SearchSettings, MAX_HARMONICS,
 };
-use snakephase::sim::frame::BodyFrame;
 
-use super::parse::{parse_init, with_default, BackendArg, JointPair};
+use super::parse::{frame, parse_init, passive_inits, with_default, BackendArg, JointPair};
 use super::robot_args::{DynamicRobotArgs, LINK_LENGTH};
 use super::usage;
 
@@ -192,27 +191,14 @@ pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
     let passive: Vec<usize> = (0..snake.joints())
         .filter(|&k| k != cmd.first.index() && k != cmd.second.index())
         .collect();
-    for t in &a.init {
-        let (k, v) = parse_init(t, "a3=0.2")?;
-        let joint = snake.joint(k).map_err(usage)?;
-        let Some(pos) = passive.iter().position(|&q| q == joint.index()) else {
-            return Err(usage(format!(
-                "--init {joint}: the joint is commanded; its gait sets it"
-            )));
-        };
-        p.passive_init_rad[pos] = v;
-    }
+    p.passive_init_rad = passive_inits(&snake, &passive, &a.init, "a3=0.2")?;
     p.objective = match a.objective {
         KinematicObjectiveArg::Displacement => Objective::Displacement,
         KinematicObjectiveArg::X => Objective::X,
         KinematicObjectiveArg::Y => Objective::Y,
         KinematicObjectiveArg::Rotation => Objective::Rotation,
     };
-    p.frame = a
-        .frame
-        .parse::<BodyFrame>()
-        .and_then(|f| f.check(&snake))
-        .map_err(usage)?;
+    p.frame = frame(&a.frame, &snake)?;
     if let Some(m) = a.multiplier_margin {
         if !(m.is_finite() && (0.0..1.0).contains(&m)) {
             return Err(usage(format!("--multiplier-margin {m} must be in [0, 1)")));
@@ -249,11 +235,7 @@ pub fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
         p.joints_init_rad[joint.index()] = v;
     }
     p.objective = objective(a.objective);
-    p.frame = a
-        .frame
-        .parse::<BodyFrame>()
-        .and_then(|f| f.check(p.model.snake()))
-        .map_err(usage)?;
+    p.frame = frame(&a.frame, p.model.snake())?;
     if let Some(m) = a.multiplier_margin {
         if !(m.is_finite() && (0.0..1.0).contains(&m)) {
             return Err(usage(format!("--multiplier-margin {m} must be in [0, 1)")));

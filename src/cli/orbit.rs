@@ -12,7 +12,6 @@ use snakephase::analysis::orbit::FloquetMultiplier;
 use snakephase::gait::{parse_gait, JointInput, Smoothness};
 use snakephase::jobs::orbit::{OrbitJob, LAG_CONVENTION};
 use snakephase::jobs::simulate::sinusoid_period;
-use snakephase::sim::frame::BodyFrame;
 
 use super::parse::{positive, with_default, BackendArg};
 use super::robot_args::DynamicRobotArgs;
@@ -112,11 +111,7 @@ fn job(a: &DynamicArgs) -> Result<OrbitJob> {
         return Err(usage(format!("--starts must be 1..=64, got {}", a.starts)));
     }
     let model = a.robot.model_a1(a.links)?;
-    let frame = a
-        .frame
-        .parse::<BodyFrame>()
-        .and_then(|f| f.check(model.snake()))
-        .map_err(usage)?;
+    let frame = super::parse::frame(&a.frame, model.snake())?;
     let mut job = if let Some(text) = &a.gait {
         let spec = parse_gait(text).map_err(usage)?;
         if spec.joint != 1 {

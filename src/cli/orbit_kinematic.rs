@@ -9,10 +9,9 @@ use anyhow::Result;
 use snakephase::analysis::kinematic_orbit::{KinematicOrbitProblem, SearchOptions};
 use snakephase::jobs::orbit_kinematic::{fates_summary, KinematicOrbitJob, MULTIPLIER_CONVENTION};
 use snakephase::model::{Commanded, Snake};
-use snakephase::sim::frame::BodyFrame;
 use snakephase::sim::kinematic::{DEFAULT_DET_TOL, DEFAULT_LOCK_TOL};
 
-use super::parse::{parse_init, positive, with_default, BackendArg, JointPair};
+use super::parse::{frame, passive_inits, positive, with_default, BackendArg, JointPair};
 use super::robot_args::LINK_LENGTH;
 use super::simulate::{commanded_inputs, PERIOD};
 use super::usage;
@@ -95,11 +94,7 @@ fn job(a: &Args) -> Result<KinematicOrbitJob> {
             "the gait is not periodic with period {period} s (give --period, or a periodic gait)"
         )));
     }
-    pb.frame = a
-        .frame
-        .parse::<BodyFrame>()
-        .and_then(|f| f.check(&snake))
-        .map_err(usage)?;
+    pb.frame = frame(&a.frame, &snake)?;
     if let Some(d) = a.det_tol {
         pb.det_tol = positive("det-tol", d)?;
         if pb.det_tol >= 1.0 {
@@ -110,19 +105,16 @@ fn job(a: &Args) -> Result<KinematicOrbitJob> {
         pb.lock_tol = positive("lock-tol", l)?;
     }
     let passive = pb.passive();
-    let mut init = vec![0.0; passive.len()];
-    for t in &a.init {
-        let (k, v) = parse_init(t, "a3=0.5")?;
-        let joint = snake.joint(k).map_err(usage)?;
-        let Some(pos) = passive.iter().position(|&p| p == joint.index()) else {
-            return Err(usage(format!(
-                "--init {joint}: the joint is commanded; its gait sets it"
-            )));
-        };
-        if v.abs() >= std::f64::consts::PI - pb.lock_tol {
-            return Err(usage(format!("--init {t}: the joint starts locked at ±pi")));
-        }
-        init[pos] = v;
+    let init = passive_inits(&snake, &passive, &a.init, "a3=0.5")?;
+    if let Some((k, v)) = init
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.abs() >= std::f64::consts::PI - pb.lock_tol)
+    {
+        return Err(usage(format!(
+            "--init a{}={v}: the joint starts locked at ±pi",
+            passive[k] + 1
+        )));
     }
     let total = a
         .starts

@@ -233,6 +233,45 @@ pub fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
     Ok((k, v))
 }
 
+/// The initial angles of the passive joints (0-based, ascending) from
+/// `--init aK=VALUE` texts; joints not named start at 0.
+///
+/// # Errors
+/// A usage error for a malformed text, a joint the robot lacks, or a
+/// commanded joint.
+pub fn passive_inits(
+    snake: &snakephase::model::Snake,
+    passive: &[usize],
+    texts: &[String],
+    example: &str,
+) -> anyhow::Result<Vec<f64>> {
+    let mut out = vec![0.0; passive.len()];
+    for t in texts {
+        let (k, v) = parse_init(t, example)?;
+        let joint = snake.joint(k).map_err(usage)?;
+        let Some(pos) = passive.iter().position(|&p| p == joint.index()) else {
+            return Err(usage(format!(
+                "--init {joint}: the joint is commanded; its gait sets it"
+            )));
+        };
+        out[pos] = v;
+    }
+    Ok(out)
+}
+
+/// `--frame link:K|com`, checked against the robot.
+///
+/// # Errors
+/// A usage error for text that names no frame or a link beyond the robot.
+pub fn frame(
+    text: &str,
+    snake: &snakephase::model::Snake,
+) -> anyhow::Result<snakephase::sim::frame::BodyFrame> {
+    text.parse::<snakephase::sim::frame::BodyFrame>()
+        .and_then(|f| f.check(snake))
+        .map_err(usage)
+}
+
 /// `v` if it is positive and finite, else a usage error naming `--name`.
 pub fn positive(name: &str, v: f64) -> anyhow::Result<f64> {
     if v.is_finite() && v > 0.0 {

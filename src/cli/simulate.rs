@@ -15,7 +15,6 @@ use snakephase::jobs::run_figure::{self, Drawing};
 use snakephase::jobs::simulate::{self as sim_job, ending_note, KinematicJob, SimOutputs};
 use snakephase::jobs::Stages;
 use snakephase::model::{Commanded, Snake};
-use snakephase::sim::frame::BodyFrame;
 use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{
     self, CommandInput, KinematicSetup, DEFAULT_DET_TOL, DEFAULT_LOCK_TOL,
@@ -23,7 +22,7 @@ use snakephase::sim::kinematic::{
 use snakephase::sim::Trajectory;
 
 use super::config::{impl_merge, merged};
-use super::parse::{parse_init, positive, with_default, BackendArg, JointPair};
+use super::parse::{passive_inits, positive, with_default, BackendArg, JointPair};
 use super::robot_args::LINK_LENGTH;
 use super::usage;
 
@@ -410,18 +409,7 @@ impl KinematicConfig {
             Vec::new(),
         );
         let passive = setup.passive();
-        let mut init_vals = vec![0.0; passive.len()];
-        for t in &a.init {
-            let (k, v) = parse_init(t, "a3=2.8")?;
-            let joint = snake.joint(k).map_err(usage)?;
-            let Some(pos) = passive.iter().position(|&p| p == joint.index()) else {
-                return Err(usage(format!(
-                    "--init {joint}: the joint is commanded; its gait sets it"
-                )));
-            };
-            init_vals[pos] = v;
-        }
-        setup.passive_init_rad = init_vals;
+        setup.passive_init_rad = passive_inits(&snake, &passive, &a.init, "a3=2.8")?;
         if let Some(d) = a.det_tol {
             setup.det_tol = positive("det-tol", d)?;
         }
@@ -433,9 +421,8 @@ impl KinematicConfig {
         let frame = a
             .frame
             .as_deref()
-            .map(|f| f.parse::<BodyFrame>().and_then(|f| f.check(&snake)))
-            .transpose()
-            .map_err(usage)?;
+            .map(|f| super::parse::frame(f, &snake))
+            .transpose()?;
         // Setup problems (a singular or locked start) are bad input too.
         kinematic::KinematicSystem::new(setup.clone()).map_err(usage)?;
         let outputs = SimOutputs {

@@ -19,7 +19,6 @@ use super::parse::{parse_init, with_default};
 use super::robot_args::DynamicRobotArgs;
 use super::simulate::{print_stages, print_timing, progress_bar, RunArgs};
 use super::usage;
-use snakephase::sim::frame::BodyFrame;
 
 /// Default number of links of the dynamic model.
 const LINKS: usize = 4;
@@ -145,9 +144,8 @@ impl DynamicConfig {
         let frame = a
             .frame
             .as_deref()
-            .map(|f| f.parse::<BodyFrame>().and_then(|f| f.check(model.snake())))
-            .transpose()
-            .map_err(usage)?;
+            .map(|f| super::parse::frame(f, model.snake()))
+            .transpose()?;
         // A single sinusoid's own period unless one is given.
         let period_secs = match a.run.period {
             None => sim_job::sinusoid_period(&spec.input).unwrap_or(super::simulate::PERIOD),

@@ -157,17 +157,11 @@ impl OrbitJob {
     /// # Errors
     /// [`OutputError`] for a bad or repeated path.
     pub fn plan(&self) -> Result<OutputSet, OutputError> {
-        let mut set = OutputSet::new();
-        if let Some(p) = &self.json {
-            set.plan(p, OutputKind::new("--json", "json"))?;
-        }
-        if let Some(p) = &self.csv {
-            set.plan(p, OutputKind::new("--csv", "csv"))?;
-        }
-        if let Some(p) = &self.png {
-            set.plan(p, OutputKind::new("--png", "png"))?;
-        }
-        Ok(set)
+        plan_files(
+            self.json.as_deref(),
+            self.csv.as_deref(),
+            self.png.as_deref(),
+        )
     }
 
     /// Harmonic-balance starts: for each order of [`BALANCE_ORDERS`] the
@@ -347,6 +341,29 @@ impl OrbitJob {
             "provenance": export::Provenance::build().to_json(),
         })
     }
+}
+
+/// The output set of an orbit search: its `--json`, `--csv` and `--png`
+/// targets, checked before any work.
+///
+/// # Errors
+/// [`OutputError`] for a bad or repeated path.
+pub(crate) fn plan_files(
+    json: Option<&std::path::Path>,
+    csv: Option<&std::path::Path>,
+    png: Option<&std::path::Path>,
+) -> Result<OutputSet, OutputError> {
+    let mut set = OutputSet::new();
+    for (p, kind) in [
+        (json, OutputKind::new("--json", "json")),
+        (csv, OutputKind::new("--csv", "csv")),
+        (png, OutputKind::new("--png", "png")),
+    ] {
+        if let Some(p) = p {
+            set.plan(p, kind)?;
+        }
+    }
+    Ok(set)
 }
 
 /// One row per orbit: stability, leading multiplier modulus, residual, the

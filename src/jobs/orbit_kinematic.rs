@@ -15,7 +15,7 @@ use crate::analysis::kinematic_orbit::{
     find_orbits, lattice_starts, KinematicOrbit, KinematicOrbitProblem, KinematicSearch,
     SearchOptions, StartEnd,
 };
-use crate::export::{self, OutputError, OutputKind, OutputSet, Table};
+use crate::export::{self, OutputError, OutputSet, Table};
 use crate::gpu::{Backend, Context};
 
 /// How the multipliers are read, as every output states it.
@@ -67,17 +67,11 @@ impl KinematicOrbitJob {
     /// # Errors
     /// [`OutputError`] for a bad or repeated path.
     pub fn plan(&self) -> Result<OutputSet, OutputError> {
-        let mut set = OutputSet::new();
-        if let Some(p) = &self.json {
-            set.plan(p, OutputKind::new("--json", "json"))?;
-        }
-        if let Some(p) = &self.csv {
-            set.plan(p, OutputKind::new("--csv", "csv"))?;
-        }
-        if let Some(p) = &self.png {
-            set.plan(p, OutputKind::new("--png", "png"))?;
-        }
-        Ok(set)
+        super::orbit::plan_files(
+            self.json.as_deref(),
+            self.csv.as_deref(),
+            self.png.as_deref(),
+        )
     }
 
     /// Finds the orbits and writes the files asked for, all or nothing.
