@@ -10,7 +10,7 @@ use anyhow::Result;
 use snakephase::analysis::harmonic_balance::BalanceInput;
 use snakephase::analysis::orbit::FloquetMultiplier;
 use snakephase::gait::{parse_gait, JointInput, Smoothness};
-use snakephase::jobs::orbit::{OrbitJob, LAG_CONVENTION};
+use snakephase::jobs::orbit::{OrbitFiles, OrbitJob, LAG_CONVENTION};
 use snakephase::jobs::simulate::sinusoid_period;
 
 use super::parse::{positive, with_default, BackendArg};
@@ -89,20 +89,42 @@ pub struct DynamicArgs {
     /// Robot parameters.
     #[command(flatten)]
     pub robot: DynamicRobotArgs,
-    /// JSON output (key `orbits`).
+    /// Outputs.
+    #[command(flatten)]
+    pub files: FilesArgs,
+}
+
+/// The files of `orbit kinematic|dynamic`.
+#[derive(Debug, clap::Args)]
+pub struct FilesArgs {
+    /// JSON output: the problem, key `orbits` (and `starts` for the
+    /// kinematic model).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// CSV output, one row per orbit.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
-    /// Figure (.png): the joint loop and link 1's path on the first stable
-    /// orbit, the passive joints period by period from the simulated
-    /// starts (folds marked), the multipliers in the caption.
+    /// Figure (.png): the loop and link 1's path on the first stable orbit,
+    /// the passive joints period by period from the starts (locks and folds
+    /// marked), the multipliers in the caption.
     #[arg(long, value_name = "FILE")]
     pub png: Option<PathBuf>,
     /// GPU backend of the figure; WGPU_BACKEND when not given.
     #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true)]
     pub backend: Option<BackendArg>,
+}
+
+impl FilesArgs {
+    /// The job's files.
+    #[must_use]
+    pub fn files(&self) -> OrbitFiles {
+        OrbitFiles {
+            json: self.json.clone(),
+            csv: self.csv.clone(),
+            png: self.png.clone(),
+            backend: self.backend.unwrap_or(BackendArg::Auto).into(),
+        }
+    }
 }
 
 /// Validates the arguments into a job.
@@ -184,10 +206,7 @@ fn job(a: &DynamicArgs) -> Result<OrbitJob> {
     };
     job.simulated_starts = a.starts;
     job.frame = frame;
-    job.json = a.json.clone();
-    job.csv = a.csv.clone();
-    job.png = a.png.clone();
-    job.backend = a.backend.unwrap_or(BackendArg::Auto).into();
+    job.files = a.files.files();
     // Every output path is checked before any work.
     job.plan().map_err(usage)?;
     Ok(job)

@@ -3,15 +3,13 @@
 //! points of the passive joints' one-period return map, with their
 //! multipliers, displacement per period, and where every start ends.
 
-use std::path::PathBuf;
-
 use anyhow::Result;
 use snakephase::analysis::kinematic_orbit::{KinematicOrbitProblem, SearchOptions};
 use snakephase::jobs::orbit_kinematic::{fates_summary, KinematicOrbitJob, MULTIPLIER_CONVENTION};
 use snakephase::model::{Commanded, Snake};
 use snakephase::sim::kinematic::{DEFAULT_DET_TOL, DEFAULT_LOCK_TOL};
 
-use super::parse::{frame, passive_inits, positive, with_default, BackendArg, JointPair};
+use super::parse::{frame, passive_inits, positive, with_default, JointPair};
 use super::robot_args::LINK_LENGTH;
 use super::simulate::{commanded_inputs, PERIOD};
 use super::usage;
@@ -65,20 +63,9 @@ pub struct Args {
     pub det_tol: Option<f64>,
     #[arg(long, help = with_default("Locking event: distance from ±pi, rad", DEFAULT_LOCK_TOL))]
     pub lock_tol: Option<f64>,
-    /// JSON output (keys `orbits` and `starts`).
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
-    /// CSV output, one row per orbit.
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
-    /// Figure (.png): the commanded loop and link 1's path on the first
-    /// stable orbit, the passive joints period by period from every start
-    /// (locks marked), the multipliers in the caption.
-    #[arg(long, value_name = "FILE")]
-    pub png: Option<PathBuf>,
-    /// GPU backend of the figure; WGPU_BACKEND when not given.
-    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true)]
-    pub backend: Option<BackendArg>,
+    /// Outputs.
+    #[command(flatten)]
+    pub files: super::orbit::FilesArgs,
 }
 
 /// Validates the arguments into a job.
@@ -138,10 +125,7 @@ fn job(a: &Args) -> Result<KinematicOrbitJob> {
         init,
         per_axis: a.starts,
         options: SearchOptions::default(),
-        json: a.json.clone(),
-        csv: a.csv.clone(),
-        png: a.png.clone(),
-        backend: a.backend.unwrap_or(BackendArg::Auto).into(),
+        files: a.files.files(),
     };
     // Every output path is checked before any work.
     job.plan().map_err(usage)?;

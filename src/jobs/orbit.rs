@@ -66,11 +66,18 @@ pub struct OrbitJob {
     pub simulated_starts: usize,
     /// Frame of the displacement per period.
     pub frame: BodyFrame,
+    /// Its files.
+    pub files: OrbitFiles,
+}
+
+/// The files of an orbit search, either model.
+#[derive(Debug, Clone, Default)]
+pub struct OrbitFiles {
     /// JSON target, if any.
     pub json: Option<PathBuf>,
     /// CSV target, if any.
     pub csv: Option<PathBuf>,
-    /// The figure ([`super::orbit_figure::dynamic_orbit_figure`]), if any.
+    /// The figure ([`super::orbit_figure`]), if any.
     pub png: Option<PathBuf>,
     /// GPU backend of the figure.
     pub backend: Backend,
@@ -131,10 +138,7 @@ impl OrbitJob {
             gait_text: None,
             simulated_starts: 1,
             frame: BodyFrame::Head,
-            json: None,
-            csv: None,
-            png: None,
-            backend: Backend::Auto,
+            files: OrbitFiles::default(),
         }
     }
 
@@ -157,11 +161,7 @@ impl OrbitJob {
     /// # Errors
     /// [`OutputError`] for a bad or repeated path.
     pub fn plan(&self) -> Result<OutputSet, OutputError> {
-        plan_files(
-            self.json.as_deref(),
-            self.csv.as_deref(),
-            self.png.as_deref(),
-        )
+        self.files.plan()
     }
 
     /// Harmonic-balance starts: for each order of [`BALANCE_ORDERS`] the
@@ -281,15 +281,15 @@ impl OrbitJob {
             failed: found.failed.len(),
             folded,
         };
-        if let Some(p) = &self.json {
+        if let Some(p) = &self.files.json {
             let text = serde_json::to_string_pretty(&self.json_value(&report))?;
             set.stage(p, format!("{text}\n").as_bytes())?;
         }
-        if let Some(p) = &self.csv {
+        if let Some(p) = &self.files.csv {
             set.stage(p, &orbit_table(&report.orbits, self.omega()).into_bytes())?;
         }
-        if let Some(p) = &self.png {
-            let ctx = Context::new(self.backend)?;
+        if let Some(p) = &self.files.png {
+            let ctx = Context::new(self.files.backend)?;
             let fig = super::orbit_figure::dynamic_orbit_figure(self, &report, 1500, 620)
                 .meta("Comment", export::command_line());
             let img = crate::render::render_rgba(&ctx, &fig)?;
@@ -343,27 +343,24 @@ impl OrbitJob {
     }
 }
 
-/// The output set of an orbit search: its `--json`, `--csv` and `--png`
-/// targets, checked before any work.
-///
-/// # Errors
-/// [`OutputError`] for a bad or repeated path.
-pub(crate) fn plan_files(
-    json: Option<&std::path::Path>,
-    csv: Option<&std::path::Path>,
-    png: Option<&std::path::Path>,
-) -> Result<OutputSet, OutputError> {
-    let mut set = OutputSet::new();
-    for (p, kind) in [
-        (json, OutputKind::new("--json", "json")),
-        (csv, OutputKind::new("--csv", "csv")),
-        (png, OutputKind::new("--png", "png")),
-    ] {
-        if let Some(p) = p {
-            set.plan(p, kind)?;
+impl OrbitFiles {
+    /// The output set of the files, checked before any work.
+    ///
+    /// # Errors
+    /// [`OutputError`] for a bad or repeated path.
+    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+        let mut set = OutputSet::new();
+        for (p, kind) in [
+            (&self.json, OutputKind::new("--json", "json")),
+            (&self.csv, OutputKind::new("--csv", "csv")),
+            (&self.png, OutputKind::new("--png", "png")),
+        ] {
+            if let Some(p) = p {
+                set.plan(p, kind)?;
+            }
         }
+        Ok(set)
     }
-    Ok(set)
 }
 
 /// One row per orbit: stability, leading multiplier modulus, residual, the

@@ -4,11 +4,10 @@
 //! state, each with its multipliers and displacement per period, and where
 //! every start ends when simulated.
 
-use std::path::PathBuf;
-
 use anyhow::Result;
 use serde_json::{json, Value};
 
+use super::orbit::OrbitFiles;
 use super::orbit_figure::orbit_figure;
 use super::InputError;
 use crate::analysis::kinematic_orbit::{
@@ -16,7 +15,7 @@ use crate::analysis::kinematic_orbit::{
     SearchOptions, StartEnd,
 };
 use crate::export::{self, OutputError, OutputSet, Table};
-use crate::gpu::{Backend, Context};
+use crate::gpu::Context;
 
 /// How the multipliers are read, as every output states it.
 pub const MULTIPLIER_CONVENTION: &str = "multipliers: eigenvalues of the derivative of the \
@@ -35,14 +34,8 @@ pub struct KinematicOrbitJob {
     pub per_axis: usize,
     /// Search options.
     pub options: SearchOptions,
-    /// JSON target, if any.
-    pub json: Option<PathBuf>,
-    /// CSV target, if any.
-    pub csv: Option<PathBuf>,
-    /// The figure ([`super::orbit_figure`]), if any.
-    pub png: Option<PathBuf>,
-    /// GPU backend of the figure.
-    pub backend: Backend,
+    /// Its files.
+    pub files: OrbitFiles,
 }
 
 impl KinematicOrbitJob {
@@ -67,11 +60,7 @@ impl KinematicOrbitJob {
     /// # Errors
     /// [`OutputError`] for a bad or repeated path.
     pub fn plan(&self) -> Result<OutputSet, OutputError> {
-        super::orbit::plan_files(
-            self.json.as_deref(),
-            self.csv.as_deref(),
-            self.png.as_deref(),
-        )
+        self.files.plan()
     }
 
     /// Finds the orbits and writes the files asked for, all or nothing.
@@ -83,15 +72,15 @@ impl KinematicOrbitJob {
         let mut set = self.plan().map_err(InputError::of)?;
         let search = find_orbits(&self.problem, &self.starts(), true, &self.options)
             .map_err(InputError::of)?;
-        if let Some(p) = &self.json {
+        if let Some(p) = &self.files.json {
             let text = serde_json::to_string_pretty(&self.json_value(&search))?;
             set.stage(p, format!("{text}\n").as_bytes())?;
         }
-        if let Some(p) = &self.csv {
+        if let Some(p) = &self.files.csv {
             set.stage(p, orbit_table(&search.orbits).into_bytes().as_slice())?;
         }
-        if let Some(p) = &self.png {
-            let ctx = Context::new(self.backend)?;
+        if let Some(p) = &self.files.png {
+            let ctx = Context::new(self.files.backend)?;
             let fig = orbit_figure(&self.problem, &search, 1500, 620)
                 .meta("Comment", export::command_line());
             let img = crate::render::render_rgba(&ctx, &fig)?;
