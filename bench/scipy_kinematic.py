@@ -38,14 +38,8 @@ def pfaffian(b):
     return w_xi, w_b
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--links", type=int, default=8)
-    ap.add_argument("--t-end", type=float, default=40.0)
-    ap.add_argument("--dt-out", type=float, default=0.01)
-    ap.add_argument("--csv")
-    a = ap.parse_args()
-    m = a.links
+def simulate(m, t_end, dt_out=0.01):
+    """The run: solve_ivp's solution and the CSV's table (t, x, y, theta, a1..)."""
     cmd = [0, 1]
     passive = list(range(2, m - 1))
 
@@ -87,15 +81,27 @@ def main():
         return float(np.min(math.pi - np.abs(w))) - 1e-3 if len(w) else 1.0
 
     lock.terminal = True
-    n = int(math.floor(a.t_end / a.dt_out * (1 + 1e-12)))
-    t_eval = np.arange(n + 1) * a.dt_out
-    if t_eval[-1] < a.t_end - 1e-9 * a.dt_out:
-        t_eval = np.append(t_eval, a.t_end)
-    t_eval[-1] = min(t_eval[-1], a.t_end)
-    sol = solve_ivp(f, (0.0, a.t_end), y0, method="RK45", rtol=1e-8, atol=1e-10,
+    n = int(math.floor(t_end / dt_out * (1 + 1e-12)))
+    t_eval = np.arange(n + 1) * dt_out
+    if t_eval[-1] < t_end - 1e-9 * dt_out:
+        t_eval = np.append(t_eval, t_end)
+    t_eval[-1] = min(t_eval[-1], t_end)
+    sol = solve_ivp(f, (0.0, t_end), y0, method="RK45", rtol=1e-8, atol=1e-10,
                     t_eval=t_eval, events=[singular, lock])
     ang = np.array([commanded(t)[0] for t in sol.t])
     out = np.column_stack((sol.t, sol.y[0], sol.y[1], sol.y[2], ang, sol.y[6:].T))
+    return sol, out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--links", type=int, default=8)
+    ap.add_argument("--t-end", type=float, default=40.0)
+    ap.add_argument("--dt-out", type=float, default=0.01)
+    ap.add_argument("--csv")
+    a = ap.parse_args()
+    m = a.links
+    sol, out = simulate(m, a.t_end, a.dt_out)
     if a.csv:
         hdr = "t,x,y,theta," + ",".join(f"a{k + 1}" for k in range(m - 1))
         np.savetxt(a.csv, out, delimiter=",", header=hdr, comments="")

@@ -1,26 +1,20 @@
-//! snakephase: geometric-phase fields, simulation and figures for multi-link
-//! wheeled (non-holonomic) snake robots with passive joints, after Dear et al.,
-//! "Locomotion of a multi-link non-holonomic snake robot with passive joints"
-//! (IJRR 2020). See `ARCHITECTURE.md` for the data flow and conventions.
+//! The snakephase application: the command line ([`main`], which the
+//! `snakephase` binary runs), its jobs and the figure catalogue, and the
+//! facade [`embed`] for programs that embed it (the Python package in
+//! `python/`), which runs a command as the binary does — the same flags,
+//! defaults, checks, messages and jobs — and hands the results back in
+//! memory instead of writing files. Everything else is crate-private.
 
 #![forbid(unsafe_code)]
-#![warn(missing_docs)]
-// Numeric kernels index several arrays with one counter, mirroring the WGSL
-// twins line by line; iterator rewrites would obscure that correspondence.
-#![allow(clippy::needless_range_loop)]
 
-pub mod analysis;
-pub mod export;
-pub mod expr;
-pub mod field;
-pub mod figure;
-pub mod figures;
-pub mod gait;
-pub mod gpu;
-pub mod jobs;
-pub mod model;
-pub mod numerics;
-pub mod optimize;
-pub mod render;
-pub mod serpentine;
-pub mod sim;
+#[macro_use]
+mod cli;
+mod figures;
+#[cfg(test)]
+mod golden;
+mod jobs;
+mod run;
+
+pub mod embed;
+
+pub use run::main;

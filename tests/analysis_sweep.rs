@@ -1,9 +1,6 @@
 //! Sweeps of the dynamic model (Table 1, Figs 20–22).
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::run_ok;
+use crate::common::cli::run_ok;
 use snakephase::analysis::sweep::{self, Sweep, SweepPoint};
 use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Joint, Snake};
@@ -39,7 +36,7 @@ fn frequency_sweep_trends_and_units() {
         })
         .collect();
     let sw = sweep(pts.clone());
-    let res: Vec<_> = sweep::run(&sw, false)
+    let res: Vec<_> = sweep::run(&sw, &|| {})
         .into_iter()
         .map(Result::unwrap)
         .collect();
@@ -55,7 +52,7 @@ fn frequency_sweep_trends_and_units() {
             && res[1].phase_shift_rad < res[2].phase_shift_rad
     );
     assert!(res[0].mean_forward_speed > 2.0 * res[2].mean_forward_speed);
-    let csv = sweep::csv_text(&sw.points, &sweep::run(&sw, false));
+    let csv = sweep::csv_text(&sw.points, &sweep::run(&sw, &|| {}));
     assert_eq!(csv.lines().count(), 4);
     assert!(res.iter().all(|r| r.trajectory.is_none()));
     // Kept trajectories: the same metrics, and the whole run at

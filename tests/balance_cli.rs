@@ -1,9 +1,6 @@
 //! `snakephase balance` as a user sees it.
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{bin, run_ok};
+use crate::common::cli::{bin, run_ok};
 
 #[test]
 fn balance_prints_lag_convention_and_writes_map() {

@@ -3,10 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{bin, run_ok};
+use crate::common::cli::{bin, run_ok};
 
 /// A fresh, empty working folder for one test.
 fn workdir(name: &str) -> PathBuf {

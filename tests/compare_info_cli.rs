@@ -2,10 +2,7 @@
 //! `snakephase info` (adapters per backend), provenance in outputs, and the
 //! help texts of every command.
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{assert_usage_error, bin, run_ok};
+use crate::common::cli::{assert_usage_error, bin, run_ok};
 
 fn png(path: &std::path::Path, w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 4]) {
     let mut rgba = Vec::new();
@@ -114,7 +111,7 @@ fn a_field_png_carries_its_provenance() {
     let d = std::env::temp_dir().join(format!("snakephase-provenance-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    let out = cli::bin_lavapipe()
+    let out = crate::common::cli::bin_lavapipe()
         .current_dir(&d)
         .args([
             "field",
@@ -364,4 +361,85 @@ fn field_help_lists_every_component() {
             "--component does not list {c}: {desc}"
         );
     }
+}
+
+/// The robot every command gets without `--links`, `--commanded` or
+/// `--link-length` is the one its help states: the runs record it (the
+/// simulation summaries, the kinematic orbit JSON), and every command with
+/// a robot states the same `--links` default.
+#[test]
+fn robot_defaults_in_help_are_what_runs_use() {
+    let d = std::env::temp_dir().join(format!("snakephase-robot-help-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let stated = |path: &[&str], flag: &str| {
+        stated_default(&help(path), flag)
+            .unwrap_or_else(|| panic!("{path:?} {flag} states no default"))
+    };
+    let links = stated(&["simulate", "kinematic"], "--links");
+    for path in leaf_commands() {
+        let refs: Vec<&str> = path.iter().map(String::as_str).collect();
+        if refs[0] == "serpentine" {
+            continue;
+        }
+        if let Some(v) = stated_default(&help(&refs), "--links") {
+            assert_eq!(v, links, "{refs:?} --links");
+        }
+    }
+
+    let s = d.join("kin.json");
+    run_ok(
+        bin()
+            .args(["simulate", "kinematic", "--gait", "a1=0.3*cos(t)"])
+            .args(["--gait", "a2=0.3*sin(t)", "--t-end", "0.5", "--summary"])
+            .arg(&s),
+    );
+    let kin = read(&s);
+    assert_eq!(kin["links"].to_string(), links, "{kin}");
+    let pair = stated(&["simulate", "kinematic"], "--commanded");
+    let recorded: Vec<String> = kin["commanded"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j.as_str().unwrap().trim_start_matches('a').to_string())
+        .collect();
+    assert_eq!(recorded.join(","), pair, "{kin}");
+
+    let s = d.join("dyn.json");
+    run_ok(
+        bin()
+            .args(["simulate", "dynamic", "--gait", "a1=0.3*cos(t)"])
+            .args(["--t-end", "0.5", "--summary"])
+            .arg(&s),
+    );
+    let dynamic = read(&s);
+    assert_eq!(dynamic["links"].to_string(), links, "{dynamic}");
+    let length: f64 = stated(&["simulate", "dynamic"], "--link-length")
+        .parse()
+        .unwrap();
+    assert_eq!(
+        dynamic["parameters"]["link_length"].as_f64(),
+        Some(length),
+        "{dynamic}"
+    );
+
+    let s = d.join("orbit.json");
+    run_ok(
+        bin()
+            .args(["orbit", "kinematic", "--gait", "a1=0.4+0.3*cos(t)"])
+            .args([
+                "--gait",
+                "a2=-0.4+0.3*cos(t+2*pi/3)",
+                "--starts",
+                "1",
+                "--json",
+            ])
+            .arg(&s),
+    );
+    let orbit = read(&s);
+    assert_eq!(orbit["robot"]["links"].to_string(), links, "{orbit}");
+    let _ = std::fs::remove_dir_all(&d);
 }

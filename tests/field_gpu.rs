@@ -6,8 +6,9 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use crate::common::test_backends;
 use snakephase::field::{cpu, Arctan, Axis, Component, Field, Precision, ShapeGrid, Slice};
-use snakephase::gpu::{field_pass::FieldPass, test_backends, Context};
+use snakephase::gpu::{field_pass::FieldPass, Context};
 use snakephase::model::{Commanded, Joint, Snake};
 
 struct Case {

@@ -4,10 +4,7 @@
 
 use std::path::PathBuf;
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::bin;
+use crate::common::cli::bin;
 
 fn workdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!(

@@ -3,10 +3,7 @@
 //! `;`, errors in the user's spelling, and gaits a joint cannot follow
 //! refused before any work.
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{assert_rejected, assert_usage_error, bin, run_ok};
+use crate::common::cli::{assert_rejected, assert_usage_error, bin, run_ok};
 
 fn temp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-gait-{}-{name}", std::process::id()));

@@ -212,7 +212,7 @@ fn corrected_estimate_beats_stokes_on_a_small_loop() {
         })
         .collect();
     let total = area::corrected_displacement(&snake, cmd, &lp, &[], 200).unwrap();
-    let curl = area::area_integral(&snake, cmd, &lp, &[], 200, Height::Curl).unwrap();
+    let curl = area::area_integral_refined(&snake, cmd, &lp, &[], 200, Height::Curl, 1).unwrap();
     // Clockwise: the sign flips.
     let rev: Vec<[f64; 2]> = lp.iter().rev().copied().collect();
     let back = area::corrected_displacement(&snake, cmd, &rev, &[], 200).unwrap();

@@ -6,10 +6,7 @@
 use std::f64::consts::TAU;
 use std::path::PathBuf;
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{assert_usage_error, bin, bin_lavapipe, run_ok};
+use crate::common::cli::{assert_usage_error, bin, bin_lavapipe, run_ok};
 
 /// Runs `simulate MODEL --config best --t-end T --summary summary`.
 fn simulate_config(model: &str, best: &std::path::Path, t_end: f64, summary: &std::path::Path) {

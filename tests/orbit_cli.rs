@@ -4,10 +4,7 @@
 //! kinematic model's return-map orbits (stable behind the commanded pair,
 //! unstable ahead of it or under the time-reversed gait).
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{assert_usage_error, bin, bin_lavapipe};
+use crate::common::cli::{assert_usage_error, bin, bin_lavapipe};
 
 fn orbits(b1: &str, omega: &str, tag: &str) -> (Vec<serde_json::Value>, String) {
     let dir = std::env::temp_dir().join(format!("snakephase-orbit-{tag}-{}", std::process::id()));

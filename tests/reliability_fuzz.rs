@@ -6,15 +6,10 @@
 //! The same over the output-writing commands (figures, balance, sweep), and
 //! concurrent runs writing one set of files.
 
-#[path = "common/cli.rs"]
-mod cli;
-#[path = "common/run.rs"]
-mod run;
-
 use std::time::Duration;
 
-use cli::{bin, bin_lavapipe};
-use run::{check_reliable, run_bounded, scratch, Broken};
+use crate::common::cli::{bin, bin_lavapipe};
+use crate::common::run::{check_reliable, run_bounded, scratch, Broken};
 
 /// xorshift64*: a seeded generator, so a failing case is reproducible.
 struct Rng(u64);
@@ -127,7 +122,7 @@ fn random_gaits_and_flags_end_cleanly() {
     let mut broken: Vec<(Broken, String)> = Vec::new();
     for i in 0..cases {
         let args = command(&mut r);
-        for f in run::files_in(&dir) {
+        for f in crate::common::run::files_in(&dir) {
             let _ = std::fs::remove_file(f);
         }
         let mut cmd = bin_lavapipe();
@@ -227,7 +222,7 @@ fn output_command(r: &mut Rng) -> Vec<String> {
 /// Every file under `dir`, any depth.
 fn all_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     let mut out = Vec::new();
-    for f in run::files_in(dir) {
+    for f in crate::common::run::files_in(dir) {
         if f.is_dir() {
             out.extend(all_files(&f));
         } else {
@@ -282,7 +277,7 @@ fn figures_balance_and_sweep_flags_end_cleanly() {
         }
         for f in &files {
             let json = f.extension().is_some_and(|x| x == "json");
-            if run::has_non_finite(f) || (json && json_has_null(f)) {
+            if crate::common::run::has_non_finite(f) || (json && json_has_null(f)) {
                 broken.push(format!("{what}: {} holds a non-finite number", f.display()));
             }
         }
@@ -355,7 +350,7 @@ fn concurrent_runs_never_mix_their_outputs() {
             "round {round}: CSV and JSON of different runs: {g:?} vs {:?}",
             &last[1..4]
         );
-        let left: Vec<_> = run::files_in(&dir.join("out"));
+        let left: Vec<_> = crate::common::run::files_in(&dir.join("out"));
         assert_eq!(left.len(), 2, "round {round}: {left:?}");
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -396,7 +391,7 @@ fn output_paths_and_signals_keep_their_promises() {
         std::fs::write(dir.join("victim"), "precious").unwrap();
         std::fs::write(dir.join("old.csv"), "t,x\n0,1\n").unwrap();
         std::os::unix::fs::symlink("victim", dir.join("l.csv")).unwrap();
-        let before = run::files_in(&dir);
+        let before = crate::common::run::files_in(&dir);
         let (csv, summary) = (r.pick(&paths), r.pick(&paths));
         let signal = r.pick(&["", "", "INT", "TERM"]);
         let t_end = if signal.is_empty() { "1" } else { "2000" };
@@ -455,8 +450,12 @@ fn output_paths_and_signals_keep_their_promises() {
             if std::fs::read_to_string(dir.join("old.csv")).ok().as_deref() != Some("t,x\n0,1\n") {
                 broken.push(format!("{what}: failed and changed old.csv"));
             }
-            if run::files_in(&dir) != before || !all_files(&dir.join("d")).is_empty() {
-                broken.push(format!("{what}: failed and left {:?}", run::files_in(&dir)));
+            if crate::common::run::files_in(&dir) != before || !all_files(&dir.join("d")).is_empty()
+            {
+                broken.push(format!(
+                    "{what}: failed and left {:?}",
+                    crate::common::run::files_in(&dir)
+                ));
             }
         }
     }

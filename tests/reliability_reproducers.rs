@@ -3,17 +3,12 @@
 //! write no non-finite number, and on failure leave no file behind (the
 //! files there before intact).
 
-#[path = "common/cli.rs"]
-mod cli;
-#[path = "reliability/outputs.rs"]
 mod outputs;
-#[path = "common/run.rs"]
-mod run;
 
 use std::time::Duration;
 
-use cli::bin_lavapipe;
-use run::{assert_reliable, run_bounded, scratch, Ended};
+use crate::common::cli::bin_lavapipe;
+use crate::common::run::{assert_reliable, run_bounded, scratch, Ended};
 
 /// The kinematic run of the reproducers: two joints, a gait of each.
 const K: [&str; 6] = [
@@ -189,7 +184,7 @@ fn serpentine_extreme_parameters_end_in_seconds() {
 }
 
 /// Cases that need a one-line validation call in the `field`, `simulate`
-/// and `balance` commands (the validators are in `cli::parse`).
+/// and `balance` commands (the validators are in `crate::common::cli::parse`).
 #[test]
 fn bounded_by_the_command_validators() {
     let strict: &[(&str, Vec<String>)] = &[

@@ -2,10 +2,7 @@
 //! loops, quivers, SVG and timing; bad figure options are one-line errors
 //! with exit code 2 and no file written.
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{bin_lavapipe as bin, run_ok};
+use crate::common::cli::{bin_lavapipe as bin, run_ok};
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-render-cli-{}", std::process::id()));

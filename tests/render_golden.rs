@@ -3,17 +3,15 @@
 //! (comparison: `tests/common/golden.rs`). Fields are evaluated by the CPU
 //! reference on small grids so the goldens test the renderer only.
 
-mod common;
-
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use common::golden::{check, Thresholds};
+use crate::common::golden::{check, Thresholds};
 use snakephase::field::{self, Arctan, Axis as GridAxis, BodyRow, Component, ShapeGrid};
 use snakephase::figure::*;
-use snakephase::figures::kit::fields::{field_figure, quiver_of, sinusoid_loop, FieldPanelOptions};
-use snakephase::figures::kit::robot::{robot_row, snapshot};
 use snakephase::model::{Commanded, Snake};
+use snakephase::plots::fields::{field_figure, quiver_of, sinusoid_loop, FieldPanelOptions};
+use snakephase::plots::robot::{robot_row, snapshot};
 
 /// One threshold for both backends. Measured on the 2-core build machine
 /// (Mesa llvmpipe LLVM 15.0.6, 256 bits, through Vulkan = lavapipe, which
@@ -66,10 +64,10 @@ fn golden_heightmap_two_panel() {
 /// outside the limits.
 #[test]
 fn golden_detects_a_missing_loop() {
-    let ctx = common::golden::context(snakephase::gpu::Backend::Vulkan);
+    let ctx = crate::common::golden::context(snakephase::gpu::Backend::Vulkan);
     let with = snakephase::render::render_rgba(&ctx, &heightmap_figure(true)).unwrap();
     let without = snakephase::render::render_rgba(&ctx, &heightmap_figure(false)).unwrap();
-    let (mean, pct, _) = common::golden::flip_stats(&with, &without, LIMITS.percentile);
+    let (mean, pct, _) = crate::common::golden::flip_stats(&with, &without, LIMITS.percentile);
     eprintln!("missing loop: FLIP mean {mean:.5}, p99.9 {pct:.5}");
     assert!(
         mean > 3.0 * LIMITS.mean && pct > 3.0 * LIMITS.at_percentile,
@@ -316,7 +314,7 @@ fn svg_raster(fig: &Figure) -> snakephase::render::Image {
 #[test]
 fn svg_rasterised_matches_the_png() {
     let fig = heightmap_figure(true);
-    let ctx = common::golden::context(snakephase::gpu::Backend::Vulkan);
+    let ctx = crate::common::golden::context(snakephase::gpu::Backend::Vulkan);
     let png = snakephase::render::render_rgba(&ctx, &fig).unwrap();
     let svg = svg_raster(&fig);
     let mut big = fig.clone();
@@ -383,28 +381,6 @@ fn orbit_figure_kinematic() {
     );
     let search = find_orbits(&pb, &lattice_starts(1, 5), false, &SearchOptions::default()).unwrap();
     assert!(search.orbits[0].stable);
-    let fig = snakephase::jobs::orbit_figure::orbit_figure(&pb, &search, 1000, 480).scale(0.5);
+    let fig = snakephase::plots::orbit_figure::orbit_figure(&pb, &search, 1000, 480).scale(0.5);
     check("orbit_figure_kinematic", &fig, LIMITS);
-}
-
-/// The orbit figure of `orbit dynamic --png`: the 3-link robot under Fig
-/// 14's input (B1 = 0.123077, ω = 0.3), its one slow stable orbit.
-#[test]
-fn orbit_figure_dynamic() {
-    use snakephase::analysis::harmonic_balance::BalanceInput;
-    use snakephase::model::dynamics::{DynamicModel, DynamicParams};
-    use snakephase::model::Joint;
-    let snake = Snake::new(3, 1.0).unwrap();
-    let model = DynamicModel::new(snake, DynamicParams::unit(2), Joint::new(1).unwrap()).unwrap();
-    let input = BalanceInput {
-        offset_rad: 0.0,
-        amplitude_rad: 0.123077,
-        omega: 0.3,
-    };
-    let job = snakephase::jobs::orbit::OrbitJob::sinusoid(model, input);
-    let report = job.run().unwrap();
-    assert!(report.orbits[0].stable);
-    let fig =
-        snakephase::jobs::orbit_figure::dynamic_orbit_figure(&job, &report, 1000, 480).scale(0.5);
-    check("orbit_figure_dynamic", &fig, LIMITS);
 }

@@ -5,10 +5,7 @@ use std::process::Command;
 
 use snakephase::serpentine::linkage::*;
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::run_ok;
+use crate::common::cli::run_ok;
 
 const EXE: &str = env!("CARGO_BIN_EXE_snakephase");
 

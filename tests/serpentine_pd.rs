@@ -5,10 +5,7 @@ use std::process::Command;
 
 use snakephase::serpentine::pd::*;
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{assert_rejected, run_ok};
+use crate::common::cli::{assert_rejected, run_ok};
 
 const EXE: &str = env!("CARGO_BIN_EXE_snakephase");
 

@@ -2,10 +2,7 @@
 
 use std::path::PathBuf;
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{assert_usage_error, bin, run_ok};
+use crate::common::cli::{assert_usage_error, bin, run_ok};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-dyn-cli-{}", std::process::id()));
@@ -103,7 +100,7 @@ fn bad_input_is_one_line_exit_2_nothing_written() {
         &["--gait", "a1=log(t-10)", "--t-end", "5"],
         &["--gait", "a9=cos(t)", "--t-end", "5"],
         &["--links", "2", "--gait", "a1=cos(t)", "--t-end", "5"],
-        &["--gait", "a1=cos(t)", "--t-end", "5", "--spring", "1,2"],
+        &["--gait", "a1=cos(t)", "--t-end", "5", "--spring", "1,2,3"],
         &["--gait", "a1=cos(t)", "--t-end", "5", "--init", "a1=0.2"],
         &["--t-end", "5"],
     ];
@@ -221,4 +218,147 @@ fn frame_displacement_matches_the_transformed_csv() {
             want[2]
         );
     }
+}
+
+/// Fig 14's 3-link setting (B1 = 0.123077, ω = 0.3): its stable orbit has
+/// μ = 0.98, so a run from rest takes many periods to settle; started with
+/// `--from-orbit` on the orbit `orbit dynamic --json` found, every period
+/// repeats the last from the first one, with the orbit's displacement per
+/// period. `--init` and `--init-rate` with the same state give the same run.
+#[test]
+fn a_run_started_on_an_orbit_is_periodic_from_its_first_cycle() {
+    let (orbit, on, rates, rest) = (
+        tmp("fig14-orbit.json"),
+        tmp("fig14-on.json"),
+        tmp("fig14-rates.json"),
+        tmp("fig14-rest.json"),
+    );
+    run_ok(
+        bin()
+            .args([
+                "orbit",
+                "dynamic",
+                "--amplitude",
+                "0.123077",
+                "--omega",
+                "0.3",
+            ])
+            .arg("--json")
+            .arg(&orbit),
+    );
+    let o: serde_json::Value = serde_json::from_slice(&std::fs::read(&orbit).unwrap()).unwrap();
+    let stable = o["orbits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["stable"] == true)
+        .unwrap();
+    assert_eq!(stable["state_names"], serde_json::json!(["a2", "da2"]));
+    let s: Vec<f64> = serde_json::from_value(stable["state"].clone()).unwrap();
+    let d_orbit = stable["displacement_body"][0].as_f64().unwrap();
+    let run = |extra: Vec<String>, summary: &PathBuf| -> serde_json::Value {
+        run_ok(
+            bin()
+                .args(["simulate", "dynamic", "--gait", "a1=0.123077*cos(0.3*t)"])
+                .args(["--t-end", "62.8319"])
+                .args(extra)
+                .arg("--summary")
+                .arg(summary),
+        );
+        serde_json::from_slice(&std::fs::read(summary).unwrap()).unwrap()
+    };
+    let mismatch =
+        |v: &serde_json::Value, k: usize| v["cycles"][k]["joint_mismatch_rad"].as_f64().unwrap();
+    let from_orbit = run(
+        vec!["--from-orbit".into(), orbit.display().to_string()],
+        &on,
+    );
+    assert_eq!(from_orbit["start"]["from"], "rates");
+    assert!(mismatch(&from_orbit, 0) < 1e-5, "{}", from_orbit["cycles"]);
+    let dx = from_orbit["cycles"][0]["displacement_body"][0]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (dx - d_orbit).abs() < 1e-4 * d_orbit.abs(),
+        "{dx} vs the orbit's {d_orbit}"
+    );
+    let by_rates = run(
+        vec![
+            "--init".into(),
+            format!("a2={}", s[0]),
+            "--init-rate".into(),
+            format!("a2={}", s[1]),
+        ],
+        &rates,
+    );
+    assert_eq!(by_rates["cycles"], from_orbit["cycles"]);
+    let from_rest = run(vec![], &rest);
+    assert_eq!(from_rest["start"]["from"], "rest");
+    assert!(mismatch(&from_rest, 0) > 1e-3, "{}", from_rest["cycles"]);
+}
+
+/// What `--from-orbit` and `--init-rate` refuse, each with one line and
+/// exit code 2: another gait than the orbit's, a file that is no dynamic
+/// orbit, both with `--init`, the commanded joint's rate.
+#[test]
+fn a_start_on_an_orbit_refuses_what_does_not_match() {
+    let orbit = tmp("refuse-orbit.json");
+    std::fs::write(
+        &orbit,
+        r#"{"model": "dynamic", "input": {"A1": 0.0, "B1": 0.2, "omega": 0.5},
+            "orbits": [{"stable": true, "state_names": ["a2", "da2"], "state": [0.1, 0.0]}]}"#,
+    )
+    .unwrap();
+    let kin = tmp("refuse-kinematic.json");
+    std::fs::write(&kin, r#"{"model": "kinematic", "orbits": []}"#).unwrap();
+    let sim = |gait: &str, extra: &[&str]| {
+        bin()
+            .args(["simulate", "dynamic", "--gait", gait, "--t-end", "1"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = orbit.to_str().unwrap();
+    for (gait, extra, needle) in [
+        ("a1=0.3*cos(0.5*t)", vec!["--from-orbit", o], "gait"),
+        (
+            "a1=0.2*cos(0.5*t)",
+            vec!["--from-orbit", kin.to_str().unwrap()],
+            "orbit dynamic",
+        ),
+        (
+            "a1=0.2*cos(0.5*t)",
+            vec!["--from-orbit", o, "--init", "a2=0.1"],
+            "--init",
+        ),
+        (
+            "a1=0.2*cos(0.5*t)",
+            vec!["--init-rate", "a1=0.1"],
+            "commanded",
+        ),
+        (
+            "a1=0.2*cos(0.5*t)",
+            vec!["--init-rate", "a2"],
+            "--init-rate",
+        ),
+        (
+            "a1=0.2*cos(0.5*t)",
+            vec!["--links", "4", "--from-orbit", o],
+            "another robot",
+        ),
+    ] {
+        let out = sim(gait, &extra);
+        assert_usage_error(&out, needle, &format!("{gait} {extra:?}"));
+    }
+    // The same gait typed another way is the orbit's gait.
+    run_ok(bin().args([
+        "simulate",
+        "dynamic",
+        "--gait",
+        "a1 = 0.2*cos(t*0.5)",
+        "--t-end",
+        "1",
+        "--from-orbit",
+        o,
+    ]));
 }

@@ -4,15 +4,14 @@
 
 use std::f64::consts::PI;
 
-use snakephase::analysis::{bvi, steady, stokes, AnalysisError};
+use snakephase::analysis::{bvi, steady};
+use snakephase::field::area::{area_integral_refined, Height};
+use snakephase::field::FieldError;
 use snakephase::model::{Commanded, Snake};
 use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{simulate, CommandInput, KinematicRun, KinematicSetup};
 
-#[path = "common/inputs.rs"]
-mod inputs;
-
-use inputs::sin;
+use crate::common::inputs::sin;
 
 /// 4 links, α1, α2 commanded as in Fig 6 (φ = π/6), α3(0) = 2.8.
 fn fig6(t_end: f64) -> (Snake, Commanded, KinematicRun) {
@@ -68,7 +67,7 @@ fn bvi_stokes_and_simulated_displacement_agree() {
     assert!(line[1].abs() < 1e-12, "no lateral body velocity: {line:?}");
     // Stokes: area integral of the height functions on a 200² grid.
     let lp: Vec<[f64; 2]> = path.iter().map(|b| [b[0], b[1]]).collect();
-    let area = stokes::area_integral(&snake, cmd, &lp, &[(2, 2.8)], 200).unwrap();
+    let area = area_integral_refined(&snake, cmd, &lp, &[(2, 2.8)], 200, Height::Curl, 1).unwrap();
     // Cell-centre quadrature with winding-number weights: boundary cells
     // give an O(h) error, measured 4e-4 relative at 200² (2e-4 at 400²); bound 2e-3.
     // ζ_θ ≈ 0 here (the loop is nearly symmetric about α1 = −α2, where
@@ -100,15 +99,15 @@ fn stokes_rejects_loops_across_the_singular_line() {
         })
         .collect();
     assert!(matches!(
-        stokes::area_integral(&snake, cmd, &lp, &[], 64),
-        Err(AnalysisError::SingularInside { .. })
+        area_integral_refined(&snake, cmd, &lp, &[], 64, Height::Curl, 1),
+        Err(FieldError::SingularInside { .. })
     ));
     // The same circle moved off the line is accepted, and reversing it
     // flips the sign.
     let off: Vec<[f64; 2]> = lp.iter().map(|p| [p[0] + 0.5, p[1] - 0.5]).collect();
-    let a = stokes::area_integral(&snake, cmd, &off, &[], 64).unwrap();
+    let a = area_integral_refined(&snake, cmd, &off, &[], 64, Height::Curl, 1).unwrap();
     let rev: Vec<[f64; 2]> = off.iter().rev().copied().collect();
-    let b = stokes::area_integral(&snake, cmd, &rev, &[], 64).unwrap();
+    let b = area_integral_refined(&snake, cmd, &rev, &[], 64, Height::Curl, 1).unwrap();
     assert!(a[0] > 0.0 && (a[0] + b[0]).abs() < 1e-12, "{a:?} {b:?}");
 }
 

@@ -3,10 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{assert_rejected, bin, run_ok};
+use crate::common::cli::{assert_rejected, bin, run_ok};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-simkin-{}-{name}", std::process::id()));

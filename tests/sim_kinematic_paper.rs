@@ -11,10 +11,7 @@ use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{simulate, CommandInput, KinematicRun, KinematicSetup};
 use snakephase::sim::Ending;
 
-#[path = "common/inputs.rs"]
-mod inputs;
-
-use inputs::sin;
+use crate::common::inputs::sin;
 
 fn opts() -> Options {
     Options {

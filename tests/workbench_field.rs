@@ -4,10 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-#[path = "common/cli.rs"]
-mod cli;
-
-use cli::{assert_usage_error, bin};
+use crate::common::cli::{assert_usage_error, bin};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("snakephase-wbfield-{name}-{}", std::process::id()));
@@ -283,18 +280,12 @@ fn npy_of_several_components_names_its_files() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(
         lines,
-        [
-            "f_dA_x.npy",
-            "f_dA_x_mask.npy",
-            "f_dA_x.json",
-            "f_dA_theta.npy",
-            "f_dA_theta_mask.npy",
-            "f_dA_theta.json"
-        ],
+        ["wrote: f_dA_x.npy, f_dA_x_mask.npy, f_dA_x.json, \
+          f_dA_theta.npy, f_dA_theta_mask.npy, f_dA_theta.json"],
         "{text}"
     );
-    for l in lines {
-        assert!(dir.join(l).exists(), "{l}");
+    for f in lines[0].trim_start_matches("wrote: ").split(", ") {
+        assert!(dir.join(f).exists(), "{f}");
     }
 }
 

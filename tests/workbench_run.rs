@@ -3,23 +3,19 @@
 //! frames (both backends, FLIP as in `render_golden.rs`), the GIF's frame
 //! count, and the command line's answers to bad drawing options.
 
-#[path = "common/cli.rs"]
-mod cli;
-mod common;
-
 use std::sync::Arc;
 
-use cli::{assert_usage_error, bin_lavapipe};
-use common::golden::{check, context, Thresholds};
+use crate::common::cli::{assert_usage_error, bin_lavapipe};
+use crate::common::golden::{check, Thresholds};
 use snakephase::field::{self, BodyRow, Component};
-use snakephase::figures::kit::run::{frame_figure, run_figure_sized, RunPlot};
 use snakephase::gait::{JointInput, Sinusoid};
 use snakephase::gpu::Backend;
-use snakephase::jobs::run_figure::{
-    animate, coarser, cycle_numbers, frame_samples, height_grid, height_of, plot, Drawing, RunView,
-};
 use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Commanded, Joint, Snake};
+use snakephase::plots::run::{frame_figure, run_figure_sized, RunPlot};
+use snakephase::plots::run_figure::{
+    cycle_numbers, height_grid, height_of, plot, Drawing, RunView,
+};
 use snakephase::sim::dynamic::{DynamicRun, DynamicSim};
 use snakephase::sim::integrator::Options;
 use snakephase::sim::kinematic::{self, CommandInput, KinematicRun, KinematicSetup};
@@ -160,110 +156,6 @@ fn golden_run_frames() {
     }
 }
 
-/// Number of frames of a GIF and its size.
-fn gif_frames(bytes: &[u8]) -> (usize, (u16, u16)) {
-    let mut opts = gif::DecodeOptions::new();
-    opts.set_color_output(gif::ColorOutput::Indexed);
-    let mut dec = opts.read_info(std::io::Cursor::new(bytes)).unwrap();
-    let size = (dec.width(), dec.height());
-    let mut n = 0;
-    while dec.read_next_frame().unwrap().is_some() {
-        n += 1;
-    }
-    (n, size)
-}
-
-#[test]
-fn gif_has_the_requested_frames() {
-    let (snake, run) = kinematic_run();
-    let cmd = [0, 1];
-    let v = kinematic_view(snake, &run, &cmd);
-    let d = Drawing {
-        frames: 24,
-        gif_size: (160, 96),
-        ..Drawing::default()
-    };
-    let p = cpu_plot(&v, &d);
-    let ctx = context(Backend::Vulkan);
-    let calls = std::cell::Cell::new(0);
-    let bytes = animate(&p, &d, &ctx, &|_, total| {
-        calls.set(calls.get() + 1);
-        assert_eq!(total, 24);
-    })
-    .unwrap();
-    assert_eq!(calls.get(), 24);
-    assert_eq!(gif_frames(&bytes), (24, (160, 96)));
-    // The last frame as shown (frames composited) is the rendered frame up
-    // to the palette's error.
-    let shown = last_frame_shown(&bytes);
-    let k = *frame_samples(&run.trajectory, 24).last().unwrap();
-    let coarse = RunPlot {
-        height: p.height.as_ref().map(|m| coarser(m, 64)),
-        ..p.clone()
-    };
-    let want = snakephase::render::render_rgba(&ctx, &frame_figure(&coarse, k, 160, 96)).unwrap();
-    let mut err: Vec<u8> = shown
-        .iter()
-        .zip(&want.rgba)
-        .map(|(a, b)| a.abs_diff(*b))
-        .collect();
-    err.sort_unstable();
-    let mean = err.iter().map(|&e| f64::from(e)).sum::<f64>() / err.len() as f64;
-    let p99 = err[err.len() * 99 / 100];
-    eprintln!("gif palette error: mean {mean:.3}, 99th percentile {p99}");
-    assert!(
-        mean < 3.0 && p99 <= 24,
-        "mean {mean}, 99th percentile {p99}"
-    );
-}
-
-/// The RGBA pixels shown after the last frame of a GIF (frames composited
-/// over the kept previous ones).
-fn last_frame_shown(bytes: &[u8]) -> Vec<u8> {
-    let mut opts = gif::DecodeOptions::new();
-    opts.set_color_output(gif::ColorOutput::RGBA);
-    let mut dec = opts.read_info(std::io::Cursor::new(bytes)).unwrap();
-    let w = usize::from(dec.width());
-    let mut screen = vec![0u8; w * usize::from(dec.height()) * 4];
-    while let Some(f) = dec.read_next_frame().unwrap() {
-        let (l, t, fw) = (
-            usize::from(f.left),
-            usize::from(f.top),
-            usize::from(f.width),
-        );
-        for (i, px) in f.buffer.chunks_exact(4).enumerate() {
-            if px[3] != 0 {
-                let at = 4 * ((t + i / fw) * w + l + i % fw);
-                screen[at..at + 4].copy_from_slice(px);
-            }
-        }
-    }
-    screen
-}
-
-/// Caption lines too wide for the box are wrapped at their item gaps first,
-/// every piece fits, and no text is lost.
-#[test]
-fn caption_lines_wrap_to_the_box() {
-    use snakephase::figure::text::layout_line;
-    use snakephase::figures::kit::run::wrap_caption;
-    let line = "Body-velocity integral (eq 10): (-0.4659, +0.0000, +0.0000)   Stokes (eq 11): (-0.4659, +0.0000, +0.0000)".to_string();
-    let width = layout_line(&line, 9.0).width;
-    let out = wrap_caption(std::slice::from_ref(&line), 9.0, 0.75 * width);
-    assert_eq!(out.len(), 2, "{out:?}");
-    assert!(out[1].trim_start().starts_with("Stokes"), "{out:?}");
-    for l in &out {
-        assert!(layout_line(l, 9.0).width <= 0.75 * width, "{l}");
-    }
-    let words = |s: &str| s.split_whitespace().map(str::to_string).collect::<Vec<_>>();
-    assert_eq!(words(&out.join(" ")), words(&line));
-    // A line that fits is kept as it is.
-    assert_eq!(
-        wrap_caption(std::slice::from_ref(&line), 9.0, width + 1.0),
-        vec![line]
-    );
-}
-
 /// The last cycle's BVI (eq 10) equals its Stokes estimate (eq 11) for a
 /// 3-link loop clear of the singular line.
 #[test]
@@ -295,8 +187,8 @@ fn drawn_stokes_matches_the_cpu_estimate() {
         backend: Backend::Vulkan,
         ..Drawing::default()
     };
-    let mut stages = snakephase::jobs::Stages::default();
-    let drawn = snakephase::jobs::run_figure::draw(&v, &d, &|_, _| {}, &mut stages).unwrap();
+    let mut stages = snakephase::report::Stages::default();
+    let drawn = snakephase::plots::run_figure::draw(&v, &d, &|_, _| {}, &mut stages).unwrap();
     let gpu = drawn.numbers.stokes.unwrap();
     for r in 0..3 {
         assert!((cpu[r] - gpu[r]).abs() < 1e-5, "cpu {cpu:?} gpu {gpu:?}");
@@ -385,7 +277,12 @@ fn no_output_prints_one_line_and_png_is_written() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(out.stdout.is_empty());
+    // The result line, then the files written.
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    assert!(lines[0].contains("distance per cycle"), "{text}");
+    assert_eq!(lines[1], "wrote: r.png", "{text}");
     let bytes = std::fs::read(dir.join("r.png")).unwrap();
     assert!(bytes.starts_with(b"\x89PNG"));
 }
@@ -394,7 +291,7 @@ fn no_output_prints_one_line_and_png_is_written() {
 #[test]
 fn single_sinusoid_period_is_found() {
     use snakephase::gait::parse_gait;
-    use snakephase::jobs::simulate::sinusoid_period;
+    use snakephase::gait::sinusoid_period;
     let p = |s: &str| sinusoid_period(&parse_gait(s).unwrap().input);
     let close = |v: Option<f64>, want: f64| v.is_some_and(|v| (v - want).abs() < 1e-9);
     assert!(close(p("a1=0.3*cos(0.5*t)"), 4.0 * std::f64::consts::PI));
@@ -402,4 +299,25 @@ fn single_sinusoid_period_is_found() {
     assert_eq!(p("a1=0.3*cos(0.5*t)+0.1*cos(t)"), None);
     assert_eq!(p("a1=0.4"), None);
     assert_eq!(p("a1=0.1*t"), None);
+}
+
+/// A run writing its CSV to standard output keeps its result lines on
+/// standard error: standard output is the CSV alone.
+#[test]
+fn result_lines_stay_off_a_csv_on_standard_output() {
+    let dir = tmp("stdout");
+    let out = simulate(&dir, &["--csv", "/dev/stdout"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = String::from_utf8_lossy(&out.stdout);
+    assert!(csv.starts_with("t,"), "{csv}");
+    assert!(!csv.contains("distance per cycle") && !csv.contains("wrote:"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("distance per cycle") && err.contains("wrote: /dev/stdout"),
+        "{err}"
+    );
 }

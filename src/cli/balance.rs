@@ -4,46 +4,48 @@
 
 use std::path::PathBuf;
 
+use crate::jobs::balance::{solution_table, BalanceJob, PhaseMap, Stability};
 use anyhow::Result;
 use snakephase::analysis::harmonic_balance::{BalanceInput, BalanceOptions};
-use snakephase::jobs::balance::{solution_table, BalanceJob, PhaseMap, Stability};
 
-use super::robot_args::DynamicRobotArgs;
+use super::common_args::JsonOut;
+use super::robot_args::{DynamicRobotArgs, LinksArg};
 use super::usage;
 
 /// Arguments of `snakephase balance`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
-    /// Number of links m (3..=32).
-    #[arg(long, default_value_t = 3)]
-    pub links: usize,
+#[command(mut_arg("json", |a| a.help("JSON output of the single solve")))]
+pub(crate) struct Args {
+    /// Number of links.
+    #[command(flatten)]
+    pub(crate) links: LinksArg,
     /// Input offset A1, rad.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub offset: f64,
+    pub(crate) offset: f64,
     /// Input amplitude B1, rad.
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
-    pub amplitude: f64,
+    pub(crate) amplitude: f64,
     /// Input angular frequency ω, rad/s.
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
-    pub omega: f64,
+    pub(crate) omega: f64,
     /// Harmonics N per passive joint.
     #[arg(long, default_value_t = 1)]
-    pub harmonics: usize,
+    pub(crate) harmonics: usize,
     /// Robot parameters.
     #[command(flatten)]
-    pub robot: DynamicRobotArgs,
-    /// JSON output of the single solve.
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
+    pub(crate) robot: DynamicRobotArgs,
+    /// The single solve.
+    #[command(flatten)]
+    pub(crate) json: JsonOut,
     /// Phase map: amplitudes B1 (rad), `FROM:TO:COUNT`.
     #[arg(long)]
-    pub map_amplitudes: Option<String>,
+    pub(crate) map_amplitudes: Option<String>,
     /// Phase map: frequencies ω (rad/s), `FROM:TO:COUNT`.
     #[arg(long)]
-    pub map_omegas: Option<String>,
+    pub(crate) map_omegas: Option<String>,
     /// Phase map CSV (needs both map ranges).
     #[arg(long, value_name = "FILE")]
-    pub map_csv: Option<PathBuf>,
+    pub(crate) map_csv: Option<PathBuf>,
 }
 
 fn range(name: &str, text: &str) -> Result<Vec<f64>> {
@@ -68,7 +70,7 @@ fn range(name: &str, text: &str) -> Result<Vec<f64>> {
 
 /// Validates the arguments into a job.
 fn job(a: &Args) -> Result<BalanceJob> {
-    let model = a.robot.model_a1(a.links)?;
+    let model = a.robot.model_a1(a.links.get())?;
     if a.harmonics == 0 || a.harmonics > 32 {
         return Err(usage(format!(
             "--harmonics must be 1..=32, got {}",
@@ -117,7 +119,7 @@ fn job(a: &Args) -> Result<BalanceJob> {
             harmonics: a.harmonics,
             ..BalanceOptions::default()
         },
-        json: a.json.clone(),
+        json: a.json.path.clone(),
         map,
     })
 }
@@ -128,7 +130,7 @@ fn job(a: &Args) -> Result<BalanceJob> {
 /// # Errors
 /// [`super::UsageError`] for bad input or no convergence of the single
 /// solve; I/O failures.
-pub fn run(a: Args) -> Result<()> {
+pub(crate) fn run(a: Args) -> Result<()> {
     let job = job(&a)?;
     let report = job.run()?;
     let checked = &report.solutions;
@@ -147,6 +149,14 @@ pub fn run(a: Args) -> Result<()> {
             ),
             Stability::Orbit(_) => {}
         }
+    }
+    if !report.written.is_empty() {
+        let files: Vec<String> = report
+            .written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        outln!("# wrote: {}", files.join(", "));
     }
     Ok(())
 }

@@ -12,20 +12,20 @@ use super::usage;
 
 /// Arguments of `snakephase compare`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The reference image (PNG).
-    pub reference: PathBuf,
+    pub(crate) reference: PathBuf,
     /// The image to check against it (PNG, same size).
-    pub actual: PathBuf,
+    pub(crate) actual: PathBuf,
     /// Largest allowed mean FLIP error (0..1) [default: 0.001, the golden tests' limit].
     #[arg(long, value_name = "T")]
-    pub mean: Option<f32>,
+    pub(crate) mean: Option<f32>,
     /// Largest allowed FLIP error at the 99.9th percentile (0..1) [default: 0.05].
     #[arg(long, value_name = "T")]
-    pub p999: Option<f32>,
+    pub(crate) p999: Option<f32>,
     /// Write the FLIP error map (magma colour map) to this PNG.
     #[arg(long, value_name = "FILE")]
-    pub diff: Option<PathBuf>,
+    pub(crate) diff: Option<PathBuf>,
 }
 
 fn threshold(name: &str, v: Option<f32>, default: f32) -> Result<f32> {
@@ -48,18 +48,48 @@ fn read(path: &std::path::Path, what: &'static str) -> Result<snakephase::render
     compare::decode_png(&bytes, &path.display().to_string()).map_err(usage)
 }
 
+/// What a comparison measured.
+pub(crate) struct Measured {
+    /// The FLIP statistics and error map.
+    pub(crate) comparison: compare::Comparison,
+    /// The reference image's size (px).
+    pub(crate) size: (u32, u32),
+}
+
+/// The thresholds of `a`, checked.
+///
+/// # Errors
+/// [`super::UsageError`] for a threshold outside 0..1.
+pub(crate) fn limits(a: &Args) -> Result<Thresholds> {
+    let defaults = Thresholds::default();
+    Ok(Thresholds {
+        mean: threshold("mean", a.mean, defaults.mean)?,
+        percentile: 0.999,
+        at_percentile: threshold("p999", a.p999, defaults.at_percentile)?,
+    })
+}
+
+/// Reads both images and compares them under `limits`.
+///
+/// # Errors
+/// [`super::UsageError`] for unreadable images or different sizes.
+pub(crate) fn measure(a: &Args, limits: Thresholds) -> Result<Measured> {
+    let reference = read(&a.reference, REFERENCE)?;
+    let actual = read(&a.actual, ACTUAL)?;
+    let comparison = compare::compare(&reference, &actual, limits).map_err(usage)?;
+    Ok(Measured {
+        comparison,
+        size: (reference.width, reference.height),
+    })
+}
+
 /// Runs `snakephase compare`.
 ///
 /// # Errors
 /// [`super::UsageError`] for unreadable images, different sizes or bad
 /// thresholds; a plain error (exit 1) when the images differ beyond them.
-pub fn run(a: Args) -> Result<()> {
-    let defaults = Thresholds::default();
-    let limits = Thresholds {
-        mean: threshold("mean", a.mean, defaults.mean)?,
-        percentile: 0.999,
-        at_percentile: threshold("p999", a.p999, defaults.at_percentile)?,
-    };
+pub(crate) fn run(a: Args) -> Result<()> {
+    let limits = limits(&a)?;
     // The inputs are noted first, so a --diff at either is refused here.
     snakephase::export::note_input(&a.reference, REFERENCE);
     snakephase::export::note_input(&a.actual, ACTUAL);
@@ -69,9 +99,10 @@ pub fn run(a: Args) -> Result<()> {
             .plan(p, OutputKind::new("--diff", "png"))
             .map_err(usage)?;
     }
-    let reference = read(&a.reference, REFERENCE)?;
-    let actual = read(&a.actual, ACTUAL)?;
-    let c = compare::compare(&reference, &actual, limits).map_err(usage)?;
+    let Measured {
+        comparison: c,
+        size: (width, height),
+    } = measure(&a, limits)?;
     outln!(
         "FLIP mean {:.6} (limit {}), p99.9 {:.6} (limit {}): {}",
         c.mean,
@@ -81,12 +112,7 @@ pub fn run(a: Args) -> Result<()> {
         if c.within { "within" } else { "outside" }
     );
     if let Some(p) = &a.diff {
-        let png = snakephase::export::encode_png(
-            reference.width,
-            reference.height,
-            &c.difference_rgba,
-            &[],
-        )?;
+        let png = snakephase::export::encode_png(width, height, &c.difference_rgba, &[])?;
         outputs.stage(p, &png)?;
         outputs.commit()?;
     }

@@ -12,7 +12,7 @@ use serde::de::DeserializeOwned;
 use super::usage;
 
 /// Options that merge a file's values under the flags' ones.
-pub trait Merge {
+pub(crate) trait Merge {
     /// `self` (the flags) over `file`: a value given as a flag wins; a list
     /// given as flags replaces the file's; a switch is on if either sets it.
     #[must_use]
@@ -47,7 +47,7 @@ pub(crate) use impl_merge;
 /// # Errors
 /// Usage errors for an unreadable file, invalid TOML, an unknown key or a
 /// value of the wrong type.
-pub fn merged<T>(flags: T, config: Option<&Path>, flag_only: &[&str]) -> anyhow::Result<T>
+pub(crate) fn merged<T>(flags: T, config: Option<&Path>, flag_only: &[&str]) -> anyhow::Result<T>
 where
     T: Merge + DeserializeOwned + clap::Args,
 {
@@ -58,7 +58,7 @@ where
 }
 
 /// The largest config file read, bytes.
-pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+pub(crate) const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
 /// The text of a config file: a regular file of at most
 /// [`MAX_CONFIG_BYTES`] bytes (never `/dev/zero`, a FIFO or a folder).

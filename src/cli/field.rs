@@ -5,117 +5,115 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use crate::jobs::field::{self as job, FieldOutputs};
 use anyhow::Result;
+use snakephase::analysis::loops::GaitLoop;
+use snakephase::engine::{Engine, FieldJob};
 use snakephase::expr::Expr;
 use snakephase::field::{Arctan, Axis, Component, ShapeGrid, Slice};
 use snakephase::figure::Colormap;
-use snakephase::figures::kit::fields::{
-    sinusoid_loop, zero_to_rounding, ColourLimits, FieldPanelOptions,
-};
 use snakephase::gait::{parse_gaits, JointInput, Smoothness};
 use snakephase::gpu::Backend;
-use snakephase::jobs::field::{self as job, Engine, FieldJob, FieldOutputs};
-use snakephase::jobs::loops::GaitLoop;
 use snakephase::model::{Commanded, Snake};
+use snakephase::plots::fields::{sinusoid_loop, zero_to_rounding, ColourLimits, FieldPanelOptions};
 
-use super::parse::{positive, BackendArg, JointPair, PrecisionArg};
-use super::robot_args::LINK_LENGTH;
+use super::common_args::{GpuArgs, NpyOut, PngOut, SvgOut, TimingArgs};
+use super::parse::{positive, PrecisionArg};
+use super::robot_args::KinematicRobotArgs;
 use super::usage;
 
 /// Arguments of `snakephase field`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
-    /// Number of links m (3..=32).
-    #[arg(long, default_value_t = 3)]
-    pub links: usize,
-    /// The two commanded joints i,j (1-based, `1,2` or `a1,a2`): the grid's
-    /// axes α_i (x) and α_j (y).
-    #[arg(long, default_value = "1,2", value_name = "I,J")]
-    pub commanded: JointPair,
+#[command(
+    mut_arg("npy", |a| a.help("Write the values (never the --arctan display scaling) as a NumPy \
+        .npy array, shape (ny, nx) or (ny, nx, 2), float32 or float64 as computed; masked points \
+        hold 0. Beside FILE.npy go FILE_mask.npy (uint8, shape (ny, nx): 1 = valid, 0 = masked) \
+        and FILE.json (the grid: ranges, resolution, commanded pair, slices, component, \
+        precision, adapter). With several components FILE.npy becomes FILE_<component>.npy and \
+        the files written are named on stdout")),
+    mut_arg("png", |a| a.help("Write the figure as a PNG: one panel per component, side by side")),
+    mut_arg("svg", |a| a.help("Write the same figure as SVG (vector lines, real text)")),
+)]
+pub(crate) struct Args {
+    /// The robot; the commanded pair α_i, α_j are the grid's axes (x, y).
+    #[command(flatten)]
+    pub(crate) robot: KinematicRobotArgs,
     /// Components, comma separated: A_x A_y A_theta (the connection's rows,
     /// arrows with --quiver), dA_x dA_y dA_theta (their curls, the height
     /// functions), DA_x DA_y DA_theta (the total Lie bracket, the corrected
     /// height functions), J_k dJ_k (passive joint k's Jacobian row and its
     /// curl), det (0 where singular).
     #[arg(long, default_value = "dA_x")]
-    pub component: String,
-    /// Range LO:HI of both axes (radians), or LO:HI,LO:HI for α_i and α_j.
+    pub(crate) component: String,
+    /// Range LO:HI of both axes, the commanded α_i (x) and α_j (y)
+    /// (radians), or LO:HI,LO:HI for α_i and α_j.
     #[arg(long, default_value = "-2.5:2.5", allow_hyphen_values = true)]
-    pub range: String,
+    pub(crate) range: String,
     /// Resolution: N, or NXxNY.
     #[arg(long, default_value = "512")]
-    pub res: String,
+    pub(crate) res: String,
     /// Slice value of a non-commanded joint: `a3=0.2` or an affine expression
     /// of the commanded angles, `a2=0.5*a1+0.5*a3-0.01`. Repeatable; others are 0.
     #[arg(long = "set", value_name = "aK=EXPR")]
-    pub set: Vec<String>,
+    pub(crate) set: Vec<String>,
     /// Hold the joints off the axes where the robot moves: at their means
     /// over a run's last period (a trajectory CSV of `simulate --csv`; the
     /// period is --period, default 2*pi) or over the first stable orbit of
     /// an `orbit kinematic|dynamic --json` file. `--set` overrides a joint.
     #[arg(long, value_name = "FILE")]
-    pub slice_from: Option<PathBuf>,
+    pub(crate) slice_from: Option<PathBuf>,
     /// Display scaling v -> atan(k v)/k.
     #[arg(long, value_name = "K")]
-    pub arctan: Option<f64>,
+    pub(crate) arctan: Option<f64>,
     /// Without --arctan the colour limits of the heat maps are the P-th and
     /// (100 − P)-th percentiles of the valid points (symmetric about 0 for
     /// signed fields); the colour bar's label says "(clipped)" where values
     /// lie outside. 0 shows the full range.
     #[arg(long, default_value_t = 10.0, value_name = "P")]
-    pub percentile: f64,
+    pub(crate) percentile: f64,
     /// Lower colour limit of the heat maps (the field's units), overriding
     /// the percentile.
     #[arg(long, allow_hyphen_values = true)]
-    pub vmin: Option<f64>,
+    pub(crate) vmin: Option<f64>,
     /// Upper colour limit of the heat maps (see --vmin).
     #[arg(long, allow_hyphen_values = true)]
-    pub vmax: Option<f64>,
-    /// Link length R, m (the unit of the positions x, y).
-    #[arg(long, default_value_t = LINK_LENGTH)]
-    pub link_length: f64,
+    pub(crate) vmax: Option<f64>,
     /// GPU precision (f64 needs an adapter with SHADER_F64).
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
-    pub precision: PrecisionArg,
+    pub(crate) precision: PrecisionArg,
     /// Evaluate on the CPU (f64 reference, all cores) instead of the GPU.
     #[arg(long)]
-    pub cpu: bool,
-    /// GPU backend; WGPU_BACKEND when not given.
-    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true, default_value_t = BackendArg::Auto)]
-    pub backend: BackendArg,
+    pub(crate) cpu: bool,
+    /// GPU backend.
+    #[command(flatten)]
+    pub(crate) gpu: GpuArgs,
     /// GPU memory budget for one dispatch, MiB; larger grids run in tiles.
     /// Small tiles stay in cache on software adapters: on lavapipe a 2048²
     /// grid computed in 0.26–0.35 s with 4–8 MiB tiles and 0.67 s in one
     /// 256 MiB dispatch.
     #[arg(long, default_value_t = 8)]
-    pub memory_budget_mib: u64,
+    pub(crate) memory_budget_mib: u64,
     /// Refuse to tile: a grid over the budget is an error.
     #[arg(long)]
-    pub no_tiling: bool,
-    /// Write the values (never the --arctan display scaling) as a NumPy .npy
-    /// array, shape (ny, nx) or (ny, nx, 2), float32 or float64 as computed;
-    /// masked points hold 0. Beside FILE.npy go FILE_mask.npy (uint8, shape
-    /// (ny, nx): 1 = valid, 0 = masked) and FILE.json (the grid: ranges,
-    /// resolution, commanded pair, slices, component, precision, adapter).
-    /// With several components FILE.npy becomes FILE_<component>.npy and the
-    /// files written are named on stdout.
-    #[arg(long, value_name = "FILE")]
-    pub npy: Option<PathBuf>,
+    pub(crate) no_tiling: bool,
+    /// The values as `.npy`.
+    #[command(flatten)]
+    pub(crate) npy: NpyOut,
     /// As --npy, with the displayed values atan(k v)/k (needs --arctan).
     #[arg(long, value_name = "FILE")]
-    pub npy_scaled: Option<PathBuf>,
-    /// Write the figure as a PNG: one panel per component, side by side.
-    #[arg(long, value_name = "FILE")]
-    pub png: Option<PathBuf>,
-    /// Write the same figure as SVG (vector lines, real text).
-    #[arg(long, value_name = "FILE")]
-    pub svg: Option<PathBuf>,
+    pub(crate) npy_scaled: Option<PathBuf>,
+    /// The figure.
+    #[command(flatten)]
+    pub(crate) png: PngOut,
+    /// The same figure.
+    #[command(flatten)]
+    pub(crate) svg: SvgOut,
     /// Number of contour levels drawn over each heat map.
     #[arg(long, default_value_t = 0, value_name = "N")]
-    pub contours: usize,
+    pub(crate) contours: usize,
     /// Draw the A_* / J_* vector components as arrows.
     #[arg(long)]
-    pub quiver: bool,
+    pub(crate) quiver: bool,
     /// A sinusoidal gait loop offset1,amp1,offset2,amp2,phase (radians;
     /// expressions such as pi/2 allowed): α_i = o1 + a1 sin t, α_j = o2 + a2 sin(t + phase).
     #[arg(
@@ -123,7 +121,7 @@ pub struct Args {
         value_name = "O1,A1,O2,A2,PHASE",
         allow_hyphen_values = true
     )]
-    pub gait_loop: Option<String>,
+    pub(crate) gait_loop: Option<String>,
     /// Gait of a commanded joint, `aK=EXPR` in t (seconds), as in
     /// `simulate --gait`; the loop a pair traces over one --period is drawn
     /// and measured. Repeatable for several loops: gaits are taken in order
@@ -132,15 +130,15 @@ pub struct Args {
     /// a2=E4` is two loops); one value may hold a loop's pair as
     /// `'a1=E1;a2=E2'`, as in `simulate`.
     #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
-    pub gait: Vec<String>,
+    pub(crate) gait: Vec<String>,
     /// Period of the --gait loop, s (default 2*pi).
     #[arg(long)]
-    pub period: Option<f64>,
+    pub(crate) period: Option<f64>,
     /// A simulated trajectory CSV (`t,x,y,theta,a1..`, as `simulate --csv`
     /// writes): its commanded columns are drawn as a loop and measured.
     /// Repeatable.
     #[arg(long, value_name = "FILE")]
-    pub trajectory: Vec<PathBuf>,
+    pub(crate) trajectory: Vec<PathBuf>,
     /// JSON file with each loop's numbers: `bvi` [x, y, θ] (eq 10, ∮ −A·db),
     /// `cbvi` [x, y, θ] (the corrected estimate: the integral of the total
     /// Lie bracket D(−A) over the enclosed region, null where the loop
@@ -150,32 +148,32 @@ pub struct Args {
     /// a singular configuration), the enclosed signed `area` and the
     /// loop's `min_abs_det`.
     #[arg(long, value_name = "FILE")]
-    pub summary: Option<PathBuf>,
+    pub(crate) summary: Option<PathBuf>,
     /// Colormap of the heat maps (rdbu, rdylbu, spectral, piyg, prgn, puor,
     /// brbg, viridis, plasma, inferno, magma, cividis); default: rdbu for
     /// signed fields, viridis otherwise.
     #[arg(long, value_name = "NAME")]
-    pub colormap: Option<String>,
+    pub(crate) colormap: Option<String>,
     /// Device pixels per figure pixel (2 for high-DPI output).
     #[arg(long, default_value_t = 1.0)]
-    pub scale: f32,
+    pub(crate) scale: f32,
     /// Print the adapter.
     #[arg(long, short)]
-    pub verbose: bool,
-    /// Print stage times.
-    #[arg(long)]
-    pub timing: bool,
+    pub(crate) verbose: bool,
+    /// Stage times.
+    #[command(flatten)]
+    pub(crate) timing: TimingArgs,
 }
 
 /// The checked configuration of one `field` run.
 #[derive(Debug, Clone)]
-pub struct Config {
+pub(crate) struct Config {
     /// What to evaluate.
-    pub job: FieldJob,
+    pub(crate) job: FieldJob,
     /// What to write.
-    pub outputs: FieldOutputs,
+    pub(crate) outputs: FieldOutputs,
     /// Backend for computing and rendering.
-    pub backend: Backend,
+    pub(crate) backend: Backend,
 }
 
 /// Largest figure side in device pixels that `--scale` may ask for.
@@ -185,7 +183,7 @@ const MAX_FIGURE_PX: f32 = 8192.0;
 ///
 /// # Errors
 /// A [`super::UsageError`] naming the bad part.
-pub fn parse_loop(s: &str) -> Result<Vec<[f64; 2]>> {
+pub(crate) fn parse_loop(s: &str) -> Result<Vec<[f64; 2]>> {
     let parts: Vec<&str> = s.split(',').collect();
     if parts.len() != 5 {
         return Err(usage(format!(
@@ -397,7 +395,7 @@ fn parse_pair(s: &str, what: &str) -> Result<(f64, f64)> {
 }
 
 /// Parses `--range`: one LO:HI for both axes or two separated by a comma.
-pub fn parse_range(s: &str) -> Result<((f64, f64), (f64, f64))> {
+pub(crate) fn parse_range(s: &str) -> Result<((f64, f64), (f64, f64))> {
     let parts: Vec<&str> = s.split(',').collect();
     match parts.as_slice() {
         [one] => {
@@ -410,7 +408,7 @@ pub fn parse_range(s: &str) -> Result<((f64, f64), (f64, f64))> {
 }
 
 /// Parses `--res`: N or NXxNY.
-pub fn parse_res(s: &str) -> Result<(usize, usize)> {
+pub(crate) fn parse_res(s: &str) -> Result<(usize, usize)> {
     let p = |t: &str| -> Result<usize> {
         t.trim().parse().map_err(|_| {
             usage(format!(
@@ -436,10 +434,9 @@ impl Args {
     ///
     /// # Errors
     /// A [`super::UsageError`] naming the first problem.
-    pub fn to_config(&self) -> Result<Config> {
-        let snake = Snake::new(self.links, self.link_length).map_err(usage)?;
-        let (i, j) = self.commanded.numbers();
-        let commanded = Commanded::new(&snake, i, j).map_err(usage)?;
+    pub(crate) fn to_config(&self) -> Result<Config> {
+        let snake = self.robot.snake()?;
+        let commanded = self.robot.commanded(&snake)?;
         let ((xlo, xhi), (ylo, yhi)) = parse_range(&self.range)?;
         let (nx, ny) = parse_res(&self.res)?;
         if nx > MAX_AXIS_POINTS || ny > MAX_AXIS_POINTS {
@@ -508,10 +505,10 @@ impl Args {
         Ok(Config {
             job,
             outputs: FieldOutputs {
-                npy: self.npy.clone(),
+                npy: self.npy.path.clone(),
                 npy_scaled: self.npy_scaled.clone(),
-                png: self.png.clone(),
-                svg: self.svg.clone(),
+                png: self.png.path.clone(),
+                svg: self.svg.path.clone(),
                 figure: FieldPanelOptions {
                     contours: self.contours,
                     quiver: self.quiver,
@@ -527,7 +524,7 @@ impl Args {
                 loops,
                 summary: self.summary.clone(),
             },
-            backend: self.backend.into(),
+            backend: self.gpu.backend(),
         })
     }
     /// The grid with the `--slice-from` values, then each `--set aK=EXPR`
@@ -630,16 +627,10 @@ impl Args {
 ///
 /// # Errors
 /// Bad input as [`super::UsageError`]; GPU and I/O failures otherwise.
-pub fn run(args: Args) -> Result<()> {
+pub(crate) fn run(args: Args) -> Result<()> {
     let t0 = Instant::now();
     let cfg = args.to_config()?;
     let report = job::run(&cfg.job, &cfg.outputs, cfg.backend, None)?;
-    // Several components under one --npy name: say which files they went to.
-    if report.fields.len() > 1 {
-        for p in &report.arrays {
-            outln!("{}", p.display());
-        }
-    }
     for f in &report.fields {
         if let Some(largest) = zero_to_rounding(f) {
             eprintln!(
@@ -657,9 +648,6 @@ pub fn run(args: Args) -> Result<()> {
         if let Some(a) = &report.adapter {
             eprintln!("{a}");
         }
-        for p in &report.written {
-            eprintln!("wrote {}", p.display());
-        }
         for f in report.fields.iter().filter(|f| f.valid_fraction() < 1.0) {
             eprintln!(
                 "{}: {:.2}% of points masked (singular or not finite)",
@@ -668,7 +656,8 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
     }
-    if args.timing {
+    super::stdout::result(&[], &report.written)?;
+    if args.timing.timing {
         for (stage, d) in &report.stages.0 {
             eprintln!("{stage:>20}: {:9.3} ms", d.as_secs_f64() * 1e3);
         }

@@ -11,10 +11,10 @@ use std::time::Instant;
 
 use anyhow::{Context as _, Result};
 
-use super::parse::BackendArg;
+use super::common_args::GpuArgs;
 use super::usage;
+use crate::figures::{self, Entry, Env, FigureOutput, Options};
 use snakephase::export::{OutputKind, OutputSet, Provenance};
-use snakephase::figures::{self, Entry, Env, FigureOutput, Options};
 use snakephase::gpu::{Backend, Context};
 
 /// Arguments of `snakephase figures`.
@@ -22,61 +22,61 @@ use snakephase::gpu::{Backend, Context};
 #[command(override_usage = "snakephase figures [OPTIONS] <IDS>...\n       \
     snakephase figures [OPTIONS] --all\n       \
     snakephase figures --list")]
-pub struct Args {
+pub(crate) struct Args {
     /// Figure ids (`fig04`, `supp-fig1`); see `--list`.
-    pub ids: Vec<String>,
+    pub(crate) ids: Vec<String>,
     /// Build every figure of the catalogue.
     #[arg(long)]
-    pub all: bool,
+    pub(crate) all: bool,
     /// List the catalogue and exit.
     #[arg(long)]
-    pub list: bool,
+    pub(crate) list: bool,
     /// Output folder.
     #[arg(long, default_value = "out/figures")]
-    pub out_dir: PathBuf,
+    pub(crate) out_dir: PathBuf,
     /// Field grid points per axis for shape-space maps (16..=2048).
     #[arg(long, default_value_t = 256)]
-    pub res: usize,
+    pub(crate) res: usize,
     /// Pixel scale of the PNGs (0.25..=4).
     #[arg(long, default_value_t = 1.0)]
-    pub scale: f32,
+    pub(crate) scale: f32,
     /// Figure width in inches (0.5..=40; text stays 10 pt, the panels get the room).
     #[arg(long)]
-    pub width_in: Option<f32>,
+    pub(crate) width_in: Option<f32>,
     /// Figure height in inches (0.5..=40).
     #[arg(long)]
-    pub height_in: Option<f32>,
+    pub(crate) height_in: Option<f32>,
     /// Print resolution in px per inch (25..=1200; replaces --scale, 100 dpi = scale 1).
     #[arg(long)]
-    pub dpi: Option<f32>,
+    pub(crate) dpi: Option<f32>,
     /// Reduced sizes and durations (as the golden tests use).
     #[arg(long)]
-    pub quick: bool,
+    pub(crate) quick: bool,
     /// GPU backend.
-    #[arg(long, value_enum, ignore_case = true, default_value_t = BackendArg::Auto)]
-    pub backend: BackendArg,
+    #[command(flatten)]
+    pub(crate) gpu: GpuArgs,
     /// Exit with code 1 when any claim fails (after writing every figure).
     #[arg(long)]
-    pub strict: bool,
+    pub(crate) strict: bool,
 }
 
 /// A validated request.
-pub struct Config {
+pub(crate) struct Config {
     /// The figures, in catalogue order.
-    pub entries: Vec<Entry>,
+    pub(crate) entries: Vec<Entry>,
     /// Output folder.
-    pub out_dir: PathBuf,
+    pub(crate) out_dir: PathBuf,
     /// Build options.
-    pub options: Options,
+    pub(crate) options: Options,
     /// Backend.
-    pub backend: Backend,
+    pub(crate) backend: Backend,
     /// The backend as given (`vulkan`, `gl`, `auto`), for the commands that
     /// rebuild a figure.
-    pub backend_name: String,
+    pub(crate) backend_name: String,
     /// Whether a failed claim makes the command fail.
-    pub strict: bool,
+    pub(crate) strict: bool,
     /// Width and height (in) and resolution (px per inch) asked for.
-    pub size: (Option<f32>, Option<f32>, Option<f32>),
+    pub(crate) size: (Option<f32>, Option<f32>, Option<f32>),
 }
 
 impl Args {
@@ -84,7 +84,7 @@ impl Args {
     ///
     /// # Errors
     /// A [`super::UsageError`] naming the first problem.
-    pub fn to_config(&self) -> Result<Config> {
+    pub(crate) fn to_config(&self) -> Result<Config> {
         let cat = figures::catalogue();
         let entries: Vec<Entry> = if self.all {
             if !self.ids.is_empty() {
@@ -127,8 +127,8 @@ impl Args {
                 return Err(usage(format!("{flag} {v} is outside {lo}..={hi}")));
             }
         }
-        let backend = self.backend.into();
-        let backend_name = clap::ValueEnum::to_possible_value(&self.backend)
+        let backend = self.gpu.backend();
+        let backend_name = clap::ValueEnum::to_possible_value(&self.gpu.arg())
             .map_or_else(|| "auto".to_string(), |v| v.get_name().to_string());
         Ok(Config {
             size: (self.width_in, self.height_in, self.dpi),
@@ -175,17 +175,7 @@ fn plan(cfg: &Config) -> Result<OutputSet> {
 /// Builds, renders and stages one figure (its PNG and data files).
 fn build_one(ctx: &Context, cfg: &Config, e: &Entry, set: &mut OutputSet) -> Result<Done> {
     let t = Instant::now();
-    let env = Env { ctx };
-    let mut out = (e.build)(&env, &cfg.options).with_context(|| format!("figure {}", e.id))?;
-    out.figure = out.figure.scale(cfg.options.scale);
-    let (w_in, h_in, dpi) = cfg.size;
-    out.figure = out.figure.sized(w_in, h_in, dpi);
-    out.figure = out
-        .figure
-        .meta("Title", format!("{} — {}", e.id, e.title))
-        .meta("Comment", snakephase::export::command_line());
-    let png = snakephase::render::render_png(ctx, &out.figure)
-        .with_context(|| format!("rendering {}", e.id))?;
+    let (out, png) = render_one(ctx, cfg, e)?;
     set.stage(&cfg.out_dir.join(format!("{}.png", e.id)), &png)?;
     for d in &out.data {
         let path = cfg.out_dir.join(&d.name);
@@ -200,11 +190,35 @@ fn build_one(ctx: &Context, cfg: &Config, e: &Entry, set: &mut OutputSet) -> Res
     })
 }
 
+/// Builds figure `e` as `cfg` asks (scale, size, metadata) and renders it:
+/// the figure's output and its PNG bytes.
+///
+/// # Errors
+/// Build and render failures, naming the figure.
+pub(crate) fn render_one(
+    ctx: &Context,
+    cfg: &Config,
+    e: &Entry,
+) -> Result<(FigureOutput, Vec<u8>)> {
+    let env = Env { ctx };
+    let mut out = (e.build)(&env, &cfg.options).with_context(|| format!("figure {}", e.id))?;
+    out.figure = out.figure.scale(cfg.options.scale);
+    let (w_in, h_in, dpi) = cfg.size;
+    out.figure = out.figure.sized(w_in, h_in, dpi);
+    out.figure = out
+        .figure
+        .meta("Title", format!("{} — {}", e.id, e.title))
+        .meta("Comment", snakephase::export::command_line());
+    let png = snakephase::render::render_png(ctx, &out.figure)
+        .with_context(|| format!("rendering {}", e.id))?;
+    Ok((out, png))
+}
+
 /// Runs the command.
 ///
 /// # Errors
 /// Usage errors for bad input; GPU, build and I/O failures otherwise.
-pub fn run(args: Args) -> Result<()> {
+pub(crate) fn run(args: Args) -> Result<()> {
     if args.list {
         let cat = figures::catalogue();
         let w = cat.iter().map(|e| e.id.chars().count()).max().unwrap_or(0);
@@ -468,8 +482,8 @@ fn gallery_html(done: &[Done], cfg: &Config, prov: &Provenance) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::figures::Claim;
     use snakephase::figure::Figure;
-    use snakephase::figures::Claim;
 
     fn never(_: &Env, _: &Options) -> Result<FigureOutput> {
         anyhow::bail!("not built in tests")

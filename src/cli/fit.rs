@@ -5,30 +5,30 @@
 
 use std::path::PathBuf;
 
+use crate::jobs::fit::{table1, FitJob, FitParam, FitRow, DATA_COLUMNS, SCALED_ROBOT};
 use anyhow::Result;
-use snakephase::jobs::fit::{table1, FitJob, FitParam, FitRow, DATA_COLUMNS, SCALED_ROBOT};
 
-use super::robot_args::DynamicRobotArgs;
+use super::robot_args::{DynamicRobotArgs, LinkLengthArg, LinksArg};
 use super::usage;
 
 /// The robot whose spring and damper are fitted: the dynamic model's link
 /// length, masses and inertia (the springs and dampers are the unknowns, so
 /// they are no options here). The defaults are the physically scaled robot
-/// of the sweep figures ([`snakephase::jobs::fit::SCALED_ROBOT`]).
+/// of the sweep figures ([`snakephase::model::dynamics::SCALED_ROBOT`]).
 #[derive(Debug, Clone, clap::Args)]
-pub struct FitRobotArgs {
+pub(crate) struct FitRobotArgs {
     /// Link mass M^l, kg.
     #[arg(long, allow_hyphen_values = true, default_value_t = SCALED_ROBOT.mass_link_kg)]
-    pub mass_link: f64,
+    pub(crate) mass_link: f64,
     /// Joint point mass M^j, kg.
     #[arg(long, allow_hyphen_values = true, default_value_t = SCALED_ROBOT.mass_joint_kg)]
-    pub mass_joint: f64,
+    pub(crate) mass_joint: f64,
     /// Link moment of inertia J, kg·m².
     #[arg(long, allow_hyphen_values = true, default_value_t = SCALED_ROBOT.inertia_kg_m2)]
-    pub inertia: f64,
+    pub(crate) inertia: f64,
     /// Link length R, m.
     #[arg(long, allow_hyphen_values = true, default_value_t = SCALED_ROBOT.link_length_m)]
-    pub link_length: f64,
+    pub(crate) link_length: f64,
 }
 
 impl FitRobotArgs {
@@ -39,7 +39,9 @@ impl FitRobotArgs {
             mass_link: Some(self.mass_link),
             mass_joint: Some(self.mass_joint),
             inertia: Some(self.inertia),
-            link_length: Some(self.link_length),
+            link_length: LinkLengthArg {
+                link_length: Some(self.link_length),
+            },
             ..DynamicRobotArgs::default()
         }
     }
@@ -47,43 +49,43 @@ impl FitRobotArgs {
 
 /// Arguments of `snakephase fit`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
-    /// Number of links m (3..=32).
-    #[arg(long, default_value_t = 3)]
-    pub links: usize,
+pub(crate) struct Args {
+    /// Number of links.
+    #[command(flatten)]
+    pub(crate) links: LinksArg,
     /// Measured data, CSV whose first line is the header
     /// `amplitude_deg,frequency_hz,phase_shift_s` (columns in any order,
     /// found by name; phase shift: lag of a2 behind a1, s); default: Table 1
     /// of Dear et al., IJRR 2020 (the 20° row left out: the robot did not
     /// move).
     #[arg(long, value_name = "FILE")]
-    pub data: Option<PathBuf>,
+    pub(crate) data: Option<PathBuf>,
     /// Spring bounds and start, N·m/rad: `LO:HI:START`.
     #[arg(long, default_value = "1e-4:1:0.01")]
-    pub spring_fit: String,
+    pub(crate) spring_fit: String,
     /// Damper bounds and start, N·m·s/rad: `LO:HI:START`.
     #[arg(long, default_value = "1e-5:1:0.001")]
-    pub damping_fit: String,
+    pub(crate) damping_fit: String,
     /// Most Levenberg–Marquardt iterations per start.
     #[arg(long, default_value_t = 20)]
-    pub max_iter: usize,
+    pub(crate) max_iter: usize,
     /// Starts of the fit: the given START, then STARTS − 1 more spread over
     /// the bounds (the residual has several local minima, and a local
     /// search from one start can end in a poor one); the lowest wins.
     #[arg(long, default_value_t = 4)]
-    pub starts: usize,
+    pub(crate) starts: usize,
     /// Most input periods per steady-state run.
     #[arg(long, default_value_t = 400)]
-    pub max_cycles: usize,
+    pub(crate) max_cycles: usize,
     /// Steady when the passive state changes by less than this per period.
     #[arg(long, default_value_t = 1e-6)]
-    pub steady_tol: f64,
+    pub(crate) steady_tol: f64,
     /// The robot (its spring and damper are fitted).
     #[command(flatten)]
-    pub robot: FitRobotArgs,
+    pub(crate) robot: FitRobotArgs,
     /// The fitted robot as a `simulate dynamic --config` TOML file.
     #[arg(long, value_name = "FILE")]
-    pub config_out: Option<PathBuf>,
+    pub(crate) config_out: Option<PathBuf>,
 }
 
 fn param(name: &str, text: &str) -> Result<FitParam> {
@@ -204,7 +206,7 @@ fn read_rows(path: &std::path::Path) -> Result<Vec<FitRow>> {
 /// # Errors
 /// [`super::UsageError`] for bad input (no data rows, bad bounds); model and
 /// I/O failures.
-pub fn run(a: Args) -> Result<()> {
+pub(crate) fn run(a: Args) -> Result<()> {
     let spring = param("spring-fit", &a.spring_fit)?;
     let damping = param("damping-fit", &a.damping_fit)?;
     if !(1..=200).contains(&a.max_iter)
@@ -223,7 +225,7 @@ pub fn run(a: Args) -> Result<()> {
         None => table1(),
     };
     let job = FitJob {
-        model: a.robot.dynamic().model_a1(a.links)?,
+        model: a.robot.dynamic().model_a1(a.links.get())?,
         rows,
         spring,
         damping,
@@ -307,7 +309,7 @@ mod tests {
             .try_get_matches_from(["fit"])
             .unwrap();
         let a = Args::from_arg_matches(&m).unwrap();
-        let model = a.robot.dynamic().model_a1(a.links).unwrap();
+        let model = a.robot.dynamic().model_a1(a.links.get()).unwrap();
         let p = model.params();
         let used = [
             ("--mass-link", p.mass_link_kg, SCALED_ROBOT.mass_link_kg),

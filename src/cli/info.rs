@@ -6,10 +6,10 @@ use snakephase::gpu;
 
 /// Arguments of `snakephase info`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Print the report as JSON.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
 }
 
 /// Where Mesa caches compiled shaders (`MESA_SHADER_CACHE_DIR`, else
@@ -35,7 +35,7 @@ fn shader_cache() -> String {
 /// # Errors
 /// JSON encoding failures only: a machine without adapters is reported,
 /// not an error.
-pub fn run(a: Args) -> Result<()> {
+pub(crate) fn run(a: Args) -> Result<()> {
     let adapters = gpu::enumerate_adapters();
     let cache = shader_cache();
     if a.json {

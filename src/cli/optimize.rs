@@ -5,30 +5,31 @@
 
 use std::path::PathBuf;
 
+use crate::jobs::optimize::{objective_name, OptimizeJob, Problem};
 use anyhow::Result;
-use snakephase::jobs::optimize::{objective_name, OptimizeJob, Problem};
-use snakephase::model::{Commanded, Snake};
+use snakephase::model::Commanded;
 use snakephase::optimize::objective::DEFAULT_MULTIPLIER_MARGIN;
 use snakephase::optimize::{
     DynamicProblem, KinematicProblem, Objective, OptimizeError, SearchSettings, MAX_HARMONICS,
 };
 
-use super::parse::{frame, parse_init, passive_inits, with_default, BackendArg, JointPair};
-use super::robot_args::{DynamicRobotArgs, LINK_LENGTH};
+use super::common_args::{GpuArgs, PngOut};
+use super::parse::{frame, parse_init, passive_inits, with_default};
+use super::robot_args::{DynamicRobotArgs, KinematicRobotArgs, LinksArg};
 use super::usage;
 
 /// Arguments of `snakephase optimize`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The model whose gait is optimised.
     #[command(subcommand)]
-    pub model: Model,
+    pub(crate) model: Model,
 }
 
 /// The models.
 #[derive(Debug, clap::Subcommand)]
 #[command(defer = true)]
-pub enum Model {
+pub(crate) enum Model {
     /// Kinematic model (§3): two commanded joints, each a Fourier series.
     Kinematic(KinematicArgs),
     /// Dynamic model (§4): α1 commanded, a Fourier series of frequency ω;
@@ -38,52 +39,52 @@ pub enum Model {
 
 /// Arguments of `snakephase optimize dynamic`.
 #[derive(Debug, clap::Args)]
-pub struct DynamicArgs {
-    /// Number of links m (3..=32).
-    #[arg(long)]
-    pub links: usize,
+pub(crate) struct DynamicArgs {
+    /// Number of links.
+    #[command(flatten)]
+    pub(crate) links: LinksArg,
     /// Robot parameters.
     #[command(flatten)]
-    pub robot: DynamicRobotArgs,
+    pub(crate) robot: DynamicRobotArgs,
     /// Fundamental frequency ω of the gait (rad/s).
     #[arg(long, allow_hyphen_values = true)]
-    pub omega: f64,
+    pub(crate) omega: f64,
     /// Bound B on |α1(t)| (rad).
     #[arg(long, allow_hyphen_values = true)]
-    pub amplitude_max: f64,
+    pub(crate) amplitude_max: f64,
     /// Harmonics N (1..=8).
     #[arg(long, default_value_t = 1)]
-    pub harmonics: usize,
+    pub(crate) harmonics: usize,
     /// Periods W always simulated before the settling check.
     #[arg(long, default_value_t = 4)]
-    pub warmup: usize,
+    pub(crate) warmup: usize,
     /// Periods of the optimum's figure after the warm-up.
     #[arg(long, default_value_t = 6)]
-    pub cycles: usize,
+    pub(crate) cycles: usize,
     /// What to maximise, on the settled motion.
     #[arg(long, value_enum, default_value = "speed")]
-    pub objective: ObjectiveArg,
+    pub(crate) objective: ObjectiveArg,
     #[arg(
         long,
         value_name = "link:K|com",
         default_value = "link:1",
         help = "Frame of the objective's displacement: link K's, or the links' centre of mass"
     )]
-    pub frame: String,
+    pub(crate) frame: String,
     #[arg(long, help = with_default(
         "A feasible gait's passive state contracts per period by at most 1 - this", DEFAULT_MULTIPLIER_MARGIN))]
-    pub multiplier_margin: Option<f64>,
+    pub(crate) multiplier_margin: Option<f64>,
     /// Initial angle of a passive joint, `aK=VALUE` (rad); others start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
-    pub init: Vec<String>,
+    pub(crate) init: Vec<String>,
     /// Budget, seed and outputs.
     #[command(flatten)]
-    pub search: SearchArgs,
+    pub(crate) search: SearchArgs,
 }
 
 /// What the optimisation maximises, per measured cycle.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum ObjectiveArg {
+pub(crate) enum ObjectiveArg {
     /// |Δ(x, y)| per unit time (link lengths per second; dynamic model only:
     /// the kinematic gait's period is fixed at 2π s).
     Speed,
@@ -99,7 +100,7 @@ pub enum ObjectiveArg {
 
 /// What the kinematic optimisation maximises, per period on the orbit.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum KinematicObjectiveArg {
+pub(crate) enum KinematicObjectiveArg {
     /// |Δ(x, y)| in the frame (link lengths).
     Displacement,
     /// Signed Δx in the frame (link lengths).
@@ -112,53 +113,48 @@ pub enum KinematicObjectiveArg {
 
 /// Arguments of `snakephase optimize kinematic`.
 #[derive(Debug, clap::Args)]
-pub struct KinematicArgs {
-    /// Number of links m (3..=32).
-    #[arg(long)]
-    pub links: usize,
-    /// The two commanded joints i,j (1-based).
-    #[arg(long, value_name = "I,J")]
-    pub commanded: JointPair,
-    #[arg(long, allow_hyphen_values = true, help = with_default("Link length R, m (the unit of the positions x, y)", LINK_LENGTH))]
-    pub link_length: Option<f64>,
+pub(crate) struct KinematicArgs {
+    /// The robot and its commanded pair.
+    #[command(flatten)]
+    pub(crate) robot: KinematicRobotArgs,
     /// Initial angle of a passive joint, `aK=VALUE` (rad); others start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
-    pub init: Vec<String>,
+    pub(crate) init: Vec<String>,
     /// Harmonics N per commanded joint (1..=8).
     #[arg(long)]
-    pub harmonics: usize,
+    pub(crate) harmonics: usize,
     /// Bound B on |α(t)| of each commanded joint (rad).
     #[arg(long, allow_hyphen_values = true)]
-    pub amplitude_max: f64,
+    pub(crate) amplitude_max: f64,
     /// What to maximise, per period on the gait's stable periodic orbit.
     #[arg(long, value_enum, default_value = "displacement")]
-    pub objective: KinematicObjectiveArg,
+    pub(crate) objective: KinematicObjectiveArg,
     #[arg(
         long,
         value_name = "link:K|com",
         default_value = "link:1",
         help = "Frame of the objective's displacement: link K's, or the links' centre of mass"
     )]
-    pub frame: String,
+    pub(crate) frame: String,
     /// Periods W simulated from --init before Newton finds the orbit.
     #[arg(long, default_value_t = 4)]
-    pub warmup: usize,
+    pub(crate) warmup: usize,
     /// Periods of the optimum's figure after the warm-up.
     #[arg(long, default_value_t = 6)]
-    pub cycles: usize,
+    pub(crate) cycles: usize,
     #[arg(long, help = with_default(
         "A feasible orbit's multipliers have modulus at most 1 - this", DEFAULT_MULTIPLIER_MARGIN))]
-    pub multiplier_margin: Option<f64>,
+    pub(crate) multiplier_margin: Option<f64>,
     /// Margin D on |det| of the row-normalised constraint matrix along the
     /// run. Default: 5e-3, lowered for a robot or start whose median |det|
     /// over the commanded square is below that of the 4-link robot
     /// (commanded 1,2, amplitude 0.7, a3 = 0): |det| falls about tenfold
     /// per link.
     #[arg(long, allow_hyphen_values = true)]
-    pub det_min: Option<f64>,
+    pub(crate) det_min: Option<f64>,
     /// Budget, seed and outputs.
     #[command(flatten)]
-    pub search: SearchArgs,
+    pub(crate) search: SearchArgs,
 }
 
 /// Runs `snakephase optimize`.
@@ -166,7 +162,7 @@ pub struct KinematicArgs {
 /// # Errors
 /// [`super::UsageError`] for bad input; an error when every candidate was
 /// infeasible; I/O failures.
-pub fn run(args: Args) -> Result<()> {
+pub(crate) fn run(args: Args) -> Result<()> {
     match args.model {
         Model::Kinematic(a) => run_job(kinematic_job(a)?),
         Model::Dynamic(a) => run_job(dynamic_job(a)?),
@@ -177,9 +173,9 @@ pub fn run(args: Args) -> Result<()> {
 ///
 /// # Errors
 /// A usage error naming the first problem.
-pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
-    let snake = Snake::new(a.links, a.link_length.unwrap_or(LINK_LENGTH)).map_err(usage)?;
-    let (i, j) = a.commanded.numbers();
+pub(crate) fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
+    let snake = a.robot.snake()?;
+    let (i, j) = a.robot.commanded_numbers();
     if i == j {
         return Err(usage(OptimizeError::RepeatedJoint(i)));
     }
@@ -217,8 +213,8 @@ pub fn kinematic_job(a: KinematicArgs) -> Result<OptimizeJob> {
 ///
 /// # Errors
 /// A usage error naming the first problem.
-pub fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
-    let model = a.robot.model_a1(a.links)?;
+pub(crate) fn dynamic_job(a: DynamicArgs) -> Result<OptimizeJob> {
+    let model = a.robot.model_a1(a.links.get())?;
     if !(a.omega.is_finite() && a.omega > 0.0) {
         return Err(usage(format!("--omega must be positive, got {}", a.omega)));
     }
@@ -261,28 +257,29 @@ fn objective(o: ObjectiveArg) -> Objective {
 
 /// The search's budget, seed and outputs, shared by both models.
 #[derive(Debug, clap::Args)]
-pub struct SearchArgs {
+#[command(mut_arg("png", |a| a.help("The optimum's figure (.png): its loop over the height \
+    function d(−A) and over D(−A) of the objective's row, the convergence of the search and the \
+    workspace path")))]
+pub(crate) struct SearchArgs {
     /// Most simulations.
     #[arg(long, default_value_t = SearchSettings::default().budget)]
-    pub budget: usize,
+    pub(crate) budget: usize,
     /// Seed of the search's random numbers.
     #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// The best gait, a `simulate kinematic|dynamic --config` file (.toml)
     /// for the model optimised.
     #[arg(long, value_name = "FILE")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Objective per iteration (.csv).
     #[arg(long, value_name = "FILE")]
-    pub log: Option<PathBuf>,
-    /// The optimum's figure (.png): its loop over the height function d(−A)
-    /// and over D(−A) of the objective's row, the convergence of the search
-    /// and the workspace path.
-    #[arg(long, value_name = "FILE")]
-    pub png: Option<PathBuf>,
-    /// GPU backend of the figure; WGPU_BACKEND when not given.
-    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true)]
-    pub backend: Option<BackendArg>,
+    pub(crate) log: Option<PathBuf>,
+    /// The optimum's figure.
+    #[command(flatten)]
+    pub(crate) png: PngOut,
+    /// GPU backend of the figure.
+    #[command(flatten)]
+    pub(crate) gpu: GpuArgs,
 }
 
 /// The job of a checked problem, its outputs planned.
@@ -293,7 +290,7 @@ fn finish(problem: Problem, search: SearchArgs) -> Result<OptimizeJob> {
         out,
         log,
         png,
-        backend,
+        gpu,
     } = search;
     if budget == 0 {
         return Err(usage("--budget must be at least 1"));
@@ -308,8 +305,8 @@ fn finish(problem: Problem, search: SearchArgs) -> Result<OptimizeJob> {
         settings,
         out,
         log,
-        png,
-        backend: backend.unwrap_or(BackendArg::Auto).into(),
+        png: png.path,
+        backend: gpu.backend(),
     };
     job.plan().map_err(usage)?;
     Ok(job)

@@ -4,31 +4,30 @@
 //! from harmonic-balance solutions, simulated end states and mirror
 //! images. `kinematic` (§3) lives in `orbit_kinematic`.
 
-use std::path::PathBuf;
-
+use crate::jobs::orbit::{OrbitFiles, OrbitJob, LAG_CONVENTION};
 use anyhow::Result;
 use snakephase::analysis::harmonic_balance::BalanceInput;
 use snakephase::analysis::orbit::FloquetMultiplier;
+use snakephase::gait::sinusoid_period;
 use snakephase::gait::{parse_gait, JointInput, Smoothness};
-use snakephase::jobs::orbit::{OrbitFiles, OrbitJob, LAG_CONVENTION};
-use snakephase::jobs::simulate::sinusoid_period;
 
-use super::parse::{positive, with_default, BackendArg};
-use super::robot_args::DynamicRobotArgs;
+use super::common_args::{CsvOut, GpuArgs, JsonOut, PngOut};
+use super::parse::{positive, with_default};
+use super::robot_args::{DynamicRobotArgs, LinksArg};
 use super::usage;
 
 /// Arguments of `snakephase orbit`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The model.
     #[command(subcommand)]
-    pub model: Model,
+    pub(crate) model: Model,
 }
 
 /// The models whose orbits are found.
 #[derive(Debug, clap::Subcommand)]
 #[command(defer = true)]
-pub enum Model {
+pub(crate) enum Model {
     /// Kinematic model (§3): fixed points of the passive joints' return map
     /// under a periodic gait of two commanded joints.
     Kinematic(super::orbit_kinematic::Args),
@@ -41,7 +40,7 @@ pub enum Model {
 ///
 /// # Errors
 /// [`super::UsageError`] for bad input; I/O failures.
-pub fn run(a: Args) -> Result<()> {
+pub(crate) fn run(a: Args) -> Result<()> {
     match a.model {
         Model::Kinematic(k) => super::orbit_kinematic::run(k),
         Model::Dynamic(d) => run_dynamic(d),
@@ -56,83 +55,88 @@ pub fn run(a: Args) -> Result<()> {
     harmonic - phase of a1's), rad in (-pi, pi]; positive = the passive joint peaks lag/omega \
     seconds after a1. An orbit is stable when every Floquet multiplier has modulus below 1."
 )]
-pub struct DynamicArgs {
-    /// Number of links m (3..=32).
-    #[arg(long, default_value_t = 3)]
-    pub links: usize,
+pub(crate) struct DynamicArgs {
+    /// Number of links.
+    #[command(flatten)]
+    pub(crate) links: LinksArg,
     /// Input offset A1, rad.
     #[arg(long, allow_hyphen_values = true, conflicts_with = "gait")]
-    pub offset: Option<f64>,
+    pub(crate) offset: Option<f64>,
     /// Input amplitude B1 ≥ 0, rad.
     #[arg(long, allow_hyphen_values = true, conflicts_with = "gait")]
-    pub amplitude: Option<f64>,
+    pub(crate) amplitude: Option<f64>,
     /// Input angular frequency ω > 0, rad/s.
     #[arg(long, allow_hyphen_values = true, conflicts_with = "gait")]
-    pub omega: Option<f64>,
+    pub(crate) omega: Option<f64>,
     /// Any periodic input of a1, `a1=EXPR` in t (seconds), instead of
     /// --amplitude/--omega/--offset.
     #[arg(long, value_name = "a1=EXPR", allow_hyphen_values = true)]
-    pub gait: Option<String>,
+    pub(crate) gait: Option<String>,
     #[arg(long, help = with_default(
         "Input period T, s, of a --gait", "2*pi/omega for one sinusoid, else 2*pi"))]
-    pub period: Option<f64>,
+    pub(crate) period: Option<f64>,
     /// Simulated starts K ≥ 1 (initial passive angles 0, +0.4, −0.4, … rad).
     #[arg(long, default_value_t = 3)]
-    pub starts: usize,
+    pub(crate) starts: usize,
     #[arg(
         long,
         value_name = "link:K|com",
         default_value = "link:1",
         help = "Frame of the displacement: link K's, or the links' centre of mass"
     )]
-    pub frame: String,
+    pub(crate) frame: String,
     /// Robot parameters.
     #[command(flatten)]
-    pub robot: DynamicRobotArgs,
+    pub(crate) robot: DynamicRobotArgs,
     /// Outputs.
     #[command(flatten)]
-    pub files: FilesArgs,
+    pub(crate) files: FilesArgs,
 }
 
 /// The files of `orbit kinematic|dynamic`.
 #[derive(Debug, clap::Args)]
-pub struct FilesArgs {
-    /// JSON output: the problem, key `orbits` (and `starts` for the
-    /// kinematic model).
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
-    /// CSV output, one row per orbit.
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
-    /// Figure (.png): the loop and link 1's path on the first stable orbit,
-    /// the passive joints period by period from the starts (locks and folds
-    /// marked), the multipliers in the caption.
-    #[arg(long, value_name = "FILE")]
-    pub png: Option<PathBuf>,
-    /// GPU backend of the figure; WGPU_BACKEND when not given.
-    #[arg(long, env = "WGPU_BACKEND", value_enum, ignore_case = true)]
-    pub backend: Option<BackendArg>,
+#[command(
+    mut_arg("json", |a| a.help("JSON output: the problem, key `orbits` (and `starts` for the \
+        kinematic model)")),
+    mut_arg("csv", |a| a.help("CSV output, one row per orbit")),
+    mut_arg("png", |a| a.help("Figure (.png): the loop and link 1's path on the first stable \
+        orbit, the passive joints period by period from the starts (locks and folds marked), the \
+        multipliers in the caption")),
+)]
+pub(crate) struct FilesArgs {
+    /// The problem and its orbits.
+    #[command(flatten)]
+    pub(crate) json: JsonOut,
+    /// One row per orbit.
+    #[command(flatten)]
+    pub(crate) csv: CsvOut,
+    /// The figure.
+    #[command(flatten)]
+    pub(crate) png: PngOut,
+    /// GPU backend of the figure.
+    #[command(flatten)]
+    pub(crate) gpu: GpuArgs,
 }
 
 impl FilesArgs {
     /// The job's files.
     #[must_use]
-    pub fn files(&self) -> OrbitFiles {
+    pub(crate) fn files(&self) -> OrbitFiles {
         OrbitFiles {
-            json: self.json.clone(),
-            csv: self.csv.clone(),
-            png: self.png.clone(),
-            backend: self.backend.unwrap_or(BackendArg::Auto).into(),
+            json: self.json.path.clone(),
+            csv: self.csv.path.clone(),
+            png: self.png.path.clone(),
+            backend: self.gpu.backend(),
         }
     }
 }
 
 /// Validates the arguments into a job.
-fn job(a: &DynamicArgs) -> Result<OrbitJob> {
+pub(crate) fn job(a: &DynamicArgs) -> Result<OrbitJob> {
     if a.starts == 0 || a.starts > 64 {
         return Err(usage(format!("--starts must be 1..=64, got {}", a.starts)));
     }
-    let model = a.robot.model_a1(a.links)?;
+    let model = a.robot.model_a1(a.links.get())?;
     let frame = super::parse::frame(&a.frame, model.snake())?;
     let mut job = if let Some(text) = &a.gait {
         let spec = parse_gait(text).map_err(usage)?;
@@ -263,6 +267,7 @@ fn run_dynamic(a: DynamicArgs) -> Result<()> {
     if r.orbits.is_empty() {
         eprintln!("warning: no periodic orbit found from any start");
     }
+    super::stdout::result(&[], &r.written)?;
     Ok(())
 }
 

@@ -3,15 +3,13 @@
 //! points of the passive joints' one-period return map, with their
 //! multipliers, displacement per period, and where every start ends.
 
+use crate::jobs::orbit_kinematic::{KinematicOrbitJob, MULTIPLIER_CONVENTION};
 use anyhow::Result;
 use snakephase::analysis::kinematic_orbit::{KinematicOrbitProblem, SearchOptions};
-use snakephase::jobs::orbit_kinematic::{fates_summary, KinematicOrbitJob, MULTIPLIER_CONVENTION};
-use snakephase::model::{Commanded, Snake};
-use snakephase::sim::kinematic::{DEFAULT_DET_TOL, DEFAULT_LOCK_TOL};
 
-use super::parse::{frame, passive_inits, positive, with_default, JointPair};
-use super::robot_args::LINK_LENGTH;
-use super::simulate::{commanded_inputs, PERIOD};
+use super::parse::{frame, passive_inits, positive, with_default};
+use super::robot_args::{EventArgs, KinematicRobotArgs};
+use super::sim_args::{commanded_inputs, PERIOD};
 use super::usage;
 
 /// Default lattice starts per passive joint.
@@ -27,52 +25,42 @@ const MAX_STARTS: usize = 243;
     is below 1). Starts that reach no orbit end at a lock (a passive joint at ±pi, Fig 6) or \
     at the singular set."
 )]
-pub struct Args {
-    #[arg(long, default_value_t = 3, help = "Number of links m (3..=32)")]
-    pub links: usize,
-    #[arg(
-        long,
-        value_name = "I,J",
-        default_value = "1,2",
-        help = "The two commanded joints i,j (1-based, 1,2 or a1,a2)"
-    )]
-    pub commanded: JointPair,
+pub(crate) struct Args {
+    /// The robot and its commanded pair.
+    #[command(flatten)]
+    pub(crate) robot: KinematicRobotArgs,
     /// Gait of a commanded joint, `aK=EXPR` in t (seconds); one per
     /// commanded joint, periodic with the period.
     #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
-    pub gait: Vec<String>,
+    pub(crate) gait: Vec<String>,
     #[arg(long, help = with_default("Gait period T, s", "2*pi"))]
-    pub period: Option<f64>,
+    pub(crate) period: Option<f64>,
     /// Initial angle of a passive joint, `aK=VALUE` (rad): the first start,
     /// iterated as a simulation would run it; others start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
-    pub init: Vec<String>,
+    pub(crate) init: Vec<String>,
     #[arg(long, value_name = "N", default_value_t = PER_AXIS,
         help = "Lattice starts per passive joint, evenly in [-(pi-0.5), pi-0.5]")]
-    pub starts: usize,
+    pub(crate) starts: usize,
     #[arg(
         long,
         value_name = "link:K|com",
         default_value = "link:1",
         help = "Frame of the displacement: link K's, or the links' centre of mass"
     )]
-    pub frame: String,
-    #[arg(long, help = with_default("Link length R, m (the unit of the positions x, y)", LINK_LENGTH))]
-    pub link_length: Option<f64>,
-    #[arg(long, help = with_default("Singular-configuration event: |det/det_0| threshold", DEFAULT_DET_TOL))]
-    pub det_tol: Option<f64>,
-    #[arg(long, help = with_default("Locking event: distance from ±pi, rad", DEFAULT_LOCK_TOL))]
-    pub lock_tol: Option<f64>,
+    pub(crate) frame: String,
+    /// The events that end a start.
+    #[command(flatten)]
+    pub(crate) events: EventArgs,
     /// Outputs.
     #[command(flatten)]
-    pub files: super::orbit::FilesArgs,
+    pub(crate) files: super::orbit::FilesArgs,
 }
 
 /// Validates the arguments into a job.
-fn job(a: &Args) -> Result<KinematicOrbitJob> {
-    let snake = Snake::new(a.links, a.link_length.unwrap_or(LINK_LENGTH)).map_err(usage)?;
-    let (i, j) = a.commanded.numbers();
-    let cmd = Commanded::new(&snake, i, j).map_err(usage)?;
+pub(crate) fn job(a: &Args) -> Result<KinematicOrbitJob> {
+    let snake = a.robot.snake()?;
+    let cmd = a.robot.commanded(&snake)?;
     let period = positive("period", a.period.unwrap_or(PERIOD))?;
     let inputs = commanded_inputs(&snake, cmd, &a.gait, 2.0 * period)?;
     let mut pb = KinematicOrbitProblem::new(snake, cmd, inputs, period);
@@ -82,14 +70,14 @@ fn job(a: &Args) -> Result<KinematicOrbitJob> {
         )));
     }
     pb.frame = frame(&a.frame, &snake)?;
-    if let Some(d) = a.det_tol {
-        pb.det_tol = positive("det-tol", d)?;
-        if pb.det_tol >= 1.0 {
+    if let Some(d) = a.events.det_tol()? {
+        if d >= 1.0 {
             return Err(usage(format!("--det-tol {d} must be below 1")));
         }
+        pb.det_tol = d;
     }
-    if let Some(l) = a.lock_tol {
-        pb.lock_tol = positive("lock-tol", l)?;
+    if let Some(l) = a.events.lock_tol()? {
+        pb.lock_tol = l;
     }
     let passive = pb.passive();
     let init = passive_inits(&snake, &passive, &a.init, "a3=0.5")?;
@@ -136,16 +124,16 @@ fn job(a: &Args) -> Result<KinematicOrbitJob> {
 ///
 /// # Errors
 /// [`super::UsageError`] for bad input; I/O failures.
-pub fn run(a: Args) -> Result<()> {
+pub(crate) fn run(a: Args) -> Result<()> {
     let job = job(&a)?;
-    let s = job.run()?;
+    let (s, written) = job.run()?;
     outln!("# {MULTIPLIER_CONVENTION}");
     outln!(
         "# {} periodic orbits; {} starts (the initial state and a {}-per-joint lattice): {}",
         s.orbits.len(),
         s.starts.len(),
         job.per_axis,
-        fates_summary(&s)
+        s.fates_summary()
     );
     for (k, o) in s.orbits.iter().enumerate() {
         let state: Vec<String> = o
@@ -170,7 +158,8 @@ pub fn run(a: Args) -> Result<()> {
         );
     }
     if s.orbits.is_empty() {
-        eprintln!("warning: no periodic orbit found: {}", fates_summary(&s));
+        eprintln!("warning: no periodic orbit found: {}", s.fates_summary());
     }
+    super::stdout::result(&[], &written)?;
     Ok(())
 }

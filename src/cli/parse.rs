@@ -13,14 +13,14 @@ use super::usage;
 
 /// Help text `text` followed by `[default: value]`: the default is stated
 /// once, by the constant passed here, and shown once.
-pub fn with_default(text: &str, value: impl fmt::Display) -> String {
+pub(crate) fn with_default(text: &str, value: impl fmt::Display) -> String {
     format!("{text} [default: {value}]")
 }
 
 /// `--precision` of GPU field passes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum PrecisionArg {
+pub(crate) enum PrecisionArg {
     /// 32-bit floats (every adapter).
     F32,
     /// 64-bit floats (adapters with SHADER_F64).
@@ -39,7 +39,7 @@ impl From<PrecisionArg> for Precision {
 /// `--backend` of the GPU context.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum BackendArg {
+pub(crate) enum BackendArg {
     /// Vulkan (lavapipe on a machine without a GPU).
     #[value(alias = "vk")]
     Vulkan,
@@ -64,11 +64,11 @@ impl From<BackendArg> for Backend {
 /// as `--commanded` takes them on every command. In a config file it is a
 /// two-element array (`[1, 2]` or `["a1", "a2"]`) or the same text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct JointPair(pub Joint, pub Joint);
+pub(crate) struct JointPair(pub Joint, pub Joint);
 
 impl JointPair {
     /// The 1-based joint numbers.
-    pub fn numbers(self) -> (usize, usize) {
+    pub(crate) fn numbers(self) -> (usize, usize) {
         (self.0.number(), self.1.number())
     }
 }
@@ -146,14 +146,14 @@ impl<'de> Deserialize<'de> for JointPair {
 /// One value for every joint or one per joint (`1` or `1,0.5,2`); in a
 /// config file a number or an array.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PerJoint(pub Vec<f64>);
+pub(crate) struct PerJoint(pub Vec<f64>);
 
 impl PerJoint {
     /// The `joints` values: the single value repeated, or the list as given.
     ///
     /// # Errors
     /// A usage error naming `--name` when the count is neither 1 nor `joints`.
-    pub fn values(&self, name: &str, joints: usize) -> anyhow::Result<Vec<f64>> {
+    pub(crate) fn values(&self, name: &str, joints: usize) -> anyhow::Result<Vec<f64>> {
         match self.0.len() {
             1 => Ok(vec![self.0[0]; joints]),
             n if n == joints => Ok(self.0.clone()),
@@ -206,12 +206,29 @@ impl<'de> Deserialize<'de> for PerJoint {
     }
 }
 
+/// `--init aK=VALUE`: [`parse_joint_value`] for the initial angles.
+///
+/// # Errors
+/// As [`parse_joint_value`].
+pub(crate) fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
+    parse_joint_value("--init", text, example)
+}
+
 /// Parses `aK=VALUE` (a constant expression, `pi` allowed) as given to
-/// `--init`; `example` shows the form in the error message.
-pub fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
+/// `flag` (`--init`, `--init-rate`); `example` shows the form in the
+/// error message.
+///
+/// # Errors
+/// A usage error naming `flag` for text of another form, a VALUE that is
+/// not a constant or not finite.
+pub(crate) fn parse_joint_value(
+    flag: &str,
+    text: &str,
+    example: &str,
+) -> anyhow::Result<(usize, f64)> {
     let bad = || {
         usage(format!(
-            "--init '{text}' is not of the form aK=VALUE (e.g. {example})"
+            "{flag} '{text}' is not of the form aK=VALUE (e.g. {example})"
         ))
     };
     let (lhs, rhs) = text.split_once('=').ok_or_else(bad)?;
@@ -222,13 +239,13 @@ pub fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
         .ok_or_else(bad)?;
     let e = snakephase::expr::Expr::parse(rhs.trim(), &[]).map_err(|e| match e {
         snakephase::expr::ExprError::UnknownVariable { var, .. } => usage(format!(
-            "--init '{text}': unknown variable '{var}': VALUE must be a constant (numbers, pi, arithmetic)"
+            "{flag} '{text}': unknown variable '{var}': VALUE must be a constant (numbers, pi, arithmetic)"
         )),
-        e => usage(format!("--init '{text}': {e}")),
+        e => usage(format!("{flag} '{text}': {e}")),
     })?;
     let v = e.eval(|_| f64::NAN);
     if !v.is_finite() {
-        return Err(usage(format!("--init '{text}' is not a finite number")));
+        return Err(usage(format!("{flag} '{text}' is not a finite number")));
     }
     Ok((k, v))
 }
@@ -239,7 +256,7 @@ pub fn parse_init(text: &str, example: &str) -> anyhow::Result<(usize, f64)> {
 /// # Errors
 /// A usage error for a malformed text, a joint the robot lacks, or a
 /// commanded joint.
-pub fn passive_inits(
+pub(crate) fn passive_inits(
     snake: &snakephase::model::Snake,
     passive: &[usize],
     texts: &[String],
@@ -263,7 +280,7 @@ pub fn passive_inits(
 ///
 /// # Errors
 /// A usage error for text that names no frame or a link beyond the robot.
-pub fn frame(
+pub(crate) fn frame(
     text: &str,
     snake: &snakephase::model::Snake,
 ) -> anyhow::Result<snakephase::sim::frame::BodyFrame> {
@@ -273,7 +290,7 @@ pub fn frame(
 }
 
 /// `v` if it is positive and finite, else a usage error naming `--name`.
-pub fn positive(name: &str, v: f64) -> anyhow::Result<f64> {
+pub(crate) fn positive(name: &str, v: f64) -> anyhow::Result<f64> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
@@ -285,7 +302,7 @@ pub fn positive(name: &str, v: f64) -> anyhow::Result<f64> {
 
 /// `v` if it is finite and within `[lo, hi]`, else a usage error naming
 /// `--name` and the range (the physically meaningful values of the option).
-pub fn finite_in(name: &str, v: f64, lo: f64, hi: f64) -> anyhow::Result<f64> {
+pub(crate) fn finite_in(name: &str, v: f64, lo: f64, hi: f64) -> anyhow::Result<f64> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
@@ -301,7 +318,7 @@ pub fn finite_in(name: &str, v: f64, lo: f64, hi: f64) -> anyhow::Result<f64> {
 
 /// `n` if it is within `[lo, hi]`, else a usage error naming `--name`:
 /// counts (grid points, levels, sweep points, steps) that bound the work.
-pub fn count_in<N>(name: &str, n: N, lo: N, hi: N) -> anyhow::Result<N>
+pub(crate) fn count_in<N>(name: &str, n: N, lo: N, hi: N) -> anyhow::Result<N>
 where
     N: PartialOrd + fmt::Display + Copy,
 {
@@ -313,14 +330,14 @@ where
 }
 
 /// The most contour levels a field figure draws (`--contours`).
-pub const MAX_CONTOURS: usize = 1000;
+pub(crate) const MAX_CONTOURS: usize = 1000;
 
 /// The most gait cycles a per-cycle summary covers (`--t-end` / `--period`).
-pub const MAX_CYCLES: f64 = 1e6;
+pub(crate) const MAX_CYCLES: f64 = 1e6;
 
 /// Checks a per-cycle summary's `period` (s) against the run's `t_end` (s):
 /// a positive, normal period giving at most [`MAX_CYCLES`] cycles.
-pub fn cycles_bound(t_end: f64, period: f64) -> anyhow::Result<f64> {
+pub(crate) fn cycles_bound(t_end: f64, period: f64) -> anyhow::Result<f64> {
     let period = positive("period", period)?;
     let cycles = t_end / period;
     if period.is_normal() && cycles.is_finite() && cycles <= MAX_CYCLES {
@@ -335,7 +352,7 @@ pub fn cycles_bound(t_end: f64, period: f64) -> anyhow::Result<f64> {
 
 /// A memory budget in MiB (`--memory-budget-mib`) as bytes, refusing 0 and
 /// values whose byte count overflows.
-pub fn budget_bytes(name: &str, mib: u64) -> anyhow::Result<u64> {
+pub(crate) fn budget_bytes(name: &str, mib: u64) -> anyhow::Result<u64> {
     match mib.checked_mul(1 << 20) {
         Some(b) if mib > 0 => Ok(b),
         _ => Err(usage(format!(
@@ -347,7 +364,7 @@ pub fn budget_bytes(name: &str, mib: u64) -> anyhow::Result<u64> {
 
 /// `Ok` when `bytes` (an estimate of what `what` needs) fits in the memory
 /// available now, else a usage error saying how much it needs.
-pub fn fits_in_memory(what: &str, bytes: u64) -> anyhow::Result<()> {
+pub(crate) fn fits_in_memory(what: &str, bytes: u64) -> anyhow::Result<()> {
     snakephase::export::check_memory(what, bytes).map_err(usage)
 }
 

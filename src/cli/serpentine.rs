@@ -7,10 +7,11 @@ use std::path::PathBuf;
 use anyhow::Result;
 use rayon::prelude::*;
 
+use super::common_args::CsvOut;
 use super::parse::{count_in, finite_in};
 use super::usage;
+use crate::jobs::serpentine as serp;
 use snakephase::export;
-use snakephase::jobs::serpentine as serp;
 use snakephase::serpentine::delta_opt::{self, DeltaRow};
 use snakephase::serpentine::friction::{self, FrictionSnake, SweepSettings};
 use snakephase::serpentine::linkage::{self, Fit, Sinusoid};
@@ -18,16 +19,16 @@ use snakephase::serpentine::pd::{self, PdJoint};
 
 /// Arguments of `snakephase serpentine`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Which computation.
     #[command(subcommand)]
-    pub what: What,
+    pub(crate) what: What,
 }
 
 /// The serpentine subcommands.
 #[derive(Debug, clap::Subcommand)]
 #[command(defer = true)]
-pub enum What {
+pub(crate) enum What {
     /// δ_opt(N) (maximiser of k_δ, eq 2) against its three approximations.
     Delta(DeltaArgs),
     /// Steady state and transient of the PD-driven joint (Sec. II).
@@ -40,18 +41,20 @@ pub enum What {
 
 /// Arguments of `serpentine delta`.
 #[derive(Debug, clap::Args)]
-pub struct DeltaArgs {
+#[command(mut_arg("csv", |a| a.help("Write N,delta_exact,delta_taylor2,delta_taylor4,delta_asym,err_taylor2,err_taylor4,err_asym")))]
+pub(crate) struct DeltaArgs {
     /// Link counts LO:HI (inclusive) or one N; 3 ≤ N ≤ 10000.
     #[arg(long, default_value = "3:100")]
-    pub links: String,
-    /// Write N,delta_exact,delta_taylor2,delta_taylor4,delta_asym,err_taylor2,err_taylor4,err_asym.
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
+    pub(crate) links: String,
+    /// The table.
+    #[command(flatten)]
+    pub(crate) csv: CsvOut,
 }
 
 /// Arguments of `serpentine pd`.
 #[derive(Debug, clap::Args)]
-pub struct PdArgs {
+#[command(mut_arg("csv", |a| a.help("Write t,phi,phi_steady,phi_ref")))]
+pub(crate) struct PdArgs {
     /// Link mass m, kg (`--mass` also accepted).
     #[arg(
         long = "mass-link",
@@ -59,7 +62,7 @@ pub struct PdArgs {
         value_name = "MASS_LINK",
         default_value_t = 0.2
     )]
-    pub mass: f64,
+    pub(crate) mass: f64,
     /// Link length L, m; I = mL²/12 (`--length` also accepted).
     #[arg(
         long = "link-length",
@@ -67,72 +70,74 @@ pub struct PdArgs {
         value_name = "LINK_LENGTH",
         default_value_t = 0.1
     )]
-    pub length: f64,
+    pub(crate) length: f64,
     /// Proportional gain k_p, N·m/rad.
     #[arg(long, default_value_t = 1.0)]
-    pub kp: f64,
+    pub(crate) kp: f64,
     /// Derivative gain k_d, N·m·s/rad.
     #[arg(long, default_value_t = 0.005)]
-    pub kd: f64,
+    pub(crate) kd: f64,
     /// Commanded amplitude α, rad.
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
-    pub alpha: f64,
+    pub(crate) alpha: f64,
     /// Commanded angular frequency ω, rad/s (= 2π × frequency in Hz).
     #[arg(long, default_value_t = 10.0)]
-    pub omega: f64,
+    pub(crate) omega: f64,
     /// Phase offset ε, rad.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub epsilon: f64,
+    pub(crate) epsilon: f64,
     /// Simulated time, s; when not given, 14 time constants of the
     /// transient plus three drive periods (over which the steady state is
     /// fitted).
     #[arg(long)]
-    pub duration: Option<f64>,
+    pub(crate) duration: Option<f64>,
     /// RK4 step, s; when not given, one that resolves the drive and the
     /// fastest mode.
     #[arg(long)]
-    pub dt: Option<f64>,
-    /// Write t,phi,phi_steady,phi_ref.
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
+    pub(crate) dt: Option<f64>,
+    /// The table.
+    #[command(flatten)]
+    pub(crate) csv: CsvOut,
 }
 
 /// Arguments of `serpentine linkage`.
 #[derive(Debug, clap::Args)]
-pub struct LinkageArgs {
+#[command(mut_arg("csv", |a| a.help("Write N,link_length,total_length,area_error,relative_error,lower_bound")))]
+pub(crate) struct LinkageArgs {
     /// Sinusoid amplitude A.
     #[arg(long, default_value_t = 1.0)]
-    pub amplitude: f64,
+    pub(crate) amplitude: f64,
     /// Sinusoid wavelength λ.
     #[arg(long, default_value_t = 4.0)]
-    pub wavelength: f64,
+    pub(crate) wavelength: f64,
     /// Link counts LO:HI (inclusive) or one N; 2 ≤ N ≤ 4096.
     #[arg(long, default_value = "2:256")]
-    pub links: String,
+    pub(crate) links: String,
     /// inscribed (joints on the curve) or tangent (total length = arc length).
     #[arg(long, default_value = "inscribed", value_parser = ["inscribed", "tangent"])]
-    pub fit: String,
-    /// Write N,link_length,total_length,area_error,relative_error,lower_bound.
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
+    pub(crate) fit: String,
+    /// The table.
+    #[command(flatten)]
+    pub(crate) csv: CsvOut,
 }
 
 /// Arguments of `serpentine friction-sweep`.
 #[derive(Debug, clap::Args)]
-pub struct FrictionArgs {
+#[command(mut_arg("csv", |a| a.help("Write N,delta_sim,delta_opt,diff,rel_diff,speed_max,speed_at_delta_opt")))]
+pub(crate) struct FrictionArgs {
     /// Link counts LO:HI (inclusive) or one N; 3 ≤ N ≤ 64.
     #[arg(long, default_value = "3:20")]
-    pub links: String,
+    pub(crate) links: String,
     /// Interior δ grid points in (0, π).
     #[arg(long, default_value_t = 60)]
-    pub grid: usize,
+    pub(crate) grid: usize,
     /// Joint amplitude α, rad (0.2 keeps N·α below 2π up to N = 31; at 0.5
     /// the body of N ≥ 18 coils through itself, which nothing here forbids).
     #[arg(long, default_value_t = 0.2, allow_hyphen_values = true)]
-    pub alpha: f64,
+    pub(crate) alpha: f64,
     /// Angular frequency ω, rad/s (= 2π × frequency in Hz).
     #[arg(long, default_value_t = 1.0)]
-    pub omega: f64,
+    pub(crate) omega: f64,
     /// Link length L, m (`--length` also accepted).
     #[arg(
         long = "link-length",
@@ -140,7 +145,7 @@ pub struct FrictionArgs {
         value_name = "LINK_LENGTH",
         default_value_t = 0.14
     )]
-    pub length: f64,
+    pub(crate) length: f64,
     /// Link mass m, kg; 0 = quasi-static model (`--mass` also accepted).
     #[arg(
         long = "mass-link",
@@ -148,38 +153,38 @@ pub struct FrictionArgs {
         value_name = "MASS_LINK",
         default_value_t = 1.0
     )]
-    pub mass: f64,
+    pub(crate) mass: f64,
     /// Tangential viscous coefficient c_t, N·s/m.
     #[arg(long, default_value_t = 1.0)]
-    pub ct: f64,
+    pub(crate) ct: f64,
     /// Normal viscous coefficient c_n, N·s/m.
     #[arg(long, default_value_t = 10.0)]
-    pub cn: f64,
+    pub(crate) cn: f64,
     /// Periods simulated before measuring.
     #[arg(long, default_value_t = 2)]
-    pub settle: usize,
+    pub(crate) settle: usize,
     /// Periods measured.
     #[arg(long, default_value_t = 3)]
-    pub periods: usize,
+    pub(crate) periods: usize,
     /// Minimum RK4 steps per period.
     #[arg(long, default_value_t = 200)]
-    pub steps: usize,
+    pub(crate) steps: usize,
     /// Golden-section refinement tolerance on δ, rad (0: grid only).
     #[arg(long, default_value_t = 1e-3)]
-    pub refine_tol: f64,
-    /// Write N,delta_sim,delta_opt,diff,rel_diff,speed_max,speed_at_delta_opt.
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
+    pub(crate) refine_tol: f64,
+    /// The table.
+    #[command(flatten)]
+    pub(crate) csv: CsvOut,
     /// Write every grid point: N,delta,speed.
     #[arg(long, value_name = "FILE")]
-    pub sweep_csv: Option<PathBuf>,
+    pub(crate) sweep_csv: Option<PathBuf>,
 }
 
 /// Parses `LO:HI` (inclusive) or `N`, requiring LO ≥ `min` and LO ≤ HI ≤ `max`.
 ///
 /// # Errors
 /// A [`super::UsageError`] naming the problem.
-pub fn parse_links(s: &str, min: usize, max: usize) -> Result<(usize, usize)> {
+pub(crate) fn parse_links(s: &str, min: usize, max: usize) -> Result<(usize, usize)> {
     let p = |t: &str| -> Result<usize> {
         t.trim()
             .parse()
@@ -238,7 +243,7 @@ fn write_all(mut set: export::OutputSet, tables: &[(Option<&PathBuf>, String)]) 
 ///
 /// # Errors
 /// Bad input as [`super::UsageError`]; I/O failures otherwise.
-pub fn run(args: Args) -> Result<()> {
+pub(crate) fn run(args: Args) -> Result<()> {
     match args.what {
         What::Delta(a) => run_delta(&a),
         What::Pd(a) => run_pd(&a),
@@ -249,10 +254,10 @@ pub fn run(args: Args) -> Result<()> {
 
 fn run_delta(a: &DeltaArgs) -> Result<()> {
     let (lo, hi) = parse_links(&a.links, 3, delta_opt::MAX_DELTA_OPT_LINKS)?;
-    let set = plan(&[("--csv", a.csv.as_ref())])?;
+    let set = plan(&[("--csv", a.csv.path.as_ref())])?;
     let rows = delta_opt::delta_table(lo, hi).map_err(usage)?;
-    if a.csv.is_some() {
-        write_all(set, &[(a.csv.as_ref(), serp::delta_csv(&rows))])?;
+    if a.csv.path.is_some() {
+        write_all(set, &[(a.csv.path.as_ref(), serp::delta_csv(&rows))])?;
     }
     let m = delta_opt::max_errors(&rows);
     outln!("delta_opt(N) for N = {lo}..{hi}: largest relative errors");
@@ -293,7 +298,7 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     };
     check("duration", a.duration)?;
     check("dt", a.dt)?;
-    let set = plan(&[("--csv", a.csv.as_ref())])?;
+    let set = plan(&[("--csv", a.csv.path.as_ref())])?;
     let period = std::f64::consts::TAU / joint.omega_rad_s;
     // Default: the transient down to e^-14, then three drive periods to fit.
     let duration = a
@@ -316,8 +321,11 @@ fn run_pd(a: &PdArgs) -> Result<()> {
     let fit_amp = fs.hypot(fc);
     // Phase of the fit relative to φ_ref = α sin(ωt + ε).
     let fit_phase = fc.atan2(fs) - joint.epsilon_rad;
-    if a.csv.is_some() {
-        write_all(set, &[(a.csv.as_ref(), serp::pd_csv(&joint, &samples))])?;
+    if a.csv.path.is_some() {
+        write_all(
+            set,
+            &[(a.csv.path.as_ref(), serp::pd_csv(&joint, &samples))],
+        )?;
     }
     let measured = pd::measured_decay_rate(&joint, &samples, 1e-9 * joint.alpha_rad.abs());
     let sup = joint.supplement_decay_rates();
@@ -357,13 +365,13 @@ fn run_linkage(a: &LinkageArgs) -> Result<()> {
     let (lo, hi) = parse_links(&a.links, 2, 4096)?;
     linkage::check_links_work(lo, hi).map_err(usage)?;
     let how = Fit::parse(&a.fit).ok_or_else(|| usage(format!("unknown --fit '{}'", a.fit)))?;
-    let set = plan(&[("--csv", a.csv.as_ref())])?;
+    let set = plan(&[("--csv", a.csv.path.as_ref())])?;
     let fits: Vec<linkage::LinkageFit> = (lo..=hi)
         .into_par_iter()
         .map(|n| linkage::fit(&s, n, how))
         .collect::<std::result::Result<_, _>>()?;
-    if a.csv.is_some() {
-        write_all(set, &[(a.csv.as_ref(), serp::linkage_csv(&s, &fits))])?;
+    if a.csv.path.is_some() {
+        write_all(set, &[(a.csv.path.as_ref(), serp::linkage_csv(&s, &fits))])?;
     }
     let series: Vec<(f64, f64)> = fits
         .iter()
@@ -420,7 +428,7 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
     }
     let set = plan(&[
         ("--sweep-csv", a.sweep_csv.as_ref()),
-        ("--csv", a.csv.as_ref()),
+        ("--csv", a.csv.path.as_ref()),
     ])?;
     let st = SweepSettings {
         grid: a.grid,
@@ -443,7 +451,7 @@ fn run_friction(a: &FrictionArgs) -> Result<()> {
         set,
         &[
             (a.sweep_csv.as_ref(), serp::friction_grid_csv(&grid)),
-            (a.csv.as_ref(), serp::friction_optima_csv(&optima)),
+            (a.csv.path.as_ref(), serp::friction_optima_csv(&optima)),
         ],
     )?;
     outln!(

@@ -7,88 +7,102 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::jobs::simulate::{self as sim_job, DynamicJob, SimOutputs};
+use crate::jobs::Stages;
 use anyhow::Result;
 use serde::Deserialize;
 use snakephase::gait::{parse_gaits, Smoothness};
-use snakephase::jobs::simulate::{self as sim_job, DynamicJob, SimOutputs};
-use snakephase::jobs::Stages;
 use snakephase::sim::dynamic::DEFAULT_BAUMGARTE_PER_SEC;
 
+use super::common_args::TimingArgs;
 use super::config::{impl_merge, merged};
-use super::parse::{parse_init, with_default};
-use super::robot_args::DynamicRobotArgs;
-use super::simulate::{print_stages, print_timing, progress_bar, RunArgs};
+use super::parse::{parse_init, parse_joint_value, with_default};
+use super::robot_args::{DynamicRobotArgs, LinksArg};
+use super::sim_args::{print_stages, print_timing, progress_bar, RunArgs, PERIOD};
 use super::usage;
-
-/// Default number of links of the dynamic model.
-const LINKS: usize = 4;
 
 /// Arguments of `snakephase simulate dynamic`. Every option can also come
 /// from `--config FILE.toml` (same names, `-` as `_`); flags override it.
 #[derive(Debug, Default, clap::Args, Deserialize)]
 #[serde(default)]
-pub struct DynamicArgs {
+pub(crate) struct DynamicArgs {
     /// TOML file with any of the options below; unknown keys are rejected.
     #[arg(long, value_name = "FILE")]
     #[serde(skip)]
-    pub config: Option<PathBuf>,
-    #[arg(long, help = with_default("Number of links m (3..=32)", LINKS))]
-    pub links: Option<usize>,
+    pub(crate) config: Option<PathBuf>,
+    /// Number of links.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub(crate) links: LinksArg,
     /// Gait of THE commanded joint, `aK=EXPR` in t (s), e.g.
     /// `a1=0.3*cos(0.5*t)`; exactly one. Its angle and rate must be
     /// continuous (the dynamics take its acceleration): signum, floor,
     /// round, ceil, trunc, fract and the kinks of abs, min and max are
     /// refused.
     #[arg(long = "gait", value_name = "aK=EXPR", allow_hyphen_values = true)]
-    pub gait: Vec<String>,
+    pub(crate) gait: Vec<String>,
     /// Initial angle of a passive joint `aK=VALUE` (rad); others start at 0.
     #[arg(long = "init", value_name = "aK=VALUE", allow_hyphen_values = true)]
-    pub init: Vec<String>,
+    pub(crate) init: Vec<String>,
+    /// Initial rate of a passive joint `aK=VALUE` (rad/s); others start at
+    /// 0. Without it the run starts from rest (an impulsive start with the
+    /// input's rate); with it the start's velocities are the consistent
+    /// ones nearest to the rates given (kinetic-energy metric), as `orbit
+    /// dynamic` lifts its states.
+    #[arg(
+        long = "init-rate",
+        value_name = "aK=VALUE",
+        allow_hyphen_values = true
+    )]
+    pub(crate) init_rate: Vec<String>,
+    /// Start on the first stable orbit of an `orbit dynamic --json` file:
+    /// the passive joints' angles and rates of its `state` at t = 0. The
+    /// orbit must be of the same robot and gait (the file's command line
+    /// says which); a gait other than the file's is refused. Not with
+    /// --init or --init-rate.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["init", "init_rate"])]
+    pub(crate) from_orbit: Option<PathBuf>,
     /// Robot parameters.
     #[command(flatten)]
     #[serde(flatten)]
-    pub robot: DynamicRobotArgs,
+    pub(crate) robot: DynamicRobotArgs,
     #[arg(long, help = with_default(
         "Baumgarte rate β of the constraint stabilisation, 1/s", DEFAULT_BAUMGARTE_PER_SEC))]
-    pub baumgarte: Option<f64>,
+    pub(crate) baumgarte: Option<f64>,
     /// Integration and outputs (the CSV carries the joint rates).
     #[command(flatten)]
     #[serde(flatten)]
-    pub run: RunArgs,
+    pub(crate) run: RunArgs,
     /// Joint rates (rad/s) in the CSV: always there for the dynamic model;
     /// accepted so that a kinematic command line runs unchanged.
     #[arg(long)]
-    pub rates: bool,
+    pub(crate) rates: bool,
     /// A frame besides link 1's for the summary's per-cycle displacement
     /// and body-velocity integral: `link:K` or `com`; the CSV stays link
     /// 1's pose.
     #[arg(long, value_name = "link:K|com")]
-    pub frame: Option<String>,
-    /// `.npy` output, shape (samples, 4 + (m−1) + 3m): t, x, y, θ, every
-    /// joint angle, then (x, y, θ) of every link centre in the world frame.
-    #[arg(long, value_name = "FILE")]
-    pub npy: Option<PathBuf>,
-    /// Print stage times.
-    #[arg(long)]
-    #[serde(skip)]
-    pub timing: bool,
+    pub(crate) frame: Option<String>,
+    /// Stage times.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub(crate) timing: TimingArgs,
 }
 
 impl_merge!(DynamicArgs {
-    opt: links, baumgarte, npy, frame;
-    list: gait, init;
+    opt: baumgarte, frame, from_orbit;
+    list: gait, init, init_rate;
     switch: rates;
-    nested: robot, run;
-    own: config, timing;
+    nested: links, robot, run, timing;
+    own: config;
 });
 
 /// The checked configuration of one dynamic run.
 #[derive(Debug, Clone)]
-pub struct DynamicConfig {
+pub(crate) struct DynamicConfig {
     /// The run.
-    pub job: DynamicJob,
+    pub(crate) job: DynamicJob,
     /// Its files.
-    pub outputs: SimOutputs,
+    pub(crate) outputs: SimOutputs,
 }
 
 impl DynamicConfig {
@@ -97,10 +111,10 @@ impl DynamicConfig {
     ///
     /// # Errors
     /// [`super::UsageError`] describing the first problem.
-    pub fn from_args(flags: DynamicArgs) -> Result<Self> {
+    pub(crate) fn from_args(flags: DynamicArgs) -> Result<Self> {
         let config = flags.config.clone();
         let a = merged(flags, config.as_deref(), &["config", "timing"])?;
-        let snake = a.robot.snake(a.links.unwrap_or(LINKS))?;
+        let snake = a.robot.snake(a.links.get())?;
         let t_end = a.run.t_end()?;
         let mut specs = parse_gaits(&a.gait).map_err(usage)?;
         let spec = match specs.len() {
@@ -134,6 +148,32 @@ impl DynamicConfig {
             }
             b0[j.index()] = v;
         }
+        let passive: Vec<usize> = (0..snake.joints())
+            .filter(|&j| j != joint.index())
+            .collect();
+        let mut passive_rates = None;
+        if !a.init_rate.is_empty() {
+            let mut rates = vec![0.0; passive.len()];
+            for t in &a.init_rate {
+                let (k, v) = parse_joint_value("--init-rate", t, "a2=0.5")?;
+                let j = snake.joint(k).map_err(usage)?;
+                let Some(pos) = passive.iter().position(|&p| p == j.index()) else {
+                    return Err(usage(format!(
+                        "--init-rate {j}: the joint is commanded; its gait sets its rate"
+                    )));
+                };
+                rates[pos] = v;
+            }
+            passive_rates = Some(rates);
+        }
+        if let Some(path) = &a.from_orbit {
+            let (angles, rates) =
+                super::orbit_start::orbit_state(path, &snake, &passive, &spec.text, &spec.input)?;
+            for (&j, v) in passive.iter().zip(angles) {
+                b0[j] = v;
+            }
+            passive_rates = Some(rates);
+        }
         let options = a.run.options(t_end)?;
         let baumgarte = a.baumgarte.unwrap_or(DEFAULT_BAUMGARTE_PER_SEC);
         if !(baumgarte.is_finite() && baumgarte >= 0.0) {
@@ -148,14 +188,14 @@ impl DynamicConfig {
             .transpose()?;
         // A single sinusoid's own period unless one is given.
         let period_secs = match a.run.period {
-            None => sim_job::sinusoid_period(&spec.input).unwrap_or(super::simulate::PERIOD),
+            None => snakephase::gait::sinusoid_period(&spec.input).unwrap_or(PERIOD),
             Some(_) => a.run.period()?,
         };
         let outputs = SimOutputs {
-            csv: a.run.csv,
+            csv: a.run.csv.path,
             rates: true,
             summary: a.run.summary,
-            npy: a.npy,
+            npy: a.run.npy.path,
             drawing: a.run.draw.drawing()?,
         };
         // Every output path is checked before any work.
@@ -165,6 +205,7 @@ impl DynamicConfig {
                 model,
                 input: Arc::new(spec.input),
                 b0_rad: b0,
+                passive_rates,
                 t_end_secs: t_end,
                 options,
                 baumgarte_per_sec: baumgarte,
@@ -180,8 +221,8 @@ impl DynamicConfig {
 ///
 /// # Errors
 /// [`super::UsageError`] for bad input; I/O and simulation failures.
-pub fn run(a: DynamicArgs) -> Result<()> {
-    let timing = a.timing;
+pub(crate) fn run(a: DynamicArgs) -> Result<()> {
+    let timing = a.timing.timing;
     let t0 = Instant::now();
     let cfg = DynamicConfig::from_args(a)?;
     let t_cfg = t0.elapsed();
@@ -194,10 +235,8 @@ pub fn run(a: DynamicArgs) -> Result<()> {
     let mut stages = Stages::default();
     let drawn = sim_job::draw(&view, &cfg.outputs, &progress_bar(), &mut stages)?;
     let t_draw = t0.elapsed();
-    cfg.job.finish(&run, &cfg.outputs, set, drawn)?;
-    if !cfg.outputs.any() {
-        outln!("{}", sim_job::one_line(&view)?);
-    }
+    let written = cfg.job.finish(&run, &cfg.outputs, set, drawn)?;
+    super::stdout::result(&[sim_job::one_line(&view)?], &written)?;
     if timing {
         print_timing(t_cfg, t_sim - t_cfg, t0.elapsed() - t_draw, &run.trajectory);
         print_stages(&stages);

@@ -22,7 +22,7 @@ const MAX_BYTES: u64 = 2 << 30;
 /// # Errors
 /// A usage error for an unreadable file, one without the joints' columns
 /// or values, or a robot of another size.
-pub fn slices_from(
+pub(crate) fn slices_from(
     path: &Path,
     snake: &Snake,
     cmd: Commanded,

@@ -3,15 +3,14 @@
 //! to CSV. Arguments become a
 //! checked [`snakephase::analysis::sweep::Sweep`] before any work.
 
-use std::path::PathBuf;
-
 use anyhow::Result;
 
 use snakephase::analysis::sweep::{self, PointStatus, Sweep, SweepPoint};
 use snakephase::sim::integrator::Options;
 
+use super::common_args::{CsvOut, TimingArgs};
 use super::parse::with_default;
-use super::robot_args::DynamicRobotArgs;
+use super::robot_args::{DynamicRobotArgs, LinksArg};
 use super::usage;
 
 /// Default input frequency of an amplitude sweep, Hz.
@@ -21,16 +20,16 @@ const AMPLITUDE_DEG: f64 = 55.0;
 
 /// Arguments of `snakephase sweep`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Which parameter to sweep.
     #[command(subcommand)]
-    pub kind: Kind,
+    pub(crate) kind: Kind,
 }
 
 /// The sweeps.
 #[derive(Debug, clap::Subcommand)]
 #[command(defer = true)]
-pub enum Kind {
+pub(crate) enum Kind {
     /// Sweep the input amplitude at a fixed frequency (Fig 20, Table 1 top).
     Amplitude {
         /// Amplitudes B1 in degrees (balance and orbit take rad): `a,b,c` or
@@ -59,33 +58,34 @@ pub enum Kind {
 
 /// Options shared by both sweeps.
 #[derive(Debug, clap::Args)]
-pub struct Common {
-    /// Number of links m (3..=32).
-    #[arg(long, default_value_t = 3)]
-    pub links: usize,
+#[command(mut_arg("csv", |a| a.required(true)))]
+pub(crate) struct Common {
+    /// Number of links.
+    #[command(flatten)]
+    pub(crate) links: LinksArg,
     /// Input offset, degrees.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub offset_deg: f64,
+    pub(crate) offset_deg: f64,
     /// Most input periods per run: a run stops earlier once steady; a run
     /// that hits the cap is reported as `not_settled`.
     #[arg(long, alias = "cycles", default_value_t = sweep::MAX_CYCLES)]
-    pub max_cycles: usize,
+    pub(crate) max_cycles: usize,
     /// Steady when the passive joint angles and rates change by less than
     /// this over one period (rad, rad/s).
     #[arg(long, default_value_t = sweep::STEADY_TOL)]
-    pub steady_tol: f64,
+    pub(crate) steady_tol: f64,
     /// Robot parameters.
     #[command(flatten)]
-    pub robot: DynamicRobotArgs,
+    pub(crate) robot: DynamicRobotArgs,
     /// Relative tolerance of the integrator.
     #[arg(long, default_value = "1e-8")]
-    pub rtol: f64,
-    /// CSV output.
-    #[arg(long, value_name = "FILE")]
-    pub csv: PathBuf,
-    /// Print the wall time.
-    #[arg(long)]
-    pub timing: bool,
+    pub(crate) rtol: f64,
+    /// CSV output (required).
+    #[command(flatten)]
+    pub(crate) csv: CsvOut,
+    /// The sweep's time.
+    #[command(flatten)]
+    pub(crate) timing: TimingArgs,
 }
 
 /// The most points one sweep runs (each a simulation to steady state).
@@ -143,7 +143,7 @@ fn parse_list(name: &str, text: &str) -> Result<Vec<f64>> {
 }
 
 fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
-    let model = common.robot.model_a1(common.links)?;
+    let model = common.robot.model_a1(common.links.get())?;
     if !(2..=100_000).contains(&common.max_cycles) {
         return Err(usage(format!(
             "--max-cycles must be in 2..=100000, got {}",
@@ -178,7 +178,7 @@ fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
 ///
 /// # Errors
 /// [`super::UsageError`] for bad input; I/O failures.
-pub fn run(args: Args) -> Result<()> {
+pub(crate) fn run(args: Args) -> Result<()> {
     let (sweep, common) = match &args.kind {
         Kind::Amplitude {
             amplitudes_deg,
@@ -222,8 +222,14 @@ pub fn run(args: Args) -> Result<()> {
             (build(common, pts)?, common)
         }
     };
+    // Required by clap: never missing here.
+    let csv = common
+        .csv
+        .path
+        .as_deref()
+        .ok_or_else(|| usage("--csv FILE is required"))?;
     let t0 = std::time::Instant::now();
-    let results = snakephase::jobs::sweep::run(&sweep, &common.csv, true)?;
+    let (results, written) = crate::jobs::sweep::run(&sweep, csv, true)?;
     let failed = results.iter().filter(|r| r.is_err()).count();
     let count = |s: fn(&PointStatus) -> bool| {
         results
@@ -253,12 +259,18 @@ pub fn run(args: Args) -> Result<()> {
             results.len()
         );
     }
-    if common.timing {
+    if common.timing.timing {
         eprintln!(
             "timing: {} runs in {:.3} s",
             results.len(),
             t0.elapsed().as_secs_f64()
         );
     }
+    let settled = results.len() - failed - folded - unsettled;
+    let line = format!(
+        "{} runs: {settled} settled, {folded} folded, {unsettled} not settled, {failed} failed",
+        results.len()
+    );
+    super::stdout::result(&[line], &written)?;
     Ok(())
 }

@@ -8,19 +8,19 @@ use anyhow::Result;
 use super::{
     eval_fields, field_csv, fmt_num, squashed, valid_values, Claim, Env, FigureOutput, Options,
 };
-use crate::field::{Axis, BodyRow, Component, ShapeGrid};
-use crate::figures::kit::fields::{angle_units, field_figure, sinusoid_loop, FieldPanelOptions};
-use crate::model::{Commanded, Snake};
+use snakephase::field::{Axis, BodyRow, Component, ShapeGrid};
+use snakephase::model::{Commanded, Snake};
+use snakephase::plots::fields::{angle_units, field_figure, sinusoid_loop, FieldPanelOptions};
 
 /// Half-width of the shape-space window (rad), chosen: the paper's axes are
 /// not given in the text; ±π/2 keeps the singular line α1 = α2 = ±π out.
-pub const HALF_RANGE_RAD: f64 = PI / 2.0;
+pub(crate) const HALF_RANGE_RAD: f64 = PI / 2.0;
 
 /// Builds Fig 4.
 ///
 /// # Errors
 /// GPU failures.
-pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     let snake = Snake::new(3, 1.0)?;
     let cmd = Commanded::new(&snake, 1, 2)?;
     let n = opts.res;

@@ -10,14 +10,12 @@ use super::{
     dj_on_slice, field_csv, fmt_num, regular_only, regular_values, squashed, Claim, Env,
     FigureOutput, Options,
 };
-use crate::field::Slice;
-use crate::figure::{Figure, Layer, ScalarGrid};
-use crate::figures::kit::fields::{
-    angle_units, field_figure, quantile_contours, sequential_from_zero, FieldPanelOptions,
-};
+use snakephase::field::Slice;
+use snakephase::figure::{Figure, Layer, ScalarGrid};
+use snakephase::plots::fields::{angle_units, field_figure, quantile_contours, FieldPanelOptions};
 
 /// ε of the slice α3 = π − ε (chosen; the paper says "a small positive number").
-pub const EPS_RAD: f64 = 0.05;
+pub(crate) const EPS_RAD: f64 = 0.05;
 
 /// Grid cells (Chebyshev distance) around a masked point in which no
 /// contour is drawn: the field is steep there and the lines pile up.
@@ -60,7 +58,7 @@ fn dilated_mask(g: &ScalarGrid, cells: usize) -> ScalarGrid {
 ///
 /// # Errors
 /// GPU failures.
-pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     // i = 1 on a 4-link robot: grid axes α1, α2; α3 = π − ε is the slice.
     let n = opts.res;
     let (dj, det) = dj_on_slice(env, opts, (1, 2), 3, Slice::constant(PI - EPS_RAD))?;
@@ -71,7 +69,7 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     };
     let shown = squashed(&regular_only(&fields[0], &det));
     let figure = field_figure(&[shown], &fopts).title("Fig 5: dJ_3 at α_3 = π − ε");
-    let figure = sequential_from_zero(quantile_contours(angle_units(figure), fopts.contours));
+    let figure = quantile_contours(angle_units(figure), fopts.contours);
     let figure = contours_clear_of_mask(figure, CONTOUR_MASK_CELLS);
     let vals = regular_values(&fields[0], &det, 0);
     let min = vals.iter().map(|v| v.2).fold(f64::INFINITY, f64::min);

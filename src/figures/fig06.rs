@@ -6,10 +6,10 @@ use std::f64::consts::PI;
 
 use anyhow::Context as _;
 
-use super::kit::sim::{self as simkit, claim, kinematic, open, sinusoid};
+use super::simkit::{self as simkit, claim, kinematic, open, sinusoid};
 use super::{fmt_num, Env, FigureOutput, Options};
-use crate::figure::{Anchor, Layer, Legend, Markers, Panel, Polyline, Rgba, TextLabel};
-use crate::sim::{Ending, Trajectory};
+use snakephase::figure::{Anchor, Layer, Legend, Markers, Panel, Polyline, Rgba, TextLabel};
+use snakephase::sim::{Ending, Trajectory};
 
 /// α_3(0) (rad): the paper says only that α_3 "starts out very close to π".
 const A3_INIT: f64 = 2.8;
@@ -20,7 +20,7 @@ const A3_INIT: f64 = 2.8;
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let t_end = 40.0;
     let dt = if opts.quick { 0.05 } else { 0.01 };
     let run = |phi: f64| {
@@ -150,7 +150,7 @@ fn mark_lock(p: Panel, tl: &Trajectory, t_end: f64) -> Panel {
     let label = TextLabel {
         pos: [t_secs + 0.015 * t_end, PI - 0.7],
         text: format!("lock, t = {t_secs:.2} s"),
-        size: crate::figure::text::DEFAULT_FONT_EM,
+        size: snakephase::figure::text::DEFAULT_FONT_EM,
         color: red,
         anchor: Anchor::Left,
     };

@@ -8,7 +8,7 @@ use anyhow::Context as _;
 
 use super::simkit::{self, claim, kinematic, nums, open, sinusoid};
 use super::{DataFile, Env, FigureOutput, Options};
-use crate::figure::Figure;
+use snakephase::figure::Figure;
 
 /// One input of the decay scan: α_1 = A_1 cos t + o,
 /// α_2 = A_2 cos(t + φ) − o (amplitudes A rad, lead φ rad of α_2, offset o rad).
@@ -115,7 +115,7 @@ fn decay_scan(quick: bool) -> (usize, usize, usize, usize, usize) {
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let t_end = 60.0;
     let dt = if opts.quick { 0.05 } else { 0.01 };
     // Six links: Fig 7 shows three passive joints α_3..α_5, so m = 6 (a

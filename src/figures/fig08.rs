@@ -5,11 +5,13 @@ use std::f64::consts::PI;
 
 use anyhow::Context as _;
 
-use super::kit::sim::{self as simkit, claim, kinematic, nums, open, sinusoid};
+use super::simkit::{self as simkit, claim, kinematic, nums, open, sinusoid};
 use super::{fmt_num, Env, FigureOutput, Options};
-use crate::figure::{Anchor, Figure, Layer, Markers, Panel, PlotAxis, Polyline, Rgba, TextLabel};
-use crate::figures::kit::robot::{robot_row, snapshot};
-use crate::model::Snake;
+use snakephase::figure::{
+    Anchor, Figure, Layer, Markers, Panel, PlotAxis, Polyline, Rgba, TextLabel,
+};
+use snakephase::model::Snake;
+use snakephase::plots::robot::{robot_row, snapshot};
 
 /// Builds Fig 8 and checks the zig-zag: over the last cycle the joint
 /// offsets alternate in sign (+, −, +, −), and the drawn snapshot has
@@ -17,7 +19,7 @@ use crate::model::Snake;
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let t_end = if opts.quick { 20.0 } else { 30.0 };
     let dt = 0.02;
     let run = kinematic(
@@ -166,7 +168,7 @@ fn joint_key(at: [f64; 2], dy: f64) -> Vec<Layer> {
         out.push(Layer::Text(TextLabel {
             pos: [at[0] + 0.25, p[1]],
             text: text.into(),
-            size: crate::figure::text::DEFAULT_FONT_EM,
+            size: snakephase::figure::text::DEFAULT_FONT_EM,
             color: Rgba::DARK,
             anchor: Anchor::Left,
         }));

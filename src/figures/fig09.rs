@@ -6,17 +6,17 @@ use anyhow::Result;
 use super::{
     dj_on_slice, field_csv, fmt_num, regular_values, squashed, Claim, Env, FigureOutput, Options,
 };
-use crate::field::Slice;
-use crate::figures::kit::fields::{angle_units, field_figure, FieldPanelOptions};
+use snakephase::field::Slice;
+use snakephase::plots::fields::{angle_units, field_figure, FieldPanelOptions};
 
 /// ε of the slice (chosen; "a small positive number").
-pub const EPS_RAD: f64 = 0.05;
+pub(crate) const EPS_RAD: f64 = 0.05;
 
 /// Builds Fig 9.
 ///
 /// # Errors
 /// GPU failures.
-pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     // i = 2 on a 4-link robot: axes α1, α3; α2 = ½(α1 + α3) − ε.
     let n = opts.res;
     let slice = Slice::Affine {

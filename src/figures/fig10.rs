@@ -6,9 +6,9 @@ use std::f64::consts::PI;
 
 use anyhow::Context as _;
 
-use super::kit::sim::{self as simkit, claim, kinematic, nums, open, sinusoid};
+use super::simkit::{self as simkit, claim, kinematic, nums, open, sinusoid};
 use super::{fmt_num, Env, FigureOutput, Options};
-use crate::sim::Ending;
+use snakephase::sim::Ending;
 
 /// α_2(0) (rad), chosen: the offset the stable case settles to.
 const A2_INIT: f64 = -0.4;
@@ -19,7 +19,7 @@ const A2_INIT: f64 = -0.4;
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let t_end = if opts.quick { 20.0 } else { 40.0 };
     let dt = if opts.quick { 0.05 } else { 0.01 };
     let run = |phi: f64| {

@@ -7,11 +7,11 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 
-use super::kit::sim::{self as simkit, claim, kinematic, nums, sinusoid};
+use super::simkit::{self as simkit, claim, kinematic, nums, sinusoid};
 use super::{Env, FigureOutput, Options};
-use crate::figure::{Figure, Rgba};
-use crate::gait::shaping::Shaping;
-use crate::sim::kinematic::CommandInput;
+use snakephase::figure::{Figure, Rgba};
+use snakephase::gait::shaping::Shaping;
+use snakephase::sim::kinematic::CommandInput;
 
 /// Controller parameters (chosen; the paper gives none): a_d, φ_2, k_p.
 const A_D: f64 = 0.0;
@@ -25,7 +25,7 @@ const CYCLES: usize = 4;
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let period = 2.0 * PI;
     let t_end = CYCLES as f64 * period;
     let dt = if opts.quick { 0.02 } else { 0.01 };
@@ -51,8 +51,8 @@ pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
         offs.push(simkit::mean_amp(tr, 1, t0, t1).map_or(0.0, |s| s.0));
         dth.push(theta_at(t1) - theta_at(t0));
     }
-    let decreasing =
-        tr.ending == crate::sim::Ending::Completed && offs.windows(2).all(|w| w[1] < w[0] - 0.02);
+    let decreasing = tr.ending == snakephase::sim::Ending::Completed
+        && offs.windows(2).all(|w| w[1] < w[0] - 0.02);
     let rot_ok = dth[0] < -0.1 && dth[CYCLES - 1].abs() < 0.03;
 
     let series = simkit::joint_series(tr, &[1, 2, 3], &[1, 3])

@@ -7,19 +7,19 @@ use std::f64::consts::PI;
 use anyhow::Result;
 
 use super::{eval_fields, fmt_num, Claim, Env, FigureOutput, Options};
-use crate::field::{Axis, BodyRow, Component, ShapeGrid};
-use crate::figure::{Anchor, Layer, Markers, Panel, Polyline, Quiver, Rgba, TextLabel};
-use crate::figures::kit::fields::{angle_units, field_figure, FieldPanelOptions};
-use crate::model::{Commanded, Snake};
+use snakephase::field::{Axis, BodyRow, Component, ShapeGrid};
+use snakephase::figure::{Anchor, Layer, Markers, Panel, Polyline, Quiver, Rgba, TextLabel};
+use snakephase::model::{Commanded, Snake};
+use snakephase::plots::fields::{angle_units, field_figure, FieldPanelOptions};
 
 /// Where the trajectory crosses α1 = α2 (rad), chosen.
-pub const CROSSING_RAD: f64 = 0.6;
+pub(crate) const CROSSING_RAD: f64 = 0.6;
 
 /// Builds Fig 12.
 ///
 /// # Errors
 /// GPU failures, or the model failing off the singular line.
-pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     let snake = Snake::new(3, 1.0)?;
     let cmd = Commanded::new(&snake, 1, 2)?;
     // An even number of points keeps grid points off the singular line.
@@ -64,7 +64,7 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     // Claim: along the crossing direction d = (1, −1)/√2 the integrand
     // −A_x · d stays bounded while |A_x| blows up, i.e. the field becomes
     // perpendicular to d at α1 = α2. Measured at distances δ from the line.
-    let mut rows = crate::export::Table::new(&["delta_rad", "norm_A_x", "A_x_dot_d", "ratio"]);
+    let mut rows = snakephase::export::Table::new(&["delta_rad", "norm_A_x", "A_x_dot_d", "ratio"]);
     let mut ratios = Vec::new();
     for delta in [1e-2, 1e-3, 1e-4] {
         let b = [CROSSING_RAD + delta, CROSSING_RAD - delta];

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use anyhow::Context as _;
 
-use super::kit::sim::{self as simkit, claim, nums, sinusoid};
+use super::simkit::{self as simkit, claim, nums, sinusoid};
 use super::{Env, FigureOutput, Options};
 
 /// Builds Fig 13 and checks: springs off → α_2's last-period offset drifts
@@ -14,7 +14,7 @@ use super::{Env, FigureOutput, Options};
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let t_end = 80.0;
     let dt = if opts.quick { 0.1 } else { 0.05 };
     let omega = 0.5;

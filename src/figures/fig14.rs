@@ -5,7 +5,7 @@
 //! The curve is the harmonic balance of §4.2 (eq 20) with N chosen per
 //! point by convergence (N = 3 where it agrees with N = 7 to 1e-3 rad,
 //! else N = 7), each point's stability from the Floquet multipliers of
-//! the periodic orbit it seeds ([`crate::analysis::orbit::shoot`]); the
+//! the periodic orbit it seeds ([`snakephase::analysis::orbit::shoot`]); the
 //! points are the stable periodic orbits (true steady states) found by
 //! shooting from the balance solution and from a simulated end state.
 //! Lag convention: lag = wrap(φ_2 − φ_1) ((−π, π], continued along each
@@ -17,29 +17,31 @@ use std::sync::Arc;
 use anyhow::Result;
 
 use super::{fmt_num, Claim, DataFile, Env, FigureOutput, Options};
-use crate::analysis::harmonic_balance::{solve, BalanceInput, BalanceOptions, BalanceSolution};
-use crate::analysis::orbit::{
+use snakephase::analysis::harmonic_balance::{
+    solve, BalanceInput, BalanceOptions, BalanceSolution,
+};
+use snakephase::analysis::orbit::{
     find_orbits, shoot, start_from_balance, steady_state, Orbit, OrbitProblem, ShootOptions,
     SteadyOptions,
 };
-use crate::figure::{
+use snakephase::figure::{
     Anchor, Figure, Layer, Legend, MarkerShape, Markers, Panel, PlotAxis, Polyline, Rgba, TextLabel,
 };
-use crate::gait::Sinusoid;
-use crate::model::dynamics::{DynamicModel, DynamicParams};
-use crate::model::{Joint, Snake};
-use crate::numerics::wrap_angle;
+use snakephase::gait::Sinusoid;
+use snakephase::model::dynamics::{DynamicModel, DynamicParams};
+use snakephase::model::{Joint, Snake};
+use snakephase::numerics::wrap_angle;
 
 /// Agreement asked of the stable balance branch and the steady states
 /// found by shooting (rad).
-pub const AGREE_RAD: f64 = 1e-3;
+pub(crate) const AGREE_RAD: f64 = 1e-3;
 
 /// A steady state whose α2 offset is below this (rad) is the symmetric
 /// orbit; above it, one of a symmetry-broken mirror pair.
-pub const SYMMETRIC_OFFSET_RAD: f64 = 1e-3;
+pub(crate) const SYMMETRIC_OFFSET_RAD: f64 = 1e-3;
 
 /// N = 3 is used where it agrees with N = 7 to this (rad).
-pub const N_AGREE_RAD: f64 = 1e-3;
+pub(crate) const N_AGREE_RAD: f64 = 1e-3;
 
 fn model() -> Result<DynamicModel> {
     Ok(DynamicModel::new(
@@ -224,7 +226,7 @@ struct Fork {
 }
 
 /// Bracket width to which the loss of stability is bisected (in x).
-pub const FORK_TOL: f64 = 1e-4;
+pub(crate) const FORK_TOL: f64 = 1e-4;
 
 /// Where the curve's stability changes from stable to unstable: bisection
 /// on the sign of |μ|_max − 1 of the orbit seeded by the balance solution
@@ -351,8 +353,8 @@ fn lin(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 fn draw(
     specs: &[(&str, &str, Vec<f64>); 2],
     data: &[PanelData],
-) -> (Vec<Panel>, crate::export::Table) {
-    let mut csv = crate::export::Table::new(&[
+) -> (Vec<Panel>, snakephase::export::Table) {
+    let mut csv = snakephase::export::Table::new(&[
         "sweep",
         "x",
         "lag_balance_rad_continued",
@@ -447,7 +449,7 @@ fn draw(
         if !pair.points.is_empty() {
             panel = panel.layer(Layer::Markers(pair));
         }
-        if let Some(Fork { x: xp, lag: yp, .. }) = d.fork {
+        if let Some(Fork { x: xp, .. }) = d.fork {
             panel = panel
                 .layer(Layer::Polyline(
                     Polyline::new(vec![[xp, ylo], [xp, yhi]])
@@ -455,8 +457,10 @@ fn draw(
                         .width(1.0)
                         .dash(3.0, 3.0),
                 ))
+                // In the head room above every lag drawn (the data end at
+                // `hi`), left of the fork's line: clear of the curves.
                 .layer(Layer::Text(TextLabel {
-                    pos: [xp, yp],
+                    pos: [xp, hi + 1.4 * pad],
                     text: format!("pitchfork ω ≈ {xp:.3}  "),
                     size: 11.0,
                     color: Rgba::DARK,
@@ -472,7 +476,7 @@ fn draw(
 ///
 /// # Errors
 /// A balance that does not converge or a simulation that fails.
-pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let (n_curve, n_sim) = if opts.quick { (8, 2) } else { (40, 5) };
     let specs: [(&str, &str, Vec<f64>); 2] = [
         ("B1", "B_1 (rad)", lin(0.1, 1.0, n_curve)),

@@ -7,20 +7,20 @@ use std::f64::consts::PI;
 use anyhow::Result;
 
 use super::{eval_fields, fmt_num, squashed, Claim, Env, FigureOutput, Options};
-use crate::analysis::bvi::loop_integral;
-use crate::field::{Axis, BodyRow, Component, ShapeGrid};
-use crate::figure::{Layer, Legend, Polyline, Rgba};
-use crate::figures::kit::fields::{angle_units, field_figure, sinusoid_loop, FieldPanelOptions};
-use crate::model::{Commanded, Snake};
+use snakephase::analysis::bvi::loop_integral;
+use snakephase::field::{Axis, BodyRow, Component, ShapeGrid};
+use snakephase::figure::{Layer, Legend, Polyline, Rgba};
+use snakephase::model::{Commanded, Snake};
+use snakephase::plots::fields::{angle_units, field_figure, sinusoid_loop, FieldPanelOptions};
 
 /// Joint magnitude of both gaits (rad), chosen ("the same input magnitude").
-pub const AMP_RAD: f64 = 0.6;
+pub(crate) const AMP_RAD: f64 = 0.6;
 
 /// Builds Fig 15.
 ///
 /// # Errors
 /// GPU failures, or a loop meeting a singular configuration.
-pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     // Eq 4 is the connection of links 1..3; the 3-link model gives it.
     let snake = Snake::new(3, 1.0)?;
     let cmd = Commanded::new(&snake, 1, 2)?;
@@ -36,7 +36,7 @@ pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     let mut figure = angle_units(field_figure(&shown, &fopts))
         .title("Fig 15: gaits of phase 150° and 80° over dA_x");
     let mut zetas = Vec::new();
-    let mut csv = crate::export::Table::new(&["phase_deg", "zeta_x", "zeta_y", "zeta_theta"]);
+    let mut csv = snakephase::export::Table::new(&["phase_deg", "zeta_x", "zeta_y", "zeta_theta"]);
     for (deg, color) in [(150.0_f64, Rgba::BLACK), (80.0, Rgba::PALETTE[3])] {
         // α1 = a sin t, α2 = a sin(t − φ): α2 lags α1 by φ.
         let pts = sinusoid_loop(0.0, AMP_RAD, 0.0, AMP_RAD, -deg.to_radians(), 400);

@@ -4,13 +4,13 @@
 
 use anyhow::Context as _;
 
-use super::kit::sim::{self as simkit, claim, nums, reference_line};
+use super::simkit::{self as simkit, claim, nums, reference_line};
 use super::{fmt_num, Env, FigureOutput, Options};
-use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
-use crate::gait::stabilizing::Stabilizing;
-use crate::sim::closed_loop::{self, CycleRecord};
-use crate::sim::integrator::Options as SimOptions;
-use crate::sim::Trajectory;
+use snakephase::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
+use snakephase::gait::stabilizing::Stabilizing;
+use snakephase::sim::closed_loop::{self, CycleRecord};
+use snakephase::sim::integrator::Options as SimOptions;
+use snakephase::sim::Trajectory;
 
 /// Number of controller cycles (the claim needs all of them, quick mode too).
 const CYCLES: usize = 80;
@@ -18,7 +18,7 @@ const CYCLES: usize = 80;
 /// The controller of Fig 16: ω = 1 rad/s, α_2 driven to offset −0.2 rad
 /// and magnitude 0.4 rad, gain 0.6, magnitude clamp 1 rad (all chosen; the
 /// paper gives none).
-pub const CONTROLLER: Stabilizing = Stabilizing {
+pub(crate) const CONTROLLER: Stabilizing = Stabilizing {
     omega: 1.0,
     target_offset_rad: -0.2,
     target_magnitude_rad: 0.4,
@@ -41,7 +41,7 @@ fn theta_at(tr: &Trajectory, t: f64) -> f64 {
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let ctrl = CONTROLLER;
     let model = simkit::unit_model(4, None)?;
     let run = closed_loop::run(&ctrl, &model, (0.2, 0.2), CYCLES, &SimOptions::default())
@@ -272,7 +272,7 @@ fn path_panel(tr: &Trajectory, early: &Trajectory, late: &Trajectory) -> Panel {
 /// One row per cycle: start time, command, α_2's harmonic, α_3's offset
 /// and the turning Δθ (s, rad).
 fn cycles_csv(records: &[CycleRecord], dtheta: &[f64]) -> Vec<u8> {
-    let mut t = crate::export::Table::new(&[
+    let mut t = snakephase::export::Table::new(&[
         "cycle",
         "t_start_s",
         "cmd_offset_rad",
@@ -298,4 +298,43 @@ fn cycles_csv(records: &[CycleRecord], dtheta: &[f64]) -> Vec<u8> {
         );
     }
     t.into_bytes()
+}
+
+#[cfg(test)]
+mod tests {
+    use snakephase::model::dynamics::{DynamicModel, DynamicParams};
+    use snakephase::model::{Joint, Snake};
+    use snakephase::sim::closed_loop;
+    use snakephase::sim::integrator::Options;
+
+    /// Fig 16: a four-link robot starts with α1 centred near 0.2 rad with about
+    /// that magnitude; the controller moves α2 to the third quadrant with a
+    /// larger magnitude (target offset −0.2, magnitude 0.4). After 80 cycles α2
+    /// is within 0.01 rad of both targets, and α3 follows with a negative
+    /// offset.
+    #[test]
+    fn controller_converges_to_target_offset_and_magnitude() {
+        let snake = Snake::new(4, 1.0).unwrap();
+        let model =
+            DynamicModel::new(snake, DynamicParams::unit(3), Joint::new(1).unwrap()).unwrap();
+        // The controller of Fig 16.
+        let ctrl = super::CONTROLLER;
+        let run = closed_loop::run(&ctrl, &model, (0.2, 0.2), 80, &Options::default()).unwrap();
+        let rec = &run.cycles;
+        let first = rec[0];
+        assert!(
+            first.offset_a2_rad > 0.05,
+            "starts in the first quadrant: {first:?}"
+        );
+        let last = rec.last().unwrap();
+        // The stitched trajectory covers every cycle, 200 samples a period.
+        let period = 2.0 * std::f64::consts::PI;
+        assert_eq!(run.trajectory.len(), 80 * 200 + 1);
+        assert!((run.trajectory.t_secs.last().unwrap() - 80.0 * period).abs() < 1e-9);
+        assert!((last.offset_a2_rad + 0.2).abs() < 0.01, "{last:?}");
+        assert!((last.magnitude_a2_rad - 0.4).abs() < 0.01, "{last:?}");
+        assert!(last.offset_last_rad < -0.1, "α3 follows: {last:?}");
+        // The command itself moved: larger magnitude, lower offset (Fig 16 top).
+        assert!(last.command.0 < 0.0 && last.command.1 > 0.3, "{last:?}");
+    }
 }

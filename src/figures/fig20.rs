@@ -5,8 +5,8 @@
 use super::simkit::{self, claim, nums};
 use super::sweepfig;
 use super::{DataFile, Env, FigureOutput, Options};
-use crate::analysis::sweep::SweepPoint;
-use crate::figure::Figure;
+use snakephase::analysis::sweep::SweepPoint;
+use snakephase::figure::Figure;
 
 /// Builds Fig 20 and checks the paper's statements: the loops turn from the
 /// −α_1–α_2 diagonal toward the α_1–α_2 diagonal as the amplitude grows
@@ -15,7 +15,7 @@ use crate::figure::Figure;
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let amps = [20.0, 30.0, 40.0, 50.0, 60.0, 70.0];
     let f = 0.3;
     let points: Vec<SweepPoint> = amps

@@ -5,8 +5,8 @@
 use super::simkit::{self, claim, nums};
 use super::sweepfig;
 use super::{DataFile, Env, FigureOutput, Options};
-use crate::analysis::sweep::SweepPoint;
-use crate::figure::{Figure, Layer};
+use snakephase::analysis::sweep::SweepPoint;
+use snakephase::figure::{Figure, Layer};
 
 /// Builds Fig 21 and checks the paper's statements: with rising frequency
 /// the loops become anti-aligned with the α_1–α_2 diagonal (ρ decreases)
@@ -14,7 +14,7 @@ use crate::figure::{Figure, Layer};
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let freqs = [0.2, 0.4, 0.6, 0.8, 1.0];
     let amp = 55f64.to_radians();
     let points: Vec<SweepPoint> = freqs

@@ -5,8 +5,8 @@
 use super::simkit::{self, claim, nums};
 use super::sweepfig;
 use super::{fmt_num, DataFile, Env, FigureOutput, Options};
-use crate::analysis::sweep::SweepPoint;
-use crate::figure::Figure;
+use snakephase::analysis::sweep::SweepPoint;
+use snakephase::figure::Figure;
 
 /// Amplitude sweep frequency (Hz) and frequency sweep amplitude (deg),
 /// chosen where the unit-parameter model's lag is near a quarter period.
@@ -18,7 +18,7 @@ const FREQ_SWEEP_DEG: f64 = 30.0;
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let (cycles, spc) = if opts.quick {
         (80, 40)
     } else {

@@ -7,10 +7,10 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 
-use super::kit::sim::{self as simkit, claim, nums};
+use super::simkit::{self as simkit, claim, nums};
 use super::{Env, FigureOutput, Options};
-use crate::figure::{Figure, Rgba};
-use crate::gait::stabilizing::BlendedSinusoid;
+use snakephase::figure::{Figure, Rgba};
+use snakephase::gait::stabilizing::BlendedSinusoid;
 
 /// Builds Fig 23 and checks: α_2's per-cycle offset rises with α_1's, and
 /// the path curvature |Δθ|/distance per cycle in the last cycle exceeds the
@@ -18,7 +18,7 @@ use crate::gait::stabilizing::BlendedSinusoid;
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let omega = 1.0;
     let period = 2.0 * PI / omega;
     let cycles = 12usize;

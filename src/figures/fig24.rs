@@ -1,7 +1,7 @@
 //! Fig 24: navigation around an obstacle. A 4-link dynamic robot driven at
 //! α_1 = a(t) + A cos t with the offset a(t) in three segments (positive:
 //! turn away; negative: cancel the heading change; zero: straight on),
-//! stitched by C² transitions ([`crate::gait::Piecewise`]). The obstacle
+//! stitched by C² transitions ([`snakephase::gait::Piecewise`]). The obstacle
 //! sits on the path of the unmodified (zero-offset) gait.
 
 use std::f64::consts::PI;
@@ -9,11 +9,11 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 
-use super::kit::sim::{self as simkit, claim, sinusoid};
+use super::simkit::{self as simkit, claim, sinusoid};
 use super::{fmt_num, Env, FigureOutput, Options};
-use crate::figure::{Figure, Layer, Panel, PlotAxis, Polyline, Rgba, Shape};
-use crate::gait::{JointInput, Piecewise};
-use crate::sim::Trajectory;
+use snakephase::figure::{Figure, Layer, Panel, PlotAxis, Polyline, Rgba, Shape};
+use snakephase::gait::{JointInput, Piecewise};
+use snakephase::sim::Trajectory;
 
 /// Amplitude (rad), segment offsets (rad), segment starts (s), transition (s).
 const AMP: f64 = 0.4;
@@ -33,7 +33,7 @@ fn schedule(amp: f64) -> anyhow::Result<Piecewise> {
 }
 
 /// Smallest distance from any link centre (sampled) to `c`.
-fn clearance(snake: crate::model::Snake, tr: &Trajectory, c: [f64; 2]) -> f64 {
+fn clearance(snake: snakephase::model::Snake, tr: &Trajectory, c: [f64; 2]) -> f64 {
     (0..tr.len())
         .flat_map(|k| tr.link_poses_world(&snake, k))
         .map(|p| (p[0] - c[0]).hypot(p[1] - c[1]))
@@ -45,7 +45,7 @@ fn clearance(snake: crate::model::Snake, tr: &Trajectory, c: [f64; 2]) -> f64 {
 ///
 /// # Errors
 /// Simulation failures.
-pub fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> anyhow::Result<FigureOutput> {
     let period = 2.0 * PI;
     let t_end = CYCLES * period;
     let dt = period / if opts.quick { 40.0 } else { 120.0 };

@@ -1,6 +1,6 @@
 //! The figure catalogue: one function per simulated figure of the
 //! paper (Dear et al., IJRR 2020, Figs 4–24) and the serpentine supplement.
-//! Each [`Entry::build`] computes its data, lays out a [`crate::figure::Figure`],
+//! Each [`Entry::build`] computes its data, lays out a [`snakephase::figure::Figure`],
 //! writes a caption (what is shown, the parameters, and the paper's claim) and
 //! checks the claim numerically into a [`Claim`]. A claim that fails is
 //! reported with `passed = false`, never hidden and never an `Err`; `Err` is for
@@ -9,57 +9,58 @@
 //! This module owns the framework ([`Options`], [`Env`], [`FigureOutput`],
 //! [`catalogue`]); the `figures` command owns writing PNGs, data and the gallery.
 
-use crate::figure::Figure;
+use snakephase::figure::Figure;
 
-pub mod kit;
+pub(crate) mod fig04;
+pub(crate) mod fig05;
+pub(crate) mod fig09;
+pub(crate) mod fig12;
+pub(crate) mod fig14;
+pub(crate) mod fig15;
+pub(crate) mod supp_fig1;
+pub(crate) mod supp_friction;
+pub(crate) mod supp_linkage;
 
-pub mod fig04;
-pub mod fig05;
-pub mod fig09;
-pub mod fig12;
-pub mod fig14;
-pub mod fig15;
-pub mod supp_fig1;
-pub mod supp_friction;
-pub mod supp_linkage;
+pub(crate) mod fig06;
+pub(crate) mod fig07;
+pub(crate) mod fig08;
+pub(crate) mod fig10;
+pub(crate) mod fig11;
+pub(crate) mod fig13;
+pub(crate) mod fig16;
+pub(crate) mod fig20;
+pub(crate) mod fig21;
+pub(crate) mod fig22;
+pub(crate) mod fig23;
+pub(crate) mod fig24;
+pub(crate) mod opt_fig;
+pub(crate) mod sweepfig;
 
-pub mod fig06;
-pub mod fig07;
-pub mod fig08;
-pub mod fig10;
-pub mod fig11;
-pub mod fig13;
-pub mod fig16;
-pub mod fig20;
-pub mod fig21;
-pub mod fig22;
-pub mod fig23;
-pub mod fig24;
-pub mod opt_fig;
-pub mod sweepfig;
+/// Runs, per-window statistics, the standard panels and claims of the simulated figures.
+pub(crate) mod simkit;
 
-/// [`kit::sim`] under the name the steady-state figure modules import.
-pub use kit::sim as simkit;
+#[cfg(test)]
+mod golden_tests;
 
 /// Size and quality knobs shared by every figure.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Options {
+pub(crate) struct Options {
     /// Field grid points per axis for shape-space height maps (default 256).
-    pub res: usize,
+    pub(crate) res: usize,
     /// Output pixel scale: the PNG is `width × scale` by `height × scale` (default 1).
-    pub scale: f32,
+    pub(crate) scale: f32,
     /// Reduced sizes and durations, for golden tests.
-    pub quick: bool,
+    pub(crate) quick: bool,
     /// Lay quick figures out at their published size all the same (golden
     /// tests of the published layout from quick data).
-    pub published_layout: bool,
+    pub(crate) published_layout: bool,
 }
 
 impl Options {
     /// The figure size in logical px: `quick` in quick mode (unless
     /// [`Self::published_layout`]), else `published`.
     #[must_use]
-    pub fn size(&self, quick: (u32, u32), published: (u32, u32)) -> (u32, u32) {
+    pub(crate) fn size(&self, quick: (u32, u32), published: (u32, u32)) -> (u32, u32) {
         if self.quick && !self.published_layout {
             quick
         } else {
@@ -81,29 +82,29 @@ impl Default for Options {
 
 /// What a figure builds with: one GPU context for both compute (field
 /// passes) and rendering.
-pub struct Env<'a> {
+pub(crate) struct Env<'a> {
     /// The headless device/queue.
-    pub ctx: &'a crate::gpu::Context,
+    pub(crate) ctx: &'a snakephase::gpu::Context,
 }
 
 /// One claim of the paper and what the figure measured for it.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Claim {
+pub(crate) struct Claim {
     /// Short stable id, unique within its figure (`"lag-locks"`): what lists
     /// of claims (the known-failing list of the tests) refer to.
-    pub id: &'static str,
+    pub(crate) id: &'static str,
     /// The paper's claim, in words.
-    pub statement: String,
+    pub(crate) statement: String,
     /// What was measured (numbers, with tolerances).
-    pub measured: String,
+    pub(crate) measured: String,
     /// Whether the measurement supports the claim.
-    pub passed: bool,
+    pub(crate) passed: bool,
 }
 
 impl Claim {
     /// A checked claim.
     #[must_use]
-    pub fn new(
+    pub(crate) fn new(
         id: &'static str,
         statement: impl Into<String>,
         measured: impl Into<String>,
@@ -120,31 +121,31 @@ impl Claim {
 
 /// A data file written beside the figure's PNG (CSV or .npy bytes).
 #[derive(Clone, Debug, PartialEq)]
-pub struct DataFile {
+pub(crate) struct DataFile {
     /// File name, e.g. `"fig06_lag.csv"` (no directory).
-    pub name: String,
+    pub(crate) name: String,
     /// File contents.
-    pub bytes: Vec<u8>,
+    pub(crate) bytes: Vec<u8>,
 }
 
 /// Everything one figure produces.
-pub struct FigureOutput {
+pub(crate) struct FigureOutput {
     /// The figure to render.
-    pub figure: Figure,
+    pub(crate) figure: Figure,
     /// Caption: what is shown, parameters (which were chosen), the claim.
-    pub caption: String,
+    pub(crate) caption: String,
     /// Parameters as (name, value) for the gallery.
-    pub params: Vec<(String, String)>,
+    pub(crate) params: Vec<(String, String)>,
     /// The paper's claims, checked.
-    pub claims: Vec<Claim>,
+    pub(crate) claims: Vec<Claim>,
     /// Data files to write beside the PNG.
-    pub data: Vec<DataFile>,
+    pub(crate) data: Vec<DataFile>,
 }
 
 impl FigureOutput {
     /// A figure with its caption and no parameters, claims or data yet.
     #[must_use]
-    pub fn new(figure: Figure, caption: impl Into<String>) -> Self {
+    pub(crate) fn new(figure: Figure, caption: impl Into<String>) -> Self {
         Self {
             figure,
             caption: caption.into(),
@@ -156,21 +157,21 @@ impl FigureOutput {
 
     /// Adds a gallery parameter `name = value`.
     #[must_use]
-    pub fn param(mut self, name: impl Into<String>, value: impl Into<String>) -> Self {
+    pub(crate) fn param(mut self, name: impl Into<String>, value: impl Into<String>) -> Self {
         self.params.push((name.into(), value.into()));
         self
     }
 
     /// Adds checked claims.
     #[must_use]
-    pub fn claims(mut self, claims: impl IntoIterator<Item = Claim>) -> Self {
+    pub(crate) fn claims(mut self, claims: impl IntoIterator<Item = Claim>) -> Self {
         self.claims.extend(claims);
         self
     }
 
     /// Adds a data file `name` (no directory) with contents `bytes`.
     #[must_use]
-    pub fn data(mut self, name: impl Into<String>, bytes: Vec<u8>) -> Self {
+    pub(crate) fn data(mut self, name: impl Into<String>, bytes: Vec<u8>) -> Self {
         self.data.push(DataFile {
             name: name.into(),
             bytes,
@@ -180,17 +181,17 @@ impl FigureOutput {
 }
 
 /// A figure builder.
-pub type BuildFn = fn(&Env, &Options) -> anyhow::Result<FigureOutput>;
+pub(crate) type BuildFn = fn(&Env, &Options) -> anyhow::Result<FigureOutput>;
 
 /// One catalogue entry.
 #[derive(Clone, Copy)]
-pub struct Entry {
+pub(crate) struct Entry {
     /// Id as the CLI takes it (`fig04`, `supp-fig1`).
-    pub id: &'static str,
+    pub(crate) id: &'static str,
     /// Short title for the gallery and summary table.
-    pub title: &'static str,
+    pub(crate) title: &'static str,
     /// The builder.
-    pub build: BuildFn,
+    pub(crate) build: BuildFn,
 }
 
 /// Every figure, in paper order (supplement last). Registration is one line
@@ -198,7 +199,7 @@ pub struct Entry {
 /// is sorted by `order_key`.
 #[must_use]
 #[rustfmt::skip]
-pub fn catalogue() -> Vec<Entry> {
+pub(crate) fn catalogue() -> Vec<Entry> {
     let mut v: Vec<Entry> = vec![
         e("fig04", "dA_x and dA_θ of the 3-link robot", fig04::build),
         e("fig05", "dJ of α_{i+2} at α_{i+2} = π − ε", fig05::build),
@@ -244,15 +245,9 @@ fn order_key(id: &str) -> (u32, u32) {
     }
 }
 
-/// Looks an id up in the catalogue.
-#[must_use]
-pub fn find(id: &str) -> Option<Entry> {
-    catalogue().into_iter().find(|e| e.id == id)
-}
-
 /// Formats a claim check `value` against a bound for the `measured` text.
 #[must_use]
-pub fn fmt_num(v: f64) -> String {
+pub(crate) fn fmt_num(v: f64) -> String {
     if v == 0.0 || (1e-3..1e4).contains(&v.abs()) {
         format!("{v:.4}")
     } else {
@@ -263,35 +258,35 @@ pub fn fmt_num(v: f64) -> String {
 /// The field precision to use on `ctx`: f64 where the adapter has it
 /// (lavapipe), f32 otherwise (llvmpipe).
 #[must_use]
-pub fn precision_for(ctx: &crate::gpu::Context) -> crate::field::Precision {
+pub(crate) fn precision_for(ctx: &snakephase::gpu::Context) -> snakephase::field::Precision {
     if ctx.has_f64() {
-        crate::field::Precision::F64
+        snakephase::field::Precision::F64
     } else {
-        crate::field::Precision::F32
+        snakephase::field::Precision::F32
     }
 }
 
 /// GPU memory budget of one field-pass tile (bytes).
-pub const FIELD_BUDGET_BYTES: u64 = 64 << 20;
+pub(crate) const FIELD_BUDGET_BYTES: u64 = 64 << 20;
 
 /// Evaluates each component over `grid` with one field pass (one pass per
 /// number of links, reused for every component).
 ///
 /// # Errors
 /// GPU failures, or a component the grid cannot give.
-pub fn eval_fields(
+pub(crate) fn eval_fields(
     env: &Env,
-    grid: &crate::field::ShapeGrid,
-    comps: &[crate::field::Component],
-) -> anyhow::Result<Vec<crate::field::Field>> {
+    grid: &snakephase::field::ShapeGrid,
+    comps: &[snakephase::field::Component],
+) -> anyhow::Result<Vec<snakephase::field::Field>> {
     let precision = precision_for(env.ctx);
-    crate::jobs::field::FieldJob::gpu(grid.clone(), comps.to_vec(), precision, FIELD_BUDGET_BYTES)
+    snakephase::engine::FieldJob::gpu(grid.clone(), comps.to_vec(), precision, FIELD_BUDGET_BYTES)
         .evaluate_gpu(env.ctx, precision)
 }
 
 /// Valid values of channel `c` of a field, with their grid indices.
 #[must_use]
-pub fn valid_values(f: &crate::field::Field, c: usize) -> Vec<(usize, usize, f64)> {
+pub(crate) fn valid_values(f: &snakephase::field::Field, c: usize) -> Vec<(usize, usize, f64)> {
     let mut v = Vec::new();
     for iy in 0..f.ny() {
         for ix in 0..f.nx() {
@@ -307,9 +302,9 @@ pub fn valid_values(f: &crate::field::Field, c: usize) -> Vec<(usize, usize, f64
 
 /// A CSV of a scalar field channel: `a_i,a_j,value` per valid point.
 #[must_use]
-pub fn field_csv(f: &crate::field::Field, c: usize) -> Vec<u8> {
+pub(crate) fn field_csv(f: &snakephase::field::Field, c: usize) -> Vec<u8> {
     let g = &f.grid;
-    let mut t = crate::export::Table::new(&[
+    let mut t = snakephase::export::Table::new(&[
         format!("a{}", g.commanded.first.number()),
         format!("a{}", g.commanded.second.number()),
         f.component.name(),
@@ -325,8 +320,8 @@ pub fn field_csv(f: &crate::field::Field, c: usize) -> Vec<u8> {
 /// still shows its structure. atan is odd and increasing, so signs and
 /// symmetries are kept; claims are checked on the raw field.
 #[must_use]
-pub fn squashed(f: &crate::field::Field) -> crate::field::Field {
-    use crate::field::{Arctan, Values};
+pub(crate) fn squashed(f: &snakephase::field::Field) -> snakephase::field::Field {
+    use snakephase::field::{Arctan, Values};
     let mut mags: Vec<f64> = (0..f.channels())
         .flat_map(|c| valid_values(f, c).into_iter().map(|v| v.2.abs()))
         .collect();
@@ -356,14 +351,14 @@ pub fn squashed(f: &crate::field::Field) -> crate::field::Field {
 /// point counts as regular for a claim: the height functions are unbounded
 /// at singular configurations, and within this distance of one an f32
 /// evaluation has lost every digit.
-pub const REGULAR_DET: f64 = 1e-2;
+pub(crate) const REGULAR_DET: f64 = 1e-2;
 
 /// Values of channel `c` of `f` at the points where `det` (the `det`
 /// component over the same grid) is at least [`REGULAR_DET`] in magnitude.
 #[must_use]
-pub fn regular_values(
-    f: &crate::field::Field,
-    det: &crate::field::Field,
+pub(crate) fn regular_values(
+    f: &snakephase::field::Field,
+    det: &snakephase::field::Field,
     c: usize,
 ) -> Vec<(usize, usize, f64)> {
     valid_values(f, c)
@@ -376,7 +371,10 @@ pub fn regular_values(
 /// over the same grid) is below [`REGULAR_DET`] in magnitude masked: the
 /// points a claim does not check are not drawn either.
 #[must_use]
-pub fn regular_only(f: &crate::field::Field, det: &crate::field::Field) -> crate::field::Field {
+pub(crate) fn regular_only(
+    f: &snakephase::field::Field,
+    det: &snakephase::field::Field,
+) -> snakephase::field::Field {
     let mut out = f.clone();
     for iy in 0..f.ny() {
         for ix in 0..f.nx() {
@@ -394,16 +392,16 @@ pub fn regular_only(f: &crate::field::Field, det: &crate::field::Field) -> crate
 ///
 /// # Errors
 /// Bad joints or slice, GPU failures.
-pub fn dj_on_slice(
+pub(crate) fn dj_on_slice(
     env: &Env,
     opts: &Options,
     cmd: (usize, usize),
     joint: usize,
-    slice: crate::field::Slice,
-) -> anyhow::Result<(crate::field::Field, crate::field::Field)> {
-    use crate::field::{Axis, Component, ShapeGrid};
-    let snake = crate::model::Snake::new(4, 1.0)?;
-    let commanded = crate::model::Commanded::new(&snake, cmd.0, cmd.1)?;
+    slice: snakephase::field::Slice,
+) -> anyhow::Result<(snakephase::field::Field, snakephase::field::Field)> {
+    use snakephase::field::{Axis, Component, ShapeGrid};
+    let snake = snakephase::model::Snake::new(4, 1.0)?;
+    let commanded = snakephase::model::Commanded::new(&snake, cmd.0, cmd.1)?;
     let ax = Axis::new(-std::f64::consts::PI, std::f64::consts::PI, opts.res)?;
     let grid = ShapeGrid::new(snake, commanded, ax, ax).with_slice(snake.joint(joint)?, slice)?;
     let comps = [Component::DJ(snake.joint(joint)?), Component::Det];

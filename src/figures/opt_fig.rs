@@ -1,5 +1,5 @@
 //! Optimised gaits beside the paper's: the kinematic-model optimum
-//! ([`crate::optimize`], Fourier gaits within |α| ≤ B, margin D on |det|)
+//! ([`snakephase::optimize`], Fourier gaits within |α| ≤ B, margin D on |det|)
 //! of the 3-link robot against the φ = 80° gait of Fig 15 and of the 4-link
 //! robot against the leading gait of Fig 6 (Dear et al., IJRR 2020), with
 //! the displacement per cycle of each by simulation, by the body-velocity
@@ -10,20 +10,20 @@ use std::sync::Arc;
 
 use anyhow::{Context as _, Result};
 
-use super::kit::sim::{claim, verdict};
+use super::simkit::{claim, verdict};
 use super::{eval_fields, fmt_num, squashed, Claim, Env, FigureOutput, Options};
-use crate::analysis::bvi::loop_integral;
-use crate::field::area::corrected_displacement;
-use crate::field::{Axis, BodyRow, Component, ShapeGrid, Slice};
-use crate::figure::{Figure, Heatmap, Layer, Legend, Panel, PlotAxis, Polyline, Rgba, ValueRange};
-use crate::figures::kit::run::robust_range;
-use crate::jobs::optimize::{convergence_panel, det_contours};
-use crate::model::{Commanded, Snake};
-use crate::optimize::{
+use snakephase::analysis::bvi::loop_integral;
+use snakephase::field::area::corrected_displacement;
+use snakephase::field::{Axis, BodyRow, Component, ShapeGrid, Slice};
+use snakephase::figure::{Figure, Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
+use snakephase::model::{Commanded, Snake};
+use snakephase::optimize::{
     optimize_kinematic, Evaluation, FourierGait, KinematicProblem, Objective, OptimizeResult,
     SearchSettings,
 };
-use crate::sim::{Ending, Trajectory};
+use snakephase::plots::colour::ColourScale;
+use snakephase::plots::optimize::{convergence_panel, det_contours};
+use snakephase::sim::{Ending, Trajectory};
 
 /// One robot: its problem, the paper's gait and what was measured.
 struct Case {
@@ -161,6 +161,10 @@ fn case(
     })
 }
 
+/// |values| of the heat map below this count as 0 (the rounding of an f32
+/// field pass, in R/rad²).
+const ROUNDING: f64 = 1e-5;
+
 /// D(−A)_x over the box of both loops (padded 0.3 rad), the passive
 /// joints at the optimum's last-cycle means, with both loops, det = 0 and
 /// the margin |det| = D.
@@ -185,24 +189,20 @@ fn loops_panel(env: &Env, opts: &Options, c: &Case) -> Result<Panel> {
     };
     // atan(k·v)/k keeps the sign structure visible beside the singular band.
     let shown = squashed(total);
-    let heat_grid = Arc::new(crate::figures::kit::fields::channel_grid(&shown, 0));
-    let ((lo, hi), _) = robust_range(&heat_grid, 0.0).unwrap_or(((-1.0, 1.0), false));
+    let heat_grid = Arc::new(snakephase::plots::fields::channel_grid(&shown, 0));
+    // The library's colour rule: signed values on RdBu about 0, values of
+    // one sign on viridis from 0.
+    let heat = ColourScale::heatmap_of(heat_grid, ROUNDING);
     let label = shown.arctan.map_or_else(
         || "DA_x (R/rad²)".to_string(),
-        |k| format!("atan({0}·DA_x)/{0} (R/rad²)", fmt_num(k.0)),
-    );
-    let m = lo.abs().max(hi.abs());
-    let heat = Heatmap::new(
-        heat_grid,
-        crate::figure::Colormap::RED_BLUE,
-        ValueRange::Fixed(-m, m),
+        |k| format!("DA_x (R/rad², arctan-scaled, k = {})", fmt_num(k.0)),
     );
     let mut panel = Panel::new(PlotAxis::new("α_{1} (rad)"), PlotAxis::new("α_{2} (rad)"))
         .equal_aspect()
         .title(format!("{}: loops over D(−A)_x", c.name))
         .legend(Legend::UpperLeft)
         .layer(Layer::Heatmap(heat))
-        .colorbar(crate::figure::Colorbar::new(label))
+        .colorbar(snakephase::figure::Colorbar::new(label))
         .layers(det_contours(det, Some(p.det_min)));
     for (pts, color, name) in [
         (opt_loop, Rgba::BLACK, "optimum"),
@@ -282,7 +282,7 @@ fn numbers(c: &Case) -> String {
 ///
 /// # Errors
 /// Optimisation, simulation and GPU failures.
-pub fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(env: &Env, opts: &Options) -> Result<FigureOutput> {
     let n = if opts.quick { 2 } else { 3 };
     // Fig 15: α1 = 0.6 sin t, α2 = 0.6 sin(t − 80°); sin(t + ψ) = cos(t + ψ − π/2).
     let lag = 80f64.to_radians();
@@ -375,7 +375,7 @@ fn claims(three: &Case, four: &Case) -> Vec<Claim> {
 /// displacement cell is empty where it is not defined (the paper's gait
 /// stops at the singular set or breaks the margin).
 fn gaits_csv(cases: &[&Case]) -> Vec<u8> {
-    let mut t = crate::export::Table::new(&[
+    let mut t = snakephase::export::Table::new(&[
         "links",
         "gait",
         "joint",

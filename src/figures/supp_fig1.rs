@@ -4,17 +4,17 @@
 use anyhow::Result;
 
 use super::{fmt_num, Claim, Env, FigureOutput, Options};
-use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
-use crate::serpentine::delta_opt::{delta_table, max_errors};
+use snakephase::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
+use snakephase::serpentine::delta_opt::{delta_table, max_errors};
 
 /// The supplement's stated bound on the relative error of eq 4 for N = 3..30.
-pub const BOUND: f64 = 0.0275;
+pub(crate) const BOUND: f64 = 0.0275;
 
 /// Builds supplement Fig 1.
 ///
 /// # Errors
 /// A δ_opt root that cannot be bracketed.
-pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
     let rows = delta_table(3, 30)?;
     let exact: Vec<[f64; 2]> = rows
         .iter()
@@ -49,7 +49,7 @@ pub fn build(_env: &Env, _opts: &Options) -> Result<FigureOutput> {
         err <= BOUND,
     );
     let mut csv =
-        crate::export::Table::new(&["N", "delta_exact_rad", "delta_asym_rad", "rel_error"]);
+        snakephase::export::Table::new(&["N", "delta_exact_rad", "delta_asym_rad", "rel_error"]);
     for r in &rows {
         let vals = [r.delta_exact, r.delta_asym, r.errors()[2]];
         csv.row(std::iter::once(r.links.to_string()).chain(vals.map(|v| v.to_string())));

@@ -5,14 +5,14 @@
 use anyhow::Result;
 
 use super::{fmt_num, Claim, Env, FigureOutput, Options};
-use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
-use crate::serpentine::friction::{self, FrictionSnake, SweepSettings};
+use snakephase::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
+use snakephase::serpentine::friction::{self, FrictionSnake, SweepSettings};
 
 /// Builds the friction-sweep figure.
 ///
 /// # Errors
 /// Invalid sweep parameters (none with the embedded defaults).
-pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     // Small amplitude, where Liljebäck's linearised model applies; c_n/c_t = 10.
     let (alpha, omega, length, mass, ct, cn) = (0.05, 1.0, 0.14, 1.0, 1.0, 10.0);
     let (lo, hi) = if opts.quick { (3, 6) } else { (3, 20) };
@@ -77,7 +77,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             min_ratio >= 0.94,
         ),
     ];
-    let mut csv = crate::export::Table::new(&[
+    let mut csv = snakephase::export::Table::new(&[
         "N",
         "delta_sim_rad",
         "delta_opt_rad",

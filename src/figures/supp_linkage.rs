@@ -5,8 +5,8 @@
 use anyhow::{anyhow, Result};
 
 use super::{fmt_num, Claim, Env, FigureOutput, Options};
-use crate::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
-use crate::serpentine::linkage::{
+use snakephase::figure::{Figure, Layer, Legend, Markers, Panel, PlotAxis, Polyline, Rgba};
+use snakephase::serpentine::linkage::{
     linkage_series, loglog_slope, supplement_lower_bound, Fit, Sinusoid,
 };
 
@@ -14,7 +14,7 @@ use crate::serpentine::linkage::{
 ///
 /// # Errors
 /// A linkage fit that fails to converge.
-pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
+pub(crate) fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
     let (amplitude, wavelength) = (1.0, 4.0);
     let s = Sinusoid::new(amplitude, wavelength)?;
     let hi = if opts.quick { 64 } else { 256 };
@@ -76,7 +76,7 @@ pub fn build(_env: &Env, opts: &Options) -> Result<FigureOutput> {
             above_bound,
         ),
     ];
-    let mut csv = crate::export::Table::new(&["N", "area_error", "lower_bound"]);
+    let mut csv = snakephase::export::Table::new(&["N", "area_error", "lower_bound"]);
     for &(n, e) in &series {
         csv.row([
             n.to_string(),

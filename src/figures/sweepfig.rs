@@ -3,52 +3,52 @@
 //! the spring and damper fitted to Table 1's phase shifts), driven at
 //! α_1 = A cos 2πft from rest,
 //! one run per point, each to its steady state. The Table 1 columns come
-//! from [`crate::analysis::sweep`] (its definitions of speed, displacement
+//! from [`snakephase::analysis::sweep`] (its definitions of speed, displacement
 //! and phase), and the drawn loops and paths are the same runs' kept
-//! samples ([`crate::analysis::sweep::Sweep::keep_trajectory`]). The loop alignment is the correlation coefficient ρ
+//! samples ([`snakephase::analysis::sweep::Sweep::keep_trajectory`]). The loop alignment is the correlation coefficient ρ
 //! of (α_1, α_2) over the last period: ρ > 0 is alignment with the
 //! α_1 = α_2 diagonal, ρ < 0 with the α_1 = −α_2 diagonal.
 
 use anyhow::Context as _;
 
-use crate::analysis::sweep::{self, PointStatus, Sweep, SweepPoint, SweepResult};
-use crate::figure::{Colormap, Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
-use crate::jobs::fit::SCALED_ROBOT;
-use crate::sim::integrator::Options as SimOptions;
-use crate::sim::Trajectory;
+use snakephase::analysis::sweep::{self, PointStatus, Sweep, SweepPoint, SweepResult};
+use snakephase::figure::{Colormap, Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
+use snakephase::model::dynamics::SCALED_ROBOT;
+use snakephase::sim::integrator::Options as SimOptions;
+use snakephase::sim::Trajectory;
 
 /// One swept run: the library's metrics and its kept trajectory, ρ.
-pub struct SweptRun {
+pub(crate) struct SweptRun {
     /// The point.
-    pub point: SweepPoint,
+    pub(crate) point: SweepPoint,
     /// Speed, displacement, phase, status and periods (Table 1's columns).
-    pub result: SweepResult,
+    pub(crate) result: SweepResult,
     /// Correlation of α_1 and α_2 over the last period (loop alignment;
     /// NaN for a folded run).
-    pub rho: f64,
+    pub(crate) rho: f64,
     /// Displacement per input period at steady state (length unit; NaN
     /// when folded): the distance link 1 moves over the run's last period,
     /// when the passive joints have settled on their periodic orbit. (The
     /// run's net displacement from rest over its number of periods would
     /// include the start-up transient.)
-    pub displacement_per_cycle: f64,
+    pub(crate) displacement_per_cycle: f64,
 }
 
 impl SweptRun {
     /// Whether the run folded (a passive joint reached ±π).
     #[must_use]
-    pub fn folded(&self) -> bool {
+    pub(crate) fn folded(&self) -> bool {
         matches!(self.result.status, PointStatus::Folded { .. })
     }
 }
 
 /// Link length of the physical robot, m (Dear et al., IJRR 2020: three
 /// links about 24 inches long in all): the scaled robot of `snakephase fit`.
-pub const LINK_LENGTH_M: f64 = SCALED_ROBOT.link_length_m;
+pub(crate) const LINK_LENGTH_M: f64 = SCALED_ROBOT.link_length_m;
 /// Link mass (kg), joint mass (kg) and link inertia (kg·m²) of the
 /// physically scaled robot ([`SCALED_ROBOT`], the defaults of
 /// `snakephase fit`).
-pub const MASSES: (f64, f64, f64) = (
+pub(crate) const MASSES: (f64, f64, f64) = (
     SCALED_ROBOT.mass_link_kg,
     SCALED_ROBOT.mass_joint_kg,
     SCALED_ROBOT.inertia_kg_m2,
@@ -58,36 +58,36 @@ pub const MASSES: (f64, f64, f64) = (
 /// 0.2502 s, where the fit stops at a local minimum, at 0.012826 and
 /// 0.006725, within 0.2 % of these; of its other starts one ends at a
 /// second minimum, 0.2621 s at the spring's upper bound 1 N·m/rad).
-pub const FITTED: (f64, f64) = (0.012_840, 0.006_733);
+pub(crate) const FITTED: (f64, f64) = (0.012_840, 0.006_733);
 
 /// The physically scaled 3-link robot with the fitted spring and damper,
 /// α_1 commanded.
 ///
 /// # Errors
 /// Model failures (none for these constants).
-pub fn fitted_model() -> anyhow::Result<crate::model::dynamics::DynamicModel> {
-    let snake = crate::model::Snake::new(3, LINK_LENGTH_M)?;
-    let params = crate::model::dynamics::DynamicParams {
+pub(crate) fn fitted_model() -> anyhow::Result<snakephase::model::dynamics::DynamicModel> {
+    let snake = snakephase::model::Snake::new(3, LINK_LENGTH_M)?;
+    let params = snakephase::model::dynamics::DynamicParams {
         mass_link_kg: MASSES.0,
         mass_joint_kg: MASSES.1,
         inertia_kg_m2: MASSES.2,
         spring_nm_per_rad: vec![FITTED.0; 2],
         damping_nms_per_rad: vec![FITTED.1; 2],
     };
-    Ok(crate::model::dynamics::DynamicModel::new(
+    Ok(snakephase::model::dynamics::DynamicModel::new(
         snake,
         params,
-        crate::model::Joint::new(1)?,
+        snakephase::model::Joint::new(1)?,
     )?)
 }
 
 /// Cap of periods per run in the full-size figures.
-pub const MAX_CYCLES: usize = 400;
+pub(crate) const MAX_CYCLES: usize = 400;
 
 /// `title` with the frequencies of the folded runs (not drawn) named, e.g.
 /// "…; folded: 0.6, 0.8 Hz".
 #[must_use]
-pub fn folded_note(title: &str, runs: &[SweptRun]) -> String {
+pub(crate) fn folded_note(title: &str, runs: &[SweptRun]) -> String {
     let folded: Vec<String> = runs
         .iter()
         .filter(|r| r.folded())
@@ -125,7 +125,7 @@ fn last_period_rho(tr: &Trajectory, samples: usize) -> f64 {
 ///
 /// # Errors
 /// Any run's failure other than a fold.
-pub fn run(
+pub(crate) fn run(
     points: &[SweepPoint],
     max_cycles: usize,
     samples_per_cycle: usize,
@@ -141,7 +141,7 @@ pub fn run(
         points: points.to_vec(),
         keep_trajectory: true,
     };
-    let results = sweep::run(&sw, false);
+    let results = sweep::run(&sw, &|| {});
     let csv = sweep::csv_text(&sw.points, &results);
     let runs = points
         .iter()
@@ -180,16 +180,11 @@ fn shade(k: usize, n: usize) -> Rgba {
 /// The shape-space panel: the last period of each run as a loop; the α_1
 /// axis is widened to the right so that the legend sits clear of the data.
 #[must_use]
-pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> Panel {
-    let reach = runs
-        .iter()
-        .filter_map(|r| r.result.trajectory.as_ref())
-        .flat_map(|t| t.b_rad.iter().map(|b| b[0].abs()))
-        .fold(0.1f64, f64::max);
-    let mut p = Panel::new(
-        PlotAxis::new("α_1 (rad)").range(-1.05 * reach, 2.8 * reach),
-        PlotAxis::new("α_2 (rad)"),
-    );
+pub(crate) fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> Panel {
+    // α_1 fitted to the loops drawn with a small margin (the y range is
+    // the layout's, fitted to them too).
+    let mut p = Panel::new(PlotAxis::new("α_1 (rad)"), PlotAxis::new("α_2 (rad)"));
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let n = runs.len();
     for (k, r) in runs.iter().enumerate() {
         let Some(tr) = r.result.trajectory.as_ref() else {
@@ -200,6 +195,10 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
             .t_secs
             .partition_point(|&t| t < t_end - 1.0 / r.point.frequency_hz - 1e-9);
         let pts: Vec<[f64; 2]> = tr.b_rad[from..].iter().map(|b| [b[0], b[1]]).collect();
+        for q in &pts {
+            lo = lo.min(q[0]);
+            hi = hi.max(q[0]);
+        }
         p = p.layer(Layer::Polyline(
             Polyline::new(pts)
                 .color(shade(k, n))
@@ -208,11 +207,16 @@ pub fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> 
                 .label(label(&r.point)),
         ));
     }
-    p.legend(Legend::UpperRight)
+    if lo < hi {
+        let m = 0.05 * (hi - lo);
+        p.x = p.x.range(lo - m, hi + m);
+    }
+    // The loops fill the plot: the legend goes beside it.
+    p.legend(Legend::OutsideRight)
 }
 
 /// Periods of each run drawn in the workspace panel (its last ones).
-pub const PATH_PERIODS: f64 = 10.0;
+pub(crate) const PATH_PERIODS: f64 = 10.0;
 
 /// The workspace panel: the last [`PATH_PERIODS`] periods of each run's
 /// path of link 1 in metres, started at (0, k·gap) and reoriented so that its net
@@ -221,7 +225,7 @@ pub const PATH_PERIODS: f64 = 10.0;
 /// runs "at regular intervals" and reorients them); folded runs are left
 /// out.
 #[must_use]
-pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
+pub(crate) fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
     // Not equal-aspect: the offset runs span far more y than x, and an
     // equal-aspect panel became a narrow strip with colliding x tick labels.
     let mut p = Panel::new(PlotAxis::new("x (m)"), PlotAxis::new("y (m), runs offset"));
@@ -259,7 +263,7 @@ pub fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
 /// Table 1's columns per run, with ρ, the displacement per steady cycle and
 /// the run's whole displacement from rest, as text.
 #[must_use]
-pub fn summary(runs: &[SweptRun]) -> String {
+pub(crate) fn summary(runs: &[SweptRun]) -> String {
     runs.iter()
         .map(|r| {
             let (a, f) = (r.point.amplitude_rad.to_degrees(), r.point.frequency_hz);
@@ -290,7 +294,7 @@ pub fn summary(runs: &[SweptRun]) -> String {
 /// Lag of α_2 behind α_1 (s), taken in [0, 2π) rad and divided by ω, so
 /// that it is positive as in Table 1.
 #[must_use]
-pub fn lag_secs(r: &SweptRun) -> f64 {
+pub(crate) fn lag_secs(r: &SweptRun) -> f64 {
     let omega = 2.0 * std::f64::consts::PI * r.point.frequency_hz;
     r.result
         .phase_shift_rad
@@ -304,7 +308,7 @@ pub fn lag_secs(r: &SweptRun) -> f64 {
 /// against Table 1's measured lags, and why a refit cannot help
 /// ([`REFIT_CANNOT_REVERSE`]).
 #[must_use]
-pub fn amplitude_trend_note(runs: &[SweptRun], first: &str, last: &str) -> String {
+pub(crate) fn amplitude_trend_note(runs: &[SweptRun], first: &str, last: &str) -> String {
     let ok: Vec<&SweptRun> = runs.iter().filter(|r| !r.folded()).collect();
     let (Some(a), Some(b)) = (ok.first(), ok.last()) else {
         return String::new();
@@ -330,7 +334,7 @@ pub fn amplitude_trend_note(runs: &[SweptRun], first: &str, last: &str) -> Strin
 /// the lag's trend with amplitude measured over the plausible range of
 /// both (`sweep amplitude --amplitudes-deg 30,70` of the scaled robot on a
 /// 4×4 grid; the test below re-measures the pairs it names).
-pub const REFIT_CANNOT_REVERSE: &str = "No spring and damper reverse this: over springs \
+pub(crate) const REFIT_CANNOT_REVERSE: &str = "No spring and damper reverse this: over springs \
     1e-3..1 N·m/rad and dampers 1e-3..1 N·m·s/rad (a 4×4 grid, 30° and 70° at 0.3 Hz), every \
     pair whose lag lies in the measured range rises with amplitude (1.21 s to 1.30 s at \
     k = d = 0.01, 1.24 s to 1.32 s at k = d = 0.1, 0.58 s to 0.75 s at k = 1, d = 0.1); the lag \
@@ -350,7 +354,7 @@ mod tests {
             let mut params = model.params().clone();
             params.spring_nm_per_rad = vec![k; 2];
             params.damping_nms_per_rad = vec![d; 2];
-            model = crate::model::dynamics::DynamicModel::new(
+            model = snakephase::model::dynamics::DynamicModel::new(
                 *model.snake(),
                 params,
                 model.commanded(),
@@ -372,7 +376,7 @@ mod tests {
                     .collect(),
                 keep_trajectory: false,
             };
-            let lag: Vec<f64> = sweep::run(&sw, false)
+            let lag: Vec<f64> = sweep::run(&sw, &|| {})
                 .into_iter()
                 .map(|r| {
                     let r = r.unwrap();

@@ -8,48 +8,48 @@ use anyhow::{Context as _, Result};
 use serde_json::{json, Value};
 
 use super::InputError;
-use crate::analysis::harmonic_balance::{
+use crate::jobs::orbit as orbit_job;
+use snakephase::analysis::harmonic_balance::{
     self, BalanceInput, BalanceOptions, BalanceSolution, PhaseCell,
 };
-use crate::analysis::orbit::{shoot, start_from_balance, Orbit, OrbitProblem, ShootOptions};
-use crate::export::{self, OutputError, OutputKind, OutputSet, Table};
-use crate::jobs::orbit as orbit_job;
-use crate::model::dynamics::DynamicModel;
-use crate::numerics::wrap_angle;
+use snakephase::analysis::orbit::{shoot, start_from_balance, Orbit, OrbitProblem, ShootOptions};
+use snakephase::export::{self, OutputError, OutputKind, OutputSet, Table};
+use snakephase::model::dynamics::DynamicModel;
+use snakephase::numerics::wrap_angle;
 
 /// A phase map request: amplitudes B1 (rad) × frequencies ω (rad/s).
 #[derive(Debug, Clone)]
-pub struct PhaseMap {
+pub(crate) struct PhaseMap {
     /// Amplitudes B1, rad.
-    pub amplitudes_rad: Vec<f64>,
+    pub(crate) amplitudes_rad: Vec<f64>,
     /// Angular frequencies ω, rad/s (> 0).
-    pub omegas: Vec<f64>,
+    pub(crate) omegas: Vec<f64>,
     /// CSV target.
-    pub csv: PathBuf,
+    pub(crate) csv: PathBuf,
 }
 
 /// One `balance` run, checked.
 #[derive(Debug, Clone)]
-pub struct BalanceJob {
+pub(crate) struct BalanceJob {
     /// The dynamic model, α1 commanded.
-    pub model: DynamicModel,
+    pub(crate) model: DynamicModel,
     /// The input α1 = A1 + B1 cos ωt.
-    pub input: BalanceInput,
+    pub(crate) input: BalanceInput,
     /// Harmonics and solver settings.
-    pub options: BalanceOptions,
+    pub(crate) options: BalanceOptions,
     /// JSON target of the single solve, if any.
-    pub json: Option<PathBuf>,
+    pub(crate) json: Option<PathBuf>,
     /// Phase map, if any.
-    pub map: Option<PhaseMap>,
+    pub(crate) map: Option<PhaseMap>,
 }
 
 /// The phase convention, in words, as the outputs state it.
-pub const PHASE_CONVENTION: &str =
+pub(crate) const PHASE_CONVENTION: &str =
     "lag of the passive joint behind a1, rad in (-pi, pi]; positive = later";
 
 /// What shooting from a balance solution found (the monodromy's verdict).
 #[derive(Debug, Clone)]
-pub enum Stability {
+pub(crate) enum Stability {
     /// Shooting converged to an orbit within [`SAME_ORBIT_RAD`] of the
     /// solution in lag and offset.
     Orbit(Orbit),
@@ -60,21 +60,21 @@ pub enum Stability {
 
 /// A balance solution and its stability.
 #[derive(Debug, Clone)]
-pub struct CheckedSolution {
+pub(crate) struct CheckedSolution {
     /// The harmonic-balance solution.
-    pub solution: BalanceSolution,
+    pub(crate) solution: BalanceSolution,
     /// Its stability from the monodromy matrix of the orbit it seeds.
-    pub stability: Stability,
+    pub(crate) stability: Stability,
 }
 
 /// A shot orbit is the balance solution's when α_2's lag and offset agree
 /// to this (rad).
-pub const SAME_ORBIT_RAD: f64 = 0.1;
+pub(crate) const SAME_ORBIT_RAD: f64 = 0.1;
 
 impl CheckedSolution {
     /// A one-line verdict for a person.
     #[must_use]
-    pub fn verdict(&self) -> String {
+    pub(crate) fn verdict(&self) -> String {
         match &self.stability {
             Stability::Orbit(o) => format!(
                 "{} (leading Floquet multiplier |mu| = {:.4}; shot orbit lag {:.5} rad)",
@@ -88,16 +88,16 @@ impl CheckedSolution {
 }
 
 /// Most distinct balance solutions a run looks for.
-pub const MAX_SOLUTIONS: usize = 8;
+pub(crate) const MAX_SOLUTIONS: usize = 8;
 
 /// What a `balance` run found and wrote.
 #[derive(Debug)]
-pub struct BalanceReport {
+pub(crate) struct BalanceReport {
     /// Every distinct balance solution with its stability, the solver's
     /// own (symmetric-guess) solution first.
-    pub solutions: Vec<CheckedSolution>,
+    pub(crate) solutions: Vec<CheckedSolution>,
     /// The files written.
-    pub written: Vec<PathBuf>,
+    pub(crate) written: Vec<PathBuf>,
 }
 
 /// Fails when any of `values` is NaN or infinite: a non-finite result is
@@ -141,7 +141,7 @@ impl BalanceJob {
     ///
     /// # Errors
     /// [`OutputError`] (bad input).
-    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+    pub(crate) fn plan(&self) -> Result<OutputSet, OutputError> {
         let mut set = OutputSet::new();
         if let Some(p) = &self.json {
             set.plan(p, OutputKind::new("--json", "json"))?;
@@ -186,7 +186,7 @@ impl BalanceJob {
     ///
     /// # Errors
     /// [`InputError`] when no solve converges.
-    pub fn solutions(&self) -> Result<Vec<CheckedSolution>> {
+    pub(crate) fn solutions(&self) -> Result<Vec<CheckedSolution>> {
         let mut md = self.model.clone();
         let first = harmonic_balance::solve(&mut md, self.input, &self.options, None)
             .map_err(InputError::of)?;
@@ -230,7 +230,7 @@ impl BalanceJob {
     /// # Errors
     /// [`InputError`] for a bad output path or when the solve does not
     /// converge; a non-finite result; I/O failures.
-    pub fn run(&self) -> Result<BalanceReport> {
+    pub(crate) fn run(&self) -> Result<BalanceReport> {
         let mut set = self.plan().map_err(InputError::of)?;
         let solutions = self.solutions()?;
         if let Some(p) = &self.json {
@@ -257,7 +257,7 @@ impl BalanceJob {
     ///
     /// # Errors
     /// A non-finite number (named with `path`).
-    pub fn solutions_json(&self, path: &Path, sols: &[CheckedSolution]) -> Result<Value> {
+    pub(crate) fn solutions_json(&self, path: &Path, sols: &[CheckedSolution]) -> Result<Value> {
         let first = sols
             .first()
             .ok_or_else(|| anyhow::anyhow!("no balance solution"))?;
@@ -283,7 +283,7 @@ impl BalanceJob {
     ///
     /// # Errors
     /// A non-finite number (named with `path`).
-    pub fn solution_json(&self, path: &Path, sol: &BalanceSolution) -> Result<Value> {
+    pub(crate) fn solution_json(&self, path: &Path, sol: &BalanceSolution) -> Result<Value> {
         ensure_finite(path, "residual", &[sol.residual])?;
         let joints: Vec<_> = sol
             .joints
@@ -360,7 +360,7 @@ fn stability_json(path: &Path, s: &Stability) -> Result<Value> {
 /// magnitude and phase lag (rad, and s = lag/ω), and the cos/sin
 /// coefficients (rad) joined by `;`.
 #[must_use]
-pub fn solution_table(sol: &BalanceSolution) -> Table {
+pub(crate) fn solution_table(sol: &BalanceSolution) -> Table {
     let mut t = Table::new(&[
         "joint",
         "offset_rad",
@@ -393,7 +393,7 @@ pub fn solution_table(sol: &BalanceSolution) -> Table {
 /// The phase map CSV: one row per (B1, ω) cell with a2's offset, magnitude
 /// and lag; a cell without a solution keeps its row, the reason in `status`.
 #[must_use]
-pub fn phase_map_csv(cells: &[PhaseCell]) -> Vec<u8> {
+pub(crate) fn phase_map_csv(cells: &[PhaseCell]) -> Vec<u8> {
     let mut t = Table::new(&[
         "amplitude_rad",
         "omega",

@@ -10,159 +10,48 @@ use std::time::Instant;
 
 use anyhow::{Context as _, Result};
 
-use super::loops::{loop_numbers, GaitLoop, LoopNumbers};
 use super::{InputError, Stages};
-use crate::export::{self, OutputError, OutputKind, OutputSet};
-use crate::field::{self, Arctan, Component, Field, FieldError, Precision, ShapeGrid, Values};
-use crate::figure::Figure;
-use crate::figure::{Layer, Legend, Polyline, Rgba};
-use crate::figures::kit::fields::{
+use snakephase::analysis::loops::{loop_numbers, GaitLoop, LoopNumbers};
+use snakephase::engine::{Engine, FieldJob};
+use snakephase::export::{self, OutputError, OutputKind, OutputSet};
+use snakephase::field::{self, Arctan, Component, Field, Precision, ShapeGrid, Values};
+use snakephase::figure::Figure;
+use snakephase::figure::{Layer, Legend, Polyline, Rgba};
+use snakephase::gpu::{Backend, Context};
+use snakephase::plots::fields::{
     angle_units, field_figure, with_colour_limits, ColourLimits, FieldPanelOptions,
 };
-use crate::figures::kit::labels::joint_label;
-use crate::figures::kit::run::caption_panel;
-use crate::gpu::{self, Backend, Context};
-
-/// Where a field is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Engine {
-    /// CPU reference, f64, all cores.
-    Cpu,
-    /// GPU compute pass at this precision.
-    Gpu(Precision),
-}
-
-/// What to evaluate: components over a grid.
-#[derive(Debug, Clone)]
-pub struct FieldJob {
-    /// The grid of commanded angles (rad) and the slice of the others.
-    pub grid: ShapeGrid,
-    /// Components, in order.
-    pub components: Vec<Component>,
-    /// Display scaling v -> atan(k v)/k, if any.
-    pub arctan: Option<Arctan>,
-    /// CPU or GPU.
-    pub engine: Engine,
-    /// GPU memory budget of one dispatch, bytes; larger grids run in tiles.
-    pub budget_bytes: u64,
-}
-
-impl FieldJob {
-    /// A GPU job with no display scaling.
-    #[must_use]
-    pub fn gpu(
-        grid: ShapeGrid,
-        components: Vec<Component>,
-        precision: Precision,
-        budget_bytes: u64,
-    ) -> Self {
-        Self {
-            grid,
-            components,
-            arctan: None,
-            engine: Engine::Gpu(precision),
-            budget_bytes,
-        }
-    }
-
-    /// Checks that all components (evaluated together, one dispatch) fit
-    /// the budget in one dispatch, for runs that refuse to tile. CPU jobs
-    /// always fit.
-    ///
-    /// # Errors
-    /// [`FieldError::OverBudget`] when they do not.
-    pub fn check_untiled(&self) -> Result<(), FieldError> {
-        let Engine::Gpu(precision) = self.engine else {
-            return Ok(());
-        };
-        let need: u64 = self
-            .components
-            .iter()
-            .map(|&c| gpu::field_pass::bytes_needed(self.grid.points(), c, precision))
-            .sum();
-        if need > self.budget_bytes {
-            return Err(FieldError::OverBudget {
-                nx: self.grid.x.n,
-                ny: self.grid.y.n,
-                need_mib: need.div_ceil(1 << 20),
-                budget_mib: self.budget_bytes >> 20,
-            });
-        }
-        Ok(())
-    }
-
-    /// Evaluates every component on the CPU in f64.
-    ///
-    /// # Errors
-    /// A component the grid cannot give.
-    pub fn evaluate_cpu(&self) -> Result<Vec<Field>, FieldError> {
-        field::cpu::evaluate_many(&self.grid, &self.components, self.arctan)
-    }
-
-    /// Evaluates every component on `ctx` with one field pass at `precision`
-    /// (whatever [`Self::engine`] says), in tiles of [`Self::budget_bytes`].
-    ///
-    /// # Errors
-    /// [`InputError`] when f64 is asked of an adapter without it; GPU failures.
-    pub fn evaluate_gpu(&self, ctx: &Context, precision: Precision) -> Result<Vec<Field>> {
-        self.evaluate_gpu_timed(ctx, precision, &mut Stages::default())
-    }
-
-    fn evaluate_gpu_timed(
-        &self,
-        ctx: &Context,
-        precision: Precision,
-        stages: &mut Stages,
-    ) -> Result<Vec<Field>> {
-        if precision == Precision::F64 && !ctx.has_f64() {
-            return Err(InputError::of(gpu::GpuError::NoF64 {
-                adapter: ctx.info.name.clone(),
-            }));
-        }
-        let t = Instant::now();
-        let pass = gpu::field_pass::FieldPass::new(ctx, precision, self.grid.snake.links())?;
-        stages.push("pipeline", t.elapsed());
-        let t = Instant::now();
-        let fields = pass.evaluate_many(
-            ctx,
-            &self.grid,
-            &self.components,
-            self.arctan,
-            self.budget_bytes,
-        )?;
-        stages.push("compute", t.elapsed());
-        Ok(fields)
-    }
-}
+use snakephase::plots::labels::joint_label;
+use snakephase::plots::run::{caption_panel, fit_caption};
 
 /// The files of a `field` run. With none of `npy`, `png`, `svg` given the
 /// run writes `out/field_<component>.npy` for each component and
 /// `out/field_<components>.png`.
 #[derive(Debug, Clone, Default)]
-pub struct FieldOutputs {
+pub(crate) struct FieldOutputs {
     /// `.npy` target of the field's values (never a display scaling); with
     /// several components `name.npy` becomes `name_<component>.npy`. Each
     /// array comes with `name_mask.npy` (uint8, 1 = valid; masked values
     /// are stored as 0) and the sidecar `name.json` ([`sidecar_json`]).
-    pub npy: Option<PathBuf>,
+    pub(crate) npy: Option<PathBuf>,
     /// `.npy` target of the displayed values atan(k v)/k (needs an
     /// arctan scaling), named, masked and described as [`Self::npy`].
-    pub npy_scaled: Option<PathBuf>,
+    pub(crate) npy_scaled: Option<PathBuf>,
     /// PNG target of the figure.
-    pub png: Option<PathBuf>,
+    pub(crate) png: Option<PathBuf>,
     /// SVG target of the same figure.
-    pub svg: Option<PathBuf>,
+    pub(crate) svg: Option<PathBuf>,
     /// What the figure draws.
-    pub figure: FieldPanelOptions,
+    pub(crate) figure: FieldPanelOptions,
     /// Colour limits of the heat maps: [`figure_of`] uses robust limits
     /// (1st–99th percentiles) for fields shown without a display scaling.
-    pub limits: ColourLimits,
+    pub(crate) limits: ColourLimits,
     /// Device pixels per figure pixel.
-    pub scale: f32,
+    pub(crate) scale: f32,
     /// Closed loops drawn over every panel (with a legend) and measured.
-    pub loops: Vec<GaitLoop>,
+    pub(crate) loops: Vec<GaitLoop>,
     /// JSON file of the loops' numbers ([`LoopNumbers::to_json`]).
-    pub summary: Option<PathBuf>,
+    pub(crate) summary: Option<PathBuf>,
 }
 
 impl FieldOutputs {
@@ -202,7 +91,7 @@ impl FieldOutputs {
     ///
     /// # Errors
     /// [`export::OutputError`] (bad input).
-    pub fn plan(&self, components: &[Component]) -> Result<OutputSet, OutputError> {
+    pub(crate) fn plan(&self, components: &[Component]) -> Result<OutputSet, OutputError> {
         const NPY: OutputKind = OutputKind::new("--npy", "npy");
         const NPY_SCALED: OutputKind = OutputKind::new("--npy-scaled", "npy");
         const PNG: OutputKind = OutputKind::new("--png", "png");
@@ -260,21 +149,19 @@ fn default_png(components: &[Component]) -> PathBuf {
 
 /// What a `field` run did.
 #[derive(Debug)]
-pub struct FieldReport {
+pub(crate) struct FieldReport {
     /// The evaluated fields as drawn, in component order: with a display
     /// scaling asked for, its values (each field's `arctan` says so); the
     /// stored arrays (`--npy`) and loop estimates use the values before it.
-    pub fields: Vec<Field>,
+    pub(crate) fields: Vec<Field>,
     /// The adapter the fields were computed on, described (GPU engine only).
-    pub adapter: Option<String>,
+    pub(crate) adapter: Option<String>,
     /// The files written, in order.
-    pub written: Vec<PathBuf>,
-    /// The files of `--npy` / `--npy-scaled` (values, mask, sidecar), in order.
-    pub arrays: Vec<PathBuf>,
+    pub(crate) written: Vec<PathBuf>,
     /// Stage times.
-    pub stages: Stages,
+    pub(crate) stages: Stages,
     /// The numbers of every overlaid loop.
-    pub loops: Vec<LoopNumbers>,
+    pub(crate) loops: Vec<LoopNumbers>,
 }
 
 /// Colours of overlaid loops, in order.
@@ -291,7 +178,7 @@ const LOOP_COLOURS: [Rgba; 4] = [
 /// heavy: on the default 3-link 512² grid of dA_x the median |value| is
 /// 0.56, the 90th percentile 14 and the 99th 1160; limits at the 1st and
 /// 99th percentiles leave all but the singular line one colour.
-pub const ROBUST_QUANTILE: f64 = 0.10;
+pub(crate) const ROBUST_QUANTILE: f64 = 0.10;
 
 /// The figure of `fields` (one panel each) with the run's provenance
 /// (command line and component names as metadata); colour limits `limits`
@@ -302,7 +189,7 @@ pub const ROBUST_QUANTILE: f64 = 0.10;
 /// every panel with a legend entry, and under the panels a caption line
 /// per loop.
 #[must_use]
-pub fn figure_of(
+pub(crate) fn figure_of(
     fields: &[Field],
     options: &FieldPanelOptions,
     limits: ColourLimits,
@@ -326,7 +213,7 @@ pub fn figure_of(
             Some(s) => format!("{head}; slice {s}"),
             None => head.clone(),
         };
-        let width = crate::figure::text::layout_line(&title, 1.5 * fig.font_size).width;
+        let width = snakephase::figure::text::layout_line(&title, 1.5 * fig.font_size).width;
         if width <= 0.95 * fig.width as f32 {
             fig.title = Some(title);
         } else {
@@ -352,7 +239,9 @@ pub fn figure_of(
     }
     if !lines.is_empty() {
         // Caption rows under the panels (the figure keeps its size): the
-        // slice if it did not fit the title, then one line per loop.
+        // slice if it did not fit the title, then one line per loop, each
+        // wrapped to the caption's box.
+        let lines = fit_caption(&lines, fig.font_size, fig.width as f32);
         let rows = 16;
         let cols = fig.grid.1;
         let need = 22.0 * lines.len() as f64 + 26.0;
@@ -452,7 +341,7 @@ fn per_component(path: &Path, c: Component, many: bool) -> PathBuf {
 /// # Errors
 /// [`InputError`] for an adapter without f64 or a component the grid cannot
 /// give; GPU, render and I/O failures.
-pub fn run(
+pub(crate) fn run(
     job: &FieldJob,
     outputs: &FieldOutputs,
     backend: Backend,
@@ -480,7 +369,7 @@ pub fn run(
                 // The figure's pipeline is built while the field computes
                 // (on a software adapter the main thread mostly waits).
                 if outputs.wants_png() {
-                    s.spawn(|| crate::render::FigurePass::of(c));
+                    s.spawn(|| snakephase::render::FigurePass::of(c));
                 }
                 raw_job.evaluate_gpu_timed(c, precision, &mut stages)
             })?
@@ -496,12 +385,7 @@ pub fn run(
         adapter: adapter.as_deref(),
     };
     let t = Instant::now();
-    let staged = stage_arrays(&mut set, &fields, job.arctan, outputs, &prov)?;
-    let arrays: Vec<PathBuf> = if outputs.npy.is_some() || outputs.npy_scaled.is_some() {
-        staged
-    } else {
-        Vec::new()
-    };
+    stage_arrays(&mut set, &fields, job.arctan, outputs, &prov)?;
     stages.push("encode arrays", t.elapsed());
     // The values are stored and measured: from here on the fields are
     // only drawn, so they take their display scaling in place.
@@ -541,7 +425,6 @@ pub fn run(
         fields,
         adapter,
         written,
-        arrays,
         stages,
         loops: numbers.into_iter().map(|(_, n)| n).collect(),
     })
@@ -604,7 +487,7 @@ fn slices_json(g: &ShapeGrid) -> serde_json::Map<String, serde_json::Value> {
 /// ("f32"/"f64"), `engine` ("gpu"/"cpu"), `adapter`, `masked_fraction`,
 /// `links`, `link_length`, `command_line`.
 #[must_use]
-pub fn sidecar_json(
+pub(crate) fn sidecar_json(
     f: &Field,
     files: &[PathBuf; 3],
     engine: Engine,
@@ -612,7 +495,7 @@ pub fn sidecar_json(
 ) -> serde_json::Value {
     let g = &f.grid;
     let name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().into_owned());
-    let axis = |joint: crate::model::Joint, a: &field::Axis| serde_json::json!({"joint": format!("a{}", joint.number()), "lo": a.lo, "hi": a.hi, "n": a.n});
+    let axis = |joint: snakephase::model::Joint, a: &field::Axis| serde_json::json!({"joint": format!("a{}", joint.number()), "lo": a.lo, "hi": a.hi, "n": a.n});
     let slices = slices_json(g);
     let mut shape = vec![f.ny(), f.nx()];
     if f.channels() == 2 {
@@ -719,13 +602,13 @@ fn encode_outputs<'c>(
     let mut provenance = export::Provenance::build().with_precision(export::precision_of(fields));
     if want_png {
         let c = ctx(stages)?;
-        let (img, times) = crate::render::render_rgba_timed(c, &figure)?;
+        let (img, times) = snakephase::render::render_rgba_timed(c, &figure)?;
         stages.push_secs("layout", times.layout_secs);
         stages.push_secs("render", times.render_secs);
         stages.push_secs("readback", times.readback_secs);
         let t = Instant::now();
         provenance = c.provenance().with_precision(export::precision_of(fields));
-        let bytes = crate::render::encode_with(&figure, &img, &provenance)?;
+        let bytes = snakephase::render::encode_with(&figure, &img, &provenance)?;
         let path = outputs.png.clone().unwrap_or_else(|| {
             let components: Vec<Component> = fields.iter().map(|f| f.component).collect();
             default_png(&components)
@@ -735,7 +618,7 @@ fn encode_outputs<'c>(
     }
     if let Some(p) = &outputs.svg {
         let t = Instant::now();
-        let svg = crate::render::svg::to_svg_with(&figure, &provenance);
+        let svg = snakephase::render::svg::to_svg_with(&figure, &provenance);
         files.push((p.clone(), svg.into_bytes()));
         stages.push("svg", t.elapsed());
     }
@@ -774,9 +657,9 @@ fn measure_loops(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::field::{cpu, Axis, BodyRow, Slice};
-    use crate::figure::Layer;
-    use crate::model::{Commanded, Joint, Snake};
+    use snakephase::field::{cpu, Axis, BodyRow, Slice};
+    use snakephase::figure::Layer;
+    use snakephase::model::{Commanded, Joint, Snake};
 
     /// The figure of dA_x (and dA_theta with `two`) of an m-link robot
     /// commanded at α_1, α_2 with the given constant slices.
@@ -847,5 +730,37 @@ mod tests {
             Some("3-link robot (R = 1), commanded α_{1}, α_{2}")
         );
         assert_eq!(fig.panels.len(), 1);
+    }
+
+    /// Every caption line lies inside the caption's box as laid out (a
+    /// slice too long for one line is wrapped, none of it lost).
+    #[test]
+    fn the_caption_fits_its_box() {
+        use snakephase::figure::layout::{layout, Item, Metrics};
+        use snakephase::figure::text::layout_line;
+        let slices: Vec<(usize, f64)> = (3..=11).map(|k| (k, 0.1 * k as f64 - 0.55)).collect();
+        let fig = figure(12, &slices, false);
+        let lines = caption(&fig);
+        assert!(lines.len() > 1, "{lines:?}");
+        let words: Vec<String> = lines
+            .join(" ")
+            .split_whitespace()
+            .map(String::from)
+            .collect();
+        assert!(words.iter().any(|w| w == "α_{11}"), "{words:?}");
+        let m = Metrics::new(fig.font_size, fig.scale);
+        let right = fig.width as f32 * fig.scale - m.pad - m.right_pad;
+        let scene = layout(&fig);
+        for it in &scene.items {
+            if let Item::Text {
+                pos, text, size, ..
+            } = it
+            {
+                if lines.contains(text) {
+                    let end = pos[0] + layout_line(text, *size).width;
+                    assert!(end <= right, "{text:?} ends at {end} > {right}");
+                }
+            }
+        }
     }
 }

@@ -1,8 +1,8 @@
 //! Least-squares fit of the dynamic model's springs and dampers to
 //! measured phase shifts: the steady-state lag of α_2 behind α_1 (s) of
-//! every data point ([`crate::analysis::sweep::run_point`], each run to its
+//! every data point ([`snakephase::analysis::sweep::run_point`], each run to its
 //! steady state) against the measured one, by Levenberg–Marquardt
-//! (`crate::numerics::lm`, iterations capped).
+//! (`snakephase::numerics::lm`, iterations capped).
 //!
 //! The unknowns are one spring k (N·m/rad) and one damper d (N·m·s/rad)
 //! shared by every joint; masses, inertia and the link length stay as
@@ -27,60 +27,37 @@ use rayon::prelude::*;
 use anyhow::Result;
 
 use super::InputError;
-use crate::analysis::sweep::{self, PointStatus, Sweep, SweepPoint};
-use crate::export::{OutputKind, OutputSet};
-use crate::model::dynamics::{DynamicModel, DynamicParams};
-use crate::numerics::lm::{levenberg_marquardt_bounded, Bound, BoundedOptions, LmStop};
-use crate::numerics::wrap_angle;
-use crate::sim::integrator::Options;
+use snakephase::analysis::sweep::{self, PointStatus, Sweep, SweepPoint};
+use snakephase::export::{OutputKind, OutputSet};
+use snakephase::model::dynamics::{DynamicModel, DynamicParams};
+use snakephase::numerics::lm::{levenberg_marquardt_bounded, Bound, BoundedOptions, LmStop};
+use snakephase::numerics::wrap_angle;
+use snakephase::sim::integrator::Options;
 
 /// Forward-difference step of the unknowns ln k and ln d.
-pub const LOG_STEP: f64 = 1e-3;
+pub(crate) const LOG_STEP: f64 = 1e-3;
 
 /// Longest step of ln k or ln d per trial (a factor e): the Gauss–Newton
 /// step of a saturating phase is often far longer than its model holds,
 /// and an unlimited one lands in a corner of the box.
-pub const MAX_LOG_STEP: f64 = 1.0;
+pub(crate) const MAX_LOG_STEP: f64 = 1.0;
 
-/// Link length, masses and inertia of a robot whose spring and damper are
-/// fitted.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RobotScale {
-    /// Link length R, m.
-    pub link_length_m: f64,
-    /// Link mass M^l, kg.
-    pub mass_link_kg: f64,
-    /// Joint (servo) point mass M^j, kg.
-    pub mass_joint_kg: f64,
-    /// Link moment of inertia J, kg·m².
-    pub inertia_kg_m2: f64,
-}
-
-/// The physically scaled 3-link robot of the fit and the sweep figures:
-/// Dear et al.'s robot is about 24 inches long, 0.2 m per link; the masses
-/// are chosen (the paper gives none): a 0.1 kg link, a 0.05 kg servo, and
-/// a uniform 0.1 kg rod's m L²/12 as the inertia.
-pub const SCALED_ROBOT: RobotScale = RobotScale {
-    link_length_m: 0.2,
-    mass_link_kg: 0.1,
-    mass_joint_kg: 0.05,
-    inertia_kg_m2: 3.3e-4,
-};
+pub(crate) use snakephase::model::dynamics::SCALED_ROBOT;
 
 /// The columns of a measured-data CSV, by name: input amplitude (deg),
 /// input frequency (Hz), measured lag of α_2 behind α_1 (s).
-pub const DATA_COLUMNS: [&str; 3] = ["amplitude_deg", "frequency_hz", "phase_shift_s"];
+pub(crate) const DATA_COLUMNS: [&str; 3] = ["amplitude_deg", "frequency_hz", "phase_shift_s"];
 
 /// One measurement: the input α_1 = A cos 2πft and the measured lag of α_2
 /// behind α_1 (s).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FitRow {
+pub(crate) struct FitRow {
     /// Input amplitude A (rad).
-    pub amplitude_rad: f64,
+    pub(crate) amplitude_rad: f64,
     /// Input frequency f (Hz).
-    pub frequency_hz: f64,
+    pub(crate) frequency_hz: f64,
     /// Measured phase shift (s, positive = α_2 later).
-    pub phase_shift_secs: f64,
+    pub(crate) phase_shift_secs: f64,
 }
 
 /// Table 1 of Dear et al., IJRR 2020: the phase shifts (s) of the 3-link
@@ -88,7 +65,7 @@ pub struct FitRow {
 /// did not move and the shift reads 0, is left out) and of its frequency
 /// sweep at 55° (0.2 and 0.4 Hz).
 #[must_use]
-pub fn table1() -> Vec<FitRow> {
+pub(crate) fn table1() -> Vec<FitRow> {
     let amp = |deg: f64, s: f64| FitRow {
         amplitude_rad: deg.to_radians(),
         frequency_hz: 0.3,
@@ -112,13 +89,13 @@ pub fn table1() -> Vec<FitRow> {
 
 /// Bounds and start of one fitted parameter.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FitParam {
+pub(crate) struct FitParam {
     /// Lower bound (> 0).
-    pub lo: f64,
+    pub(crate) lo: f64,
     /// Upper bound (≥ lo).
-    pub hi: f64,
+    pub(crate) hi: f64,
     /// Start (inside the bounds).
-    pub start: f64,
+    pub(crate) start: f64,
 }
 
 impl FitParam {
@@ -148,13 +125,13 @@ impl FitParam {
 /// fitted spring and damper sit on. Its text is the one the command prints
 /// and the config file records.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Stop {
+pub(crate) struct Stop {
     /// The solver's reason (of the start that gave the fit).
-    pub reason: LmStop,
+    pub(crate) reason: LmStop,
     /// The bound the spring ends on, if any.
-    pub spring: Option<Bound>,
+    pub(crate) spring: Option<Bound>,
     /// The bound the damper ends on, if any.
-    pub damping: Option<Bound>,
+    pub(crate) damping: Option<Bound>,
 }
 
 impl std::fmt::Display for Stop {
@@ -198,46 +175,46 @@ fn halton(mut index: usize, base: usize) -> f64 {
 
 /// One `fit` run, checked by [`FitJob::check`].
 #[derive(Clone, Debug)]
-pub struct FitJob {
+pub(crate) struct FitJob {
     /// The model whose springs and dampers are fitted (a1 commanded).
-    pub model: DynamicModel,
+    pub(crate) model: DynamicModel,
     /// The measurements.
-    pub rows: Vec<FitRow>,
+    pub(crate) rows: Vec<FitRow>,
     /// The spring k, N·m/rad (every joint).
-    pub spring: FitParam,
+    pub(crate) spring: FitParam,
     /// The damper d, N·m·s/rad (every joint).
-    pub damping: FitParam,
+    pub(crate) damping: FitParam,
     /// Most Levenberg–Marquardt iterations per start.
-    pub max_iter: usize,
+    pub(crate) max_iter: usize,
     /// Starts: the given one, then `starts − 1` spread over the box.
-    pub starts: usize,
+    pub(crate) starts: usize,
     /// Most input periods per steady-state run.
-    pub max_cycles: usize,
+    pub(crate) max_cycles: usize,
     /// Steady-state tolerance per period (rad, rad/s).
-    pub steady_tol: f64,
+    pub(crate) steady_tol: f64,
     /// The config file written with the fitted parameters, if any.
-    pub config: Option<PathBuf>,
+    pub(crate) config: Option<PathBuf>,
 }
 
 /// What a fit found.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FitResult {
+pub(crate) struct FitResult {
     /// The fitted spring, N·m/rad.
-    pub spring: f64,
+    pub(crate) spring: f64,
     /// The fitted damper, N·m·s/rad.
-    pub damping: f64,
+    pub(crate) damping: f64,
     /// RMS residual at the fit (s).
-    pub rms_secs: f64,
+    pub(crate) rms_secs: f64,
     /// Per row: the simulated steady-state phase shift (s; NaN where the
     /// run folded or failed) and whether the run settled.
-    pub simulated: Vec<(f64, bool)>,
+    pub(crate) simulated: Vec<(f64, bool)>,
     /// Levenberg–Marquardt iterations done, over every start.
-    pub iterations: usize,
+    pub(crate) iterations: usize,
     /// Why the start that gave the fit stopped, and where.
-    pub stop: Stop,
+    pub(crate) stop: Stop,
     /// Per start: (start spring, start damper, fitted spring, fitted damper,
     /// RMS residual in s), in the order run; the fit is the lowest.
-    pub runs: Vec<[f64; 5]>,
+    pub(crate) runs: Vec<[f64; 5]>,
 }
 
 impl FitJob {
@@ -246,7 +223,7 @@ impl FitJob {
     /// # Errors
     /// [`InputError`]: no data rows, a non-finite or non-positive frequency,
     /// bad bounds or starts.
-    pub fn check(&self) -> Result<()> {
+    pub(crate) fn check(&self) -> Result<()> {
         if self.rows.is_empty() {
             return Err(InputError::of("the fit needs at least one data row"));
         }
@@ -305,7 +282,7 @@ impl FitJob {
                 .collect(),
             keep_trajectory: false,
         };
-        Ok(sweep::run(&sw, false)
+        Ok(sweep::run(&sw, &|| {})
             .into_iter()
             .map(|r| match r {
                 Ok(r) if !matches!(r.status, PointStatus::Folded { .. }) => {
@@ -338,7 +315,7 @@ impl FitJob {
     /// # Errors
     /// [`InputError`] for bad input or a bad output path; a model failure;
     /// I/O failures.
-    pub fn run(&self) -> Result<FitResult> {
+    pub(crate) fn run(&self) -> Result<FitResult> {
         self.check()?;
         let mut set = OutputSet::new();
         if let Some(p) = &self.config {
@@ -439,7 +416,7 @@ impl FitJob {
     /// The fitted robot as a `simulate dynamic --config` file (its gait the
     /// first data row's input, 40 periods).
     #[must_use]
-    pub fn config_text(&self, f: &FitResult) -> String {
+    pub(crate) fn config_text(&self, f: &FitResult) -> String {
         let md = &self.model;
         let p = md.params();
         let j = md.snake().joints();

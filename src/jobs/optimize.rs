@@ -1,5 +1,5 @@
 //! Gait optimisation on the kinematic (§3) and dynamic (§4) models of Dear
-//! et al., IJRR 2020: runs [`crate::optimize`] and writes the best gait as
+//! et al., IJRR 2020: runs [`snakephase::optimize`] and writes the best gait as
 //! a `simulate kinematic|dynamic --config` TOML file and, optionally, the
 //! per-iteration log as CSV and the optimum's figure as PNG (its loop over
 //! the height functions d(−A) and D(−A), the convergence of the search and
@@ -11,30 +11,28 @@ use std::sync::Arc;
 
 use anyhow::{Context as _, Result};
 
-use super::field::FieldJob;
-use super::run_figure::{cycle_numbers, height_grid, height_of, CycleNumbers, RunView};
 use super::InputError;
-use crate::analysis::kinematic_orbit::KinematicOrbit;
-use crate::analysis::orbit::{shoot, Orbit, OrbitProblem, ShootOptions};
-use crate::export::{self, OutputKind, OutputSet, Table};
-use crate::field::area::corrected_displacement;
-use crate::field::{BodyRow, Component, Field, Precision};
-use crate::figure::{
-    Contours, Figure, Layer, Legend, Levels, MarkerShape, Markers, Panel, PlotAxis, Polyline, Rgba,
-};
-use crate::figures::kit::fields::channel_grid;
-use crate::figures::kit::run::{caption_panel, loop_panel, workspace_panel, HeightMap, RunPlot};
-use crate::gpu::{Backend, Context};
-use crate::model::{Commanded, Snake};
-use crate::optimize::{
+use snakephase::analysis::kinematic_orbit::KinematicOrbit;
+use snakephase::analysis::orbit::{shoot, Orbit, OrbitProblem, ShootOptions};
+use snakephase::engine::FieldJob;
+use snakephase::export::{self, OutputKind, OutputSet, Table};
+use snakephase::field::area::corrected_displacement;
+use snakephase::field::{BodyRow, Component, Field, Precision};
+use snakephase::figure::{Figure, Legend, Panel};
+use snakephase::gpu::{Backend, Context};
+use snakephase::model::{Commanded, Snake};
+use snakephase::optimize::{
     optimize_dynamic, optimize_kinematic, DynamicProblem, Evaluation, FourierGait,
-    KinematicProblem, Objective, OptimizeError, OptimizeResult, Progress, SearchSettings, Stage,
+    KinematicProblem, Objective, OptimizeError, OptimizeResult, Progress, SearchSettings,
 };
-use crate::sim::Trajectory;
+use snakephase::plots::optimize::{convergence_panel, det_contours};
+use snakephase::plots::run::{caption_panel, fit_caption, loop_panel, workspace_panel, RunPlot};
+use snakephase::plots::run_figure::{cycle_numbers, height_grid, height_of, CycleNumbers, RunView};
+use snakephase::sim::Trajectory;
 
 /// A problem of either model.
 #[derive(Debug, Clone)]
-pub enum Problem {
+pub(crate) enum Problem {
     /// The kinematic model, two commanded joints.
     Kinematic(KinematicProblem),
     /// The dynamic model, one commanded joint.
@@ -43,19 +41,19 @@ pub enum Problem {
 
 /// One optimisation and its files.
 #[derive(Debug, Clone)]
-pub struct OptimizeJob {
+pub(crate) struct OptimizeJob {
     /// The problem.
-    pub problem: Problem,
+    pub(crate) problem: Problem,
     /// Search settings.
-    pub settings: SearchSettings,
+    pub(crate) settings: SearchSettings,
     /// The best gait as a `simulate kinematic --config` file (`.toml`).
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Per-iteration log (`.csv`).
-    pub log: Option<PathBuf>,
+    pub(crate) log: Option<PathBuf>,
     /// The optimum's figure (`.png`), see [`optimum_figure`].
-    pub png: Option<PathBuf>,
+    pub(crate) png: Option<PathBuf>,
     /// GPU backend of the figure.
-    pub backend: Backend,
+    pub(crate) backend: Backend,
 }
 
 impl OptimizeJob {
@@ -63,7 +61,7 @@ impl OptimizeJob {
     ///
     /// # Errors
     /// Bad or duplicate paths.
-    pub fn plan(&self) -> Result<OutputSet, crate::export::OutputError> {
+    pub(crate) fn plan(&self) -> Result<OutputSet, snakephase::export::OutputError> {
         let mut set = OutputSet::new();
         set.plan(&self.out, OutputKind::new("--out", "toml"))?;
         if let Some(p) = &self.log {
@@ -80,7 +78,7 @@ impl OptimizeJob {
     /// # Errors
     /// [`InputError`] for settings the optimiser rejects; a plain error
     /// when every simulated candidate was infeasible or the solver failed.
-    pub fn run(&self, progress: &(dyn Fn(&Progress) + Sync)) -> Result<OptimizeResult> {
+    pub(crate) fn run(&self, progress: &(dyn Fn(&Progress) + Sync)) -> Result<OptimizeResult> {
         let r = match &self.problem {
             Problem::Kinematic(p) => optimize_kinematic(p, &self.settings, progress),
             Problem::Dynamic(p) => optimize_dynamic(p, &self.settings, progress),
@@ -97,15 +95,15 @@ impl OptimizeJob {
     /// # Errors
     /// Simulation, GPU and render failures of the figure; I/O failures
     /// (nothing is left behind).
-    pub fn write(&self, res: &OptimizeResult) -> Result<Vec<PathBuf>> {
+    pub(crate) fn write(&self, res: &OptimizeResult) -> Result<Vec<PathBuf>> {
         let mut set = self.plan()?;
         if let Some(p) = &self.png {
             let run = replay(&self.problem, &res.gaits)?;
             let ctx = Context::new(self.backend)?;
             let fig = optimum_figure(&run, res, &FigureSettings::default(), &ctx)?
                 .meta("Comment", export::command_line());
-            let img = crate::render::render_rgba(&ctx, &fig)?;
-            set.stage(p, &crate::render::encode(&fig, &img)?)?;
+            let img = snakephase::render::render_rgba(&ctx, &fig)?;
+            set.stage(p, &snakephase::render::encode(&fig, &img)?)?;
         }
         let text = match &self.problem {
             Problem::Kinematic(p) => best_toml(p, res, &steady_check(p, res)?),
@@ -122,7 +120,7 @@ impl OptimizeJob {
 /// The per-iteration log: `iteration,evaluations,best,mean,feasible,stage`
 /// (stage `scan`, `swarm` or `refine`).
 #[must_use]
-pub fn log_table(res: &OptimizeResult) -> Table {
+pub(crate) fn log_table(res: &OptimizeResult) -> Table {
     let mut t = Table::new(&[
         "iteration",
         "evaluations",
@@ -146,16 +144,16 @@ pub fn log_table(res: &OptimizeResult) -> Table {
 
 /// Periods a returned kinematic gait is simulated from its orbit before it
 /// is written: it must complete them with the passive joints periodic.
-pub const VERIFY_PERIODS: usize = 100;
+pub(crate) const VERIFY_PERIODS: usize = 100;
 
 /// The optimum's steady orbit, checked by simulation.
 #[derive(Debug, Clone)]
-pub struct SteadyCheck {
+pub(crate) struct SteadyCheck {
     /// The orbit (multipliers from the variational equation).
-    pub orbit: KinematicOrbit,
+    pub(crate) orbit: KinematicOrbit,
     /// Largest change of a passive joint over the last verified period
     /// (rad): zero to the integrator's accuracy on a stable orbit.
-    pub drift_rad: f64,
+    pub(crate) drift_rad: f64,
 }
 
 /// Finds the optimum's stable orbit again (multipliers from the
@@ -166,7 +164,7 @@ pub struct SteadyCheck {
 /// When the optimum has no stable orbit, or the verifying run stops or
 /// drifts off the orbit (more than 1e-6 rad per period): nothing is
 /// written.
-pub fn steady_check(p: &KinematicProblem, res: &OptimizeResult) -> Result<SteadyCheck> {
+pub(crate) fn steady_check(p: &KinematicProblem, res: &OptimizeResult) -> Result<SteadyCheck> {
     let [a, b] = res.gaits.as_slice() else {
         anyhow::bail!("{} gaits for the kinematic problem", res.gaits.len());
     };
@@ -211,7 +209,11 @@ pub fn steady_check(p: &KinematicProblem, res: &OptimizeResult) -> Result<Steady
 /// options of the objective; its comments record the orbit's multipliers
 /// and displacement per period.
 #[must_use]
-pub fn best_toml(p: &KinematicProblem, res: &OptimizeResult, steady: &SteadyCheck) -> String {
+pub(crate) fn best_toml(
+    p: &KinematicProblem,
+    res: &OptimizeResult,
+    steady: &SteadyCheck,
+) -> String {
     let e = &res.evaluation;
     let o = &steady.orbit;
     let mut s = String::new();
@@ -272,7 +274,7 @@ pub fn best_toml(p: &KinematicProblem, res: &OptimizeResult, steady: &SteadyChec
 /// # Errors
 /// When the optimum does not settle again, shooting fails or the orbit is
 /// unstable: nothing is written.
-pub fn dynamic_orbit(p: &DynamicProblem, res: &OptimizeResult) -> Result<Orbit> {
+pub(crate) fn dynamic_orbit(p: &DynamicProblem, res: &OptimizeResult) -> Result<Orbit> {
     let [g] = res.gaits.as_slice() else {
         anyhow::bail!("{} gaits for the dynamic problem", res.gaits.len());
     };
@@ -294,7 +296,7 @@ pub fn dynamic_orbit(p: &DynamicProblem, res: &OptimizeResult) -> Result<Orbit> 
 
 /// The objective's name with its unit per period, as outputs state it.
 #[must_use]
-pub fn objective_name(o: Objective) -> &'static str {
+pub(crate) fn objective_name(o: Objective) -> &'static str {
     match o {
         Objective::Displacement => "displacement |(dx, dy)| (link lengths)",
         Objective::X => "dx (link lengths)",
@@ -308,7 +310,7 @@ pub fn objective_name(o: Objective) -> &'static str {
 /// parameters, the commanded joint's gait expression, initial angles and
 /// the integrator options of the objective.
 #[must_use]
-pub fn best_dynamic_toml(p: &DynamicProblem, res: &OptimizeResult, orbit: &Orbit) -> String {
+pub(crate) fn best_dynamic_toml(p: &DynamicProblem, res: &OptimizeResult, orbit: &Orbit) -> String {
     let e = &res.evaluation;
     let period = TAU / p.omega;
     let snake = p.model.snake();
@@ -370,29 +372,29 @@ pub fn best_dynamic_toml(p: &DynamicProblem, res: &OptimizeResult, orbit: &Orbit
 
 /// The optimum simulated again for drawing: the run its evaluation scored.
 #[derive(Debug, Clone)]
-pub struct OptimumRun {
+pub(crate) struct OptimumRun {
     /// The robot.
-    pub snake: Snake,
+    pub(crate) snake: Snake,
     /// The samples.
-    pub trajectory: Trajectory,
+    pub(crate) trajectory: Trajectory,
     /// Body-velocity integral ζ(t) per sample (kinematic runs).
-    pub zeta: Option<Vec<[f64; 3]>>,
+    pub(crate) zeta: Option<Vec<[f64; 3]>>,
     /// Commanded joints, 0-based.
-    pub commanded: Vec<usize>,
+    pub(crate) commanded: Vec<usize>,
     /// Joints of the shape-space loop, 0-based (x, y).
-    pub pair: (usize, usize),
+    pub(crate) pair: (usize, usize),
     /// Gait period (s).
-    pub period_secs: f64,
+    pub(crate) period_secs: f64,
     /// What the problem maximises.
-    pub objective: Objective,
+    pub(crate) objective: Objective,
     /// The margin D on |det| (kinematic problems).
-    pub det_min: Option<f64>,
+    pub(crate) det_min: Option<f64>,
 }
 
 impl OptimumRun {
     /// The run as the run-figure helpers take it.
     #[must_use]
-    pub fn view(&self) -> RunView<'_> {
+    pub(crate) fn view(&self) -> RunView<'_> {
         RunView {
             snake: self.snake,
             trajectory: &self.trajectory,
@@ -409,7 +411,7 @@ impl OptimumRun {
 ///
 /// # Errors
 /// Simulation failures; a gait count that does not match the problem.
-pub fn replay(problem: &Problem, gaits: &[FourierGait]) -> Result<OptimumRun> {
+pub(crate) fn replay(problem: &Problem, gaits: &[FourierGait]) -> Result<OptimumRun> {
     match (problem, gaits) {
         (Problem::Kinematic(p), [a, b]) => {
             let gs = [a.clone(), b.clone()];
@@ -456,7 +458,7 @@ pub fn replay(problem: &Problem, gaits: &[FourierGait]) -> Result<OptimumRun> {
 /// The body row the objective is about: x, y or θ; for the displacement
 /// and speed objectives the larger of the optimum's mean |Δx|, |Δy|.
 #[must_use]
-pub fn objective_row(objective: Objective, e: &Evaluation) -> BodyRow {
+pub(crate) fn objective_row(objective: Objective, e: &Evaluation) -> BodyRow {
     match objective {
         Objective::X => BodyRow::X,
         Objective::Y => BodyRow::Y,
@@ -473,11 +475,11 @@ pub fn objective_row(objective: Objective, e: &Evaluation) -> BodyRow {
 
 /// Size of the optimum's figure.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FigureSettings {
+pub(crate) struct FigureSettings {
     /// Height-map points per axis.
-    pub res: usize,
+    pub(crate) res: usize,
     /// Figure size, logical px.
-    pub size: (u32, u32),
+    pub(crate) size: (u32, u32),
 }
 
 impl Default for FigureSettings {
@@ -493,20 +495,20 @@ impl Default for FigureSettings {
 /// The height maps of an optimum's loop, on the loop's box at the other
 /// joints' last-cycle means: a height function d(−A), D(−A) of the
 /// objective's row and det.
-pub struct LoopFields {
+pub(crate) struct LoopFields {
     /// d(−A) of [`curl_row`] (the Stokes height, eq 11).
-    pub curl: Field,
+    pub(crate) curl: Field,
     /// D(−A) = d(−A) + [X₁, X₂] of [`objective_row`] (the corrected
     /// estimate's height).
-    pub total: Field,
+    pub(crate) total: Field,
     /// The row-normalised determinant over the same grid.
-    pub det: Field,
+    pub(crate) det: Field,
 }
 
 /// The row of the height function d(−A) under the loop: y and θ for those
 /// objectives, x (forward) otherwise.
 #[must_use]
-pub fn curl_row(objective: Objective) -> BodyRow {
+pub(crate) fn curl_row(objective: Objective) -> BodyRow {
     match objective {
         Objective::Y => BodyRow::Y,
         Objective::Rotation => BodyRow::Theta,
@@ -519,7 +521,7 @@ pub fn curl_row(objective: Objective) -> BodyRow {
 ///
 /// # Errors
 /// GPU failures; [`InputError`] for a grid the fields cannot be given on.
-pub fn loop_fields(
+pub(crate) fn loop_fields(
     run: &OptimumRun,
     numbers: &CycleNumbers,
     (curl, total): (BodyRow, BodyRow),
@@ -541,94 +543,6 @@ pub fn loop_fields(
     }
 }
 
-/// The singular set det = 0 (orange) and the margin |det| = D (purple) of
-/// a det field as contour layers.
-#[must_use]
-pub fn det_contours(det: &Field, det_min: Option<f64>) -> Vec<Layer> {
-    let grid = Arc::new(channel_grid(det, 0));
-    let mut zero = Contours::new(grid.clone(), Levels::Given(vec![0.0]));
-    zero.color = Rgba::PALETTE[1];
-    zero.width = 2.0;
-    let mut out = vec![Layer::Contours(zero)];
-    if let Some(d) = det_min {
-        let mut m = Contours::new(grid, Levels::Given(vec![-d, d]));
-        m.color = Rgba::PALETTE[4];
-        m.width = 1.2;
-        m.negative_dashed = false;
-        out.push(Layer::Contours(m));
-    }
-    out
-}
-
-/// Best value so far against simulations, one point per batch (feasible
-/// best values only), coloured by stage, with the best single-harmonic
-/// start as a dashed line.
-#[must_use]
-pub fn convergence_panel(res: &OptimizeResult, ylabel: &str) -> Panel {
-    let floor = -crate::optimize::objective::PENALTY;
-    let pts = |stage: Option<Stage>| -> Vec<[f64; 2]> {
-        res.log
-            .iter()
-            .filter(|l| l.best > floor && stage.is_none_or(|s| l.stage == s))
-            .map(|l| [l.evaluations as f64, l.best])
-            .collect()
-    };
-    let mut panel = Panel::new(PlotAxis::new("simulations"), PlotAxis::new(ylabel))
-        .title("Convergence (best so far)")
-        .legend(Legend::UpperLeft);
-    panel = panel.layer(Layer::Polyline(
-        Polyline::new(pts(None)).color(Rgba::DARK).width(1.4),
-    ));
-    for (k, stage) in [Stage::Scan, Stage::Swarm, Stage::Refine]
-        .into_iter()
-        .enumerate()
-    {
-        let p = pts(Some(stage));
-        if p.is_empty() {
-            continue;
-        }
-        panel = panel.layer(Layer::Markers(Markers {
-            points: p,
-            shape: MarkerShape::Circle,
-            size: 4.0,
-            color: Rgba::PALETTE[k],
-            label: Some(stage.name().to_string()),
-        }));
-    }
-    let x1 = res.evaluations as f64;
-    if res.start.feasible {
-        panel = panel.layer(Layer::Polyline(
-            Polyline::new(vec![[0.0, res.start.value], [x1, res.start.value]])
-                .color(Rgba::PALETTE[3])
-                .width(1.2)
-                .dash(6.0, 4.0)
-                .label("single-harmonic start"),
-        ));
-    }
-    panel
-}
-
-/// A height map as drawn under a loop, its colour-bar label with units.
-/// The colour range is symmetric about 0 so that the diverging colours show
-/// the sign of the height.
-fn height(field: &Field, row: BodyRow) -> HeightMap {
-    let mut h = height_of(field);
-    let m = h.range.0.abs().max(h.range.1.abs());
-    h.range = (-m, m);
-    let unit = if row == BodyRow::Theta {
-        "1/rad"
-    } else {
-        "R/rad²"
-    };
-    let name = crate::figures::kit::labels::component_label(field.component);
-    h.label = if h.label.contains("clipped") {
-        format!("{name} ({unit}, clipped)")
-    } else {
-        format!("{name} ({unit})")
-    };
-    h
-}
-
 /// The optimum's figure: its loop over d(−A) and over D(−A) of the
 /// objective's row with the singular set det = 0 and the margin |det| = D
 /// (at the other joints' last-cycle means), the workspace path, the
@@ -637,7 +551,7 @@ fn height(field: &Field, row: BodyRow) -> HeightMap {
 ///
 /// # Errors
 /// GPU failures; [`InputError`] for a run the figure cannot be drawn of.
-pub fn optimum_figure(
+pub(crate) fn optimum_figure(
     run: &OptimumRun,
     res: &OptimizeResult,
     fs: &FigureSettings,
@@ -649,41 +563,54 @@ pub fn optimum_figure(
     let crow = curl_row(run.objective);
     let fields = loop_fields(run, &numbers, (crow, row), fs.res, ctx)?;
     let corrected = loop_corrected(run, &numbers);
-    let plot = |field: &Field, row: BodyRow| RunPlot {
+    let plot = |field: &Field| RunPlot {
         snake: run.snake,
         trajectory: &run.trajectory,
         commanded: run.commanded.clone(),
         pair: run.pair,
-        height: Some(height(field, row)),
+        height: Some(height_of(field)),
         period_secs: run.period_secs,
         snapshots: 5,
         caption: Vec::new(),
     };
     let contours = det_contours(&fields.det, run.det_min);
-    let curl = loop_panel(&plot(&fields.curl, crow), None)
+    let curl = loop_panel(&plot(&fields.curl), None)
         .layers(contours.clone())
+        .legend(Legend::LowerLeft)
         .title(format!("Optimum over d(−A)_{}", row_name(crow)));
-    let total = loop_panel(&plot(&fields.total, row), None)
+    let total = loop_panel(&plot(&fields.total), None)
         .layers(contours)
+        .legend(Legend::LowerLeft)
         .title(format!("Optimum over D(−A)_{}", row_name(row)));
-    let work = workspace_panel(&plot(&fields.total, row), None);
+    let work = workspace_panel(&plot(&fields.total), None);
     let conv = convergence_panel(res, &objective_label(run.objective));
     let lines = caption_lines(run, res, &numbers, corrected);
-    let (w, h) = fs.size;
-    let mut fig = Figure::new(w, h).grid(5, 3);
-    fig.font_size = 12.0;
-    Ok(fig
-        .panel(curl.at(0, 0).span(3, 1))
-        .panel(total.at(0, 1).span(3, 1))
-        .panel(work.at(0, 2).span(3, 1))
-        .panel(conv.at(3, 0).span(2, 2))
-        .panel(caption_panel(&lines, 12.0).at(3, 2).span(2, 1)))
+    Ok(arrange([curl, total, work], conv, &lines, fs.size))
+}
+
+/// The optimum figure's grid: the two loop panels and the workspace on
+/// top, under them the convergence curve and the caption, wrapped to its
+/// box (a third of the width) and given the rows its lines need.
+fn arrange(top: [Panel; 3], conv: Panel, caption: &[String], (w, h): (u32, u32)) -> Figure {
+    let font = 12.0;
+    let lines = fit_caption(caption, font, w as f32 / 3.0);
+    let rows: u32 = 20;
+    let need = f64::from(font) * 1.6 * lines.len() as f64 + 20.0;
+    let bottom = ((need * f64::from(rows) / f64::from(h)).ceil() as usize).clamp(8, 12);
+    let first = rows as usize - bottom;
+    let mut fig = Figure::new(w, h).grid(rows as usize, 3);
+    fig.font_size = font;
+    for (k, p) in top.into_iter().enumerate() {
+        fig = fig.panel(p.at(0, k).span(first, 1));
+    }
+    fig.panel(conv.at(first, 0).span(bottom, 2))
+        .panel(caption_panel(&lines, font).at(first, 2).span(bottom, 1))
 }
 
 /// The corrected estimate ∬ D(−A) of the last cycle's loop at the other
 /// joints' means; `None` where the loop meets a singular configuration.
 #[must_use]
-pub fn loop_corrected(run: &OptimumRun, numbers: &CycleNumbers) -> Option<[f64; 3]> {
+pub(crate) fn loop_corrected(run: &OptimumRun, numbers: &CycleNumbers) -> Option<[f64; 3]> {
     let tr = &run.trajectory;
     let t_last = tr.t_secs.last().copied().unwrap_or(0.0);
     let from = tr.t_secs.partition_point(|&t| t < t_last - run.period_secs);
@@ -761,10 +688,59 @@ fn caption_lines(
             .collect();
         lines.push(format!("maps at {} rad (means)", s.join(", ")));
     }
-    lines.push(if run.det_min.is_some() {
-        "det = 0 orange, |det| = D purple".into()
-    } else {
-        "det = 0 orange (the pair's kinematic singular set)".into()
-    });
     lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use snakephase::figure::layout::{layout, Item, Metrics};
+    use snakephase::figure::text::layout_line;
+    use snakephase::figure::PlotAxis;
+
+    /// The caption of the optimum's figure is wrapped to its box (the
+    /// lower right third) and every line lies inside it as laid out.
+    #[test]
+    fn the_caption_fits_its_box() {
+        let empty = || Panel::new(PlotAxis::new("x"), PlotAxis::new("y"));
+        let caption: Vec<String> = vec![
+            "Optimum 0.1234, start 0.0567, ratio 2.176".into(),
+            "|Δ(x, y)| per cycle (R), mean of C:  0.1234".into(),
+            "  corrected (area integral of D(−A)) 0.1201".into(),
+            "maps at α_{3} = 0.123, α_{4} = -0.456, α_{5} = 0.789, α_{6} = -0.012 rad (means)"
+                .into(),
+        ];
+        for dims in [FigureSettings::default().size, (900, 600)] {
+            let fig = arrange([empty(), empty(), empty()], empty(), &caption, dims);
+            let Some(cap) = fig.panels.last() else {
+                panic!("no caption panel");
+            };
+            let lines: Vec<String> = cap
+                .layers
+                .iter()
+                .filter_map(|l| match l {
+                    snakephase::figure::Layer::Text(t) => Some(t.text.clone()),
+                    _ => None,
+                })
+                .collect();
+            assert!(lines.len() >= caption.len());
+            let m = Metrics::new(fig.font_size, fig.scale);
+            let right = fig.width as f32 * fig.scale - m.pad - m.right_pad;
+            let left = fig.width as f32 * fig.scale * 2.0 / 3.0;
+            let mut seen = 0;
+            for it in &layout(&fig).items {
+                if let Item::Text {
+                    pos, text, size, ..
+                } = it
+                {
+                    if lines.contains(text) && pos[0] >= left {
+                        let end = pos[0] + layout_line(text, *size).width;
+                        assert!(end <= right, "{dims:?}: {text:?} ends at {end} > {right}");
+                        seen += 1;
+                    }
+                }
+            }
+            assert_eq!(seen, lines.len());
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! Periodic orbits (steady states) of the dynamic model (§4) for
 //! α1 = A1 + B1 cos ωt, by shooting from many starts
-//! ([`crate::analysis::orbit`]): harmonic-balance solutions of several
+//! ([`snakephase::analysis::orbit`]): harmonic-balance solutions of several
 //! orders N from symmetric and asymmetric guesses, first-harmonic
 //! guesses at spread lags, the end states of
 //! simulations from spread initial passive angles, and (in the library)
@@ -14,91 +14,93 @@ use anyhow::Result;
 use serde_json::{json, Value};
 
 use super::InputError;
-use crate::analysis::harmonic_balance::{self, BalanceInput, BalanceOptions, BalanceSolution};
-use crate::analysis::orbit::{
+use snakephase::analysis::harmonic_balance::{self, BalanceInput, BalanceOptions, BalanceSolution};
+use snakephase::analysis::orbit::{
     find_orbits, start_from_balance, steady_state, Orbit, OrbitProblem, ShootOptions, SteadyOptions,
 };
-use crate::export::{self, OutputError, OutputKind, OutputSet, Table};
-use crate::gait::{JointInput, Sinusoid};
-use crate::gpu::{Backend, Context};
-use crate::model::dynamics::DynamicModel;
-use crate::numerics::fourier::first_harmonic;
-use crate::sim::frame::BodyFrame;
+use snakephase::export::{self, OutputError, OutputKind, OutputSet, Table};
+use snakephase::gait::{JointInput, Sinusoid};
+use snakephase::gpu::{Backend, Context};
+use snakephase::model::dynamics::DynamicModel;
+use snakephase::numerics::fourier::first_harmonic;
+use snakephase::sim::frame::BodyFrame;
 
 /// The lag convention, in words, as every output states it.
-pub const LAG_CONVENTION: &str = "lag = wrap(phase_passive - phase_a1), rad in (-pi, pi]; \
+pub(crate) const LAG_CONVENTION: &str = "lag = wrap(phase_passive - phase_a1), rad in (-pi, pi]; \
      positive = the passive joint peaks lag/omega seconds after a1";
 
 /// Harmonic-balance orders whose solutions seed the search.
-pub const BALANCE_ORDERS: [usize; 3] = [1, 3, 7];
+pub(crate) const BALANCE_ORDERS: [usize; 3] = [1, 3, 7];
 
 /// Offset (rad) added to a balance solution's passive offsets for the
 /// asymmetric guesses (±), near the mirror pairs past the pitchfork.
-pub const ASYMMETRIC_OFFSET_RAD: f64 = 0.25;
+pub(crate) const ASYMMETRIC_OFFSET_RAD: f64 = 0.25;
 
 /// Periods each simulated start runs before its end state is shot from.
-pub const SIMULATED_PERIODS: usize = 8;
+pub(crate) const SIMULATED_PERIODS: usize = 8;
 
 /// Lags (rad) of the first-harmonic guesses α_p = B1 cos(ωt − lag) (zero
 /// offset) that seed the search besides the balance solutions.
-pub const GUESS_LAGS_RAD: [f64; 4] = [-2.5, -1.0, 1.0, 2.5];
+pub(crate) const GUESS_LAGS_RAD: [f64; 4] = [-2.5, -1.0, 1.0, 2.5];
 
 /// Starts closer than this to an earlier start (∞-norm) are dropped.
-pub const START_TOL: f64 = 2e-2;
+pub(crate) const START_TOL: f64 = 2e-2;
 
 /// One `orbit dynamic` run, checked.
 #[derive(Debug, Clone)]
-pub struct OrbitJob {
+pub(crate) struct OrbitJob {
     /// The dynamic model, α1 commanded.
-    pub model: DynamicModel,
+    pub(crate) model: DynamicModel,
     /// The commanded joint's input, periodic with `period_secs`.
-    pub input: Arc<dyn JointInput>,
+    pub(crate) input: Arc<dyn JointInput>,
     /// Its period T (s).
-    pub period_secs: f64,
+    pub(crate) period_secs: f64,
     /// The input as α1 = A1 + B1 cos ωt when it is one, which seeds the
     /// search with harmonic-balance solutions.
-    pub sinusoid: Option<BalanceInput>,
+    pub(crate) sinusoid: Option<BalanceInput>,
     /// The gait as given (`a1=EXPR`), for the outputs; `None` for a
     /// sinusoid given by its numbers.
-    pub gait_text: Option<String>,
+    pub(crate) gait_text: Option<String>,
     /// Simulated starts K (≥ 1): initial passive angles 0, +0.4, −0.4,
     /// +0.8, … rad, every passive joint alike, at rest.
-    pub simulated_starts: usize,
+    pub(crate) simulated_starts: usize,
     /// Frame of the displacement per period.
-    pub frame: BodyFrame,
+    pub(crate) frame: BodyFrame,
     /// Its files.
-    pub files: OrbitFiles,
+    pub(crate) files: OrbitFiles,
 }
 
 /// The files of an orbit search, either model.
 #[derive(Debug, Clone, Default)]
-pub struct OrbitFiles {
+pub(crate) struct OrbitFiles {
     /// JSON target, if any.
-    pub json: Option<PathBuf>,
+    pub(crate) json: Option<PathBuf>,
     /// CSV target, if any.
-    pub csv: Option<PathBuf>,
+    pub(crate) csv: Option<PathBuf>,
     /// The figure ([`super::orbit_figure`]), if any.
-    pub png: Option<PathBuf>,
+    pub(crate) png: Option<PathBuf>,
     /// GPU backend of the figure.
-    pub backend: Backend,
+    pub(crate) backend: Backend,
 }
 
 /// The distinct orbits of a job and how many starts led nowhere.
 #[derive(Debug, Clone)]
-pub struct OrbitReport {
+pub(crate) struct OrbitReport {
     /// Distinct orbits, stable ones first, then by lag.
-    pub orbits: Vec<Orbit>,
+    pub(crate) orbits: Vec<Orbit>,
     /// Starts tried (mirror images not counted).
-    pub starts: usize,
+    pub(crate) starts: usize,
     /// Starts whose shooting failed.
-    pub failed: usize,
+    pub(crate) failed: usize,
     /// Simulated starts that folded (α_p reached ±π) before their end.
-    pub folded: usize,
+    pub(crate) folded: usize,
+    /// The files written.
+    pub(crate) written: Vec<PathBuf>,
 }
 
 /// Initial passive angle of simulated start `k` (rad): 0, +0.4, −0.4, +0.8, …
 #[must_use]
-pub fn simulated_start_angle(k: usize) -> f64 {
+pub(crate) fn simulated_start_angle(k: usize) -> f64 {
     let step = 0.4 * k.div_ceil(2) as f64;
     if k % 2 == 1 {
         step
@@ -123,7 +125,7 @@ fn shifted(sol: &BalanceSolution, n_harm: usize, d: f64) -> Vec<f64> {
 impl OrbitJob {
     /// The job for α1 = A1 + B1 cos ωt, one simulated start, no files.
     #[must_use]
-    pub fn sinusoid(model: DynamicModel, i: BalanceInput) -> Self {
+    pub(crate) fn sinusoid(model: DynamicModel, i: BalanceInput) -> Self {
         let input = Arc::new(Sinusoid {
             offset: i.offset_rad,
             amplitude: i.amplitude_rad,
@@ -144,13 +146,13 @@ impl OrbitJob {
 
     /// The input's angular frequency 2π/T (rad/s).
     #[must_use]
-    pub fn omega(&self) -> f64 {
+    pub(crate) fn omega(&self) -> f64 {
         std::f64::consts::TAU / self.period_secs
     }
 
     /// The shooting problem of the job (section t_0 = 0).
     #[must_use]
-    pub fn problem(&self) -> OrbitProblem {
+    pub(crate) fn problem(&self) -> OrbitProblem {
         let mut pb = OrbitProblem::new(self.model.clone(), self.input.clone(), self.period_secs);
         pb.frame = self.frame;
         pb
@@ -160,7 +162,7 @@ impl OrbitJob {
     ///
     /// # Errors
     /// [`OutputError`] for a bad or repeated path.
-    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+    pub(crate) fn plan(&self) -> Result<OutputSet, OutputError> {
         self.files.plan()
     }
 
@@ -169,7 +171,7 @@ impl OrbitJob {
     /// starts (offsets ±[`ASYMMETRIC_OFFSET_RAD`]); solves that fail are
     /// skipped.
     #[must_use]
-    pub fn balance_starts(&self) -> Vec<Vec<f64>> {
+    pub(crate) fn balance_starts(&self) -> Vec<Vec<f64>> {
         let mut out = Vec::new();
         let Some(input) = self.sinusoid else {
             return out;
@@ -198,7 +200,7 @@ impl OrbitJob {
     /// passive joint alike, for the lags of [`GUESS_LAGS_RAD`] (A1, B1 the
     /// offset and first-harmonic magnitude of the input).
     #[must_use]
-    pub fn harmonic_guesses(&self, pb: &OrbitProblem) -> Vec<Vec<f64>> {
+    pub(crate) fn harmonic_guesses(&self, pb: &OrbitProblem) -> Vec<Vec<f64>> {
         let np = pb.passive_joints().len();
         let w = self.omega();
         let n = 256;
@@ -222,7 +224,7 @@ impl OrbitJob {
     /// periods (or earlier when settled to 1e-6); the second value counts
     /// the runs that folded or failed.
     #[must_use]
-    pub fn simulated_starts(&self, pb: &OrbitProblem) -> (Vec<Vec<f64>>, usize) {
+    pub(crate) fn simulated_starts(&self, pb: &OrbitProblem) -> (Vec<Vec<f64>>, usize) {
         let np = pb.passive_joints().len();
         let opts = SteadyOptions {
             max_periods: SIMULATED_PERIODS,
@@ -248,7 +250,7 @@ impl OrbitJob {
     ///
     /// # Errors
     /// [`InputError`] when the problem is rejected; I/O failures.
-    pub fn run(&self) -> Result<OrbitReport> {
+    pub(crate) fn run(&self) -> Result<OrbitReport> {
         let mut set = self.plan().map_err(InputError::of)?;
         let pb = self.problem();
         let mut starts = self.balance_starts();
@@ -275,11 +277,12 @@ impl OrbitJob {
                 .then(a.lag_rad.total_cmp(&b.lag_rad))
                 .then(a.joints[0].offset_rad.total_cmp(&b.joints[0].offset_rad))
         });
-        let report = OrbitReport {
+        let mut report = OrbitReport {
             orbits,
             starts: starts.len(),
             failed: found.failed.len(),
             folded,
+            written: Vec::new(),
         };
         if let Some(p) = &self.files.json {
             let text = serde_json::to_string_pretty(&self.json_value(&report))?;
@@ -292,19 +295,19 @@ impl OrbitJob {
             let ctx = Context::new(self.files.backend)?;
             let fig = super::orbit_figure::dynamic_orbit_figure(self, &report, 1500, 620)
                 .meta("Comment", export::command_line());
-            let img = crate::render::render_rgba(&ctx, &fig)?;
+            let img = snakephase::render::render_rgba(&ctx, &fig)?;
             set.stage(
                 p,
-                &crate::render::encode_with(&fig, &img, &ctx.provenance())?,
+                &snakephase::render::encode_with(&fig, &img, &ctx.provenance())?,
             )?;
         }
-        set.commit()?;
+        report.written = set.commit()?;
         Ok(report)
     }
 
     /// The JSON of a report: the convention, the input, and key `orbits`.
     #[must_use]
-    pub fn json_value(&self, r: &OrbitReport) -> Value {
+    pub(crate) fn json_value(&self, r: &OrbitReport) -> Value {
         let w = self.omega();
         let orbits: Vec<Value> = r
             .orbits
@@ -348,7 +351,7 @@ impl OrbitFiles {
     ///
     /// # Errors
     /// [`OutputError`] for a bad or repeated path.
-    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+    pub(crate) fn plan(&self) -> Result<OutputSet, OutputError> {
         let mut set = OutputSet::new();
         for (p, kind) in [
             (&self.json, OutputKind::new("--json", "json")),
@@ -369,7 +372,7 @@ impl OrbitFiles {
 /// lag/ω), and every multiplier modulus joined by `;`. The lag columns
 /// are named after the convention: `lag_<joint>_rad_passive_minus_a1`.
 #[must_use]
-pub fn orbit_table(orbits: &[Orbit], omega: f64) -> Table {
+pub(crate) fn orbit_table(orbits: &[Orbit], omega: f64) -> Table {
     let joints: Vec<String> = orbits
         .first()
         .map(|o| o.joints.iter().map(|j| j.joint.clone()).collect())

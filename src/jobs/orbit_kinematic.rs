@@ -1,47 +1,49 @@
 //! Periodic orbits of the kinematic model (§3) under a periodic gait
-//! ([`crate::analysis::kinematic_orbit`]): the fixed points of the passive
+//! ([`snakephase::analysis::kinematic_orbit`]): the fixed points of the passive
 //! joints' return map from a lattice of starts and the user's initial
 //! state, each with its multipliers and displacement per period, and where
 //! every start ends when simulated.
+
+use std::path::PathBuf;
 
 use anyhow::Result;
 use serde_json::{json, Value};
 
 use super::orbit::OrbitFiles;
-use super::orbit_figure::orbit_figure;
 use super::InputError;
-use crate::analysis::kinematic_orbit::{
+use snakephase::analysis::kinematic_orbit::{
     find_orbits, lattice_starts, KinematicOrbit, KinematicOrbitProblem, KinematicSearch,
-    SearchOptions, StartEnd,
+    SearchOptions,
 };
-use crate::export::{self, OutputError, OutputSet, Table};
-use crate::gpu::Context;
+use snakephase::export::{self, OutputError, OutputSet, Table};
+use snakephase::gpu::Context;
+use snakephase::plots::orbit_figure::orbit_figure;
 
 /// How the multipliers are read, as every output states it.
-pub const MULTIPLIER_CONVENTION: &str = "multipliers: eigenvalues of the derivative of the \
+pub(crate) const MULTIPLIER_CONVENTION: &str = "multipliers: eigenvalues of the derivative of the \
      passive joints' one-period return map at the orbit; stable when every modulus is below 1";
 
 /// One `orbit kinematic` run, checked.
 #[derive(Debug, Clone)]
-pub struct KinematicOrbitJob {
+pub(crate) struct KinematicOrbitJob {
     /// The problem (robot, pair, gaits, period, frame).
-    pub problem: KinematicOrbitProblem,
+    pub(crate) problem: KinematicOrbitProblem,
     /// The gaits as given (`aK=EXPR`), for the outputs.
-    pub gaits: Vec<String>,
+    pub(crate) gaits: Vec<String>,
     /// The user's initial passive angles (rad, joint order).
-    pub init: Vec<f64>,
+    pub(crate) init: Vec<f64>,
     /// Lattice starts per passive joint.
-    pub per_axis: usize,
+    pub(crate) per_axis: usize,
     /// Search options.
-    pub options: SearchOptions,
+    pub(crate) options: SearchOptions,
     /// Its files.
-    pub files: OrbitFiles,
+    pub(crate) files: OrbitFiles,
 }
 
 impl KinematicOrbitJob {
     /// The starts: the initial state first, then the lattice.
     #[must_use]
-    pub fn starts(&self) -> Vec<Vec<f64>> {
+    pub(crate) fn starts(&self) -> Vec<Vec<f64>> {
         let np = self.problem.passive().len();
         let mut out = vec![self.init.clone()];
         for s in lattice_starts(np, self.per_axis) {
@@ -59,7 +61,7 @@ impl KinematicOrbitJob {
     ///
     /// # Errors
     /// [`OutputError`] for a bad or repeated path.
-    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+    pub(crate) fn plan(&self) -> Result<OutputSet, OutputError> {
         self.files.plan()
     }
 
@@ -68,7 +70,7 @@ impl KinematicOrbitJob {
     /// # Errors
     /// [`InputError`] for a bad output path or a problem the model
     /// rejects; I/O failures.
-    pub fn run(&self) -> Result<KinematicSearch> {
+    pub(crate) fn run(&self) -> Result<(KinematicSearch, Vec<PathBuf>)> {
         let mut set = self.plan().map_err(InputError::of)?;
         let search = find_orbits(&self.problem, &self.starts(), true, &self.options)
             .map_err(InputError::of)?;
@@ -83,19 +85,19 @@ impl KinematicOrbitJob {
             let ctx = Context::new(self.files.backend)?;
             let fig = orbit_figure(&self.problem, &search, 1500, 620)
                 .meta("Comment", export::command_line());
-            let img = crate::render::render_rgba(&ctx, &fig)?;
+            let img = snakephase::render::render_rgba(&ctx, &fig)?;
             set.stage(
                 p,
-                &crate::render::encode_with(&fig, &img, &ctx.provenance())?,
+                &snakephase::render::encode_with(&fig, &img, &ctx.provenance())?,
             )?;
         }
-        set.commit()?;
-        Ok(search)
+        let written = set.commit()?;
+        Ok((search, written))
     }
 
     /// The JSON of a search: the problem, key `orbits` and key `starts`.
     #[must_use]
-    pub fn json_value(&self, s: &KinematicSearch) -> Value {
+    pub(crate) fn json_value(&self, s: &KinematicSearch) -> Value {
         let pb = &self.problem;
         json!({
             "model": "kinematic",
@@ -122,7 +124,7 @@ impl KinematicOrbitJob {
 /// displacement per period, min |det|, lock margin, then each passive
 /// joint's angle at t₀ and every multiplier modulus joined by `;`.
 #[must_use]
-pub fn orbit_table(orbits: &[KinematicOrbit]) -> Table {
+pub(crate) fn orbit_table(orbits: &[KinematicOrbit]) -> Table {
     let joints: Vec<String> = orbits.first().map(|o| o.joints.clone()).unwrap_or_default();
     let mut header: Vec<String> = [
         "orbit",
@@ -164,42 +166,4 @@ pub fn orbit_table(orbits: &[KinematicOrbit]) -> Table {
         t.row(row);
     }
     t
-}
-
-/// Where the starts ended, in words: e.g. `4 settled on orbit 1, 1 locked (a4)`.
-#[must_use]
-pub fn fates_summary(s: &KinematicSearch) -> String {
-    let mut settled = vec![0usize; s.orbits.len()];
-    let (mut stopped, mut unsettled) = (Vec::new(), 0usize);
-    for f in &s.starts {
-        match &f.end {
-            StartEnd::Orbit { orbit, .. } => settled[*orbit] += 1,
-            StartEnd::Stopped { fate } => stopped.push(fate.to_string()),
-            StartEnd::Unsettled { .. } => unsettled += 1,
-        }
-    }
-    let mut parts: Vec<String> = settled
-        .iter()
-        .enumerate()
-        .filter(|(_, &n)| n > 0)
-        .map(|(k, n)| format!("{n} settled on orbit {}", k + 1))
-        .collect();
-    if !stopped.is_empty() {
-        let locks = stopped.iter().filter(|t| t.contains("locked")).count();
-        let sing = stopped.iter().filter(|t| t.contains("singular")).count();
-        let other = stopped.len() - locks - sing;
-        if locks > 0 {
-            parts.push(format!("{locks} ran to a lock at ±pi"));
-        }
-        if sing > 0 {
-            parts.push(format!("{sing} reached the singular set"));
-        }
-        if other > 0 {
-            parts.push(format!("{other} could not be simulated"));
-        }
-    }
-    if unsettled > 0 {
-        parts.push(format!("{unsettled} had not settled at the period cap"));
-    }
-    parts.join(", ")
 }

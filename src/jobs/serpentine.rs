@@ -1,17 +1,17 @@
 //! The serpentine supplement's tables: δ_opt(N) against its approximations
 //! (eqs 2–4), the PD joint response, the linkage fit and the friction-snake
-//! sweep, each one CSV through [`crate::export::Table`].
+//! sweep, each one CSV through [`snakephase::export::Table`].
 
-use crate::export::Table;
-use crate::serpentine::delta_opt::DeltaRow;
-use crate::serpentine::friction::{FrictionOptimum, SweepGrid};
-use crate::serpentine::linkage::{self, LinkageFit, Sinusoid};
-use crate::serpentine::pd::PdJoint;
+use snakephase::export::Table;
+use snakephase::serpentine::delta_opt::DeltaRow;
+use snakephase::serpentine::friction::{FrictionOptimum, SweepGrid};
+use snakephase::serpentine::linkage::{self, LinkageFit, Sinusoid};
+use snakephase::serpentine::pd::PdJoint;
 
 /// The δ table: exact δ_opt(N), the Taylor and asymptotic forms (rad) and
 /// their relative errors.
 #[must_use]
-pub fn delta_csv(rows: &[DeltaRow]) -> String {
+pub(crate) fn delta_csv(rows: &[DeltaRow]) -> String {
     let mut t = Table::new(&[
         "N",
         "delta_exact",
@@ -41,7 +41,7 @@ pub fn delta_csv(rows: &[DeltaRow]) -> String {
 /// The PD joint samples: t (s), φ, the closed-form steady state and the
 /// reference α sin(ωt + ε) (rad).
 #[must_use]
-pub fn pd_csv(joint: &PdJoint, samples: &[[f64; 3]]) -> String {
+pub(crate) fn pd_csv(joint: &PdJoint, samples: &[[f64; 3]]) -> String {
     let mut t = Table::new(&["t", "phi", "phi_steady", "phi_ref"]);
     for x in samples {
         let r = joint.alpha_rad * (joint.omega_rad_s * x[0] + joint.epsilon_rad).sin();
@@ -53,7 +53,7 @@ pub fn pd_csv(joint: &PdJoint, samples: &[[f64; 3]]) -> String {
 /// The linkage fits: N, link length, total length, area error (absolute and
 /// relative) and the supplement's lower bound.
 #[must_use]
-pub fn linkage_csv(s: &Sinusoid, fits: &[LinkageFit]) -> String {
+pub(crate) fn linkage_csv(s: &Sinusoid, fits: &[LinkageFit]) -> String {
     let mut t = Table::new(&[
         "N",
         "link_length",
@@ -77,7 +77,7 @@ pub fn linkage_csv(s: &Sinusoid, fits: &[LinkageFit]) -> String {
 
 /// Every grid point of the friction sweep: N, δ (rad), forward speed (m/s).
 #[must_use]
-pub fn friction_grid_csv(grid: &SweepGrid) -> String {
+pub(crate) fn friction_grid_csv(grid: &SweepGrid) -> String {
     let mut t = Table::new(&["N", "delta", "speed"]);
     for (n, d, v) in grid {
         t.row([n.to_string(), d.to_string(), v.to_string()]);
@@ -88,7 +88,7 @@ pub fn friction_grid_csv(grid: &SweepGrid) -> String {
 /// The friction optima: simulated and closed-form δ (rad), their difference,
 /// and the speeds (m/s).
 #[must_use]
-pub fn friction_optima_csv(optima: &[FrictionOptimum]) -> String {
+pub(crate) fn friction_optima_csv(optima: &[FrictionOptimum]) -> String {
     let mut t = Table::new(&[
         "N",
         "delta_sim",

@@ -1,8 +1,8 @@
 //! Simulation runs: the kinematic model (§3, two commanded joints) and the
 //! dynamic model (§4, one commanded joint, springs and dampers), with what a
 //! run reports: the per-cycle table (displacement per gait period, after
-//! [`crate::analysis::steady`]), the JSON summary and the way it ended. The
-//! files go through [`crate::export`]; trajectories in the one CSV schema.
+//! [`snakephase::analysis::steady`]), the JSON summary and the way it ended. The
+//! files go through [`snakephase::export`]; trajectories in the one CSV schema.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -10,32 +10,33 @@ use std::sync::Arc;
 use anyhow::{Context as _, Result};
 use serde_json::{json, Value};
 
-use super::run_figure::{self, Drawing, Drawn, RunView};
 use super::{InputError, Stages};
-use crate::analysis::steady;
-use crate::export::{self, OutputError, OutputKind, OutputSet};
-use crate::gait::JointInput;
-use crate::model::dynamics::DynamicModel;
-use crate::model::Snake;
-use crate::sim::dynamic::{DynamicRun, DynamicSim};
-use crate::sim::frame::{in_frame, BodyFrame};
-use crate::sim::integrator::Options;
-use crate::sim::kinematic::{self, KinematicRun, KinematicSetup};
-use crate::sim::{Ending, RowSink, SimError, Trajectory};
+use snakephase::analysis::orbit::OrbitProblem;
+use snakephase::analysis::steady;
+use snakephase::export::{self, OutputError, OutputKind, OutputSet};
+use snakephase::gait::JointInput;
+use snakephase::model::dynamics::DynamicModel;
+use snakephase::model::Snake;
+use snakephase::plots::run_figure::{self, Drawing, Drawn, RunView};
+use snakephase::sim::dynamic::{DynamicRun, DynamicSim};
+use snakephase::sim::frame::{in_frame, BodyFrame};
+use snakephase::sim::integrator::Options;
+use snakephase::sim::kinematic::{self, KinematicRun, KinematicSetup};
+use snakephase::sim::{Ending, RowSink, SimError, Trajectory};
 
 /// Files a simulation writes; `None` writes nothing of that kind.
 #[derive(Debug, Clone, Default)]
-pub struct SimOutputs {
-    /// Trajectory CSV (the schema of [`crate::export`]).
-    pub csv: Option<PathBuf>,
+pub(crate) struct SimOutputs {
+    /// Trajectory CSV (the schema of [`snakephase::export`]).
+    pub(crate) csv: Option<PathBuf>,
     /// Whether the CSV carries the joint rates `da1..` (rad/s).
-    pub rates: bool,
+    pub(crate) rates: bool,
     /// JSON summary.
-    pub summary: Option<PathBuf>,
+    pub(crate) summary: Option<PathBuf>,
     /// `.npy` array: see [`kinematic_npy`].
-    pub npy: Option<PathBuf>,
+    pub(crate) npy: Option<PathBuf>,
     /// The run figure (PNG, SVG) and animation (GIF), and how they are drawn.
-    pub drawing: Drawing,
+    pub(crate) drawing: Drawing,
 }
 
 impl SimOutputs {
@@ -44,7 +45,7 @@ impl SimOutputs {
     ///
     /// # Errors
     /// [`export::OutputError`] (bad input).
-    pub fn plan(&self) -> Result<OutputSet, OutputError> {
+    pub(crate) fn plan(&self) -> Result<OutputSet, OutputError> {
         let mut set = OutputSet::new();
         if let Some(p) = &self.csv {
             set.plan(p, OutputKind::any("--csv"))?;
@@ -65,12 +66,6 @@ impl SimOutputs {
             set.plan(p, OutputKind::new("--gif", "gif"))?;
         }
         Ok(set)
-    }
-
-    /// Whether the run writes any file at all.
-    #[must_use]
-    pub fn any(&self) -> bool {
-        self.csv.is_some() || self.summary.is_some() || self.npy.is_some() || self.drawing.any()
     }
 }
 
@@ -104,7 +99,7 @@ fn cycle_estimates(
     cycles: &[steady::Cycle],
     period_secs: f64,
 ) -> Vec<Estimates> {
-    let Ok(cmd) = crate::model::Commanded::new(snake, pair.0 + 1, pair.1 + 1) else {
+    let Ok(cmd) = snakephase::model::Commanded::new(snake, pair.0 + 1, pair.1 + 1) else {
         return vec![(None, None); cycles.len()];
     };
     cycles
@@ -126,14 +121,14 @@ fn cycle_estimates(
                 .collect();
             let bvi = c
                 .bvi
-                .or_else(|| crate::analysis::bvi::loop_integral(snake, cmd, &path).ok());
-            let cbvi = crate::field::area::area_integral_refined(
+                .or_else(|| snakephase::analysis::bvi::loop_integral(snake, cmd, &path).ok());
+            let cbvi = snakephase::field::area::area_integral_refined(
                 snake,
                 cmd,
                 &plane,
                 &slices,
                 CBVI_CELLS,
-                crate::field::area::Height::Total,
+                snakephase::field::area::Height::Total,
                 CBVI_SUB,
             )
             .ok();
@@ -217,18 +212,18 @@ fn json_bytes(v: &Value) -> Result<Vec<u8>> {
 
 /// One kinematic run, checked.
 #[derive(Debug, Clone)]
-pub struct KinematicJob {
+pub(crate) struct KinematicJob {
     /// The robot, commanded joints, their inputs and the passive start.
-    pub setup: KinematicSetup,
+    pub(crate) setup: KinematicSetup,
     /// End time, s.
-    pub t_end_secs: f64,
+    pub(crate) t_end_secs: f64,
     /// Integrator options.
-    pub options: Options,
+    pub(crate) options: Options,
     /// Gait period of the per-cycle table, s.
-    pub period_secs: f64,
+    pub(crate) period_secs: f64,
     /// A frame besides link 1's in which the per-cycle displacement and
     /// body-velocity integral are also reported (`None`: link 1's only).
-    pub frame: Option<BodyFrame>,
+    pub(crate) frame: Option<BodyFrame>,
 }
 
 /// Maps a simulation failure: a bad start is bad input ([`InputError`]).
@@ -240,22 +235,14 @@ fn sim_error(e: SimError, what: &str) -> anyhow::Error {
 }
 
 impl KinematicJob {
-    /// Integrates the run.
-    ///
-    /// # Errors
-    /// [`InputError`] for a singular or locked start; integrator failures.
-    pub fn run(&self) -> Result<KinematicRun> {
-        kinematic::simulate(self.setup.clone(), self.t_end_secs, &self.options)
-            .map_err(|e| sim_error(e, "kinematic"))
-    }
-
-    /// [`Self::run`] with the CSV of `out` staged in `set` (planned from
-    /// `out`) and written row by row while the run goes on;
+    /// Integrates the run with the CSV of `out` staged in `set` (planned
+    /// from `out`) and written row by row while the run goes on;
     /// [`Self::finish`] stages the other files and commits.
     ///
     /// # Errors
-    /// As [`Self::run`]; I/O failures of the CSV.
-    pub fn run_staged(&self, out: &SimOutputs, set: &mut OutputSet) -> Result<KinematicRun> {
+    /// [`InputError`] for a singular or locked start; integrator failures;
+    /// I/O failures of the CSV.
+    pub(crate) fn run_staged(&self, out: &SimOutputs, set: &mut OutputSet) -> Result<KinematicRun> {
         let columns = (self.setup.snake.joints(), out.rates);
         streamed_csv(out, set, columns, "kinematic", |rows| {
             kinematic::simulate_with(self.setup.clone(), self.t_end_secs, &self.options, rows)
@@ -267,7 +254,7 @@ impl KinematicJob {
     ///
     /// # Errors
     /// [`InputError`] for a period the trajectory cannot be cut into.
-    pub fn summary(&self, run: &KinematicRun) -> Result<Value> {
+    pub(crate) fn summary(&self, run: &KinematicRun) -> Result<Value> {
         let tr = &run.trajectory;
         let cycles =
             steady::cycles(tr, Some(&run.zeta), self.period_secs).map_err(InputError::of)?;
@@ -310,7 +297,7 @@ impl KinematicJob {
 
     /// The run as [`run_figure`] draws it: the commanded pair's loop.
     #[must_use]
-    pub fn view<'a>(&self, run: &'a KinematicRun, commanded: &'a [usize]) -> RunView<'a> {
+    pub(crate) fn view<'a>(&self, run: &'a KinematicRun, commanded: &'a [usize]) -> RunView<'a> {
         let cmd = self.setup.commanded;
         RunView {
             snake: self.setup.snake,
@@ -324,7 +311,7 @@ impl KinematicJob {
 
     /// The commanded joints, 0-based.
     #[must_use]
-    pub fn commanded(&self) -> Vec<usize> {
+    pub(crate) fn commanded(&self) -> Vec<usize> {
         let cmd = self.setup.commanded;
         vec![cmd.first.index(), cmd.second.index()]
     }
@@ -336,13 +323,13 @@ impl KinematicJob {
     ///
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
-    pub fn finish(
+    pub(crate) fn finish(
         &self,
         run: &KinematicRun,
         out: &SimOutputs,
         set: OutputSet,
         drawn: Option<Drawn>,
-    ) -> Result<()> {
+    ) -> Result<Vec<PathBuf>> {
         let files = RunFiles {
             snake: &self.setup.snake,
             trajectory: &run.trajectory,
@@ -358,7 +345,7 @@ impl KinematicJob {
 ///
 /// # Errors
 /// Encoder failures.
-pub fn kinematic_npy(snake: &Snake, tr: &Trajectory) -> Result<Vec<u8>> {
+pub(crate) fn kinematic_npy(snake: &Snake, tr: &Trajectory) -> Result<Vec<u8>> {
     let m = snake.links();
     let cols = 4 + (m - 1) + 3 * m;
     let mut data = Vec::with_capacity(tr.len() * cols);
@@ -375,7 +362,7 @@ pub fn kinematic_npy(snake: &Snake, tr: &Trajectory) -> Result<Vec<u8>> {
 
 /// The ending as JSON: `{"kind": "completed"}`, or with the time and cause.
 #[must_use]
-pub fn ending_json(e: &Ending) -> Value {
+pub(crate) fn ending_json(e: &Ending) -> Value {
     match *e {
         Ending::Completed => json!({"kind": "completed"}),
         Ending::Singular { t_secs, det } => {
@@ -392,7 +379,7 @@ pub fn ending_json(e: &Ending) -> Value {
 
 /// A one-line note for a run that stopped early, `None` for a completed one.
 #[must_use]
-pub fn ending_note(e: &Ending) -> Option<String> {
+pub(crate) fn ending_note(e: &Ending) -> Option<String> {
     match *e {
         Ending::Completed => None,
         Ending::Singular { t_secs, det } => Some(format!(
@@ -442,41 +429,40 @@ fn stats_json(tr: &Trajectory) -> Value {
 
 /// One dynamic run, checked.
 #[derive(Debug, Clone)]
-pub struct DynamicJob {
+pub(crate) struct DynamicJob {
     /// The model (robot, parameters, commanded joint).
-    pub model: DynamicModel,
+    pub(crate) model: DynamicModel,
     /// The commanded joint's input.
-    pub input: Arc<dyn JointInput>,
+    pub(crate) input: Arc<dyn JointInput>,
     /// Initial joint angles, rad (m − 1; the commanded one is overwritten).
-    pub b0_rad: Vec<f64>,
+    pub(crate) b0_rad: Vec<f64>,
+    /// Initial rates of the passive joints, rad/s, in joint order; `None`
+    /// starts from rest (an impulsive start with the input's rate). Given,
+    /// the start's velocities are the consistent ones nearest to them in
+    /// the kinetic-energy metric, as the orbit search lifts its states
+    /// ([`OrbitProblem::lift`]).
+    pub(crate) passive_rates: Option<Vec<f64>>,
     /// End time, s.
-    pub t_end_secs: f64,
+    pub(crate) t_end_secs: f64,
     /// Integrator options.
-    pub options: Options,
+    pub(crate) options: Options,
     /// Baumgarte rate of the constraint stabilisation, 1/s.
-    pub baumgarte_per_sec: f64,
+    pub(crate) baumgarte_per_sec: f64,
     /// Gait period of the per-cycle table, s.
-    pub period_secs: f64,
+    pub(crate) period_secs: f64,
     /// A frame besides link 1's for the per-cycle displacement and BVI.
-    pub frame: Option<BodyFrame>,
+    pub(crate) frame: Option<BodyFrame>,
 }
 
 impl DynamicJob {
-    /// Integrates the run from rest at the origin.
-    ///
-    /// # Errors
-    /// [`InputError`] for a bad start; integrator failures.
-    pub fn run(&self) -> Result<DynamicRun> {
-        self.simulate(None).map_err(|e| sim_error(e, "dynamic"))
-    }
-
-    /// [`Self::run`] with the CSV of `out` staged in `set` (planned from
+    /// Integrates the run from rest at the origin with the CSV of `out` staged in `set` (planned from
     /// `out`) and written row by row while the run goes on;
     /// [`Self::finish`] stages the other files and commits.
     ///
     /// # Errors
-    /// As [`Self::run`]; I/O failures of the CSV.
-    pub fn run_staged(&self, out: &SimOutputs, set: &mut OutputSet) -> Result<DynamicRun> {
+    /// [`InputError`] for a bad start; integrator failures; I/O failures
+    /// of the CSV.
+    pub(crate) fn run_staged(&self, out: &SimOutputs, set: &mut OutputSet) -> Result<DynamicRun> {
         // The dynamic CSV always carries the joint rates.
         let columns = (self.model.snake().joints(), true);
         streamed_csv(out, set, columns, "dynamic", |rows| self.simulate(rows))
@@ -486,8 +472,22 @@ impl DynamicJob {
     fn simulate(&self, rows: Option<&mut RowSink<'_>>) -> Result<DynamicRun, SimError> {
         let mut sim = DynamicSim::new(self.model.clone(), self.input.clone());
         sim.baumgarte_per_sec = self.baumgarte_per_sec;
-        sim.initial_state(0.0, [0.0; 3], &self.b0_rad)
-            .and_then(|y0| sim.run_with(0.0, &y0, self.t_end_secs, &self.options, rows))
+        let y0 = match &self.passive_rates {
+            None => sim.initial_state(0.0, [0.0; 3], &self.b0_rad)?,
+            Some(rates) => {
+                let pb =
+                    OrbitProblem::new(self.model.clone(), self.input.clone(), self.period_secs);
+                let c = self.model.commanded().index();
+                let mut s: Vec<f64> = (0..self.b0_rad.len())
+                    .filter(|&j| j != c)
+                    .map(|j| self.b0_rad[j])
+                    .collect();
+                s.extend(rates);
+                pb.lift(0.0, &s)
+                    .map_err(|e| SimError::Setup(format!("the start with joint rates: {e}")))?
+            }
+        };
+        sim.run_with(0.0, &y0, self.t_end_secs, &self.options, rows)
     }
 
     /// The JSON summary of `run`: parameters, ending, final pose, constraint
@@ -495,7 +495,7 @@ impl DynamicJob {
     ///
     /// # Errors
     /// [`InputError`] for a period the trajectory cannot be cut into.
-    pub fn summary(&self, run: &DynamicRun) -> Result<Value> {
+    pub(crate) fn summary(&self, run: &DynamicRun) -> Result<Value> {
         let tr = &run.trajectory;
         let cycles = steady::cycles(tr, None, self.period_secs).map_err(InputError::of)?;
         let est = cycle_estimates(self.model.snake(), (0, 1), tr, &cycles, self.period_secs);
@@ -525,12 +525,13 @@ impl DynamicJob {
                 "spring": p.spring_nm_per_rad, "damping": p.damping_nms_per_rad,
                 "baumgarte": self.baumgarte_per_sec,
             },
-            "ending": {"kind": tr.ending.kind()},
+            "ending": Self::ending(run),
             "t_last": tr.t_secs.last().copied().unwrap_or(0.0),
             "samples": tr.len(),
             "g_final": tr.g_world.last().copied().unwrap_or([0.0; 3]),
             "constraint_residual": tr.constraint_residual,
             "rank_deficient_evals": run.rank_deficient_evals,
+            "start": self.start_json(tr),
             "period": self.period_secs,
             "estimates": format!("{ESTIMATES_NOTE}; {DYNAMIC_NOTE}"),
             "cycles": per_cycle,
@@ -540,9 +541,25 @@ impl DynamicJob {
         }))
     }
 
+    /// How the run started: from rest, or with the passive joints' rates
+    /// asked for, and the joints' angles and rates of its first sample.
+    fn start_json(&self, tr: &Trajectory) -> Value {
+        json!({
+            "from": if self.passive_rates.is_some() { "rates" } else { "rest" },
+            "joint_angles": tr.b_rad.first(),
+            "joint_rates": tr.b_rate.first(),
+        })
+    }
+
+    /// How `run` ended, as its summary says: `{"kind": …}`.
+    #[must_use]
+    pub(crate) fn ending(run: &DynamicRun) -> Value {
+        json!({"kind": run.trajectory.ending.kind()})
+    }
+
     /// The run as [`run_figure`] draws it: the α1–α2 loop.
     #[must_use]
-    pub fn view<'a>(&self, run: &'a DynamicRun, commanded: &'a [usize]) -> RunView<'a> {
+    pub(crate) fn view<'a>(&self, run: &'a DynamicRun, commanded: &'a [usize]) -> RunView<'a> {
         RunView {
             snake: *self.model.snake(),
             trajectory: &run.trajectory,
@@ -555,7 +572,7 @@ impl DynamicJob {
 
     /// The commanded joint, 0-based.
     #[must_use]
-    pub fn commanded(&self) -> Vec<usize> {
+    pub(crate) fn commanded(&self) -> Vec<usize> {
         vec![self.model.commanded().index()]
     }
 
@@ -566,13 +583,13 @@ impl DynamicJob {
     ///
     /// # Errors
     /// Encoding and I/O failures; see [`Self::summary`].
-    pub fn finish(
+    pub(crate) fn finish(
         &self,
         run: &DynamicRun,
         out: &SimOutputs,
         set: OutputSet,
         drawn: Option<Drawn>,
-    ) -> Result<()> {
+    ) -> Result<Vec<PathBuf>> {
         let files = RunFiles {
             snake: self.model.snake(),
             trajectory: &run.trajectory,
@@ -600,7 +617,7 @@ impl RunFiles<'_> {
         out: &SimOutputs,
         drawn: Option<Drawn>,
         summary: impl FnOnce() -> Result<Value>,
-    ) -> Result<()> {
+    ) -> Result<Vec<PathBuf>> {
         for (p, bytes) in drawn.map(|d| d.files).unwrap_or_default() {
             set.stage(&p, &bytes)?;
         }
@@ -619,7 +636,7 @@ impl RunFiles<'_> {
         if let Some(p) = &out.summary {
             set.stage(p, &json_bytes(&summary()?)?)?;
         }
-        set.commit().map(|_| ())
+        set.commit()
     }
 }
 
@@ -627,7 +644,7 @@ impl RunFiles<'_> {
 ///
 /// # Errors
 /// See [`run_figure::draw`].
-pub fn draw(
+pub(crate) fn draw(
     view: &RunView<'_>,
     out: &SimOutputs,
     progress: &dyn Fn(usize, usize),
@@ -644,10 +661,10 @@ pub fn draw(
 ///
 /// # Errors
 /// [`InputError`] for a period the trajectory cannot be cut into.
-pub fn one_line(view: &RunView<'_>) -> Result<String> {
+pub(crate) fn one_line(view: &RunView<'_>) -> Result<String> {
     let cycles =
         steady::cycles(view.trajectory, view.zeta, view.period_secs).map_err(InputError::of)?;
-    let ending = crate::figures::kit::run::ending_text(&view.trajectory.ending);
+    let ending = snakephase::plots::run::ending_text(&view.trajectory.ending);
     Ok(match cycles.last() {
         Some(c) => {
             let [x, y, th] = c.displacement_body;
@@ -668,34 +685,4 @@ pub fn one_line(view: &RunView<'_>) -> Result<String> {
             ending.replace("α_{", "a").replace('}', "")
         ),
     })
-}
-
-/// The period 2π/ω of a gait that is one sinusoid o + a·cos(ωt + φ)
-/// (a ≠ 0), found from its own samples: on such a gait α̈ = −ω²(α − o)
-/// exactly, so a straight-line fit of α̈ against α over 64 times in
-/// [0, 20] s has slope −ω² and no residual. `None` for any other gait.
-#[must_use]
-pub fn sinusoid_period(input: &dyn JointInput) -> Option<f64> {
-    let s: Vec<(f64, f64)> = (0..64)
-        .map(|k| {
-            let j = input.at(20.0 * f64::from(k) / 63.0 + 0.013);
-            (j.angle_rad, j.accel)
-        })
-        .collect();
-    let n = s.len() as f64;
-    let (mx, my) = (
-        s.iter().map(|p| p.0).sum::<f64>() / n,
-        s.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxx: f64 = s.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = s.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    if !(sxx.is_finite() && sxx > 1e-12 * n) {
-        return None;
-    }
-    let slope = sxy / sxx;
-    let scale = s.iter().map(|p| p.1.abs()).fold(0.0, f64::max).max(1e-12);
-    let fits = s
-        .iter()
-        .all(|p| (p.1 - (my + slope * (p.0 - mx))).abs() <= 1e-7 * scale);
-    (fits && slope < 0.0).then(|| std::f64::consts::TAU / (-slope).sqrt())
 }

@@ -1,14 +1,20 @@
 //! Amplitude and frequency sweeps of the dynamic model (Table 1, Figs
 //! 20–22): every point in parallel, the table written as CSV.
 
-use std::path::Path;
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressStyle};
 
 use anyhow::Result;
 
 use super::InputError;
-use crate::analysis::sweep::{self, Sweep, SweepResult};
-use crate::export::{OutputKind, OutputSet};
-use crate::sim::SimError;
+use snakephase::analysis::sweep::{self, Sweep, SweepResult};
+use snakephase::export::{OutputKind, OutputSet};
+use snakephase::sim::SimError;
+
+/// Each point's result, in order.
+type SweepResults = Vec<Result<SweepResult, SimError>>;
 
 /// Runs every point of `sweep` (with a progress bar on a terminal when
 /// `progress`) and writes the table to `csv`; a failed point keeps its row.
@@ -17,16 +23,28 @@ use crate::sim::SimError;
 ///
 /// # Errors
 /// [`InputError`] for a bad output path; a non-finite cell; I/O failures.
-pub fn run(
+pub(crate) fn run(
     sweep: &Sweep,
     csv: &Path,
     progress: bool,
-) -> Result<Vec<Result<SweepResult, SimError>>> {
+) -> Result<(SweepResults, Vec<PathBuf>)> {
     let mut set = OutputSet::new();
     set.plan(csv, OutputKind::any("--csv"))
         .map_err(InputError::of)?;
-    let results = sweep::run(sweep, progress);
+    let bar = if progress && std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(sweep.points.len() as u64);
+        if let Ok(style) =
+            ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} ({eta} left)")
+        {
+            b.set_style(style);
+        }
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let results = sweep::run(sweep, &|| bar.inc(1));
+    bar.finish_and_clear();
     set.stage(csv, sweep::csv_text(&sweep.points, &results).as_bytes())?;
-    set.commit()?;
-    Ok(results)
+    let written = set.commit()?;
+    Ok((results, written))
 }

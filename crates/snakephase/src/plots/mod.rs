@@ -1,0 +1,16 @@
+//! Building blocks that turn the robot model and evaluated fields into
+//! plain figure layers ([`crate::figure`] knows neither): shape-space field
+//! panels ([`fields`]), robot snapshots ([`robot`]), axis labels
+//! ([`labels`]) and the simulated figures' runs, panels and claims (`sim`).
+
+pub mod colour;
+pub mod fields;
+pub mod labels;
+pub mod optimize;
+pub mod orbit_figure;
+pub mod robot;
+pub mod run;
+pub mod run_figure;
+
+#[cfg(test)]
+mod run_tests;
