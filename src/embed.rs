@@ -405,7 +405,9 @@ pub fn orbit(model: &str, args: &[String]) -> Result<Value, Error> {
         no_files(&[
             ("--json", f.json.path.is_some()),
             ("--csv", f.csv.path.is_some()),
-            ("--png", f.png.path.is_some()),
+            ("--png", f.figure.png.path.is_some()),
+            ("--svg", f.figure.svg.path.is_some()),
+            ("--gif", f.gif.path.is_some()),
         ])
     };
     match a.model {

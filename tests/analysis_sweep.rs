@@ -135,3 +135,64 @@ fn folded_run_is_reported_as_folded() {
     let csv = sweep::csv_text(&sw.points, &[Ok(r)]);
     assert!(csv.lines().nth(1).unwrap().ends_with(",folded"), "{csv}");
 }
+
+/// `sweep --png --svg` draws the runs it writes: the CSV is the same bytes
+/// as without the figure (the kept trajectories change no number), the PNG
+/// and SVG hold the sweep's figure, and a figure path with the wrong
+/// extension is refused before any run, writing nothing.
+#[test]
+fn sweep_figure_is_drawn_from_the_same_runs() {
+    let dir = std::env::temp_dir().join(format!("snakephase-sweep-fig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let args = [
+        "sweep",
+        "frequency",
+        "--frequencies-hz",
+        "0.2,0.3",
+        "--max-cycles",
+        "40",
+    ];
+    let (plain, drawn) = (dir.join("plain.csv"), dir.join("drawn.csv"));
+    let (png, svg) = (dir.join("s.png"), dir.join("s.svg"));
+    run_ok(
+        crate::common::cli::bin()
+            .args(args)
+            .arg("--csv")
+            .arg(&plain),
+    );
+    let out = run_ok(
+        crate::common::cli::bin_lavapipe()
+            .args(args)
+            .arg("--csv")
+            .arg(&drawn)
+            .arg("--png")
+            .arg(&png)
+            .arg("--svg")
+            .arg(&svg),
+    );
+    let strip = |p: &std::path::Path| std::fs::read(p).unwrap();
+    assert_eq!(strip(&plain), strip(&drawn));
+    assert!(strip(&png).starts_with(b"\x89PNG"));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("Frequency sweep of the dynamic robot"),
+        "{text:.200}"
+    );
+    assert!(text.contains("0.2 Hz") && text.contains("0.3 Hz"));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("s.png") && stdout.contains("s.svg"),
+        "{stdout}"
+    );
+    let (csv, bad) = (dir.join("never.csv"), dir.join("s.txt"));
+    let out = crate::common::cli::bin()
+        .args(args)
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--png")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!csv.exists() && !bad.exists());
+}

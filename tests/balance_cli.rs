@@ -139,3 +139,52 @@ fn fit_writes_a_config_that_simulate_reads() {
             .arg(&cfg),
     );
 }
+
+/// `balance --png --svg` draws what it solved: without a map the steady
+/// states (caption with each solution's verdict), with a map along ω its
+/// curves; the stdout lists the files, and a figure path with the wrong
+/// extension is refused before any solve.
+#[test]
+fn balance_figures_are_written() {
+    let dir = std::env::temp_dir().join(format!("snakephase-balance-fig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (png, svg) = (dir.join("b.png"), dir.join("b.svg"));
+    let out = run_ok(
+        crate::common::cli::bin_lavapipe()
+            .args(["balance", "--amplitude", "0.3", "--omega", "0.3", "--png"])
+            .arg(&png)
+            .arg("--svg")
+            .arg(&svg),
+    );
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("steady states") && text.contains("Solution 1: stable"));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("b.png, ") && stdout.contains("b.svg"),
+        "{stdout}"
+    );
+    let (map, svg) = (dir.join("m.csv"), dir.join("m.svg"));
+    run_ok(
+        bin()
+            .args(["balance", "--map-amplitudes", "0.3:0.3:1"])
+            .args(["--map-omegas", "0.3:1.8:6", "--map-csv"])
+            .arg(&map)
+            .arg("--svg")
+            .arg(&svg),
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("phase map") && text.contains("ω (rad/s)"));
+    // Fig 14's pitchfork near ω = 1.6: stable below, unstable above.
+    assert!(text.contains("balance, stable orbit") && text.contains("balance, unstable"));
+    let bad = dir.join("b.jpg");
+    let out = bin()
+        .args(["balance", "--json"])
+        .arg(dir.join("never.json"))
+        .arg("--png")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!bad.exists() && !dir.join("never.json").exists());
+}

@@ -376,8 +376,10 @@ fn kinematic_orbit_rejects_bad_input() {
     assert!(!json.exists());
 }
 
-/// `--png` on both models draws the search: a PNG with the command line in
-/// its provenance, written with the JSON in one commit.
+/// `--png` and `--svg` on both models draw the search: a PNG and an SVG of
+/// the same figure, written with the JSON in one commit; `--gif` (here on
+/// the kinematic model) animates the robot on the orbit over 3 periods at
+/// 24 frames a period.
 #[test]
 fn orbit_figures_are_written() {
     let dir = std::env::temp_dir().join(format!("snakephase-orbit-png-{}", std::process::id()));
@@ -401,8 +403,10 @@ fn orbit_figures_are_written() {
             ],
         ),
     ] {
-        let (png, json) = (
+        let gif = dir.join(format!("{model}.gif"));
+        let (png, svg, json) = (
             dir.join(format!("{model}.png")),
+            dir.join(format!("{model}.svg")),
             dir.join(format!("{model}.json")),
         );
         let out = bin_lavapipe()
@@ -411,8 +415,15 @@ fn orbit_figures_are_written() {
             .args(["--backend", "vulkan"])
             .arg("--png")
             .arg(&png)
+            .arg("--svg")
+            .arg(&svg)
             .arg("--json")
             .arg(&json)
+            .args(if model == "kinematic" {
+                vec!["--gif".to_string(), gif.display().to_string()]
+            } else {
+                vec![]
+            })
             .output()
             .unwrap();
         assert!(
@@ -422,6 +433,18 @@ fn orbit_figures_are_written() {
         );
         let bytes = std::fs::read(&png).unwrap();
         assert!(bytes.starts_with(b"\x89PNG"), "{model}");
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.contains("Periodic orbits of the"),
+            "{model}"
+        );
         assert!(json.exists());
+        if model == "kinematic" {
+            let bytes = std::fs::read(&gif).unwrap();
+            assert!(bytes.starts_with(b"GIF89a"));
+            // One graphic control extension a frame.
+            let frames = bytes.windows(3).filter(|w| w == b"\x21\xf9\x04").count();
+            assert!(frames >= 72, "{frames} frames");
+        }
     }
 }

@@ -298,11 +298,13 @@ def test_a_failure_while_working_raises_runtime_error(cli):
 
 
 def test_ctrl_c_interrupts_a_long_call():
+    # 216 lattice starts: about 11 s uninterrupted on an idle 2-core machine,
+    # so the signal at 0.5 s lands mid-call however loaded the machine is.
     timer = threading.Timer(0.5, signal.raise_signal, [signal.SIGINT])
     t0 = time.monotonic()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        sp.orbit_kinematic(links=6, gait=ORBIT_GAITS, starts=3, period=6.283185307179586)
+        sp.orbit_kinematic(links=6, gait=ORBIT_GAITS, starts=6, period=6.283185307179586)
     assert time.monotonic() - t0 < 5.0
     timer.join()
 

@@ -8,13 +8,21 @@ use crate::jobs::balance::{solution_table, BalanceJob, PhaseMap, Stability};
 use anyhow::Result;
 use snakephase::analysis::harmonic_balance::{BalanceInput, BalanceOptions};
 
-use super::common_args::JsonOut;
+use super::common_args::{FigureArgs, GifOut, JsonOut};
 use super::robot_args::{DynamicRobotArgs, LinksArg};
 use super::usage;
 
 /// Arguments of `snakephase balance`.
 #[derive(Debug, clap::Args)]
-#[command(mut_arg("json", |a| a.help("JSON output of the single solve")))]
+#[command(
+    mut_arg("json", |a| a.help("JSON output of the single solve")),
+    mut_arg("png", |a| a.help("Figure (.png): with a phase map, a2's lag and magnitude over it \
+        (curves along one parameter, stable solid and unstable dashed; heat maps over both, \
+        unstable and spurious cells marked), each solution's stability from shooting; without \
+        one, every solution over one period and its loop in the joint plane")),
+    mut_arg("gif", |a| a.help("Animation (.gif): the robot on the orbit of the first stable \
+        solution over 3 periods, beside its loop, as simulate --gif draws a run")),
+)]
 pub(crate) struct Args {
     /// Number of links.
     #[command(flatten)]
@@ -46,6 +54,12 @@ pub(crate) struct Args {
     /// Phase map CSV (needs both map ranges).
     #[arg(long, value_name = "FILE")]
     pub(crate) map_csv: Option<PathBuf>,
+    /// The figure.
+    #[command(flatten)]
+    pub(crate) figure: FigureArgs,
+    /// The animation.
+    #[command(flatten)]
+    pub(crate) gif: GifOut,
 }
 
 fn range(name: &str, text: &str) -> Result<Vec<f64>> {
@@ -121,6 +135,8 @@ fn job(a: &Args) -> Result<BalanceJob> {
         },
         json: a.json.path.clone(),
         map,
+        figure: a.figure.files(),
+        gif: a.gif.path.clone(),
     })
 }
 

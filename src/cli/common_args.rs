@@ -115,3 +115,33 @@ output_arg!(
     "gif",
     "Animation as GIF"
 );
+
+/// `--png`, `--svg` and `--backend` of a command that draws one figure
+/// (`orbit`, `balance`, `sweep`): the command sets `png`'s help to say
+/// what the figure shows.
+#[derive(Debug, Clone, Default, clap::Args)]
+#[group(skip)]
+#[command(mut_arg("svg", |a| a.help("The same figure as SVG")))]
+pub(crate) struct FigureArgs {
+    /// The figure as PNG.
+    #[command(flatten)]
+    pub(crate) png: PngOut,
+    /// The figure as SVG.
+    #[command(flatten)]
+    pub(crate) svg: SvgOut,
+    /// GPU backend of the figure.
+    #[command(flatten)]
+    pub(crate) gpu: GpuArgs,
+}
+
+impl FigureArgs {
+    /// The job's figure files.
+    #[must_use]
+    pub(crate) fn files(&self) -> crate::jobs::figure_files::FigureFiles {
+        crate::jobs::figure_files::FigureFiles {
+            png: self.png.path.clone(),
+            svg: self.svg.path.clone(),
+            backend: self.gpu.backend(),
+        }
+    }
+}

@@ -11,7 +11,7 @@ use snakephase::analysis::orbit::FloquetMultiplier;
 use snakephase::gait::sinusoid_period;
 use snakephase::gait::{parse_gait, JointInput, Smoothness};
 
-use super::common_args::{CsvOut, GpuArgs, JsonOut, PngOut};
+use super::common_args::{CsvOut, FigureArgs, GifOut, JsonOut};
 use super::parse::{positive, with_default};
 use super::robot_args::{DynamicRobotArgs, LinksArg};
 use super::usage;
@@ -102,6 +102,8 @@ pub(crate) struct DynamicArgs {
     mut_arg("png", |a| a.help("Figure (.png): the loop and link 1's path on the first stable \
         orbit, the passive joints period by period from the starts (locks and folds marked), the \
         multipliers in the caption")),
+    mut_arg("gif", |a| a.help("Animation (.gif): the robot on the first stable orbit over its last \
+        3 periods, beside its loop, as simulate --gif draws a run")),
 )]
 pub(crate) struct FilesArgs {
     /// The problem and its orbits.
@@ -112,10 +114,10 @@ pub(crate) struct FilesArgs {
     pub(crate) csv: CsvOut,
     /// The figure.
     #[command(flatten)]
-    pub(crate) png: PngOut,
-    /// GPU backend of the figure.
+    pub(crate) figure: FigureArgs,
+    /// The animation.
     #[command(flatten)]
-    pub(crate) gpu: GpuArgs,
+    pub(crate) gif: GifOut,
 }
 
 impl FilesArgs {
@@ -125,8 +127,8 @@ impl FilesArgs {
         OrbitFiles {
             json: self.json.path.clone(),
             csv: self.csv.path.clone(),
-            png: self.png.path.clone(),
-            backend: self.gpu.backend(),
+            figure: self.figure.files(),
+            gif: self.gif.path.clone(),
         }
     }
 }

@@ -8,7 +8,9 @@ use anyhow::Result;
 use snakephase::analysis::sweep::{self, PointStatus, Sweep, SweepPoint};
 use snakephase::sim::integrator::Options;
 
-use super::common_args::{CsvOut, TimingArgs};
+use crate::jobs::sweep_figure::Swept;
+
+use super::common_args::{CsvOut, FigureArgs, TimingArgs};
 use super::parse::with_default;
 use super::robot_args::{DynamicRobotArgs, LinksArg};
 use super::usage;
@@ -58,7 +60,12 @@ pub(crate) enum Kind {
 
 /// Options shared by both sweeps.
 #[derive(Debug, clap::Args)]
-#[command(mut_arg("csv", |a| a.required(true)))]
+#[command(
+    mut_arg("csv", |a| a.required(true)),
+    mut_arg("png", |a| a.help("Figure (.png): each run's steady loop in the (a1, a2) plane and \
+        its last 10 periods of link 1's path, the lag of a2 and the displacement per steady \
+        cycle against the swept parameter")),
+)]
 pub(crate) struct Common {
     /// Number of links.
     #[command(flatten)]
@@ -83,6 +90,9 @@ pub(crate) struct Common {
     /// CSV output (required).
     #[command(flatten)]
     pub(crate) csv: CsvOut,
+    /// The figure.
+    #[command(flatten)]
+    pub(crate) figure: FigureArgs,
     /// The sweep's time.
     #[command(flatten)]
     pub(crate) timing: TimingArgs,
@@ -170,7 +180,8 @@ fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
         samples_per_cycle: 200,
         options,
         points,
-        keep_trajectory: false,
+        // The figure draws the runs' last periods.
+        keep_trajectory: common.figure.files().any(),
     })
 }
 
@@ -179,7 +190,7 @@ fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
 /// # Errors
 /// [`super::UsageError`] for bad input; I/O failures.
 pub(crate) fn run(args: Args) -> Result<()> {
-    let (sweep, common) = match &args.kind {
+    let (sweep, common, swept) = match &args.kind {
         Kind::Amplitude {
             amplitudes_deg,
             frequency_hz,
@@ -197,7 +208,7 @@ pub(crate) fn run(args: Args) -> Result<()> {
                     frequency_hz: f,
                 })
                 .collect();
-            (build(common, pts)?, common)
+            (build(common, pts)?, common, Swept::Amplitude)
         }
         Kind::Frequency {
             frequencies_hz,
@@ -219,7 +230,7 @@ pub(crate) fn run(args: Args) -> Result<()> {
                     frequency_hz: f,
                 })
                 .collect();
-            (build(common, pts)?, common)
+            (build(common, pts)?, common, Swept::Frequency)
         }
     };
     // Required by clap: never missing here.
@@ -229,7 +240,8 @@ pub(crate) fn run(args: Args) -> Result<()> {
         .as_deref()
         .ok_or_else(|| usage("--csv FILE is required"))?;
     let t0 = std::time::Instant::now();
-    let (results, written) = crate::jobs::sweep::run(&sweep, csv, true)?;
+    let figure = common.figure.files();
+    let (results, written) = crate::jobs::sweep::run(&sweep, csv, (&figure, swept), true)?;
     let failed = results.iter().filter(|r| r.is_err()).count();
     let count = |s: fn(&PointStatus) -> bool| {
         results

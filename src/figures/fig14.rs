@@ -31,6 +31,7 @@ use snakephase::gait::Sinusoid;
 use snakephase::model::dynamics::{DynamicModel, DynamicParams};
 use snakephase::model::{Joint, Snake};
 use snakephase::numerics::wrap_angle;
+use snakephase::plots::balance::branch_layers;
 
 /// Agreement asked of the stable balance branch and the steady states
 /// found by shooting (rad).
@@ -167,50 +168,6 @@ fn curve(xs: &[f64], at: impl Fn(f64) -> (f64, f64)) -> Result<Vec<CurvePoint>> 
         });
     }
     Ok(out)
-}
-
-/// Polylines of the curve: stable runs solid, unstable runs dashed, each
-/// label once.
-fn branch_layers(c: &[(f64, f64, Option<bool>)]) -> Vec<Layer> {
-    let mut layers = Vec::new();
-    let (mut labelled_s, mut labelled_u) = (false, false);
-    let mut k = 0;
-    while k < c.len() {
-        let st = c[k].2;
-        let mut e = k;
-        while e + 1 < c.len() && c[e + 1].2 == st {
-            e += 1;
-        }
-        // Join to the next run's first point so the curve stays connected.
-        let end = (e + 1).min(c.len() - 1);
-        let pts: Vec<[f64; 2]> = c[k..=end].iter().map(|p| [p.0, p.1]).collect();
-        let line = match st {
-            Some(true) => {
-                let l = Polyline::new(pts).color(Rgba::PALETTE[0]).width(2.2);
-                if labelled_s {
-                    l
-                } else {
-                    labelled_s = true;
-                    l.label("balance, stable orbit")
-                }
-            }
-            _ => {
-                let l = Polyline::new(pts)
-                    .color(Rgba::PALETTE[1])
-                    .width(1.8)
-                    .dash(6.0, 4.0);
-                if labelled_u {
-                    l
-                } else {
-                    labelled_u = true;
-                    l.label("balance, unstable or spurious")
-                }
-            }
-        };
-        layers.push(Layer::Polyline(line));
-        k = e + 1;
-    }
-    layers
 }
 
 /// The located loss of stability of a curve: where the leading Floquet

@@ -12,8 +12,9 @@
 use anyhow::Context as _;
 
 use snakephase::analysis::sweep::{self, PointStatus, Sweep, SweepPoint, SweepResult};
-use snakephase::figure::{Colormap, Layer, Legend, Panel, PlotAxis, Polyline, Rgba};
+use snakephase::figure::Panel;
 use snakephase::model::dynamics::SCALED_ROBOT;
+use snakephase::plots::sweep::{sweep_panels, SweptRunPlot};
 use snakephase::sim::integrator::Options as SimOptions;
 use snakephase::sim::Trajectory;
 
@@ -165,99 +166,32 @@ pub(crate) fn run(
     Ok((runs, csv))
 }
 
-/// Colour of run `k` of `n`, light to dark along viridis (perceptually
-/// uniform and sequential: lightness falls monotonically), from its
-/// yellow-green at 0.85 to its dark purple end.
-fn shade(k: usize, n: usize) -> Rgba {
-    let f = if n > 1 {
-        k as f32 / (n - 1) as f32
-    } else {
-        1.0
-    };
-    Rgba(Colormap::eval(&Colormap::Viridis.lut(), 0.85 * (1.0 - f)))
+/// The runs as the sweep panels draw them, each labelled by `label`.
+fn plotted<'a>(
+    runs: &'a [SweptRun],
+    label: impl Fn(&SweepPoint) -> String,
+) -> Vec<SweptRunPlot<'a>> {
+    runs.iter()
+        .map(|r| SweptRunPlot {
+            point: r.point,
+            trajectory: r.result.trajectory.as_ref(),
+            label: label(&r.point),
+        })
+        .collect()
 }
 
-/// The shape-space panel: the last period of each run as a loop; the α_1
-/// axis is widened to the right so that the legend sits clear of the data.
+/// The shape-space panel: the last period of each run as a loop
+/// ([`sweep_panels`]).
 #[must_use]
 pub(crate) fn loops_panel(runs: &[SweptRun], label: impl Fn(&SweepPoint) -> String) -> Panel {
-    // α_1 fitted to the loops drawn with a small margin (the y range is
-    // the layout's, fitted to them too).
-    let mut p = Panel::new(PlotAxis::new("α_1 (rad)"), PlotAxis::new("α_2 (rad)"));
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let n = runs.len();
-    for (k, r) in runs.iter().enumerate() {
-        let Some(tr) = r.result.trajectory.as_ref() else {
-            continue;
-        };
-        let t_end = tr.t_secs.last().copied().unwrap_or(0.0);
-        let from = tr
-            .t_secs
-            .partition_point(|&t| t < t_end - 1.0 / r.point.frequency_hz - 1e-9);
-        let pts: Vec<[f64; 2]> = tr.b_rad[from..].iter().map(|b| [b[0], b[1]]).collect();
-        for q in &pts {
-            lo = lo.min(q[0]);
-            hi = hi.max(q[0]);
-        }
-        p = p.layer(Layer::Polyline(
-            Polyline::new(pts)
-                .color(shade(k, n))
-                .width(1.8)
-                .arrows(1)
-                .label(label(&r.point)),
-        ));
-    }
-    if lo < hi {
-        let m = 0.05 * (hi - lo);
-        p.x = p.x.range(lo - m, hi + m);
-    }
-    // The loops fill the plot: the legend goes beside it.
-    p.legend(Legend::OutsideRight)
+    sweep_panels(&plotted(runs, label), 0.0).loops
 }
 
-/// Periods of each run drawn in the workspace panel (its last ones).
-pub(crate) const PATH_PERIODS: f64 = 10.0;
-
-/// The workspace panel: the last [`PATH_PERIODS`] periods of each run's
-/// path of link 1 in metres, started at (0, k·gap) and reoriented so that its net
-/// displacement (from the first sample to the last, i.e. the direction the
-/// second link is dragged along) points along +x (the paper places the
-/// runs "at regular intervals" and reorients them); folded runs are left
-/// out.
+/// The workspace panel: the last periods of each run's path of link 1, the
+/// runs `gap` m apart ([`sweep_panels`]); folded runs are left out.
 #[must_use]
 pub(crate) fn paths_panel(runs: &[SweptRun], gap: f64) -> Panel {
-    // Not equal-aspect: the offset runs span far more y than x, and an
-    // equal-aspect panel became a narrow strip with colliding x tick labels.
-    let mut p = Panel::new(PlotAxis::new("x (m)"), PlotAxis::new("y (m), runs offset"));
-    let n = runs.len();
-    for (k, r) in runs.iter().enumerate() {
-        let Some(tr) = r.result.trajectory.as_ref() else {
-            continue;
-        };
-        // The last PATH_PERIODS periods (at steady state), so every run is
-        // drawn over the same number of periods whatever it took to settle.
-        let t_end = tr.t_secs.last().copied().unwrap_or(0.0);
-        let from = tr
-            .t_secs
-            .partition_point(|&t| t < t_end - PATH_PERIODS / r.point.frequency_hz - 1e-9);
-        let (g0, g1) = (tr.g_world[from], tr.g_world[tr.len() - 1]);
-        let heading = (g1[1] - g0[1]).atan2(g1[0] - g0[0]);
-        let (sn, cs) = heading.sin_cos();
-        let pts: Vec<[f64; 2]> = tr.g_world[from..]
-            .iter()
-            .map(|g| {
-                let (dx, dy) = (g[0] - g0[0], g[1] - g0[1]);
-                [cs * dx + sn * dy, -sn * dx + cs * dy + gap * k as f64]
-            })
-            .collect();
-        p = p.layer(Layer::Polyline(
-            Polyline::new(pts)
-                .color(shade(k, n))
-                .width(1.6)
-                .start_marker(),
-        ));
-    }
-    p
+    sweep_panels(&plotted(runs, |_| String::new()), gap).paths
 }
 
 /// Table 1's columns per run, with ρ, the displacement per steady cycle and

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result};
 use serde_json::{json, Value};
 
+use super::figure_files::FigureFiles;
 use super::InputError;
 use crate::jobs::orbit as orbit_job;
 use snakephase::analysis::harmonic_balance::{
@@ -41,6 +42,11 @@ pub(crate) struct BalanceJob {
     pub(crate) json: Option<PathBuf>,
     /// Phase map, if any.
     pub(crate) map: Option<PhaseMap>,
+    /// The figure ([`super::balance_figure`]), if any.
+    pub(crate) figure: FigureFiles,
+    /// The animation of the robot on the orbit of the first stable solution
+    /// ([`super::orbit_animation`]), if any.
+    pub(crate) gif: Option<PathBuf>,
 }
 
 /// The phase convention, in words, as the outputs state it.
@@ -149,6 +155,10 @@ impl BalanceJob {
         if let Some(m) = &self.map {
             set.plan(&m.csv, OutputKind::any("--map-csv"))?;
         }
+        self.figure.plan(&mut set)?;
+        if let Some(p) = &self.gif {
+            set.plan(p, OutputKind::new("--gif", "gif"))?;
+        }
         Ok(set)
     }
 
@@ -238,15 +248,42 @@ impl BalanceJob {
             let text = serde_json::to_vec_pretty(&v).context("encoding JSON")?;
             set.stage(p, &text)?;
         }
-        if let Some(map) = &self.map {
-            let cells = harmonic_balance::phase_map(
+        let cells = self.map.as_ref().map(|map| {
+            harmonic_balance::phase_map(
                 &self.model,
                 self.input.offset_rad,
                 &map.amplitudes_rad,
                 &map.omegas,
                 &self.options,
-            );
-            set.stage(&map.csv, &phase_map_csv(&cells))?;
+            )
+        });
+        if let (Some(map), Some(cells)) = (&self.map, &cells) {
+            set.stage(&map.csv, &phase_map_csv(cells))?;
+        }
+        self.figure.stage(&mut set, || {
+            super::balance_figure::balance_figure(self, &solutions, cells.as_deref(), 1400, 620)
+        })?;
+        if let Some(gif) = &self.gif {
+            let orbits: Vec<&Orbit> = solutions
+                .iter()
+                .filter_map(|c| match &c.stability {
+                    Stability::Orbit(o) => Some(o),
+                    Stability::Spurious(_) => None,
+                })
+                .collect();
+            let o = super::orbit::OrbitFiles::animated(&orbits, |o| o.stable)?;
+            let pb = orbit_job::OrbitJob::sinusoid(self.model.clone(), self.input).problem();
+            let tr = super::orbit_animation::dynamic_run(&pb, &o.state)?;
+            let commanded = [pb.model.commanded().index()];
+            let view = snakephase::plots::run_figure::RunView {
+                snake: *pb.model.snake(),
+                trajectory: &tr,
+                zeta: None,
+                commanded: &commanded,
+                pair: (0, 1),
+                period_secs: pb.period_secs,
+            };
+            super::orbit_animation::stage_gif(&mut set, gif, self.figure.backend, &view)?;
         }
         let written = set.commit()?;
         Ok(BalanceReport { solutions, written })
@@ -313,7 +350,7 @@ impl BalanceJob {
 /// Shoots from a balance solution (section t = 0) and judges it: the
 /// orbit's Floquet multipliers when shooting lands within
 /// [`SAME_ORBIT_RAD`] of the solution, spurious otherwise.
-fn stability_of(pb: &OrbitProblem, solution: &BalanceSolution, omega: f64) -> Stability {
+pub(crate) fn stability_of(pb: &OrbitProblem, solution: &BalanceSolution, omega: f64) -> Stability {
     let start = start_from_balance(solution, omega, 0.0);
     match shoot(pb, &start, &ShootOptions::default()) {
         Ok(o) => {

@@ -16,7 +16,7 @@ use snakephase::engine::{Engine, FieldJob};
 use snakephase::export::{self, OutputError, OutputKind, OutputSet};
 use snakephase::field::{self, Arctan, Component, Field, Precision, ShapeGrid, Values};
 use snakephase::figure::Figure;
-use snakephase::figure::{Layer, Legend, Polyline, Rgba};
+use snakephase::figure::{Layer, Legend, MarkerShape, Markers, Polyline, Rgba};
 use snakephase::gpu::{Backend, Context};
 use snakephase::plots::fields::{
     angle_units, field_figure, with_colour_limits, ColourLimits, FieldPanelOptions,
@@ -186,7 +186,8 @@ pub(crate) const ROBUST_QUANTILE: f64 = 0.10;
 /// `limits.quantile`, [`ROBUST_QUANTILE`] when that is `None`); the robot,
 /// commanded pair and slice in the title (the slice under the panels when
 /// it does not fit the title's line), the axes in rad; every loop over
-/// every panel with a legend entry, and under the panels a caption line
+/// every panel with a legend entry (and the masked points, grey, where a
+/// field has any: [`MASKED_LABEL`]), and under the panels a caption line
 /// per loop.
 #[must_use]
 pub(crate) fn figure_of(
@@ -222,6 +223,20 @@ pub(crate) fn figure_of(
         }
     }
     lines.extend(loops.iter().map(|(_, n)| n.caption()));
+    // The masked points (singular configurations, or values that are not
+    // finite) are drawn grey: the legend says so.
+    for (panel, f) in fig.panels.iter_mut().zip(fields) {
+        if f.valid_fraction() < 1.0 {
+            panel.layers.push(Layer::Markers(Markers {
+                points: Vec::new(),
+                shape: MarkerShape::Square,
+                size: 9.0,
+                color: Rgba::MASKED,
+                label: Some(MASKED_LABEL.into()),
+            }));
+            panel.legend = Some(Legend::UpperLeft);
+        }
+    }
     if !loops.is_empty() {
         for panel in &mut fig.panels {
             for (k, (lp, _)) in loops.iter().enumerate() {
@@ -654,6 +669,9 @@ fn measure_loops(
         .collect())
 }
 
+/// The legend entry of a field's masked points.
+pub(crate) const MASKED_LABEL: &str = "singular or not finite (masked)";
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -685,6 +703,37 @@ mod tests {
             1.0,
             &[],
         )
+    }
+
+    /// A panel's legend names the masked points exactly when its field has
+    /// some: the 3-link robot's singular diagonal α_1 = α_2 lies on the
+    /// square grid; a grid off the diagonal has none.
+    #[test]
+    fn masked_points_are_in_the_legend() {
+        let named = |x: (f64, f64), y: (f64, f64)| -> (bool, bool) {
+            let snake = Snake::new(3, 1.0).unwrap();
+            let cmd = Commanded::new(&snake, 1, 2).unwrap();
+            let grid = ShapeGrid::new(
+                snake,
+                cmd,
+                Axis::new(x.0, x.1, 8).unwrap(),
+                Axis::new(y.0, y.1, 8).unwrap(),
+            );
+            let fields = cpu::evaluate_many(&grid, &[Component::DA(BodyRow::X)], None).unwrap();
+            let fig = figure_of(
+                &fields,
+                &FieldPanelOptions::default(),
+                ColourLimits::default(),
+                1.0,
+                &[],
+            );
+            let entry = fig.panels[0].layers.iter().any(
+                |l| matches!(l, Layer::Markers(m) if m.label.as_deref() == Some(MASKED_LABEL)),
+            );
+            (entry, fields[0].valid_fraction() < 1.0)
+        };
+        assert_eq!(named((-1.0, 1.0), (-1.0, 1.0)), (true, true));
+        assert_eq!(named((0.5, 1.0), (-1.0, -0.5)), (false, false));
     }
 
     /// The text lines of the caption panel (the last), if any.

@@ -13,6 +13,7 @@ use std::sync::Arc;
 use anyhow::Result;
 use serde_json::{json, Value};
 
+use super::figure_files::FigureFiles;
 use super::InputError;
 use snakephase::analysis::harmonic_balance::{self, BalanceInput, BalanceOptions, BalanceSolution};
 use snakephase::analysis::orbit::{
@@ -20,9 +21,9 @@ use snakephase::analysis::orbit::{
 };
 use snakephase::export::{self, OutputError, OutputKind, OutputSet, Table};
 use snakephase::gait::{JointInput, Sinusoid};
-use snakephase::gpu::{Backend, Context};
 use snakephase::model::dynamics::DynamicModel;
 use snakephase::numerics::fourier::first_harmonic;
+use snakephase::plots::run_figure::RunView;
 use snakephase::sim::frame::BodyFrame;
 
 /// The lag convention, in words, as every output states it.
@@ -77,10 +78,12 @@ pub(crate) struct OrbitFiles {
     pub(crate) json: Option<PathBuf>,
     /// CSV target, if any.
     pub(crate) csv: Option<PathBuf>,
-    /// The figure ([`super::orbit_figure`]), if any.
-    pub(crate) png: Option<PathBuf>,
-    /// GPU backend of the figure.
-    pub(crate) backend: Backend,
+    /// The figure ([`super::orbit_figure`] for the dynamic model,
+    /// [`snakephase::plots::orbit_figure`] for the kinematic one).
+    pub(crate) figure: FigureFiles,
+    /// The animation of the robot on the first stable orbit
+    /// ([`super::orbit_animation`]), if any.
+    pub(crate) gif: Option<PathBuf>,
 }
 
 /// The distinct orbits of a job and how many starts led nowhere.
@@ -291,15 +294,23 @@ impl OrbitJob {
         if let Some(p) = &self.files.csv {
             set.stage(p, &orbit_table(&report.orbits, self.omega()).into_bytes())?;
         }
-        if let Some(p) = &self.files.png {
-            let ctx = Context::new(self.files.backend)?;
-            let fig = super::orbit_figure::dynamic_orbit_figure(self, &report, 1500, 620)
-                .meta("Comment", export::command_line());
-            let img = snakephase::render::render_rgba(&ctx, &fig)?;
-            set.stage(
-                p,
-                &snakephase::render::encode_with(&fig, &img, &ctx.provenance())?,
-            )?;
+        self.files.figure.stage(&mut set, || {
+            super::orbit_figure::dynamic_orbit_figure(self, &report, 1500, 620)
+        })?;
+        if let Some(gif) = &self.files.gif {
+            let o = OrbitFiles::animated(&report.orbits, |o| o.stable)?;
+            let tr = super::orbit_animation::dynamic_run(&pb, &o.state)?;
+            let c = pb.model.commanded().index();
+            let commanded = [c];
+            let view = RunView {
+                snake: *pb.model.snake(),
+                trajectory: &tr,
+                zeta: None,
+                commanded: &commanded,
+                pair: if c == 0 { (0, 1) } else { (c - 1, c) },
+                period_secs: pb.period_secs,
+            };
+            super::orbit_animation::stage_gif(&mut set, gif, self.files.figure.backend, &view)?;
         }
         report.written = set.commit()?;
         Ok(report)
@@ -356,13 +367,28 @@ impl OrbitFiles {
         for (p, kind) in [
             (&self.json, OutputKind::new("--json", "json")),
             (&self.csv, OutputKind::new("--csv", "csv")),
-            (&self.png, OutputKind::new("--png", "png")),
         ] {
             if let Some(p) = p {
                 set.plan(p, kind)?;
             }
         }
+        self.figure.plan(&mut set)?;
+        if let Some(p) = &self.gif {
+            set.plan(p, OutputKind::new("--gif", "gif"))?;
+        }
         Ok(set)
+    }
+
+    /// The orbit an animation shows: the first stable one, else the first.
+    ///
+    /// # Errors
+    /// When there is none, with `--gif` named.
+    pub(crate) fn animated<T>(orbits: &[T], stable: impl Fn(&T) -> bool) -> Result<&T> {
+        orbits
+            .iter()
+            .find(|o| stable(o))
+            .or(orbits.first())
+            .ok_or_else(|| anyhow::anyhow!("--gif: no periodic orbit was found to animate"))
     }
 }
 

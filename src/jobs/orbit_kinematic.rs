@@ -16,8 +16,8 @@ use snakephase::analysis::kinematic_orbit::{
     SearchOptions,
 };
 use snakephase::export::{self, OutputError, OutputSet, Table};
-use snakephase::gpu::Context;
 use snakephase::plots::orbit_figure::orbit_figure;
+use snakephase::plots::run_figure::RunView;
 
 /// How the multipliers are read, as every output states it.
 pub(crate) const MULTIPLIER_CONVENTION: &str = "multipliers: eigenvalues of the derivative of the \
@@ -81,15 +81,23 @@ impl KinematicOrbitJob {
         if let Some(p) = &self.files.csv {
             set.stage(p, orbit_table(&search.orbits).into_bytes().as_slice())?;
         }
-        if let Some(p) = &self.files.png {
-            let ctx = Context::new(self.files.backend)?;
-            let fig = orbit_figure(&self.problem, &search, 1500, 620)
-                .meta("Comment", export::command_line());
-            let img = snakephase::render::render_rgba(&ctx, &fig)?;
-            set.stage(
-                p,
-                &snakephase::render::encode_with(&fig, &img, &ctx.provenance())?,
-            )?;
+        self.files
+            .figure
+            .stage(&mut set, || orbit_figure(&self.problem, &search, 1500, 620))?;
+        if let Some(gif) = &self.files.gif {
+            let pb = &self.problem;
+            let o = OrbitFiles::animated(&search.orbits, |o| o.stable)?;
+            let tr = super::orbit_animation::kinematic_run(pb, &o.state)?;
+            let commanded = [pb.commanded.first.index(), pb.commanded.second.index()];
+            let view = RunView {
+                snake: pb.snake,
+                trajectory: &tr,
+                zeta: None,
+                commanded: &commanded,
+                pair: (commanded[0], commanded[1]),
+                period_secs: pb.period_secs,
+            };
+            super::orbit_animation::stage_gif(&mut set, gif, self.files.figure.backend, &view)?;
         }
         let written = set.commit()?;
         Ok((search, written))

@@ -8,7 +8,7 @@ use crate::model::Snake;
 /// `angles_rad` (radians) composed with `pose_world`, the world pose of
 /// link 1's centre.
 #[must_use]
-pub fn link_poses_world(snake: Snake, angles_rad: &[f64], pose_world: [f64; 3]) -> Vec<[f64; 3]> {
+fn link_poses_world(snake: Snake, angles_rad: &[f64], pose_world: [f64; 3]) -> Vec<[f64; 3]> {
     let [x0, y0, th0] = pose_world;
     let (s, c) = th0.sin_cos();
     snake

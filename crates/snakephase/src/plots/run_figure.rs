@@ -467,7 +467,8 @@ pub struct AnimationTimes {
 ///
 /// # Errors
 /// Render and encoding failures.
-pub fn animate(
+#[cfg(test)]
+pub(crate) fn animate(
     plot: &RunPlot<'_>,
     d: &Drawing,
     ctx: &Context,
@@ -476,7 +477,8 @@ pub fn animate(
     animate_timed(plot, d, ctx, progress).map(|(bytes, _)| bytes)
 }
 
-/// [`animate`] with the time spent in each stage.
+/// Renders the animation of `plot` on `ctx` as [`draw`] does for a GIF,
+/// with the time spent in each stage.
 ///
 /// # Errors
 /// Render and encoding failures.
