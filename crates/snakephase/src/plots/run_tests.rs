@@ -1,18 +1,24 @@
 //! The animation of a run (frame count, size, and the last frame as shown
 //! against the rendered frame; frames a cycle, the shape-space path of a
 //! frame, the camera window), the colour rule of the height map, and the
-//! wrapping of caption lines to their box.
+//! wrapping of caption lines to their box; goldens of a kinematic and a
+//! dynamic run figure and of three animation frames (both backends, FLIP),
+//! and the caption's BVI against its Stokes estimate.
 
 use std::sync::Arc;
 
-use super::run::{caption_panel, fit_caption, frame_figure, loop_panel, RunPlot};
+use super::run::{caption_panel, fit_caption, frame_figure, loop_panel, run_figure_sized, RunPlot};
 use super::run_figure::{
     animate, coarser, cycle_numbers, frame_samples, height_grid, height_of, plot, Drawing, RunView,
 };
-use crate::field;
+use crate::field::{self, BodyRow, Component};
 use crate::gait::{JointInput, Sinusoid};
 use crate::gpu::{Backend, Context};
-use crate::model::{Commanded, Snake};
+use crate::model::dynamics::{DynamicModel, DynamicParams};
+use crate::model::{Commanded, Joint, Snake};
+use crate::render::compare::Thresholds;
+use crate::render::golden::{self, GoldenDirs};
+use crate::sim::dynamic::{DynamicRun, DynamicSim};
 use crate::sim::integrator::Options;
 use crate::sim::kinematic::{self, CommandInput, KinematicRun, KinematicSetup};
 
@@ -379,5 +385,138 @@ fn fitted_caption_fits_its_box() {
             }
         }
         assert_eq!(seen, wrapped.len());
+    }
+}
+
+/// The goldens' limits, as the render goldens': lavapipe reproduces its
+/// goldens exactly; llvmpipe differs in heat-map arithmetic by far less.
+const LIMITS: Thresholds = Thresholds {
+    mean: 0.001,
+    percentile: 0.999,
+    at_percentile: 0.05,
+};
+
+/// Renders `figure` on lavapipe and llvmpipe and compares both with the
+/// workspace's golden `tests/golden/<name>.png` (failures to `out/`).
+fn golden(name: &str, figure: &crate::figure::Figure) {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dirs = GoldenDirs {
+        golden: root.join("tests/golden"),
+        out: root.join("out"),
+    };
+    if let Err(e) = golden::check(&dirs, name, figure, &[Backend::Vulkan, Backend::Gl], LIMITS) {
+        panic!("{e}");
+    }
+}
+
+/// Fig 13's robot: 4 links, α1 = 0.3 cos 0.5t, unit parameters, 2 cycles.
+fn dynamic_run() -> (Snake, DynamicRun) {
+    let snake = Snake::new(4, 1.0).unwrap();
+    let model = DynamicModel::new(snake, DynamicParams::unit(3), Joint::new(1).unwrap()).unwrap();
+    let mut sim = DynamicSim::new(model, sinusoid(0.0, 0.3, 0.5, 0.0));
+    let y0 = sim.initial_state(0.0, [0.0; 3], &[0.0, 0.1, 0.0]).unwrap();
+    let opts = Options {
+        dt_out: 0.05,
+        ..Options::default()
+    };
+    let run = sim
+        .run(0.0, &y0, 8.0 * std::f64::consts::PI, &opts)
+        .unwrap();
+    (snake, run)
+}
+
+#[test]
+fn golden_run_kinematic() {
+    let (snake, run) = kinematic_run();
+    let cmd = [0, 1];
+    let v = RunView {
+        snake,
+        trajectory: &run.trajectory,
+        zeta: Some(&run.zeta),
+        commanded: &cmd,
+        pair: (0, 1),
+        period_secs: std::f64::consts::TAU,
+    };
+    let d = Drawing {
+        snapshots: 4,
+        ..Drawing::default()
+    };
+    let p = cpu_plot(&v, &d);
+    golden("run_kinematic", &run_figure_sized(&p, 512, 512, 8.0));
+}
+
+#[test]
+fn golden_run_dynamic() {
+    let (snake, run) = dynamic_run();
+    let cmd = [0];
+    let v = RunView {
+        snake,
+        trajectory: &run.trajectory,
+        zeta: None,
+        commanded: &cmd,
+        pair: (0, 1),
+        period_secs: 4.0 * std::f64::consts::PI,
+    };
+    let d = Drawing {
+        height: Component::DA(BodyRow::Theta),
+        snapshots: 3,
+        ..Drawing::default()
+    };
+    let p = cpu_plot(&v, &d);
+    golden("run_dynamic", &run_figure_sized(&p, 512, 512, 8.0));
+}
+
+#[test]
+fn golden_run_frames() {
+    let (snake, run) = kinematic_run();
+    let cmd = [0, 1];
+    let v = kinematic_view(snake, &run, &cmd);
+    let p = cpu_plot(&v, &Drawing::default());
+    let n = run.trajectory.len();
+    for (name, k) in [
+        ("run_frame_0", 0),
+        ("run_frame_1", n / 2),
+        ("run_frame_2", n - 1),
+    ] {
+        golden(name, &frame_figure(&p, k, 480, 270));
+    }
+}
+
+/// The last cycle's BVI (eq 10) equals its Stokes estimate (eq 11) for a
+/// 3-link loop clear of the singular line.
+#[test]
+fn caption_numbers_bvi_matches_stokes() {
+    let (snake, run) = kinematic_run();
+    let cmd = [0, 1];
+    let n = cycle_numbers(&kinematic_view(snake, &run, &cmd)).unwrap();
+    let (b, s) = (n.bvi.unwrap(), n.stokes.unwrap());
+    for r in 0..3 {
+        assert!(
+            (b[r] - s[r]).abs() < 2e-3,
+            "row {r}: bvi {b:?} stokes {s:?}"
+        );
+    }
+    assert!(b[0].abs() > 0.1, "{b:?}");
+}
+
+/// The run figure's Stokes estimate (curl rows from the GPU field pass)
+/// equals the CPU one of `cycle_numbers`.
+#[test]
+fn drawn_stokes_matches_the_cpu_estimate() {
+    let (snake, run) = kinematic_run();
+    let cmd = [0, 1];
+    let v = kinematic_view(snake, &run, &cmd);
+    let cpu = cycle_numbers(&v).unwrap().stokes.unwrap();
+    let d = Drawing {
+        svg: Some("unused.svg".into()),
+        res: 32,
+        backend: Backend::Vulkan,
+        ..Drawing::default()
+    };
+    let mut stages = crate::report::Stages::default();
+    let drawn = super::run_figure::draw(&v, &d, &|_, _| {}, &mut stages).unwrap();
+    let gpu = drawn.numbers.stokes.unwrap();
+    for r in 0..3 {
+        assert!((cpu[r] - gpu[r]).abs() < 1e-5, "cpu {cpu:?} gpu {gpu:?}");
     }
 }
