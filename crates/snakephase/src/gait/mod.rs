@@ -267,38 +267,60 @@ impl ExprInput {
         needs: Smoothness,
     ) -> Result<(), GaitError> {
         self.require(needs)?;
-        self.check_finite(t0_secs, t1_secs, samples)?;
-        let n = samples.max(2);
-        let at = |k: usize| t0_secs + (t1_secs - t0_secs) * k as f64 / (n - 1) as f64;
+        // Each sample is evaluated once: the finiteness check and both
+        // intervals it ends read the same values.
+        let points = self.samples(t0_secs, t1_secs, samples);
+        self.check_finite_points(&points)?;
         let mut budget = JUMP_BUDGET;
-        for k in 0..n - 1 {
-            self.check_interval(at(k), at(k + 1), needs, &mut budget)?;
+        let mut todo = Vec::new();
+        for w in points.windows(2) {
+            self.check_interval(w[0], w[1], needs, &mut budget, &mut todo)?;
         }
         Ok(())
     }
 
-    /// [`Self::check_run`]'s search for a jump on [a, b].
+    /// Whether the interval [a, b] with these samples shows no jump, and
+    /// whether its angle alone does (the rate is only checked for
+    /// [`Smoothness::ContinuousRate`]).
+    fn interval_ok(
+        (a, sa): (f64, JointSample),
+        (b, sb): (f64, JointSample),
+        needs: Smoothness,
+    ) -> (bool, bool) {
+        let h = b - a;
+        let value_gap = (sb.angle_rad - sa.angle_rad) - 0.5 * h * (sa.rate + sb.rate)
+            + h * h / 12.0 * (sb.accel - sa.accel);
+        let value_tol = ANGLE_JUMP_TOL * (1.0 + sa.angle_rad.abs() + sb.angle_rad.abs());
+        let rate_gap = match needs {
+            Smoothness::Continuous => 0.0,
+            Smoothness::ContinuousRate => (sb.rate - sa.rate) - 0.5 * h * (sa.accel + sb.accel),
+        };
+        let rate_tol = RATE_JUMP_TOL * (1.0 + sa.rate.abs() + sb.rate.abs());
+        let value_ok = value_gap.abs() <= value_tol;
+        let rate_ok = rate_gap.abs() <= rate_tol;
+        (value_ok && rate_ok, value_ok)
+    }
+
+    /// [`Self::check_run`]'s search for a jump on [a, b], given the samples
+    /// at both ends; `todo` is the search's stack (empty between calls,
+    /// kept so that its buffer is reused).
     fn check_interval(
         &self,
-        a: f64,
-        b: f64,
+        a: (f64, JointSample),
+        b: (f64, JointSample),
         needs: Smoothness,
         budget: &mut usize,
+        todo: &mut Vec<(f64, JointSample, f64, JointSample, usize)>,
     ) -> Result<(), GaitError> {
-        let mut todo = vec![(a, self.at(a), b, self.at(b), 0usize)];
+        // Most intervals pass at once.
+        if Self::interval_ok(a, b, needs).0 {
+            return Ok(());
+        }
+        todo.clear();
+        todo.push((a.0, a.1, b.0, b.1, 0usize));
         while let Some((a, sa, b, sb, depth)) = todo.pop() {
-            let h = b - a;
-            let value_gap = (sb.angle_rad - sa.angle_rad) - 0.5 * h * (sa.rate + sb.rate)
-                + h * h / 12.0 * (sb.accel - sa.accel);
-            let value_tol = ANGLE_JUMP_TOL * (1.0 + sa.angle_rad.abs() + sb.angle_rad.abs());
-            let rate_gap = match needs {
-                Smoothness::Continuous => 0.0,
-                Smoothness::ContinuousRate => (sb.rate - sa.rate) - 0.5 * h * (sa.accel + sb.accel),
-            };
-            let rate_tol = RATE_JUMP_TOL * (1.0 + sa.rate.abs() + sb.rate.abs());
-            let value_ok = value_gap.abs() <= value_tol;
-            let rate_ok = rate_gap.abs() <= rate_tol;
-            if value_ok && rate_ok {
+            let (ok, value_ok) = Self::interval_ok((a, sa), (b, sb), needs);
+            if ok {
                 continue;
             }
             let mid = 0.5 * (a + b);
@@ -351,16 +373,31 @@ impl ExprInput {
     ///
     /// # Errors
     /// [`GaitError::NotFinite`] with the first failing time.
+    #[cfg(test)]
     pub(crate) fn check_finite(
         &self,
         t0_secs: f64,
         t1_secs: f64,
         samples: usize,
     ) -> Result<(), GaitError> {
+        self.check_finite_points(&self.samples(t0_secs, t1_secs, samples))
+    }
+
+    /// The input at `samples` (at least 2) evenly spaced times over
+    /// [t0, t1], both ends included, with the times.
+    fn samples(&self, t0_secs: f64, t1_secs: f64, samples: usize) -> Vec<(f64, JointSample)> {
         let n = samples.max(2);
-        for k in 0..n {
-            let t = t0_secs + (t1_secs - t0_secs) * k as f64 / (n - 1) as f64;
-            let s = self.at(t);
+        (0..n)
+            .map(|k| {
+                let t = t0_secs + (t1_secs - t0_secs) * k as f64 / (n - 1) as f64;
+                (t, self.at(t))
+            })
+            .collect()
+    }
+
+    /// The finiteness check of `check_run` on samples already evaluated, in time order.
+    fn check_finite_points(&self, points: &[(f64, JointSample)]) -> Result<(), GaitError> {
+        for &(t, s) in points {
             let bad = if !s.angle_rad.is_finite() {
                 Some("value")
             } else if !s.rate.is_finite() {
