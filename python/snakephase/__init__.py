@@ -15,7 +15,8 @@ a dict ``{"a3": 0.2}``.
 Bad arguments raise ``ValueError`` with the command line's message; a
 failure while working raises ``RuntimeError``. Long calls release the GIL
 and can be interrupted with Ctrl-C: the call raises ``KeyboardInterrupt``
-at once, and the work it leaves finishes on its own thread, unused.
+at once, and the work it leaves finishes on its worker thread, unused
+(the next call gets another thread).
 
 >>> import snakephase as sp
 >>> f = sp.field(links=3, res=64, cpu=True)

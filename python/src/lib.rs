@@ -2,14 +2,15 @@
 //! embedding facade ([`snakephase_cli::embed`]). Each function takes a
 //! command's arguments as strings (the Python layer in
 //! `snakephase/__init__.py` turns keyword arguments into them), runs the
-//! work on a thread of its own without the GIL, checks for signals while
-//! it waits (so Ctrl-C in a notebook interrupts the call), and hands the
-//! results over as NumPy arrays, bytes and JSON text. Bad input raises
-//! `ValueError`, a failure while working `RuntimeError`; a panic in the
-//! work becomes a `RuntimeError` too and never crosses into Python.
+//! work on a worker thread (kept for later calls) without the GIL, checks
+//! for signals while it waits (so Ctrl-C in a notebook interrupts the
+//! call), and hands the results over as NumPy arrays, bytes and JSON
+//! text. Bad input raises `ValueError`, a failure while working
+//! `RuntimeError`; a panic in the work becomes a `RuntimeError` too and
+//! never crosses into Python.
 
 use std::sync::mpsc;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
 use numpy::{IntoPyArray, PyArrayMethods};
@@ -39,43 +40,99 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".to_string())
 }
 
-/// Runs `work` on a thread of its own while this one, without the GIL,
-/// waits for it and checks for signals every [`SIGNAL_POLL`]. A signal's
-/// exception (`KeyboardInterrupt`) is raised at once; the abandoned work
-/// finishes on its thread and its result is dropped.
+/// A piece of work handed to a worker thread.
+type Job = Box<dyn FnOnce() + Send>;
+
+/// Worker threads waiting for work, each by the sending end of its queue,
+/// with the process they belong to (a forked child has none of its
+/// parent's threads). Taken and put back with the GIL held.
+static IDLE: Mutex<(u32, Vec<mpsc::Sender<Job>>)> = Mutex::new((0, Vec::new()));
+
+/// An idle worker's queue, or a new worker's. A worker runs one job after
+/// another while a call holds its queue or it waits in [`IDLE`]; once
+/// neither does (its call was interrupted), it ends after its job.
+fn worker() -> PyResult<mpsc::Sender<Job>> {
+    let pid = std::process::id();
+    {
+        let mut idle = IDLE.lock().unwrap_or_else(PoisonError::into_inner);
+        if idle.0 != pid {
+            *idle = (pid, Vec::new());
+        }
+        if let Some(tx) = idle.1.pop() {
+            return Ok(tx);
+        }
+    }
+    spawn_worker()
+}
+
+/// A new worker thread's queue.
+fn spawn_worker() -> PyResult<mpsc::Sender<Job>> {
+    let (tx, rx) = mpsc::channel::<Job>();
+    std::thread::Builder::new()
+        .name("snakephase".into())
+        .spawn(move || {
+            while let Ok(job) = rx.recv() {
+                job();
+            }
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
+    Ok(tx)
+}
+
+/// Puts a worker whose job is done back among the idle ones.
+fn idle_again(tx: mpsc::Sender<Job>) {
+    let mut idle = IDLE.lock().unwrap_or_else(PoisonError::into_inner);
+    if idle.0 == std::process::id() {
+        idle.1.push(tx);
+    }
+}
+
+/// Runs `work` on a worker thread (one kept from an earlier call where
+/// one is free) while this one, without the GIL, waits for it and checks
+/// for signals every [`SIGNAL_POLL`]. A signal's exception
+/// (`KeyboardInterrupt`) is raised at once; the abandoned work finishes
+/// on its thread, its result is dropped and the thread ends.
 fn run<T: Send + 'static>(
     py: Python<'_>,
     work: impl FnOnce() -> Result<T, embed::Error> + Send + 'static,
 ) -> PyResult<T> {
     let (tx, mut rx) = mpsc::channel();
-    std::thread::Builder::new()
-        .name("snakephase".into())
-        .spawn(move || {
-            let done = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
-            // The receiver is gone when the call was interrupted.
-            let _ = tx.send(done);
-        })
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
+    let job: Job = Box::new(move || {
+        let done = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
+        // The receiver is gone when the call was interrupted.
+        let _ = tx.send(done);
+    });
+    let mut queue = worker()?;
+    if let Err(mpsc::SendError(job)) = queue.send(job) {
+        // That worker has ended: a new one takes the job.
+        queue = spawn_worker()?;
+        queue
+            .send(job)
+            .map_err(|_| PyRuntimeError::new_err("cannot hand the work to a thread"))?;
+    }
     loop {
         // The receiver goes into the detached wait and comes back out of it
         // (it is `Send`, not `Sync`).
         let (got, back) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
         rx = back;
-        match got {
-            Ok(Ok(r)) => return r.map_err(|e| to_py(&e)),
-            Ok(Err(payload)) => {
-                return Err(PyRuntimeError::new_err(format!(
-                    "internal error: {}",
-                    panic_text(payload.as_ref())
-                )))
+        let r = match got {
+            Ok(Ok(r)) => r.map_err(|e| to_py(&e)),
+            Ok(Err(payload)) => Err(PyRuntimeError::new_err(format!(
+                "internal error: {}",
+                panic_text(payload.as_ref())
+            ))),
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                py.check_signals()?;
+                continue;
             }
-            Err(mpsc::RecvTimeoutError::Timeout) => py.check_signals()?,
             Err(mpsc::RecvTimeoutError::Disconnected) => {
                 return Err(PyRuntimeError::new_err(
                     "the work's thread ended without a result",
                 ))
             }
-        }
+        };
+        idle_again(queue);
+        return r;
     }
 }
 
