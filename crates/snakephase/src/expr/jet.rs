@@ -276,15 +276,81 @@ impl FromStr for Jet {
     }
 }
 
+/// The one- and two-argument operations of the operator table, by name:
+/// a [`Tape`] stores these, so that evaluating it is a `match` the
+/// compiler can inline rather than a call through a pointer.
+macro_rules! operations {
+    (
+        one: $($v1:ident => $f1:ident),* ;
+        two: $($v2:ident => $f2:ident),* $(;)?
+    ) => {
+        /// A one-argument operation on jets.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub(super) enum Op1 { $($v1),* }
+
+        impl Op1 {
+            /// The operation on one jet.
+            #[inline]
+            pub(super) fn apply(self, x: Jet) -> Jet {
+                match self { $(Self::$v1 => x.$f1()),* }
+            }
+
+            /// The operation on each jet of `src`, into `dst`.
+            fn map(self, src: &[Jet], dst: &mut [Jet]) {
+                match self {
+                    $(Self::$v1 => {
+                        for (d, s) in dst.iter_mut().zip(src) {
+                            *d = s.$f1();
+                        }
+                    })*
+                }
+            }
+        }
+
+        /// A two-argument operation on jets.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub(super) enum Op2 { $($v2),* }
+
+        impl Op2 {
+            /// The operation on two jets.
+            #[inline]
+            pub(super) fn apply(self, a: Jet, b: Jet) -> Jet {
+                match self { $(Self::$v2 => a.$f2(b)),* }
+            }
+
+            /// The operation on each pair of jets of `a` and `b`, into `dst`.
+            fn map(self, a: &[Jet], b: &[Jet], dst: &mut [Jet]) {
+                match self {
+                    $(Self::$v2 => {
+                        for ((d, x), y) in dst.iter_mut().zip(a).zip(b) {
+                            *d = x.$f2(*y);
+                        }
+                    })*
+                }
+            }
+        }
+    };
+}
+
+operations! {
+    one: Identity => identity, Neg => neg, Abs => abs, Signum => signum, Sin => sin,
+        Cos => cos, Tan => tan, Asin => asin, Acos => acos, Atan => atan, Sinh => sinh,
+        Cosh => cosh, Tanh => tanh, Asinh => asinh, Acosh => acosh, Atanh => atanh,
+        Floor => floor, Round => round, Ceil => ceil, Trunc => trunc, Exp => exp,
+        Fract => fract, Sqrt => sqrt, Cbrt => cbrt, Ln => ln, Log2 => log2, Log10 => log10;
+    two: Pow => pow, Mul => mul, Div => div, Add => add, Sub => sub, Atan2 => atan2,
+        Min => min, Max => max;
+}
+
 /// Numbers an exmex expression over jets can be evaluated on: jets
 /// themselves, or [`Traced`] values that record the operations.
 pub(super) trait JetArith: Clone {
     /// A constant.
     fn constant(j: Jet) -> Self;
-    /// `f` applied to one argument.
-    fn lift1(self, f: fn(Jet) -> Jet) -> Self;
-    /// `f` applied to two arguments.
-    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self;
+    /// `op` applied to one argument.
+    fn lift1(self, op: Op1) -> Self;
+    /// `op` applied to two arguments.
+    fn lift2(self, o: Self, op: Op2) -> Self;
 }
 
 impl JetArith for Jet {
@@ -293,13 +359,13 @@ impl JetArith for Jet {
     }
 
     #[inline]
-    fn lift1(self, f: fn(Jet) -> Jet) -> Self {
-        f(self)
+    fn lift1(self, op: Op1) -> Self {
+        op.apply(self)
     }
 
     #[inline]
-    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self {
-        f(self, o)
+    fn lift2(self, o: Self, op: Op2) -> Self {
+        op.apply(self, o)
     }
 }
 
@@ -362,15 +428,15 @@ fn bin<T: JetArith>(
 
 /// A binary operator as a function pointer on `T`.
 macro_rules! lift2 {
-    ($f:path) => {
-        |a: T, b: T| a.lift2(b, $f)
+    ($op:ident) => {
+        |a: T, b: T| a.lift2(b, Op2::$op)
     };
 }
 
 /// A unary operator as a function pointer on `T`.
 macro_rules! lift1 {
-    ($f:path) => {
-        |a: T| a.lift1($f)
+    ($op:ident) => {
+        |a: T| a.lift1(Op1::$op)
     };
 }
 
@@ -391,40 +457,40 @@ fn operators<'a, T: JetArith>() -> Vec<Operator<'a, T>> {
     };
     let c = |v: f64| T::constant(Jet::constant(v));
     vec![
-        bin("^", 4, false, lift2!(Jet::pow)),
-        bin("*", 2, true, lift2!(Jet::mul)),
-        bin("/", 3, false, lift2!(Jet::div)),
-        sign("+", 0, lift2!(Jet::add), lift1!(Jet::identity)),
-        sign("-", 1, lift2!(Jet::sub), lift1!(Jet::neg)),
-        bin("atan2", 0, false, lift2!(Jet::atan2)),
-        bin("min", 0, false, lift2!(Jet::min)),
-        bin("max", 0, false, lift2!(Jet::max)),
-        Operator::make_unary("abs", lift1!(Jet::abs)),
-        Operator::make_unary("signum", lift1!(Jet::signum)),
-        Operator::make_unary("sin", lift1!(Jet::sin)),
-        Operator::make_unary("cos", lift1!(Jet::cos)),
-        Operator::make_unary("tan", lift1!(Jet::tan)),
-        Operator::make_unary("asin", lift1!(Jet::asin)),
-        Operator::make_unary("acos", lift1!(Jet::acos)),
-        Operator::make_unary("atan", lift1!(Jet::atan)),
-        Operator::make_unary("sinh", lift1!(Jet::sinh)),
-        Operator::make_unary("cosh", lift1!(Jet::cosh)),
-        Operator::make_unary("tanh", lift1!(Jet::tanh)),
-        Operator::make_unary("asinh", lift1!(Jet::asinh)),
-        Operator::make_unary("acosh", lift1!(Jet::acosh)),
-        Operator::make_unary("atanh", lift1!(Jet::atanh)),
-        Operator::make_unary("floor", lift1!(Jet::floor)),
-        Operator::make_unary("round", lift1!(Jet::round)),
-        Operator::make_unary("ceil", lift1!(Jet::ceil)),
-        Operator::make_unary("trunc", lift1!(Jet::trunc)),
-        Operator::make_unary("exp", lift1!(Jet::exp)),
-        Operator::make_unary("fract", lift1!(Jet::fract)),
-        Operator::make_unary("sqrt", lift1!(Jet::sqrt)),
-        Operator::make_unary("cbrt", lift1!(Jet::cbrt)),
-        Operator::make_unary("ln", lift1!(Jet::ln)),
-        Operator::make_unary("log2", lift1!(Jet::log2)),
-        Operator::make_unary("log10", lift1!(Jet::log10)),
-        Operator::make_unary("log", lift1!(Jet::ln)),
+        bin("^", 4, false, lift2!(Pow)),
+        bin("*", 2, true, lift2!(Mul)),
+        bin("/", 3, false, lift2!(Div)),
+        sign("+", 0, lift2!(Add), lift1!(Identity)),
+        sign("-", 1, lift2!(Sub), lift1!(Neg)),
+        bin("atan2", 0, false, lift2!(Atan2)),
+        bin("min", 0, false, lift2!(Min)),
+        bin("max", 0, false, lift2!(Max)),
+        Operator::make_unary("abs", lift1!(Abs)),
+        Operator::make_unary("signum", lift1!(Signum)),
+        Operator::make_unary("sin", lift1!(Sin)),
+        Operator::make_unary("cos", lift1!(Cos)),
+        Operator::make_unary("tan", lift1!(Tan)),
+        Operator::make_unary("asin", lift1!(Asin)),
+        Operator::make_unary("acos", lift1!(Acos)),
+        Operator::make_unary("atan", lift1!(Atan)),
+        Operator::make_unary("sinh", lift1!(Sinh)),
+        Operator::make_unary("cosh", lift1!(Cosh)),
+        Operator::make_unary("tanh", lift1!(Tanh)),
+        Operator::make_unary("asinh", lift1!(Asinh)),
+        Operator::make_unary("acosh", lift1!(Acosh)),
+        Operator::make_unary("atanh", lift1!(Atanh)),
+        Operator::make_unary("floor", lift1!(Floor)),
+        Operator::make_unary("round", lift1!(Round)),
+        Operator::make_unary("ceil", lift1!(Ceil)),
+        Operator::make_unary("trunc", lift1!(Trunc)),
+        Operator::make_unary("exp", lift1!(Exp)),
+        Operator::make_unary("fract", lift1!(Fract)),
+        Operator::make_unary("sqrt", lift1!(Sqrt)),
+        Operator::make_unary("cbrt", lift1!(Cbrt)),
+        Operator::make_unary("ln", lift1!(Ln)),
+        Operator::make_unary("log2", lift1!(Log2)),
+        Operator::make_unary("log10", lift1!(Log10)),
+        Operator::make_unary("log", lift1!(Ln)),
         Operator::make_constant("PI", c(PI)),
         Operator::make_constant("π", c(PI)),
         Operator::make_constant("E", c(E)),
@@ -450,8 +516,8 @@ impl MakeOperators<Jet> for JetOps {
 pub(super) enum Step {
     Const(Jet),
     Var,
-    Un(fn(Jet) -> Jet, usize),
-    Bin(fn(Jet, Jet) -> Jet, usize, usize),
+    Un(Op1, usize),
+    Bin(Op2, usize, usize),
 }
 
 /// A number that records the operations exmex performs on it: a constant
@@ -505,21 +571,21 @@ impl JetArith for Traced {
         Self::Const(j)
     }
 
-    fn lift1(self, f: fn(Jet) -> Jet) -> Self {
+    fn lift1(self, op: Op1) -> Self {
         match self {
-            Self::Const(j) => Self::Const(f(j)),
-            Self::Step(tape, i) => Self::record(tape, Step::Un(f, i)),
+            Self::Const(j) => Self::Const(op.apply(j)),
+            Self::Step(tape, i) => Self::record(tape, Step::Un(op, i)),
         }
     }
 
-    fn lift2(self, o: Self, f: fn(Jet, Jet) -> Jet) -> Self {
+    fn lift2(self, o: Self, op: Op2) -> Self {
         let tape = match (&self, &o) {
-            (Self::Const(a), Self::Const(b)) => return Self::Const(f(*a, *b)),
+            (Self::Const(a), Self::Const(b)) => return Self::Const(op.apply(*a, *b)),
             (Self::Step(t, _), _) | (_, Self::Step(t, _)) => Rc::clone(t),
         };
         let a = self.index_on(&tape);
         let b = o.index_on(&tape);
-        Self::record(tape, Step::Bin(f, a, b))
+        Self::record(tape, Step::Bin(op, a, b))
     }
 }
 
@@ -585,10 +651,46 @@ impl Tape {
             vals[i] = match *step {
                 Step::Const(j) => j,
                 Step::Var => Jet::variable(x),
-                Step::Un(f, a) => f(vals[a]),
-                Step::Bin(f, a, b) => f(vals[a], vals[b]),
+                Step::Un(op, a) => op.apply(vals[a]),
+                Step::Bin(op, a, b) => op.apply(vals[a], vals[b]),
             };
         }
         vals.last().copied().unwrap_or_default()
+    }
+
+    /// [`Self::eval`] at each of `xs`, appended to `out`: the tape is run
+    /// over blocks of points, one step at a time, so that each step's
+    /// operation is chosen once per block. Every point goes through the
+    /// same operations as in [`Self::eval`], so the values are the same,
+    /// bit for bit.
+    pub(super) fn eval_many(&self, xs: &[f64], out: &mut Vec<Jet>) {
+        /// Points per block.
+        const BLOCK: usize = 64;
+        let n = self.steps.len();
+        if n == 0 {
+            out.extend(xs.iter().map(|_| Jet::default()));
+            return;
+        }
+        let mut vals = vec![Jet::default(); n * BLOCK];
+        for chunk in xs.chunks(BLOCK) {
+            let len = chunk.len();
+            for (i, step) in self.steps.iter().enumerate() {
+                // Steps read only earlier steps' values.
+                let (done, rest) = vals.split_at_mut(i * BLOCK);
+                let dst = &mut rest[..len];
+                let arg = |a: usize| &done[a * BLOCK..a * BLOCK + len];
+                match *step {
+                    Step::Const(j) => dst.fill(j),
+                    Step::Var => {
+                        for (d, &x) in dst.iter_mut().zip(chunk) {
+                            *d = Jet::variable(x);
+                        }
+                    }
+                    Step::Un(op, a) => op.map(arg(a), dst),
+                    Step::Bin(op, a, b) => op.map(arg(a), arg(b), dst),
+                }
+            }
+            out.extend_from_slice(&vals[(n - 1) * BLOCK..(n - 1) * BLOCK + len]);
+        }
     }
 }

@@ -309,6 +309,15 @@ impl TimeExpr {
         }
     }
 
+    /// [`Self::eval`] at each of `xs`, appended to `out` (the same values;
+    /// faster than one call per point).
+    pub(crate) fn eval_many(&self, xs: &[f64], out: &mut Vec<Jet>) {
+        match &self.tape {
+            Some(tape) => tape.eval_many(xs, out),
+            None => out.extend(xs.iter().map(|&x| self.eval_exmex(x))),
+        }
+    }
+
     /// (f, f′, f″) at `x` by exmex's own evaluation.
     fn eval_exmex(&self, x: f64) -> Jet {
         let nan = Jet {
@@ -438,6 +447,15 @@ mod tests {
             assert!(e.tape.is_some(), "{text}");
             for &t in &[-1.3, 0.0, 0.4, 1.1, 1.7, 25.0] {
                 assert!(same(e.eval(t), e.eval_exmex(t)), "{text} at {t}");
+            }
+            // Many points at once: the same values (more points than a
+            // block, and a block left part-full).
+            let ts: Vec<f64> = (0..150).map(|k| -2.0 + 0.037 * f64::from(k)).collect();
+            let mut many = Vec::new();
+            e.eval_many(&ts, &mut many);
+            assert_eq!(many.len(), ts.len());
+            for (&t, &j) in ts.iter().zip(&many) {
+                assert!(same(j, e.eval(t)), "{text} at {t}, many at once");
             }
         }
     }

@@ -387,10 +387,22 @@ impl ExprInput {
     /// [t0, t1], both ends included, with the times.
     fn samples(&self, t0_secs: f64, t1_secs: f64, samples: usize) -> Vec<(f64, JointSample)> {
         let n = samples.max(2);
-        (0..n)
-            .map(|k| {
-                let t = t0_secs + (t1_secs - t0_secs) * k as f64 / (n - 1) as f64;
-                (t, self.at(t))
+        let times: Vec<f64> = (0..n)
+            .map(|k| t0_secs + (t1_secs - t0_secs) * k as f64 / (n - 1) as f64)
+            .collect();
+        // All at once: the same values as one `at` per time, faster.
+        let mut jets = Vec::with_capacity(n);
+        self.expr.eval_many(&times, &mut jets);
+        times
+            .into_iter()
+            .zip(jets)
+            .map(|(t, j)| {
+                let s = JointSample {
+                    angle_rad: j.v,
+                    rate: j.d1,
+                    accel: j.d2,
+                };
+                (t, s)
             })
             .collect()
     }
