@@ -136,10 +136,11 @@ fn folded_run_is_reported_as_folded() {
     assert!(csv.lines().nth(1).unwrap().ends_with(",folded"), "{csv}");
 }
 
-/// `sweep --png --svg` draws the runs it writes: the CSV is the same bytes
-/// as without the figure (the kept trajectories change no number), the PNG
-/// and SVG hold the sweep's figure, and a figure path with the wrong
-/// extension is refused before any run, writing nothing.
+/// `sweep --png --svg --gif` draws the runs it writes: the CSV is the same
+/// bytes as without the figure (the kept trajectories change no number),
+/// the PNG and SVG hold the sweep's figure, the GIF 24 frames a run, and a
+/// figure path with the wrong extension is refused before any run, writing
+/// nothing.
 #[test]
 fn sweep_figure_is_drawn_from_the_same_runs() {
     let dir = std::env::temp_dir().join(format!("snakephase-sweep-fig-{}", std::process::id()));
@@ -153,7 +154,7 @@ fn sweep_figure_is_drawn_from_the_same_runs() {
         "40",
     ];
     let (plain, drawn) = (dir.join("plain.csv"), dir.join("drawn.csv"));
-    let (png, svg) = (dir.join("s.png"), dir.join("s.svg"));
+    let (png, svg, gif) = (dir.join("s.png"), dir.join("s.svg"), dir.join("s.gif"));
     run_ok(
         crate::common::cli::bin()
             .args(args)
@@ -168,7 +169,9 @@ fn sweep_figure_is_drawn_from_the_same_runs() {
             .arg("--png")
             .arg(&png)
             .arg("--svg")
-            .arg(&svg),
+            .arg(&svg)
+            .arg("--gif")
+            .arg(&gif),
     );
     let strip = |p: &std::path::Path| std::fs::read(p).unwrap();
     assert_eq!(strip(&plain), strip(&drawn));
@@ -179,6 +182,11 @@ fn sweep_figure_is_drawn_from_the_same_runs() {
         "{text:.200}"
     );
     assert!(text.contains("0.2 Hz") && text.contains("0.3 Hz"));
+    let bytes = strip(&gif);
+    assert!(bytes.starts_with(b"GIF89a"));
+    // One graphic control extension a frame.
+    let frames = bytes.windows(3).filter(|w| w == b"\x21\xf9\x04").count();
+    assert!((48..52).contains(&frames), "{frames} frames");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("s.png") && stdout.contains("s.svg"),

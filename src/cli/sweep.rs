@@ -8,9 +8,10 @@ use anyhow::Result;
 use snakephase::analysis::sweep::{self, PointStatus, Sweep, SweepPoint};
 use snakephase::sim::integrator::Options;
 
+use crate::jobs::sweep::SweepDrawing;
 use crate::jobs::sweep_figure::Swept;
 
-use super::common_args::{CsvOut, FigureArgs, TimingArgs};
+use super::common_args::{CsvOut, FigureArgs, GifOut, TimingArgs};
 use super::parse::with_default;
 use super::robot_args::{DynamicRobotArgs, LinksArg};
 use super::usage;
@@ -65,6 +66,8 @@ pub(crate) enum Kind {
     mut_arg("png", |a| a.help("Figure (.png): each run's steady loop in the (a1, a2) plane and \
         its last 10 periods of link 1's path, the lag of a2 and the displacement per steady \
         cycle against the swept parameter")),
+    mut_arg("gif", |a| a.help("Animation (.gif): run after run, the robot over its last period \
+        beside the steady loops, 24 frames a run")),
 )]
 pub(crate) struct Common {
     /// Number of links.
@@ -93,6 +96,9 @@ pub(crate) struct Common {
     /// The figure.
     #[command(flatten)]
     pub(crate) figure: FigureArgs,
+    /// The animation.
+    #[command(flatten)]
+    pub(crate) gif: GifOut,
     /// The sweep's time.
     #[command(flatten)]
     pub(crate) timing: TimingArgs,
@@ -181,7 +187,7 @@ fn build(common: &Common, points: Vec<SweepPoint>) -> Result<Sweep> {
         options,
         points,
         // The figure draws the runs' last periods.
-        keep_trajectory: common.figure.files().any(),
+        keep_trajectory: common.figure.files().any() || common.gif.path.is_some(),
     })
 }
 
@@ -240,8 +246,12 @@ pub(crate) fn run(args: Args) -> Result<()> {
         .as_deref()
         .ok_or_else(|| usage("--csv FILE is required"))?;
     let t0 = std::time::Instant::now();
-    let figure = common.figure.files();
-    let (results, written) = crate::jobs::sweep::run(&sweep, csv, (&figure, swept), true)?;
+    let drawing = SweepDrawing {
+        figure: common.figure.files(),
+        gif: common.gif.path.clone(),
+        swept,
+    };
+    let (results, written) = crate::jobs::sweep::run(&sweep, csv, &drawing, true)?;
     let failed = results.iter().filter(|r| r.is_err()).count();
     let count = |s: fn(&PointStatus) -> bool| {
         results

@@ -16,13 +16,24 @@ use snakephase::analysis::sweep::{self, Sweep, SweepResult};
 use snakephase::export::{OutputKind, OutputSet};
 use snakephase::sim::SimError;
 
+/// What a sweep draws: its figure, its animation, along which parameter.
+#[derive(Debug, Clone)]
+pub(crate) struct SweepDrawing {
+    /// The figure's PNG and SVG ([`super::sweep_figure::sweep_figure`]).
+    pub(crate) figure: FigureFiles,
+    /// The animation ([`super::sweep_figure::sweep_animation`]), if any.
+    pub(crate) gif: Option<PathBuf>,
+    /// The swept parameter.
+    pub(crate) swept: Swept,
+}
+
 /// Each point's result, in order.
 type SweepResults = Vec<Result<SweepResult, SimError>>;
 
 /// Runs every point of `sweep` (with a progress bar on a terminal when
 /// `progress`) and writes the table to `csv` (a failed point keeps its
-/// row) and the figure, drawn along the `Swept` parameter, when asked
-/// ([`super::sweep_figure`]; it needs the sweep to keep its trajectories).
+/// row) and what `drawing` asks ([`super::sweep_figure`]; it needs the
+/// sweep to keep its trajectories).
 /// The path is checked before any work and the file written all or
 /// nothing through one [`OutputSet`]; a non-finite cell writes nothing.
 ///
@@ -31,13 +42,17 @@ type SweepResults = Vec<Result<SweepResult, SimError>>;
 pub(crate) fn run(
     sweep: &Sweep,
     csv: &Path,
-    figure: (&FigureFiles, Swept),
+    drawing: &SweepDrawing,
     progress: bool,
 ) -> Result<(SweepResults, Vec<PathBuf>)> {
     let mut set = OutputSet::new();
     set.plan(csv, OutputKind::any("--csv"))
         .map_err(InputError::of)?;
-    figure.0.plan(&mut set).map_err(InputError::of)?;
+    drawing.figure.plan(&mut set).map_err(InputError::of)?;
+    if let Some(p) = &drawing.gif {
+        set.plan(p, OutputKind::new("--gif", "gif"))
+            .map_err(InputError::of)?;
+    }
     let bar = if progress && std::io::stderr().is_terminal() {
         let b = ProgressBar::new(sweep.points.len() as u64);
         if let Ok(style) =
@@ -52,9 +67,20 @@ pub(crate) fn run(
     let results = sweep::run(sweep, &|| bar.inc(1));
     bar.finish_and_clear();
     set.stage(csv, sweep::csv_text(&sweep.points, &results).as_bytes())?;
-    figure.0.stage(&mut set, || {
-        super::sweep_figure::sweep_figure(sweep, &results, figure.1, 1200, 900)
+    drawing.figure.stage(&mut set, || {
+        super::sweep_figure::sweep_figure(sweep, &results, drawing.swept, 1200, 900)
     })?;
+    if let Some(p) = &drawing.gif {
+        let ctx = snakephase::gpu::Context::new(drawing.figure.backend)?;
+        let bytes = super::sweep_figure::sweep_animation(
+            sweep,
+            &results,
+            drawing.swept,
+            &ctx,
+            snakephase::plots::run_figure::GIF_SIZE,
+        )?;
+        set.stage(p, &bytes)?;
+    }
     let written = set.commit()?;
     Ok((results, written))
 }

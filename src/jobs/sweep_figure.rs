@@ -233,6 +233,110 @@ pub(crate) fn sweep_figure(
     .panel(caption_panel(&lines, font + 1.0).at(7, 0).span(2, 2))
 }
 
+/// Frames a run gets in the sweep's animation: its last period at the
+/// rate of `simulate --gif`.
+pub(crate) const FRAMES_PER_RUN: usize = snakephase::plots::run_figure::FRAMES_PER_CYCLE;
+
+/// Grey of the other runs' loops in an animation frame.
+const OTHERS: Rgba = Rgba::rgb(200, 200, 200);
+
+/// The animation of a sweep, `size` px at `fps`: run after run (those
+/// that did not fold), the robot over its last period, the camera
+/// following it, beside every loop in grey with the run's own in its
+/// colour and a marker at the frame's shape; the title names the run and
+/// its lag and displacement per steady cycle.
+///
+/// # Errors
+/// Render and encoding failures; a sweep with no run to draw.
+pub(crate) fn sweep_animation(
+    sweep: &Sweep,
+    results: &[Result<SweepResult, SimError>],
+    swept: Swept,
+    ctx: &snakephase::gpu::Context,
+    (w, h): (u32, u32),
+) -> anyhow::Result<Vec<u8>> {
+    use snakephase::plots::robot::snapshot;
+    use snakephase::plots::run_figure::FPS;
+    let snake = *sweep.model.snake();
+    // Half the window's side: the robot's length.
+    let span = snake.link_length() * snake.links() as f64;
+    let runs: Vec<(&SweepResult, &snakephase::sim::Trajectory)> = results
+        .iter()
+        .filter_map(|r| r.as_ref().ok())
+        .filter_map(|r| r.trajectory.as_ref().map(|t| (r, t)))
+        .filter(|(_, t)| t.len() > 1)
+        .collect();
+    if runs.is_empty() {
+        anyhow::bail!("--gif: every run of the sweep folded or failed: nothing to animate");
+    }
+    let last_period = |r: &SweepResult, t: &snakephase::sim::Trajectory| {
+        let t_end = t.t_secs.last().copied().unwrap_or(0.0);
+        t.t_secs
+            .partition_point(|&s| s < t_end - 1.0 / r.point.frequency_hz - 1e-9)
+    };
+    let loops: Vec<Vec<[f64; 2]>> = runs
+        .iter()
+        .map(|(r, t)| {
+            t.b_rad[last_period(r, t)..]
+                .iter()
+                .map(|b| [b[0], b[1]])
+                .collect()
+        })
+        .collect();
+    let mut gif = snakephase::render::gif::GifWriter::new(w, h, FPS)?;
+    for (k, (r, t)) in runs.iter().enumerate() {
+        let from = last_period(r, t);
+        let n = t.len() - from;
+        let colour = Rgba::PALETTE[0];
+        for f in 0..FRAMES_PER_RUN {
+            let i = (from + f * (n - 1) / FRAMES_PER_RUN.max(1)).min(t.len() - 1);
+            let g = t.g_world[i];
+            let mut work = Panel::new(PlotAxis::new("x (m)"), PlotAxis::new("y (m)"))
+                .title("The robot (following it)")
+                .equal_aspect();
+            work.x = work.x.range(g[0] - span, g[0] + span);
+            work.y = work.y.range(g[1] - span, g[1] + span);
+            let path: Vec<[f64; 2]> = t.g_world[from..=i].iter().map(|p| [p[0], p[1]]).collect();
+            if path.len() > 1 {
+                work = work.layer(Layer::Polyline(
+                    Polyline::new(path).color(Rgba::MASKED).width(1.2),
+                ));
+            }
+            work = work.layer(Layer::Robot(snapshot(snake, &t.b_rad[i], g)));
+            let mut shape = Panel::new(PlotAxis::new("α_1 (rad)"), PlotAxis::new("α_2 (rad)"))
+                .title("Steady loops");
+            for (j, l) in loops.iter().enumerate() {
+                if j != k {
+                    shape = shape.layer(Layer::Polyline(
+                        Polyline::new(l.clone()).color(OTHERS).width(1.2),
+                    ));
+                }
+            }
+            let mut here = Markers::new(vec![[t.b_rad[i][0], t.b_rad[i][1]]]);
+            here.color = UNSETTLED;
+            here.size = 8.0;
+            shape = shape
+                .layer(Layer::Polyline(
+                    Polyline::new(loops[k].clone()).color(colour).width(2.2),
+                ))
+                .layer(Layer::Markers(here));
+            let title = format!(
+                "{}: lag {:.3} s, {:.3} m per steady cycle",
+                swept.label(&r.point),
+                lag_secs(r),
+                r.mean_forward_speed / r.point.frequency_hz
+            );
+            let fig = Figure::new(w, h)
+                .grid(1, 2)
+                .title(title)
+                .panel(work.at(0, 0))
+                .panel(shape.at(0, 1));
+            gif.push(&snakephase::render::render_rgba(ctx, &fig)?)?;
+        }
+    }
+    Ok(gif.finish()?)
+}
+
 #[cfg(test)]
 mod tests {
     use snakephase::analysis::sweep::{self, Sweep, SweepPoint};
