@@ -298,15 +298,22 @@ def test_a_failure_while_working_raises_runtime_error(cli):
 
 
 def test_ctrl_c_interrupts_a_long_call():
+    # Python's own Ctrl-C handler, whatever this process inherited: a shell
+    # starts background jobs with SIGINT ignored, and Python then installs
+    # none.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     # 216 lattice starts: about 11 s uninterrupted on an idle 2-core machine,
     # so the signal at 0.5 s lands mid-call however loaded the machine is.
     timer = threading.Timer(0.5, signal.raise_signal, [signal.SIGINT])
     t0 = time.monotonic()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        sp.orbit_kinematic(links=6, gait=ORBIT_GAITS, starts=6, period=6.283185307179586)
-    assert time.monotonic() - t0 < 5.0
-    timer.join()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sp.orbit_kinematic(links=6, gait=ORBIT_GAITS, starts=6, period=6.283185307179586)
+        assert time.monotonic() - t0 < 5.0
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
 
 
 # --- the signatures' defaults are the command line's -------------------
