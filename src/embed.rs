@@ -179,9 +179,8 @@ pub fn field(args: &[String]) -> Result<Vec<FieldArray>, Error> {
         ),
         Engine::Gpu(precision) => {
             let ctx = context(cfg.backend)?;
-            let mut stages = jobs::Stages::default();
             let f = job
-                .evaluate_gpu_timed(&ctx, precision, &mut stages)
+                .evaluate_gpu(&ctx, precision)
                 .map_err(|e| Error::of(&e))?;
             (f, Some(ctx.describe()))
         }
@@ -379,8 +378,7 @@ pub fn simulate(model: &str, args: &[String]) -> Result<Run, Error> {
                 .job
                 .run_staged(&cfg.outputs, &mut set)
                 .map_err(|e| Error::of(&e))?;
-            // The dynamic CSV always carries the joint rates.
-            let (columns, data) = table(&run.trajectory, true);
+            let (columns, data) = table(&run.trajectory, cfg.outputs.rates);
             Ok(Run {
                 model: RunModel::Dynamic(Box::new(cfg.job), Box::new(run)),
                 columns,

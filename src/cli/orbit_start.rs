@@ -3,7 +3,6 @@
 //! rates of the first stable orbit's `state` at t = 0, named by its
 //! `state_names` (`a2`, …, then `da2`, …).
 
-use std::io::Read as _;
 use std::path::Path;
 
 use anyhow::Result;
@@ -34,13 +33,9 @@ pub(crate) fn orbit_state(
 ) -> Result<(Vec<f64>, Vec<f64>)> {
     let name = path.display().to_string();
     let bad = |what: String| usage(format!("--from-orbit {name}: {what}"));
-    let mut file =
-        snakephase::export::open_input(path, "--from-orbit", MAX_BYTES).map_err(usage)?;
-    let mut text = String::new();
-    file.read_to_string(&mut text)
-        .map_err(|e| usage(snakephase::export::input_error(&file, e)))?;
+    let bytes = snakephase::export::read_input(path, "--from-orbit", MAX_BYTES).map_err(usage)?;
     let v: Value =
-        serde_json::from_str(&text).map_err(|e| bad(format!("not an orbit JSON: {e}")))?;
+        serde_json::from_slice(&bytes).map_err(|e| bad(format!("not an orbit JSON: {e}")))?;
     if v["model"].as_str() != Some("dynamic") {
         return Err(bad(
             "not an `orbit dynamic` file (a kinematic orbit has no joint rates)".into(),

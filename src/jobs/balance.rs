@@ -273,17 +273,13 @@ impl BalanceJob {
                 .collect();
             let o = super::orbit::OrbitFiles::animated(&orbits, |o| o.stable)?;
             let pb = orbit_job::OrbitJob::sinusoid(self.model.clone(), self.input).problem();
-            let tr = super::orbit_animation::dynamic_run(&pb, &o.state)?;
-            let commanded = [pb.model.commanded().index()];
-            let view = snakephase::plots::run_figure::RunView {
-                snake: *pb.model.snake(),
-                trajectory: &tr,
-                zeta: None,
-                commanded: &commanded,
-                pair: (0, 1),
-                period_secs: pb.period_secs,
-            };
-            super::orbit_animation::stage_gif(&mut set, gif, self.figure.backend, &view)?;
+            super::orbit_animation::stage_dynamic(
+                &mut set,
+                gif,
+                self.figure.backend,
+                &pb,
+                &o.state,
+            )?;
         }
         let written = set.commit()?;
         Ok(BalanceReport { solutions, written })

@@ -17,13 +17,15 @@ use snakephase::figure::{
     Colorbar, Figure, Layer, Legend, MarkerShape, Markers, Panel, PlotAxis, Polyline, Rgba,
     ScalarGrid,
 };
+use snakephase::numerics::fourier::series_at;
 use snakephase::plots::balance::{branch_layers, BranchPoint};
 use snakephase::plots::colour::ColourScale;
 use snakephase::plots::labels::joint_label;
 use snakephase::plots::run::{caption_panel, fit_caption};
 
-use super::balance::{stability_of, BalanceJob, CheckedSolution, Stability};
+use super::balance::{stability_of, BalanceJob, CheckedSolution, PhaseMap, Stability};
 use super::orbit::OrbitJob;
+use super::signed4;
 
 /// Samples per period of a drawn solution.
 const SAMPLES: usize = 200;
@@ -66,16 +68,6 @@ fn judge<'a>(job: &BalanceJob, cells: &'a [PhaseCell]) -> Vec<JudgedCell<'a>> {
         .collect()
 }
 
-/// α_p(t) of a joint's harmonic series at phase ωt = `wt`.
-fn series(offset: f64, cos: &[f64], sin: &[f64], wt: f64) -> f64 {
-    let mut v = offset;
-    for (k, (b, c)) in cos.iter().zip(sin).enumerate() {
-        let (s, co) = ((k + 1) as f64 * wt).sin_cos();
-        v += b * co + c * s;
-    }
-    v
-}
-
 /// The line style of a solution by its stability: solid when stable,
 /// dashed when unstable, dotted when spurious.
 fn styled(line: Polyline, stable: Option<bool>) -> Polyline {
@@ -86,13 +78,13 @@ fn styled(line: Polyline, stable: Option<bool>) -> Polyline {
     }
 }
 
-/// `v`, with a value that rounds to zero at four decimals printed as 0
-/// (not −0.0000).
-fn small(v: f64) -> f64 {
-    if v.abs() < 5e-5 {
-        0.0
+/// "A + " of an input offset A (rad) at four decimals, or nothing for an
+/// offset that rounds to 0 there.
+fn offset_plus(a: f64) -> String {
+    if (a * 1e4).round() == 0.0 {
+        String::new()
     } else {
-        v
+        format!("{a:.4} + ")
     }
 }
 
@@ -140,7 +132,12 @@ fn solutions_panels(job: &BalanceJob, sols: &[CheckedSolution]) -> (Panel, Panel
         let stable = stable_of(&c.stability);
         for (j, jh) in c.solution.joints.iter().enumerate() {
             let colour = Rgba::PALETTE[(s * c.solution.joints.len() + j) % Rgba::PALETTE.len()];
-            let at = |p: f64| series(jh.offset_rad, &jh.cos_rad, &jh.sin_rad, p);
+            // (A, B_1 … B_N, C_1 … C_N), evaluated at ωt.
+            let c: Vec<f64> = std::iter::once(jh.offset_rad)
+                .chain(jh.cos_rad.iter().copied())
+                .chain(jh.sin_rad.iter().copied())
+                .collect();
+            let at = |p: f64| series_at(&c, 1.0, p).0;
             let name = format!(
                 "{}, solution {} ({})",
                 joint_label(jh.joint.number()),
@@ -174,10 +171,10 @@ fn solutions_panels(job: &BalanceJob, sols: &[CheckedSolution]) -> (Panel, Panel
 fn solutions_caption(job: &BalanceJob, sols: &[CheckedSolution]) -> Vec<String> {
     let i = job.input;
     let mut lines = vec![format!(
-        "Input α_1 = {:.4} + {:.4} cos({:.4} t) rad, T = {:.4} s; {} per passive joint. \
+        "Input α_1 = {}{:.4} cos({:.4} t) rad, T = {:.4} s; {} per passive joint. \
          Phase = lag of the passive joint behind α_1 (rad, positive = later). Solid: the orbit the \
          solution seeds is stable; dashed: unstable; dotted: spurious (no periodic orbit near it).",
-        small(i.offset_rad),
+        offset_plus(i.offset_rad),
         i.amplitude_rad,
         i.omega,
         TAU / i.omega,
@@ -190,9 +187,9 @@ fn solutions_caption(job: &BalanceJob, sols: &[CheckedSolution]) -> Vec<String> 
             .iter()
             .map(|j| {
                 format!(
-                    "{} offset {:+.4}, magnitude {:.4}, lag {:+.4} rad ({:+.3} s)",
+                    "{} offset {}, magnitude {:.4}, lag {:+.4} rad ({:+.3} s)",
                     joint_label(j.joint.number()),
-                    small(j.offset_rad),
+                    signed4(j.offset_rad),
                     j.magnitude_rad,
                     j.phase_lag_rad,
                     j.phase_lag_secs
@@ -213,40 +210,45 @@ fn solutions_caption(job: &BalanceJob, sols: &[CheckedSolution]) -> Vec<String> 
 type MapAxis = (&'static str, fn(&PhaseCell) -> f64);
 
 /// The axis a map varies along, when it varies along one only.
-fn one_axis(amplitudes: usize, omegas: usize) -> Option<MapAxis> {
-    match (amplitudes, omegas) {
+fn one_axis(map: &PhaseMap) -> Option<MapAxis> {
+    match (map.amplitudes_rad.len(), map.omegas.len()) {
         (1, n) if n > 1 => Some(("ω (rad/s)", |c| c.omega)),
         (n, 1) if n > 1 => Some(("B_1 (rad)", |c| c.amplitude_rad)),
         _ => None,
     }
 }
 
-/// The varying axis of the job's map, when it varies along one only.
-fn one_axis_of(job: &BalanceJob) -> Option<MapAxis> {
-    job.map
-        .as_ref()
-        .and_then(|m| one_axis(m.amplitudes_rad.len(), m.omegas.len()))
+/// α_2's lag in each of `cells` (in order along one parameter), continued
+/// from cell to cell so that a lag passing ±π is not drawn as a jump; NaN
+/// where a cell has no solution, the next one starting afresh.
+fn continued_lags(cells: &[JudgedCell<'_>]) -> Vec<f64> {
+    let mut last: Option<f64> = None;
+    cells
+        .iter()
+        .map(|j| {
+            last = j.cell.solution.as_ref().ok().map(|sol| {
+                let raw = sol.joints[0].phase_lag_rad;
+                last.map_or(raw, |p| p + snakephase::numerics::wrap_angle(raw - p))
+            });
+            last.unwrap_or(f64::NAN)
+        })
+        .collect()
 }
 
-/// One value of α_2's first harmonic along a one-parameter map: the lag
-/// (continued along the curve) or the magnitude.
+/// α_2's lag (continued along the curve) and first-harmonic magnitude
+/// along a one-parameter map.
 fn curve_panels(judged: &[JudgedCell<'_>], axis: MapAxis) -> (Panel, Panel) {
     let (label, x_of) = axis;
     let mut lag: Vec<Vec<BranchPoint>> = vec![Vec::new()];
     let mut mag: Vec<Vec<BranchPoint>> = vec![Vec::new()];
-    let mut last_lag: Option<f64> = None;
-    for j in judged {
+    for (j, l) in judged.iter().zip(continued_lags(judged)) {
         let Ok(sol) = &j.cell.solution else {
             // No solution: the curve breaks here.
             lag.push(Vec::new());
             mag.push(Vec::new());
-            last_lag = None;
             continue;
         };
         let a2 = &sol.joints[0];
-        let raw = a2.phase_lag_rad;
-        let l = last_lag.map_or(raw, |p| p + snakephase::numerics::wrap_angle(raw - p));
-        last_lag = Some(l);
         let x = x_of(j.cell);
         if let (Some(lv), Some(mv)) = (lag.last_mut(), mag.last_mut()) {
             lv.push((x, l, j.stable));
@@ -290,10 +292,8 @@ fn curve_panels(judged: &[JudgedCell<'_>], axis: MapAxis) -> (Panel, Panel) {
 /// The heat maps of α_2's lag and magnitude over (ω, B_1), with the cells
 /// whose orbit is unstable or spurious marked; cells without a solution
 /// masked.
-fn map_panels(job: &BalanceJob, judged: &[JudgedCell<'_>]) -> (Panel, Panel) {
-    let (amps, omegas) = job.map.as_ref().map_or((Vec::new(), Vec::new()), |m| {
-        (m.amplitudes_rad.clone(), m.omegas.clone())
-    });
+fn map_panels(map: &PhaseMap, judged: &[JudgedCell<'_>]) -> (Panel, Panel) {
+    let (amps, omegas) = (&map.amplitudes_rad, &map.omegas);
     let (nx, ny) = (omegas.len(), amps.len());
     let x = (omegas[0], omegas[nx - 1]);
     let y = (amps[0], amps[ny - 1]);
@@ -315,20 +315,7 @@ fn map_panels(job: &BalanceJob, judged: &[JudgedCell<'_>]) -> (Panel, Panel) {
     };
     // The lag continued along ω in each row (as along a curve), so that a
     // lag passing ±π is not drawn as a jump through 0.
-    let mut lag = vec![f64::NAN; judged.len()];
-    for (row, out) in judged.chunks(nx).zip(lag.chunks_mut(nx)) {
-        let mut last: Option<f64> = None;
-        for (j, l) in row.iter().zip(out) {
-            if let Ok(sol) = &j.cell.solution {
-                let raw = sol.joints[0].phase_lag_rad;
-                let v = last.map_or(raw, |p| p + snakephase::numerics::wrap_angle(raw - p));
-                *l = v;
-                last = Some(v);
-            } else {
-                last = None;
-            }
-        }
-    }
+    let lag: Vec<f64> = judged.chunks(nx).flat_map(continued_lags).collect();
     let marks = |want: Option<bool>, shape, colour, label: &str| {
         let points: Vec<[f64; 2]> = judged
             .iter()
@@ -387,7 +374,7 @@ fn map_panels(job: &BalanceJob, judged: &[JudgedCell<'_>]) -> (Panel, Panel) {
 }
 
 /// The caption of a map: the input, how each cell was judged, the counts.
-fn map_caption(job: &BalanceJob, judged: &[JudgedCell<'_>]) -> Vec<String> {
+fn map_caption(job: &BalanceJob, map: &PhaseMap, judged: &[JudgedCell<'_>]) -> Vec<String> {
     let count = |f: &dyn Fn(&JudgedCell<'_>) -> bool| judged.iter().filter(|j| f(j)).count();
     let none = count(&|j| j.cell.solution.is_err());
     let stable = count(&|j| j.cell.solution.is_ok() && j.stable == Some(true));
@@ -398,11 +385,7 @@ fn map_caption(job: &BalanceJob, judged: &[JudgedCell<'_>]) -> Vec<String> {
             "Harmonic balance of α_1 = {}B_1 cos(ωt) rad, {} per passive joint, each cell \
              warm-started from its neighbour in ω. Lag of α_2 behind α_1 in rad (positive = \
              later), continued along ω.",
-            if small(job.input.offset_rad) == 0.0 {
-                String::new()
-            } else {
-                format!("{:.4} + ", job.input.offset_rad)
-            },
+            offset_plus(job.input.offset_rad),
             harmonics(job.options.harmonics)
         ),
         format!(
@@ -410,7 +393,7 @@ fn map_caption(job: &BalanceJob, judged: &[JudgedCell<'_>]) -> Vec<String> {
              shooting from it: {stable} stable, {unstable} unstable, {spurious} spurious (shooting \
              found no orbit near it), {none} without a balance solution of {} cells{}.",
             judged.len(),
-            if one_axis_of(job).is_some() {
+            if one_axis(map).is_some() {
                 ""
             } else {
                 " (red triangles: unstable; dark squares: spurious; grey cells: no solution)"
@@ -431,18 +414,18 @@ pub(crate) fn balance_figure(
 ) -> Figure {
     let links = job.model.snake().links();
     let font = 11.0;
-    let (title, cols, panels, caption) = match cells {
-        Some(cells) if !cells.is_empty() && job.map.is_some() => {
+    let (title, cols, panels, caption) = match (cells, &job.map) {
+        (Some(cells), Some(map)) if !cells.is_empty() => {
             let judged = judge(job, cells);
-            let (a, b) = match one_axis_of(job) {
+            let (a, b) = match one_axis(map) {
                 Some(axis) => curve_panels(&judged, axis),
-                None => map_panels(job, &judged),
+                None => map_panels(map, &judged),
             };
             (
                 format!("Harmonic balance of the {links}-link dynamic robot: phase map"),
                 2,
                 vec![a.at(0, 0).span(4, 1), b.at(0, 1).span(4, 1)],
-                map_caption(job, &judged),
+                map_caption(job, map, &judged),
             )
         }
         _ => {

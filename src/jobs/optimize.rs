@@ -103,7 +103,10 @@ impl OptimizeJob {
             let fig = optimum_figure(&run, res, &FigureSettings::default(), &ctx)?
                 .meta("Comment", export::command_line());
             let img = snakephase::render::render_rgba(&ctx, &fig)?;
-            set.stage(p, &snakephase::render::encode(&fig, &img)?)?;
+            set.stage(
+                p,
+                &snakephase::render::encode_with(&fig, &img, &export::Provenance::build())?,
+            )?;
         }
         let text = match &self.problem {
             Problem::Kinematic(p) => best_toml(p, res, &steady_check(p, res)?),

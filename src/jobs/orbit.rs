@@ -23,7 +23,6 @@ use snakephase::export::{self, OutputError, OutputKind, OutputSet, Table};
 use snakephase::gait::{JointInput, Sinusoid};
 use snakephase::model::dynamics::DynamicModel;
 use snakephase::numerics::fourier::first_harmonic;
-use snakephase::plots::run_figure::RunView;
 use snakephase::sim::frame::BodyFrame;
 
 /// The lag convention, in words, as every output states it.
@@ -299,18 +298,8 @@ impl OrbitJob {
         })?;
         if let Some(gif) = &self.files.gif {
             let o = OrbitFiles::animated(&report.orbits, |o| o.stable)?;
-            let tr = super::orbit_animation::dynamic_run(&pb, &o.state)?;
-            let c = pb.model.commanded().index();
-            let commanded = [c];
-            let view = RunView {
-                snake: *pb.model.snake(),
-                trajectory: &tr,
-                zeta: None,
-                commanded: &commanded,
-                pair: if c == 0 { (0, 1) } else { (c - 1, c) },
-                period_secs: pb.period_secs,
-            };
-            super::orbit_animation::stage_gif(&mut set, gif, self.files.figure.backend, &view)?;
+            let backend = self.files.figure.backend;
+            super::orbit_animation::stage_dynamic(&mut set, gif, backend, &pb, &o.state)?;
         }
         report.written = set.commit()?;
         Ok(report)

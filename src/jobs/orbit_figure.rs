@@ -25,14 +25,7 @@ pub(crate) fn dynamic_orbit_figure(
     let pb = job.problem();
     let t = pb.period_secs;
     let run = |s: &[f64], periods: usize, samples: usize| {
-        let y0 = pb.lift(pb.t0_secs, s).ok()?;
-        let opts = snakephase::sim::integrator::Options {
-            dt_out: t / samples as f64,
-            ..pb.options
-        };
-        pb.simulator()
-            .run(pb.t0_secs, &y0, pb.t0_secs + periods as f64 * t, &opts)
-            .ok()
+        super::orbit_animation::orbit_run(&pb, s, periods, samples).ok()
     };
     let drawn = report
         .orbits
@@ -62,7 +55,7 @@ pub(crate) fn dynamic_orbit_figure(
         let Some(r) = run(&s, FIGURE_PERIODS, 1) else {
             continue;
         };
-        let tr = &r.trajectory;
+        let tr = &r;
         for (j, p) in pb.passive_joints().iter().enumerate() {
             let pts: Vec<[f64; 2]> = tr
                 .t_secs
@@ -128,7 +121,7 @@ pub(crate) fn dynamic_orbit_figure(
     ));
     let plot = shown.as_ref().map(|r| RunPlot {
         snake: *pb.model.snake(),
-        trajectory: &r.trajectory,
+        trajectory: r,
         commanded: vec![c],
         pair: if c == 0 { (0, 1) } else { (c - 1, c) },
         height: None,

@@ -17,7 +17,6 @@ use snakephase::analysis::kinematic_orbit::{
 };
 use snakephase::export::{self, OutputError, OutputSet, Table};
 use snakephase::plots::orbit_figure::orbit_figure;
-use snakephase::plots::run_figure::RunView;
 
 /// How the multipliers are read, as every output states it.
 pub(crate) const MULTIPLIER_CONVENTION: &str = "multipliers: eigenvalues of the derivative of the \
@@ -85,19 +84,15 @@ impl KinematicOrbitJob {
             .figure
             .stage(&mut set, || orbit_figure(&self.problem, &search, 1500, 620))?;
         if let Some(gif) = &self.files.gif {
-            let pb = &self.problem;
             let o = OrbitFiles::animated(&search.orbits, |o| o.stable)?;
-            let tr = super::orbit_animation::kinematic_run(pb, &o.state)?;
-            let commanded = [pb.commanded.first.index(), pb.commanded.second.index()];
-            let view = RunView {
-                snake: pb.snake,
-                trajectory: &tr,
-                zeta: None,
-                commanded: &commanded,
-                pair: (commanded[0], commanded[1]),
-                period_secs: pb.period_secs,
-            };
-            super::orbit_animation::stage_gif(&mut set, gif, self.files.figure.backend, &view)?;
+            let backend = self.files.figure.backend;
+            super::orbit_animation::stage_kinematic(
+                &mut set,
+                gif,
+                backend,
+                &self.problem,
+                &o.state,
+            )?;
         }
         let written = set.commit()?;
         Ok((search, written))

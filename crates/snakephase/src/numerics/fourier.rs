@@ -86,7 +86,7 @@ pub fn first_harmonic(t_secs: &[f64], v: &[f64], omega: f64) -> FirstHarmonic {
 /// coefficients `c` = (A, B_1 … B_N, C_1 … C_N), N = (len − 1)/2, and
 /// angular frequency `omega` (rad/s).
 #[must_use]
-pub(crate) fn series_at(c: &[f64], omega: f64, t_secs: f64) -> (f64, f64, f64) {
+pub fn series_at(c: &[f64], omega: f64, t_secs: f64) -> (f64, f64, f64) {
     let nh = (c.len() - 1) / 2;
     let (mut v, mut dv, mut ddv) = (c[0], 0.0, 0.0);
     for k in 1..=nh {

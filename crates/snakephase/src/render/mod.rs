@@ -80,18 +80,18 @@ pub fn render_rgba(ctx: &Context, figure: &Figure) -> Result<Image, RenderError>
     render_rgba_timed(ctx, figure).map(|(i, _)| i)
 }
 
-/// PNG bytes of rendered pixels, with `Software` (snakephase version), the
-/// figure's metadata and the build's provenance (version, commit) as text
-/// chunks, and its resolution ([`Figure::dpi`]) as `pHYs`.
+/// [`encode_with`] with the build's provenance (version, commit) only.
 ///
 /// # Errors
 /// [`RenderError::Encode`].
-pub fn encode(figure: &Figure, img: &Image) -> Result<Vec<u8>, RenderError> {
+pub(crate) fn encode(figure: &Figure, img: &Image) -> Result<Vec<u8>, RenderError> {
     encode_with(figure, img, &crate::export::Provenance::build())
 }
 
-/// [`encode`] with `provenance` (adapter, backend, driver, precision where
-/// known: [`Context::provenance`]) as text chunks.
+/// PNG bytes of rendered pixels, with `Software` (snakephase version), the
+/// figure's metadata and `provenance` (version, commit; adapter, backend,
+/// driver, precision where known: [`Context::provenance`]) as text chunks,
+/// and its resolution ([`Figure::dpi`]) as `pHYs`.
 ///
 /// # Errors
 /// [`RenderError::Encode`].
